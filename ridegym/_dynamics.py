@@ -1,0 +1,592 @@
+"""Compiled equations of motion and the batched fixed-step integrator.
+
+This is the only hot loop of ridegym. Everything here works on plain float64
+arrays laid out by the index constants below; the readable, documented side of
+each concept lives in :mod:`ridegym.human`, :mod:`ridegym.seat`,
+:mod:`ridegym.vehicle`, :mod:`ridegym.comfort` and :mod:`ridegym.simulation`,
+which pack their dataclasses into these arrays.
+
+State vector ``y`` (length ``NY = 21``), all SI, displacements measured from the
+static equilibrium (the human's angles are absolute, in rad, from the horizontal):
+
+====  ===========  ==========================================================
+idx   name         meaning
+====  ===========  ==========================================================
+0     z_c          vehicle body heave at the CG, up positive (m)
+1     theta_c      body pitch, nose up positive (rad)
+2     z_uf         front unsprung mass (m)
+3     z_ur         rear unsprung mass (m)
+4     z_s          suspended seat frame vertical displacement (m)
+5     x_h          hip joint fore-aft, forward positive (m)
+6     z_h          hip joint vertical (m)
+7     theta1       thigh angle from the horizontal (rad)
+8     theta2       trunk angle from the horizontal (rad)
+9     theta3       head angle from the horizontal (rad)
+10-19 (rates)      time derivatives of 0-9
+20    F_a          actuator force on the seat frame, up positive (N)
+====  ===========  ==========================================================
+
+The human equations are Lagrange's equations of the seed paper's
+T, V and D (Eq. 1) written out by hand; ``tools/derive_human.py`` and
+``tests/test_human.py`` check them against a sympy derivation term by term.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+# numba fastmath flags without 'nnan'/'ninf': divergence detection needs isfinite.
+_FM = {"nsz", "arcp", "contract", "afn", "reassoc"}
+
+NY = 21
+NQ = 5  # human generalised coordinates
+
+# ----------------------------------------------------------------- parameters
+# human, nonlinear
+P_M1, P_M2, P_M3, P_J1, P_J2, P_J3 = 0, 1, 2, 3, 4, 5
+P_LTH, P_LTR, P_LH, P_L1, P_L2, P_L3, P_L4, P_TTH, P_TTR = 6, 7, 8, 9, 10, 11, 12, 13, 14
+P_K1, P_K2, P_K3, P_K4, P_KT1, P_KT2 = 15, 16, 17, 18, 19, 20
+P_C1, P_C2, P_C3, P_C4, P_CT1, P_CT2 = 21, 22, 23, 24, 25, 26
+P_BETA = 27  # backrest inclination from the horizontal (rad)
+P_S1, P_S2, P_S3, P_S4 = 28, 29, 30, 31  # spring offsets: delta_i = geometry_i - s_i
+P_PHI1, P_PHI2 = 32, 33  # torsional rest angles
+P_G = 34
+P_Q0 = 35  # 5 values: reference posture
+# human, linearised about the reference posture (M0^-1 times the matrices)
+P_AQ = 40  # 5x5 stiffness
+P_AV = 65  # 5x5 damping
+P_AB = 90  # 5x2 base-displacement input (x_b, z_b)
+P_ABD = 100  # 5x2 base-velocity input
+P_B0 = 110  # 4x5 spring Jacobians at q0
+P_F0 = 130  # 4 static spring forces (N, tension positive)
+P_LB = 134  # distance of the backrest measurement point along the trunk (m)
+P_SINB, P_COSB = 135, 136  # sin and cos of the backrest angle
+# derived inertial constants (see human.pack): a1, a2, a3, a23, total mass, 1/mass,
+# Schur-complement diagonal s11, s22, s33 and 1/s11
+P_A1, P_A2, P_A3, P_A23, P_MT, P_INVMT, P_S11, P_S22, P_S33, P_INVS11 = (
+    170, 171, 172, 173, 174, 175, 176, 177, 178, 179)
+# seat
+P_MS, P_KS, P_CS, P_STROKE, P_KES, P_CES, P_FMAX, P_TAU = 140, 141, 142, 143, 144, 145, 146, 147
+# vehicle
+P_MB, P_IB, P_A, P_B, P_MUF, P_MUR = 150, 151, 152, 153, 154, 155
+P_KSF, P_KSR, P_CSF, P_CSR, P_KTF, P_KTR = 156, 157, 158, 159, 160, 161
+P_XI, P_HS, P_FTF0, P_FTR0, P_SPEED, P_XSTART = 162, 163, 164, 165, 166, 167
+NP = 180
+
+# ------------------------------------------------------------- mode switches
+SEAT_RIGID, SEAT_SUSPENDED = 0, 1
+HUMAN_NONLINEAR, HUMAN_LINEAR = 0, 1
+EXCITE_VEHICLE, EXCITE_RIG = 0, 1
+
+# ------------------------------------------------------ auxiliary rhs outputs
+AUX_ZF, AUX_XF, AUX_ZFD, AUX_XFD = 0, 1, 2, 3  # floor motion at the seat
+AUX_FZ, AUX_FX = 4, 5  # force of the occupant on the seat (N, up / forward positive)
+AUX_TRAVEL, AUX_TRAVEL_RATE, AUX_FES, AUX_FA = 6, 7, 8, 9
+AUX_ZB, AUX_ZBD = 10, 11  # seat pan vertical displacement and velocity
+NAUX = 12
+
+# ------------------------------------------------------- recorded channels
+# acc: 0-4 measurement-point accelerations, 5-9 the same weighted (no axis factor)
+REC_ACC, REC_WACC = 0, 5
+REC_Q, REC_QD = 10, 15
+REC_ZF, REC_XF, REC_ZSEAT, REC_TRAVEL, REC_FA, REC_LOAD, REC_FXSEAT = 20, 21, 22, 23, 24, 25, 26
+REC_ZC, REC_THC, REC_ZUF, REC_ZUR = 27, 28, 29, 30
+NREC = 31
+
+# -------------------------------------------------------------- accumulators
+NCOMP = 5
+A_SUM2, A_SUM4, A_MAX = 0, 5, 10  # per component, weighted acceleration (no factor)
+A_N, A_TRAVEL_MAX, A_HITS, A_CONTACT, A_F2, A_POWER, A_FMAX, A_INCONTACT, A_ABSPOWER = (
+    15, 16, 17, 18, 19, 20, 21, 22, 23)
+NACC = 24
+
+STATUS_OK, STATUS_DIVERGED = 0, 1
+
+
+@njit(cache=True, fastmath=_FM)
+def spring_kinematics(q, p, geo, jac):
+    """Geometry and Jacobians of the four translational springs.
+
+    ``geo[i]`` is the spring's normal coordinate for zero base displacement
+    (delta_i = geo_i - s_i - E_i . base), ``jac[i, :]`` is d delta_i / d q.
+    Springs 0, 1 act vertically under the thigh at l1, l2 from the hip;
+    springs 2, 3 act normal to the backrest at l3, l4 along the trunk.
+    """
+    c1 = math.cos(q[2])
+    s1 = math.sin(q[2])
+    sb = math.sin(p[P_BETA])
+    cb = math.cos(p[P_BETA])
+    cd = math.cos(q[3] - p[P_BETA])
+    sd = math.sin(q[3] - p[P_BETA])
+    htth = 0.5 * p[P_TTH]
+    httr = 0.5 * p[P_TTR]
+    for i in range(2):
+        li = p[P_L1 + i]
+        geo[i] = q[1] - htth * c1 + li * s1
+        jac[i, 0] = 0.0
+        jac[i, 1] = 1.0
+        jac[i, 2] = htth * s1 + li * c1
+        jac[i, 3] = 0.0
+        jac[i, 4] = 0.0
+    for i in range(2, 4):
+        li = p[P_L1 + i]
+        geo[i] = q[0] * sb - q[1] * cb - li * sd - httr * cd
+        jac[i, 0] = sb
+        jac[i, 1] = -cb
+        jac[i, 2] = 0.0
+        jac[i, 3] = -li * cd + httr * sd
+        jac[i, 4] = 0.0
+
+
+@njit(cache=True, fastmath=_FM, inline="always")
+def _human_rhs(y, dy, xb, zb, xbd, zbd, p, linear):
+    """Human accelerations into ``dy[15:20]``; returns the occupant's force on the seat.
+
+    Returns ``(fx, fz)``: force of the occupant on the seat frame, fore-aft
+    (forward +) and vertical (up +), N; statically (0, -m g).
+    ``linear``: the Taylor expansion about the reference posture.
+    """
+    sb = p[P_SINB]
+    cb = p[P_COSB]
+    fx = 0.0
+    fz = 0.0
+    if linear:
+        for i in range(5):
+            a = 0.0
+            for j in range(5):
+                a -= p[P_AQ + 5 * i + j] * (y[5 + j] - p[P_Q0 + j]) + p[P_AV + 5 * i + j] * y[15 + j]
+            a -= p[P_AB + 2 * i] * xb + p[P_AB + 2 * i + 1] * zb
+            a -= p[P_ABD + 2 * i] * xbd + p[P_ABD + 2 * i + 1] * zbd
+            dy[15 + i] = a
+        for i in range(4):
+            d = 0.0
+            dd = 0.0
+            for j in range(5):
+                bij = p[P_B0 + 5 * i + j]
+                d += bij * (y[5 + j] - p[P_Q0 + j])
+                dd += bij * y[15 + j]
+            if i < 2:
+                d -= zb
+                dd -= zbd
+            else:
+                d -= xb * sb - zb * cb
+                dd -= xbd * sb - zbd * cb
+            f = p[P_F0 + i] + p[P_K1 + i] * d + p[P_C1 + i] * dd
+            if i < 2:
+                fz += f
+            else:
+                fx += f * sb
+                fz -= f * cb
+        return fx, fz
+
+    g = p[P_G]
+    xh = y[5]
+    zh = y[6]
+    xhd = y[15]
+    zhd = y[16]
+    w1 = y[17]
+    w2 = y[18]
+    w3 = y[19]
+    c1 = math.cos(y[7])
+    s1 = math.sin(y[7])
+    c2 = math.cos(y[8])
+    s2 = math.sin(y[8])
+    c3 = math.cos(y[9])
+    s3 = math.sin(y[9])
+    s32 = s3 * c2 - c3 * s2
+    c32 = c3 * c2 + s3 * s2
+    c12 = c1 * c2 + s1 * s2
+    c13 = c1 * c3 + s1 * s3
+    cd = c2 * cb + s2 * sb  # cos(theta2 - beta)
+    sd = s2 * cb - c2 * sb  # sin(theta2 - beta)
+    a1 = p[P_A1]
+    a2 = p[P_A2]
+    a3 = p[P_A3]
+    a23 = p[P_A23]
+    mt = p[P_MT]
+
+    # generalised forces: centripetal terms, gravity
+    rx = a1 * w1 * w1 * c1 + a2 * w2 * w2 * c2 + a3 * w3 * w3 * c3
+    rz = a1 * w1 * w1 * s1 + a2 * w2 * w2 * s2 + a3 * w3 * w3 * s3 - mt * g
+    r1 = -a1 * g * c1
+    r2 = a23 * w3 * w3 * s32 - a2 * g * c2
+    r3 = -a23 * w2 * w2 * s32 - a3 * g * c3
+
+    # thigh springs (vertical, under the thigh at l1, l2)
+    htth = 0.5 * p[P_TTH]
+    for i in range(2):
+        li = p[P_L1 + i]
+        j2 = htth * s1 + li * c1
+        d = zh - htth * c1 + li * s1 - zb - p[P_S1 + i]
+        dd = zhd + j2 * w1 - zbd
+        f = p[P_K1 + i] * d + p[P_C1 + i] * dd
+        rz -= f
+        r1 -= f * j2
+        fz += f
+    # backrest springs (normal to the backrest at l3, l4 along the trunk)
+    httr = 0.5 * p[P_TTR]
+    for i in range(2, 4):
+        li = p[P_L1 + i]
+        j3 = -li * cd + httr * sd
+        d = (xh - xb) * sb - (zh - zb) * cb - li * sd - httr * cd - p[P_S1 + i]
+        dd = (xhd - xbd) * sb - (zhd - zbd) * cb + j3 * w2
+        f = p[P_K1 + i] * d + p[P_C1 + i] * dd
+        rx -= f * sb
+        rz += f * cb
+        r2 -= f * j3
+        fx += f * sb
+        fz -= f * cb
+    tau1 = p[P_KT1] * (y[8] - y[7] - p[P_PHI1]) + p[P_CT1] * (w2 - w1)
+    tau2 = p[P_KT2] * (y[9] - y[8] - p[P_PHI2]) + p[P_CT2] * (w3 - w2)
+    r1 += tau1
+    r2 += tau2 - tau1
+    r3 -= tau2
+
+    # M = [[mt I, A], [A^T, D]], A[:, j] = a_j (-sin, cos): eliminate (x, z) first
+    inv_mt = p[P_INVMT]
+    s11 = p[P_S11]
+    s22 = p[P_S22]
+    s33 = p[P_S33]
+    s12 = -a1 * a2 * c12 * inv_mt
+    s13 = -a1 * a3 * c13 * inv_mt
+    s23 = a23 * c32 - a2 * a3 * c32 * inv_mt
+    b1 = r1 - a1 * (-s1 * rx + c1 * rz) * inv_mt
+    b2 = r2 - a2 * (-s2 * rx + c2 * rz) * inv_mt
+    b3 = r3 - a3 * (-s3 * rx + c3 * rz) * inv_mt
+    # symmetric 3x3 solve (LDL^T)
+    inv_s11 = p[P_INVS11]
+    l21 = s12 * inv_s11
+    l31 = s13 * inv_s11
+    inv_d2 = 1.0 / (s22 - l21 * s12)
+    u23 = s23 - l31 * s12
+    l32 = u23 * inv_d2
+    d3 = s33 - l31 * s13 - l32 * u23
+    e2 = b2 - l21 * b1
+    e3 = b3 - l31 * b1 - l32 * e2
+    t3 = e3 / d3
+    t2 = e2 * inv_d2 - l32 * t3
+    t1 = b1 * inv_s11 - l21 * t2 - l31 * t3
+    dy[17] = t1
+    dy[18] = t2
+    dy[19] = t3
+    dy[15] = (rx + a1 * s1 * t1 + a2 * s2 * t2 + a3 * s3 * t3) * inv_mt
+    dy[16] = (rz - a1 * c1 * t1 - a2 * c2 * t2 - a3 * c3 * t3) * inv_mt
+    return fx, fz
+
+
+@njit(cache=True)
+def human_accelerations(q, qd, xb, zb, xbd, zbd, p, linear, qdd, fseat):
+    """Human accelerations ``qdd`` (5,) and the occupant's force on the seat ``fseat`` (2,).
+
+    The same equations as the integrator's, for analysis and tests.
+    """
+    y = np.zeros(NY)
+    dy = np.zeros(NY)
+    y[5:10] = q
+    y[15:20] = qd
+    fx, fz = _human_rhs(y, dy, xb, zb, xbd, zbd, p, linear)
+    qdd[:] = dy[15:20]
+    fseat[0] = fx
+    fseat[1] = fz
+
+
+@njit(cache=True, fastmath=_FM, inline="always")
+def _road_height(road, row, x0, inv_dx, x):
+    u = (x - x0) * inv_dx
+    n = road.shape[1]
+    if u <= 0.0:
+        return road[row, 0]
+    if u >= n - 1:
+        return road[row, n - 1]
+    i = int(u)
+    w = u - i
+    return (1.0 - w) * road[row, i] + w * road[row, i + 1]
+
+
+@njit(cache=True, fastmath=_FM, inline="always")
+def rhs(t, hidx, y, dy, p, road, road_row, road_x0, road_inv_dx, floor, floor_row,
+        u_cmd, c_seat, seat_kind, human_kind, coupling, excitation, aux):
+    """Time derivative ``dy`` of the coupled state ``y`` at time ``t``.
+
+    ``hidx``: index of ``t`` on the half-step grid of the rig's floor arrays.
+    ``u_cmd``: actuator force command (N); ``c_seat``: seat damping (N s/m).
+    """
+    for i in range(10):
+        dy[i] = y[10 + i]
+    for i in range(10, 15):
+        dy[i] = 0.0
+    dy[20] = 0.0
+
+    # floor motion at the seat mounting point
+    if excitation == EXCITE_VEHICLE:
+        xi = p[P_XI]
+        hs = p[P_HS]
+        zf = y[0] + xi * y[1]
+        zfd = y[10] + xi * y[11]
+        xf = -hs * y[1]
+        xfd = -hs * y[11]
+    else:
+        zf = floor[floor_row, 0, hidx]
+        zfd = floor[floor_row, 1, hidx]
+        xf = floor[floor_row, 2, hidx]
+        xfd = floor[floor_row, 3, hidx]
+
+    # seat pan / backrest motion
+    travel = 0.0
+    trate = 0.0
+    fes = 0.0
+    fdev = 0.0
+    if seat_kind == SEAT_SUSPENDED:
+        zb = y[4]
+        zbd = y[14]
+        travel = zb - zf
+        trate = zbd - zfd
+        st = p[P_STROKE]
+        if travel > st:
+            fes = -p[P_KES] * (travel - st) - p[P_CES] * trate
+        elif travel < -st:
+            fes = -p[P_KES] * (travel + st) - p[P_CES] * trate
+        fdev = -p[P_KS] * travel - c_seat * trate + fes + y[20]
+        fmax = p[P_FMAX]
+        uc = u_cmd
+        if uc > fmax:
+            uc = fmax
+        elif uc < -fmax:
+            uc = -fmax
+        dy[20] = (uc - y[20]) / p[P_TAU]
+    else:
+        zb = zf
+        zbd = zfd
+
+    fx_seat, fz_seat = _human_rhs(y, dy, xf, zb, xfd, zbd, p, human_kind == HUMAN_LINEAR)
+    mh = p[P_M1] + p[P_M2] + p[P_M3]
+    fz_dev = fz_seat + mh * p[P_G]  # occupant load on the seat, deviation from static
+
+    if seat_kind == SEAT_SUSPENDED:
+        dy[14] = (fz_dev + fdev) / p[P_MS]
+        floor_fz = -fdev
+    else:
+        floor_fz = fz_dev
+    floor_fx = fx_seat
+
+    if excitation == EXCITE_VEHICLE:
+        a = p[P_A]
+        b = p[P_B]
+        xr = p[P_XSTART] + p[P_SPEED] * t
+        zrf = _road_height(road, road_row, road_x0, road_inv_dx, xr + a + b)
+        zrr = _road_height(road, road_row, road_x0, road_inv_dx, xr)
+        fsf = p[P_KSF] * (y[2] - y[0] - a * y[1]) + p[P_CSF] * (y[12] - y[10] - a * y[11])
+        fsr = p[P_KSR] * (y[3] - y[0] + b * y[1]) + p[P_CSR] * (y[13] - y[10] + b * y[11])
+        ftf = p[P_KTF] * (zrf - y[2])
+        if ftf < -p[P_FTF0]:
+            ftf = -p[P_FTF0]  # the tyre leaves the road
+        ftr = p[P_KTR] * (zrr - y[3])
+        if ftr < -p[P_FTR0]:
+            ftr = -p[P_FTR0]
+        fz_b = fsf + fsr
+        my_b = a * fsf - b * fsr
+        if coupling:
+            fz_b += floor_fz
+            my_b += p[P_XI] * floor_fz - p[P_HS] * floor_fx
+        dy[10] = fz_b / p[P_MB]
+        dy[11] = my_b / p[P_IB]
+        dy[12] = (ftf - fsf) / p[P_MUF]
+        dy[13] = (ftr - fsr) / p[P_MUR]
+
+    aux[AUX_ZF] = zf
+    aux[AUX_XF] = xf
+    aux[AUX_ZFD] = zfd
+    aux[AUX_XFD] = xfd
+    aux[AUX_FZ] = fz_seat
+    aux[AUX_FX] = fx_seat
+    aux[AUX_TRAVEL] = travel
+    aux[AUX_TRAVEL_RATE] = trate
+    aux[AUX_FES] = fes
+    aux[AUX_FA] = y[20]
+    aux[AUX_ZB] = zb
+    aux[AUX_ZBD] = zbd
+
+
+@njit(cache=True, fastmath=_FM)
+def measurement_accelerations(y, dy, p, linear, acc):
+    """Accelerations at the five ride-comfort measurement points.
+
+    0 hip vertical, 1 hip fore-aft (m/s^2), 2 trunk pitch (rad/s^2),
+    3 back fore-aft, 4 back vertical (m/s^2), the back point being on the
+    trunk's back surface ``P_LB`` along the trunk (between the backrest springs).
+    """
+    acc[0] = dy[16]
+    acc[1] = dy[15]
+    acc[2] = dy[18]
+    lb = p[P_LB]
+    ht = 0.5 * p[P_TTR]
+    th = p[P_Q0 + 3] if linear else y[8]
+    c2 = math.cos(th)
+    s2 = math.sin(th)
+    # r(theta2) = lb (c2, s2) - ht (s2, -c2)
+    ax = -lb * s2 - ht * c2
+    az = lb * c2 - ht * s2
+    acc[3] = dy[15] + ax * dy[18]
+    acc[4] = dy[16] + az * dy[18]
+    if not linear:
+        w2 = y[18] * y[18]
+        acc[3] += (-lb * c2 + ht * s2) * w2
+        acc[4] += (-lb * s2 - ht * c2) * w2
+
+
+@njit(cache=True, fastmath=_FM)
+def sos_step(sos, zi, x):
+    """One sample through a cascade of second-order sections (DF-II transposed).
+
+    ``sos`` (n, 6) as scipy's, ``zi`` (n, 2) state, updated in place.
+    """
+    for k in range(sos.shape[0]):
+        b0 = sos[k, 0]
+        yk = b0 * x + zi[k, 0]
+        zi[k, 0] = sos[k, 1] * x - sos[k, 4] * yk + zi[k, 1]
+        zi[k, 1] = sos[k, 2] * x - sos[k, 5] * yk
+        x = yk
+    return x
+
+
+@njit(cache=True, fastmath=_FM)
+def _output(n, step0, y, k1, p, linear, aux, acc, SOS, zi, ac, win0, win1, seat_kind, stroke,
+            REC, bi, rec_every, nrec):
+    """Weighting filters, accumulators and recording at output step n (time n dt)."""
+    measurement_accelerations(y, k1, p, linear, acc)
+    inwin = win0 <= n < win1
+    r = n - step0
+    dorec = nrec > 0 and r % rec_every == 0 and r // rec_every < nrec
+    for c in range(NCOMP):
+        aw = sos_step(SOS[c], zi[c], acc[c])
+        if inwin:
+            a2 = aw * aw
+            ac[A_SUM2 + c] += a2
+            ac[A_SUM4 + c] += a2 * a2
+            if abs(aw) > ac[A_MAX + c]:
+                ac[A_MAX + c] = abs(aw)
+        if dorec:
+            REC[bi, REC_WACC + c, r // rec_every] = aw
+    if inwin:
+        ac[A_N] += 1.0
+        tr = abs(aux[AUX_TRAVEL])
+        if tr > ac[A_TRAVEL_MAX]:
+            ac[A_TRAVEL_MAX] = tr
+        if seat_kind == SEAT_SUSPENDED and tr > stroke:
+            ac[A_CONTACT] += 1.0
+            if ac[A_INCONTACT] == 0.0:
+                ac[A_HITS] += 1.0
+            ac[A_INCONTACT] = 1.0
+        else:
+            ac[A_INCONTACT] = 0.0
+        fa = aux[AUX_FA]
+        ac[A_F2] += fa * fa
+        pw = fa * aux[AUX_TRAVEL_RATE]
+        ac[A_POWER] += pw
+        ac[A_ABSPOWER] += abs(pw)
+        if abs(fa) > ac[A_FMAX]:
+            ac[A_FMAX] = abs(fa)
+    if dorec:
+        j = r // rec_every
+        for c in range(NCOMP):
+            REC[bi, REC_ACC + c, j] = acc[c]
+            REC[bi, REC_Q + c, j] = y[5 + c]
+            REC[bi, REC_QD + c, j] = y[15 + c]
+        REC[bi, REC_ZF, j] = aux[AUX_ZF]
+        REC[bi, REC_XF, j] = aux[AUX_XF]
+        REC[bi, REC_ZSEAT, j] = aux[AUX_ZB]
+        REC[bi, REC_TRAVEL, j] = aux[AUX_TRAVEL]
+        REC[bi, REC_FA, j] = aux[AUX_FA]
+        REC[bi, REC_LOAD, j] = -aux[AUX_FZ]
+        REC[bi, REC_FXSEAT, j] = aux[AUX_FX]
+        REC[bi, REC_ZC, j] = y[0]
+        REC[bi, REC_THC, j] = y[1]
+        REC[bi, REC_ZUF, j] = y[2]
+        REC[bi, REC_ZUR, j] = y[3]
+
+
+@njit(cache=True, fastmath=_FM, parallel=True)
+def advance(Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, road_dx, floor, floor_idx,
+            U, CS, SOS, seat_kind, human_kind, coupling, excitation,
+            step0, nsteps, dt, substeps, win0, win1, REC, rec_every):
+    """Integrate every batch member ``nsteps`` output steps of ``dt`` from step ``step0``.
+
+    Each output step is ``substeps`` classic RK4 steps of ``dt / substeps``;
+    the rig's ``floor`` arrays are sampled every half RK4 step.
+
+    Y (B, NY) states, FZ (B, NCOMP, nsos, 2) weighting-filter states and
+    ACC (B, NACC) accumulators are updated in place. The output (filters,
+    accumulators, recording) at each step is taken at its start, t_n = n dt,
+    from the same derivative evaluation that starts the RK4 step.
+    Accumulators only count steps with win0 <= n < win1. A member whose state
+    turns non-finite gets STATUS = 1 and FAIL_T = its time and stops.
+    REC (B, NREC, m) receives every ``rec_every``-th step when m > 0.
+    """
+    B = Y.shape[0]
+    linear = human_kind == HUMAN_LINEAR
+    h = dt / substeps
+    hh = 0.5 * h
+    h6 = h / 6.0
+    inv_dx = 1.0 / road_dx
+    nrec = REC.shape[2]
+    for bi in prange(B):
+        if STATUS[bi] != STATUS_OK:
+            continue
+        p = P[bi]
+        y = Y[bi].copy()
+        kb = np.empty((4, NY))
+        yt = np.empty(NY)
+        aux = np.empty(NAUX)
+        acc = np.empty(NCOMP)
+        zi = FZ[bi]
+        ac = ACC[bi]
+        rrow = road_idx[bi]
+        frow = floor_idx[bi]
+        u = U[bi]
+        cs = CS[bi]
+        stroke = p[P_STROKE]
+        for n in range(step0, step0 + nsteps):
+            t = n * dt
+            ok = True
+            for s in range(substeps):
+                ts = t + s * h
+                hs = 2 * (n * substeps + s)
+                # classic RK4 stages through one call site of rhs
+                for st in range(4):
+                    if st == 0:
+                        for i in range(NY):
+                            yt[i] = y[i]
+                        tt = ts
+                        hi = hs
+                    elif st == 3:
+                        for i in range(NY):
+                            yt[i] = y[i] + h * kb[2, i]
+                        tt = ts + h
+                        hi = hs + 2
+                    else:
+                        for i in range(NY):
+                            yt[i] = y[i] + hh * kb[st - 1, i]
+                        tt = ts + hh
+                        hi = hs + 1
+                    rhs(tt, hi, yt, kb[st], p, road, rrow, road_x0, inv_dx, floor, frow, u, cs,
+                        seat_kind, human_kind, coupling, excitation, aux)
+                    if st == 0 and s == 0:
+                        _output(n, step0, y, kb[0], p, linear, aux, acc, SOS, zi, ac, win0, win1,
+                                seat_kind, stroke, REC, bi, rec_every, nrec)
+                nan_probe = 0.0
+                for i in range(NY):
+                    v = y[i] + h6 * (kb[0, i] + 2.0 * kb[1, i] + 2.0 * kb[2, i] + kb[3, i])
+                    y[i] = v
+                    nan_probe += v - v  # NaN if any v is NaN or infinite
+                if not math.isfinite(nan_probe):
+                    ok = False
+                    break
+            if not ok:
+                STATUS[bi] = STATUS_DIVERGED
+                FAIL_T[bi] = t + dt
+                break
+        for i in range(NY):
+            Y[bi, i] = y[i]

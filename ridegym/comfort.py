@@ -1,0 +1,283 @@
+"""BS 6841:1987 frequency weightings, ride values and comfort labels.
+
+Weightings are products of analogue second-order factors (BS 6841 / ISO 2631-1
+form; omega_i = 2 pi f_i, Q1 = Q2 = 1/sqrt(2)):
+
+* band limiting: high-pass ``1 / (1 + w1/(Q1 s) + (w1/s)^2)`` times
+  low-pass ``1 / (1 + s/(Q2 w2) + (s/w2)^2)``;
+* acceleration-velocity transition ``(1 + s/w3) / (1 + s/(Q4 w4) + (s/w4)^2)``;
+* upward step ``(1 + s/(Q5 w5) + (s/w5)^2) / (1 + s/(Q6 w6) + (s/w6)^2) (w5/w6)^2``;
+* gain K.
+
+The digital realisation is the bilinear transform of each factor, pre-warped
+at that factor's own corner frequency, as second-order sections (scipy's
+``sos`` layout). The same sections serve the offline :func:`weight`, the
+streaming :class:`StreamingWeighting` and the simulator's compiled loop.
+
+Ride values: the r.m.s. of each weighted acceleration times its axis
+multiplying factor; the overall ride value is their root-sum-of-squares
+(BS 6841) or, optionally, their sum (the seed paper's wording).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping, Sequence
+
+import numpy as np
+from scipy import signal
+
+from . import _dynamics as dyn
+
+_Q = 1.0 / math.sqrt(2.0)
+
+# f1, f2, f3, f4, Q4, f5, Q5, f6, Q6, K  (FACTS.md section 3; BS 6841 Table 3, ISO 2631-1 Table A.2)
+WEIGHTINGS: dict[str, tuple] = {
+    "Wb": (0.4, 100.0, 16.0, 16.0, 0.55, 2.5, 0.9, 4.0, 0.95, 1.024),
+    "Wc": (0.4, 100.0, 8.0, 8.0, 0.63, None, None, None, None, 1.0),
+    "Wd": (0.4, 100.0, 2.0, 2.0, 0.63, None, None, None, None, 1.0),
+    "We": (0.4, 100.0, 1.0, 1.0, 0.63, None, None, None, None, 1.0),
+    "Wk": (0.4, 100.0, 12.5, 12.5, 0.63, 2.37, 0.91, 3.35, 0.91, 1.0),
+}
+
+
+@dataclass(frozen=True)
+class Component:
+    """One ride-comfort component: where it is measured, its weighting and factor."""
+
+    name: str
+    weighting: str
+    factor: float  # axis multiplying factor (m/rad for rotations)
+    unit: str
+    where: str
+
+
+COMPONENTS: tuple[Component, ...] = (
+    Component("hip_vertical", "Wb", 1.0, "m/s^2", "hip joint, vertical (seat surface z)"),
+    Component("hip_fore_aft", "Wd", 1.0, "m/s^2", "hip joint, fore-aft (seat surface x)"),
+    Component("trunk_pitch", "We", 0.40, "rad/s^2", "trunk angular acceleration (seat ry)"),
+    Component("backrest_fore_aft", "Wc", 0.80, "m/s^2",
+              "back surface of the trunk midway between the backrest springs, fore-aft"),
+    Component("backrest_vertical", "Wd", 0.40, "m/s^2", "same point, vertical"),
+)
+COMPONENT_NAMES = tuple(c.name for c in COMPONENTS)
+
+COMFORT_SCALE: tuple[tuple[float, float, str], ...] = (
+    (0.0, 0.315, "not uncomfortable"),
+    (0.315, 0.63, "a little uncomfortable"),
+    (0.5, 1.0, "fairly uncomfortable"),
+    (0.8, 1.6, "uncomfortable"),
+    (1.25, 2.5, "very uncomfortable"),
+    (2.0, math.inf, "extremely uncomfortable"),
+)
+"""ISO 2631-1 Annex C / BS 6841 comfort scale (m/s^2); the bands overlap in the standard."""
+
+
+def _check_weighting(name: str) -> tuple:
+    try:
+        return WEIGHTINGS[name]
+    except KeyError:
+        raise ValueError(f"unknown weighting {name!r}; choose one of {', '.join(WEIGHTINGS)}") from None
+
+
+def analog_sections(weighting: str) -> list[tuple[np.ndarray, np.ndarray, float]]:
+    """Analogue factors of a weighting as (b, a, prewarp_rad_s) in powers of s, highest first."""
+    f1, f2, f3, f4, q4, f5, q5, f6, q6, K = _check_weighting(weighting)
+    w1, w2, w3, w4 = (2 * math.pi * f for f in (f1, f2, f3, f4))
+    secs = [
+        (np.array([1.0, 0.0, 0.0]), np.array([1.0, w1 / _Q, w1 * w1]), w1),  # high-pass
+        (np.array([0.0, 0.0, w2 * w2]), np.array([1.0, w2 / _Q, w2 * w2]), w2),  # low-pass
+        (np.array([0.0, w4 * w4 / w3, w4 * w4]), np.array([1.0, w4 / q4, w4 * w4]), w4),  # a-v
+    ]
+    if f5 is not None:
+        w5, w6 = 2 * math.pi * f5, 2 * math.pi * f6
+        # (1 + s/(Q5 w5) + s^2/w5^2) / (1 + s/(Q6 w6) + s^2/w6^2) * (w5/w6)^2
+        secs.append((np.array([1.0, w5 / q5, w5 * w5]), np.array([1.0, w6 / q6, w6 * w6]),
+                     math.sqrt(w5 * w6)))
+    b0, a0, w0 = secs[0]
+    secs[0] = (b0 * K, a0, w0)
+    return secs
+
+
+def frequency_response(weighting: str, f_hz) -> np.ndarray:
+    """Complex analogue response W(j 2 pi f) of a weighting (dimensionless; We in m/rad units)."""
+    f = np.asarray(f_hz, dtype=float)
+    s = 2j * math.pi * f
+    H = np.ones_like(s)
+    for b, a, _ in analog_sections(weighting):
+        H = H * np.polyval(b, s) / np.polyval(a, s)
+    return H
+
+
+def digital_sos(weighting: str, fs: float) -> np.ndarray:
+    """Second-order sections (n, 6) realising the weighting at sampling rate ``fs`` (Hz)."""
+    if not (math.isfinite(fs) and fs > 0):
+        raise ValueError(f"sampling rate fs={fs!r} must be a positive number of Hz")
+    if fs < 250.0:
+        raise ValueError(f"sampling rate fs={fs} Hz is too low for the 100 Hz band limit; use >= 250 Hz")
+    rows = []
+    for b, a, w0 in analog_sections(weighting):
+        # bilinear transform pre-warped at w0: s = w0 / tan(w0 / (2 fs)) (1 - z^-1) / (1 + z^-1)
+        c = w0 / math.tan(w0 / (2.0 * fs))
+        bz, az = signal.bilinear(b, a, fs=c / 2.0)
+        bz = np.concatenate([np.zeros(3 - len(bz)), bz]) if len(bz) < 3 else bz
+        rows.append(np.concatenate([bz / az[0], az / az[0]]))
+    return np.array(rows)
+
+
+def sos_bank(fs: float, weightings: Sequence[str] | None = None) -> np.ndarray:
+    """Sections of several weightings padded to one shape (n_weightings, n_sections, 6)."""
+    names = [c.weighting for c in COMPONENTS] if weightings is None else list(weightings)
+    banks = [digital_sos(w, fs) for w in names]
+    n = max(len(s) for s in banks)
+    out = np.zeros((len(banks), n, 6))
+    out[:, :, 0] = 1.0
+    out[:, :, 3] = 1.0
+    for i, s in enumerate(banks):
+        out[i, : len(s)] = s
+    return out
+
+
+def weight(sig, fs: float, weighting: str, axis: int = -1) -> np.ndarray:
+    """Frequency-weighted signal (causal filter from rest), same shape as ``sig``."""
+    return signal.sosfilt(digital_sos(weighting, fs), np.asarray(sig, dtype=float), axis=axis)
+
+
+class StreamingWeighting:
+    """Causal weighting filters with state, stepped one sample at a time for a batch.
+
+    ``StreamingWeighting(fs, n=N)`` filters the five :data:`COMPONENTS` of N
+    systems; ``step(acc)`` takes (N, 5) accelerations and returns the (N, 5)
+    weighted values (no axis factor). ``reset(mask)`` zeroes the state.
+    """
+
+    def __init__(self, fs: float, n: int = 1, weightings: Sequence[str] | None = None):
+        self.sos = sos_bank(fs, weightings)
+        self.state = np.zeros((n,) + self.sos.shape[:2] + (2,))
+
+    def reset(self, mask=None) -> None:
+        if mask is None:
+            self.state[:] = 0.0
+        else:
+            self.state[np.asarray(mask)] = 0.0
+
+    def step(self, x) -> np.ndarray:
+        x = np.asarray(x, dtype=float)
+        out = np.empty_like(x)
+        _stream_step(self.sos, self.state, x, out)
+        return out
+
+
+def _stream_step(sos, state, x, out):
+    n, c = x.shape
+    for i in range(n):
+        for j in range(c):
+            out[i, j] = dyn.sos_step(sos[j], state[i, j], x[i, j])
+
+
+# ---------------------------------------------------------------- ride values
+@dataclass(frozen=True)
+class RideValues:
+    """Ride-comfort summary; arrays carry the batch shape of the input.
+
+    overall: overall ride value (m/s^2); components: name -> component ride
+    value (r.m.s. weighted acceleration times axis factor, m/s^2);
+    vdv: name -> vibration dose value of the factored weighted acceleration
+    (m/s^1.75), with ``vdv_overall`` their fourth-power sum's fourth root;
+    crest: name -> crest factor (peak / r.m.s. of the weighted signal).
+    """
+
+    overall: np.ndarray
+    components: dict[str, np.ndarray]
+    vdv: dict[str, np.ndarray]
+    vdv_overall: np.ndarray
+    crest: dict[str, np.ndarray]
+    combine: str
+
+    def label(self) -> str | list[str]:
+        """Comfort label(s) of the overall value on the BS 6841 / ISO 2631-1 scale."""
+        return comfort_label(self.overall)
+
+
+def ride_from_moments(sum2, sum4, peak, n, fs: float, combine: str = "rss") -> RideValues:
+    """Ride values from running moments of the weighted accelerations.
+
+    ``sum2``, ``sum4``, ``peak``: (..., 5) sums of a_w^2 and a_w^4 and max |a_w|
+    per component (before axis factors) over ``n`` samples (...,) at ``fs``.
+    This is the single place where ride values are formed: the offline
+    :func:`ride_index`, the simulator and the environments all call it.
+    """
+    if combine not in ("rss", "sum"):
+        raise ValueError(f"combine={combine!r}: choose 'rss' (BS 6841) or 'sum' (seed paper)")
+    sum2 = np.asarray(sum2, float)
+    n = np.asarray(n, float)
+    if np.any(n <= 0):
+        raise ValueError("no samples in the analysis window")
+    factors = np.array([c.factor for c in COMPONENTS])
+    rms = np.sqrt(sum2 / n[..., None])
+    comp = rms * factors
+    overall = np.sqrt(np.sum(comp ** 2, axis=-1)) if combine == "rss" else np.sum(comp, axis=-1)
+    vdv = (np.asarray(sum4, float) / fs) ** 0.25 * factors
+    with np.errstate(invalid="ignore", divide="ignore"):
+        crest = np.where(rms > 0, np.asarray(peak, float) / rms, np.nan)
+    names = COMPONENT_NAMES
+    return RideValues(
+        overall=overall,
+        components={nm: comp[..., i] for i, nm in enumerate(names)},
+        vdv={nm: vdv[..., i] for i, nm in enumerate(names)},
+        vdv_overall=np.sum(vdv ** 4, axis=-1) ** 0.25,
+        crest={nm: crest[..., i] for i, nm in enumerate(names)},
+        combine=combine,
+    )
+
+
+def ride_index(accelerations, fs: float, window_s: tuple[float, float] | None = (5.0, 50.0),
+               combine: str = "rss", t0: float = 0.0) -> RideValues:
+    """BS 6841 ride values of measured or simulated accelerations.
+
+    ``accelerations``: a mapping component name -> (..., N) array, or an array
+    (..., 5, N) in :data:`COMPONENT_NAMES` order (m/s^2, rad/s^2 for the pitch);
+    sample k is at time ``t0 + k / fs``. The signals are weighted from rest over
+    the whole record and the r.m.s. is taken over ``window_s`` (None: all).
+    """
+    if isinstance(accelerations, Mapping):
+        missing = [n for n in COMPONENT_NAMES if n not in accelerations]
+        if missing:
+            raise ValueError(f"missing components {missing}; need all of {COMPONENT_NAMES}")
+        a = np.stack([np.asarray(accelerations[n], float) for n in COMPONENT_NAMES], axis=-2)
+    else:
+        a = np.asarray(accelerations, float)
+        if a.ndim < 2 or a.shape[-2] != len(COMPONENTS):
+            raise ValueError(f"accelerations must have shape (..., 5, N), got {a.shape}")
+    aw = np.stack([weight(a[..., i, :], fs, c.weighting) for i, c in enumerate(COMPONENTS)], axis=-2)
+    N = a.shape[-1]
+    t = t0 + np.arange(N) / fs
+    if window_s is None:
+        sel = np.ones(N, bool)
+    else:
+        t_a, t_b = window_s
+        if not t_a < t_b:
+            raise ValueError(f"analysis window {window_s} must have start < end")
+        sel = (t >= t_a - 1e-9 / fs) & (t < t_b - 1e-9 / fs)
+        if not sel.any():
+            raise ValueError(f"analysis window {window_s} s holds no sample of a record "
+                             f"spanning [{t[0]:.3f}, {t[-1]:.3f}] s")
+    w = aw[..., sel]
+    return ride_from_moments(np.sum(w ** 2, -1), np.sum(w ** 4, -1), np.max(np.abs(w), -1),
+                             np.full(w.shape[:-2], float(sel.sum())), fs, combine)
+
+
+def comfort_label(value):
+    """Label(s) of a ride value (m/s^2) on the BS 6841 / ISO 2631-1 comfort scale.
+
+    Where the standard's bands overlap both names are given, e.g.
+    ``"a little uncomfortable to fairly uncomfortable"`` for 0.55 m/s^2.
+    """
+    v = np.asarray(value, float)
+    if v.ndim:
+        return [comfort_label(x) for x in v.ravel()]
+    if not math.isfinite(float(v)) or v < 0:
+        return "undefined"
+    names = [name for lo, hi, name in COMFORT_SCALE if lo <= v < hi]
+    return " to ".join(names)

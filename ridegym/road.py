@@ -1,0 +1,167 @@
+"""Road profiles: ISO 8608 random roads, flat, bump, pothole, user profiles.
+
+ISO 8608 gives the one-sided displacement PSD ``Gd(n) = Gd(n0) (n / n0)^-2``
+with ``n0 = 0.1 cycle/m`` and class geometric means ``Gd(n0)`` below (m^3).
+In angular spatial frequency Omega = 2 pi n, ``Phi(Omega) = Gd(n) / (2 pi)``;
+at Omega0 = 1 rad/m that is the seed paper's Table 1 (1, 4, 16, 64, 256 e-6 m^3
+for A-E).
+
+Random roads are the seed's sum of sinusoids (Eq. 5) with uniform random
+phases, ``z(x) = sum_i A_i cos(Omega_i x + phi_i)``, ``A_i = sqrt(2 Phi(Omega_i)
+dOmega)`` so that the variance in each band equals the PSD's integral, over
+0.02 pi <= Omega <= 10 pi rad/m (0.01 to 5 cycle/m). The frequencies are the
+harmonics of the profile's (padded) length, which lets the sum be evaluated
+exactly on the grid by one inverse FFT instead of N sines per point.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+ROAD_CLASSES: dict[str, float] = {
+    "A": 16e-6, "B": 64e-6, "C": 256e-6, "D": 1024e-6,
+    "E": 4096e-6, "F": 16384e-6, "G": 65536e-6, "H": 262144e-6,
+}
+"""ISO 8608 class geometric means of Gd(n0), m^3 (n0 = 0.1 cycle/m)."""
+
+N0 = 0.1  # cycle/m
+OMEGA_MIN = 0.02 * math.pi  # rad/m, seed section 2.2
+OMEGA_MAX = 10.0 * math.pi
+
+
+@dataclass(frozen=True)
+class RoadProfile:
+    """A road height profile on a uniform grid: ``z[k]`` at ``x0 + k dx`` (m)."""
+
+    z: np.ndarray
+    dx: float
+    x0: float = 0.0
+    name: str = "profile"
+
+    def __post_init__(self) -> None:
+        z = np.asarray(self.z, dtype=float)
+        if z.ndim != 1 or z.size < 2:
+            raise ValueError(f"road profile needs a 1-D array of >= 2 heights, got shape {z.shape}")
+        if not np.all(np.isfinite(z)):
+            raise ValueError("road profile heights must be finite")
+        if not (math.isfinite(self.dx) and self.dx > 0):
+            raise ValueError(f"road grid step dx={self.dx!r} must be > 0 m")
+        object.__setattr__(self, "z", z)
+
+    @property
+    def x(self) -> np.ndarray:
+        return self.x0 + self.dx * np.arange(self.z.size)
+
+    @property
+    def length(self) -> float:
+        return self.dx * (self.z.size - 1)
+
+
+def class_psd(road_class: str, n) -> np.ndarray:
+    """ISO 8608 class line Gd(n) (m^3) at spatial frequencies ``n`` (cycle/m)."""
+    return _gd0(road_class) * (np.asarray(n, float) / N0) ** -2.0
+
+
+def _gd0(road_class: str) -> float:
+    key = str(road_class).upper()
+    if key not in ROAD_CLASSES:
+        raise ValueError(f"unknown ISO 8608 road class {road_class!r}; choose one of "
+                         f"{', '.join(ROAD_CLASSES)} (or 'flat')")
+    return ROAD_CLASSES[key]
+
+
+def iso8608(road_class: str, length_m: float, dx_m: float = 0.02, seed=None,
+            omega_min: float = OMEGA_MIN, omega_max: float = OMEGA_MAX) -> tuple[np.ndarray, np.ndarray]:
+    """A random ISO 8608 road of class A-H: ``(x, z)`` in metres.
+
+    ``seed``: int, None or a numpy Generator (the random phases). The band
+    [omega_min, omega_max] (rad/m) is the seed paper's by default; ``dx_m``
+    must resolve omega_max (dx < pi / omega_max).
+    """
+    gd0 = _gd0(road_class)
+    if not (math.isfinite(length_m) and length_m > 0):
+        raise ValueError(f"road length {length_m!r} must be > 0 m")
+    if not (math.isfinite(dx_m) and 0 < dx_m < math.pi / omega_max):
+        raise ValueError(f"dx_m={dx_m!r} must be in (0, {math.pi / omega_max:.4g}) m to resolve "
+                         f"omega_max={omega_max:.4g} rad/m")
+    if not 0 < omega_min < omega_max:
+        raise ValueError(f"need 0 < omega_min < omega_max, got {omega_min}, {omega_max}")
+    rng = np.random.default_rng(seed)
+    n_pts = int(math.ceil(length_m / dx_m)) + 1
+    # the synthesis period must exceed the road so that the sum does not repeat
+    nfft = 1 << int(math.ceil(math.log2(max(n_pts, 2.0 * math.pi / (omega_min * dx_m)))))
+    k = np.arange(nfft // 2 + 1)
+    omega = 2.0 * math.pi * k / (nfft * dx_m)
+    d_omega = 2.0 * math.pi / (nfft * dx_m)
+    band = (omega >= omega_min) & (omega <= omega_max)
+    phi = gd0 * (omega[band] / (2.0 * math.pi * N0)) ** -2.0 / (2.0 * math.pi)
+    amp = np.sqrt(2.0 * phi * d_omega)
+    spec = np.zeros(k.size, dtype=complex)
+    phases = rng.uniform(0.0, 2.0 * math.pi, size=int(band.sum()))
+    spec[band] = 0.5 * nfft * amp * np.exp(1j * phases)
+    z = np.fft.irfft(spec, n=nfft)[:n_pts]
+    x = dx_m * np.arange(n_pts)
+    return x, z
+
+
+def flat(length_m: float, dx_m: float = 0.05) -> RoadProfile:
+    """A perfectly flat road."""
+    return RoadProfile(np.zeros(int(math.ceil(length_m / dx_m)) + 1), dx_m, name="flat")
+
+
+def bump(height_m: float = 0.05, width_m: float = 0.5, position_m: float = 20.0,
+         length_m: float = 100.0, dx_m: float = 0.01) -> RoadProfile:
+    """A single raised-cosine bump (negative ``height_m``: a pothole) on a flat road."""
+    for name, v in (("width_m", width_m), ("length_m", length_m), ("dx_m", dx_m)):
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError(f"bump {name}={v!r} must be > 0")
+    if not 0 <= position_m <= length_m - width_m:
+        raise ValueError(f"bump position_m={position_m} must lie in [0, {length_m - width_m}] m")
+    x = dx_m * np.arange(int(math.ceil(length_m / dx_m)) + 1)
+    u = (x - position_m) / width_m
+    z = np.where((u >= 0) & (u <= 1), 0.5 * height_m * (1 - np.cos(2 * np.pi * u)), 0.0)
+    return RoadProfile(z, dx_m, name="bump" if height_m >= 0 else "pothole")
+
+
+def pothole(depth_m: float = 0.05, **kw) -> RoadProfile:
+    """A single raised-cosine pothole of ``depth_m`` (> 0)."""
+    return bump(-abs(depth_m), **kw)
+
+
+def from_arrays(x, z, dx_m: float | None = None, name: str = "user") -> RoadProfile:
+    """A user profile from increasing ``x`` (m) and heights ``z`` (m), resampled to a uniform grid."""
+    x = np.asarray(x, float)
+    z = np.asarray(z, float)
+    if x.shape != z.shape or x.ndim != 1 or x.size < 2:
+        raise ValueError(f"x and z must be 1-D arrays of equal length >= 2, got {x.shape}, {z.shape}")
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(z))):
+        raise ValueError("road x and z must be finite")
+    if np.any(np.diff(x) <= 0):
+        raise ValueError("road x must be strictly increasing")
+    dx = float(np.min(np.diff(x))) if dx_m is None else float(dx_m)
+    dx = min(dx, 0.05)
+    xs = x[0] + dx * np.arange(int(math.floor((x[-1] - x[0]) / dx)) + 1)
+    return RoadProfile(np.interp(xs, x, z), dx, x0=float(x[0]), name=name)
+
+
+def from_csv(path: str | os.PathLike, name: str | None = None) -> RoadProfile:
+    """A user profile from a CSV file of two columns, x and z in metres (a header line is allowed)."""
+    try:
+        data = np.genfromtxt(path, delimiter=",", comments="#")
+    except OSError as e:
+        raise ValueError(f"cannot read road CSV {path}: {e}") from None
+    if data.ndim == 2 and np.all(np.isnan(data[0])):
+        data = data[1:]
+    if data.ndim != 2 or data.shape[1] < 2:
+        raise ValueError(f"road CSV {path} must have two columns x,z (m)")
+    return from_arrays(data[:, 0], data[:, 1], name=name or os.path.basename(str(path)))
+
+
+def random_profile(road_class: str, length_m: float, seed=None, dx_m: float = 0.02) -> RoadProfile:
+    """:func:`iso8608` as a :class:`RoadProfile`."""
+    x, z = iso8608(road_class, length_m, dx_m, seed)
+    return RoadProfile(z, dx_m, name=f"ISO 8608 {str(road_class).upper()}")

@@ -1,0 +1,93 @@
+"""Seat models: rigid, passive suspension, active (force actuator) and semi-active.
+
+``rigid``: the cushion springs k1..k4 of the human act between the body and a
+seat fixed to the floor (the seed paper's case).
+
+Suspended seats (``passive``, ``active``, ``semiactive``): a seat frame of mass
+``mass`` guided vertically (a scissor mechanism: it follows the floor fore-aft)
+on a spring ``stiffness`` and a damper ``damping`` between floor and frame. The
+spring carries the static load of frame and occupant at mid-stroke (a
+levelling air spring, or a preloaded coil), so travel is measured from
+mid-stroke. Beyond +-``stroke`` elastomer end-stops of stiffness ``endstop_k``
+and damping ``endstop_c`` engage. The backrest is part of the frame.
+
+``active``: a force actuator between floor and frame, up positive, with a
+first-order lag ``actuator_tau`` and saturation at +-``force_max``.
+``semiactive``: the damping is commanded within [``c_min``, ``c_max``]; such a
+device can only dissipate.
+
+Defaults and their sources:
+
+================  ==========  ==================================================
+parameter         default     source
+================  ==========  ==================================================
+mass              15 kg       assumed: upper frame, cushion and backrest
+stiffness         10.4 kN/m   assumed: 2.0 Hz isolation frequency with the
+                              nominal occupant (66 kg), typical of suspension
+                              seats (1.5-2.5 Hz)
+damping           500 N s/m   assumed: damping ratio about 0.3
+stroke            0.040 m     +-40 mm, passenger-car active seat requirements
+                              (MDPI Machines 14(3):288, 2026; FACTS.md s. 4)
+endstop_k         100 kN/m    assumed elastomer bump stop
+endstop_c         1000 N s/m  assumed
+force_max         1500 N      RL seat/suspension studies use 1.2-3 kN (FACTS s. 4)
+actuator_tau      0.008 s     first-order actuator lag of about 8 ms (FACTS s. 4)
+c_min, c_max      100, 3000   assumed range of a controllable seat damper, N s/m
+================  ==========  ==================================================
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from . import _dynamics as dyn
+
+SEAT_KINDS = ("rigid", "passive", "active", "semiactive")
+
+
+@dataclass(frozen=True)
+class SeatParams:
+    """Suspended-seat parameters, SI units (see the module table for sources)."""
+
+    mass: float = 15.0
+    stiffness: float = 10.4e3
+    damping: float = 500.0
+    stroke: float = 0.040
+    endstop_k: float = 100e3
+    endstop_c: float = 1000.0
+    force_max: float = 1500.0
+    actuator_tau: float = 0.008
+    c_min: float = 100.0
+    c_max: float = 3000.0
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if not math.isfinite(v) or v < 0:
+                raise ValueError(f"seat parameter {f.name}={v!r} must be finite and >= 0")
+        for name in ("mass", "stroke", "actuator_tau"):
+            if getattr(self, name) <= 0:
+                raise ValueError(f"seat parameter {name}={getattr(self, name)!r} must be > 0")
+        if self.c_min > self.c_max:
+            raise ValueError(f"seat c_min={self.c_min} must not exceed c_max={self.c_max}")
+
+
+def pack(seat: SeatParams, p: np.ndarray) -> None:
+    """Write the seat's part of the compiled parameter vector ``p`` in place."""
+    p[dyn.P_MS] = seat.mass
+    p[dyn.P_KS] = seat.stiffness
+    p[dyn.P_CS] = seat.damping
+    p[dyn.P_STROKE] = seat.stroke
+    p[dyn.P_KES] = seat.endstop_k
+    p[dyn.P_CES] = seat.endstop_c
+    p[dyn.P_FMAX] = seat.force_max
+    p[dyn.P_TAU] = seat.actuator_tau
+
+
+def check_kind(kind: str) -> str:
+    if kind not in SEAT_KINDS:
+        raise ValueError(f"unknown seat {kind!r}; choose one of {', '.join(SEAT_KINDS)}")
+    return kind

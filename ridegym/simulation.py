@@ -1,0 +1,515 @@
+"""Batched simulation of the coupled vehicle-seat-occupant model.
+
+:func:`simulate` is the one-call API; :class:`Simulator` is the stateful,
+steppable batch underneath it, which the Gymnasium environments drive one
+control step at a time. Both integrate with classic RK4 at a fixed step
+(1 ms by default) and weight the five comfort components with streaming
+filters while integrating, so a large batch holds no time histories unless
+``record=True``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields, replace
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from . import _dynamics as dyn
+from . import comfort, human as human_mod, road as road_mod, seat as seat_mod, vehicle as vehicle_mod
+from .human import HumanParams
+from .rig import FloorMotion
+from .road import RoadProfile
+from .seat import SeatParams
+from .vehicle import VehicleParams
+
+HUMAN_MODELS = ("nonlinear", "linear")
+COUPLINGS = ("full", "partial")
+LEAD_IN_M = 10.0  # random roads fade in over this distance after the front wheel
+RK4_STABLE_HL = 2.5  # |lambda| h kept below this (RK4's real-axis limit is 2.785)
+
+_HUMAN_FIELDS = {f.name for f in fields(HumanParams)}
+_SEAT_FIELDS = {f.name for f in fields(SeatParams)}
+_VEHICLE_FIELDS = {f.name for f in fields(VehicleParams)}
+
+
+def parameter_names() -> list[str]:
+    """Names accepted in ``params``: human fields bare (``k1``), ``seat.<field>``, ``vehicle.<field>``."""
+    return (sorted(_HUMAN_FIELDS) + [f"seat.{n}" for n in sorted(_SEAT_FIELDS)]
+            + [f"vehicle.{n}" for n in sorted(_VEHICLE_FIELDS)])
+
+
+def _split_params(params: Mapping[str, Any] | None) -> tuple[dict, dict, dict, int]:
+    """Validate ``params`` and split it by owner; return the batch size it implies."""
+    hum, seat, veh = {}, {}, {}
+    sizes = {}
+    for name, value in (params or {}).items():
+        arr = np.asarray(value, dtype=float)
+        if arr.ndim > 1:
+            raise ValueError(f"parameter {name} must be a scalar or a 1-D array, got shape {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"parameter {name}={value!r} must be finite")
+        if arr.ndim == 1:
+            sizes[name] = arr.size
+        key = name[6:] if name.startswith("human.") else name
+        if key in _HUMAN_FIELDS:
+            hum[key] = arr
+        elif key.startswith("seat.") and key[5:] in _SEAT_FIELDS:
+            seat[key[5:]] = arr
+        elif key.startswith("vehicle.") and key[8:] in _VEHICLE_FIELDS:
+            veh[key[8:]] = arr
+        else:
+            raise ValueError(f"unknown parameter {name!r}; valid names: {', '.join(parameter_names())}")
+    distinct = set(sizes.values())
+    if len(distinct) > 1:
+        raise ValueError("parameter arrays must share one batch length, got "
+                         + ", ".join(f"{k}: {v}" for k, v in sizes.items()))
+    return hum, seat, veh, (distinct.pop() if distinct else 0)
+
+
+def _member(values: dict, b: int) -> dict:
+    return {k: float(v if v.ndim == 0 else v[b]) for k, v in values.items()}
+
+
+@dataclass
+class Roads:
+    """Road profiles stacked on one grid for the compiled loop."""
+
+    z: np.ndarray  # (R, Nx)
+    x0: float
+    dx: float
+    index: np.ndarray  # (B,) row of each member
+    names: list[str]
+
+
+def _build_roads(road, seed, B: int, length_needed: float, wheelbase: float) -> Roads:
+    """Resolve ``road``/``seed`` into R profiles on a common grid and a member -> row map."""
+    seeds = np.atleast_1d(np.asarray(seed if seed is not None else 0))
+    items = list(road) if isinstance(road, (list, tuple)) else [road]
+    if len(items) > 1 and len(seeds) > 1 and len(items) != len(seeds):
+        raise ValueError(f"{len(items)} roads and {len(seeds)} seeds: give one, or equal numbers")
+    n_roads = max(len(items), len(seeds))
+    if n_roads > 1 and B > 1 and n_roads != B:
+        raise ValueError(f"{n_roads} roads for a batch of {B}: give one road or one per member")
+    profiles: list[RoadProfile] = []
+    cache: dict = {}
+    for r in range(n_roads):
+        item = items[r if len(items) > 1 else 0]
+        s = seeds[r if len(seeds) > 1 else 0]
+        if isinstance(item, RoadProfile):
+            prof = item
+        elif isinstance(item, str) and item.lower() == "flat":
+            prof = road_mod.flat(length_needed, 0.02)
+        elif isinstance(item, str):
+            key = (item.upper(), int(s))
+            if key not in cache:
+                prof = road_mod.random_profile(item, length_needed, seed=int(s))
+                # fade in after the front wheel so the run starts from static equilibrium
+                x = prof.x
+                u = np.clip((x - wheelbase - 1.0) / LEAD_IN_M, 0.0, 1.0)
+                cache[key] = RoadProfile(prof.z * 0.5 * (1 - np.cos(np.pi * u)), prof.dx,
+                                         name=f"ISO 8608 {key[0]} seed {key[1]}")
+            prof = cache[key]
+        else:
+            raise ValueError(f"road={item!r}: give an ISO 8608 class A-H, 'flat', or a RoadProfile")
+        profiles.append(prof)
+    dx = min(p.dx for p in profiles)
+    x0 = min(p.x0 for p in profiles)
+    x_end = max(p.x0 + p.length for p in profiles)
+    if len({(p.dx, p.x0, p.z.size) for p in profiles}) == 1:
+        z = np.stack([p.z for p in profiles])
+    else:
+        grid = x0 + dx * np.arange(int(math.floor((x_end - x0) / dx)) + 1)
+        z = np.stack([np.interp(grid, p.x, p.z) for p in profiles])
+    index = np.zeros(B, dtype=np.int64) if n_roads == 1 else np.arange(B, dtype=np.int64)
+    return Roads(z=z, x0=x0, dx=dx, index=index, names=[p.name for p in profiles])
+
+
+def _fastest_rate(h: HumanParams, s: SeatParams, seat: str) -> float:
+    """Largest |eigenvalue| (1/s) that the fixed-step integrator must keep stable.
+
+    The human's linearised spectrum holds a stiff, overdamped head-neck mode
+    (about -2.8e3 1/s for the nominal human: classic RK4 at exactly 1 ms sits on
+    its stability limit), so the step is subdivided until |lambda| h <= 2.5.
+    A suspended seat adds its frame's rates (springs, end-stops, dampers, lag).
+    """
+    lin = human_mod.linearise(h)
+    A = np.block([[np.zeros((5, 5)), np.eye(5)],
+                  [-np.linalg.solve(lin.M, lin.K), -np.linalg.solve(lin.M, lin.C)]])
+    lam = float(np.max(np.abs(np.linalg.eigvals(A))))
+    if seat != "rigid":
+        k = s.stiffness + s.endstop_k + h.k1 + h.k2
+        c = max(s.damping, s.c_max) + s.endstop_c + h.c1 + h.c2
+        lam = max(lam, math.sqrt(k / s.mass), c / s.mass, 1.0 / s.actuator_tau)
+    return lam
+
+
+class Simulator:
+    """A batch of B coupled models that can be stepped, reset and read.
+
+    Build it with :meth:`Simulator.build` (the same arguments as
+    :func:`simulate`); ``step(n, force=..., damping=...)`` integrates n steps of
+    ``dt`` with a held actuator force command (N, (B,)) and seat damping
+    (N s/m, (B,), semi-active seats); ``ride()`` forms the ride values of what
+    the accumulators hold.
+    """
+
+    def __init__(self, P: np.ndarray, seat_kind: str, human_kind: str, coupling: str,
+                 roads: Roads | None, floor: np.ndarray | None, dt: float, win: tuple[int, int],
+                 human_params: list[HumanParams], seat_params: list[SeatParams],
+                 vehicle_params: list[VehicleParams], speed: np.ndarray, combine: str = "rss",
+                 substeps: int = 1):
+        self.P = P
+        self.B = P.shape[0]
+        self.seat = seat_kind
+        self.human = human_kind
+        self.coupling = coupling
+        self.dt = dt
+        self.substeps = int(substeps)
+        self.fs = 1.0 / dt
+        self.win = win
+        self.combine = combine
+        self.roads = roads
+        self.human_params = human_params
+        self.seat_params = seat_params
+        self.vehicle_params = vehicle_params
+        self.speed = speed
+        self.sos = comfort.sos_bank(self.fs)
+        self._road = roads.z if roads is not None else np.zeros((1, 2))
+        self._road_idx = roads.index if roads is not None else np.zeros(self.B, np.int64)
+        self._floor = floor if floor is not None else np.zeros((1, 4, 1))
+        self._floor_idx = np.zeros(self.B, np.int64)
+        self._seat_flag = dyn.SEAT_RIGID if seat_kind == "rigid" else dyn.SEAT_SUSPENDED
+        self._human_flag = dyn.HUMAN_LINEAR if human_kind == "linear" else dyn.HUMAN_NONLINEAR
+        self._excite = dyn.EXCITE_RIG if floor is not None else dyn.EXCITE_VEHICLE
+        self.c_min = np.array([s.c_min for s in seat_params])
+        self.c_max = np.array([s.c_max for s in seat_params])
+        self.c_nominal = np.array([s.damping for s in seat_params])
+        self.Y = np.zeros((self.B, dyn.NY))
+        self.FZ = np.zeros((self.B, dyn.NCOMP, self.sos.shape[1], 2))
+        self.ACC = np.zeros((self.B, dyn.NACC))
+        self.status = np.zeros(self.B, np.int64)
+        self.fail_t = np.full(self.B, np.nan)
+        self.n = 0
+        self.reset()
+
+    # ------------------------------------------------------------ building
+    @classmethod
+    def build(cls, road="C", speed_kmh=60.0, duration_s=50.0, seat="rigid", human="nonlinear",
+              coupling="full", seed=0, params=None, *, dt_s=1e-3, window_s=(5.0, 50.0),
+              combine="rss", rig: FloorMotion | None = None, human_params: HumanParams | None = None,
+              seat_params: SeatParams | None = None, vehicle_params: VehicleParams | None = None,
+              batch_size: int | None = None) -> "Simulator":
+        seat_mod.check_kind(seat)
+        if human not in HUMAN_MODELS:
+            raise ValueError(f"unknown human model {human!r}; choose one of {', '.join(HUMAN_MODELS)}")
+        if coupling not in COUPLINGS:
+            raise ValueError(f"unknown coupling {coupling!r}; choose one of {', '.join(COUPLINGS)}")
+        if not (isinstance(dt_s, (int, float)) and math.isfinite(dt_s) and 0 < dt_s <= 2e-3):
+            raise ValueError(f"dt_s={dt_s!r} must be in (0, 0.002] s (the weightings need fs >= 500 Hz)")
+        if not (isinstance(duration_s, (int, float)) and math.isfinite(duration_s) and duration_s > 0):
+            raise ValueError(f"duration_s={duration_s!r} must be a positive number of seconds")
+        if window_s is None:
+            window_s = (0.0, float(duration_s))
+        w0, w1 = (float(v) for v in window_s)
+        if not (0 <= w0 < w1):
+            raise ValueError(f"analysis window {window_s} must satisfy 0 <= start < end (s)")
+        if duration_s < w1 - 1e-12:
+            raise ValueError(f"duration_s={duration_s} is shorter than the analysis window "
+                             f"{w0:g}-{w1:g} s; lengthen it or pass window_s=(start, end)")
+        hum, sea, veh, B = _split_params(params)
+        speeds = np.atleast_1d(np.asarray(speed_kmh, float))
+        if speeds.ndim != 1 or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0):
+            raise ValueError(f"speed_kmh={speed_kmh!r} must be > 0 km/h")
+        if speeds.size > 1:
+            if B and speeds.size != B:
+                raise ValueError(f"speed_kmh has {speeds.size} values for a batch of {B}")
+            B = speeds.size
+        nseeds = np.atleast_1d(np.asarray(seed if seed is not None else 0)).size
+        nroads = len(road) if isinstance(road, (list, tuple)) else 1
+        n_in = max(nseeds, nroads)
+        if n_in > 1:
+            if B and n_in != B:
+                raise ValueError(f"{n_in} roads/seeds for a batch of {B}")
+            B = n_in
+        if batch_size is not None:
+            if B and B != batch_size:
+                raise ValueError(f"batch_size={batch_size} but the inputs imply {B}")
+            B = batch_size
+        B = max(B, 1)
+        h0 = human_params or HumanParams()
+        s0 = seat_params or SeatParams()
+        v0 = vehicle_params or VehicleParams()
+        hps, sps, vps = [], [], []
+        P = np.zeros((B, dyn.NP))
+        speed = np.broadcast_to(speeds / 3.6, (B,)).astype(float).copy()
+        cache: dict = {}
+        lam_max = 0.0
+        for b in range(B):
+            hv, sv, vv = _member(hum, b), _member(sea, b), _member(veh, b)
+            try:
+                hp = replace(h0, **hv) if hv else h0
+                sp = replace(s0, **sv) if sv else s0
+                vp = replace(v0, **vv) if vv else v0
+            except ValueError as e:
+                raise ValueError(f"batch member {b}: {e}") from None
+            key = (hp, sp, vp)
+            if key not in cache:
+                lam_max = max(lam_max, _fastest_rate(hp, sp, seat))
+                p = human_mod.pack(hp)
+                seat_mod.pack(sp, p)
+                carried = 0.0
+                if coupling == "full":
+                    carried = hp.mass + (sp.mass if seat != "rigid" else 0.0)
+                vehicle_mod.pack(vp, p, carried, hp.gravity)
+                cache[key] = p
+            P[b] = cache[key]
+            hps.append(hp)
+            sps.append(sp)
+            vps.append(vp)
+        P[:, dyn.P_SPEED] = speed
+        nsteps = int(round(duration_s / dt_s))
+        substeps = max(1, int(math.ceil(lam_max * dt_s / RK4_STABLE_HL)))
+        floor = None
+        roads = None
+        if rig is not None:
+            if not isinstance(rig, FloorMotion):
+                raise ValueError(f"rig={rig!r} must be a ridegym.rig.FloorMotion")
+            th = 0.5 * dt_s / substeps * np.arange(2 * nsteps * substeps + 1)
+            floor = np.stack([np.asarray(v, float) for v in rig.evaluate(th)])[None]
+            if not np.all(np.isfinite(floor)):
+                raise ValueError("rig floor motion is not finite")
+        else:
+            wheelbase = max(v.wheelbase for v in vps)
+            length = float(np.max(speed)) * duration_s + wheelbase + 5.0
+            roads = _build_roads(road, seed, B, length, wheelbase)
+            P[:, dyn.P_XSTART] = roads.x0
+        win = (int(math.ceil(w0 / dt_s - 1e-9)), int(math.ceil(w1 / dt_s - 1e-9)))
+        sim = cls(P, seat, human, coupling, roads, floor, dt_s, win, hps, sps, vps, speed, combine,
+                  substeps)
+        sim.n_total = nsteps
+        return sim
+
+    # ------------------------------------------------------------- running
+    def reset(self, mask=None) -> None:
+        """Put members (all, or a boolean/index ``mask``) back at static equilibrium, t = 0."""
+        idx = np.arange(self.B) if mask is None else np.arange(self.B)[np.asarray(mask)]
+        self.Y[idx] = 0.0
+        self.Y[idx, 5:10] = self.P[idx, dyn.P_Q0:dyn.P_Q0 + 5]
+        self.FZ[idx] = 0.0
+        self.ACC[idx] = 0.0
+        self.status[idx] = dyn.STATUS_OK
+        self.fail_t[idx] = np.nan
+        if mask is None:
+            self.n = 0
+
+    def step(self, nsteps: int, force=None, damping=None, record: np.ndarray | None = None,
+             rec_every: int = 1) -> None:
+        """Integrate ``nsteps`` steps with held commands; ``record`` (B, NREC, m) receives samples."""
+        u = np.zeros(self.B) if force is None else np.broadcast_to(np.asarray(force, float), (self.B,))
+        if damping is None:
+            cs = self.c_nominal
+        else:
+            cs = np.clip(np.broadcast_to(np.asarray(damping, float), (self.B,)), self.c_min, self.c_max)
+        rec = record if record is not None else np.zeros((self.B, dyn.NREC, 0))
+        dyn.advance(self.Y, self.FZ, self.ACC, self.status, self.fail_t, self.P, self._road,
+                    self._road_idx, float(self.roads.x0 if self.roads else 0.0),
+                    float(self.roads.dx if self.roads else 1.0), self._floor, self._floor_idx,
+                    np.ascontiguousarray(u), np.ascontiguousarray(cs), self.sos,
+                    self._seat_flag, self._human_flag, int(self.coupling == "full"), self._excite,
+                    self.n, int(nsteps), self.dt, self.substeps, self.win[0], self.win[1], rec, int(rec_every))
+        self.n += int(nsteps)
+
+    @property
+    def diverged(self) -> np.ndarray:
+        return self.status != dyn.STATUS_OK
+
+    def ride(self) -> comfort.RideValues:
+        """Ride values of the accumulated analysis window (NaN for diverged members)."""
+        A = self.ACC
+        n = np.maximum(A[:, dyn.A_N], 1.0)
+        rv = comfort.ride_from_moments(A[:, dyn.A_SUM2:dyn.A_SUM2 + 5], A[:, dyn.A_SUM4:dyn.A_SUM4 + 5],
+                                       A[:, dyn.A_MAX:dyn.A_MAX + 5], n, self.fs, self.combine)
+        bad = self.diverged | (A[:, dyn.A_N] == 0)
+        if bad.any():
+            for d in (rv.components, rv.vdv, rv.crest):
+                for k in d:
+                    d[k] = np.where(bad, np.nan, d[k])
+            rv = replace(rv, overall=np.where(bad, np.nan, rv.overall),
+                         vdv_overall=np.where(bad, np.nan, rv.vdv_overall))
+        return rv
+
+
+@dataclass
+class SimResult:
+    """Result of :func:`simulate`; every array keeps the batch axis B first.
+
+    ride_index (B,): overall ride value, m/s^2 (BS 6841, ``combine``);
+    components: name -> (B,) component ride values, m/s^2;
+    comfort: label per member; vdv, vdv_overall, crest: see
+    :class:`ridegym.comfort.RideValues`; max_travel_m, end_stop_hits,
+    end_stop_time_s, force_rms_n, force_max_n, power_mean_w: seat statistics
+    over the analysis window; diverged (B,) and messages for failed members.
+    With ``record``: t (N,) and channels (B, ..., N): accelerations and
+    weighted (5 components, SI), q and qd (human coordinates and rates),
+    floor_z, floor_x, seat_z, travel, actuator_force, seat_load (occupant's
+    downward force on the seat, N), body_z, body_pitch, wheel_front_z, wheel_rear_z.
+    """
+
+    ride: comfort.RideValues
+    max_travel_m: np.ndarray
+    end_stop_hits: np.ndarray
+    end_stop_time_s: np.ndarray
+    force_rms_n: np.ndarray
+    force_max_n: np.ndarray
+    power_mean_w: np.ndarray
+    diverged: np.ndarray
+    messages: list[str]
+    config: dict
+    t: np.ndarray | None = None
+    channels: dict[str, np.ndarray] = field(default_factory=dict)
+
+    @property
+    def ride_index(self) -> np.ndarray:
+        return self.ride.overall
+
+    @property
+    def components(self) -> dict[str, np.ndarray]:
+        return self.ride.components
+
+    @property
+    def comfort(self) -> list[str]:
+        return comfort.comfort_label(self.ride.overall)
+
+    @property
+    def batch_size(self) -> int:
+        return int(self.ride.overall.shape[0])
+
+    def __getattr__(self, name):  # recorded channels as attributes
+        ch = self.__dict__.get("channels", {})
+        if name in ch:
+            return ch[name]
+        raise AttributeError(f"SimResult has no attribute {name!r}"
+                             + (" (pass record=True to keep time histories)" if name in _CHANNELS else ""))
+
+    def summary(self) -> dict:
+        """JSON-ready summary; scalars for a batch of one, lists otherwise."""
+        def val(a):
+            a = np.asarray(a, float)
+            out = [None if not math.isfinite(x) else float(x) for x in a]
+            return out[0] if self.batch_size == 1 else out
+
+        labels = self.comfort
+        return {
+            "ride_index": val(self.ride_index),
+            "components": {k: val(v) for k, v in self.components.items()},
+            "comfort": labels[0] if self.batch_size == 1 else labels,
+            "vdv": {k: val(v) for k, v in self.ride.vdv.items()},
+            "vdv_overall": val(self.ride.vdv_overall),
+            "crest_factor": {k: val(v) for k, v in self.ride.crest.items()},
+            "max_travel_m": val(self.max_travel_m),
+            "end_stop_hits": val(self.end_stop_hits),
+            "force_rms_n": val(self.force_rms_n),
+            "diverged": [bool(d) for d in self.diverged] if self.batch_size > 1 else bool(self.diverged[0]),
+            "messages": self.messages,
+            "units": {"ride_index": "m/s^2", "vdv": "m/s^1.75", "travel": "m", "force": "N"},
+            **self.config,
+        }
+
+
+_CHANNELS = {
+    "accelerations": (dyn.REC_ACC, 5), "weighted": (dyn.REC_WACC, 5), "q": (dyn.REC_Q, 5),
+    "qd": (dyn.REC_QD, 5), "floor_z": (dyn.REC_ZF, 1), "floor_x": (dyn.REC_XF, 1),
+    "seat_z": (dyn.REC_ZSEAT, 1), "travel": (dyn.REC_TRAVEL, 1),
+    "actuator_force": (dyn.REC_FA, 1), "seat_load": (dyn.REC_LOAD, 1),
+    "seat_fx": (dyn.REC_FXSEAT, 1), "body_z": (dyn.REC_ZC, 1), "body_pitch": (dyn.REC_THC, 1),
+    "wheel_front_z": (dyn.REC_ZUF, 1), "wheel_rear_z": (dyn.REC_ZUR, 1),
+}
+
+RECORD_LIMIT_BYTES = 2 * 1024 ** 3
+
+
+def simulate(road: str | RoadProfile | Sequence = "C", speed_kmh=60.0, duration_s: float = 50.0,
+             seat: str = "rigid", human: str = "nonlinear", coupling: str = "full", seed=0,
+             params: Mapping[str, Any] | None = None, *, dt_s: float = 1e-3,
+             window_s: tuple[float, float] | None = (5.0, 50.0), combine: str = "rss",
+             record: bool | None = None, record_every: int = 1, rig: FloorMotion | None = None,
+             human_params: HumanParams | None = None, seat_params: SeatParams | None = None,
+             vehicle_params: VehicleParams | None = None, seat_damping=None,
+             actuator_force=None) -> SimResult:
+    """Simulate the coupled vehicle-seat-occupant model and return its ride comfort.
+
+    Parameters
+    ----------
+    road : ISO 8608 class ``"A"``..``"H"``, ``"flat"``, a :class:`~ridegym.road.RoadProfile`,
+        or a list of these (one per batch member).
+    speed_kmh : constant forward speed, km/h (scalar or (B,)).
+    duration_s : simulated time, s (>= the end of ``window_s``).
+    seat : ``"rigid"``, ``"passive"``, ``"active"`` or ``"semiactive"``.
+    human : ``"nonlinear"`` or ``"linear"`` (Taylor expansion about the posture).
+    coupling : ``"full"`` (occupant forces act back on the body) or ``"partial"``.
+    seed : road seed (int), or a sequence of B seeds for B roads.
+    params : parameter name -> value or (B,) array; human fields bare (``k1``, ``kT1``,
+        SI units), seat and vehicle fields as ``"seat.damping"``, ``"vehicle.body_mass"``.
+    dt_s : RK4 step and output interval, s (default 1 ms = 1 kHz).
+    window_s : analysis window (start, end), s; None: the whole run.
+    combine : ``"rss"`` (BS 6841) or ``"sum"`` (seed paper) for the overall value.
+    record : keep time histories (default: only for a batch of one).
+    rig : a :class:`~ridegym.rig.FloorMotion`: drive the seat directly, no vehicle.
+    seat_damping : semi-active damping command (N s/m), held; actuator_force : active
+        seat force command (N), held.
+
+    Returns
+    -------
+    SimResult, with ``ride_index`` of shape (B,).
+    """
+    if combine not in ("rss", "sum"):
+        raise ValueError(f"combine={combine!r}: choose 'rss' (BS 6841) or 'sum' (seed paper)")
+    if not (isinstance(record_every, int) and record_every >= 1):
+        raise ValueError(f"record_every={record_every!r} must be an integer >= 1")
+    sim = Simulator.build(road, speed_kmh, duration_s, seat, human, coupling, seed, params,
+                          dt_s=dt_s, window_s=window_s, combine=combine, rig=rig,
+                          human_params=human_params, seat_params=seat_params,
+                          vehicle_params=vehicle_params)
+    B, N = sim.B, sim.n_total
+    if record is None:
+        record = B == 1
+    rec = None
+    if record:
+        m = (N + record_every - 1) // record_every
+        nbytes = B * dyn.NREC * m * 8
+        if nbytes > RECORD_LIMIT_BYTES:
+            raise ValueError(f"recording {B} members x {m} samples needs {nbytes / 2**30:.1f} GiB; "
+                             f"pass record=False (ride values are accumulated anyway) or record_every")
+        rec = np.full((B, dyn.NREC, m), np.nan)
+    sim.step(N, force=actuator_force, damping=seat_damping, record=rec, rec_every=record_every)
+    rv = sim.ride()
+    A = sim.ACC
+    n = np.maximum(A[:, dyn.A_N], 1.0)
+    messages = [f"member {b}: state became non-finite at t = {sim.fail_t[b]:.4f} s; stopped there"
+                for b in np.flatnonzero(sim.diverged)]
+    config = {
+        "road": sim.roads.names if sim.roads is not None else None,
+        "rig": rig.name if rig is not None else None,
+        "speed_kmh": [float(s * 3.6) for s in sim.speed] if B > 1 else float(sim.speed[0] * 3.6),
+        "duration_s": float(duration_s), "seat": seat, "human": human, "coupling": coupling,
+        "dt_s": dt_s, "window_s": [sim.win[0] * dt_s, sim.win[1] * dt_s], "combine": combine,
+    }
+    res = SimResult(
+        ride=rv,
+        max_travel_m=A[:, dyn.A_TRAVEL_MAX].copy(),
+        end_stop_hits=A[:, dyn.A_HITS].astype(int),
+        end_stop_time_s=A[:, dyn.A_CONTACT] * dt_s,
+        force_rms_n=np.sqrt(A[:, dyn.A_F2] / n),
+        force_max_n=A[:, dyn.A_FMAX].copy(),
+        power_mean_w=A[:, dyn.A_POWER] / n,
+        diverged=sim.diverged.copy(),
+        messages=messages,
+        config=config,
+    )
+    if rec is not None:
+        res.t = dt_s * record_every * np.arange(rec.shape[2])
+        for name, (i0, k) in _CHANNELS.items():
+            res.channels[name] = rec[:, i0:i0 + k] if k > 1 else rec[:, i0]
+    return res

@@ -1,0 +1,103 @@
+"""Pitch-plane half-car of a large sedan, at constant speed.
+
+Body heave ``z_c`` (up +) and pitch ``theta_c`` (nose up +) about the sprung
+mass CG, front and rear unsprung masses, linear suspension springs and
+dampers, point-contact tyres that can leave the road (the tyre force cannot
+pull). The rear wheel sees the front wheel's road delayed by
+wheelbase / speed. Coordinates are deviations from the static equilibrium of the
+loaded vehicle.
+
+The seat is mounted ``seat_x`` ahead of the CG (negative: behind) and its pan
+``seat_height`` above it: the floor under the seat moves vertically by
+``z_c + seat_x theta_c`` and fore-aft by ``-seat_height theta_c`` (small
+angles; the floor's own rotation is not passed to the seat, the pitch rates
+being of order 0.01 rad).
+
+Full coupling: the occupant's and seat's forces act back on the body as a
+vertical force and a pitch moment (seed Eq. 7, Fig. 6) and their weight is part
+of the static load; partial coupling: the vehicle drives the occupant only.
+
+================  ===========  ==================================================
+parameter         default      source
+================  ===========  ==================================================
+body_mass         1794 kg      half-car sedan of the H-infinity suspension
+pitch_inertia     3443 kg m^2  literature (e.g. Du & Zhang 2008), FACTS s. 4
+cg_to_front       1.271 m      same; wheelbase 2.984 m, E-class-like
+cg_to_rear        1.713 m      same
+unsprung_front    87.15 kg     same
+unsprung_rear     140.04 kg    same
+k_front, k_rear   66824, 18615 N/m, same
+c_front, c_rear   1190, 1000   N s/m, same
+tyre_front/rear   101115 N/m   same source, unconfirmed (FACTS: 101-200 kN/m)
+seat_x            -0.18 m      assumed: driver's H-point 1.45 m behind the front axle
+seat_height       0.25 m       assumed: seat pan above the sprung-mass CG
+================  ===========  ==================================================
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from . import _dynamics as dyn
+
+
+@dataclass(frozen=True)
+class VehicleParams:
+    """Half-car parameters, SI units (see the module table for sources)."""
+
+    body_mass: float = 1794.0
+    pitch_inertia: float = 3443.0
+    cg_to_front: float = 1.271
+    cg_to_rear: float = 1.713
+    unsprung_front: float = 87.15
+    unsprung_rear: float = 140.04
+    k_front: float = 66824.0
+    k_rear: float = 18615.0
+    c_front: float = 1190.0
+    c_rear: float = 1000.0
+    tyre_front: float = 101115.0
+    tyre_rear: float = 101115.0
+    seat_x: float = -0.18
+    seat_height: float = 0.25
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if not math.isfinite(v):
+                raise ValueError(f"vehicle parameter {f.name}={v!r} must be finite")
+            if f.name not in ("seat_x", "seat_height") and v <= 0:
+                raise ValueError(f"vehicle parameter {f.name}={v!r} must be > 0")
+        if not -self.cg_to_rear < self.seat_x < self.cg_to_front:
+            raise ValueError(f"vehicle seat_x={self.seat_x} must lie between the axles "
+                             f"({-self.cg_to_rear}, {self.cg_to_front}) m")
+
+    @property
+    def wheelbase(self) -> float:
+        return self.cg_to_front + self.cg_to_rear
+
+
+def pack(v: VehicleParams, p: np.ndarray, carried_mass: float, gravity: float) -> None:
+    """Write the vehicle's part of ``p``; ``carried_mass`` (kg) rides on the seat."""
+    p[dyn.P_MB] = v.body_mass
+    p[dyn.P_IB] = v.pitch_inertia
+    p[dyn.P_A] = v.cg_to_front
+    p[dyn.P_B] = v.cg_to_rear
+    p[dyn.P_MUF] = v.unsprung_front
+    p[dyn.P_MUR] = v.unsprung_rear
+    p[dyn.P_KSF] = v.k_front
+    p[dyn.P_KSR] = v.k_rear
+    p[dyn.P_CSF] = v.c_front
+    p[dyn.P_CSR] = v.c_rear
+    p[dyn.P_KTF] = v.tyre_front
+    p[dyn.P_KTR] = v.tyre_rear
+    p[dyn.P_XI] = v.seat_x
+    p[dyn.P_HS] = v.seat_height
+    L = v.wheelbase
+    # static axle loads of body plus carried mass, plus the unsprung weight
+    front = (v.body_mass * v.cg_to_rear + carried_mass * (v.cg_to_rear + v.seat_x)) / L
+    rear = (v.body_mass * v.cg_to_front + carried_mass * (v.cg_to_front - v.seat_x)) / L
+    p[dyn.P_FTF0] = (front + v.unsprung_front) * gravity
+    p[dyn.P_FTR0] = (rear + v.unsprung_rear) * gravity
