@@ -452,6 +452,14 @@ def sos_step(sos, zi, x):
     return x
 
 
+@njit(cache=True)  # no fastmath: the finiteness test must not be optimised away
+def _all_finite(y):
+    for i in range(y.shape[0]):
+        if not math.isfinite(y[i]):
+            return False
+    return True
+
+
 @njit(cache=True, fastmath=_FM)
 def _output(n, step0, y, k1, p, linear, aux, acc, SOS, zi, ac, win0, win1, seat_kind, stroke,
             REC, bi, rec_every, nrec):
@@ -576,12 +584,9 @@ def advance(Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, road_dx, flo
                     if st == 0 and s == 0:
                         _output(n, step0, y, kb[0], p, linear, aux, acc, SOS, zi, ac, win0, win1,
                                 seat_kind, stroke, REC, bi, rec_every, nrec)
-                nan_probe = 0.0
                 for i in range(NY):
-                    v = y[i] + h6 * (kb[0, i] + 2.0 * kb[1, i] + 2.0 * kb[2, i] + kb[3, i])
-                    y[i] = v
-                    nan_probe += v - v  # NaN if any v is NaN or infinite
-                if not math.isfinite(nan_probe):
+                    y[i] += h6 * (kb[0, i] + 2.0 * kb[1, i] + 2.0 * kb[2, i] + kb[3, i])
+                if not _all_finite(y):
                     ok = False
                     break
             if not ok:

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from typing import Mapping, Sequence
 
 import numpy as np
+from numba import njit
 from scipy import signal
 
 from . import _dynamics as dyn
@@ -169,6 +170,7 @@ class StreamingWeighting:
         return out
 
 
+@njit(cache=True)
 def _stream_step(sos, state, x, out):
     n, c = x.shape
     for i in range(n):

@@ -26,6 +26,16 @@ class FloorMotion:
     name: str = "floor"
 
 
+def still() -> FloorMotion:
+    """A floor at rest (for free-vibration and equilibrium checks)."""
+
+    def evaluate(t):
+        z = np.zeros_like(np.asarray(t, float))
+        return z, z, z, z
+
+    return FloorMotion(evaluate, name="still")
+
+
 def _ramp(t, ramp_s):
     if ramp_s <= 0:
         return np.ones_like(t), np.zeros_like(t)

@@ -1,0 +1,178 @@
+"""The ``ridegym`` command line.
+
+Units at this edge: speed in km/h, everything else SI (m, s, N, N/m, N s/m).
+Errors are printed as one line on stderr with exit status 2, no traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import tempfile
+import time
+
+from . import comfort
+
+
+def _parse_set(items: list[str]) -> dict[str, float]:
+    out = {}
+    for item in items or []:
+        if "=" not in item:
+            raise ValueError(f"--set {item!r}: expected NAME=VALUE, e.g. --set k1=70000")
+        name, value = item.split("=", 1)
+        try:
+            v = float(value)
+        except ValueError:
+            raise ValueError(f"--set {item!r}: value {value!r} is not a number") from None
+        if not math.isfinite(v):
+            raise ValueError(f"--set {item!r}: value must be finite")
+        out[name.strip()] = v
+    return out
+
+
+def _road_arg(text: str):
+    from . import road
+
+    if os.path.isfile(text):
+        return road.from_csv(text)
+    low = text.lower()
+    if low == "bump":
+        return road.bump()
+    if low == "pothole":
+        return road.pothole()
+    return text
+
+
+def atomic_write_bytes(path: str, data: bytes) -> None:
+    """Write a file atomically: a temporary file in the same folder, then rename."""
+    folder = os.path.dirname(os.path.abspath(path)) or "."
+    os.makedirs(folder, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".tmp-", suffix=os.path.basename(path))
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _plot(res, path: str) -> None:
+    import io
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = res.t
+    fig, axes = plt.subplots(4, 1, figsize=(10, 10), sharex=True)
+    for i, c in enumerate(comfort.COMPONENTS):
+        axes[0].plot(t, res.weighted[0, i] * c.factor, lw=0.6, label=f"{c.name} ({c.weighting} x {c.factor:g})")
+    axes[0].set_ylabel("weighted acc. x factor\n(m/s$^2$)")
+    axes[0].legend(fontsize=7, ncol=2, loc="upper right")
+    where = ", ".join(res.config["road"]) if res.config["road"] else res.config["rig"]
+    axes[0].set_title(f"ride index {res.ride_index[0]:.3f} m/s$^2$ ({res.comfort[0]})\n"
+                      f"{where}, {res.config['speed_kmh']:g} km/h, {res.config['seat']} seat, "
+                      f"{res.config['human']} human, {res.config['coupling']} coupling", fontsize=10)
+    axes[1].plot(t, res.accelerations[0, 0], lw=0.6, label="hip vertical")
+    axes[1].plot(t, res.accelerations[0, 1], lw=0.6, label="hip fore-aft")
+    axes[1].set_ylabel("acceleration (m/s$^2$)")
+    axes[1].legend(fontsize=7)
+    axes[2].plot(t, res.seat_load[0], lw=0.6, label="occupant load on seat")
+    axes[2].set_ylabel("force (N)")
+    axes[2].legend(fontsize=7)
+    axes[3].plot(t, 1e3 * res.floor_z[0], lw=0.6, label="floor vertical")
+    axes[3].plot(t, 1e3 * res.travel[0], lw=0.6, label="seat travel")
+    axes[3].set_ylabel("displacement (mm)")
+    axes[3].set_xlabel("time (s)")
+    axes[3].legend(fontsize=7)
+    for ax in axes:
+        w0, w1 = res.config["window_s"]
+        ax.axvspan(w0, w1, color="0.95", zorder=-1)
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    plt.close(fig)
+    atomic_write_bytes(path, buf.getvalue())
+
+
+def cmd_simulate(args) -> int:
+    from .simulation import simulate
+
+    params = _parse_set(args.set)
+    t0 = time.perf_counter()
+    res = simulate(road=_road_arg(args.road), speed_kmh=args.speed, duration_s=args.duration,
+                   seat=args.seat, human=args.human, coupling=args.coupling, seed=args.seed,
+                   params=params or None, window_s=(args.window[0], args.window[1]),
+                   combine=args.combine, dt_s=args.dt, record=bool(args.plot))
+    wall = time.perf_counter() - t0
+    if res.messages:
+        for m in res.messages:
+            print(f"warning: {m}", file=sys.stderr)
+    if args.plot:
+        _plot(res, args.plot)
+    out = res.summary()
+    out["wall_time_s"] = wall
+    if args.json:
+        print(json.dumps(out))
+    else:
+        print(f"road {out['road'][0] if out['road'] else out['rig']}, {args.speed:g} km/h, "
+              f"{args.seat} seat, {args.human} human, {args.coupling} coupling, "
+              f"window {out['window_s'][0]:g}-{out['window_s'][1]:g} s")
+        for c in comfort.COMPONENTS:
+            print(f"  {c.name:<20s} {c.weighting}  x{c.factor:<5g} {out['components'][c.name]:8.4f} m/s^2")
+        print(f"  {'overall (' + args.combine + ')':<33s} {out['ride_index']:8.4f} m/s^2  ({out['comfort']})")
+        print(f"  VDV overall {out['vdv_overall']:.3f} m/s^1.75; max crest factor "
+              f"{max(out['crest_factor'].values()):.2f}")
+        if args.seat != "rigid":
+            print(f"  seat travel max {1e3 * out['max_travel_m']:.1f} mm, end-stop hits {out['end_stop_hits']}")
+        print(f"  wall time {wall:.2f} s" + (f"; plot written to {args.plot}" if args.plot else ""))
+    return 1 if any(res.diverged) else 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="ridegym", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+    s = sub.add_parser("simulate", help="simulate the coupled model and print its BS 6841 ride index")
+    s.add_argument("--road", default="C",
+                   help="ISO 8608 class A-H, 'flat', 'bump', 'pothole' or a CSV file of x,z in m")
+    s.add_argument("--speed", type=float, default=60.0, help="speed in km/h (default 60)")
+    s.add_argument("--duration", type=float, default=50.0, help="simulated time in s (default 50)")
+    s.add_argument("--window", type=float, nargs=2, default=(5.0, 50.0), metavar=("START", "END"),
+                   help="analysis window in s (default 5 50)")
+    s.add_argument("--seat", default="rigid", choices=("rigid", "passive", "active", "semiactive"))
+    s.add_argument("--human", default="nonlinear", choices=("nonlinear", "linear"))
+    s.add_argument("--coupling", default="full", choices=("full", "partial"))
+    s.add_argument("--seed", type=int, default=0, help="road seed")
+    s.add_argument("--set", action="append", metavar="NAME=VALUE",
+                   help="override a parameter in SI units (k1=70000, seat.damping=800, vehicle.body_mass=1700)")
+    s.add_argument("--combine", default="rss", choices=("rss", "sum"),
+                   help="overall ride value: root-sum-of-squares (BS 6841) or sum (seed paper)")
+    s.add_argument("--dt", type=float, default=1e-3, help="output step in s (default 0.001)")
+    s.add_argument("--json", action="store_true", help="print one JSON object")
+    s.add_argument("--plot", metavar="FILE.png", help="write a time-history figure")
+    s.set_defaults(func=cmd_simulate)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except (ValueError, OSError) as e:
+        print(f"ridegym: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("ridegym: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,140 @@
+"""The 5-DOF human: equations against a symbolic Lagrange derivation, statics, linearisation."""
+
+import math
+
+import numpy as np
+import pytest
+
+from ridegym import _dynamics as dyn
+from ridegym import human
+from ridegym.human import HumanParams
+
+
+@pytest.fixture(scope="module")
+def derivation():
+    derive_human = pytest.importorskip("derive_human")
+    return derive_human.derive()
+
+
+def _sym_args(h, p, q, qd, base):
+    vals = [h.m1, h.m2, h.m3, h.J1, h.J2, h.J3, h.L_th, h.L_tr, h.L_h, h.l1, h.l2, h.l3, h.l4,
+            h.T_th, h.T_tr, h.k1, h.k2, h.k3, h.k4, h.kT1, h.kT2, h.c1, h.c2, h.c3, h.c4, h.cT1,
+            h.cT2, p[dyn.P_BETA], *p[dyn.P_S1:dyn.P_S1 + 4], p[dyn.P_PHI1], p[dyn.P_PHI2], h.gravity]
+    return [*q, *qd, *base, *vals]
+
+
+def test_derivation_matches_appendix_b_term_by_term():
+    derive_human = pytest.importorskip("derive_human")
+    assert derive_human.compare_with_appendix_b() == []
+
+
+def test_compiled_equations_match_symbolic_lagrange(derivation):
+    rng = np.random.default_rng(1)
+    h = HumanParams(k1=61e3, c3=1.1e3, kT2=900.0)  # unequal pairs exercise every term
+    p = human.pack(h)
+    for _ in range(20):
+        q = h.q_ref + rng.normal(0, [0.02, 0.02, 0.2, 0.2, 0.3])
+        qd = rng.normal(0, [0.3, 0.3, 2.0, 2.0, 3.0])
+        base = rng.normal(0, [0.01, 0.02, 0.2, 0.3])
+        args = _sym_args(h, p, q, qd, base)
+        M = np.array(derivation["M_func"](*args), float)
+        P = np.array(derivation["P_func"](*args), float).ravel()
+        expected = np.linalg.solve(M, P)
+        qdd = np.zeros(5)
+        fs = np.zeros(2)
+        dyn.human_accelerations(q, qd, *base, p, False, qdd, fs)
+        np.testing.assert_allclose(qdd, expected, rtol=1e-9, atol=1e-9 * np.abs(expected).max())
+        np.testing.assert_allclose(human.mass_matrix(q, h), M, rtol=1e-12, atol=1e-12)
+
+
+def test_reference_posture_is_static_equilibrium():
+    for h in (HumanParams(), HumanParams(k1=40e3, k3=150e3, kT1=2000.0, theta2_ref=math.radians(100))):
+        p = human.pack(h)
+        qdd = np.zeros(5)
+        fs = np.zeros(2)
+        dyn.human_accelerations(h.q_ref, np.zeros(5), 0.0, 0.0, 0.0, 0.0, p, False, qdd, fs)
+        assert np.abs(qdd).max() < 1e-10
+        # the seat carries exactly the weight, and no net horizontal force
+        assert fs[1] == pytest.approx(-h.mass * h.gravity, rel=1e-12)
+        assert abs(fs[0]) < 1e-9
+
+
+def test_static_forces_balance_gravity():
+    h = HumanParams()
+    F = human.static_forces(h)
+    assert F[0] + F[1] == pytest.approx(-h.mass * h.gravity, rel=1e-12)  # pan springs carry the weight
+    assert F[2] + F[3] == pytest.approx(0.0, abs=1e-9)  # frictionless cushion: backrest only a couple
+    assert h.mass == pytest.approx(51.14)
+
+
+def test_linearisation_is_the_jacobian_of_the_nonlinear_model():
+    h = HumanParams()
+    p = human.pack(h)
+    lin = human.linearise(h)
+    Minv = np.linalg.inv(lin.M)
+
+    def acc(q, qd, base):
+        out = np.zeros(5)
+        dyn.human_accelerations(q, qd, *base, p, False, out, np.zeros(2))
+        return out
+
+    eps = 1e-6
+    z5, z4 = np.zeros(5), np.zeros(4)
+    Jq = np.column_stack([(acc(h.q_ref + eps * e, z5, z4) - acc(h.q_ref - eps * e, z5, z4)) / (2 * eps)
+                          for e in np.eye(5)])
+    Jv = np.column_stack([(acc(h.q_ref, eps * e, z4) - acc(h.q_ref, -eps * e, z4)) / (2 * eps)
+                          for e in np.eye(5)])
+    Jb = np.column_stack([(acc(h.q_ref, z5, eps * e) - acc(h.q_ref, z5, -eps * e)) / (2 * eps)
+                          for e in np.eye(4)])
+    scale = np.abs(Minv @ lin.K).max()
+    np.testing.assert_allclose(Jq, -Minv @ lin.K, atol=1e-7 * scale)
+    np.testing.assert_allclose(Jv, -Minv @ lin.C, atol=1e-7 * np.abs(Minv @ lin.C).max())
+    np.testing.assert_allclose(Jb[:, :2], -Minv @ lin.Kb, atol=1e-7 * scale)
+    np.testing.assert_allclose(Jb[:, 2:], -Minv @ lin.Cb, atol=1e-7 * np.abs(Minv @ lin.C).max())
+
+
+def test_modes_are_five_stable_seated_body_modes():
+    m = human.modes()
+    f = m.frequencies_hz
+    assert f.shape == (5,) and np.all(np.diff(f) > 0) and f[0] > 0
+    assert 3.0 < f[0] < 7.0  # the seated-body fundamental (FACTS s. 4: apparent-mass peak 4-6 Hz)
+    assert np.all(m.damping_ratios > 0)
+    # mass-normalised shapes
+    lin = human.linearise(HumanParams())
+    np.testing.assert_allclose(m.shapes.T @ lin.M @ m.shapes, np.eye(5), atol=1e-9)
+
+
+def test_apparent_mass_limits_and_peak():
+    h = HumanParams()
+    f = np.array([0.05, 0.1])
+    am = human.apparent_mass(f)
+    np.testing.assert_allclose(np.abs(am), h.mass, rtol=5e-3)  # rigid body at low frequency
+    fg = np.linspace(1, 20, 400)
+    amp = np.abs(human.apparent_mass(fg))
+    fpk = fg[np.argmax(amp)]
+    assert 3.0 < fpk < 7.0 and amp.max() > 1.2 * h.mass
+
+
+def test_apparent_mass_equals_momentum_rate():
+    """Force on the body from the seat = sum of segment masses times accelerations (Newton)."""
+    h = HumanParams()
+    lin = human.linearise(h)
+    for fn in (2.0, 5.0, 11.0):
+        w = 2 * np.pi * fn
+        Z = -w * w * lin.M + 1j * w * lin.C + lin.K
+        Q = np.linalg.solve(Z, -(lin.Kb + 1j * w * lin.Cb) @ np.array([0.0, 1.0]))
+        t1, t2, t3 = h.q_ref[2:]
+        # vertical CoM displacement of each segment, linearised
+        dz = (h.mass * Q[1] + 0.5 * h.m1 * h.L_th * math.cos(t1) * Q[2]
+              + (0.5 * h.m2 + h.m3) * h.L_tr * math.cos(t2) * Q[3] + 0.5 * h.m3 * h.L_h * math.cos(t3) * Q[4])
+        momentum_rate = -w * w * dz
+        assert human.apparent_mass(fn) * (-w * w) == pytest.approx(momentum_rate, rel=1e-9)
+
+
+def test_bad_parameters_are_named():
+    with pytest.raises(ValueError, match="k1=-1"):
+        HumanParams(k1=-1.0)
+    with pytest.raises(ValueError, match="m2"):
+        HumanParams(m2=0.0)
+    with pytest.raises(ValueError, match="unknown human parameter"):
+        human.modes({"kk": 1.0})

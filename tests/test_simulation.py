@@ -1,0 +1,201 @@
+"""The coupled simulator: equilibrium, energy, linear vs nonlinear, accuracy, batching."""
+
+import math
+
+import numpy as np
+import pytest
+
+import ridegym
+from ridegym import _dynamics as dyn
+from ridegym import comfort, human, rig
+from ridegym.simulation import Simulator, simulate
+
+UNDAMPED = {n: 0.0 for n in ("c1", "c2", "c3", "c4", "cT1", "cT2")}
+
+
+def _free_vibration(dt, duration=10.0):
+    """Undamped, unforced human on a still rigid seat, started off its equilibrium."""
+    sim = Simulator.build(rig=rig.still(), duration_s=duration, params=UNDAMPED, dt_s=dt, window_s=None)
+    sim.Y[:, 5:10] += [0.004, -0.006, 0.03, -0.04, 0.06]
+    n = sim.n_total
+    every = max(1, int(round(1e-3 / dt)))
+    rec = np.zeros((1, dyn.NREC, n // every))
+    sim.step(n, record=rec, rec_every=every)
+    q = rec[0, dyn.REC_Q:dyn.REC_Q + 5].T
+    qd = rec[0, dyn.REC_QD:dyn.REC_QD + 5].T
+    h = ridegym.HumanParams(**UNDAMPED)
+    E = human.energy(q, qd, h)
+    E_eq = human.energy(h.q_ref, np.zeros(5), h)
+    return (E - E_eq), sim.substeps
+
+
+def test_energy_conserved_without_damping():
+    e, substeps = _free_vibration(1e-4)
+    assert substeps == 1
+    drift = np.abs(e - e[0]).max() / e[0]
+    assert e[0] > 1.0  # a real, nonlinear excursion (J)
+    assert drift < 1e-6
+
+
+def test_energy_drift_shrinks_at_rk4_order():
+    d = []
+    for dt in (2e-3, 1e-3):
+        e, substeps = _free_vibration(dt)
+        assert substeps == 1
+        d.append(np.abs(e - e[0]).max() / e[0])
+    assert d[0] / d[1] > 2 ** 4 * 0.8  # fourth order (or better for an oscillator's energy)
+
+
+@pytest.mark.parametrize("seat", ["rigid", "passive"])
+@pytest.mark.parametrize("model", ["nonlinear", "linear"])
+def test_static_equilibrium_on_flat_road(seat, model):
+    r = simulate(road="flat", duration_s=10.0, window_s=(0, 10), seat=seat, human=model, record=True)
+    assert np.abs(r.accelerations).max() < 1e-9
+    assert np.abs(r.body_z).max() < 1e-12
+    assert r.seat_load[0].mean() == pytest.approx(51.14 * human.GRAVITY, rel=1e-9)
+
+
+def _nonlinear_vs_linear(amplitude_m):
+    motion = rig.sine(4.0, amplitude_m=amplitude_m)
+    a = simulate(rig=motion, duration_s=12, window_s=(4, 12), human="nonlinear", record=True)
+    b = simulate(rig=motion, duration_s=12, window_s=(4, 12), human="linear", record=True)
+    s = slice(4000, None)
+    da = a.accelerations[0, :, s] - b.accelerations[0, :, s]
+    rel = np.sqrt(np.mean(da ** 2, axis=1) / np.mean(b.accelerations[0, :, s] ** 2, axis=1))
+    return a.ride_index[0] / b.ride_index[0] - 1, rel
+
+
+def test_linear_and_nonlinear_agree_at_small_amplitude():
+    d_ride, rel = _nonlinear_vs_linear(2e-5)
+    assert abs(d_ride) < 0.01
+    assert rel.max() < 0.01
+
+
+def test_linear_and_nonlinear_differ_at_large_amplitude():
+    """The model's nonlinearity is geometric (angles, centripetal terms): the difference of the
+    time histories grows in proportion to the amplitude, and is several per cent near 1 g."""
+    _, small = _nonlinear_vs_linear(1e-3)
+    _, large = _nonlinear_vs_linear(0.015)
+    assert large.max() > 0.03
+    np.testing.assert_allclose(large / small, 15.0, rtol=0.2)
+
+
+def test_ride_index_matches_tight_solve_ivp():
+    from scipy.integrate import solve_ivp
+
+    sim = Simulator.build(road="C", duration_s=10.0, window_s=(2.0, 10.0), seed=4)
+    rk4 = Simulator.build(road="C", duration_s=10.0, window_s=(2.0, 10.0), seed=4)
+    rk4.step(rk4.n_total)
+    args = (sim.P[0], sim._road, 0, sim.roads.x0, 1.0 / sim.roads.dx, sim._floor, 0, 0.0,
+            float(sim.c_nominal[0]), dyn.SEAT_RIGID, dyn.HUMAN_NONLINEAR, 1, dyn.EXCITE_VEHICLE)
+    aux = np.zeros(dyn.NAUX)
+
+    def f(t, y):
+        dy = np.empty(dyn.NY)
+        dyn.rhs(t, 0, y, dy, args[0], *args[1:], aux)
+        return dy
+
+    t_out = np.arange(sim.n_total) * sim.dt
+    sol = solve_ivp(f, (0, t_out[-1]), sim.Y[0].copy(), method="DOP853", rtol=1e-10, atol=1e-12,
+                    t_eval=t_out, max_step=5e-4)
+    assert sol.success
+    acc = np.empty((5, t_out.size))
+    a5 = np.empty(5)
+    for k in range(t_out.size):
+        y = sol.y[:, k]
+        acc[:, k] = (dyn.measurement_accelerations(y, f(t_out[k], y), sim.P[0], False, a5), a5)[1]
+    ref = comfort.ride_index(acc, sim.fs, window_s=(2.0, 10.0))
+    got = rk4.ride()
+    assert got.overall[0] == pytest.approx(ref.overall, rel=0.005)
+    for name in comfort.COMPONENT_NAMES:
+        assert got.components[name][0] == pytest.approx(ref.components[name], rel=0.005)
+
+
+def test_batch_equals_single_runs_and_seeds_reproduce():
+    k1 = np.array([55e3, 66.6e3, 80e3])
+    seeds = [0, 1, 2]
+    batch = simulate(road="C", duration_s=12, window_s=(4, 12), seed=seeds, params={"k1": k1})
+    assert batch.ride_index.shape == (3,)
+    for i in range(3):
+        single = simulate(road="C", duration_s=12, window_s=(4, 12), seed=seeds[i], params={"k1": k1[i]})
+        assert single.ride_index[0] == pytest.approx(batch.ride_index[i], rel=1e-12)
+    again = simulate(road="C", duration_s=12, window_s=(4, 12), seed=seeds, params={"k1": k1})
+    np.testing.assert_array_equal(again.ride_index, batch.ride_index)
+    other = simulate(road="C", duration_s=12, window_s=(4, 12), seed=5)
+    assert other.ride_index[0] != batch.ride_index[1]
+
+
+def test_ride_index_scales_with_road_class():
+    """A nearly linear system: each ISO class doubles the road r.m.s. and so the ride index."""
+    r = simulate(road=["B", "C"], seed=[0, 0], duration_s=20, window_s=(5, 20))
+    assert r.ride_index[1] / r.ride_index[0] == pytest.approx(2.0, rel=0.05)
+
+
+def test_partial_coupling_vehicle_ignores_the_occupant():
+    kw = dict(road="C", duration_s=8, window_s=(2, 8), record=True)
+    p1 = simulate(coupling="partial", params={"k1": 50e3}, **kw)
+    p2 = simulate(coupling="partial", params={"k1": 90e3}, **kw)
+    f1 = simulate(coupling="full", params={"k1": 50e3}, **kw)
+    f2 = simulate(coupling="full", params={"k1": 90e3}, **kw)
+    np.testing.assert_array_equal(p1.body_z, p2.body_z)
+    assert np.abs(f1.body_z - f2.body_z).max() > 1e-6
+    assert np.abs(f1.body_z - p1.body_z).max() > 1e-5
+
+
+def test_actuator_first_order_lag_and_saturation():
+    sp = ridegym.SeatParams()
+    r = simulate(rig=rig.still(), seat="active", duration_s=0.2, window_s=None, actuator_force=400.0,
+                 record=True)
+    k = int(round(sp.actuator_tau / 1e-3))
+    assert r.actuator_force[0, k] == pytest.approx(400.0 * (1 - math.exp(-1)), rel=0.01)
+    sat = simulate(rig=rig.still(), seat="active", duration_s=0.2, window_s=None, actuator_force=1e5,
+                   record=True)
+    assert sat.actuator_force[0].max() <= sp.force_max * (1 + 1e-9)
+    assert sat.actuator_force[0, -1] == pytest.approx(sp.force_max, rel=1e-6)
+
+
+def test_rig_sine_reproduces_apparent_mass():
+    """Time-domain seat load over seat acceleration at 5 Hz = the frequency-domain apparent mass."""
+    f, A = 5.0, 2e-4
+    r = simulate(rig=rig.sine(f, amplitude_m=A), duration_s=8, window_s=(3, 8), human="linear", record=True)
+    t = r.t
+    sel = t >= 3
+    load = r.seat_load[0, sel] - 51.14 * human.GRAVITY
+    # the seat pushes the body up with -load; the seat acceleration is -w^2 A sin(wt)
+    w = 2 * np.pi * f
+    basis = np.exp(1j * w * t[sel])
+    F = 2 * np.mean(-load * np.conj(basis))
+    acc = 2 * np.mean(-w * w * A * np.sin(w * t[sel]) * np.conj(basis))
+    assert abs(F / acc) == pytest.approx(abs(human.apparent_mass(f)), rel=0.01)
+
+
+def test_diverged_member_is_flagged_and_others_go_on():
+    sim = Simulator.build(road="C", duration_s=2.0, window_s=(0.5, 2.0), params={"cT2": [200.0, 2e4]})
+    sim.substeps = 1  # the stiff second member is then unstable at 1 ms
+    sim.step(sim.n_total)
+    assert list(sim.diverged) == [False, True]
+    rv = sim.ride()
+    assert math.isfinite(rv.overall[0]) and math.isnan(rv.overall[1])
+    assert 0 < sim.fail_t[1] < 2.0
+
+
+def test_stiff_members_get_enough_substeps():
+    r = simulate(road="C", duration_s=2.0, window_s=(0.5, 2.0), params={"cT2": [200.0, 2e4]})
+    assert not r.diverged.any()
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    (dict(road="Q"), "road class 'Q'"),
+    (dict(speed_kmh=0.0), "speed_kmh"),
+    (dict(duration_s=10.0), "shorter than the analysis window"),
+    (dict(params={"k9": 1.0}), "unknown parameter 'k9'"),
+    (dict(params={"k1": -3.0}), "k1=-3.0"),
+    (dict(params={"k1": float("nan")}), "finite"),
+    (dict(params={"k1": [1e4, 2e4], "k3": [1e4, 2e4, 3e4]}), "one batch length"),
+    (dict(seat="hammock"), "unknown seat 'hammock'"),
+    (dict(human="rigid"), "unknown human model"),
+    (dict(coupling="loose"), "unknown coupling"),
+])
+def test_bad_input_names_the_value(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        simulate(**kwargs)
