@@ -136,6 +136,43 @@ def cmd_simulate(args) -> int:
     return 1 if any(res.diverged) else 0
 
 
+def cmd_human(args) -> int:
+    import numpy as np
+
+    from . import human
+
+    h = human.with_values(human.HumanParams(), _parse_set(args.set))
+    m = human.modes(h)
+    F = human.static_forces(h)
+    f = np.linspace(0.5, 20.0, 3901)
+    am = np.abs(human.apparent_mass(f, h))
+    k = int(np.argmax(am))
+    out = {
+        "posture_deg": {"thigh": math.degrees(h.theta1_ref), "trunk": math.degrees(h.theta2_ref),
+                        "head": math.degrees(h.theta3_ref)},
+        "mass_kg": h.mass,
+        "static_spring_forces_n": {"k1": F[0], "k2": F[1], "k3": F[2], "k4": F[3]},
+        "static_torques_nm": {"kT1": F[4], "kT2": F[5]},
+        "natural_frequencies_hz": [float(x) for x in m.frequencies_hz],
+        "damped_frequencies_hz": [float(x) for x in m.damped_frequencies_hz],
+        "damping_ratios": [float(x) for x in m.damping_ratios],
+        "apparent_mass_peak_hz": float(f[k]),
+        "apparent_mass_peak_kg": float(am[k]),
+    }
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    print(f"reference posture: thigh {out['posture_deg']['thigh']:.1f} deg, trunk "
+          f"{out['posture_deg']['trunk']:.1f} deg, head {out['posture_deg']['head']:.1f} deg from the horizontal")
+    print(f"mass {h.mass:.2f} kg; static spring forces (tension +) k1..k4 "
+          + ", ".join(f"{x:.1f}" for x in F[:4]) + f" N; hip/neck torques {F[4]:.2f}, {F[5]:.2f} N m")
+    print("undamped natural frequencies (rigid seat): " + ", ".join(f"{x:.2f}" for x in m.frequencies_hz) + " Hz")
+    print("underdamped modes: " + ", ".join(f"{fd:.2f} Hz (zeta {z:.2f})" for fd, z in
+                                           zip(m.damped_frequencies_hz, m.damping_ratios)))
+    print(f"vertical apparent mass peak: {am[k]:.1f} kg at {f[k]:.2f} Hz ({am[k] / h.mass:.2f} x static)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ridegym", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
@@ -158,6 +195,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.add_argument("--plot", metavar="FILE.png", help="write a time-history figure")
     s.set_defaults(func=cmd_simulate)
+    h = sub.add_parser("human", help="posture, static preloads, modes and apparent mass of the seated human")
+    h.add_argument("--set", action="append", metavar="NAME=VALUE", help="override a human parameter (SI)")
+    h.add_argument("--json", action="store_true")
+    h.set_defaults(func=cmd_human)
     return p
 
 

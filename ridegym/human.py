@@ -50,9 +50,10 @@ GRAVITY = 9.80665  # m/s^2, standard gravity
 STIFFNESS_DAMPING = ("k1", "k2", "k3", "k4", "kT1", "kT2", "c1", "c2", "c3", "c4", "cT1", "cT2")
 """Names of the human's stiffness and damping parameters (domain randomisation, UQ).
 
-The 16 "stiffness and damping values" of the paper's table are these 12
-(k1=k2, k3=k4, c1=c2, c3=c4 share values in Appendix A, but each is its own
-parameter here) counted with the paired ones; all are independent here."""
+Twelve independent values: four translational springs and dampers, two torsional
+springs and dampers. Appendix A gives pairs equal values (k1 = k2, k3 = k4,
+c1 = c2, c3 = c4); here each is its own parameter. (The project's issues speak of
+"16" such values but list these 12 names.)"""
 
 
 @dataclass(frozen=True)

@@ -101,9 +101,10 @@ def time_series(t, z=None, x=None, *, kind: str = "displacement", highpass_hz: f
     """Floor motion from sampled signals (e.g. measured seat-rail data).
 
     ``kind="displacement"``: ``z``, ``x`` in m, interpolated by cubic splines.
-    ``kind="acceleration"``: ``z``, ``x`` in m/s^2, integrated twice in the
-    frequency domain with everything below ``highpass_hz`` removed (an
-    accelerometer record has no usable DC or drift). Outside the record the
+    ``kind="acceleration"``: ``z``, ``x`` in m/s^2, integrated twice with a
+    zero-phase 4th-order Butterworth high-pass at ``highpass_hz`` after each
+    integration (an accelerometer record has no usable DC or drift; the first
+    and last few seconds carry the filter's edge effects). Outside the record the
     floor holds still at its end values.
     """
     from scipy.interpolate import CubicSpline
@@ -127,14 +128,13 @@ def time_series(t, z=None, x=None, *, kind: str = "displacement", highpass_hz: f
             dt = float(np.mean(np.diff(t)))
             if np.max(np.abs(np.diff(t) - dt)) > 1e-6 * dt:
                 raise ValueError("acceleration input must be uniformly sampled")
-            n = s.size
-            nf = 1 << int(math.ceil(math.log2(2 * n)))
-            S = np.fft.rfft(s - s.mean(), nf)
-            w = 2 * math.pi * np.fft.rfftfreq(nf, dt)
-            keep = w >= 2 * math.pi * highpass_hz
-            D = np.zeros_like(S)
-            D[keep] = -S[keep] / (w[keep] ** 2)
-            s = np.fft.irfft(D, nf)[:n]
+            # integrate twice, removing drift below highpass_hz after each integration
+            from scipy.integrate import cumulative_trapezoid
+            from scipy.signal import butter, sosfiltfilt
+
+            hp = butter(4, highpass_hz, btype="highpass", fs=1.0 / dt, output="sos")
+            v = sosfiltfilt(hp, cumulative_trapezoid(s - s.mean(), dx=dt, initial=0.0))
+            s = sosfiltfilt(hp, cumulative_trapezoid(v, dx=dt, initial=0.0))
         sigs.append(s)
     splines = [CubicSpline(t, s) for s in sigs]
 

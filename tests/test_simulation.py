@@ -199,3 +199,27 @@ def test_stiff_members_get_enough_substeps():
 def test_bad_input_names_the_value(kwargs, match):
     with pytest.raises(ValueError, match=match):
         simulate(**kwargs)
+
+
+def test_rig_acceleration_input_is_integrated_to_the_right_motion():
+    """A measured sine acceleration becomes the right displacement and velocity (amplitude, phase)."""
+    fs, f, A = 1000.0, 3.0, 2.0
+    t = np.arange(int(20 * fs)) / fs
+    motion = rig.time_series(t, z=A * np.sin(2 * np.pi * f * t), kind="acceleration")
+    tm = t[5000:15000]
+    z, zd, _, _ = motion.evaluate(tm)
+    w = 2 * np.pi * f
+    basis = np.exp(-1j * w * tm)
+    Z = 2 * np.mean(z * basis)  # complex amplitude at f
+    V = 2 * np.mean(zd * basis)
+    assert Z == pytest.approx(-A / w ** 2 * np.mean(2 * np.sin(w * tm) * basis), rel=0.01)
+    assert V == pytest.approx(-A / w * np.mean(2 * np.cos(w * tm) * basis), rel=0.01)
+
+
+def test_sweep_and_passive_seat_isolate_above_resonance():
+    """A suspended seat transmits less than a rigid one well above its ~2 Hz resonance."""
+    sweep = rig.sweep(6.0, 10.0, 10.0, amplitude_m=1e-3)
+    rigid = simulate(rig=sweep, duration_s=10, window_s=(2, 10), seat="rigid")
+    passive = simulate(rig=sweep, duration_s=10, window_s=(2, 10), seat="passive")
+    assert passive.components["hip_vertical"][0] < 0.5 * rigid.components["hip_vertical"][0]
+    assert passive.max_travel_m[0] > 0 and passive.end_stop_hits[0] == 0

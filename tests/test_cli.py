@@ -1,0 +1,45 @@
+"""The command line: JSON output and one-line errors."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from ridegym import cli
+
+
+def test_simulate_json(capsys):
+    assert cli.main(["simulate", "--road", "B", "--duration", "12", "--window", "4", "12", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out) >= {"ride_index", "components", "comfort"}
+    assert len(out["components"]) == 5 and out["ride_index"] > 0
+    assert isinstance(out["comfort"], str)
+
+
+def test_simulate_set_and_plot(tmp_path, capsys):
+    png = tmp_path / "run.png"
+    assert cli.main(["simulate", "--road", "flat", "--duration", "3", "--window", "1", "3",
+                     "--set", "k1=70000", "--plot", str(png)]) == 0
+    assert png.stat().st_size > 10_000
+    assert "overall" in capsys.readouterr().out
+
+
+def test_human_json(capsys):
+    assert cli.main(["human", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert len(out["natural_frequencies_hz"]) == 5
+
+
+@pytest.mark.parametrize("argv,match", [
+    (["simulate", "--road", "Z"], "road class 'Z'"),
+    (["simulate", "--speed", "0"], "speed_kmh"),
+    (["simulate", "--set", "k1=abc"], "not a number"),
+    (["simulate", "--set", "nope=1"], "unknown parameter 'nope'"),
+    (["simulate", "--duration", "20"], "shorter than the analysis window"),
+])
+def test_bad_input_is_one_line_and_nonzero(argv, match):
+    p = subprocess.run([sys.executable, "-m", "ridegym.cli", *argv], capture_output=True, text=True)
+    assert p.returncode == 2
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and match in lines[0] and "Traceback" not in p.stderr
