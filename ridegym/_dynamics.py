@@ -595,3 +595,33 @@ def advance(Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, road_dx, flo
                 break
         for i in range(NY):
             Y[bi, i] = y[i]
+
+
+@njit(cache=True, fastmath=_FM)
+def observe(Y, P, road, road_idx, road_x0, road_dx, floor, floor_idx, U, CS, seat_kind, human_kind,
+            coupling, excitation, t, hidx, OUT):
+    """Sensor quantities at time ``t`` for every member, into OUT (B, 6).
+
+    0 seat-frame (pan) vertical acceleration, 1 floor vertical acceleration (m/s^2),
+    2 suspension travel (m), 3 travel rate (m/s), 4 seat-frame vertical velocity (m/s),
+    5 floor vertical velocity (m/s).
+    """
+    B = Y.shape[0]
+    dy = np.empty(NY)
+    aux = np.empty(NAUX)
+    inv_dx = 1.0 / road_dx
+    for bi in range(B):
+        p = P[bi]
+        y = Y[bi]
+        rhs(t, hidx, y, dy, p, road, road_idx[bi], road_x0, inv_dx, floor, floor_idx[bi], U[bi], CS[bi],
+            seat_kind, human_kind, coupling, excitation, aux)
+        if excitation == EXCITE_VEHICLE:
+            zfdd = dy[10] + p[P_XI] * dy[11]
+        else:
+            zfdd = 0.0  # the rig prescribes displacement; its acceleration is not tracked
+        OUT[bi, 0] = dy[14] if seat_kind == SEAT_SUSPENDED else zfdd
+        OUT[bi, 1] = zfdd
+        OUT[bi, 2] = aux[AUX_TRAVEL]
+        OUT[bi, 3] = aux[AUX_TRAVEL_RATE]
+        OUT[bi, 4] = aux[AUX_ZBD]
+        OUT[bi, 5] = aux[AUX_ZFD]

@@ -44,6 +44,7 @@ from typing import Mapping
 import numpy as np
 
 from . import _dynamics as dyn
+from ._validate import check_fields
 
 GRAVITY = 9.80665  # m/s^2, standard gravity
 
@@ -113,17 +114,9 @@ class HumanParams:
         return replace(cls(**table), **overrides)
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            v = getattr(self, f.name)
-            if v is None:
-                continue
-            if not math.isfinite(v):
-                raise ValueError(f"human parameter {f.name}={v!r} must be finite")
-            if f.name not in ("theta1_ref", "theta2_ref", "theta3_ref", "backrest_angle") and v < 0:
-                raise ValueError(f"human parameter {f.name}={v!r} must be >= 0")
-        for name in ("m1", "m2", "m3", "J1", "J2", "J3", "L_th", "L_tr", "L_h", "gravity"):
-            if getattr(self, name) <= 0:
-                raise ValueError(f"human parameter {name}={getattr(self, name)!r} must be > 0")
+        check_fields(self, "human",
+                     positive=("m1", "m2", "m3", "J1", "J2", "J3", "L_th", "L_tr", "L_h", "gravity"),
+                     signed=("theta1_ref", "theta2_ref", "theta3_ref", "backrest_angle"))
 
     @property
     def mass(self) -> float:

@@ -38,12 +38,12 @@ c_min, c_max      100, 3000   assumed range of a controllable seat damper, N s/m
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 
 from . import _dynamics as dyn
+from ._validate import check_fields
 
 SEAT_KINDS = ("rigid", "passive", "active", "semiactive")
 
@@ -64,13 +64,7 @@ class SeatParams:
     c_max: float = 3000.0
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            v = getattr(self, f.name)
-            if not math.isfinite(v) or v < 0:
-                raise ValueError(f"seat parameter {f.name}={v!r} must be finite and >= 0")
-        for name in ("mass", "stroke", "actuator_tau"):
-            if getattr(self, name) <= 0:
-                raise ValueError(f"seat parameter {name}={getattr(self, name)!r} must be > 0")
+        check_fields(self, "seat", positive=("mass", "stroke", "actuator_tau"))
         if self.c_min > self.c_max:
             raise ValueError(f"seat c_min={self.c_min} must not exceed c_max={self.c_max}")
 

@@ -36,12 +36,12 @@ seat_height       0.25 m       assumed: seat pan above the sprung-mass CG
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields
 
 import numpy as np
 
 from . import _dynamics as dyn
+from ._validate import check_fields
 
 
 @dataclass(frozen=True)
@@ -64,12 +64,9 @@ class VehicleParams:
     seat_height: float = 0.25
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            v = getattr(self, f.name)
-            if not math.isfinite(v):
-                raise ValueError(f"vehicle parameter {f.name}={v!r} must be finite")
-            if f.name not in ("seat_x", "seat_height") and v <= 0:
-                raise ValueError(f"vehicle parameter {f.name}={v!r} must be > 0")
+        check_fields(self, "vehicle", positive=tuple(f.name for f in fields(self)
+                                                    if f.name not in ("seat_x", "seat_height")),
+                     signed=("seat_x", "seat_height"))
         if not -self.cg_to_rear < self.seat_x < self.cg_to_front:
             raise ValueError(f"vehicle seat_x={self.seat_x} must lie between the axles "
                              f"({-self.cg_to_rear}, {self.cg_to_front}) m")
