@@ -11,6 +11,9 @@ from .human import HumanParams
 from .seat import SeatParams
 from .simulation import SimResult, Simulator, parameter_names, simulate
 from .vehicle import VehicleParams
+from .envs import register_envs as _register_envs
+
+_register_envs()
 
 __all__ = [
     "comfort", "human", "rig", "road", "seat", "vehicle", "HumanParams", "SeatParams",

@@ -516,8 +516,7 @@ def _output(n, step0, y, k1, p, linear, aux, acc, SOS, zi, ac, win0, win1, seat_
         REC[bi, REC_ZUR, j] = y[3]
 
 
-@njit(cache=True, fastmath=_FM, parallel=True)
-def advance(Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, road_dx, floor, floor_idx,
+def _advance(Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, road_dx, floor, floor_idx,
             U, CS, SOS, seat_kind, human_kind, coupling, excitation,
             step0, nsteps, dt, substeps, win0, win1, REC, rec_every):
     """Integrate every batch member ``nsteps`` output steps of ``dt`` from step ``step0``.
@@ -595,6 +594,9 @@ def advance(Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, road_dx, flo
                 break
         for i in range(NY):
             Y[bi, i] = y[i]
+
+
+advance = njit(cache=True, fastmath=_FM, parallel=True)(_advance)
 
 
 @njit(cache=True, fastmath=_FM)

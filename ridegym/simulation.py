@@ -186,6 +186,8 @@ class Simulator:
         self.c_min = np.array([s.c_min for s in seat_params])
         self.c_max = np.array([s.c_max for s in seat_params])
         self.c_nominal = np.array([s.damping for s in seat_params])
+        self._zeros = np.zeros(self.B)
+        self._norec = np.zeros((self.B, dyn.NREC, 0))
         self.Y = np.zeros((self.B, dyn.NY))
         self.FZ = np.zeros((self.B, dyn.NCOMP, self.sos.shape[1], 2))
         self.ACC = np.zeros((self.B, dyn.NACC))
@@ -291,6 +293,58 @@ class Simulator:
         sim.n_total = nsteps
         return sim
 
+    # ------------------------------------------------------- per member
+    def set_member(self, b: int, human_params: HumanParams | None = None,
+                   seat_params: SeatParams | None = None, vehicle_params: VehicleParams | None = None,
+                   speed_kmh: float | None = None) -> None:
+        """Re-parameterise member ``b`` (domain randomisation); call :meth:`reset` on it afterwards.
+
+        Raises the batch's RK4 substeps if the new member needs them.
+        """
+        hp = human_params or self.human_params[b]
+        sp = seat_params or self.seat_params[b]
+        vp = vehicle_params or self.vehicle_params[b]
+        p = human_mod.pack(hp)
+        seat_mod.pack(sp, p)
+        carried = hp.mass + (sp.mass if self.seat != "rigid" else 0.0) if self.coupling == "full" else 0.0
+        vehicle_mod.pack(vp, p, carried, hp.gravity)
+        p[dyn.P_XSTART] = self.P[b, dyn.P_XSTART]
+        p[dyn.P_SPEED] = self.P[b, dyn.P_SPEED] if speed_kmh is None else speed_kmh / 3.6
+        if not p[dyn.P_SPEED] > 0:
+            raise ValueError(f"speed_kmh={speed_kmh!r} must be > 0")
+        self.P[b] = p
+        self.speed[b] = p[dyn.P_SPEED]
+        self.human_params[b], self.seat_params[b], self.vehicle_params[b] = hp, sp, vp
+        self.c_min[b], self.c_max[b], self.c_nominal[b] = sp.c_min, sp.c_max, sp.damping
+        need = max(1, int(math.ceil(_fastest_rate(hp, sp, self.seat) * self.dt / RK4_STABLE_HL)))
+        self.substeps = max(self.substeps, need)
+
+    def allocate_roads(self, n_points: int, dx: float) -> None:
+        """One flat road row of ``n_points`` heights at spacing ``dx`` (m) per member, from x = 0."""
+        if self.roads is None:
+            raise ValueError("a rig-driven simulator has no road")
+        self.roads = Roads(z=np.zeros((self.B, int(n_points))), x0=0.0, dx=float(dx),
+                           index=np.arange(self.B, dtype=np.int64), names=["flat"] * self.B)
+        self._road, self._road_idx = self.roads.z, self.roads.index
+
+    def set_road(self, b: int, z: np.ndarray, x_start: float = 0.0) -> None:
+        """Give member ``b`` its own road heights (after :meth:`allocate_roads`).
+
+        The member's rear wheel is at ``x_start`` (m along the row) at the current time.
+        """
+        if self.roads is None or self.roads.z.shape[0] != self.B:
+            raise ValueError("call allocate_roads() before set_road()")
+        n = self.roads.z.shape[1]
+        z = np.asarray(z, float)
+        self.roads.z[b, :] = z[n - 1] if z.size < n else 0.0
+        self.roads.z[b, : min(n, z.size)] = z[:n]
+        self.P[b, dyn.P_XSTART] = self.roads.x0 + x_start - self.speed[b] * self.n * self.dt
+
+    @property
+    def time(self) -> float:
+        """The batch clock, s (members reset later keep their own road position)."""
+        return self.n * self.dt
+
     # ------------------------------------------------------------- running
     def reset(self, mask=None) -> None:
         """Put members (all, or a boolean/index ``mask``) back at static equilibrium, t = 0."""
@@ -307,16 +361,21 @@ class Simulator:
     def step(self, nsteps: int, force=None, damping=None, record: np.ndarray | None = None,
              rec_every: int = 1) -> None:
         """Integrate ``nsteps`` steps with held commands; ``record`` (B, NREC, m) receives samples."""
-        u = np.zeros(self.B) if force is None else np.broadcast_to(np.asarray(force, float), (self.B,))
+        if force is None:
+            u = self._zeros
+        elif isinstance(force, np.ndarray) and force.shape == (self.B,) and force.dtype == np.float64:
+            u = force
+        else:
+            u = np.ascontiguousarray(np.broadcast_to(np.asarray(force, float), (self.B,)))
         if damping is None:
             cs = self.c_nominal
         else:
             cs = np.clip(np.broadcast_to(np.asarray(damping, float), (self.B,)), self.c_min, self.c_max)
-        rec = record if record is not None else np.zeros((self.B, dyn.NREC, 0))
+        rec = record if record is not None else self._norec
         dyn.advance(self.Y, self.FZ, self.ACC, self.status, self.fail_t, self.P, self._road,
                     self._road_idx, float(self.roads.x0 if self.roads else 0.0),
                     float(self.roads.dx if self.roads else 1.0), self._floor, self._floor_idx,
-                    np.ascontiguousarray(u), np.ascontiguousarray(cs), self.sos,
+                    u, np.ascontiguousarray(cs), self.sos,
                     self._seat_flag, self._human_flag, int(self.coupling == "full"), self._excite,
                     self.n, int(nsteps), self.dt, self.substeps, self.win[0], self.win[1], rec, int(rec_every))
         self.n += int(nsteps)

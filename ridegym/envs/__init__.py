@@ -1,0 +1,44 @@
+"""Gymnasium environments for active and semi-active seat control.
+
+Registered when ``ridegym`` is imported::
+
+    import gymnasium, ridegym
+    env = gymnasium.make("ridegym/ActiveSeat-v0")
+    envs = gymnasium.make_vec("ridegym/ActiveSeat-v0", num_envs=256)   # native batched
+
+or without the import, ``gymnasium.make("ridegym:ridegym/ActiveSeat-v0")``.
+"""
+
+from __future__ import annotations
+
+from .active_seat import ActiveSeatEnv
+from .core import CoreConfig, DomainRandomization, SeatControlCore
+from .semi_active_seat import SemiActiveSeatEnv
+from .vector import SeatVectorEnv
+
+ENV_IDS = ("ridegym/ActiveSeat-v0", "ridegym/SemiActiveSeat-v0")
+
+
+def register_envs() -> None:
+    from gymnasium.envs.registration import register, registry
+
+    for env_id, cls, seat in (("ridegym/ActiveSeat-v0", "ActiveSeatEnv", "active"),
+                              ("ridegym/SemiActiveSeat-v0", "SemiActiveSeatEnv", "semiactive")):
+        if env_id in registry:
+            continue
+        register(id=env_id, entry_point=f"ridegym.envs:{cls}",
+                 vector_entry_point="ridegym.envs.vector:make_vector_" + seat)
+
+
+
+
+def __getattr__(name):  # stable-baselines3 (and torch) load only when asked for
+    if name == "SB3SeatVecEnv":
+        from .sb3 import SB3SeatVecEnv
+
+        return SB3SeatVecEnv
+    raise AttributeError(name)
+
+
+__all__ = ["ActiveSeatEnv", "SemiActiveSeatEnv", "SeatVectorEnv", "SB3SeatVecEnv", "DomainRandomization",
+           "CoreConfig", "SeatControlCore", "register_envs", "ENV_IDS"]

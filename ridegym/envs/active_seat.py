@@ -1,0 +1,103 @@
+"""``ridegym/ActiveSeat-v0``: a suspended seat with a force actuator on a car over a random road."""
+
+from __future__ import annotations
+
+from .base import SeatEnvBase
+
+
+class ActiveSeatEnv(SeatEnvBase):
+    """
+    ## Description
+
+    A large sedan drives at constant speed over an ISO 8608 random road. The
+    driver, the nonlinear five-degree-of-freedom seated human of Bae & Kang
+    (the reference paper's model), sits on a suspended seat: a 15 kg frame on a
+    spring (2 Hz), a damper and +-40 mm end-stops, with a force actuator
+    between floor and frame (first-order lag 8 ms, saturation +-1.5 kN). The
+    occupant's forces act back on the car (full coupling). The agent commands
+    the actuator to make the ride comfortable, measured by the BS 6841
+    frequency-weighted acceleration of the occupant. The occupant's 12
+    stiffness and damping values are drawn anew at every reset (domain
+    randomisation), so a policy must work for whoever sits down.
+
+    ## Action Space
+
+    | Num | Action                           | Min  | Max | Unit                     |
+    |-----|----------------------------------|------|-----|--------------------------|
+    | 0   | actuator force command           | -1   | 1   | fraction of ``force_max`` (1.5 kN), up + |
+
+    The command is held for one control step (10 ms at 100 Hz); the physics
+    runs at 1 kHz output with RK4 inside.
+
+    ## Observation Space
+
+    ``obs="sensors"`` (default), what a real seat controller can measure:
+
+    | Num | Observation                      | Min     | Max    | Unit  |
+    |-----|----------------------------------|---------|--------|-------|
+    | 0   | seat-frame vertical acceleration | -100    | 100    | m/s^2 |
+    | 1   | floor vertical acceleration      | -100    | 100    | m/s^2 |
+    | 2   | suspension travel (seat - floor) | -0.12   | 0.12   | m     |
+    | 3   | travel rate                      | -5      | 5      | m/s   |
+    | 4   | previous action                  | -1      | 1      |       |
+    | 5.. | road height ahead (``preview_m``)| -0.5    | 0.5    | m     |
+
+    Values are clipped to these bounds. ``sensor_noise=s`` adds Gaussian noise of
+    s x (0.05 m/s^2, 0.05 m/s^2, 0.5 mm, 5 mm/s) to channels 0-3.
+    ``obs="full"`` appends the model state (21 values, see
+    ``ridegym._dynamics``) and the 40 weighting-filter states: privileged
+    information for upper-bound studies.
+
+    ## Rewards
+
+    Per control step, minus the mean over its physics steps of the squared
+    overall weighted acceleration, ``sum_c (k_c a_wc)^2`` over the five BS 6841
+    components (hip vertical Wb, hip fore-aft Wd, trunk pitch We x 0.4,
+    backrest fore-aft Wc x 0.8, backrest vertical Wd x 0.4), from the same
+    streaming filters as the ride index. So the episode mean of -reward is the
+    squared ride index of the episode (penalties aside). Penalties, each in
+    ``info["penalties"]``: end-stop contact (``endstop_penalty`` x the fraction of
+    the step in contact, on by default, 1 (m/s^2)^2), actuator force
+    (``force_penalty`` x (F / force_max)^2) and power (``power_penalty`` x
+    |P| / (force_max x 1 m/s)), off by default.
+
+    ## Starting State
+
+    The car, seat and occupant at static equilibrium in the reference posture
+    (thigh 12 deg, trunk 112 deg, head 95 deg from the horizontal); the road
+    fades in over 10 m after the front wheel.
+
+    ## Episode End
+
+    Truncation after ``duration_s`` (default 10 s = 1000 steps). Termination if
+    the state turns non-finite: ``info["diverged"] = True`` and the reward is
+    ``-divergence_penalty``; it never raises.
+
+    ## Arguments
+
+    | argument            | default       | meaning                                                      |
+    |---------------------|---------------|--------------------------------------------------------------|
+    | ``road``            | ``"C"``       | ISO 8608 class A-H or ``"flat"``                             |
+    | ``speed_kmh``       | 60            | vehicle speed, km/h                                          |
+    | ``duration_s``      | 10            | episode length, s                                            |
+    | ``control_hz``      | 100           | control rate (must divide 1000)                              |
+    | ``obs``             | ``"sensors"`` | or ``"full"``                                                |
+    | ``sensor_noise``    | 0             | noise scale, see above                                       |
+    | ``preview_m``       | ()            | road-preview distances ahead of the front wheel, m           |
+    | ``randomize``       | True          | True (5 % Gaussian), False, a dict or ``DomainRandomization`` |
+    | ``human``           | ``"nonlinear"``| or ``"linear"``                                            |
+    | ``coupling``        | ``"full"``    | or ``"partial"``                                             |
+    | ``seat``            | ``"active"``  | ``"passive"`` or ``"rigid"`` baselines ignore the action      |
+    | ``endstop_penalty``, ``force_penalty``, ``power_penalty`` | 1, 0, 0 | reward penalties |
+    | ``human_params``, ``seat_params``, ``vehicle_params`` | defaults | dataclasses (SI) |
+
+    ``reset(options=...)``: ``{"human": {"k1": ..., ...}}`` fixes the human exactly
+    (the gPC module evaluates its nodes this way), ``"road"``, ``"road_seed"``,
+    ``"speed_kmh"``, ``"seat"`` (a ``SeatParams``).
+
+    ## Version History
+
+    * v0: initial release.
+    """
+
+    _seat = "active"

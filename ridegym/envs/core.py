@@ -1,0 +1,432 @@
+"""The batched seat-control core shared by the single and the vector environments.
+
+One :class:`SeatControlCore` holds N coupled models in one
+:class:`ridegym.simulation.Simulator` and steps them together: the single
+environment is a core of one, the Gymnasium vector environment and the
+stable-baselines3 VecEnv are cores of N. Everything random comes from one
+``numpy.random.Generator`` per member, so member i of a vector environment
+seeded s + i follows the same trajectory as a single environment seeded s + i.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields, replace
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+from numba import njit
+
+from .. import _dynamics as dyn
+from .. import comfort, road as road_mod
+from ..human import STIFFNESS_DAMPING, HumanParams
+from ..seat import SeatParams
+from ..simulation import HUMAN_MODELS, COUPLINGS, Simulator
+from ..vehicle import VehicleParams
+
+_HUMAN_FIELDS = {f.name for f in fields(HumanParams)}
+FACTORS2 = np.array([c.factor for c in comfort.COMPONENTS]) ** 2
+SENSOR_NAMES = ("seat_acc", "floor_acc", "travel", "travel_rate", "prev_action")
+# default sensor noise standard deviations at sensor_noise = 1 (SI)
+SENSOR_NOISE_STD = np.array([0.05, 0.05, 0.5e-3, 5e-3])
+_ACC_BOUND = 100.0  # m/s^2 (about 10 g): observations are clipped to the space
+_RATE_BOUND = 5.0  # m/s
+
+
+@dataclass(frozen=True)
+class DomainRandomization:
+    """What is drawn at every reset, from the environment's ``np_random``.
+
+    human: ``"gaussian"`` (relative sigma ``sigma``, truncated at ``truncate``
+    sigmas; the paper's 5 %), ``"uniform"`` (+- ``width`` relative), ``None``
+    (nominal), or a callable ``f(rng, nominal: HumanParams) -> dict`` of values.
+    params: which human fields (default the 12 stiffness and damping values).
+    mass_sigma: relative sigma of one factor scaling all segment masses and
+    inertias; posture_sigma_deg: sigma of each reference angle (deg).
+    road_classes / road_probs: ISO 8608 classes drawn per episode;
+    speed_kmh: (low, high) uniform speed range.
+    """
+
+    human: str | Callable | None = "gaussian"
+    sigma: float = 0.05
+    width: float = 0.05
+    truncate: float = 3.0
+    params: tuple[str, ...] = STIFFNESS_DAMPING
+    mass_sigma: float = 0.0
+    posture_sigma_deg: float = 0.0
+    road_classes: tuple[str, ...] = ("C",)
+    road_probs: tuple[float, ...] | None = None
+    speed_kmh: tuple[float, float] = (60.0, 60.0)
+
+    def __post_init__(self) -> None:
+        if not (self.human is None or callable(self.human) or self.human in ("gaussian", "uniform")):
+            raise ValueError(f"randomize human={self.human!r}: choose 'gaussian', 'uniform', None or a callable")
+        for name in ("sigma", "width", "mass_sigma", "posture_sigma_deg"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise ValueError(f"randomize {name}={v!r} must be a finite number >= 0")
+        if self.width >= 1:
+            raise ValueError(f"randomize width={self.width} must be < 1 (relative half-width)")
+        if not self.truncate > 0:
+            raise ValueError(f"randomize truncate={self.truncate!r} must be > 0 sigmas")
+        bad = [p for p in self.params if p not in _HUMAN_FIELDS]
+        if bad:
+            raise ValueError(f"randomize params: unknown human parameter(s) {bad}; valid: {sorted(_HUMAN_FIELDS)}")
+        for c in self.road_classes:
+            if str(c).upper() not in road_mod.ROAD_CLASSES and str(c).lower() != "flat":
+                raise ValueError(f"randomize road class {c!r} does not exist; choose from "
+                                 f"{', '.join(road_mod.ROAD_CLASSES)} or 'flat'")
+        if self.road_probs is not None:
+            p = np.asarray(self.road_probs, float)
+            if p.shape != (len(self.road_classes),) or np.any(p < 0) or not math.isclose(p.sum(), 1.0):
+                raise ValueError(f"road_probs={self.road_probs} must be {len(self.road_classes)} "
+                                 f"non-negative numbers summing to 1")
+        lo, hi = self.speed_kmh
+        if not (0 < lo <= hi and math.isfinite(hi)):
+            raise ValueError(f"randomize speed_kmh={self.speed_kmh} must be (low, high) with 0 < low <= high")
+
+    def draw_human(self, rng: np.random.Generator, nominal: HumanParams) -> HumanParams:
+        values: dict[str, float] = {}
+        if callable(self.human):
+            values = dict(self.human(rng, nominal))
+        elif self.human == "gaussian" and self.sigma > 0:
+            xi = rng.standard_normal(len(self.params))
+            xi = np.clip(xi, -self.truncate, self.truncate)
+            values = {n: getattr(nominal, n) * max(0.05, 1 + self.sigma * x) for n, x in zip(self.params, xi)}
+        elif self.human == "uniform" and self.width > 0:
+            u = rng.uniform(-self.width, self.width, len(self.params))
+            values = {n: getattr(nominal, n) * (1 + x) for n, x in zip(self.params, u)}
+        if self.mass_sigma > 0:
+            f = max(0.3, 1 + self.mass_sigma * float(np.clip(rng.standard_normal(), -3, 3)))
+            for n in ("m1", "m2", "m3", "J1", "J2", "J3"):
+                values[n] = getattr(nominal, n) * f
+        if self.posture_sigma_deg > 0:
+            d = np.radians(self.posture_sigma_deg) * np.clip(rng.standard_normal(3), -3, 3)
+            for n, x in zip(("theta1_ref", "theta2_ref", "theta3_ref"), d):
+                values[n] = getattr(nominal, n) + float(x)
+        return replace(nominal, **values) if values else nominal
+
+    def draw_road(self, rng: np.random.Generator) -> str:
+        i = rng.choice(len(self.road_classes), p=self.road_probs) if len(self.road_classes) > 1 else 0
+        return str(self.road_classes[int(i)])
+
+    def draw_speed(self, rng: np.random.Generator) -> float:
+        lo, hi = self.speed_kmh
+        return float(lo if lo == hi else rng.uniform(lo, hi))
+
+
+def as_randomization(randomize, road: str, speed_kmh: float) -> DomainRandomization:
+    """``True``: the paper's 5 % Gaussian; ``False``/None: nominal human; a dict or the dataclass."""
+    base = dict(road_classes=(road,), speed_kmh=(speed_kmh, speed_kmh))
+    if randomize is True:
+        return DomainRandomization(**base)
+    if randomize is False or randomize is None:
+        return DomainRandomization(human=None, **base)
+    if isinstance(randomize, DomainRandomization):
+        return randomize
+    if isinstance(randomize, Mapping):
+        known = {f.name for f in fields(DomainRandomization)}
+        bad = [k for k in randomize if k not in known]
+        if bad:
+            raise ValueError(f"unknown randomize option(s) {bad}; valid: {sorted(known)}")
+        return DomainRandomization(**{**base, **randomize})
+    raise ValueError(f"randomize={randomize!r}: give True, False, a dict or a DomainRandomization")
+
+
+@dataclass
+class CoreConfig:
+    """Configuration of the seat-control environments (see the environment docstrings)."""
+
+    seat: str = "active"
+    human: str = "nonlinear"
+    coupling: str = "full"
+    road: str = "C"
+    speed_kmh: float = 60.0
+    duration_s: float = 10.0
+    control_hz: float = 100.0
+    dt_s: float = 1e-3
+    obs: str = "sensors"
+    sensor_noise: float = 0.0
+    preview_m: tuple[float, ...] = ()
+    endstop_penalty: float = 1.0
+    force_penalty: float = 0.0
+    power_penalty: float = 0.0
+    divergence_penalty: float = 100.0
+    randomize: Any = True
+    human_params: HumanParams | None = None
+    seat_params: SeatParams | None = None
+    vehicle_params: VehicleParams | None = None
+
+    def validate(self) -> None:
+        if self.seat not in ("active", "semiactive", "passive", "rigid"):
+            raise ValueError(f"seat={self.seat!r}: choose 'active', 'semiactive', 'passive' or 'rigid'")
+        if self.human not in HUMAN_MODELS:
+            raise ValueError(f"human={self.human!r}: choose one of {', '.join(HUMAN_MODELS)}")
+        if self.coupling not in COUPLINGS:
+            raise ValueError(f"coupling={self.coupling!r}: choose one of {', '.join(COUPLINGS)}")
+        if self.obs not in ("sensors", "full"):
+            raise ValueError(f"obs={self.obs!r}: choose 'sensors' or 'full'")
+        for name in ("speed_kmh", "duration_s", "control_hz", "dt_s"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(f"{name}={v!r} must be a positive number")
+        ratio = 1.0 / (self.control_hz * self.dt_s)
+        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            raise ValueError(f"control_hz={self.control_hz} must divide the physics rate {1 / self.dt_s:g} Hz")
+        for name in ("sensor_noise", "endstop_penalty", "force_penalty", "power_penalty", "divergence_penalty"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise ValueError(f"{name}={v!r} must be a finite number >= 0")
+        if any(not (math.isfinite(d) and d >= 0) for d in self.preview_m):
+            raise ValueError(f"preview_m={self.preview_m} must be distances >= 0 m ahead of the front wheel")
+        if str(self.road).lower() != "flat" and str(self.road).upper() not in road_mod.ROAD_CLASSES:
+            raise ValueError(f"road={self.road!r} does not exist; choose an ISO 8608 class "
+                             f"{', '.join(road_mod.ROAD_CLASSES)} or 'flat'")
+
+
+class SeatControlCore:
+    """N seat-control models stepped together at the control rate."""
+
+    def __init__(self, n: int, config: CoreConfig):
+        config.validate()
+        self.cfg = config
+        self.n = int(n)
+        self.rand = as_randomization(config.randomize, config.road, config.speed_kmh)
+        self.nominal = config.human_params or HumanParams()
+        sim_seat = {"active": "active", "semiactive": "semiactive", "passive": "passive",
+                    "rigid": "rigid"}[config.seat]
+        vmax = max(self.rand.speed_kmh[1], config.speed_kmh) / 3.6
+        self.sim = Simulator.build(road="flat", speed_kmh=config.speed_kmh, duration_s=config.duration_s,
+                                   seat=sim_seat, human=config.human, coupling=config.coupling,
+                                   dt_s=config.dt_s, window_s=None, human_params=self.nominal,
+                                   seat_params=config.seat_params, vehicle_params=config.vehicle_params,
+                                   batch_size=self.n)
+        self.sim.win = (0, 2 ** 62)
+        self.wheelbase = self.sim.vehicle_params[0].wheelbase
+        self.preview = np.asarray(config.preview_m, float)
+        length = vmax * config.duration_s + self.wheelbase + (self.preview.max() if self.preview.size else 0) + 5
+        self.road_dx = 0.02
+        self.road_len = int(math.ceil(length / self.road_dx)) + 1
+        self.sim.allocate_roads(self.road_len, self.road_dx)
+        self.substeps_per_action = int(round(1.0 / (config.control_hz * config.dt_s)))
+        self.max_steps = int(round(config.duration_s * config.control_hz))
+        self.rngs = [np.random.default_rng() for _ in range(self.n)]
+        self.steps = np.zeros(self.n, np.int64)
+        self.prev_action = np.zeros(self.n)
+        self.force = np.zeros(self.n)
+        self.damping = self.sim.c_nominal.copy()
+        self.human_values = {k: np.array([getattr(self.nominal, k)] * self.n) for k in STIFFNESS_DAMPING}
+        self.road_class = [config.road] * self.n
+        self._human_info = [{k: float(getattr(self.nominal, k)) for k in STIFFNESS_DAMPING}] * self.n
+        self._sens = np.zeros((self.n, 6))
+        self.fmax = np.array([s.force_max for s in self.sim.seat_params])
+        self._before = np.zeros_like(self.sim.ACC)
+        self._lo, self._hi = (None, None)
+        self._terms = np.zeros((self.n, 12))
+        self.obs_dim = 5 + self.preview.size + (dyn.NY + dyn.NCOMP * self.sim.sos.shape[1] * 2
+                                                if config.obs == "full" else 0)
+        self._bounds_cache()
+
+    # ---------------------------------------------------------- spaces
+    def _bounds_cache(self) -> None:
+        lo, hi = self.observation_bounds()
+        self._lo, self._hi = lo.astype(np.float64), hi.astype(np.float64)
+
+    def observation_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        stroke = max(s.stroke for s in self.sim.seat_params)
+        hi = [_ACC_BOUND, _ACC_BOUND, 3 * stroke, _RATE_BOUND, 1.0] + [0.5] * self.preview.size
+        if self.cfg.obs == "full":
+            hi += [np.inf] * (self.obs_dim - len(hi))
+        hi = np.array(hi, dtype=np.float32)
+        return -hi, hi
+
+    # ------------------------------------------------------------ reset
+    def reset_member(self, b: int, options: Mapping[str, Any] | None = None) -> None:
+        options = dict(options or {})
+        known = {"human", "road", "road_seed", "speed_kmh", "seat"}
+        bad = [k for k in options if k not in known]
+        if bad:
+            raise ValueError(f"unknown reset option(s) {bad}; valid: {sorted(known)}")
+        rng = self.rngs[b]
+        if "human" in options:
+            vals = dict(options["human"])
+            unknown = [k for k in vals if k not in _HUMAN_FIELDS]
+            if unknown:
+                raise ValueError(f"reset options human: unknown parameter(s) {unknown}")
+            hp = replace(self.nominal, **{k: float(v) for k, v in vals.items()})
+        else:
+            hp = self.rand.draw_human(rng, self.nominal)
+        road = options.get("road") or self.rand.draw_road(rng)
+        if str(road).lower() != "flat" and str(road).upper() not in road_mod.ROAD_CLASSES:
+            raise ValueError(f"reset option road={road!r} does not exist")
+        speed = float(options.get("speed_kmh", self.rand.draw_speed(rng)))
+        if not (math.isfinite(speed) and 0 < speed <= max(self.rand.speed_kmh[1], self.cfg.speed_kmh)):
+            raise ValueError(f"reset option speed_kmh={speed!r} must be in (0, "
+                             f"{max(self.rand.speed_kmh[1], self.cfg.speed_kmh)}] km/h (the road was sized for it)")
+        seed = options.get("road_seed")
+        if seed is None:
+            seed = int(rng.integers(2 ** 31))
+        self.sim.set_member(b, human_params=hp, speed_kmh=speed,
+                            seat_params=options.get("seat") or self.sim.seat_params[b])
+        if str(road).lower() == "flat":
+            z = np.zeros(self.road_len)
+        else:
+            z = road_mod.iso8608(road, (self.road_len - 1) * self.road_dx, self.road_dx, seed=seed)[1]
+            x = self.road_dx * np.arange(z.size)
+            u = np.clip((x - self.wheelbase - 1.0) / 10.0, 0.0, 1.0)
+            z = z * 0.5 * (1 - np.cos(np.pi * u))
+        self.sim.set_road(b, z)
+        self.sim.reset([b])
+        self.steps[b] = 0
+        self.prev_action[b] = 0.0
+        self.force[b] = 0.0
+        self.damping[b] = self.sim.c_nominal[b]
+        self.road_class[b] = str(road)
+        for k in STIFFNESS_DAMPING:
+            self.human_values[k][b] = getattr(hp, k)
+        self._human_info[b] = {k: float(getattr(hp, k)) for k in STIFFNESS_DAMPING}
+        self.fmax[b] = self.sim.seat_params[b].force_max
+
+    # ------------------------------------------------------------- step
+    def apply_action(self, action: np.ndarray) -> None:
+        a = np.clip(np.asarray(action, float).reshape(self.n), -1.0, 1.0)
+        self.prev_action[:] = a
+        if self.cfg.seat == "active":
+            self.force[:] = a * self.fmax
+        elif self.cfg.seat == "semiactive":
+            self.damping[:] = self.sim.c_min + 0.5 * (a + 1.0) * (self.sim.c_max - self.sim.c_min)
+
+    def step(self, action: np.ndarray) -> dict[str, np.ndarray]:
+        """Advance one control step; returns reward terms and per-member diagnostics."""
+        self.apply_action(action)
+        A = self.sim.ACC
+        np.copyto(self._before, A)
+        self.sim.step(self.substeps_per_action, force=self.force, damping=self.damping)
+        cfg = self.cfg
+        _step_terms(self._before, A, self.sim.status, FACTORS2, float(self.substeps_per_action), self.fmax,
+                    cfg.endstop_penalty, cfg.force_penalty, cfg.power_penalty, cfg.divergence_penalty,
+                    self._terms)
+        T = self._terms
+        self.steps += 1
+        terminated = self.sim.status != 0
+        return {
+            "reward": T[:, 0], "terminated": terminated,
+            "truncated": (self.steps >= self.max_steps) & ~terminated,
+            "comfort_term": T[:, 1], "endstop_penalty": T[:, 2], "force_penalty": T[:, 3],
+            "power_penalty": T[:, 4], "power": T[:, 5], "contact_fraction": T[:, 6],
+            "weighted_rms": T[:, 7:12],
+        }
+
+    def running_ride_index(self) -> np.ndarray:
+        A = self.sim.ACC
+        n = np.maximum(A[:, dyn.A_N], 1.0)
+        return np.sqrt(A[:, dyn.A_SUM2:dyn.A_SUM2 + 5] @ FACTORS2 / n)
+
+    # ------------------------------------------------------ observation
+    def sensors(self) -> np.ndarray:
+        """(N, 6): seat acc, floor acc, travel, travel rate, seat velocity, floor velocity (SI)."""
+        s = self.sim
+        dyn.observe(s.Y, s.P, s._road, s._road_idx, float(s.roads.x0), float(s.roads.dx), s._floor,
+                    s._floor_idx, np.ascontiguousarray(self.force), np.ascontiguousarray(self.damping),
+                    s._seat_flag, s._human_flag, int(s.coupling == "full"), s._excite, s.time, 0, self._sens)
+        return self._sens
+
+    def observations(self) -> np.ndarray:
+        sens = self.sensors()
+        obs = np.empty((self.n, self.obs_dim), dtype=np.float64)
+        obs[:, :4] = sens[:, :4]
+        if self.cfg.obs == "sensors" and not self.preview.size and self.cfg.sensor_noise == 0:
+            obs[:, 4] = self.prev_action
+            return _finite_clip(obs, self._lo, self._hi)
+        if self.cfg.sensor_noise > 0:
+            for b in range(self.n):
+                obs[b, :4] += self.cfg.sensor_noise * SENSOR_NOISE_STD * self.rngs[b].standard_normal(4)
+        obs[:, 4] = self.prev_action
+        k = 5
+        if self.preview.size:
+            s = self.sim
+            x_front = s.P[:, dyn.P_XSTART] + s.speed * s.time + self.wheelbase
+            for j, dist in enumerate(self.preview):
+                xq = x_front + dist
+                idx = np.clip((xq - s.roads.x0) / s.roads.dx, 0, self.road_len - 1.000001)
+                i0 = idx.astype(np.int64)
+                w = idx - i0
+                rows = np.arange(self.n)
+                obs[:, k + j] = (1 - w) * s.roads.z[rows, i0] + w * s.roads.z[rows, i0 + 1]
+            k += self.preview.size
+        if self.cfg.obs == "full":
+            obs[:, k:k + dyn.NY] = self.sim.Y
+            obs[:, k + dyn.NY:] = self.sim.FZ.reshape(self.n, -1)
+        return _finite_clip(obs, self._lo, self._hi)
+
+    def info(self, b: int, terms: dict | None = None) -> dict[str, Any]:
+        """The info dict of member ``b`` (plain floats)."""
+        out: dict[str, Any] = {
+            "ride_index": float(self.running_ride_index()[b]),
+            "travel": float(self._sens[b, 2]),
+            "actuator_force": float(self.sim.Y[b, 20]),
+            "damping": float(self.damping[b]),
+            "human": dict(self._human_info[b]),
+            "road": self.road_class[b],
+            "speed_kmh": float(self.sim.speed[b] * 3.6),
+            "diverged": bool(self.sim.diverged[b]),
+        }
+        if terms is not None:
+            out["weighted_acc"] = {n: float(terms["weighted_rms"][b, i]) for i, n in
+                                   enumerate(comfort.COMPONENT_NAMES)}
+            out["power"] = float(terms["power"][b])
+            out["reward_comfort"] = float(-terms["comfort_term"][b])
+            out["penalties"] = {"endstop": float(terms["endstop_penalty"][b]),
+                                "force": float(terms["force_penalty"][b]),
+                                "power": float(terms["power_penalty"][b])}
+            out["endstop_contact"] = float(terms["contact_fraction"][b])
+        return out
+
+
+@njit(cache=True)
+def _step_terms(before, after, status, factors2, m, fmax, w_es, w_f, w_p, w_div, out):
+    """Reward and its terms for one control step from the accumulators' increments.
+
+    out[:, 0] reward, 1 comfort term (mean squared overall weighted acceleration),
+    2-4 end-stop / force / power penalties, 5 mean power (W), 6 end-stop contact
+    fraction, 7-11 weighted r.m.s. per component over the step.
+    """
+    for b in range(before.shape[0]):
+        c = 0.0
+        for j in range(5):
+            d2 = (after[b, dyn.A_SUM2 + j] - before[b, dyn.A_SUM2 + j]) / m
+            c += factors2[j] * d2
+            out[b, 7 + j] = math.sqrt(d2) if d2 > 0 else 0.0
+        contact = (after[b, dyn.A_CONTACT] - before[b, dyn.A_CONTACT]) / m
+        f2 = (after[b, dyn.A_F2] - before[b, dyn.A_F2]) / m
+        absp = (after[b, dyn.A_ABSPOWER] - before[b, dyn.A_ABSPOWER]) / m
+        fm = max(fmax[b], 1.0)
+        pes = w_es * contact
+        pf = w_f * f2 / (fm * fm)
+        pp = w_p * absp / fm
+        r = -(c + pes + pf + pp)
+        if status[b] != 0 or not math.isfinite(r):
+            r = -w_div
+        out[b, 0] = r
+        out[b, 1] = c
+        out[b, 2] = pes
+        out[b, 3] = pf
+        out[b, 4] = pp
+        out[b, 5] = (after[b, dyn.A_POWER] - before[b, dyn.A_POWER]) / m
+        out[b, 6] = contact
+
+
+@njit(cache=True)
+def _finite_clip(obs, lo, hi):
+    """Observations as float32, clipped to the space; a non-finite row becomes zeros."""
+    n, k = obs.shape
+    out = np.empty((n, k), dtype=np.float32)
+    for b in range(n):
+        ok = True
+        for j in range(k):
+            if not math.isfinite(obs[b, j]):
+                ok = False
+        for j in range(k):
+            v = obs[b, j] if ok else 0.0
+            out[b, j] = min(max(v, lo[j]), hi[j])
+    return out
