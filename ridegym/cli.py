@@ -173,6 +173,34 @@ def cmd_human(args) -> int:
     return 0
 
 
+def cmd_rollout(args) -> int:
+    from agents import rollout
+
+    env_kwargs = dict(road=args.road, speed_kmh=args.speed, duration_s=args.duration,
+                      randomize=bool(args.randomize), human=args.human)
+    if args.controller == "lqr":
+        env_kwargs["obs"] = "full"
+    ctrl_kwargs = {}
+    for item in args.gain or []:
+        k, v = _parse_set([item]).popitem()
+        ctrl_kwargs[k] = v
+    t0 = time.perf_counter()
+    res = rollout(args.env, args.controller, episodes=args.episodes, seed=args.seed, env_kwargs=env_kwargs,
+                  controller_kwargs=ctrl_kwargs, window_s=(args.window_start, None))
+    res["wall_time_s"] = time.perf_counter() - t0
+    if args.json:
+        print(json.dumps(res))
+        return 0
+    print(f"{args.controller} on {args.env}: road {args.road}, {args.speed:g} km/h, {args.duration:g} s, "
+          f"{args.episodes} episode(s), {'randomised' if args.randomize else 'nominal'} human, seed {args.seed}")
+    for i, r in enumerate(res["ride_index"]):
+        print(f"  episode {i}: ride index {r:.4f} m/s^2, max travel {1e3 * res['max_travel_m'][i]:.1f} mm, "
+              f"end-stop hits {res['end_stop_hits'][i]}, force r.m.s. {res['force_rms_n'][i]:.0f} N")
+    print(f"  mean {res['ride_index_mean']:.4f} +- {res['ride_index_std']:.4f} m/s^2 "
+          f"({comfort.comfort_label(res['ride_index_mean'])}); wall {res['wall_time_s']:.1f} s")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ridegym", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
@@ -199,6 +227,23 @@ def build_parser() -> argparse.ArgumentParser:
     h.add_argument("--set", action="append", metavar="NAME=VALUE", help="override a human parameter (SI)")
     h.add_argument("--json", action="store_true")
     h.set_defaults(func=cmd_human)
+    r = sub.add_parser("rollout", help="run a seat controller in the environment and report its ride index")
+    r.add_argument("--env", default="ridegym/ActiveSeat-v0",
+                   choices=("ridegym/ActiveSeat-v0", "ridegym/SemiActiveSeat-v0"))
+    r.add_argument("--controller", default="passive",
+                   help="passive, skyhook, groundhook, hybrid, lqg, lqr, or an SB3 policy file (trusted files only)")
+    r.add_argument("--gain", action="append", metavar="NAME=VALUE",
+                   help="controller parameter, e.g. c_sky=1400 or q_travel=1000")
+    r.add_argument("--road", default="C")
+    r.add_argument("--speed", type=float, default=60.0, help="km/h")
+    r.add_argument("--duration", type=float, default=50.0, help="episode length, s")
+    r.add_argument("--window-start", type=float, default=5.0, help="ride index from this time, s")
+    r.add_argument("--episodes", type=int, default=5)
+    r.add_argument("--seed", type=int, default=0)
+    r.add_argument("--human", default="nonlinear", choices=("nonlinear", "linear"))
+    r.add_argument("--randomize", action="store_true", help="draw the human's stiffness and damping at 5 %%")
+    r.add_argument("--json", action="store_true")
+    r.set_defaults(func=cmd_rollout)
     return p
 
 

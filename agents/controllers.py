@@ -1,0 +1,405 @@
+"""Classic seat controllers with the stable-baselines3 ``predict`` interface.
+
+Every controller answers ``predict(obs, state=None, episode_start=None,
+deterministic=True) -> (action, state)`` for a batch of observations (N, d)
+or one observation (d,), exactly as an SB3 model does, so evaluation treats a
+trained policy and a classic controller alike. Actions are in [-1, 1]: the
+fraction of the actuator force limit (active seat) or the position in the
+damping range (semi-active seat).
+
+All controllers are built from the environment they will drive
+(``controller = Skyhook.for_env(env)``) so that they know its force limit,
+control period and model.
+
+* :class:`Passive`: zero force (the passive suspension seat).
+* :class:`Skyhook`: force ``-c_sky v_seat`` on the seat frame's absolute
+  velocity, estimated by a leaky integral of the seat accelerometer; on a
+  semi-active seat, the clipped skyhook law (``c_sky`` when the damper can
+  produce the skyhook force, ``c_min`` otherwise).
+* :class:`Groundhook`: ``+c_g v_floor`` (cancels the floor's motion through the
+  suspension), and :class:`Hybrid`, ``alpha`` skyhook + (1 - alpha) groundhook.
+* :class:`LQR`: discrete-time linear-quadratic regulator on the linearised
+  coupled model (half-car, seat, actuator lag, linear human) augmented with the
+  BS 6841 weighting filters, weighting the five factored, weighted accelerations,
+  the suspension travel and the force. Full state: needs ``obs="full"``
+  (privileged upper reference).
+* :class:`LQG`: the same gain on a steady-state Kalman estimate from the
+  sensors the RL agent gets (seat and floor accelerations, travel and its rate),
+  with the road modelled as integrated white noise of the ISO 8608 class.
+
+Both LQ controllers saturate at the force limit.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ridegym import _dynamics as dyn
+from ridegym import comfort
+from ridegym import road as road_mod
+from ridegym.envs.core import SENSOR_NOISE_STD, SeatControlCore
+
+CONTROLLERS = ("passive", "skyhook", "groundhook", "hybrid", "lqr", "lqg")
+
+
+def _core_of(env) -> SeatControlCore:
+    e = env
+    for _ in range(10):
+        if hasattr(e, "core"):
+            return e.core
+        e = getattr(e, "unwrapped", None) or getattr(e, "env", None)
+    raise ValueError(f"{env!r} is not a ridegym seat environment")
+
+
+class Controller:
+    """Base class: batched ``predict`` with per-environment state."""
+
+    seat = "active"
+    needs_full_obs = False
+
+    def __init__(self, core: SeatControlCore):
+        self.core = core
+        self.seat = core.cfg.seat
+        self.dt = 1.0 / core.cfg.control_hz
+        self.fmax = float(core.sim.seat_params[0].force_max)
+        self.c_min = float(core.sim.seat_params[0].c_min)
+        self.c_max = float(core.sim.seat_params[0].c_max)
+        if self.needs_full_obs and core.cfg.obs != "full":
+            raise ValueError(f"{type(self).__name__} needs the full state: make the environment with obs='full'")
+        if self.seat not in self.supported_seats():
+            raise ValueError(f"{type(self).__name__} does not drive a {self.seat!r} seat; "
+                             f"supported: {self.supported_seats()}")
+
+    @classmethod
+    def for_env(cls, env, **kwargs) -> "Controller":
+        return cls(_core_of(env), **kwargs)
+
+    def supported_seats(self) -> tuple[str, ...]:
+        return ("active", "semiactive", "passive", "rigid")
+
+    def state_size(self) -> int:
+        return 0
+
+    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
+        obs = np.asarray(obs, dtype=float)
+        single = obs.ndim == 1
+        o = obs[None] if single else obs
+        n = o.shape[0]
+        if state is None:
+            state = np.zeros((n, self.state_size()))
+        else:
+            state = np.array(state, dtype=float).reshape(n, self.state_size())
+        if episode_start is not None:
+            state[np.asarray(episode_start, bool).reshape(n)] = 0.0
+        action, state = self._act(o, state)
+        action = np.clip(action, -1.0, 1.0).astype(np.float32).reshape(n, 1)
+        return (action[0], state[0]) if single else (action, state)
+
+    def _act(self, obs, state):
+        raise NotImplementedError
+
+    def _force_to_action(self, force, obs):
+        """Map a desired force (N, up on the seat frame) to the environment's action."""
+        if self.seat == "semiactive":
+            rate = obs[:, 3]  # travel rate
+            with np.errstate(divide="ignore", invalid="ignore"):
+                c = np.where(force * rate < 0, -force / np.where(rate == 0, np.inf, rate), self.c_min)
+            c = np.clip(np.nan_to_num(c, nan=self.c_min), self.c_min, self.c_max)
+            return 2.0 * (c - self.c_min) / (self.c_max - self.c_min) - 1.0
+        return force / self.fmax
+
+
+class Passive(Controller):
+    """No control: zero actuator force (active seat) or the minimum damping (semi-active)."""
+
+    def _act(self, obs, state):
+        if self.seat == "semiactive":
+            return np.full(obs.shape[0], -1.0), state
+        return np.zeros(obs.shape[0]), state
+
+
+class _VelocityEstimates(Controller):
+    """Seat and floor absolute velocities from leaky integrals of the accelerometers."""
+
+    def __init__(self, core, highpass_hz: float = 0.2):
+        super().__init__(core)
+        if not highpass_hz > 0:
+            raise ValueError(f"highpass_hz={highpass_hz!r} must be > 0")
+        self.leak = math.exp(-2 * math.pi * highpass_hz * self.dt)
+
+    def state_size(self) -> int:
+        return 2
+
+    def _velocities(self, obs, state):
+        state[:, 0] = self.leak * state[:, 0] + obs[:, 0] * self.dt
+        state[:, 1] = self.leak * state[:, 1] + obs[:, 1] * self.dt
+        return state[:, 0], state[:, 1]
+
+
+class Skyhook(_VelocityEstimates):
+    """Skyhook damper on the seat frame: ``F = -c_sky v_seat`` (N s/m)."""
+
+    def __init__(self, core, c_sky: float = 2000.0, highpass_hz: float = 0.2):
+        super().__init__(core, highpass_hz)
+        self.c_sky = float(c_sky)
+
+    def _act(self, obs, state):
+        vs, _ = self._velocities(obs, state)
+        return self._force_to_action(-self.c_sky * vs, obs), state
+
+
+class Groundhook(_VelocityEstimates):
+    """``F = c_g v_floor``: pushes the seat with the floor's velocity (N s/m)."""
+
+    def __init__(self, core, c_ground: float = 500.0, highpass_hz: float = 0.2):
+        super().__init__(core, highpass_hz)
+        self.c_ground = float(c_ground)
+
+    def _act(self, obs, state):
+        _, vf = self._velocities(obs, state)
+        return self._force_to_action(self.c_ground * vf, obs), state
+
+
+class Hybrid(_VelocityEstimates):
+    """``alpha`` skyhook + ``(1 - alpha)`` groundhook."""
+
+    def __init__(self, core, c_sky: float = 2000.0, c_ground: float = 500.0, alpha: float = 0.8,
+                 highpass_hz: float = 0.2):
+        super().__init__(core, highpass_hz)
+        if not 0 <= alpha <= 1:
+            raise ValueError(f"alpha={alpha!r} must be in [0, 1]")
+        self.c_sky, self.c_ground, self.alpha = float(c_sky), float(c_ground), float(alpha)
+
+    def _act(self, obs, state):
+        vs, vf = self._velocities(obs, state)
+        f = self.alpha * (-self.c_sky * vs) + (1 - self.alpha) * self.c_ground * vf
+        return self._force_to_action(f, obs), state
+
+
+# ------------------------------------------------------------ model-based
+@dataclass
+class LinearModel:
+    """Linearised coupled model about the static equilibrium (deviation coordinates).
+
+    ``x' = A x + Bu u + Bw w``, ``w = (front, rear road height)``; accelerations at the
+    five comfort points ``a = Ca x + Da u``; sensors ``y = Cy x + Dy u`` (seat acc,
+    floor acc, travel, travel rate). ``x0`` is the equilibrium state.
+    """
+
+    A: np.ndarray
+    Bu: np.ndarray
+    Bw: np.ndarray
+    Ca: np.ndarray
+    Da: np.ndarray
+    Cy: np.ndarray
+    Dy: np.ndarray
+    x0: np.ndarray
+
+
+def linear_model(core: SeatControlCore, member: int = 0) -> LinearModel:
+    """Finite-difference linearisation of the compiled equations (linear human, no end-stop)."""
+    sim = core.sim
+    p = sim.P[member].copy()
+    x0 = np.zeros(dyn.NY)
+    x0[5:10] = p[dyn.P_Q0:dyn.P_Q0 + 5]
+    road = np.zeros((1, 4))
+    floor = np.zeros((1, 4, 3))
+    aux = np.zeros(dyn.NAUX)
+    cs = float(sim.c_nominal[member])
+
+    def f(x, u):
+        dy = np.empty(dyn.NY)
+        dyn.rhs(0.0, 0, x, dy, p, road, 0, -1e3, 1.0, floor, 0, u, cs, sim._seat_flag, dyn.HUMAN_LINEAR,
+                int(sim.coupling == "full"), dyn.EXCITE_VEHICLE, aux)
+        return dy
+
+    def outputs(x, u):
+        dy = f(x, u)
+        acc = np.empty(5)
+        dyn.measurement_accelerations(x, dy, p, True, acc)
+        xi = p[dyn.P_XI]
+        zf, zfd = x[0] + xi * x[1], x[10] + xi * x[11]
+        zfdd = dy[10] + xi * dy[11]
+        seat_acc = dy[14] if sim.seat != "rigid" else zfdd
+        sens = np.array([seat_acc, zfdd, x[4] - zf, x[14] - zfd])
+        return dy, acc, sens
+
+    n = dyn.NY
+    A = np.zeros((n, n))
+    Ca = np.zeros((5, n))
+    Cy = np.zeros((4, n))
+    for j in range(n):
+        e = np.zeros(n)
+        e[j] = 1e-6
+        d1, a1, s1 = outputs(x0 + e, 0.0)
+        d0, a0, s0 = outputs(x0 - e, 0.0)
+        A[:, j] = (d1 - d0) / 2e-6
+        Ca[:, j] = (a1 - a0) / 2e-6
+        Cy[:, j] = (s1 - s0) / 2e-6
+    d1, a1, s1 = outputs(x0, 1.0)
+    d0, a0, s0 = outputs(x0, -1.0)
+    Bu, Da, Dy = (d1 - d0) / 2, (a1 - a0) / 2, (s1 - s0) / 2
+    Bw = np.zeros((n, 2))
+    Bw[12, 0] = p[dyn.P_KTF] / p[dyn.P_MUF]
+    Bw[13, 1] = p[dyn.P_KTR] / p[dyn.P_MUR]
+    if sim.seat == "rigid":  # the seat frame states do not exist for a rigid seat
+        for j in (4, 14, 20):
+            A[j, :] = 0.0
+            A[j, j] = -1.0
+    return LinearModel(A, Bu[:, None], Bw, Ca, Da[:, None], Cy, Dy[:, None], x0)
+
+
+def weighting_filters(exclude_lowpass: bool = True):
+    """Continuous state space (A, B, C, D) of the five weightings, block-diagonal.
+
+    Input: the five raw accelerations; output: the five weighted accelerations times
+    their axis factors. The 100 Hz band-limit is left out of the design by default
+    (it is 1 within 1 % below 30 Hz and would only make the design stiff).
+    """
+    from scipy import signal
+    from scipy.linalg import block_diag
+
+    As, Bs, Cs, Ds = [], [], [], []
+    for comp in comfort.COMPONENTS:
+        num, den = np.array([comp.factor]), np.array([1.0])
+        for i, (b, a, _) in enumerate(comfort.analog_sections(comp.weighting)):
+            if exclude_lowpass and i == 1:
+                continue
+            num, den = np.polymul(num, b), np.polymul(den, a)
+        A, B, C, D = signal.tf2ss(np.trim_zeros(num, "f"), den)
+        As.append(A)
+        Bs.append(B)
+        Cs.append(C)
+        Ds.append(D)
+    return block_diag(*As), block_diag(*Bs), block_diag(*Cs), block_diag(*Ds)
+
+
+class _LQBase(Controller):
+    """LQR gain on the model augmented with the weighting filters, at the control period."""
+
+    def __init__(self, core, r_force: float = 0.05, q_travel: float = 2e4, member: int = 0):
+        super().__init__(core)
+        from scipy.linalg import expm, solve_discrete_are
+
+        if not (r_force > 0 and q_travel >= 0):
+            raise ValueError(f"need r_force > 0 and q_travel >= 0, got {r_force}, {q_travel}")
+        self.r_force, self.q_travel = float(r_force), float(q_travel)
+        m = linear_model(core, member)
+        self.model = m
+        Af, Bf, Cf, Df = weighting_filters()
+        nx, nf = m.A.shape[0], Af.shape[0]
+        self.nx, self.nf = nx, nf
+        # augmented continuous system: plant, then filters driven by a = Ca x + Da u
+        A = np.block([[m.A, np.zeros((nx, nf))], [Bf @ m.Ca, Af]])
+        B = np.vstack([m.Bu, Bf @ m.Da])
+        Cz = np.hstack([Df @ m.Ca, Cf])
+        Dz = Df @ m.Da
+        # travel (m) and force (in units of force_max) in the cost as well
+        Ct = np.zeros((1, nx + nf))
+        Ct[0, :nx] = m.Cy[2]
+        n = nx + nf
+        M = np.zeros((n + 1, n + 1))
+        M[:n, :n] = A
+        M[:n, n:] = B
+        E = expm(M * self.dt)
+        self.Ad, self.Bd = E[:n, :n], E[:n, n:]
+        Q = Cz.T @ Cz + self.q_travel * Ct.T @ Ct
+        S = Cz.T @ Dz
+        R = Dz.T @ Dz + self.r_force / self.fmax ** 2
+        P = solve_discrete_are(self.Ad, self.Bd, Q * self.dt, R * self.dt, s=S * self.dt)
+        self.K = np.linalg.solve(R * self.dt + self.Bd.T @ P @ self.Bd, self.Bd.T @ P @ self.Ad + (S * self.dt).T)
+        # filter propagation alone (used with a plant state measured or estimated)
+        self.Afd, self.Bfd = self.Ad[nx:, nx:], self.Ad[nx:, :nx]
+
+    def supported_seats(self):
+        return ("active",)
+
+    def _force(self, x, xf):
+        return -(np.hstack([x, xf]) @ self.K.T)[:, 0]
+
+
+class LQR(_LQBase):
+    """Full-state LQR (privileged): reads the model state from ``obs="full"``."""
+
+    needs_full_obs = True
+
+    def state_size(self) -> int:
+        return self.nf  # the design filters' states
+
+    def _act(self, obs, state):
+        k = 5 + self.core.preview.size
+        x = obs[:, k:k + dyn.NY] - self.model.x0
+        f = np.clip(self._force(x, state), -self.fmax, self.fmax)
+        # propagate the design filters over the coming step with the applied force
+        xa = np.hstack([x, state])
+        state[:] = (xa @ self.Ad.T + f[:, None] @ self.Bd.T)[:, self.nx:]
+        return f / self.fmax, state
+
+
+class LQG(_LQBase):
+    """LQR gain on a steady-state Kalman estimate from the sensor observations."""
+
+    def __init__(self, core, r_force: float = 0.05, q_travel: float = 2e4, member: int = 0,
+                 road_class: str | None = None, sensor_std=None):
+        super().__init__(core, r_force, q_travel, member)
+        from scipy.linalg import expm, solve_discrete_are
+
+        m = self.model
+        nx = self.nx
+        cls = road_class or core.rand.road_classes[0]
+        cls = "C" if str(cls).lower() == "flat" else str(cls).upper()
+        v = float(np.max(core.sim.speed))
+        # road heights: leaky integrated white noise with the ISO 8608 velocity intensity
+        S_w = 2 * math.pi ** 2 * road_mod.ROAD_CLASSES[cls] * road_mod.N0 ** 2 * v
+        leak = 2 * math.pi * 0.05
+        A = np.block([[m.A, m.Bw], [np.zeros((2, nx)), -leak * np.eye(2)]])
+        B = np.vstack([m.Bu, np.zeros((2, 1))])
+        n = nx + 2
+        Mx = np.zeros((n + 1, n + 1))
+        Mx[:n, :n] = A
+        Mx[:n, n:] = B
+        E = expm(Mx * self.dt)
+        self.Ae, self.Be = E[:n, :n], E[:n, n:]
+        self.Ce = np.hstack([m.Cy, np.zeros((4, 2))])
+        self.De = m.Dy
+        Qw = np.zeros((n, n))
+        Qw[nx:, nx:] = S_w * self.dt * np.eye(2)
+        Qw += 1e-12 * np.eye(n)
+        std = np.asarray(sensor_std if sensor_std is not None else
+                         SENSOR_NOISE_STD * max(core.cfg.sensor_noise, 0.2), float)
+        Rv = np.diag(std ** 2)
+        P = solve_discrete_are(self.Ae.T, self.Ce.T, Qw, Rv)
+        self.L = P @ self.Ce.T @ np.linalg.inv(self.Ce @ P @ self.Ce.T + Rv)  # measurement update gain
+        self.ne = n
+
+    def state_size(self) -> int:
+        return self.ne + self.nf + 1  # estimate, design-filter states, last force
+
+    def _act(self, obs, state):
+        ne, nf = self.ne, self.nf
+        xe = state[:, :ne]
+        xf = state[:, ne:ne + nf]
+        u_prev = state[:, ne + nf]
+        y = obs[:, :4]
+        # measurement update with the sensors taken after the last step
+        innov = y - xe @ self.Ce.T - u_prev[:, None] * self.De[:, 0]
+        xe = xe + innov @ self.L.T
+        f = np.clip(self._force(xe[:, :self.nx], xf), -self.fmax, self.fmax)
+        xa = np.hstack([xe[:, :self.nx], xf])
+        state[:, ne:ne + nf] = (xa @ self.Ad.T + f[:, None] @ self.Bd.T)[:, self.nx:]
+        state[:, :ne] = xe @ self.Ae.T + f[:, None] @ self.Be.T  # time update
+        state[:, ne + nf] = f
+        return f / self.fmax, state
+
+
+def make_controller(name: str, env, **kwargs: Any) -> Controller:
+    """A controller by name: passive, skyhook, groundhook, hybrid, lqr, lqg."""
+    table = {"passive": Passive, "skyhook": Skyhook, "groundhook": Groundhook, "hybrid": Hybrid,
+             "lqr": LQR, "lqg": LQG}
+    if name not in table:
+        raise ValueError(f"unknown controller {name!r}; choose one of {', '.join(CONTROLLERS)} or a policy file")
+    return table[name].for_env(env, **kwargs)

@@ -1,0 +1,69 @@
+"""Classic controllers on the environments: interface, physics, model-based designs."""
+
+import json
+
+import numpy as np
+import pytest
+
+from agents import LQG, LQR, Passive, Skyhook, linear_model, rollout
+from agents.controllers import weighting_filters
+from ridegym import cli, comfort
+from ridegym.envs import SeatVectorEnv
+
+KW = dict(duration_s=12.0, randomize=False)
+
+
+def test_predict_matches_sb3_signature():
+    env = SeatVectorEnv(num_envs=2, **KW)
+    obs, _ = env.reset(seed=0)
+    sky = Skyhook(env.core, c_sky=1000.0)
+    a, s = sky.predict(obs)
+    assert a.shape == (2, 1) and a.dtype == np.float32 and s.shape == (2, 2)
+    a1, s1 = sky.predict(obs[0], state=None, episode_start=np.array([True]), deterministic=True)
+    assert a1.shape == (1,)
+
+
+def test_linear_model_matches_the_compiled_equations():
+    env = SeatVectorEnv(num_envs=1, obs="full", **KW)
+    m = linear_model(env.core)
+    assert np.all(np.real(np.linalg.eigvals(m.A)) < 0)  # the coupled system is stable
+    # the filter bank reproduces the analogue weightings times the axis factors
+    Af, Bf, Cf, Df = weighting_filters(exclude_lowpass=False)
+    s = 2j * np.pi * 5.0
+    H = Cf @ np.linalg.solve(s * np.eye(Af.shape[0]) - Af, Bf) + Df
+    for i, c in enumerate(comfort.COMPONENTS):
+        assert H[i, i] == pytest.approx(c.factor * comfort.frequency_response(c.weighting, 5.0), rel=1e-9)
+
+
+def test_control_beats_the_passive_seat_on_the_nominal_human():
+    res = {}
+    for name, extra in (("passive", {}), ("skyhook", {}), ("lqg", {}), ("lqr", {"obs": "full"})):
+        ck = {"c_sky": 1400.0} if name == "skyhook" else {"q_travel": 1000.0} if name in ("lqr", "lqg") else {}
+        r = rollout("ridegym/ActiveSeat-v0", name, episodes=2, seed=0, env_kwargs={**KW, **extra},
+                    controller_kwargs=ck)
+        assert not any(r["diverged"])
+        res[name] = r
+    p = res["passive"]["ride_index_mean"]
+    assert res["skyhook"]["ride_index_mean"] < 0.9 * p
+    assert res["lqg"]["ride_index_mean"] < 0.9 * p
+    assert res["lqr"]["ride_index_mean"] < res["lqg"]["ride_index_mean"] * 1.02  # full state is no worse
+    assert max(res["lqr"]["force_max_n"]) <= 1500.0 + 1e-6
+
+
+def test_controller_errors():
+    env = SeatVectorEnv(num_envs=1, **KW)
+    with pytest.raises(ValueError, match="obs='full'"):
+        LQR(env.core)
+    semi = SeatVectorEnv(num_envs=1, seat="semiactive", **KW)
+    with pytest.raises(ValueError, match="semiactive"):
+        LQG(semi.core)
+    with pytest.raises(ValueError, match="unknown controller"):
+        rollout("ridegym/ActiveSeat-v0", "fuzzy", episodes=1, env_kwargs=KW)
+    assert Passive(semi.core).predict(np.zeros(5))[0][0] == -1.0
+
+
+def test_rollout_cli_json(capsys):
+    assert cli.main(["rollout", "--controller", "skyhook", "--episodes", "2", "--duration", "8",
+                     "--window-start", "2", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert len(out["ride_index"]) == 2 and out["ride_index_mean"] > 0

@@ -1,0 +1,169 @@
+"""Gymnasium environments: API conformance, reward identity, seeding, randomisation, vector forms."""
+
+import subprocess
+import sys
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import ridegym  # noqa: F401  (registers the environments)
+from ridegym.envs import DomainRandomization, SeatVectorEnv
+from ridegym.envs.sb3 import SB3SeatVecEnv
+
+IDS = ["ridegym/ActiveSeat-v0", "ridegym/SemiActiveSeat-v0"]
+
+
+def test_registered_without_import():
+    code = ("import gymnasium as gym; e = gym.make('ridegym:ridegym/ActiveSeat-v0'); "
+            "print(e.reset(seed=0)[0].shape)")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert "(5,)" in p.stdout
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_check_env_passes_without_warnings(env_id):
+    from gymnasium.utils.env_checker import check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(gym.make(env_id, duration_s=1.0).unwrapped)
+        sb3_check_env(gym.make(env_id, duration_s=1.0).unwrapped)
+
+
+def test_episode_mean_reward_is_squared_ride_index():
+    env = gym.make("ridegym/ActiveSeat-v0", duration_s=3.0, endstop_penalty=0.0)
+    obs, info = env.reset(seed=1)
+    rewards = []
+    rng = np.random.default_rng(0)
+    done = False
+    while not done:
+        obs, r, term, trunc, info = env.step(rng.uniform(-0.3, 0.3, 1).astype(np.float32))
+        rewards.append(r)
+        done = term or trunc
+    assert trunc and len(rewards) == 300
+    assert -np.mean(rewards) == pytest.approx(info["ride_index"] ** 2, rel=1e-9)
+    assert set(info["weighted_acc"]) == set(ridegym.comfort.COMPONENT_NAMES)
+    assert set(info["human"]) == set(ridegym.human.STIFFNESS_DAMPING)
+
+
+def test_same_seed_same_trajectory_single_and_vector():
+    env = gym.make("ridegym/ActiveSeat-v0", duration_s=1.0)
+    venv = gym.make_vec("ridegym/ActiveSeat-v0", num_envs=3, duration_s=1.0)
+    o1, i1 = env.reset(seed=12)
+    ov, iv = venv.reset(seed=10)  # member 2 is seeded 12
+    np.testing.assert_array_equal(o1, ov[2])
+    assert i1["human"]["k1"] == iv["human"]["k1"][2]
+    for k in range(40):
+        a = np.full((3, 1), 0.5 * np.sin(k / 7), np.float32)
+        o1, r1, *_ = env.step(a[2])
+        ov, rv, *_ = venv.step(a)
+        assert r1 == pytest.approx(rv[2], rel=1e-12, abs=0)
+    np.testing.assert_array_equal(o1, ov[2])
+    again = gym.make("ridegym/ActiveSeat-v0", duration_s=1.0)
+    o2, _ = again.reset(seed=12)
+    for k in range(40):
+        o2, *_ = again.step(np.array([0.5 * np.sin(k / 7)], np.float32))
+    np.testing.assert_array_equal(o1, o2)
+
+
+def test_vector_next_step_autoreset():
+    venv = SeatVectorEnv(num_envs=2, duration_s=0.05)
+    venv.reset(seed=0)
+    zeros = np.zeros((2, 1), np.float32)
+    for _ in range(5):  # 0.05 s at 100 Hz
+        _, _, term, trunc, _ = venv.step(zeros)
+    assert trunc.all() and not term.any()
+    obs, rew, term, trunc, info = venv.step(zeros)  # the reset step
+    assert np.all(rew == 0) and not trunc.any()
+    assert np.all(venv.core.steps == 0)
+
+
+def test_sb3_vecenv_same_step_reset():
+    v = SB3SeatVecEnv(num_envs=3, duration_s=0.05)
+    v.seed(0)
+    v.reset()
+    for k in range(5):
+        obs, rew, done, infos = v.step(np.zeros((3, 1)))
+    assert done.all()
+    assert all("terminal_observation" in i and i["TimeLimit.truncated"] for i in infos)
+    assert np.all(v.core.steps == 0)
+
+
+def test_domain_randomisation_draws_and_fixing():
+    venv = SeatVectorEnv(num_envs=400, duration_s=0.05)
+    _, info = venv.reset(seed=3)
+    k1 = info["human"]["k1"] / 66.6e3
+    assert np.std(k1, ddof=1) == pytest.approx(0.05, rel=0.15)
+    assert np.mean(k1) == pytest.approx(1.0, abs=0.01)
+    assert np.all(np.abs(k1 - 1) <= 0.05 * 3 + 1e-12)
+    env = gym.make("ridegym/ActiveSeat-v0", duration_s=0.1)
+    _, info = env.reset(seed=0, options={"human": {"k1": 70000.0, "c3": 800.0}})
+    assert info["human"]["k1"] == 70000.0 and info["human"]["c3"] == 800.0
+    _, info_u = gym.make("ridegym/ActiveSeat-v0", randomize={"human": "uniform", "width": 0.1}).reset(seed=0)
+    assert info_u["human"]["k1"] != 66.6e3
+    _, nominal = gym.make("ridegym/ActiveSeat-v0", randomize=False).reset(seed=0)
+    assert nominal["human"]["k1"] == 66.6e3
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    (dict(randomize={"sigma": -0.1}), "sigma"),
+    (dict(randomize={"params": ("k1", "k99")}), "k99"),
+    (dict(randomize={"road_classes": ("C", "Q")}), "'Q'"),
+    (dict(road="Z"), "'Z'"),
+    (dict(control_hz=300), "control_hz"),
+    (dict(obs="pixels"), "obs"),
+    (dict(flux=1), "flux"),
+])
+def test_bad_configuration_fails_at_construction(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        gym.make("ridegym/ActiveSeat-v0", **kwargs)
+
+
+def test_divergence_terminates_without_crash():
+    env = gym.make("ridegym/ActiveSeat-v0", duration_s=1.0)
+    env.reset(seed=0, options={"human": {"cT2": 2e4}})
+    env.unwrapped.core.sim.substeps = 1  # force RK4 past its stability limit
+    for _ in range(50):
+        obs, r, term, trunc, info = env.step(np.zeros(1, np.float32))
+        if term:
+            break
+    assert term and info["diverged"] and r == -100.0
+    assert np.all(np.isfinite(obs)) and env.observation_space.contains(obs)
+
+
+def test_semiactive_action_maps_to_damping_range():
+    env = gym.make("ridegym/SemiActiveSeat-v0", duration_s=0.1)
+    env.reset(seed=0)
+    _, _, _, _, lo = env.step(np.array([-1.0], np.float32))
+    _, _, _, _, hi = env.step(np.array([1.0], np.float32))
+    assert lo["damping"] == pytest.approx(100.0) and hi["damping"] == pytest.approx(3000.0)
+    assert lo["actuator_force"] == 0.0
+
+
+def test_render_rgb_array_side_view():
+    env = gym.make("ridegym/ActiveSeat-v0", render_mode="rgb_array", duration_s=1.0)
+    env.reset(seed=0)
+    f0 = env.render()
+    for _ in range(30):
+        env.step(np.array([0.5], np.float32))
+    f1 = env.render()
+    assert f0.shape == f1.shape and f0.shape[2] == 3 and f0.dtype == np.uint8
+    assert np.any(f0 != f1)
+    env.close()
+
+
+def test_options_and_preview_and_full_observation():
+    env = gym.make("ridegym/ActiveSeat-v0", preview_m=(0.0, 2.0), obs="full", duration_s=0.5)
+    obs, _ = env.reset(seed=0, options={"road": "E", "speed_kmh": 40.0})
+    assert obs.shape == (5 + 2 + 21 + 40,)
+    for _ in range(50):
+        obs, *_ = env.step(np.zeros(1, np.float32))
+    assert obs[5] != 0.0  # the road under the front wheel is class E
+    with pytest.raises(ValueError, match="unknown reset option"):
+        env.reset(options={"colour": 1})
+    with pytest.raises(ValueError, match="speed_kmh"):
+        env.reset(options={"speed_kmh": 500.0})
