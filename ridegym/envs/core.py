@@ -289,10 +289,11 @@ class SeatControlCore:
 
     # ------------------------------------------------------------- step
     def apply_action(self, action: np.ndarray) -> None:
-        a = np.clip(np.asarray(action, float).reshape(self.n), -1.0, 1.0)
-        self.prev_action[:] = a
+        a = self.prev_action
+        np.maximum(np.asarray(action, float).reshape(self.n), -1.0, out=a)
+        np.minimum(a, 1.0, out=a)
         if self.cfg.seat == "active":
-            self.force[:] = a * self.fmax
+            np.multiply(a, self.fmax, out=self.force)
         elif self.cfg.seat == "semiactive":
             self.damping[:] = self.sim.c_min + 0.5 * (a + 1.0) * (self.sim.c_max - self.sim.c_min)
 
@@ -301,7 +302,8 @@ class SeatControlCore:
         self.apply_action(action)
         A = self.sim.ACC
         np.copyto(self._before, A)
-        self.sim.step(self.substeps_per_action, force=self.force, damping=self.damping)
+        self.sim.step(self.substeps_per_action, force=self.force,
+                      damping=self.damping if self.cfg.seat == "semiactive" else None)
         cfg = self.cfg
         _step_terms(self._before, A, self.sim.status, FACTORS2, float(self.substeps_per_action), self.fmax,
                     cfg.endstop_penalty, cfg.force_penalty, cfg.power_penalty, cfg.divergence_penalty,
@@ -361,8 +363,10 @@ class SeatControlCore:
 
     def info(self, b: int, terms: dict | None = None) -> dict[str, Any]:
         """The info dict of member ``b`` (plain floats)."""
+        A = self.sim.ACC[b]
+        ride = math.sqrt(float(A[dyn.A_SUM2:dyn.A_SUM2 + 5] @ FACTORS2) / max(float(A[dyn.A_N]), 1.0))
         out: dict[str, Any] = {
-            "ride_index": float(self.running_ride_index()[b]),
+            "ride_index": ride,
             "travel": float(self._sens[b, 2]),
             "actuator_force": float(self.sim.Y[b, 20]),
             "damping": float(self.damping[b]),
@@ -372,8 +376,7 @@ class SeatControlCore:
             "diverged": bool(self.sim.diverged[b]),
         }
         if terms is not None:
-            out["weighted_acc"] = {n: float(terms["weighted_rms"][b, i]) for i, n in
-                                   enumerate(comfort.COMPONENT_NAMES)}
+            out["weighted_acc"] = dict(zip(comfort.COMPONENT_NAMES, terms["weighted_rms"][b].tolist()))
             out["power"] = float(terms["power"][b])
             out["reward_comfort"] = float(-terms["comfort_term"][b])
             out["penalties"] = {"endstop": float(terms["endstop_penalty"][b]),
