@@ -39,7 +39,7 @@ def main(argv=None) -> int:
     rng = np.random.default_rng(0)
     env_id = "ridegym/ActiveSeat-v0"
 
-    env = gym.make(env_id, duration_s=3600.0)
+    env = gym.make(env_id, duration_s=100.0)
     env.reset(seed=0)
     acts = rng.uniform(-1, 1, (args.steps + 1, 1)).astype(np.float32)
     it = iter(acts)
@@ -47,13 +47,13 @@ def main(argv=None) -> int:
     print(f"single environment (gymnasium.make): {single:,.0f} control steps/s "
           f"({single / 100:.0f}x real time at 100 Hz)")
 
-    venv = gym.make_vec(env_id, num_envs=N, duration_s=3600.0)
+    venv = gym.make_vec(env_id, num_envs=N, duration_s=100.0)
     venv.reset(seed=0)
     a = rng.uniform(-1, 1, (N, 1)).astype(np.float32)
     native = _rate(lambda: venv.step(a), 200, N)
     print(f"native vector environment, N = {N}: {native:,.0f} env-steps/s")
 
-    sync = gym.vector.SyncVectorEnv([lambda: gym.make(env_id, duration_s=3600.0) for _ in range(N)])
+    sync = gym.vector.SyncVectorEnv([lambda: gym.make(env_id, duration_s=100.0) for _ in range(N)])
     sync.reset(seed=0)
     sync_rate = _rate(lambda: sync.step(a), 20, N)
     print(f"SyncVectorEnv over {N} single environments: {sync_rate:,.0f} env-steps/s "
@@ -61,7 +61,7 @@ def main(argv=None) -> int:
 
     from ridegym.envs.sb3 import SB3SeatVecEnv
 
-    sb3 = SB3SeatVecEnv(num_envs=N, duration_s=3600.0)
+    sb3 = SB3SeatVecEnv(num_envs=N, duration_s=100.0)
     sb3.seed(0)
     sb3.reset()
     sb3_rate = _rate(lambda: sb3.step(a), 200, N)

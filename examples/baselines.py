@@ -2,7 +2,7 @@
 
     python examples/baselines.py [--episodes 20] [--duration 50]
 
-Tunes the skyhook gain and the LQ weights on the nominal human (20 s, road C,
+Tunes the skyhook gain and the LQ weights on the nominal human (50 s, road C,
 60 km/h, no end-stop hits allowed), then evaluates passive, skyhook, LQG and
 full-state LQR over 50 s on the nominal human and on ``--episodes`` humans
 with the 12 stiffness and damping values drawn at 5 % (the same humans and
@@ -26,9 +26,9 @@ def main() -> None:
     args = ap.parse_args()
     t0 = time.perf_counter()
     base = dict(road=args.road, speed_kmh=args.speed)
-    c_sky, _ = tune_skyhook(**base)
-    lqg_w, _ = tune_lq(kind="lqg", **base)
-    lqr_w, _ = tune_lq(kind="lqr", **base)
+    c_sky, _ = tune_skyhook(duration_s=args.duration, **base)
+    lqg_w, _ = tune_lq(kind="lqg", duration_s=args.duration, **base)
+    lqr_w, _ = tune_lq(kind="lqr", duration_s=args.duration, **base)
     print(f"tuned on the nominal human: skyhook c_sky = {c_sky:.0f} N s/m; LQG {lqg_w}; LQR {lqr_w} "
           f"({time.perf_counter() - t0:.1f} s)")
     table = [("passive", {}, {}), ("skyhook", {"c_sky": c_sky}, {}), ("lqg", lqg_w, {}),

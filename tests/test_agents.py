@@ -67,3 +67,20 @@ def test_rollout_cli_json(capsys):
                      "--window-start", "2", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert len(out["ride_index"]) == 2 and out["ride_index_mean"] > 0
+
+
+def test_rollout_accepts_an_sb3_policy_file_and_checks_its_spaces(tmp_path):
+    from stable_baselines3 import PPO
+
+    from ridegym.envs.sb3 import SB3SeatVecEnv
+
+    model = PPO("MlpPolicy", SB3SeatVecEnv(num_envs=1, duration_s=0.5), n_steps=16, batch_size=16,
+                policy_kwargs={"net_arch": [8]}, device="cpu")
+    path = tmp_path / "policy.zip"
+    model.save(path)
+    res = rollout("ridegym/ActiveSeat-v0", str(path), episodes=2, seed=0, window_s=(1.0, None),
+                  env_kwargs=dict(duration_s=3.0, randomize=False))
+    assert len(res["ride_index"]) == 2 and all(np.isfinite(res["ride_index"]))
+    with pytest.raises(ValueError, match="expects observations of shape"):
+        rollout("ridegym/ActiveSeat-v0", str(path), episodes=1,
+                env_kwargs=dict(duration_s=3.0, preview_m=(1.0,)))
