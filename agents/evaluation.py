@@ -150,10 +150,14 @@ def tune_skyhook(env_id: str = "ridegym/ActiveSeat-v0", gains=None, duration_s: 
     return best, scores
 
 
-def tune_lq(env_id: str = "ridegym/ActiveSeat-v0", r_force=(0.001, 0.05),
-            q_travel=(200.0, 500.0, 1000.0, 2000.0, 5000.0, 1e4), kind: str = "lqg", duration_s: float = 20.0, seed: int = 0,
+def tune_lq(env_id: str = "ridegym/ActiveSeat-v0", r_force=(0.001,),
+            q_travel=tuple(np.geomspace(200.0, 2e4, 11)), kind: str = "lqg", duration_s: float = 20.0, seed: int = 0,
             **env_kwargs) -> tuple[dict, dict]:
-    """Grid-search the LQ weights (r_force, q_travel) on the nominal human; end-stop hits rule out."""
+    """Grid-search the LQ weights (r_force, q_travel) on the nominal human; end-stop hits rule out.
+
+    The force weight matters little next to the travel weight (the force limit is
+    enforced by saturation), so the default grid scans the travel weight only.
+    """
     grid = [(r, q) for r in r_force for q in q_travel]
     obs = "full" if kind == "lqr" else env_kwargs.pop("obs", "sensors")
     env = make_env(env_id, len(grid), duration_s=duration_s, randomize=False, obs=obs, **env_kwargs)
