@@ -51,7 +51,8 @@ def load_policy(path: str, env) -> Any:
 
 def rollout(env_id_or_env, controller, episodes: int = 5, seed: int = 0, *, window_s=(5.0, None),
             env_kwargs: Mapping[str, Any] | None = None, controller_kwargs: Mapping[str, Any] | None = None,
-            options: Mapping[str, Any] | None = None) -> dict[str, Any]:
+            options: Mapping[str, Any] | None = None,
+            member_options: list[Mapping[str, Any]] | None = None) -> dict[str, Any]:
     """Run ``episodes`` episodes in one batch and return per-episode metrics.
 
     ``controller``: a name (passive, skyhook, groundhook, hybrid, lqr, lqg), a
@@ -59,6 +60,7 @@ def rollout(env_id_or_env, controller, episodes: int = 5, seed: int = 0, *, wind
     ``f(env) -> controller``. Episodes i = 0..episodes-1 run in parallel, seeded
     ``seed + i`` (human, road). ``window_s``: the ride index is taken from
     ``window_s[0]`` s to the episode's end (the seed paper's 5-50 s convention).
+    ``member_options``: one reset-options dict per episode (e.g. a fixed human each).
     Returns lists (one entry per episode) of ``ride_index`` (m/s^2),
     ``components``, ``max_travel_m``, ``end_stop_hits``, ``force_rms_n``,
     ``force_max_n``, ``power_mean_w``, ``diverged``, the human parameters, and
@@ -75,6 +77,12 @@ def rollout(env_id_or_env, controller, episodes: int = 5, seed: int = 0, *, wind
     ctrl = _resolve(controller, env, controller_kwargs or {})
     obs, _ = env.reset(seed=seed, options=dict(options) if options else None)
     core = env.core
+    if member_options is not None:
+        if len(member_options) != env.num_envs:
+            raise ValueError(f"{len(member_options)} member options for {env.num_envs} episodes")
+        for i, opt in enumerate(member_options):
+            core.reset_member(i, opt)
+        obs = core.observations()
     steps = core.max_steps
     w0 = 0.0 if window_s is None else float(window_s[0])
     k0 = int(round(w0 * core.cfg.control_hz))
@@ -158,7 +166,7 @@ def tune_lq(env_id: str = "ridegym/ActiveSeat-v0", r_force=(0.001,),
     The force weight matters little next to the travel weight (the force limit is
     enforced by saturation), so the default grid scans the travel weight only.
     """
-    grid = [(r, q) for r in r_force for q in q_travel]
+    grid = [(float(r), float(q)) for r in r_force for q in q_travel]
     obs = "full" if kind == "lqr" else env_kwargs.pop("obs", "sensors")
     env = make_env(env_id, len(grid), duration_s=duration_s, randomize=False, obs=obs, **env_kwargs)
     from .controllers import LQG, LQR
@@ -169,7 +177,7 @@ def tune_lq(env_id: str = "ridegym/ActiveSeat-v0", r_force=(0.001,),
                   options={"road_seed": seed})
     scores = {g: (r if h == 0 else math.inf) for g, r, h in zip(grid, res["ride_index"], res["end_stop_hits"])}
     best = min(scores, key=scores.get)
-    return {"r_force": best[0], "q_travel": best[1]}, scores
+    return {"r_force": float(best[0]), "q_travel": float(best[1])}, scores
 
 
 class _PerMemberSkyhook(Controller):

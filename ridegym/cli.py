@@ -201,6 +201,55 @@ def cmd_rollout(args) -> int:
     return 0
 
 
+def cmd_uq(args) -> int:
+    import numpy as np
+
+    from uq import Uncertain, closed_loop, gpc, mcs, n_terms, nominal_value, open_loop
+
+    names = [n.strip() for n in args.uncertain.split(",") if n.strip()]
+    if not names:
+        raise ValueError("--uncertain needs at least one parameter name, e.g. k1,k3")
+    if not args.cov > 0:
+        raise ValueError(f"--cov {args.cov} must be > 0")
+    if args.order < 1:
+        raise ValueError(f"--order {args.order} must be >= 1")
+    unc = [Uncertain(n, nominal_value(n), args.cov, args.dist) for n in names]
+    if args.controller:
+        model = closed_loop(args.controller, road=args.road, speed_kmh=args.speed, duration_s=args.duration,
+                            seed=args.seed, env_kwargs={"obs": "full"} if args.controller == "lqr" else None)
+    else:
+        model = open_loop(road=args.road, speed_kmh=args.speed, seat=args.seat, duration_s=args.duration,
+                          window_s=(min(5.0, args.duration / 2), args.duration), seed=args.seed)
+    t0 = time.perf_counter()
+    if args.method == "gpc":
+        terms = n_terms(len(unc), args.order)
+        if args.grid == "regression" and args.oversampling * terms < terms:
+            raise ValueError(f"--oversampling {args.oversampling} gives fewer runs than the {terms} terms")
+        res = gpc(model, unc, order=args.order, method=args.grid, oversampling=args.oversampling)
+        out = {"method": "gpc", "grid": args.grid, "order": args.order, "mean": res.mean, "std": res.std,
+               "n_runs": res.n_runs, "sobol_first": res.sobol_first(), "sobol_total": res.sobol_total(),
+               "loo_error": None if not np.isfinite(res.loo_error) else res.loo_error}
+    else:
+        need = 2
+        if args.samples < need:
+            raise ValueError(f"--samples {args.samples} must be >= {need}")
+        res = mcs(model, unc, samples=args.samples, seed=args.seed, qmc=args.method == "qmc")
+        out = {"method": args.method, "mean": res.mean, "std": res.std, "n_runs": res.n_runs,
+               "ci_mean": list(res.ci_mean), "ci_std": list(res.ci_std)}
+    out.update(wall_time_s=time.perf_counter() - t0, uncertain=names, cov=args.cov, dist=args.dist,
+               road=args.road, speed_kmh=args.speed, seat=args.controller or args.seat, units="m/s^2")
+    if args.json:
+        print(json.dumps(out))
+    else:
+        print(f"{out['method']} over {', '.join(names)} ({args.dist}, cov {args.cov:g}) on road {args.road} at "
+              f"{args.speed:g} km/h, seat {out['seat']}: ride index mean {out['mean']:.5f}, std {out['std']:.3e} "
+              f"m/s^2 from {out['n_runs']} runs in {out['wall_time_s']:.1f} s")
+        for k in ("ci_mean", "ci_std", "sobol_first", "sobol_total", "loo_error"):
+            if k in out:
+                print(f"  {k}: {out[k]}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ridegym", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
@@ -244,6 +293,23 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--randomize", action="store_true", help="draw the human's stiffness and damping at 5 %%")
     r.add_argument("--json", action="store_true")
     r.set_defaults(func=cmd_rollout)
+    u = sub.add_parser("uq", help="mean and standard deviation of the ride index under parameter uncertainty")
+    u.add_argument("--method", default="gpc", choices=("gpc", "mcs", "qmc"))
+    u.add_argument("--uncertain", default="k1", help="comma-separated parameter names (k1,k3,c1,...)")
+    u.add_argument("--cov", type=float, default=0.05, help="coefficient of variation (sigma / mean)")
+    u.add_argument("--dist", default="normal", choices=("normal", "uniform"))
+    u.add_argument("--order", type=int, default=2, help="gPC order p")
+    u.add_argument("--grid", default="collocation", choices=("collocation", "sparse", "regression"))
+    u.add_argument("--oversampling", type=float, default=2.0, help="regression runs per term")
+    u.add_argument("--samples", type=int, default=500, help="Monte Carlo runs")
+    u.add_argument("--road", default="C")
+    u.add_argument("--speed", type=float, default=60.0, help="km/h")
+    u.add_argument("--duration", type=float, default=50.0, help="s")
+    u.add_argument("--seat", default="rigid", choices=("rigid", "passive"))
+    u.add_argument("--controller", help="run a controlled active seat in closed loop: a controller name or policy")
+    u.add_argument("--seed", type=int, default=0, help="road seed (and Monte Carlo seed)")
+    u.add_argument("--json", action="store_true")
+    u.set_defaults(func=cmd_uq)
     return p
 
 
@@ -252,7 +318,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except (ValueError, OSError) as e:
+    except (ValueError, OSError, RuntimeError) as e:
         print(f"ridegym: error: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -1,5 +1,21 @@
-"""Uncertainty quantification of the ride index: gPC and Monte Carlo (built in a later issue).
+"""Uncertainty quantification of the ride index: gPC surrogates and Monte Carlo.
 
-Every run goes through :func:`ridegym.simulate`'s batched simulator, whose
-``params`` argument takes one array per uncertain parameter.
+Any seat, trained or passive, gets the mean and standard deviation of its
+BS 6841 ride index under uncertainty about who sits on it::
+
+    from uq import Uncertain, gpc, mcs, open_loop
+    model = open_loop(road="C", seat="rigid")
+    unc = [Uncertain("k1", 66.6e3, cov=0.05)]
+    g = gpc(model, unc, order=2)          # 3 runs, one batched simulation
+    m = mcs(model, unc, samples=2000)     # 2000 runs, one batched simulation
+    g.mean, g.std, m.ci_mean, m.ci_std, g.sobol_total()
+
+Every run of a study goes through the batched simulator.
 """
+
+from .gpc import DISTRIBUTIONS, GPCResult, Uncertain, fit, gpc, multi_indices, n_terms, nodes
+from .model import closed_loop, nominal_value, open_loop
+from .montecarlo import MCResult, draw_standard, mcs
+
+__all__ = ["Uncertain", "GPCResult", "MCResult", "gpc", "mcs", "fit", "nodes", "multi_indices", "n_terms",
+           "draw_standard", "open_loop", "closed_loop", "nominal_value", "DISTRIBUTIONS"]

@@ -1,0 +1,80 @@
+"""gPC against exact moments and against Monte Carlo; Sobol indices; the uq CLI."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from ridegym import cli
+from uq import Uncertain, gpc, mcs, multi_indices, n_terms, open_loop
+
+
+def test_term_count_is_seed_eq9():
+    for n, p in ((1, 2), (3, 2), (12, 2), (4, 3)):
+        assert len(multi_indices(n, p)) == n_terms(n, p) == math.comb(n + p, p)
+
+
+@pytest.mark.parametrize("dist", ["normal", "uniform"])
+def test_gpc_is_exact_for_polynomials(dist):
+    """y = a + b x1 + c x1 x2 + d x2^2 has known moments; order-2 gPC must reproduce them."""
+    unc = [Uncertain("x1", 2.0, 0.1, dist), Uncertain("x2", -1.0, 0.2, dist)]
+
+    def model(p):
+        x1, x2 = p["x1"], p["x2"]
+        return 1.0 + 3.0 * x1 + 0.5 * x1 * x2 + 2.0 * x2 ** 2
+
+    g = gpc(model, unc, order=2)
+    m = mcs(model, unc, samples=200000, seed=0)
+    assert g.mean == pytest.approx(m.mean, rel=2e-3)
+    assert g.std == pytest.approx(m.std, rel=1e-2)
+    assert g.loo_error < 1e-20 or math.isnan(g.loo_error)
+    first, total = g.sobol_first(), g.sobol_total()
+    assert sum(first.values()) <= 1 + 1e-12 and all(total[k] >= first[k] - 1e-12 for k in first)
+
+
+def test_sobol_indices_of_an_additive_model():
+    unc = [Uncertain(n, 1.0, 0.1) for n in ("a", "b", "c")]
+    g = gpc(lambda p: 1 * p["a"] + 2 * p["b"] + 0 * p["c"], unc, order=1, method="regression")
+    s = g.sobol_first()
+    assert s["a"] == pytest.approx(0.2, abs=1e-9) and s["b"] == pytest.approx(0.8, abs=1e-9)
+    assert s["c"] == pytest.approx(0.0, abs=1e-9)
+    assert g.loo_error < 1e-12
+
+
+def test_gpc_matches_monte_carlo_on_the_simulator():
+    """Short runs: gPC(p=2, 3 runs) mean within 0.5 % and sigma inside the MC 95 % interval."""
+    model = open_loop(road="C", duration_s=12.0, window_s=(4.0, 12.0))
+    unc = [Uncertain("k1", 66.6e3, 0.05)]
+    g = gpc(model, unc, order=2)
+    m = mcs(model, unc, samples=300, seed=2)
+    assert g.n_runs == 3
+    assert g.mean == pytest.approx(m.mean, rel=0.005)
+    lo, hi = m.ci_std
+    assert lo <= g.std <= hi
+
+
+def test_regression_and_sparse_grids_agree_with_tensor_collocation():
+    model = open_loop(road="C", duration_s=8.0, window_s=(3.0, 8.0))
+    unc = [Uncertain("k1", 66.6e3, 0.05), Uncertain("k3", 95.54e3, 0.05)]
+    col = gpc(model, unc, order=2)
+    reg = gpc(model, unc, order=2, method="regression", oversampling=3)
+    sp = gpc(model, unc, order=2, method="sparse")
+    for other in (reg, sp):
+        assert other.mean == pytest.approx(col.mean, rel=1e-3)
+        assert other.std == pytest.approx(col.std, rel=0.05)
+    assert reg.loo_error < 1e-2
+
+
+def test_uq_cli_json_and_errors(capsys):
+    assert cli.main(["uq", "--method", "gpc", "--uncertain", "k1", "--duration", "8", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert {"mean", "std", "n_runs", "wall_time_s", "sobol_first", "sobol_total", "loo_error"} <= set(out)
+    assert cli.main(["uq", "--method", "mcs", "--samples", "20", "--duration", "8", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert len(out["ci_mean"]) == 2 and len(out["ci_std"]) == 2
+    assert cli.main(["uq", "--uncertain", "k99"]) == 2
+    assert cli.main(["uq", "--cov", "0"]) == 2
+    assert cli.main(["uq", "--order", "0"]) == 2
+    assert cli.main(["uq", "--method", "mcs", "--samples", "1"]) == 2
+    assert "error" in capsys.readouterr().err

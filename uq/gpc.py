@@ -1,0 +1,241 @@
+"""Generalised polynomial chaos on standard variables (seed paper section 2.3).
+
+Every uncertain input is a *standard* random variable xi of the Askey scheme
+(seed Table 2) mapped to its physical value inside the model wrapper
+(FACTS.md s. 5: chaospy's moment and Sobol routines go wrong, silently, for
+distributions in physical units at order >= 3):
+
+=========  ==================  =====================  ==============================
+name       standard variable   orthonormal basis      physical value
+=========  ==================  =====================  ==============================
+normal     N(0, 1)             Hermite                mu (1 + cov xi)
+uniform    U(-1, 1)            Legendre               mu (1 + sqrt(3) cov xi)
+gamma      Gamma(k, 1)         Laguerre               mu (1 + cov (xi - k) / sqrt(k))
+beta       Beta(a, b) on [0,1] Jacobi                 mu (1 + cov (xi - m) / s)
+=========  ==================  =====================  ==============================
+
+(``cov`` is the coefficient of variation sigma / mu of the physical value; m, s
+the standard variable's mean and standard deviation.)
+
+The expansion ``y(xi) = sum_j a_j Phi_j(xi)`` uses products of orthonormal
+univariate polynomials over a total-degree multi-index set, so that the mean
+is ``a_0``, the variance ``sum_{j>=1} a_j^2`` (seed Eq. 13 with <Phi_j^2> = 1)
+and the Sobol indices follow from the multi-indices directly.
+Coefficients come from least squares (seed Eq. 12) at
+
+* ``"collocation"``: the tensor grid of the roots of the order-(p+1)
+  polynomials (the seed's collocation points: chaospy's Gaussian quadrature);
+* ``"sparse"``: a Smolyak sparse grid of the same rules;
+* ``"regression"``: Sobol low-discrepancy points, ``oversampling`` times as
+  many as there are terms.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+
+DISTRIBUTIONS = ("normal", "uniform", "gamma", "beta")
+
+
+@dataclass(frozen=True)
+class Uncertain:
+    """One uncertain input: ``name`` (a ridegym parameter), its nominal value and spread."""
+
+    name: str
+    nominal: float
+    cov: float = 0.05
+    dist: str = "normal"
+    shape: tuple[float, ...] = ()  # gamma: (k,); beta: (a, b)
+
+    def __post_init__(self) -> None:
+        if self.dist not in DISTRIBUTIONS:
+            raise ValueError(f"{self.name}: unknown distribution {self.dist!r}; choose one of "
+                             f"{', '.join(DISTRIBUTIONS)}")
+        if not (math.isfinite(self.cov) and self.cov > 0):
+            raise ValueError(f"{self.name}: cov={self.cov!r} must be > 0")
+        if not math.isfinite(self.nominal):
+            raise ValueError(f"{self.name}: nominal={self.nominal!r} must be finite")
+        if self.dist == "gamma" and not (len(self.shape) == 1 and self.shape[0] > 0):
+            raise ValueError(f"{self.name}: gamma needs shape=(k,) with k > 0")
+        if self.dist == "beta" and not (len(self.shape) == 2 and min(self.shape) > 0):
+            raise ValueError(f"{self.name}: beta needs shape=(a, b) with a, b > 0")
+
+    def standard(self):
+        """The chaospy standard variable."""
+        import chaospy
+
+        if self.dist == "normal":
+            return chaospy.Normal(0.0, 1.0)
+        if self.dist == "uniform":
+            return chaospy.Uniform(-1.0, 1.0)
+        if self.dist == "gamma":
+            return chaospy.Gamma(self.shape[0])
+        return chaospy.Beta(self.shape[0], self.shape[1])
+
+    def to_physical(self, xi):
+        xi = np.asarray(xi, float)
+        if self.dist == "normal":
+            z = xi
+        elif self.dist == "uniform":
+            z = math.sqrt(3.0) * xi
+        elif self.dist == "gamma":
+            k = self.shape[0]
+            z = (xi - k) / math.sqrt(k)
+        else:
+            a, b = self.shape
+            m = a / (a + b)
+            s = math.sqrt(a * b / ((a + b) ** 2 * (a + b + 1)))
+            z = (xi - m) / s
+        return self.nominal * (1.0 + self.cov * z)
+
+
+def multi_indices(n_dim: int, order: int) -> np.ndarray:
+    """Total-degree multi-indices (S+1, n) with |alpha| <= order, graded (seed Eq. 9 count)."""
+    out = [np.zeros(n_dim, int)]
+    for deg in range(1, order + 1):
+        level = []
+
+        def rec(prefix, left, d):
+            if d == n_dim - 1:
+                level.append(prefix + [left])
+                return
+            for k in range(left, -1, -1):
+                rec(prefix + [k], left - k, d + 1)
+
+        rec([], deg, 0)
+        out.extend(np.array(v) for v in level)
+    return np.array(out)
+
+
+def n_terms(n_dim: int, order: int) -> int:
+    """S + 1 = (p + n)! / (p! n!) (seed Eq. 9)."""
+    return math.comb(order + n_dim, n_dim)
+
+
+def _univariate(unc: Sequence[Uncertain], order: int):
+    import chaospy
+
+    return [chaospy.generate_expansion(order, u.standard(), normed=True) for u in unc]
+
+
+def design_matrix(unc: Sequence[Uncertain], order: int, xi: np.ndarray, alphas: np.ndarray) -> np.ndarray:
+    """Phi_j(xi_m): (M, S+1) for nodes ``xi`` (n, M)."""
+    polys = _univariate(unc, order)
+    vals = [np.atleast_2d(np.asarray(p(xi[d]), float)) for d, p in enumerate(polys)]  # (order+1, M)
+    T = np.ones((xi.shape[1], len(alphas)))
+    for j, a in enumerate(alphas):
+        for d, k in enumerate(a):
+            if k:
+                T[:, j] *= vals[d][k]
+    return T
+
+
+def nodes(unc: Sequence[Uncertain], order: int, method: str = "collocation", oversampling: float = 2.0,
+          seed: int = 0) -> np.ndarray:
+    """Standard-variable nodes (n, M) for the chosen method."""
+    import chaospy
+
+    joint = chaospy.J(*[u.standard() for u in unc])
+    if method == "collocation":
+        x, _ = chaospy.generate_quadrature(order, joint, rule="gaussian")
+    elif method == "sparse":
+        x, _ = chaospy.generate_quadrature(order + 1, joint, rule="gaussian", sparse=True)
+    elif method == "regression":
+        m = int(math.ceil(oversampling * n_terms(len(unc), order)))
+        x = joint.sample(m, rule="sobol")  # deterministic low-discrepancy points
+    else:
+        raise ValueError(f"method={method!r}: choose 'collocation', 'sparse' or 'regression'")
+    return np.atleast_2d(np.asarray(x, float))
+
+
+@dataclass
+class GPCResult:
+    """A fitted expansion: coefficients, moments, Sobol indices, leave-one-out error."""
+
+    names: list[str]
+    order: int
+    method: str
+    alphas: np.ndarray
+    coefficients: np.ndarray
+    nodes: np.ndarray
+    values: np.ndarray
+    loo_error: float
+    uncertain: list[Uncertain] = field(repr=False, default_factory=list)
+
+    @property
+    def mean(self) -> float:
+        return float(self.coefficients[0])
+
+    @property
+    def std(self) -> float:
+        return float(math.sqrt(np.sum(self.coefficients[1:] ** 2)))
+
+    @property
+    def n_runs(self) -> int:
+        return int(self.values.shape[0])
+
+    def sobol_first(self) -> dict[str, float]:
+        var = self.std ** 2
+        out = {}
+        for d, name in enumerate(self.names):
+            only = (self.alphas[:, d] > 0) & (np.sum(self.alphas > 0, axis=1) == 1)
+            out[name] = float(np.sum(self.coefficients[only] ** 2) / var) if var > 0 else 0.0
+        return out
+
+    def sobol_total(self) -> dict[str, float]:
+        var = self.std ** 2
+        return {name: float(np.sum(self.coefficients[self.alphas[:, d] > 0] ** 2) / var) if var > 0 else 0.0
+                for d, name in enumerate(self.names)}
+
+    def __call__(self, xi) -> np.ndarray:
+        """Evaluate the surrogate at standard nodes (n, M)."""
+        return design_matrix(self.uncertain, self.order, np.atleast_2d(xi), self.alphas) @ self.coefficients
+
+    def sample(self, n: int, seed=None) -> np.ndarray:
+        """Surrogate values at n draws of the inputs (for its PDF)."""
+        import chaospy
+
+        joint = chaospy.J(*[u.standard() for u in self.uncertain])
+        rng_state = np.random.get_state()
+        try:
+            np.random.seed(seed if isinstance(seed, int) else 0)
+            xi = np.atleast_2d(joint.sample(n))
+        finally:
+            np.random.set_state(rng_state)
+        return self(xi)
+
+
+def fit(values: np.ndarray, xi: np.ndarray, unc: Sequence[Uncertain], order: int, method: str) -> GPCResult:
+    """Least-squares coefficients (seed Eq. 12) and the leave-one-out error (hat matrix)."""
+    alphas = multi_indices(len(unc), order)
+    T = design_matrix(unc, order, xi, alphas)
+    if T.shape[0] < T.shape[1]:
+        raise ValueError(f"{T.shape[0]} runs are too few for {T.shape[1]} terms at order {order}")
+    y = np.asarray(values, float)
+    coef, *_ = np.linalg.lstsq(T, y, rcond=None)
+    # leave-one-out by the hat matrix: e_i / (1 - h_ii)
+    Q, _ = np.linalg.qr(T)
+    h = np.sum(Q ** 2, axis=1)
+    resid = y - T @ coef
+    var = np.var(y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        loo = np.mean((resid / (1.0 - h)) ** 2) / var if var > 0 else 0.0
+    if T.shape[0] == T.shape[1]:
+        loo = float("nan")  # interpolation: leave-one-out is undefined
+    return GPCResult([u.name for u in unc], order, method, alphas, coef, xi, y, float(loo), list(unc))
+
+
+def gpc(model: Callable[[dict[str, np.ndarray]], np.ndarray], unc: Sequence[Uncertain], order: int = 2,
+        method: str = "collocation", oversampling: float = 2.0, seed: int = 0) -> GPCResult:
+    """Fit a gPC surrogate of ``model`` (a batched function of physical parameter arrays)."""
+    if not (isinstance(order, int) and order >= 1):
+        raise ValueError(f"order={order!r} must be an integer >= 1")
+    if not unc:
+        raise ValueError("give at least one uncertain parameter")
+    xi = nodes(unc, order, method, oversampling, seed)
+    phys = {u.name: u.to_physical(xi[d]) for d, u in enumerate(unc)}
+    return fit(np.asarray(model(phys), float), xi, unc, order, method)

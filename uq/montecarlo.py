@@ -1,0 +1,79 @@
+"""Monte Carlo and quasi-Monte Carlo on the same batched model, with 95 % confidence intervals."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import numpy as np
+from scipy import stats
+
+from .gpc import Uncertain
+
+
+def draw_standard(unc: Sequence[Uncertain], n: int, seed=None, qmc: bool = False) -> np.ndarray:
+    """Standard-variable samples (d, n): pseudo-random from ``seed`` or scrambled Sobol (qmc)."""
+    if not (isinstance(n, int) and n >= 2):
+        raise ValueError(f"samples={n!r} must be an integer >= 2")
+    rng = np.random.default_rng(seed)
+    d = len(unc)
+    u = stats.qmc.Sobol(d, scramble=True, seed=rng).random(n) if qmc else rng.random((n, d))
+    u = np.clip(u, 1e-12, 1 - 1e-12)
+    out = np.empty((d, n))
+    for i, v in enumerate(unc):
+        if v.dist == "normal":
+            out[i] = stats.norm.ppf(u[:, i])
+        elif v.dist == "uniform":
+            out[i] = 2 * u[:, i] - 1
+        elif v.dist == "gamma":
+            out[i] = stats.gamma.ppf(u[:, i], v.shape[0])
+        else:
+            out[i] = stats.beta.ppf(u[:, i], *v.shape)
+    return out
+
+
+@dataclass
+class MCResult:
+    """Sample mean and standard deviation with 95 % confidence intervals."""
+
+    names: list[str]
+    values: np.ndarray
+    xi: np.ndarray
+    qmc: bool
+
+    @property
+    def n_runs(self) -> int:
+        return int(self.values.size)
+
+    @property
+    def mean(self) -> float:
+        return float(np.mean(self.values))
+
+    @property
+    def std(self) -> float:
+        return float(np.std(self.values, ddof=1))
+
+    @property
+    def ci_mean(self) -> tuple[float, float]:
+        n = self.n_runs
+        h = stats.t.ppf(0.975, n - 1) * self.std / math.sqrt(n)
+        return self.mean - h, self.mean + h
+
+    @property
+    def ci_std(self) -> tuple[float, float]:
+        """Chi-square interval (exact for Gaussian outputs)."""
+        n = self.n_runs
+        s = self.std
+        return (s * math.sqrt((n - 1) / stats.chi2.ppf(0.975, n - 1)),
+                s * math.sqrt((n - 1) / stats.chi2.ppf(0.025, n - 1)))
+
+
+def mcs(model: Callable[[dict[str, np.ndarray]], np.ndarray], unc: Sequence[Uncertain], samples: int = 500,
+        seed=0, qmc: bool = False) -> MCResult:
+    """Monte Carlo (or QMC) estimate of the output's mean and standard deviation."""
+    if not unc:
+        raise ValueError("give at least one uncertain parameter")
+    xi = draw_standard(unc, samples, seed, qmc)
+    phys = {u.name: u.to_physical(xi[d]) for d, u in enumerate(unc)}
+    return MCResult([u.name for u in unc], np.asarray(model(phys), float), xi, qmc)
