@@ -599,7 +599,7 @@ def _advance(Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, road_dx, fl
 advance = njit(cache=True, fastmath=_FM, parallel=True)(_advance)
 
 
-@njit(cache=True, fastmath=_FM)
+@njit(cache=True, fastmath=_FM, parallel=True)
 def observe(Y, P, road, road_idx, road_x0, road_dx, floor, floor_idx, U, CS, seat_kind, human_kind,
             coupling, excitation, t, hidx, OUT):
     """Sensor quantities at time ``t`` for every member, into OUT (B, 6).
@@ -609,10 +609,10 @@ def observe(Y, P, road, road_idx, road_x0, road_dx, floor, floor_idx, U, CS, sea
     5 floor vertical velocity (m/s).
     """
     B = Y.shape[0]
-    dy = np.empty(NY)
-    aux = np.empty(NAUX)
     inv_dx = 1.0 / road_dx
-    for bi in range(B):
+    for bi in prange(B):
+        dy = np.empty(NY)
+        aux = np.empty(NAUX)
         p = P[bi]
         y = Y[bi]
         rhs(t, hidx, y, dy, p, road, road_idx[bi], road_x0, inv_dx, floor, floor_idx[bi], U[bi], CS[bi],

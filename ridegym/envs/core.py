@@ -212,6 +212,7 @@ class SeatControlCore:
         self.max_steps = int(round(config.duration_s * config.control_hz))
         self.rngs = [np.random.default_rng() for _ in range(self.n)]
         self.steps = np.zeros(self.n, np.int64)
+        self.reset_count = 0
         self.prev_action = np.zeros(self.n)
         self.force = np.zeros(self.n)
         self.damping = self.sim.c_nominal.copy()
@@ -277,6 +278,7 @@ class SeatControlCore:
             z = z * 0.5 * (1 - np.cos(np.pi * u))
         self.sim.set_road(b, z)
         self.sim.reset([b])
+        self.reset_count += 1
         self.steps[b] = 0
         self.prev_action[b] = 0.0
         self.force[b] = 0.0

@@ -95,13 +95,21 @@ class SeatVectorEnv(VectorEnv):
             "actuator_force": self.core.sim.Y[:, 20].copy(), "_actuator_force": ones,
             "travel": self.core._sens[:, 2].copy(), "_travel": ones,
             "diverged": self.core.sim.diverged.copy(), "_diverged": ones,
-            "human": {k: v.copy() for k, v in self.core.human_values.items()}, "_human": ones,
+            "human": self._human_info(), "_human": ones,
         }
         if terms is not None:
             info.update({"reward_comfort": -terms["comfort_term"], "_reward_comfort": ones,
                          "endstop_penalty": terms["endstop_penalty"], "_endstop_penalty": ones,
                          "power": terms["power"], "_power": ones})
         return info
+
+    def _human_info(self) -> dict:
+        """The episode's human parameters (N,) per name; a new dict only after a reset changed them."""
+        stamp = self.core.reset_count
+        if getattr(self, "_human_stamp", None) != stamp:
+            self._human_cache = {k: v.copy() for k, v in self.core.human_values.items()}
+            self._human_stamp = stamp
+        return self._human_cache
 
     def render(self):
         if self.render_mode != "rgb_array":
