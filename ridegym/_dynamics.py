@@ -106,7 +106,7 @@ NACC = 24
 STATUS_OK, STATUS_DIVERGED = 0, 1
 
 
-@njit(cache=True, fastmath=_FM)
+@njit(cache=True, error_model="numpy", fastmath=_FM)
 def spring_kinematics(q, p, geo, jac):
     """Geometry and Jacobians of the four translational springs.
 
@@ -141,7 +141,7 @@ def spring_kinematics(q, p, geo, jac):
         jac[i, 4] = 0.0
 
 
-@njit(cache=True, fastmath=_FM, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
 def _human_rhs(y, dy, xb, zb, xbd, zbd, p, linear):
     """Human accelerations into ``dy[15:20]``; returns the occupant's force on the seat.
 
@@ -293,7 +293,7 @@ def human_accelerations(q, qd, xb, zb, xbd, zbd, p, linear, qdd, fseat):
     fseat[1] = fz
 
 
-@njit(cache=True, fastmath=_FM, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
 def _road_height(road, row, x0, inv_dx, x):
     u = (x - x0) * inv_dx
     n = road.shape[1]
@@ -306,7 +306,7 @@ def _road_height(road, row, x0, inv_dx, x):
     return (1.0 - w) * road[row, i] + w * road[row, i + 1]
 
 
-@njit(cache=True, fastmath=_FM, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
 def rhs(t, hidx, y, dy, p, road, road_row, road_x0, road_inv_dx, floor, floor_row,
         u_cmd, c_seat, seat_kind, human_kind, coupling, excitation, aux):
     """Time derivative ``dy`` of the coupled state ``y`` at time ``t``.
@@ -410,7 +410,7 @@ def rhs(t, hidx, y, dy, p, road, road_row, road_x0, road_inv_dx, floor, floor_ro
     aux[AUX_ZBD] = zbd
 
 
-@njit(cache=True, fastmath=_FM)
+@njit(cache=True, error_model="numpy", fastmath=_FM)
 def measurement_accelerations(y, dy, p, linear, acc):
     """Accelerations at the five ride-comfort measurement points.
 
@@ -437,7 +437,7 @@ def measurement_accelerations(y, dy, p, linear, acc):
         acc[4] += (-lb * s2 - ht * c2) * w2
 
 
-@njit(cache=True, fastmath=_FM)
+@njit(cache=True, error_model="numpy", fastmath=_FM)
 def sos_step(sos, zi, x):
     """One sample through a cascade of second-order sections (DF-II transposed).
 
@@ -460,7 +460,7 @@ def _all_finite(y):
     return True
 
 
-@njit(cache=True, fastmath=_FM)
+@njit(cache=True, error_model="numpy", fastmath=_FM)
 def _output(n, step0, y, k1, p, linear, aux, acc, SOS, zi, ac, win0, win1, seat_kind, stroke,
             REC, bi, rec_every, nrec):
     """Weighting filters, accumulators and recording at output step n (time n dt)."""
@@ -596,10 +596,10 @@ def _advance(Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, road_dx, fl
             Y[bi, i] = y[i]
 
 
-advance = njit(cache=True, fastmath=_FM, parallel=True)(_advance)
+advance = njit(cache=True, error_model="numpy", fastmath=_FM, parallel=True)(_advance)
 
 
-@njit(cache=True, fastmath=_FM, parallel=True)
+@njit(cache=True, error_model="numpy", fastmath=_FM, parallel=True)
 def observe(Y, P, road, road_idx, road_x0, road_dx, floor, floor_idx, U, CS, seat_kind, human_kind,
             coupling, excitation, t, hidx, OUT):
     """Sensor quantities at time ``t`` for every member, into OUT (B, 6).
