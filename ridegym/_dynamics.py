@@ -410,7 +410,7 @@ def rhs(t, hidx, y, dy, p, road, road_row, road_x0, road_inv_dx, floor, floor_ro
     aux[AUX_ZBD] = zbd
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FM)
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
 def measurement_accelerations(y, dy, p, linear, acc):
     """Accelerations at the five ride-comfort measurement points.
 
@@ -437,7 +437,7 @@ def measurement_accelerations(y, dy, p, linear, acc):
         acc[4] += (-lb * s2 - ht * c2) * w2
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FM)
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
 def sos_step(sos, zi, x):
     """One sample through a cascade of second-order sections (DF-II transposed).
 
@@ -460,7 +460,7 @@ def _all_finite(y):
     return True
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FM)
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
 def _output(n, step0, y, k1, p, linear, aux, acc, SOS, zi, ac, win0, win1, seat_kind, stroke,
             REC, bi, rec_every, nrec):
     """Weighting filters, accumulators and recording at output step n (time n dt)."""
