@@ -167,3 +167,19 @@ def test_options_and_preview_and_full_observation():
         env.reset(options={"colour": 1})
     with pytest.raises(ValueError, match="speed_kmh"):
         env.reset(options={"speed_kmh": 500.0})
+
+
+def test_record_video_writes_a_file(tmp_path):
+    pytest.importorskip("moviepy")
+    from gymnasium.wrappers import RecordVideo
+
+    env = RecordVideo(gym.make("ridegym/ActiveSeat-v0", render_mode="rgb_array", duration_s=0.3),
+                      str(tmp_path), episode_trigger=lambda e: True)
+    env.reset(seed=0)
+    done = False
+    while not done:
+        _, _, term, trunc, _ = env.step(np.zeros(1, np.float32))
+        done = term or trunc
+    env.close()
+    videos = list(tmp_path.glob("*.mp4"))
+    assert videos and videos[0].stat().st_size > 1000

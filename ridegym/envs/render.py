@@ -8,7 +8,7 @@ import numpy as np
 
 from .. import _dynamics as dyn
 
-EXAGGERATE = 5.0  # vertical motions are drawn 5x so that a comfortable ride is still visible
+EXAGGERATE = 3.0  # motions (and pitch) are drawn 3x so that a comfortable ride is still visible
 
 
 class SideView:
