@@ -78,3 +78,46 @@ def test_uq_cli_json_and_errors(capsys):
     assert cli.main(["uq", "--order", "0"]) == 2
     assert cli.main(["uq", "--method", "mcs", "--samples", "1"]) == 2
     assert "error" in capsys.readouterr().err
+
+
+def test_batches_executors_and_resume_give_identical_results(tmp_path):
+    from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+
+    from uq import evaluate
+
+    model = open_loop(road="C", duration_s=4.0, window_s=(1.0, 4.0))
+    params = {"k1": 66.6e3 * (1 + 0.05 * np.random.default_rng(0).standard_normal(6))}
+    ref = evaluate(model, params)
+    np.testing.assert_array_equal(evaluate(model, params, batch_size=2), ref)
+    with ThreadPoolExecutor(2) as ex:
+        np.testing.assert_array_equal(evaluate(model, params, batch_size=2, executor=ex), ref)
+    import multiprocessing
+
+    # spawn, not fork: numba's OpenMP threads do not survive a fork
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as ex:
+        np.testing.assert_array_equal(evaluate(model, params, batch_size=3, executor=ex), ref)
+
+    # an interrupted study keeps what it finished and resumes from it
+    ck = str(tmp_path / "study.npz")
+    calls = []
+    fail = [True]
+
+    class Flaky:
+        def describe(self):
+            return "flaky"
+
+        def __call__(self, p):
+            calls.append(len(p["k1"]))
+            if len(calls) == 2 and fail[0]:
+                fail[0] = False
+                raise RuntimeError("power cut")
+            return model(p)
+
+    with pytest.raises(RuntimeError, match="power cut"):
+        evaluate(Flaky(), params, batch_size=2, checkpoint=ck)
+    calls.clear()
+    out = evaluate(Flaky(), params, batch_size=2, checkpoint=ck, progress=True)
+    np.testing.assert_array_equal(out, ref)
+    assert calls == [2, 2]  # only the two unfinished batches ran again
+    with pytest.raises(ValueError, match="different study"):
+        evaluate(Flaky(), {"k1": params["k1"] * 1.01}, batch_size=2, checkpoint=ck)

@@ -14,8 +14,10 @@ Every run of a study goes through the batched simulator.
 """
 
 from .gpc import DISTRIBUTIONS, GPCResult, Uncertain, fit, gpc, multi_indices, n_terms, nodes
-from .model import closed_loop, nominal_value, open_loop
+from .model import ClosedLoop, OpenLoop, closed_loop, nominal_value, open_loop
+from .study import evaluate
 from .montecarlo import MCResult, draw_standard, mcs
 
 __all__ = ["Uncertain", "GPCResult", "MCResult", "gpc", "mcs", "fit", "nodes", "multi_indices", "n_terms",
-           "draw_standard", "open_loop", "closed_loop", "nominal_value", "DISTRIBUTIONS"]
+           "draw_standard", "open_loop", "closed_loop", "OpenLoop", "ClosedLoop", "nominal_value",
+           "evaluate", "DISTRIBUTIONS"]

@@ -230,12 +230,22 @@ def fit(values: np.ndarray, xi: np.ndarray, unc: Sequence[Uncertain], order: int
 
 
 def gpc(model: Callable[[dict[str, np.ndarray]], np.ndarray], unc: Sequence[Uncertain], order: int = 2,
-        method: str = "collocation", oversampling: float = 2.0, seed: int = 0) -> GPCResult:
-    """Fit a gPC surrogate of ``model`` (a batched function of physical parameter arrays)."""
+        method: str = "collocation", oversampling: float = 2.0, seed: int = 0, **run) -> GPCResult:
+    """Fit a gPC surrogate of ``model`` (a batched function of physical parameter arrays).
+
+    ``run``: ``batch_size``, ``executor``, ``checkpoint``, ``progress`` for
+    :func:`uq.study.evaluate`.
+    """
+    from .study import evaluate
+
     if not (isinstance(order, int) and order >= 1):
         raise ValueError(f"order={order!r} must be an integer >= 1")
     if not unc:
         raise ValueError("give at least one uncertain parameter")
     xi = nodes(unc, order, method, oversampling, seed)
+    terms = n_terms(len(unc), order)
+    if xi.shape[1] < terms:
+        raise ValueError(f"{xi.shape[1]} runs are too few for the {terms} terms of order {order} in "
+                         f"{len(unc)} variables; raise oversampling")
     phys = {u.name: u.to_physical(xi[d]) for d, u in enumerate(unc)}
-    return fit(np.asarray(model(phys), float), xi, unc, order, method)
+    return fit(evaluate(model, phys, desc=f"gPC p={order}", **run), xi, unc, order, method)

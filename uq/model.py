@@ -21,47 +21,70 @@ def nominal_value(name: str) -> float:
     return float(getattr(HumanParams(), key))
 
 
-def open_loop(road: str = "C", speed_kmh: float = 60.0, seat: str = "rigid", duration_s: float = 50.0,
-              window_s=(5.0, 50.0), seed: int = 0, human: str = "nonlinear", coupling: str = "full",
-              output: str = "ride_index", **kwargs: Any) -> Callable[[Mapping[str, np.ndarray]], np.ndarray]:
-    """Rigid or passive seat: the whole set of nodes in one call of :func:`ridegym.simulate`.
+class OpenLoop:
+    """Rigid or passive seat: a batch of nodes in one call of :func:`ridegym.simulate` (picklable).
 
     Every node sees the same road (``seed``): the spread is the human's alone.
     ``output``: ``ride_index``, ``max_travel_m`` or ``force_rms_n``.
     """
-    if output not in ("ride_index", "max_travel_m", "force_rms_n"):
-        raise ValueError(f"output={output!r}: choose ride_index, max_travel_m or force_rms_n")
 
-    def model(params: Mapping[str, np.ndarray]) -> np.ndarray:
-        r = ridegym.simulate(road=road, speed_kmh=speed_kmh, duration_s=duration_s, seat=seat, human=human,
-                             coupling=coupling, seed=seed, params=dict(params), window_s=window_s,
-                             record=False, **kwargs)
+    def __init__(self, road: str = "C", speed_kmh: float = 60.0, seat: str = "rigid", duration_s: float = 50.0,
+                 window_s=(5.0, 50.0), seed: int = 0, human: str = "nonlinear", coupling: str = "full",
+                 output: str = "ride_index", **kwargs: Any):
+        if output not in ("ride_index", "max_travel_m", "force_rms_n"):
+            raise ValueError(f"output={output!r}: choose ride_index, max_travel_m or force_rms_n")
+        self.kw = dict(road=road, speed_kmh=speed_kmh, duration_s=duration_s, seat=seat, human=human,
+                       coupling=coupling, seed=seed, window_s=tuple(window_s) if window_s else None, **kwargs)
+        self.output = output
+
+    def describe(self) -> dict:
+        return {"open_loop": self.kw, "output": self.output}
+
+    def __call__(self, params: Mapping[str, np.ndarray]) -> np.ndarray:
+        r = ridegym.simulate(params=dict(params), record=False, **self.kw)
         if r.diverged.any():
             raise RuntimeError("; ".join(r.messages))
-        return np.asarray(getattr(r, output), float)
-
-    return model
+        return np.asarray(getattr(r, self.output), float)
 
 
-def closed_loop(controller, env_id: str = "ridegym/ActiveSeat-v0", road: str = "C", speed_kmh: float = 60.0,
-                duration_s: float = 50.0, window_start_s: float = 5.0, seed: int = 0,
-                env_kwargs: Mapping[str, Any] | None = None, output: str = "ride_index"):
-    """A controlled seat (classic controller or SB3 policy) run in closed loop at every node.
+def open_loop(**kwargs: Any) -> OpenLoop:
+    """:class:`OpenLoop` with the given settings."""
+    return OpenLoop(**kwargs)
 
-    All nodes run as one batch of the vector environment, each with its human fixed
-    (``reset(options={"human": ...})``) and the same road seed.
+
+class ClosedLoop:
+    """A controlled seat (controller name or SB3 policy file) in closed loop at every node (picklable).
+
+    All nodes of a batch run as one batch of the vector environment, each with its
+    human fixed (``reset(options={"human": ...})``) and the same road seed.
     """
-    from agents.evaluation import rollout
 
-    def model(params: Mapping[str, np.ndarray]) -> np.ndarray:
+    def __init__(self, controller: str, env_id: str = "ridegym/ActiveSeat-v0", road: str = "C",
+                 speed_kmh: float = 60.0, duration_s: float = 50.0, window_start_s: float = 5.0, seed: int = 0,
+                 env_kwargs: Mapping[str, Any] | None = None, controller_kwargs: Mapping[str, Any] | None = None,
+                 output: str = "ride_index"):
+        self.controller, self.env_id, self.road, self.speed = controller, env_id, road, speed_kmh
+        self.duration, self.w0, self.seed, self.output = duration_s, window_start_s, seed, output
+        self.env_kwargs = dict(env_kwargs or {})
+        self.controller_kwargs = dict(controller_kwargs or {})
+
+    def describe(self) -> dict:
+        return {k: (v if isinstance(v, (str, int, float, dict)) else repr(v)) for k, v in vars(self).items()}
+
+    def __call__(self, params: Mapping[str, np.ndarray]) -> np.ndarray:
+        from agents.evaluation import rollout
+
         names = list(params)
         n = len(np.atleast_1d(params[names[0]]))
-        member_options = [{"human": {k: float(np.atleast_1d(params[k])[i]) for k in names}, "road_seed": seed,
-                           "road": road, "speed_kmh": speed_kmh} for i in range(n)]
-        res = rollout(env_id, controller, episodes=n, seed=seed, window_s=(window_start_s, None),
-                      env_kwargs=dict(duration_s=duration_s, randomize=False, road=road, speed_kmh=speed_kmh,
-                                      **dict(env_kwargs or {})),
-                      member_options=member_options)
-        return np.asarray(res[output], float)
+        member_options = [{"human": {k: float(np.atleast_1d(params[k])[i]) for k in names},
+                           "road_seed": self.seed, "road": self.road, "speed_kmh": self.speed} for i in range(n)]
+        res = rollout(self.env_id, self.controller, episodes=n, seed=self.seed, window_s=(self.w0, None),
+                      env_kwargs=dict(duration_s=self.duration, randomize=False, road=self.road,
+                                      speed_kmh=self.speed, **self.env_kwargs),
+                      controller_kwargs=self.controller_kwargs, member_options=member_options)
+        return np.asarray(res[self.output], float)
 
-    return model
+
+def closed_loop(controller, **kwargs: Any) -> ClosedLoop:
+    """:class:`ClosedLoop` for ``controller``."""
+    return ClosedLoop(controller, **kwargs)

@@ -70,10 +70,16 @@ class MCResult:
 
 
 def mcs(model: Callable[[dict[str, np.ndarray]], np.ndarray], unc: Sequence[Uncertain], samples: int = 500,
-        seed=0, qmc: bool = False) -> MCResult:
-    """Monte Carlo (or QMC) estimate of the output's mean and standard deviation."""
+        seed=0, qmc: bool = False, **run) -> MCResult:
+    """Monte Carlo (or QMC) estimate of the output's mean and standard deviation.
+
+    ``run``: ``batch_size``, ``executor``, ``checkpoint``, ``progress`` for :func:`uq.study.evaluate`.
+    """
+    from .study import evaluate
+
     if not unc:
         raise ValueError("give at least one uncertain parameter")
     xi = draw_standard(unc, samples, seed, qmc)
     phys = {u.name: u.to_physical(xi[d]) for d, u in enumerate(unc)}
-    return MCResult([u.name for u in unc], np.asarray(model(phys), float), xi, qmc)
+    values = evaluate(model, phys, desc="Monte Carlo", **run)
+    return MCResult([u.name for u in unc], values, xi, qmc)

@@ -1,0 +1,119 @@
+"""Running the nodes of a study: batches, executors, checkpoints, progress.
+
+Process pools must start their workers with ``spawn`` (or ``forkserver``):
+``ProcessPoolExecutor(n, mp_context=multiprocessing.get_context("spawn"))``;
+the compiled kernel's OpenMP threads do not survive a ``fork``.
+
+:func:`evaluate` splits the parameter sets of a study into batches, runs each
+batch as one call of the (batched) model, in the calling process or on any
+``concurrent.futures.Executor`` (a ``ProcessPoolExecutor``, or a Dask cluster's
+``Client.get_executor()``), and, with ``checkpoint=PATH``, writes every finished
+batch to disk atomically so that an interrupted study resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+from concurrent.futures import Executor, as_completed
+from typing import Callable, Mapping
+
+import numpy as np
+
+
+def _fingerprint(params: Mapping[str, np.ndarray], model) -> str:
+    h = hashlib.sha256()
+    h.update(repr(getattr(model, "describe", lambda: type(model).__name__)()).encode())
+    for k in sorted(params):
+        h.update(k.encode())
+        h.update(np.ascontiguousarray(params[k], dtype=float).tobytes())
+    return h.hexdigest()[:20]
+
+
+def _save_atomic(path: str, arrays: dict) -> None:
+    folder = os.path.dirname(os.path.abspath(path)) or "."
+    os.makedirs(folder, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".tmp-", suffix=".npz")
+    os.close(fd)
+    try:
+        np.savez(tmp, **arrays)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def evaluate(model: Callable[[Mapping[str, np.ndarray]], np.ndarray], params: Mapping[str, np.ndarray], *,
+             batch_size: int | None = None, executor: Executor | None = None, checkpoint: str | None = None,
+             progress: bool = False, desc: str = "runs") -> np.ndarray:
+    """Model outputs for every parameter set (arrays of equal length M), batch by batch.
+
+    Results are identical whatever the batch size or executor (each member of a
+    batch is simulated independently). With ``checkpoint``, finished batches are
+    kept in that ``.npz`` file (written atomically) together with a fingerprint
+    of the study; a rerun with the same study skips them, a different study
+    refuses the file rather than mixing results.
+    """
+    names = list(params)
+    if not names:
+        raise ValueError("no parameters to evaluate")
+    arrays = {k: np.atleast_1d(np.asarray(params[k], float)) for k in names}
+    M = len(arrays[names[0]])
+    if any(len(v) != M for v in arrays.values()):
+        raise ValueError("parameter arrays of a study must have equal lengths")
+    bs = M if batch_size is None else int(batch_size)
+    if bs < 1:
+        raise ValueError(f"batch_size={batch_size!r} must be >= 1")
+    starts = list(range(0, M, bs))
+    out = np.full(M, np.nan)
+    done = np.zeros(len(starts), bool)
+    fp = _fingerprint(arrays, model)
+    if checkpoint and os.path.exists(checkpoint):
+        with np.load(checkpoint, allow_pickle=False) as z:
+            meta = json.loads(str(z["meta"]))
+            if meta.get("fingerprint") != fp or meta.get("batch_size") != bs:
+                raise ValueError(f"checkpoint {checkpoint} belongs to a different study "
+                                 f"(or batch size); remove it or choose another path")
+            out[:] = z["values"]
+            done[:] = z["done"]
+
+    def save():
+        if checkpoint:
+            _save_atomic(checkpoint, {"values": out, "done": done,
+                                      "meta": np.array(json.dumps({"fingerprint": fp, "batch_size": bs}))})
+
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=M, desc=desc, initial=int(sum(min(bs, M - s) for s, d in zip(starts, done) if d)),
+                   leave=False)
+    todo = [i for i in range(len(starts)) if not done[i]]
+
+    def chunk(i):
+        s = starts[i]
+        return {k: v[s:s + bs] for k, v in arrays.items()}
+
+    try:
+        if executor is None:
+            for i in todo:
+                out[starts[i]:starts[i] + bs] = np.asarray(model(chunk(i)), float)
+                done[i] = True
+                save()
+                if bar is not None:
+                    bar.update(min(bs, M - starts[i]))
+        else:
+            futures = {executor.submit(model, chunk(i)): i for i in todo}
+            for fut in as_completed(futures):
+                i = futures[fut]
+                out[starts[i]:starts[i] + bs] = np.asarray(fut.result(), float)
+                done[i] = True
+                save()
+                if bar is not None:
+                    bar.update(min(bs, M - starts[i]))
+    finally:
+        if bar is not None:
+            bar.close()
+    return out
