@@ -121,3 +121,16 @@ def test_batches_executors_and_resume_give_identical_results(tmp_path):
     assert calls == [2, 2]  # only the two unfinished batches ran again
     with pytest.raises(ValueError, match="different study"):
         evaluate(Flaky(), {"k1": params["k1"] * 1.01}, batch_size=2, checkpoint=ck)
+
+
+def test_dask_local_cluster_executor():
+    distributed = pytest.importorskip("distributed")
+    from uq import evaluate
+
+    model = open_loop(road="C", duration_s=3.0, window_s=(1.0, 3.0))
+    params = {"c3": 940.0 * (1 + 0.05 * np.random.default_rng(1).standard_normal(4))}
+    ref = evaluate(model, params)
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        out = evaluate(model, params, batch_size=2, executor=client.get_executor())
+    np.testing.assert_array_equal(out, ref)
