@@ -134,3 +134,26 @@ def test_dask_local_cluster_executor():
                                   dashboard_address=None) as cluster, distributed.Client(cluster) as client:
         out = evaluate(model, params, batch_size=2, executor=client.get_executor())
     np.testing.assert_array_equal(out, ref)
+
+
+def test_score_open_and_closed_loop_seats():
+    from uq import score
+
+    rigid = score("rigid", ["k1"], duration_s=8.0, window_start_s=2.0, road_seeds=(0, 1))
+    assert rigid["mean"] > 0 and rigid["std"] > 0 and rigid["road_to_road_std"] > 0
+    assert rigid["mean_plus_3std"] == pytest.approx(rigid["mean"] + 3 * rigid["std"])
+    sky = score("skyhook", ["k1"], duration_s=8.0, window_start_s=2.0,
+                env_kwargs={}, road_seeds=(0,))
+    assert sky["mean"] > 0 and sky["force_rms_n"] > 0 and len(sky["per_road"]) == 1
+
+
+def test_time_resolved_gpc_matches_its_nodes_and_mean():
+    from uq import Uncertain, time_resolved
+
+    tr = time_resolved([Uncertain("k1", 66.6e3, 0.05)], order=2, duration_s=4.0)
+    # 3 nodes, 3 terms: the surrogate interpolates every node's history
+    T = tr["coefficients"]
+    assert T.shape[0] == 3 and T.shape[1] == tr["t"].size
+    samples = tr["pdf_samples"](2.0, 5000)
+    k = int(round(2.0 / 1e-3))
+    assert np.mean(samples) == pytest.approx(tr["mean"][k], abs=3 * tr["std"][k] / np.sqrt(5000) + 1e-12)

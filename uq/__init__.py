@@ -16,8 +16,9 @@ Every run of a study goes through the batched simulator.
 from .gpc import DISTRIBUTIONS, GPCResult, Uncertain, fit, gpc, multi_indices, n_terms, nodes
 from .model import ClosedLoop, OpenLoop, closed_loop, nominal_value, open_loop
 from .study import evaluate
+from .score import convergence, score, time_resolved
 from .montecarlo import MCResult, draw_standard, mcs
 
 __all__ = ["Uncertain", "GPCResult", "MCResult", "gpc", "mcs", "fit", "nodes", "multi_indices", "n_terms",
            "draw_standard", "open_loop", "closed_loop", "OpenLoop", "ClosedLoop", "nominal_value",
-           "evaluate", "DISTRIBUTIONS"]
+           "evaluate", "score", "time_resolved", "convergence", "DISTRIBUTIONS"]

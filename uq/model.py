@@ -21,18 +21,35 @@ def nominal_value(name: str) -> float:
     return float(getattr(HumanParams(), key))
 
 
+OUTPUTS = ("ride_index", "max_travel_m", "force_rms_n")
+
+
+def _check_outputs(output) -> None:
+    names = (output,) if isinstance(output, str) else tuple(output)
+    bad = [n for n in names if n not in OUTPUTS]
+    if bad or not names:
+        raise ValueError(f"output={output!r}: choose from {', '.join(OUTPUTS)} (a name or a tuple)")
+
+
+def _select(values, output) -> np.ndarray:
+    """One output (n,) or several stacked (n, k)."""
+    if isinstance(output, str):
+        return np.asarray(values[output], float)
+    return np.stack([np.asarray(values[n], float) for n in output], axis=1)
+
+
 class OpenLoop:
     """Rigid or passive seat: a batch of nodes in one call of :func:`ridegym.simulate` (picklable).
 
     Every node sees the same road (``seed``): the spread is the human's alone.
-    ``output``: ``ride_index``, ``max_travel_m`` or ``force_rms_n``.
+    ``output``: ``ride_index``, ``max_travel_m`` or ``force_rms_n``, or a tuple of
+    them (then the call returns (n, k)).
     """
 
     def __init__(self, road: str = "C", speed_kmh: float = 60.0, seat: str = "rigid", duration_s: float = 50.0,
                  window_s=(5.0, 50.0), seed: int = 0, human: str = "nonlinear", coupling: str = "full",
                  output: str = "ride_index", **kwargs: Any):
-        if output not in ("ride_index", "max_travel_m", "force_rms_n"):
-            raise ValueError(f"output={output!r}: choose ride_index, max_travel_m or force_rms_n")
+        _check_outputs(output)
         self.kw = dict(road=road, speed_kmh=speed_kmh, duration_s=duration_s, seat=seat, human=human,
                        coupling=coupling, seed=seed, window_s=tuple(window_s) if window_s else None, **kwargs)
         self.output = output
@@ -44,7 +61,7 @@ class OpenLoop:
         r = ridegym.simulate(params=dict(params), record=False, **self.kw)
         if r.diverged.any():
             raise RuntimeError("; ".join(r.messages))
-        return np.asarray(getattr(r, self.output), float)
+        return _select({n: getattr(r, n) for n in OUTPUTS}, self.output)
 
 
 def open_loop(**kwargs: Any) -> OpenLoop:
@@ -63,6 +80,7 @@ class ClosedLoop:
                  speed_kmh: float = 60.0, duration_s: float = 50.0, window_start_s: float = 5.0, seed: int = 0,
                  env_kwargs: Mapping[str, Any] | None = None, controller_kwargs: Mapping[str, Any] | None = None,
                  output: str = "ride_index"):
+        _check_outputs(output)
         self.controller, self.env_id, self.road, self.speed = controller, env_id, road, speed_kmh
         self.duration, self.w0, self.seed, self.output = duration_s, window_start_s, seed, output
         self.env_kwargs = dict(env_kwargs or {})
@@ -82,7 +100,7 @@ class ClosedLoop:
                       env_kwargs=dict(duration_s=self.duration, randomize=False, road=self.road,
                                       speed_kmh=self.speed, **self.env_kwargs),
                       controller_kwargs=self.controller_kwargs, member_options=member_options)
-        return np.asarray(res[self.output], float)
+        return _select(res, self.output)
 
 
 def closed_loop(controller, **kwargs: Any) -> ClosedLoop:

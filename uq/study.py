@@ -48,7 +48,7 @@ def _save_atomic(path: str, arrays: dict) -> None:
 def evaluate(model: Callable[[Mapping[str, np.ndarray]], np.ndarray], params: Mapping[str, np.ndarray], *,
              batch_size: int | None = None, executor: Executor | None = None, checkpoint: str | None = None,
              progress: bool = False, desc: str = "runs") -> np.ndarray:
-    """Model outputs for every parameter set (arrays of equal length M), batch by batch.
+    """Model outputs (M,) or (M, k) for every parameter set (arrays of equal length M), batch by batch.
 
     Results are identical whatever the batch size or executor (each member of a
     batch is simulated independently). With ``checkpoint``, finished batches are
@@ -67,7 +67,7 @@ def evaluate(model: Callable[[Mapping[str, np.ndarray]], np.ndarray], params: Ma
     if bs < 1:
         raise ValueError(f"batch_size={batch_size!r} must be >= 1")
     starts = list(range(0, M, bs))
-    out = np.full(M, np.nan)
+    out = None  # shaped (M,) or (M, k) after the first batch
     done = np.zeros(len(starts), bool)
     fp = _fingerprint(arrays, model)
     if checkpoint and os.path.exists(checkpoint):
@@ -76,8 +76,19 @@ def evaluate(model: Callable[[Mapping[str, np.ndarray]], np.ndarray], params: Ma
             if meta.get("fingerprint") != fp or meta.get("batch_size") != bs:
                 raise ValueError(f"checkpoint {checkpoint} belongs to a different study "
                                  f"(or batch size); remove it or choose another path")
-            out[:] = z["values"]
+            out = np.array(z["values"])
             done[:] = z["done"]
+
+    def store(i, values):
+        nonlocal out
+        values = np.asarray(values, float)
+        if out is None:
+            out = np.full((M,) + values.shape[1:], np.nan)
+        out[starts[i]:starts[i] + bs] = values
+        done[i] = True
+        save()
+        if bar is not None:
+            bar.update(min(bs, M - starts[i]))
 
     def save():
         if checkpoint:
@@ -99,20 +110,11 @@ def evaluate(model: Callable[[Mapping[str, np.ndarray]], np.ndarray], params: Ma
     try:
         if executor is None:
             for i in todo:
-                out[starts[i]:starts[i] + bs] = np.asarray(model(chunk(i)), float)
-                done[i] = True
-                save()
-                if bar is not None:
-                    bar.update(min(bs, M - starts[i]))
+                store(i, model(chunk(i)))
         else:
             futures = {executor.submit(model, chunk(i)): i for i in todo}
             for fut in as_completed(futures):
-                i = futures[fut]
-                out[starts[i]:starts[i] + bs] = np.asarray(fut.result(), float)
-                done[i] = True
-                save()
-                if bar is not None:
-                    bar.update(min(bs, M - starts[i]))
+                store(futures[fut], fut.result())
     finally:
         if bar is not None:
             bar.close()

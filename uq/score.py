@@ -1,0 +1,138 @@
+"""Scoring seats: mean and standard deviation of the ride index under human uncertainty."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Sequence
+
+import numpy as np
+
+from ridegym.human import STIFFNESS_DAMPING
+
+from .gpc import GPCResult, Uncertain, design_matrix, fit, gpc, nodes
+from .model import OUTPUTS, ClosedLoop, OpenLoop, nominal_value
+from .study import evaluate
+
+OPEN_LOOP_SEATS = ("rigid", "passive")
+
+
+def _uncertain(uncertain, cov: float, dist: str) -> list[Uncertain]:
+    if uncertain is None:
+        uncertain = STIFFNESS_DAMPING
+    out = []
+    for u in uncertain:
+        out.append(u if isinstance(u, Uncertain) else Uncertain(u, nominal_value(u), cov, dist))
+    if not out:
+        raise ValueError("give at least one uncertain parameter")
+    return out
+
+
+def _model(controller, output: str, road, speed_kmh, duration_s, seed, window_start_s, env_kwargs):
+    if controller in OPEN_LOOP_SEATS:
+        return OpenLoop(road=road, speed_kmh=speed_kmh, seat=controller, duration_s=duration_s,
+                        window_s=(window_start_s, duration_s), seed=seed, output=output)
+    kw = dict(env_kwargs or {})
+    if controller == "lqr":
+        kw.setdefault("obs", "full")
+    return ClosedLoop(controller, road=road, speed_kmh=speed_kmh, duration_s=duration_s,
+                      window_start_s=window_start_s, seed=seed, env_kwargs=kw, output=output)
+
+
+def score(controller: Any = "rigid", uncertain: Sequence[str | Uncertain] | None = None, *, cov: float = 0.05,
+          dist: str = "normal", road: str = "C", speed_kmh: float = 60.0, duration_s: float = 50.0,
+          method: str = "gpc", order: int = 2, grid: str | None = None, samples: int = 500,
+          road_seeds: Sequence[int] = (0,), window_start_s: float = 5.0, env_kwargs=None, **run) -> dict:
+    """Mean and sigma of the ride index (and of max travel and r.m.s. force) for one seat.
+
+    ``controller``: ``"rigid"`` or ``"passive"`` (open loop), a controller name
+    (``skyhook``, ``lqg``, ``lqr``, ...) or an SB3 policy file run in closed loop at
+    every node. ``uncertain``: parameter names (default: the 12 stiffness and
+    damping values) or :class:`Uncertain` objects. Seats are compared on common
+    road realisations: for each seed in ``road_seeds`` every node drives the same
+    road; the human-uncertainty statistics are averaged over the roads and the
+    road-to-road spread of the mean is reported separately.
+    """
+    if method not in ("gpc", "mcs"):
+        raise ValueError(f"method={method!r}: choose 'gpc' or 'mcs'")
+    unc = _uncertain(uncertain, cov, dist)
+    grid = grid or ("collocation" if len(unc) <= 3 else "regression")
+    per_road = []
+    for s in road_seeds:
+        stats = {}
+        model = _model(controller, OUTPUTS, road, speed_kmh, duration_s, s, window_start_s, env_kwargs)
+        if method == "gpc":
+            xi = nodes(unc, order, grid)
+            phys = {u.name: u.to_physical(xi[d]) for d, u in enumerate(unc)}
+            vals = evaluate(model, phys, desc=f"{controller} road seed {s}", **run)
+            for j, out in enumerate(OUTPUTS):
+                res = fit(vals[:, j], xi, unc, order, grid)
+                stats[out] = {"mean": res.mean, "std": res.std}
+                if out == "ride_index":
+                    stats["sobol_total"] = res.sobol_total()
+                    stats["loo_error"] = res.loo_error
+                    stats["n_runs"] = res.n_runs
+        else:
+            from .montecarlo import MCResult, draw_standard
+
+            xi = draw_standard(unc, samples, s)
+            phys = {u.name: u.to_physical(xi[d]) for d, u in enumerate(unc)}
+            vals = evaluate(model, phys, desc=f"{controller} road seed {s}", **run)
+            for j, out in enumerate(OUTPUTS):
+                res = MCResult([u.name for u in unc], vals[:, j], xi, False)
+                stats[out] = {"mean": res.mean, "std": res.std}
+                if out == "ride_index":
+                    stats.update(ci_mean=res.ci_mean, ci_std=res.ci_std, n_runs=res.n_runs)
+        per_road.append(stats)
+    means = np.array([r["ride_index"]["mean"] for r in per_road])
+    stds = np.array([r["ride_index"]["std"] for r in per_road])
+    return {
+        "seat": controller if isinstance(controller, str) else type(controller).__name__,
+        "road": road, "speed_kmh": speed_kmh, "method": method, "uncertain": [u.name for u in unc],
+        "mean": float(means.mean()), "std": float(math.sqrt(np.mean(stds ** 2))),
+        "mean_plus_3std": float(means.mean() + 3 * math.sqrt(np.mean(stds ** 2))),
+        "road_to_road_std": float(np.std(means, ddof=1)) if means.size > 1 else 0.0,
+        "max_travel_m": float(np.mean([r["max_travel_m"]["mean"] for r in per_road])),
+        "force_rms_n": float(np.mean([r["force_rms_n"]["mean"] for r in per_road])),
+        "per_road": per_road, "road_seeds": list(road_seeds),
+    }
+
+
+def time_resolved(unc: Sequence[Uncertain], order: int = 2, component: int = 0, *, road: str = "C",
+                  speed_kmh: float = 60.0, duration_s: float = 25.0, seed: int = 0, seat: str = "rigid",
+                  human: str = "nonlinear") -> dict:
+    """gPC coefficients a_j(t) of a measurement-point acceleration history (seed Eq. 8, Fig. 8).
+
+    ``component``: 0 hip vertical, 1 hip fore-aft, 2 trunk pitch, 3/4 backrest x/z.
+    Returns the time, the coefficients (S+1, N), mean and sigma histories, and a
+    function ``pdf_samples(t_s, n)`` drawing surrogate values at one instant (Fig. 9).
+    """
+    import ridegym
+
+    xi = nodes(unc, order, "collocation")
+    phys = {u.name: u.to_physical(xi[d]) for d, u in enumerate(unc)}
+    r = ridegym.simulate(road=road, speed_kmh=speed_kmh, duration_s=duration_s, seat=seat, human=human,
+                         seed=seed, params=phys, window_s=None, record=True)
+    Y = r.accelerations[:, component, :]  # (M, N)
+    g0 = fit(Y[:, 0], xi, unc, order, "collocation")
+    T = design_matrix(unc, order, xi, g0.alphas)
+    coef, *_ = np.linalg.lstsq(T, Y, rcond=None)  # (S+1, N)
+    std = np.sqrt(np.sum(coef[1:] ** 2, axis=0))
+
+    def pdf_samples(t_s: float, n: int = 20000, seed: int = 0) -> np.ndarray:
+        k = int(round(t_s / r.config["dt_s"]))
+        if not 0 <= k < coef.shape[1]:
+            raise ValueError(f"t_s={t_s} is outside the record [0, {duration_s})")
+        res = GPCResult(g0.names, order, "collocation", g0.alphas, coef[:, k], xi, Y[:, k], math.nan, list(unc))
+        return res.sample(n, seed=seed)
+
+    return {"t": r.t, "coefficients": coef, "mean": coef[0], "std": std, "nodes_response": Y,
+            "pdf_samples": pdf_samples}
+
+
+def convergence(model, unc: Sequence[Uncertain], orders=(1, 2, 3, 4), method: str = "collocation", **run) -> list:
+    """Mean, sigma and LOO error of the gPC surrogate for increasing order p."""
+    out = []
+    for p in orders:
+        g = gpc(model, unc, order=p, method=method, **run)
+        out.append({"order": p, "mean": g.mean, "std": g.std, "loo_error": g.loo_error, "n_runs": g.n_runs})
+    return out
