@@ -27,7 +27,7 @@ def _uncertain(uncertain, cov: float, dist: str) -> list[Uncertain]:
     return out
 
 
-def _model(controller, output: str, road, speed_kmh, duration_s, seed, window_start_s, env_kwargs):
+def _model(controller, output, road, speed_kmh, duration_s, seed, window_start_s, env_kwargs, controller_kwargs):
     if controller in OPEN_LOOP_SEATS:
         return OpenLoop(road=road, speed_kmh=speed_kmh, seat=controller, duration_s=duration_s,
                         window_s=(window_start_s, duration_s), seed=seed, output=output)
@@ -35,13 +35,15 @@ def _model(controller, output: str, road, speed_kmh, duration_s, seed, window_st
     if controller == "lqr":
         kw.setdefault("obs", "full")
     return ClosedLoop(controller, road=road, speed_kmh=speed_kmh, duration_s=duration_s,
-                      window_start_s=window_start_s, seed=seed, env_kwargs=kw, output=output)
+                      window_start_s=window_start_s, seed=seed, env_kwargs=kw, output=output,
+                      controller_kwargs=controller_kwargs)
 
 
 def score(controller: Any = "rigid", uncertain: Sequence[str | Uncertain] | None = None, *, cov: float = 0.05,
           dist: str = "normal", road: str = "C", speed_kmh: float = 60.0, duration_s: float = 50.0,
           method: str = "gpc", order: int = 2, grid: str | None = None, samples: int = 500,
-          road_seeds: Sequence[int] = (0,), window_start_s: float = 5.0, env_kwargs=None, **run) -> dict:
+          road_seeds: Sequence[int] = (0,), window_start_s: float = 5.0, env_kwargs=None,
+          controller_kwargs=None, **run) -> dict:
     """Mean and sigma of the ride index (and of max travel and r.m.s. force) for one seat.
 
     ``controller``: ``"rigid"`` or ``"passive"`` (open loop), a controller name
@@ -50,7 +52,9 @@ def score(controller: Any = "rigid", uncertain: Sequence[str | Uncertain] | None
     damping values) or :class:`Uncertain` objects. Seats are compared on common
     road realisations: for each seed in ``road_seeds`` every node drives the same
     road; the human-uncertainty statistics are averaged over the roads and the
-    road-to-road spread of the mean is reported separately.
+    road-to-road spread of the mean is reported separately. ``controller_kwargs``
+    set the controller's gains (e.g. ``{"c_sky": 1414}``); ``run`` goes to
+    :func:`uq.study.evaluate` (``executor``, ``batch_size``, ``checkpoint``, ``progress``).
     """
     if method not in ("gpc", "mcs"):
         raise ValueError(f"method={method!r}: choose 'gpc' or 'mcs'")
@@ -59,7 +63,8 @@ def score(controller: Any = "rigid", uncertain: Sequence[str | Uncertain] | None
     per_road = []
     for s in road_seeds:
         stats = {}
-        model = _model(controller, OUTPUTS, road, speed_kmh, duration_s, s, window_start_s, env_kwargs)
+        model = _model(controller, OUTPUTS, road, speed_kmh, duration_s, s, window_start_s, env_kwargs,
+                       controller_kwargs)
         if method == "gpc":
             xi = nodes(unc, order, grid)
             phys = {u.name: u.to_physical(xi[d]) for d, u in enumerate(unc)}
