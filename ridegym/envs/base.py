@@ -9,9 +9,10 @@ import numpy as np
 from gymnasium import spaces
 
 from .core import CoreConfig, SeatControlCore
+from .render import RendersFirstMember
 
 
-class SeatEnvBase(gym.Env):
+class SeatEnvBase(RendersFirstMember, gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
     _seat = "active"
 
@@ -46,16 +47,5 @@ class SeatEnvBase(gym.Env):
         return (obs, float(terms["reward"][0]), bool(terms["terminated"][0]), bool(terms["truncated"][0]),
                 info)
 
-    def render(self):
-        if self.render_mode != "rgb_array":
-            return None
-        from .render import SideView
-
-        if self._renderer is None:
-            self._renderer = SideView()
-        return self._renderer.draw(self.core, 0)
-
     def close(self):
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        self._close_renderer()

@@ -11,6 +11,24 @@ from .. import _dynamics as dyn
 EXAGGERATE = 3.0  # motions (and pitch) are drawn 3x so that a comfortable ride is still visible
 
 
+class RendersFirstMember:
+    """Mixin: ``render()`` draws member 0 of ``self.core`` when ``render_mode == "rgb_array"``."""
+
+    render_mode: str | None = None
+    _renderer: "SideView | None" = None
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        self._renderer = self._renderer or SideView()
+        return self._renderer.draw(self.core, 0)
+
+    def _close_renderer(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
 class SideView:
     """Draws one member of a :class:`SeatControlCore` into an (H, W, 3) uint8 array."""
 

@@ -24,6 +24,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .core import CoreConfig, SeatControlCore
+from .render import RendersFirstMember
 
 
 def _config(seat: str, kwargs: dict, max_episode_steps: int | None) -> CoreConfig:
@@ -37,7 +38,7 @@ def _config(seat: str, kwargs: dict, max_episode_steps: int | None) -> CoreConfi
         raise ValueError(str(e)) from None
 
 
-class SeatVectorEnv(VectorEnv):
+class SeatVectorEnv(RendersFirstMember, VectorEnv):
     """N seat-control environments in one batch (see ``ActiveSeatEnv`` for spaces and reward)."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 25, "autoreset_mode": AutoresetMode.NEXT_STEP}
@@ -111,18 +112,8 @@ class SeatVectorEnv(VectorEnv):
             self._human_stamp = stamp
         return self._human_cache
 
-    def render(self):
-        if self.render_mode != "rgb_array":
-            return None
-        from .render import SideView
-
-        if self._renderer is None:
-            self._renderer = SideView()
-        return self._renderer.draw(self.core, 0)
-
     def close_extras(self, **kwargs):
-        if self._renderer is not None:
-            self._renderer.close()
+        self._close_renderer()
 
 
 def _seed_list(seed, n) -> list:
