@@ -225,7 +225,8 @@ def cmd_uq(args) -> int:
         terms = n_terms(len(unc), args.order)
         if args.grid == "regression" and args.oversampling * terms < terms:
             raise ValueError(f"--oversampling {args.oversampling} gives fewer runs than the {terms} terms")
-        res = gpc(model, unc, order=args.order, method=args.grid, oversampling=args.oversampling)
+        res = gpc(model, unc, order=args.order, method=args.grid, oversampling=args.oversampling,
+                  batch_size=args.batch_size, progress=sys.stderr.isatty(), checkpoint=args.checkpoint)
         out = {"method": "gpc", "grid": args.grid, "order": args.order, "mean": res.mean, "std": res.std,
                "n_runs": res.n_runs, "sobol_first": res.sobol_first(), "sobol_total": res.sobol_total(),
                "loo_error": None if not np.isfinite(res.loo_error) else res.loo_error}
@@ -233,7 +234,8 @@ def cmd_uq(args) -> int:
         need = 2
         if args.samples < need:
             raise ValueError(f"--samples {args.samples} must be >= {need}")
-        res = mcs(model, unc, samples=args.samples, seed=args.seed, qmc=args.method == "qmc")
+        res = mcs(model, unc, samples=args.samples, seed=args.seed, qmc=args.method == "qmc",
+                  batch_size=args.batch_size, progress=sys.stderr.isatty(), checkpoint=args.checkpoint)
         out = {"method": args.method, "mean": res.mean, "std": res.std, "n_runs": res.n_runs,
                "ci_mean": list(res.ci_mean), "ci_std": list(res.ci_std)}
     out.update(wall_time_s=time.perf_counter() - t0, uncertain=names, cov=args.cov, dist=args.dist,
@@ -308,6 +310,8 @@ def build_parser() -> argparse.ArgumentParser:
     u.add_argument("--seat", default="rigid", choices=("rigid", "passive"))
     u.add_argument("--controller", help="run a controlled active seat in closed loop: a controller name or policy")
     u.add_argument("--seed", type=int, default=0, help="road seed (and Monte Carlo seed)")
+    u.add_argument("--batch-size", type=int, default=None, help="runs per batched simulation (default: all)")
+    u.add_argument("--checkpoint", metavar="FILE.npz", help="keep finished batches here and resume from them")
     u.add_argument("--json", action="store_true")
     u.set_defaults(func=cmd_uq)
     return p

@@ -58,15 +58,15 @@ class MCResult:
     def ci_mean(self) -> tuple[float, float]:
         n = self.n_runs
         h = stats.t.ppf(0.975, n - 1) * self.std / math.sqrt(n)
-        return self.mean - h, self.mean + h
+        return float(self.mean - h), float(self.mean + h)
 
     @property
     def ci_std(self) -> tuple[float, float]:
         """Chi-square interval (exact for Gaussian outputs)."""
         n = self.n_runs
         s = self.std
-        return (s * math.sqrt((n - 1) / stats.chi2.ppf(0.975, n - 1)),
-                s * math.sqrt((n - 1) / stats.chi2.ppf(0.025, n - 1)))
+        return (float(s * math.sqrt((n - 1) / stats.chi2.ppf(0.975, n - 1))),
+                float(s * math.sqrt((n - 1) / stats.chi2.ppf(0.025, n - 1))))
 
 
 def mcs(model: Callable[[dict[str, np.ndarray]], np.ndarray], unc: Sequence[Uncertain], samples: int = 500,
