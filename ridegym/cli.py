@@ -54,6 +54,9 @@ def atomic_write_bytes(path: str, data: bytes) -> None:
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a report is for reading
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
@@ -252,6 +255,16 @@ def cmd_uq(args) -> int:
     return 0
 
 
+def cmd_reproduce(args) -> int:
+    from uq.reproduce import reproduce
+
+    res = reproduce(args.out, quick=args.quick, progress=sys.stderr.isatty())
+    print(f"report written to {args.out}/report.md ({res['wall_time_s']:.0f} s)")
+    for k, v in res["table3"].items():
+        print(f"  {k:<4} mean {v['mean']:.4f} sd {v['std']:.3e}   (paper {v['paper_mean']:.4f}, {v['paper_std']:.2e})")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ridegym", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
@@ -314,6 +327,10 @@ def build_parser() -> argparse.ArgumentParser:
     u.add_argument("--checkpoint", metavar="FILE.npz", help="keep finished batches here and resume from them")
     u.add_argument("--json", action="store_true")
     u.set_defaults(func=cmd_uq)
+    rp = sub.add_parser("reproduce", help="the seed paper's studies on our model: a report folder")
+    rp.add_argument("--out", default="reproduce-report", help="report folder")
+    rp.add_argument("--quick", action="store_true", help="small Monte Carlo and map grids")
+    rp.set_defaults(func=cmd_reproduce)
     return p
 
 
