@@ -247,7 +247,6 @@ def _human_rhs(y, dy, xb, zb, xbd, zbd, p, linear):
 
     # M = [[mt I, A], [A^T, D]], A[:, j] = a_j (-sin, cos): eliminate (x, z) first
     inv_mt = p[P_INVMT]
-    s11 = p[P_S11]
     s22 = p[P_S22]
     s33 = p[P_S33]
     s12 = -a1 * a2 * c12 * inv_mt
@@ -362,8 +361,7 @@ def rhs(t, hidx, y, dy, p, road, road_row, road_x0, road_inv_dx, floor, floor_ro
         zbd = zfd
 
     fx_seat, fz_seat = _human_rhs(y, dy, xf, zb, xfd, zbd, p, human_kind == HUMAN_LINEAR)
-    mh = p[P_M1] + p[P_M2] + p[P_M3]
-    fz_dev = fz_seat + mh * p[P_G]  # occupant load on the seat, deviation from static
+    fz_dev = fz_seat + p[P_MT] * p[P_G]  # occupant load on the seat, deviation from static
 
     if seat_kind == SEAT_SUSPENDED:
         dy[14] = (fz_dev + fdev) / p[P_MS]

@@ -205,7 +205,8 @@ class Linearised:
     Kb: np.ndarray
     Cb: np.ndarray
     jac: np.ndarray  # (4, 5) spring Jacobians at q0
-    forces: np.ndarray  # (4,) static spring forces
+    forces: np.ndarray  # (6,) static spring forces (N) and torques (N m), tension +
+    E: np.ndarray  # (4, 2) d delta_i / d (x_b, z_b): how the seat's motion deflects each spring
 
 
 def mass_matrix(q: np.ndarray, h: HumanParams) -> np.ndarray:
@@ -250,7 +251,7 @@ def linearise(h: HumanParams) -> Linearised:
                   [-math.sin(beta), math.cos(beta)]])  # d delta_i / d (x_b, z_b)
     Kb = jac.T @ (k[:, None] * E)
     Cb = jac.T @ (c[:, None] * E)
-    return Linearised(M=mass_matrix(q0, h), C=C, K=K, Kb=Kb, Cb=Cb, jac=jac, forces=F)
+    return Linearised(M=mass_matrix(q0, h), C=C, K=K, Kb=Kb, Cb=Cb, jac=jac, forces=F, E=E)
 
 
 def pack(h: HumanParams) -> np.ndarray:
@@ -258,12 +259,12 @@ def pack(h: HumanParams) -> np.ndarray:
     p = _raw_vector(h)
     q0 = h.q_ref
     geo, _ = _jacobians(q0, p)
-    F = static_forces(h)
+    lin = linearise(h)
+    F = lin.forces
     k = np.array([h.k1, h.k2, h.k3, h.k4])
     p[dyn.P_S1:dyn.P_S1 + 4] = geo - F[:4] / k
     p[dyn.P_PHI1] = q0[3] - q0[2] - F[4] / h.kT1
     p[dyn.P_PHI2] = q0[4] - q0[3] - F[5] / h.kT2
-    lin = linearise(h)
     Minv = np.linalg.inv(lin.M)
     p[dyn.P_AQ:dyn.P_AQ + 25] = (Minv @ lin.K).ravel()
     p[dyn.P_AV:dyn.P_AV + 25] = (Minv @ lin.C).ravel()
@@ -332,11 +333,9 @@ def apparent_mass(f_hz, params: HumanParams | Mapping[str, float] | None = None)
     if np.any(~np.isfinite(f)) or np.any(f <= 0):
         raise ValueError(f"frequencies must be finite and > 0 Hz, got {f_hz!r}")
     lin = linearise(h)
-    beta = h.theta2_ref if h.backrest_angle is None else h.backrest_angle
     k = np.array([h.k1, h.k2, h.k3, h.k4])
     c = np.array([h.c1, h.c2, h.c3, h.c4])
-    E = np.array([[0.0, -1.0], [0.0, -1.0], [-math.sin(beta), math.cos(beta)],
-                  [-math.sin(beta), math.cos(beta)]])
+    E = lin.E
     b = np.array([0.0, 1.0])  # unit vertical seat displacement
     out = np.empty(f.shape, dtype=complex)
     for n, fn in enumerate(f):

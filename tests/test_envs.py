@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import ridegym  # noqa: F401  (registers the environments)
-from ridegym.envs import DomainRandomization, SeatVectorEnv
+from ridegym.envs import SeatVectorEnv
 from ridegym.envs.sb3 import SB3SeatVecEnv
 
 IDS = ["ridegym/ActiveSeat-v0", "ridegym/SemiActiveSeat-v0"]

@@ -95,7 +95,8 @@ def test_batches_executors_and_resume_give_identical_results(tmp_path):
 
     # spawn, not fork: numba's OpenMP threads do not survive a fork
     with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as ex:
-        np.testing.assert_array_equal(evaluate(model, params, batch_size=3, executor=ex), ref)
+        # another process may have compiled the kernel afresh: equal to rounding, not to the bit
+        np.testing.assert_allclose(evaluate(model, params, batch_size=3, executor=ex), ref, rtol=1e-12)
 
     # an interrupted study keeps what it finished and resumes from it
     ck = str(tmp_path / "study.npz")
@@ -133,7 +134,7 @@ def test_dask_local_cluster_executor():
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster, distributed.Client(cluster) as client:
         out = evaluate(model, params, batch_size=2, executor=client.get_executor())
-    np.testing.assert_array_equal(out, ref)
+    np.testing.assert_allclose(out, ref, rtol=1e-12)  # worker processes: equal to rounding
 
 
 def test_score_open_and_closed_loop_seats():

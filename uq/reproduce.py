@@ -27,7 +27,6 @@ import time
 
 import numpy as np
 
-from ridegym import comfort
 from ridegym.cli import atomic_write_bytes
 
 from .gpc import Uncertain, gpc

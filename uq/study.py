@@ -50,8 +50,9 @@ def evaluate(model: Callable[[Mapping[str, np.ndarray]], np.ndarray], params: Ma
              progress: bool = False, desc: str = "runs") -> np.ndarray:
     """Model outputs (M,) or (M, k) for every parameter set (arrays of equal length M), batch by batch.
 
-    Results are identical whatever the batch size or executor (each member of a
-    batch is simulated independently). With ``checkpoint``, finished batches are
+    Results do not depend on the batch size or executor (each member of a batch
+    is simulated independently): bit for bit within one process, to rounding
+    (about 1e-14 relative) in worker processes that compiled the kernel afresh. With ``checkpoint``, finished batches are
     kept in that ``.npz`` file (written atomically) together with a fingerprint
     of the study; a rerun with the same study skips them, a different study
     refuses the file rather than mixing results.

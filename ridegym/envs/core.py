@@ -11,8 +11,8 @@ seeded s + i follows the same trajectory as a single environment seeded s + i.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields, replace
-from typing import Any, Callable, Mapping, Sequence
+from dataclasses import dataclass, fields, replace
+from typing import Any, Callable, Mapping
 
 import numpy as np
 from numba import njit
