@@ -102,6 +102,16 @@ class Controller:
     def _act(self, obs, state):
         raise NotImplementedError
 
+    def act_with_residual(self, obs, state, residual):
+        """(N, d) observations, (N, k) state, (N,) residual actions -> (N,) total actions, new state.
+
+        The total is this controller's action plus ``residual``, clipped to [-1, 1]
+        (a residual policy on top of a classic law). Controllers with an internal
+        model (LQG, LQR) propagate it with the total, the force actually applied.
+        """
+        a, state = self._act(obs, state)
+        return np.clip(a + residual, -1.0, 1.0), state
+
     def _force_to_action(self, force, obs):
         """Map a desired force (N, up on the seat frame) to the environment's action."""
         if self.seat == "semiactive":
@@ -321,6 +331,9 @@ class _LQBase(Controller):
     def _force(self, x, xf):
         return -(np.hstack([x, xf]) @ self.K.T)[:, 0]
 
+    def act_with_residual(self, obs, state, residual):
+        return self._act(obs, state, residual=np.asarray(residual, float))
+
 
 class LQR(_LQBase):
     """Full-state LQR (privileged): reads the model state from ``obs="full"``."""
@@ -330,10 +343,13 @@ class LQR(_LQBase):
     def state_size(self) -> int:
         return self.nf  # the design filters' states
 
-    def _act(self, obs, state):
+    def _act(self, obs, state, residual=None):
         k = 5 + self.core.preview.size
         x = obs[:, k:k + dyn.NY] - self.model.x0
-        f = np.clip(self._force(x, state), -self.fmax, self.fmax)
+        f = self._force(x, state)
+        if residual is not None:
+            f = f + residual * self.fmax
+        f = np.clip(f, -self.fmax, self.fmax)
         # propagate the design filters over the coming step with the applied force
         xa = np.hstack([x, state])
         state[:] = (xa @ self.Ad.T + f[:, None] @ self.Bd.T)[:, self.nx:]
@@ -379,7 +395,7 @@ class LQG(_LQBase):
     def state_size(self) -> int:
         return self.ne + self.nf + 1  # estimate, design-filter states, last force
 
-    def _act(self, obs, state):
+    def _act(self, obs, state, residual=None):
         ne, nf = self.ne, self.nf
         xe = state[:, :ne]
         xf = state[:, ne:ne + nf]
@@ -388,7 +404,10 @@ class LQG(_LQBase):
         # measurement update with the sensors taken after the last step
         innov = y - xe @ self.Ce.T - u_prev[:, None] * self.De[:, 0]
         xe = xe + innov @ self.L.T
-        f = np.clip(self._force(xe[:, :self.nx], xf), -self.fmax, self.fmax)
+        f = self._force(xe[:, :self.nx], xf)
+        if residual is not None:
+            f = f + residual * self.fmax
+        f = np.clip(f, -self.fmax, self.fmax)
         xa = np.hstack([xe[:, :self.nx], xf])
         state[:, ne:ne + nf] = (xa @ self.Ad.T + f[:, None] @ self.Bd.T)[:, self.nx:]
         state[:, :ne] = xe @ self.Ae.T + f[:, None] @ self.Be.T  # time update

@@ -265,6 +265,35 @@ def cmd_reproduce(args) -> int:
     return 0
 
 
+def cmd_train(args) -> int:
+    from agents.training import TrainConfig, default_config, train
+
+    if args.config:
+        cfg = TrainConfig.from_toml(args.config)
+    elif args.resume and os.path.isfile(os.path.join(args.out, "config.toml")):
+        cfg = TrainConfig.from_toml(os.path.join(args.out, "config.toml"))
+    else:
+        cfg = default_config(args.algo or "ppo")
+    if args.algo and args.algo != cfg.algo:
+        if args.config:
+            raise ValueError(f"--algo {args.algo} contradicts algo = {cfg.algo!r} in {args.config}")
+        cfg = default_config(args.algo)
+    for name, value in (("env_id", args.env), ("timesteps", args.timesteps), ("n_envs", args.n_envs),
+                        ("seed", args.seed)):
+        if value is not None:
+            setattr(cfg, name, value)
+    cfg.validate()
+    print(f"training {cfg.algo} on {cfg.env_id} ({cfg.n_envs} environments, {cfg.timesteps} steps, seed "
+          f"{cfg.seed}, base {cfg.base or 'none'}) into {args.out}", file=sys.stderr)
+    res = train(cfg, args.out, resume=args.resume, progress=sys.stderr.isatty() and not args.json)
+    if args.json:
+        print(json.dumps(res))
+    else:
+        print(f"done: {res['timesteps']} steps in {res['wall_s']:.0f} s; best validation ride index "
+              f"{res['best_ride_mean']} m/s^2; policy folder {args.out}/best (final model in {args.out})")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ridegym", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
@@ -327,6 +356,17 @@ def build_parser() -> argparse.ArgumentParser:
     u.add_argument("--checkpoint", metavar="FILE.npz", help="keep finished batches here and resume from them")
     u.add_argument("--json", action="store_true")
     u.set_defaults(func=cmd_uq)
+    t = sub.add_parser("train", help="train a seat controller with stable-baselines3 (domain randomisation on)")
+    t.add_argument("--algo", choices=("ppo", "sac", "td3"), help="algorithm (default: ppo, or the config's)")
+    t.add_argument("--config", metavar="FILE.toml", help="training configuration (default agents/configs/ALGO.toml)")
+    t.add_argument("--env", choices=("ridegym/ActiveSeat-v0", "ridegym/SemiActiveSeat-v0"))
+    t.add_argument("--timesteps", type=int, help="total environment steps")
+    t.add_argument("--n-envs", type=int, help="batched environment copies")
+    t.add_argument("--seed", type=int)
+    t.add_argument("--out", required=True, metavar="DIR", help="run folder (models, config.toml, tb/, checkpoints/)")
+    t.add_argument("--resume", action="store_true", help="continue from the newest checkpoint in --out")
+    t.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    t.set_defaults(func=cmd_train)
     rp = sub.add_parser("reproduce", help="the seed paper's studies on our model: a report folder")
     rp.add_argument("--out", default="reproduce-report", help="report folder")
     rp.add_argument("--quick", action="store_true", help="small Monte Carlo and map grids")

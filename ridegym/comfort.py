@@ -21,6 +21,7 @@ multiplying factor; the overall ride value is their root-sum-of-squares
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Mapping, Sequence
@@ -129,7 +130,13 @@ def digital_sos(weighting: str, fs: float) -> np.ndarray:
 
 def sos_bank(fs: float, weightings: Sequence[str] | None = None) -> np.ndarray:
     """Sections of several weightings padded to one shape (n_weightings, n_sections, 6)."""
-    names = [c.weighting for c in COMPONENTS] if weightings is None else list(weightings)
+    names = tuple(c.weighting for c in COMPONENTS) if weightings is None else tuple(weightings)
+    return _sos_bank(float(fs), names).copy()
+
+
+@functools.lru_cache(maxsize=64)
+def _sos_bank(fs: float, names: tuple) -> np.ndarray:
+    # kept per sampling rate: scipy's bilinear transform costs ~40 ms per bank
     banks = [digital_sos(w, fs) for w in names]
     n = max(len(s) for s in banks)
     out = np.zeros((len(banks), n, 6))

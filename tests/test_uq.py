@@ -87,8 +87,10 @@ def test_batches_executors_and_resume_give_identical_results(tmp_path):
 
     model = open_loop(road="C", duration_s=4.0, window_s=(1.0, 4.0))
     params = {"k1": 66.6e3 * (1 + 0.05 * np.random.default_rng(0).standard_normal(6))}
-    ref = evaluate(model, params)
-    np.testing.assert_array_equal(evaluate(model, params, batch_size=2), ref)
+    ref = evaluate(model, params)  # one batch: in this process
+    np.testing.assert_array_equal(evaluate(model, params, batch_size=2, executor=None), ref)
+    # the default spreads several batches over local (spawned) processes
+    np.testing.assert_allclose(evaluate(model, params, batch_size=2), ref, rtol=1e-12)
     with ThreadPoolExecutor(2) as ex:
         np.testing.assert_array_equal(evaluate(model, params, batch_size=2, executor=ex), ref)
     import multiprocessing

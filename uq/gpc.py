@@ -32,6 +32,7 @@ Coefficients come from least squares (seed Eq. 12) at
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
@@ -66,15 +67,7 @@ class Uncertain:
 
     def standard(self):
         """The chaospy standard variable."""
-        import chaospy
-
-        if self.dist == "normal":
-            return chaospy.Normal(0.0, 1.0)
-        if self.dist == "uniform":
-            return chaospy.Uniform(-1.0, 1.0)
-        if self.dist == "gamma":
-            return chaospy.Gamma(self.shape[0])
-        return chaospy.Beta(self.shape[0], self.shape[1])
+        return _standard(self.dist, self.shape)
 
     def to_physical(self, xi):
         xi = np.asarray(xi, float)
@@ -116,10 +109,41 @@ def n_terms(n_dim: int, order: int) -> int:
     return math.comb(order + n_dim, n_dim)
 
 
-def _univariate(unc: Sequence[Uncertain], order: int):
+# chaospy builds its rules by discretised Stieltjes recurrences (tens of ms each);
+# they depend only on the standard variable and the order, so they are kept.
+def _standard(dist: str, shape: tuple):
+    # a fresh object each time: chaospy.J of one object twice is a dependent joint
     import chaospy
 
-    return [chaospy.generate_expansion(order, u.standard(), normed=True) for u in unc]
+    if dist == "normal":
+        return chaospy.Normal(0.0, 1.0)
+    if dist == "uniform":
+        return chaospy.Uniform(-1.0, 1.0)
+    if dist == "gamma":
+        return chaospy.Gamma(shape[0])
+    return chaospy.Beta(shape[0], shape[1])
+
+
+@functools.lru_cache(maxsize=None)
+def _expansion(dist: str, shape: tuple, order: int):
+    import chaospy
+
+    return chaospy.generate_expansion(order, _standard(dist, shape), normed=True)
+
+
+@functools.lru_cache(maxsize=None)
+def _gauss_1d(dist: str, shape: tuple, order: int) -> np.ndarray:
+    """Roots of the order-(p+1) orthogonal polynomial of one standard variable."""
+    import chaospy
+
+    x, _ = chaospy.generate_quadrature(order, _standard(dist, shape), rule="gaussian")
+    x = np.asarray(x, float).ravel()
+    x.setflags(write=False)
+    return x
+
+
+def _univariate(unc: Sequence[Uncertain], order: int):
+    return [_expansion(u.dist, tuple(u.shape), order) for u in unc]
 
 
 def design_matrix(unc: Sequence[Uncertain], order: int, xi: np.ndarray, alphas: np.ndarray) -> np.ndarray:
@@ -139,9 +163,13 @@ def nodes(unc: Sequence[Uncertain], order: int, method: str = "collocation", ove
     """Standard-variable nodes (n, M) for the chosen method."""
     import chaospy
 
-    joint = chaospy.J(*[u.standard() for u in unc])
-    if method == "collocation":
-        x, _ = chaospy.generate_quadrature(order, joint, rule="gaussian")
+    if method not in ("collocation", "sparse", "regression"):
+        raise ValueError(f"method={method!r}: choose 'collocation', 'sparse' or 'regression'")
+    if method != "collocation":
+        joint = chaospy.J(*[u.standard() for u in unc])
+    if method == "collocation":  # tensor grid, first variable slowest
+        axes = [_gauss_1d(u.dist, tuple(u.shape), order) for u in unc]
+        x = np.stack([g.ravel() for g in np.meshgrid(*axes, indexing="ij")])
     elif method == "sparse":
         x, _ = chaospy.generate_quadrature(order + 1, joint, rule="gaussian", sparse=True)
     elif method == "regression":

@@ -17,10 +17,42 @@ import hashlib
 import json
 import os
 import tempfile
-from concurrent.futures import Executor, as_completed
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from typing import Callable, Mapping
 
 import numpy as np
+
+
+def _init_worker(threads: int) -> None:
+    import numba
+
+    numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+
+
+def _picklable(obj) -> bool:
+    import pickle
+
+    try:
+        pickle.dumps(obj)
+    except Exception:
+        return False
+    return True
+
+
+def local_processes(workers: int | None = None) -> ProcessPoolExecutor:
+    """A pool of ``workers`` local processes (default: one per core), started with ``spawn``.
+
+    The cores are shared out: each worker's compiled kernel runs
+    ``cores // workers`` threads, so the pool does not oversubscribe the machine.
+    """
+    import multiprocessing
+
+    cores = os.cpu_count() or 1
+    n = cores if workers is None else int(workers)
+    if n < 1:
+        raise ValueError(f"workers={workers!r} must be >= 1")
+    return ProcessPoolExecutor(n, mp_context=multiprocessing.get_context("spawn"), initializer=_init_worker,
+                               initargs=(max(1, cores // n),))
 
 
 def _fingerprint(params: Mapping[str, np.ndarray], model) -> str:
@@ -46,7 +78,8 @@ def _save_atomic(path: str, arrays: dict) -> None:
 
 
 def evaluate(model: Callable[[Mapping[str, np.ndarray]], np.ndarray], params: Mapping[str, np.ndarray], *,
-             batch_size: int | None = None, executor: Executor | None = None, checkpoint: str | None = None,
+             batch_size: int | None = None, executor: Executor | str | None = "local",
+             checkpoint: str | None = None,
              progress: bool = False, desc: str = "runs") -> np.ndarray:
     """Model outputs (M,) or (M, k) for every parameter set (arrays of equal length M), batch by batch.
 
@@ -56,6 +89,14 @@ def evaluate(model: Callable[[Mapping[str, np.ndarray]], np.ndarray], params: Ma
     kept in that ``.npz`` file (written atomically) together with a fingerprint
     of the study; a rerun with the same study skips them, a different study
     refuses the file rather than mixing results.
+
+    ``executor``: ``"local"`` (default) runs a single batch in this process, where
+    the compiled kernel already spreads the members over every core, and several
+    batches on :func:`local_processes` (one worker per core, at most one per
+    batch); ``None`` runs every batch in this process; or any
+    ``concurrent.futures.Executor`` (a Dask ``Client.get_executor()``, say).
+    The model must then be picklable (``uq.OpenLoop``/``uq.ClosedLoop`` are); with
+    ``"local"`` a model that is not runs in this process.
     """
     names = list(params)
     if not names:
@@ -108,6 +149,13 @@ def evaluate(model: Callable[[Mapping[str, np.ndarray]], np.ndarray], params: Ma
         s = starts[i]
         return {k: v[s:s + bs] for k, v in arrays.items()}
 
+    own = None
+    if isinstance(executor, str):
+        if executor != "local":
+            raise ValueError(f"executor={executor!r}: give 'local', None or a concurrent.futures.Executor")
+        executor = None
+        if len(todo) > 1 and (os.cpu_count() or 1) > 1 and _picklable(model):
+            own = executor = local_processes(min(os.cpu_count() or 1, len(todo)))
     try:
         if executor is None:
             for i in todo:
@@ -117,6 +165,8 @@ def evaluate(model: Callable[[Mapping[str, np.ndarray]], np.ndarray], params: Ma
             for fut in as_completed(futures):
                 store(futures[fut], fut.result())
     finally:
+        if own is not None:
+            own.shutdown(wait=True, cancel_futures=True)
         if bar is not None:
             bar.close()
     return out

@@ -1,0 +1,179 @@
+"""Trained seat policies: an SB3 model, its observation statistics and (optionally) a base controller.
+
+A policy folder, as ``ridegym train`` writes it (and as the shipped default,
+``agents/policies/rl``, is laid out)::
+
+    config.toml          the full training configuration (see agents.training.TrainConfig)
+    model.zip            the stable-baselines3 model (weights, optimiser state)
+    vecnormalize.pkl     VecNormalize's running observation/reward statistics
+    validation.csv       the training curve on the validation humans
+
+:class:`SeatPolicy` turns such a folder into a controller with the same
+``predict(obs, state, episode_start, deterministic)`` interface as the classic
+controllers of :mod:`agents.controllers`: it builds the base controller (a
+residual policy adds its action to, e.g., the LQG) for the environment it will
+drive, augments and normalises the observation exactly as in training (frozen
+statistics), and returns the total action.
+
+**Security**: SB3 zip files and ``vecnormalize.pkl`` unpickle Python objects:
+load only policies you trust.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+from typing import Any
+
+import numpy as np
+
+ALGOS = ("ppo", "sac", "td3")
+
+
+def _algo_class(name: str):
+    from stable_baselines3 import PPO, SAC, TD3
+
+    table = {"ppo": PPO, "sac": SAC, "td3": TD3}
+    if name not in table:
+        raise ValueError(f"algo={name!r}: choose one of {', '.join(ALGOS)}")
+    return table[name]
+
+
+def augmented_obs_dim(base_obs_dim: int, base) -> int:
+    """Size of the policy's observation: the environment's, the base action, the base's state."""
+    return base_obs_dim if base is None else base_obs_dim + 1 + base.state_size()
+
+
+def augment(obs: np.ndarray, base_action: np.ndarray | None, base_state: np.ndarray | None) -> np.ndarray:
+    """(N, d) observations -> (N, d [+ 1 + k]) with the base action and the base controller's state."""
+    if base_action is None:
+        return np.asarray(obs, np.float32)
+    return np.hstack([obs, base_action.reshape(-1, 1), base_state]).astype(np.float32)
+
+
+class SeatPolicy:
+    """A trained policy as a batched controller (``predict`` like SB3 and the classic controllers).
+
+    ``model``: an SB3 algorithm; ``obs_rms``: (mean, var) of the policy's
+    observations (None: no normalisation); ``base``: a built controller or None;
+    ``residual_scale``: the policy's action is scaled by this before it is added
+    to the base action. The recurrent ``state`` that ``predict`` passes around
+    is the base controller's state.
+    """
+
+    def __init__(self, model, obs_rms=None, clip_obs: float = 10.0, epsilon: float = 1e-8, base=None,
+                 residual_scale: float = 1.0, name: str = "policy", config: dict | None = None):
+        self.model = model
+        self.obs_rms = obs_rms
+        self.clip_obs, self.epsilon = float(clip_obs), float(epsilon)
+        self.base = base
+        self.residual_scale = float(residual_scale)
+        self.name = name
+        self.config = dict(config or {})
+
+    def state_size(self) -> int:
+        return 0 if self.base is None else self.base.state_size()
+
+    def normalize(self, obs: np.ndarray) -> np.ndarray:
+        if self.obs_rms is None:
+            return obs
+        mean, var = self.obs_rms
+        return np.clip((obs - mean) / np.sqrt(var + self.epsilon), -self.clip_obs, self.clip_obs).astype(np.float32)
+
+    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
+        obs = np.asarray(obs, dtype=np.float64)
+        single = obs.ndim == 1
+        o = obs[None] if single else obs
+        n = o.shape[0]
+        k = self.state_size()
+        state = np.zeros((n, k)) if state is None else np.array(state, float).reshape(n, k)
+        if episode_start is not None:
+            state[np.asarray(episode_start, bool).reshape(n)] = 0.0
+        if self.base is None:
+            a, _ = self.model.predict(self.normalize(o.astype(np.float32)), deterministic=deterministic)
+            action = np.clip(np.asarray(a, float).reshape(n), -1.0, 1.0)
+        else:
+            # the base's action now (its state is advanced below, with the total force)
+            a0, _ = self.base._act(o, state.copy())
+            x = augment(o, a0, state)
+            r, _ = self.model.predict(self.normalize(x), deterministic=deterministic)
+            r = np.clip(np.asarray(r, float).reshape(n), -1.0, 1.0) * self.residual_scale
+            action, state = self.base.act_with_residual(o, state, r)
+        action = action.astype(np.float32).reshape(n, 1)
+        return (action[0], state[0]) if single else (action, state)
+
+    @classmethod
+    def load(cls, path: str, env, model_file: str | None = None) -> "SeatPolicy":
+        """Load a policy folder (or a ``model.zip`` inside one) for ``env``; refuses mismatched spaces.
+
+        Only load files you trust: they unpickle.
+        """
+        from .training import TrainConfig, build_base
+
+        folder, zip_path = _locate(path, model_file)
+        cfg_path = os.path.join(folder, "config.toml")
+        if not os.path.isfile(cfg_path):
+            raise ValueError(f"{path!r} has no config.toml next to its model: not a ridegym policy folder "
+                             f"(a bare SB3 zip loads with agents.load_policy)")
+        cfg = TrainConfig.from_toml(cfg_path)
+        base = build_base(cfg, env)
+        n_env_obs = env.single_observation_space.shape[0]
+        want = augmented_obs_dim(n_env_obs, base)
+        model = _algo_class(cfg.algo).load(zip_path, device="cpu")
+        if model.observation_space.shape != (want,):
+            raise ValueError(f"policy {zip_path!r} expects observations of shape {model.observation_space.shape}; "
+                             f"this environment (with base {cfg.base!r}) gives ({want},). Make the environment "
+                             f"as in its config.toml (obs, preview_m) or retrain")
+        if model.action_space.shape != env.single_action_space.shape:
+            raise ValueError(f"policy {zip_path!r} acts with shape {model.action_space.shape}, "
+                             f"the environment needs {env.single_action_space.shape}")
+        obs_rms, clip_obs, eps = None, 10.0, 1e-8
+        norm_path = os.path.join(os.path.dirname(zip_path), "vecnormalize.pkl")
+        if not os.path.isfile(norm_path):
+            norm_path = os.path.join(folder, "vecnormalize.pkl")
+        if os.path.isfile(norm_path):
+            with open(norm_path, "rb") as f:
+                vn = pickle.load(f)  # noqa: S301 (trusted files only, as documented)
+            if vn.norm_obs:
+                obs_rms = (np.asarray(vn.obs_rms.mean, float), np.asarray(vn.obs_rms.var, float))
+                if obs_rms[0].shape != (want,):
+                    raise ValueError(f"{norm_path}: statistics for {obs_rms[0].shape} observations, need ({want},)")
+            clip_obs, eps = float(vn.clip_obs), float(vn.epsilon)
+        return cls(model, obs_rms, clip_obs, eps, base, cfg.residual_scale, name=os.path.basename(folder.rstrip("/")),
+                   config=cfg.to_dict())
+
+
+def _locate(path: str, model_file: str | None) -> tuple[str, str]:
+    if os.path.isdir(path):
+        folder = path
+        zip_path = os.path.join(path, model_file or "model.zip")
+        if not os.path.isfile(zip_path):
+            raise ValueError(f"policy folder {path!r} has no {model_file or 'model.zip'}")
+        return folder, zip_path
+    if os.path.isfile(path):
+        here = os.path.dirname(os.path.abspath(path))
+        folder = here if os.path.isfile(os.path.join(here, "config.toml")) else os.path.dirname(here)
+        return folder, path
+    raise ValueError(f"policy {path!r} does not exist (give a policy folder or its model.zip)")
+
+
+def is_policy_folder(path: str) -> bool:
+    """True when ``path`` is a ridegym policy folder or a model inside one."""
+    try:
+        folder, _ = _locate(path, None)
+    except ValueError:
+        return False
+    return os.path.isfile(os.path.join(folder, "config.toml"))
+
+
+def default_policy_path() -> str:
+    """The policy shipped with the package (``agents/policies/rl``)."""
+    return os.path.join(os.path.dirname(os.path.abspath(__file__)), "policies", "rl")
+
+
+def policy_info(path: str) -> dict[str, Any]:
+    """The configuration of a policy folder, without loading the model."""
+    from .training import TrainConfig
+
+    folder, _ = _locate(path, None)
+    return TrainConfig.from_toml(os.path.join(folder, "config.toml")).to_dict()
