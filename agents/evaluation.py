@@ -25,9 +25,22 @@ def make_env(env_id: str, num_envs: int, **kwargs) -> SeatVectorEnv:
 
 
 def load_policy(path: str, env) -> Any:
-    """Load a stable-baselines3 policy zip for ``env``. Only load files you trust: they unpickle."""
+    """Load a policy for ``env``: ``"rl"`` (the shipped one), a ``ridegym train`` folder, or an SB3 zip.
+
+    A folder (or a zip inside one, next to its ``config.toml``) becomes a
+    :class:`agents.policy.SeatPolicy` with its normalisation and base controller;
+    a bare SB3 zip acts on the raw observations. Observation and action spaces
+    must match the environment, or the policy is refused. Only load files you
+    trust: they unpickle.
+    """
     from stable_baselines3 import PPO, SAC, TD3
 
+    from .policy import SeatPolicy, default_policy_path, is_policy_folder
+
+    if path == "rl":
+        path = default_policy_path()
+    if is_policy_folder(path):
+        return SeatPolicy.load(path, env)
     if not os.path.isfile(path):
         raise ValueError(f"policy file {path!r} does not exist")
     last = None
@@ -52,15 +65,18 @@ def load_policy(path: str, env) -> Any:
 def rollout(env_id_or_env, controller, episodes: int = 5, seed: int = 0, *, window_s=(5.0, None),
             env_kwargs: Mapping[str, Any] | None = None, controller_kwargs: Mapping[str, Any] | None = None,
             options: Mapping[str, Any] | None = None,
-            member_options: list[Mapping[str, Any]] | None = None) -> dict[str, Any]:
+            member_options: list[Mapping[str, Any]] | None = None, record: bool = False) -> dict[str, Any]:
     """Run ``episodes`` episodes in one batch and return per-episode metrics.
 
-    ``controller``: a name (passive, skyhook, groundhook, hybrid, lqr, lqg), a
-    policy file (SB3 zip), an object with ``predict``, or a callable
+    ``controller``: a name (passive, skyhook, groundhook, hybrid, lqr, lqg),
+    ``"rl"`` (the shipped policy), a policy folder or SB3 zip, an object with ``predict``, or a callable
     ``f(env) -> controller``. Episodes i = 0..episodes-1 run in parallel, seeded
     ``seed + i`` (human, road). ``window_s``: the ride index is taken from
     ``window_s[0]`` s to the episode's end (the seed paper's 5-50 s convention).
     ``member_options``: one reset-options dict per episode (e.g. a fixed human each).
+    ``record``: also return ``"record"``, the physics-rate time histories
+    (``t`` (n,) s and channels (episodes, ..., n): ``weighted``, ``accelerations``,
+    ``travel``, ``actuator_force``; SI units).
     Returns lists (one entry per episode) of ``ride_index`` (m/s^2),
     ``components``, ``max_travel_m``, ``end_stop_hits``, ``force_rms_n``,
     ``force_max_n``, ``power_mean_w``, ``diverged``, the human parameters, and
@@ -91,12 +107,20 @@ def rollout(env_id_or_env, controller, episodes: int = 5, seed: int = 0, *, wind
     state = None
     start = np.ones(env.num_envs, bool)
     snap = core.sim.ACC.copy()
+    m = core.substeps_per_action
+    rec = np.zeros((env.num_envs, dyn.NREC, m)) if record else None
+    hist = np.zeros((env.num_envs, dyn.NREC, steps * m)) if record else None
     for k in range(steps):
         if k == k0:
             snap = core.sim.ACC.copy()
         action, state = ctrl.predict(obs, state=state, episode_start=start, deterministic=True)
         start[:] = False
-        obs, _, term, trunc, _ = env.step(action)
+        if record:
+            core.step(np.asarray(action, float).reshape(env.num_envs), record=rec)
+            hist[:, :, k * m:(k + 1) * m] = rec
+            obs = core.observations()
+        else:
+            obs, _, term, trunc, _ = env.step(action)
     A = core.sim.ACC - snap
     n = np.maximum(A[:, dyn.A_N], 1.0)
     sum2 = A[:, dyn.A_SUM2:dyn.A_SUM2 + 5]
@@ -120,6 +144,13 @@ def rollout(env_id_or_env, controller, episodes: int = 5, seed: int = 0, *, wind
         "human": {k: v.tolist() for k, v in core.human_values.items()},
         "window_s": [w0, core.cfg.duration_s],
     }
+    if record:
+        from ridegym.simulation import _CHANNELS
+
+        out["record"] = {"t": core.cfg.dt_s * np.arange(steps * m)}
+        for name in ("weighted", "accelerations", "travel", "actuator_force"):
+            i0, kk = _CHANNELS[name]
+            out["record"][name] = hist[:, i0:i0 + kk] if kk > 1 else hist[:, i0]
     finite = ride[np.isfinite(ride)]
     out["ride_index_mean"] = float(np.mean(finite)) if finite.size else math.nan
     out["ride_index_std"] = float(np.std(finite, ddof=1)) if finite.size > 1 else 0.0
@@ -130,7 +161,7 @@ def _resolve(controller, env, kwargs) -> Any:
     if isinstance(controller, str):
         if controller in CONTROLLERS:
             return make_controller(controller, env, **kwargs)
-        if os.path.isfile(controller) or controller.endswith(".zip"):
+        if controller == "rl" or os.path.exists(controller) or controller.endswith(".zip"):
             return load_policy(controller, env)
         raise ValueError(f"unknown controller {controller!r}; choose one of {', '.join(CONTROLLERS)} "
                          f"or give a policy file")
@@ -215,3 +246,24 @@ class _Stack(Controller):
             out[i] = a[0]
             state[i] = s[0]
         return out, state
+
+
+def tune_passive(dampings=None, road: str = "C", speed_kmh: float = 60.0, duration_s: float = 50.0,
+                 seed: int = 0) -> tuple[float, dict[float, float]]:
+    """The passive seat's damping (N s/m) with the lowest ride index on the nominal human (one batch).
+
+    Candidates that hit the end-stops are ruled out. Returns (best damping, {damping: ride index}).
+    """
+    import ridegym
+    from ridegym.seat import SeatParams
+
+    c = np.asarray(dampings if dampings is not None else np.geomspace(100.0, 6400.0, 13), float)
+    if c.ndim != 1 or c.size == 0 or np.any(~np.isfinite(c)) or np.any(c <= 0):
+        raise ValueError(f"dampings={dampings!r} must be positive N s/m values")
+    r = ridegym.simulate(road=road, speed_kmh=speed_kmh, duration_s=duration_s, seat="passive", seed=seed,
+                         params={"seat.damping": c}, window_s=(min(5.0, duration_s / 4), duration_s),
+                         record=False)
+    scores = {float(ci): (float(ri) if h == 0 else math.inf) for ci, ri, h in
+              zip(c, r.ride_index, r.end_stop_hits)}
+    best = min(scores, key=scores.get)
+    return best, scores

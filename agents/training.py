@@ -50,6 +50,8 @@ class TrainConfig:
     controller the policy's action is added to (residual learning) or ``None``
     for a policy that acts alone; ``base_kwargs``: its gains;
     ``residual_scale``: the policy's action in fractions of the force limit;
+    ``zero_init``: start a residual policy's action head at zero (training
+    starts at the base controller); ``init_log_std``: SAC's initial log spread;
     ``algo_kwargs``: the SB3 algorithm's constructor arguments (``policy_kwargs``
     included); ``normalize``: VecNormalize's arguments; ``eval_*``: the
     validation set and its schedule (timesteps).
@@ -65,6 +67,7 @@ class TrainConfig:
     base_kwargs: dict = field(default_factory=dict)
     residual_scale: float = 1.0
     zero_init: bool = True
+    init_log_std: float = -2.0
     algo_kwargs: dict = field(default_factory=dict)
     normalize: dict = field(default_factory=lambda: {"norm_obs": True, "norm_reward": True, "clip_obs": 10.0})
     eval_freq: int = 100_000
@@ -382,12 +385,15 @@ def _zero_init(model, cfg: TrainConfig) -> None:
     heads = []
     if hasattr(pol, "action_net"):  # PPO
         heads.append(pol.action_net)
-    if hasattr(pol, "actor"):  # SAC / TD3
-        a = pol.actor
-        heads.append(getattr(a, "mu", None))
-        if hasattr(pol, "actor_target"):
-            heads.append(getattr(pol.actor_target, "mu", None))
+    for name in ("actor", "actor_target"):  # SAC / TD3
+        a = getattr(pol, name, None)
+        if a is not None:
+            heads.append(getattr(a, "mu", None))
     with torch.no_grad():
+        ls = getattr(getattr(pol, "actor", None), "log_std", None)
+        if isinstance(ls, torch.nn.Linear):  # SAC: a state-independent initial spread
+            ls.weight.zero_()
+            ls.bias.fill_(cfg.init_log_std)
         for h in heads:
             if h is None:
                 continue

@@ -294,6 +294,26 @@ def cmd_train(args) -> int:
     return 0
 
 
+def cmd_report(args) -> int:
+    from uq.report import report
+
+    seats = [x.strip() for x in args.seats.split(",") if x.strip()]
+    res = report(args.out, seats=seats, policies=args.policy or (), roads=args.roads, speed_kmh=args.speed,
+                 cov=args.cov, order=args.order, duration_s=args.duration, focus_road=args.focus_road,
+                 robust_cov=args.robust_cov, road_seed=args.seed, quick=args.quick, progress=sys.stderr.isatty())
+    focus = res["settings"]["focus_road"]
+    print(f"report written to {args.out}/report.md and report.html ({res['wall_time_s']:.0f} s); road {focus}:")
+    print(f"  {'seat':<12} {'mean':>8} {'sigma':>9} {'mean+3sd':>9} {'hits':>5}  (ride index, m/s^2)")
+    for r in res["rows"]:
+        if r["road"] == focus:
+            print(f"  {r['seat']:<12} {r['mean']:8.4f} {r['std']:9.2e} {r['mean_plus_3std']:9.4f} "
+                  f"{r['end_stop_hits']:5d}")
+    for c in res["checks"]:
+        mark = "info" if c["pass"] is None else ("PASS" if c["pass"] else "FAIL")
+        print(f"  {mark}: {c['check']}: {c['detail']}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ridegym", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
@@ -367,6 +387,22 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--resume", action="store_true", help="continue from the newest checkpoint in --out")
     t.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     t.set_defaults(func=cmd_train)
+    rep = sub.add_parser("report", help="robust-seat evaluation report: seats compared under human uncertainty")
+    rep.add_argument("--out", default="seat-report", help="report folder (default seat-report)")
+    rep.add_argument("--seats", default="rigid,passive,skyhook,lqg,lqr,rl",
+                     help="comma-separated: rigid, passive, skyhook, lqg, lqr, rl (the shipped policy)")
+    rep.add_argument("--policy", action="append", metavar="PATH",
+                     help="also a trained policy (run folder or model.zip; trusted files only: they unpickle)")
+    rep.add_argument("--roads", default="ABCDE", help="ISO 8608 classes (default ABCDE)")
+    rep.add_argument("--focus-road", default="C", help="road of the headline table, tuning and checks")
+    rep.add_argument("--speed", type=float, default=60.0, help="km/h")
+    rep.add_argument("--cov", type=float, default=0.05, help="sigma / mean of the human parameters")
+    rep.add_argument("--robust-cov", type=float, default=0.15, help="sigma of the robustness check")
+    rep.add_argument("--order", type=int, help="gPC order (default 2; 1 with --quick)")
+    rep.add_argument("--duration", type=float, help="s per run (default 50; 20 with --quick)")
+    rep.add_argument("--seed", type=int, default=0, help="road seed shared by all seats")
+    rep.add_argument("--quick", action="store_true", help="order 1, 20 s runs: a few minutes")
+    rep.set_defaults(func=cmd_report)
     rp = sub.add_parser("reproduce", help="the seed paper's studies on our model: a report folder")
     rp.add_argument("--out", default="reproduce-report", help="report folder")
     rp.add_argument("--quick", action="store_true", help="small Monte Carlo and map grids")

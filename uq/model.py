@@ -21,7 +21,10 @@ def nominal_value(name: str) -> float:
     return float(getattr(HumanParams(), key))
 
 
-OUTPUTS = ("ride_index", "max_travel_m", "force_rms_n")
+OUTPUTS = ("ride_index", "max_travel_m", "force_rms_n", "end_stop_hits", "force_max_n", "power_mean_w")
+"""What a model can return per run: ride index (m/s^2), maximum suspension travel
+(m), r.m.s. and peak actuator force (N), end-stop hits (count) and mean
+actuator power (W, positive: the actuator delivers energy)."""
 
 
 def _check_outputs(output) -> None:
@@ -42,8 +45,8 @@ class OpenLoop:
     """Rigid or passive seat: a batch of nodes in one call of :func:`ridegym.simulate` (picklable).
 
     Every node sees the same road (``seed``): the spread is the human's alone.
-    ``output``: ``ride_index``, ``max_travel_m`` or ``force_rms_n``, or a tuple of
-    them (then the call returns (n, k)).
+    ``output``: one of :data:`OUTPUTS` or a tuple of them (then the call returns
+    (n, k)). ``kwargs`` go to :func:`ridegym.simulate` (``seat_params``, ...).
     """
 
     def __init__(self, road: str = "C", speed_kmh: float = 60.0, seat: str = "rigid", duration_s: float = 50.0,

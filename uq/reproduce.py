@@ -66,7 +66,7 @@ def reproduce(out_dir: str, quick: bool = False, progress: bool = True) -> dict:
                                                "duration_s": 50, "window_s": [5, 50]}}
     n_mc = 60 if quick else 500
     grid_n = 5 if quick else 9
-    steps = ["Fig. 8-9", "gPC vs MC", "Fig. 11", "Fig. 12 / Table 3", "Fig. 13-14"]
+    steps = ["Fig. 8-9", "gPC vs MC", "convergence in p", "Fig. 11", "Fig. 12 / Table 3", "Fig. 13-14"]
     bar = None
     if progress:
         from tqdm.auto import tqdm
@@ -132,6 +132,17 @@ def reproduce(out_dir: str, quick: bool = False, progress: bool = True) -> dict:
         res["gpc_vs_mc"][name] = {"gpc_mean": g.mean, "gpc_std": g.std, "gpc_runs": g.n_runs, "gpc_wall_s": tg,
                                   "mc_mean": m.mean, "mc_std": m.std, "mc_ci_mean": list(m.ci_mean),
                                   "mc_ci_std": list(m.ci_std), "mc_runs": m.n_runs, "mc_wall_s": tm}
+    tick()
+
+    # ---- convergence in the order p: k1, k3, c1 together (tensor collocation), and all 12 (regression)
+    from ridegym.human import STIFFNESS_DAMPING
+
+    from .score import convergence
+
+    three = [_unc(n)[0] for n in ("k1", "k3", "c1")]
+    res["convergence"] = {"k1,k3,c1 (collocation)": convergence(model, three, (1, 2, 3) if quick else (1, 2, 3, 4)),
+                          "all 12 (regression)": convergence(model, [_unc(n)[0] for n in STIFFNESS_DAMPING],
+                                                             (1,) if quick else (1, 2), method="regression")}
     tick()
 
     # ---- Fig. 11: road classes
@@ -247,6 +258,14 @@ def _markdown(res: dict) -> str:
         L.append(f"| {k} | {v['gpc_mean']:.5f} | {v['gpc_std']:.3e} | {v['gpc_runs']} | {v['gpc_wall_s']:.2f} | "
                  f"{v['mc_mean']:.5f} ({v['mc_ci_mean'][0]:.5f}-{v['mc_ci_mean'][1]:.5f}) | {v['mc_std']:.3e} "
                  f"({v['mc_ci_std'][0]:.3e}-{v['mc_ci_std'][1]:.3e}) | {v['mc_runs']} | {v['mc_wall_s']:.1f} |")
+    L += ["", "## Convergence in the order p", "",
+          "The surrogate's mean and standard deviation settle by p = 2; the leave-one-out error (relative to "
+          "the variance of the runs, NaN where the runs just interpolate) falls with p.", "",
+          "| inputs | p | runs | mean | sd | leave-one-out error |", "|---|---|---|---|---|---|"]
+    for k, rows in res["convergence"].items():
+        for r in rows:
+            L.append(f"| {k} | {r['order']} | {r['n_runs']} | {r['mean']:.5f} | {r['std']:.4e} | "
+                     f"{r['loo_error']:.2e} |")
     L += ["", "## Table 3: one uncertain parameter at a time (ours against the paper)", "",
           "| parameter | mean | sd | paper mean | paper sd |", "|---|---|---|---|---|"]
     for k, v in res["table3"].items():

@@ -29,8 +29,9 @@ def _uncertain(uncertain, cov: float, dist: str) -> list[Uncertain]:
 
 def _model(controller, output, road, speed_kmh, duration_s, seed, window_start_s, env_kwargs, controller_kwargs):
     if controller in OPEN_LOOP_SEATS:
+        extra = {k: v for k, v in (env_kwargs or {}).items() if k in ("seat_params", "vehicle_params", "human")}
         return OpenLoop(road=road, speed_kmh=speed_kmh, seat=controller, duration_s=duration_s,
-                        window_s=(window_start_s, duration_s), seed=seed, output=output)
+                        window_s=(window_start_s, duration_s), seed=seed, output=output, **extra)
     kw = dict(env_kwargs or {})
     if controller == "lqr":
         kw.setdefault("obs", "full")
@@ -71,11 +72,14 @@ def score(controller: Any = "rigid", uncertain: Sequence[str | Uncertain] | None
             vals = evaluate(model, phys, desc=f"{controller} road seed {s}", **run)
             for j, out in enumerate(OUTPUTS):
                 res = fit(vals[:, j], xi, unc, order, grid)
-                stats[out] = {"mean": res.mean, "std": res.std}
+                stats[out] = {"mean": res.mean, "std": res.std, "max": float(np.max(vals[:, j])),
+                              "sum": float(np.sum(vals[:, j]))}
                 if out == "ride_index":
                     stats["sobol_total"] = res.sobol_total()
+                    stats["sobol_first"] = res.sobol_first()
                     stats["loo_error"] = res.loo_error
                     stats["n_runs"] = res.n_runs
+                    stats["surrogate"] = res
         else:
             from .montecarlo import MCResult, draw_standard
 
@@ -84,7 +88,8 @@ def score(controller: Any = "rigid", uncertain: Sequence[str | Uncertain] | None
             vals = evaluate(model, phys, desc=f"{controller} road seed {s}", **run)
             for j, out in enumerate(OUTPUTS):
                 res = MCResult([u.name for u in unc], vals[:, j], xi, False)
-                stats[out] = {"mean": res.mean, "std": res.std}
+                stats[out] = {"mean": res.mean, "std": res.std, "max": float(np.max(vals[:, j])),
+                              "sum": float(np.sum(vals[:, j]))}
                 if out == "ride_index":
                     stats.update(ci_mean=res.ci_mean, ci_std=res.ci_std, n_runs=res.n_runs)
         per_road.append(stats)
@@ -97,7 +102,12 @@ def score(controller: Any = "rigid", uncertain: Sequence[str | Uncertain] | None
         "mean_plus_3std": float(means.mean() + 3 * math.sqrt(np.mean(stds ** 2))),
         "road_to_road_std": float(np.std(means, ddof=1)) if means.size > 1 else 0.0,
         "max_travel_m": float(np.mean([r["max_travel_m"]["mean"] for r in per_road])),
+        "max_travel_worst_m": float(max(r["max_travel_m"]["max"] for r in per_road)),
         "force_rms_n": float(np.mean([r["force_rms_n"]["mean"] for r in per_road])),
+        "force_max_n": float(max(r["force_max_n"]["max"] for r in per_road)),
+        "end_stop_hits": int(round(sum(r["end_stop_hits"]["sum"] for r in per_road))),
+        "power_mean_w": float(np.mean([r["power_mean_w"]["mean"] for r in per_road])),
+        "n_runs": int(sum(r["n_runs"] for r in per_road)),
         "per_road": per_road, "road_seeds": list(road_seeds),
     }
 

@@ -299,13 +299,17 @@ class SeatControlCore:
         elif self.cfg.seat == "semiactive":
             self.damping[:] = self.sim.c_min + 0.5 * (a + 1.0) * (self.sim.c_max - self.sim.c_min)
 
-    def step(self, action: np.ndarray) -> dict[str, np.ndarray]:
-        """Advance one control step; returns reward terms and per-member diagnostics."""
+    def step(self, action: np.ndarray, record: np.ndarray | None = None) -> dict[str, np.ndarray]:
+        """Advance one control step; returns reward terms and per-member diagnostics.
+
+        ``record``: an optional (N, NREC, substeps) array that receives the physics
+        samples of the step (see ``ridegym.simulation._CHANNELS``).
+        """
         self.apply_action(action)
         A = self.sim.ACC
         np.copyto(self._before, A)
         self.sim.step(self.substeps_per_action, force=self.force,
-                      damping=self.damping if self.cfg.seat == "semiactive" else None)
+                      damping=self.damping if self.cfg.seat == "semiactive" else None, record=record)
         cfg = self.cfg
         _step_terms(self._before, A, self.sim.status, FACTORS2, float(self.substeps_per_action), self.fmax,
                     cfg.endstop_penalty, cfg.force_penalty, cfg.power_penalty, cfg.divergence_penalty,

@@ -1,0 +1,186 @@
+"""Training pipeline, trained-policy loading and the robust-seat report."""
+
+import json
+import os
+
+import numpy as np
+import pytest
+
+from agents.evaluation import rollout
+from agents.policy import SeatPolicy, default_policy_path
+from agents.training import TrainConfig, default_config, make_training_env, train
+
+
+class _Zero:
+    """Stands in for an SB3 model whose action is always 0."""
+
+    def predict(self, obs, deterministic=True):
+        return np.zeros((len(obs), 1), np.float32), None
+
+
+def test_config_round_trips_through_toml_and_rejects_bad_keys(tmp_path):
+    cfg = default_config("ppo")
+    path = str(tmp_path / "c.toml")
+    cfg.write_toml(path)
+    again = TrainConfig.from_toml(path)
+    assert again.to_dict() == cfg.to_dict()
+    bad = tmp_path / "bad.toml"
+    bad.write_text('algo = "ppo"\nlearning_rat = 1\n')
+    with pytest.raises(ValueError, match="learning_rat"):
+        TrainConfig.from_toml(str(bad))
+    bad.write_text('algo = "dqn"\n')
+    with pytest.raises(ValueError, match="dqn"):
+        TrainConfig.from_toml(str(bad))
+    with pytest.raises(ValueError, match="does not exist"):
+        TrainConfig.from_toml(str(tmp_path / "missing.toml"))
+
+
+def test_zero_residual_is_exactly_the_base_controller():
+    """A residual policy that adds nothing drives the seat exactly as its LQG base does."""
+    env_kw = dict(duration_s=4.0, randomize=False, road="C")
+    kw = {"r_force": 0.001, "q_travel": 502.0}
+    ref = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=2, seed=3, env_kwargs=env_kw, controller_kwargs=kw,
+                  window_s=(1.0, None))
+    from agents.controllers import LQG
+
+    res = rollout("ridegym/ActiveSeat-v0", lambda env: SeatPolicy(_Zero(), base=LQG.for_env(env, **kw),
+                                                                   residual_scale=0.3),
+                  episodes=2, seed=3, env_kwargs=env_kw, window_s=(1.0, None))
+    np.testing.assert_allclose(res["ride_index"], ref["ride_index"], rtol=1e-12)
+    assert res["ride_index"][0] > 0.05
+
+
+def test_training_wrapper_with_zero_action_matches_the_base_rewards():
+    cfg = default_config("ppo")
+    cfg.n_envs = 2
+    cfg.env = dict(cfg.env, duration_s=2.0)
+    venv, raw = make_training_env(cfg, seed=5)
+    obs = venv.reset()
+    assert obs.shape == (2, venv.observation_space.shape[0]) and obs.shape[1] > 5
+    rewards = []
+    for _ in range(150):
+        obs, r, done, infos = venv.step(np.zeros((2, 1)))
+        rewards.append(r)
+    assert np.all(np.isfinite(rewards)) and np.mean(rewards) < 0
+    # the same episodes driven by the LQG alone, stepped by hand
+    from agents.controllers import LQG
+    from ridegym.envs.sb3 import SB3SeatVecEnv
+
+    env = SB3SeatVecEnv(num_envs=2, seat="active", **cfg.env)
+    env.seed(5)
+    ctrl = LQG.for_env(env, **cfg.base_kwargs)  # designed on the nominal human, as the wrapper's base
+    o = env.reset()
+    state = None
+    ref = []
+    for k in range(150):
+        a, state = ctrl.predict(o, state=state, episode_start=np.full(2, k == 0))
+        o, r, d, _ = env.step(a)
+        ref.append(r)
+    np.testing.assert_allclose(np.array(rewards), np.array(ref), rtol=1e-5, atol=1e-7)
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    out = str(tmp_path_factory.mktemp("run") / "tiny")
+    cfg = default_config("ppo")
+    cfg.timesteps, cfg.n_envs = 1024, 4
+    cfg.algo_kwargs = dict(cfg.algo_kwargs, n_steps=128, batch_size=256, n_epochs=1)
+    cfg.eval_freq, cfg.checkpoint_freq = 512, 512
+    cfg.eval_humans, cfg.eval_duration_s = 2, 3.0
+    cfg.env = dict(cfg.env, duration_s=2.0)
+    summary = train(cfg, out, progress=False)
+    return cfg, out, summary
+
+
+def test_train_writes_model_statistics_config_curve_and_checkpoints(tiny_run):
+    cfg, out, summary = tiny_run
+    for name in ("config.toml", "model.zip", "vecnormalize.pkl", "validation.csv", "training_curve.png",
+                 "best/model.zip", "best/vecnormalize.pkl", "best/config.toml"):
+        assert os.path.isfile(os.path.join(out, name)), name
+    assert os.path.isdir(os.path.join(out, "tb"))
+    assert summary["timesteps"] >= cfg.timesteps
+    assert any(d.startswith("step_") for d in os.listdir(os.path.join(out, "checkpoints")))
+    assert TrainConfig.from_toml(os.path.join(out, "config.toml")).to_dict() == cfg.to_dict()
+    with open(os.path.join(out, "validation.csv")) as f:
+        lines = f.read().splitlines()
+    assert lines[0].startswith("timesteps,wall_s,ride_mean") and len(lines) >= 3
+    with pytest.raises(ValueError, match="already holds a run"):
+        train(cfg, out, progress=False)
+
+
+def test_resume_continues_from_the_last_checkpoint(tiny_run):
+    cfg, out, _ = tiny_run
+    import copy
+
+    more = copy.deepcopy(cfg)
+    more.timesteps = 2048
+    summary = train(more, out, resume=True, progress=False)
+    assert summary["timesteps"] >= 2048
+    other = copy.deepcopy(more)
+    other.seed = 99
+    with pytest.raises(ValueError, match="differs"):
+        train(other, out, resume=True, progress=False)
+
+
+def test_trained_policy_loads_and_mismatched_spaces_are_refused(tiny_run):
+    _, out, _ = tiny_run
+    res = rollout("ridegym/ActiveSeat-v0", out, episodes=1, seed=0, window_s=(1.0, None),
+                  env_kwargs=dict(duration_s=3.0, randomize=False))
+    assert np.isfinite(res["ride_index"][0])
+    with pytest.raises(ValueError, match="expects observations of shape"):
+        rollout("ridegym/ActiveSeat-v0", out, episodes=1, env_kwargs=dict(duration_s=3.0, preview_m=(1.0,)))
+
+
+def test_shipped_policy_is_complete_and_drives_the_seat():
+    folder = default_policy_path()
+    for name in ("config.toml", "model.zip", "vecnormalize.pkl", "validation.csv", "TRAINED.json"):
+        assert os.path.isfile(os.path.join(folder, name)), name
+    with open(os.path.join(folder, "TRAINED.json")) as f:
+        info = json.load(f)
+    assert info["wall_s"] <= 3600
+    res = rollout("ridegym/ActiveSeat-v0", "rl", episodes=2, seed=0, window_s=(2.0, None),
+                  env_kwargs=dict(duration_s=8.0, randomize=False))
+    lqg = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=2, seed=0, window_s=(2.0, None),
+                  env_kwargs=dict(duration_s=8.0, randomize=False), controller_kwargs={"q_travel": 502.0,
+                                                                                     "r_force": 0.001})
+    passive = rollout("ridegym/ActiveSeat-v0", "passive", episodes=2, seed=0, window_s=(2.0, None),
+                      env_kwargs=dict(duration_s=8.0, randomize=False))
+    assert max(res["end_stop_hits"]) == 0
+    assert np.mean(res["ride_index"]) < 0.75 * np.mean(passive["ride_index"])
+    # a residual on the LQG: close to it, not something else
+    assert abs(np.mean(res["ride_index"]) / np.mean(lqg["ride_index"]) - 1) < 0.2
+
+
+def test_band_probabilities_partition_the_comfort_scale():
+    from uq.report import BANDS, band_probabilities
+
+    s = np.array([0.1, 0.4, 0.6, 0.9, 1.3, 2.5, 3.0, 0.2])
+    p = band_probabilities(s)
+    assert sum(p.values()) == pytest.approx(1.0)
+    assert p[BANDS[0][2]] == pytest.approx(2 / 8) and p[BANDS[-1][2]] == pytest.approx(2 / 8)
+
+
+def test_small_report_writes_every_file_with_rows(tmp_path):
+    from uq.report import report
+
+    out = str(tmp_path / "rep")
+    res = report(out, seats=("rigid", "passive", "rl"), roads="BC", uncertain=["k1", "c1"], order=1,
+                 duration_s=6.0, progress=False)
+    for name in ("report.md", "report.html", "results.json", "fig_ride_index.png", "fig_pdfs.png", "fig_psd.png",
+                 "fig_time.png", "fig_sobol.png"):
+        assert os.path.getsize(os.path.join(out, name)) > 200, name
+    with open(os.path.join(out, "results.json")) as f:
+        data = json.load(f)
+    assert len(data["rows"]) == 6
+    row = data["rows"][0]
+    for key in ("seat", "road", "mean", "std", "end_stop_hits", "mean_plus_3std", "p_bands", "sobol_total"):
+        assert key in row
+    rb, rc = [r for r in data["rows"] if r["seat"] == "rigid"]
+    assert rc["mean"] == pytest.approx(2 * rb["mean"], rel=0.15)  # class C is twice class B's roughness
+    html = open(os.path.join(out, "report.html")).read()
+    assert "data:image/png;base64," in html and 'src="fig_' not in html  # self-contained
+    assert res["checks"] and res["checks"][0]["check"].startswith("RL mean")
+    with pytest.raises(ValueError, match="road"):
+        report(out, roads="Z", progress=False)
+    with pytest.raises(ValueError, match="seat"):
+        report(out, seats=("rigid", "nonsense"), progress=False)

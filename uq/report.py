@@ -1,0 +1,526 @@
+"""The robust-seat evaluation report (``ridegym report``): seats compared under human uncertainty.
+
+For every seat (rigid; passive suspension with its damping tuned for comfort on
+the nominal human; skyhook, LQG and full-state LQR tuned the same way; the
+shipped RL policy; any policy the user names) and every road class, the gPC
+module (:func:`uq.score`) computes the mean and sigma of the BS 6841 ride index
+under uncertainty about the occupant (default: the 12 stiffness and damping
+values, Gaussian, sigma 5 %), mean + 3 sigma, the probability of each comfort
+band (from the surrogate), Sobol indices, seat travel, end-stop hits, r.m.s.
+and peak force and mean power. All seats see the same road realisation (road
+seed) and the same humans (gPC nodes).
+
+The report folder::
+
+    report.md, report.html   the report (HTML self-contained: figures inlined)
+    results.json             settings, tuned gains, one row per seat and road, checks
+    fig_ride_index.png       ride index with 3-sigma bars over the comfort bands, per road and seat
+    fig_pdfs.png             ride-index PDFs on the focus road (surrogate samples, KDE)
+    fig_psd.png              PSD of the Wb-weighted hip vertical acceleration, nominal human
+    fig_time.png             time-history excerpt: weighted acceleration, travel, force
+    fig_sobol.png            total Sobol indices per seat on the focus road
+
+Units: SI throughout (ride index m/s^2, travel mm in tables, force N, power W);
+speed in km/h at this edge. Every file is written atomically.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import math
+import os
+import time
+from typing import Any, Sequence
+
+import numpy as np
+
+from ridegym.cli import atomic_write_bytes
+
+DEFAULT_SEATS = ("rigid", "passive", "skyhook", "lqg", "lqr", "rl")
+# comfort bands of BS 6841 / ISO 2631-1 (Annex C); they overlap in the standard, so the
+# probabilities partition the axis at the lower edge of each band
+BANDS = ((0.0, 0.315, "not uncomfortable"), (0.315, 0.5, "a little uncomfortable"),
+         (0.5, 0.8, "fairly uncomfortable"), (0.8, 1.25, "uncomfortable"), (1.25, 2.0, "very uncomfortable"),
+         (2.0, math.inf, "extremely uncomfortable"))
+BAND_COLOURS = ("#edf8e9", "#c7e9c0", "#fff3b0", "#fdd0a2", "#fdae6b", "#fc9272")
+
+
+def _png(fig) -> bytes:
+    import io
+
+    import matplotlib.pyplot as plt
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def band_probabilities(samples: np.ndarray) -> dict[str, float]:
+    """Fraction of ride-index samples in each comfort band (partitioned at the lower edges)."""
+    s = np.asarray(samples, float)
+    return {name: float(np.mean((s >= lo) & (s < hi))) for lo, hi, name in BANDS}
+
+
+def tune_seats(road: str = "C", speed_kmh: float = 60.0, duration_s: float = 50.0, seed: int = 0) -> dict:
+    """Comfort-tuned gains of the passive, skyhook, LQG and LQR seats on the nominal human."""
+    from agents.evaluation import tune_lq, tune_passive, tune_skyhook
+
+    base = dict(road=road, speed_kmh=speed_kmh, duration_s=duration_s, seed=seed)
+    c_pass, _ = tune_passive(**base)
+    c_sky, _ = tune_skyhook(**base)
+    lqg, _ = tune_lq(kind="lqg", **base)
+    lqr, _ = tune_lq(kind="lqr", **base)
+    return {"passive": {"damping": c_pass}, "skyhook": {"c_sky": c_sky}, "lqg": lqg, "lqr": lqr}
+
+
+def _seat_setup(seat: str, gains: dict) -> dict:
+    """Arguments of :func:`uq.score` for one seat."""
+    from ridegym.seat import SeatParams
+
+    if seat == "rigid":
+        return {"controller": "rigid"}
+    if seat == "passive":
+        return {"controller": "passive", "env_kwargs": {"seat_params": SeatParams(damping=gains["passive"]["damping"])}}
+    if seat in ("skyhook", "lqg", "lqr"):
+        return {"controller": seat, "controller_kwargs": gains[seat]}
+    return {"controller": seat}  # "rl" or a policy path
+
+
+def seat_label(seat: str) -> str:
+    if seat in DEFAULT_SEATS:
+        return seat
+    return os.path.basename(os.path.normpath(seat))
+
+
+def _nominal_run(seat: str, gains: dict, road: str, speed_kmh: float, duration_s: float, seed: int) -> dict:
+    """One nominal-human run with time histories (for the PSD and time-history figures)."""
+    from agents.evaluation import rollout
+
+    setup = _seat_setup(seat, gains)
+    env_kwargs = dict(duration_s=duration_s, randomize=False, road=road, speed_kmh=speed_kmh)
+    ctrl = setup["controller"]
+    if seat in ("rigid", "passive"):
+        env_kwargs["seat"] = seat
+        if seat == "passive":
+            env_kwargs["seat_params"] = setup["env_kwargs"]["seat_params"]
+        ctrl = "passive"
+    if seat == "lqr":
+        env_kwargs["obs"] = "full"
+    res = rollout("ridegym/ActiveSeat-v0", ctrl, episodes=1, seed=seed, env_kwargs=env_kwargs,
+                  controller_kwargs=setup.get("controller_kwargs"), options={"road_seed": seed}, record=True)
+    rec = res.pop("record")
+    return {"t": rec["t"], "wb_hip": rec["weighted"][0, 0], "travel": rec["travel"][0],
+            "force": rec["actuator_force"][0], "ride_index": res["ride_index"][0]}
+
+
+def report(out_dir: str, seats: Sequence[str] = DEFAULT_SEATS, policies: Sequence[str] = (),
+           roads: str | Sequence[str] = "ABCDE", speed_kmh: float = 60.0, cov: float = 0.05,
+           uncertain: Sequence[str] | None = None, order: int | None = None, duration_s: float | None = None,
+           focus_road: str = "C", robust_cov: float = 0.15, road_seed: int = 0, quick: bool = False,
+           progress: bool = True) -> dict:
+    """Write the robust-seat evaluation report into ``out_dir``; returns its results dictionary.
+
+    ``quick``: gPC of order 1 (26 runs per seat and road for the 12 parameters)
+    over 20 s instead of order 2 (182 runs) over 50 s. ``robust_cov``: the
+    sigma of the robustness check (RL against skyhook beyond the training spread).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from ridegym.human import STIFFNESS_DAMPING
+    from ridegym.road import ROAD_CLASSES
+
+    from .score import score
+
+    roads = [str(r).upper() for r in roads]
+    bad = [r for r in roads if r not in ROAD_CLASSES]
+    if bad or not roads:
+        raise ValueError(f"roads {bad or roads}: choose ISO 8608 classes from {', '.join(ROAD_CLASSES)}")
+    if focus_road.upper() not in roads:
+        raise ValueError(f"focus road {focus_road!r} must be one of the report's roads {roads}")
+    focus_road = focus_road.upper()
+    if not (math.isfinite(speed_kmh) and 0 < speed_kmh <= 200):
+        raise ValueError(f"speed {speed_kmh!r} km/h must be in (0, 200]")
+    if not (math.isfinite(cov) and 0 < cov < 0.5):
+        raise ValueError(f"cov={cov!r} must be in (0, 0.5)")
+    seats = list(seats) + list(policies)
+    for s in seats:
+        if s not in DEFAULT_SEATS and not os.path.exists(s):
+            raise ValueError(f"seat {s!r}: choose from {', '.join(DEFAULT_SEATS)} or give a policy folder/zip")
+    if len({seat_label(s) for s in seats}) != len(seats):
+        raise ValueError(f"seats {seats}: two seats have the same name")
+    uncertain = list(uncertain or STIFFNESS_DAMPING)
+    order = order or (1 if quick else 2)
+    duration_s = duration_s or (20.0 if quick else 50.0)
+    window0 = min(5.0, duration_s / 4)
+    t_start = time.perf_counter()
+    os.makedirs(out_dir, exist_ok=True)
+
+    n_jobs = 1 + len(seats) * len(roads) + len(seats) + (2 if "rl" in seats and "skyhook" in seats else 0)
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=n_jobs, desc="report", leave=False)
+
+    def tick(what: str):
+        if bar is not None:
+            bar.set_postfix_str(what)
+            bar.update(1)
+
+    gains = tune_seats(focus_road, speed_kmh, duration_s, road_seed)
+    tick("tuning")
+    settings = {"roads": roads, "speed_kmh": speed_kmh, "uncertain": uncertain, "cov": cov, "dist": "normal",
+                "gpc_order": order, "gpc_grid": "regression" if len(uncertain) > 3 else "collocation",
+                "duration_s": duration_s, "window_s": [window0, duration_s], "road_seed": road_seed,
+                "focus_road": focus_road, "quick": quick, "units": "SI (ride index m/s^2, travel m, force N, power W)"}
+    rows: list[dict] = []
+    surrogates: dict[tuple[str, str], Any] = {}
+    for road in roads:
+        for seat in seats:
+            setup = _seat_setup(seat, gains)
+            r = score(uncertain=uncertain, cov=cov, road=road, speed_kmh=speed_kmh, duration_s=duration_s,
+                      order=order, road_seeds=(road_seed,), window_start_s=window0, **setup)
+            sur = r["per_road"][0]["surrogate"]
+            surrogates[(seat_label(seat), road)] = sur
+            samples = sur.sample(20000, seed=1)
+            rows.append({
+                "seat": seat_label(seat), "road": road, "mean": r["mean"], "std": r["std"],
+                "mean_plus_3std": r["mean_plus_3std"], "comfort": _label(r["mean"]),
+                "p_bands": band_probabilities(samples), "sobol_total": r["per_road"][0]["sobol_total"],
+                "loo_error": r["per_road"][0]["loo_error"], "n_runs": r["n_runs"],
+                "max_travel_m": r["max_travel_worst_m"], "mean_max_travel_m": r["max_travel_m"],
+                "end_stop_hits": r["end_stop_hits"], "force_rms_n": r["force_rms_n"],
+                "force_max_n": r["force_max_n"], "power_mean_w": r["power_mean_w"]})
+            tick(f"{seat_label(seat)} road {road}")
+    nominal = {}
+    for seat in seats:
+        nominal[seat_label(seat)] = _nominal_run(seat, gains, focus_road, speed_kmh, duration_s, road_seed)
+        tick(f"{seat_label(seat)} time history")
+    robust = None
+    if "rl" in seats and "skyhook" in seats:
+        robust = {}
+        for seat in ("rl", "skyhook"):
+            r = score(uncertain=uncertain, cov=robust_cov, road=focus_road, speed_kmh=speed_kmh,
+                      duration_s=duration_s, order=order, road_seeds=(road_seed,), window_start_s=window0,
+                      **_seat_setup(seat, gains))
+            robust[seat] = {"mean": r["mean"], "std": r["std"], "mean_plus_3std": r["mean_plus_3std"],
+                            "end_stop_hits": r["end_stop_hits"], "cov": robust_cov}
+            tick(f"{seat} at sigma {robust_cov:g}")
+    if bar is not None:
+        bar.close()
+
+    res = {"settings": settings, "gains": gains, "rows": rows, "robustness": robust,
+           "fmax_n": 1500.0, "checks": _checks(rows, focus_road, robust)}
+    figs = _figures(out_dir, rows, surrogates, nominal, seats, roads, focus_road)
+    res["figures"] = figs
+    res["wall_time_s"] = round(time.perf_counter() - t_start, 1)
+    res["rl_policy"] = _policy_card() if "rl" in seats else None
+    atomic_write_bytes(os.path.join(out_dir, "results.json"), json.dumps(res, indent=1, default=_json).encode())
+    md = _markdown(res)
+    atomic_write_bytes(os.path.join(out_dir, "report.md"), md.encode())
+    atomic_write_bytes(os.path.join(out_dir, "report.html"), _html(res, out_dir).encode())
+    return res
+
+
+def _json(o):
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    return str(o)
+
+
+def _label(v: float) -> str:
+    from ridegym.comfort import comfort_label
+
+    return comfort_label(v)
+
+
+def _policy_card() -> dict | None:
+    from agents.policy import default_policy_path, policy_info
+
+    try:
+        info = policy_info(default_policy_path())
+    except ValueError:
+        return None
+    card = {k: info[k] for k in ("algo", "timesteps", "n_envs", "seed", "base", "base_kwargs", "residual_scale")}
+    trained = os.path.join(default_policy_path(), "TRAINED.json")
+    if os.path.isfile(trained):
+        with open(trained) as f:
+            card.update(json.load(f))
+    return card
+
+
+def _row(rows, seat, road):
+    for r in rows:
+        if r["seat"] == seat and r["road"] == road:
+            return r
+    return None
+
+
+def _checks(rows: list[dict], road: str, robust: dict | None) -> list[dict]:
+    """The acceptance checks of the RL policy on the focus road, measured from the rows."""
+    rl = _row(rows, "rl", road)
+    if rl is None:
+        return []
+    out = []
+
+    def check(name, ok, detail):
+        out.append({"check": name, "pass": bool(ok), "detail": detail})
+
+    pas = _row(rows, "passive", road)
+    if pas:
+        red = 1 - rl["mean"] / pas["mean"]
+        check("RL mean at least 30 % below the tuned passive seat", red >= 0.30,
+              f"{rl['mean']:.4f} vs {pas['mean']:.4f} m/s^2: {100 * red:.1f} % lower")
+    for other in ("skyhook", "lqg"):
+        o = _row(rows, other, road)
+        if o:
+            check(f"RL below {other} in mean and mean + 3 sigma",
+                  rl["mean"] < o["mean"] and rl["mean_plus_3std"] < o["mean_plus_3std"],
+                  f"mean {rl['mean']:.4f} vs {o['mean']:.4f}; mean + 3 sigma {rl['mean_plus_3std']:.4f} vs "
+                  f"{o['mean_plus_3std']:.4f} m/s^2")
+    check("RL: no end-stop hits", rl["end_stop_hits"] == 0, f"{rl['end_stop_hits']} hits over {rl['n_runs']} runs")
+    check("RL: force within its limit", rl["force_max_n"] <= 1500.0 + 1e-6, f"peak {rl['force_max_n']:.0f} N of 1500 N")
+    lqr = _row(rows, "lqr", road)
+    if lqr:
+        out.append({"check": "gap to full-state LQR (information only)", "pass": None,
+                    "detail": f"RL {rl['mean']:.4f} vs LQR {lqr['mean']:.4f} m/s^2 "
+                              f"({100 * (rl['mean'] / lqr['mean'] - 1):+.1f} %)"})
+    if robust:
+        a, b = robust["rl"], robust["skyhook"]
+        check(f"RL better than skyhook for humans at sigma {100 * a['cov']:.0f} %",
+              a["mean"] < b["mean"] and a["mean_plus_3std"] < b["mean_plus_3std"],
+              f"mean {a['mean']:.4f} vs {b['mean']:.4f}; mean + 3 sigma {a['mean_plus_3std']:.4f} vs "
+              f"{b['mean_plus_3std']:.4f} m/s^2; RL hits {a['end_stop_hits']}")
+    return out
+
+
+def _figures(out_dir, rows, surrogates, nominal, seats, roads, focus) -> list[str]:
+    import matplotlib.pyplot as plt
+    from scipy.signal import welch
+    from scipy.stats import gaussian_kde
+
+    labels = [seat_label(s) for s in seats]
+    files = []
+
+    # ride index over roads, 3-sigma bars, comfort bands
+    fig, ax = plt.subplots(figsize=(9, 4.8))
+    lo_all = min(r["mean"] - 3 * r["std"] for r in rows)
+    hi_all = max(r["mean"] + 3 * r["std"] for r in rows)
+    ymin, ymax = max(0.02, 0.7 * lo_all), 1.4 * hi_all
+    for (lo, hi, name), col in zip(BANDS, BAND_COLOURS):
+        if hi > ymin and lo < ymax:
+            ax.axhspan(max(lo, ymin), min(hi, ymax), color=col, zorder=0)
+            ax.text(len(roads) - 0.45, math.sqrt(max(lo, ymin) * min(hi, ymax)), name, fontsize=7, va="center",
+                    ha="right", color="0.35")
+    w = 0.8 / len(labels)
+    for j, lab in enumerate(labels):
+        m = np.array([_row(rows, lab, rd)["mean"] for rd in roads])
+        s = np.array([_row(rows, lab, rd)["std"] for rd in roads])
+        x = np.arange(len(roads)) - 0.4 + w * (j + 0.5)
+        ax.errorbar(x, m, yerr=3 * s, fmt="o", ms=4, capsize=3, label=lab, color=f"C{j}")
+    ax.set_yscale("log")
+    ax.set_ylim(ymin, ymax)
+    ax.set_xticks(range(len(roads)), [f"road {r}" for r in roads])
+    ax.set_ylabel("BS 6841 ride index (m/s$^2$), mean +- 3 sigma")
+    ax.legend(ncol=len(labels), fontsize=8, loc="upper left")
+    ax.set_title("Ride index under human uncertainty, per road class and seat")
+    fig.tight_layout()
+    atomic_write_bytes(os.path.join(out_dir, "fig_ride_index.png"), _png(fig))
+    files.append("fig_ride_index.png")
+
+    # PDFs on the focus road
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for j, lab in enumerate(labels):
+        s = surrogates[(lab, focus)].sample(20000, seed=1)
+        if np.std(s) > 0:
+            xs = np.linspace(s.min(), s.max(), 300)
+            ax.plot(xs, gaussian_kde(s)(xs), color=f"C{j}", label=lab)
+            ax.fill_between(xs, gaussian_kde(s)(xs), color=f"C{j}", alpha=0.15)
+    ax.set_xlabel("ride index (m/s$^2$)")
+    ax.set_ylabel("probability density")
+    ax.set_title(f"Ride-index PDFs (gPC surrogate), road {focus}")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    atomic_write_bytes(os.path.join(out_dir, "fig_pdfs.png"), _png(fig))
+    files.append("fig_pdfs.png")
+
+    # PSD of the weighted hip vertical acceleration, nominal human
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for j, lab in enumerate(labels):
+        run = nominal[lab]
+        t = run["t"]
+        sel = t >= min(5.0, t[-1] / 4)
+        f, p = welch(run["wb_hip"][sel], fs=1.0 / (t[1] - t[0]), nperseg=4096)
+        ax.loglog(f[1:], p[1:], color=f"C{j}", label=f"{lab} ({run['ride_index']:.3f} m/s$^2$)", lw=1)
+    ax.set_xlim(0.3, 80)
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel("PSD of Wb-weighted hip z acc. ((m/s$^2$)$^2$/Hz)")
+    ax.set_title(f"Weighted seat acceleration spectra, nominal human, road {focus}")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    atomic_write_bytes(os.path.join(out_dir, "fig_psd.png"), _png(fig))
+    files.append("fig_psd.png")
+
+    # time-history excerpt
+    fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
+    for j, lab in enumerate(labels):
+        run = nominal[lab]
+        t = run["t"]
+        t0 = min(20.0, t[-1] - 3.0)
+        sel = (t >= t0) & (t <= t0 + 3.0)
+        axes[0].plot(t[sel], run["wb_hip"][sel], color=f"C{j}", lw=0.8, label=lab)
+        axes[1].plot(t[sel], 1e3 * run["travel"][sel], color=f"C{j}", lw=0.8)
+        axes[2].plot(t[sel], run["force"][sel], color=f"C{j}", lw=0.8)
+    axes[0].set_ylabel("Wb-weighted hip\nz acc. (m/s$^2$)")
+    axes[1].set_ylabel("seat travel (mm)")
+    for y in (-40, 40):
+        axes[1].axhline(y, color="k", ls=":", lw=0.8)
+    axes[2].set_ylabel("actuator force (N)")
+    axes[2].set_xlabel("time (s)")
+    axes[0].legend(ncol=len(labels), fontsize=7)
+    fig.suptitle(f"Time-history excerpt, nominal human, road {focus}")
+    fig.tight_layout()
+    atomic_write_bytes(os.path.join(out_dir, "fig_time.png"), _png(fig))
+    files.append("fig_time.png")
+
+    # Sobol bars
+    names = list(rows[0]["sobol_total"])
+    fig, ax = plt.subplots(figsize=(9, 4))
+    w = 0.8 / len(labels)
+    for j, lab in enumerate(labels):
+        st = _row(rows, lab, focus)["sobol_total"]
+        ax.bar(np.arange(len(names)) - 0.4 + w * (j + 0.5), [st[n] for n in names], w, label=lab, color=f"C{j}")
+    ax.set_xticks(range(len(names)), names)
+    ax.set_ylabel("total Sobol index")
+    ax.set_title(f"Which human parameters drive the ride-index spread (road {focus})")
+    ax.legend(fontsize=8, ncol=len(labels))
+    fig.tight_layout()
+    atomic_write_bytes(os.path.join(out_dir, "fig_sobol.png"), _png(fig))
+    files.append("fig_sobol.png")
+    return files
+
+
+def _headline(res) -> tuple[list[str], list[list[str]]]:
+    focus = res["settings"]["focus_road"]
+    head = ["seat", "mean (m/s^2)", "sigma", "mean + 3 sigma", "vs passive", "comfort (mean)", "P(not uncomf.)",
+            "max travel (mm)", "end-stop hits", "F rms (N)", "F peak (N)", "power (W)"]
+    pas = _row(res["rows"], "passive", focus)
+    body = []
+    for r in res["rows"]:
+        if r["road"] != focus:
+            continue
+        vs = f"{100 * (r['mean'] / pas['mean'] - 1):+.1f} %" if pas else ""
+        body.append([r["seat"], f"{r['mean']:.4f}", f"{r['std']:.2e}", f"{r['mean_plus_3std']:.4f}", vs, r["comfort"],
+                     f"{r['p_bands']['not uncomfortable']:.3f}", f"{1e3 * r['max_travel_m']:.1f}",
+                     str(r["end_stop_hits"]), f"{r['force_rms_n']:.0f}", f"{r['force_max_n']:.0f}",
+                     f"{r['power_mean_w']:.1f}"])
+    return head, body
+
+
+def _all_roads(res) -> tuple[list[str], list[list[str]]]:
+    roads = res["settings"]["roads"]
+    seats = list(dict.fromkeys(r["seat"] for r in res["rows"]))
+    head = ["seat"] + [f"road {r}" for r in roads]
+    body = [[s] + [f"{_row(res['rows'], s, r)['mean']:.3f} +- {3 * _row(res['rows'], s, r)['std']:.3f}"
+                   for r in roads] for s in seats]
+    return head, body
+
+
+def _md_table(head, body) -> list[str]:
+    return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)] + ["| " + " | ".join(b) + " |" for b in body]
+
+
+def _intro(res) -> str:
+    s = res["settings"]
+    g = res["gains"]
+    return (f"Roads {', '.join(s['roads'])} (ISO 8608) at {s['speed_kmh']:g} km/h, road seed {s['road_seed']} for "
+            f"every seat; {s['duration_s']:g} s runs, ride index over {s['window_s'][0]:g}-{s['window_s'][1]:g} s "
+            f"(BS 6841, root-sum-of-squares of the five weighted components). Human uncertainty: "
+            f"{len(s['uncertain'])} parameters ({', '.join(s['uncertain'])}), Gaussian, sigma {100 * s['cov']:g} % "
+            f"of nominal; gPC of order {s['gpc_order']} by {s['gpc_grid']}. Seats tuned for comfort on the nominal "
+            f"human (road {s['focus_road']}, no end-stop hits allowed): passive damping "
+            f"{g['passive']['damping']:.0f} N s/m, skyhook c_sky {g['skyhook']['c_sky']:.0f} N s/m, LQG q_travel "
+            f"{g['lqg']['q_travel']:.0f}, LQR q_travel {g['lqr']['q_travel']:.0f}."
+            + (" Quick mode." if s["quick"] else ""))
+
+
+def _markdown(res) -> str:
+    focus = res["settings"]["focus_road"]
+    L = ["# Robust-seat evaluation report", "", _intro(res), "", f"## Headline: road {focus}", ""]
+    L += _md_table(*_headline(res))
+    if res["checks"]:
+        L += ["", "## Checks (RL policy, measured here)", ""]
+        for c in res["checks"]:
+            mark = "info" if c["pass"] is None else ("PASS" if c["pass"] else "FAIL")
+            L.append(f"* **{mark}** {c['check']}: {c['detail']}")
+    if res.get("rl_policy"):
+        p = res["rl_policy"]
+        L += ["", "The shipped RL policy: " + ", ".join(f"{k} = {v}" for k, v in p.items()) + "."]
+    L += ["", "## All roads: mean +- 3 sigma (m/s^2)", ""] + _md_table(*_all_roads(res))
+    L += ["", "![](fig_ride_index.png)", "", "## Ride-index distributions", "", "![](fig_pdfs.png)", "",
+          "## Comfort-band probabilities (road " + focus + ")", ""]
+    names = [b[2] for b in BANDS]
+    L += _md_table(["seat"] + names, [[r["seat"]] + [f"{r['p_bands'][n]:.3f}" for n in names]
+                                     for r in res["rows"] if r["road"] == focus])
+    L += ["", "Bands of BS 6841 / ISO 2631-1 Annex C; they overlap in the standard, so each band here runs from its "
+          "lower edge to the next band's lower edge.", "",
+          "## Spectra and time histories (nominal human)", "", "![](fig_psd.png)", "", "![](fig_time.png)", "",
+          "## Sensitivity: total Sobol indices", "", "![](fig_sobol.png)", ""]
+    if res["robustness"]:
+        L += ["## Robustness beyond the training spread", ""]
+        L += _md_table(["seat", "sigma", "mean", "sd", "mean + 3 sigma", "end-stop hits"],
+                       [[k, f"{100 * v['cov']:.0f} %", f"{v['mean']:.4f}", f"{v['std']:.2e}",
+                         f"{v['mean_plus_3std']:.4f}", str(v["end_stop_hits"])] for k, v in res["robustness"].items()])
+        L.append("")
+    L += [f"Wall time {res['wall_time_s']:.0f} s. Data: results.json."]
+    return "\n".join(L) + "\n"
+
+
+def _html(res, out_dir) -> str:
+    def table(head, body):
+        h = "".join(f"<th>{html.escape(x)}</th>" for x in head)
+        b = "".join("<tr>" + "".join(f"<td>{html.escape(x)}</td>" for x in row) + "</tr>" for row in body)
+        return f"<table><thead><tr>{h}</tr></thead><tbody>{b}</tbody></table>"
+
+    def img(name):
+        with open(os.path.join(out_dir, name), "rb") as f:
+            data = base64.b64encode(f.read()).decode()
+        return f'<img alt="{name}" src="data:image/png;base64,{data}">'
+
+    focus = res["settings"]["focus_road"]
+    parts = ["<!DOCTYPE html><html><head><meta charset='utf-8'><title>Robust-seat evaluation report</title>",
+             "<style>body{font-family:sans-serif;max-width:1000px;margin:2em auto;color:#222}"
+             "table{border-collapse:collapse;font-size:0.85em;margin:1em 0}td,th{border:1px solid #ccc;"
+             "padding:3px 6px;text-align:right}th{background:#f3f3f3}td:first-child{text-align:left}"
+             "img{max-width:100%}.pass{color:#1a7f37}.fail{color:#c62828}</style></head><body>",
+             "<h1>Robust-seat evaluation report</h1>", f"<p>{html.escape(_intro(res))}</p>",
+             f"<h2>Headline: road {focus}</h2>", table(*_headline(res))]
+    if res["checks"]:
+        parts.append("<h2>Checks (RL policy, measured here)</h2><ul>")
+        for c in res["checks"]:
+            cls, mark = ("", "info") if c["pass"] is None else (("pass", "PASS") if c["pass"] else ("fail", "FAIL"))
+            parts.append(f"<li><b class='{cls}'>{mark}</b> {html.escape(c['check'])}: {html.escape(c['detail'])}</li>")
+        parts.append("</ul>")
+    parts += ["<h2>All roads: mean &plusmn; 3 sigma (m/s<sup>2</sup>)</h2>", table(*_all_roads(res)),
+              img("fig_ride_index.png"), "<h2>Ride-index distributions</h2>", img("fig_pdfs.png")]
+    names = [b[2] for b in BANDS]
+    parts += [f"<h2>Comfort-band probabilities (road {focus})</h2>",
+              table(["seat"] + names, [[r["seat"]] + [f"{r['p_bands'][n]:.3f}" for n in names]
+                                       for r in res["rows"] if r["road"] == focus]),
+              "<h2>Spectra and time histories (nominal human)</h2>", img("fig_psd.png"), img("fig_time.png"),
+              "<h2>Sensitivity: total Sobol indices</h2>", img("fig_sobol.png")]
+    if res["robustness"]:
+        parts += ["<h2>Robustness beyond the training spread</h2>",
+                  table(["seat", "sigma", "mean", "sd", "mean + 3 sigma", "end-stop hits"],
+                        [[k, f"{100 * v['cov']:.0f} %", f"{v['mean']:.4f}", f"{v['std']:.2e}",
+                          f"{v['mean_plus_3std']:.4f}", str(v["end_stop_hits"])]
+                         for k, v in res["robustness"].items()])]
+    parts.append(f"<p>Wall time {res['wall_time_s']:.0f} s. Data: results.json.</p></body></html>")
+    return "\n".join(parts)
