@@ -52,6 +52,8 @@ class TrainConfig:
     ``residual_scale``: the policy's action in fractions of the force limit;
     ``zero_init``: start a residual policy's action head at zero (training
     starts at the base controller); ``init_log_std``: SAC's initial log spread;
+    ``action_noise_std``: Gaussian exploration noise of TD3 (and SAC), in
+    units of the action;
     ``algo_kwargs``: the SB3 algorithm's constructor arguments (``policy_kwargs``
     included); ``normalize``: VecNormalize's arguments; ``eval_*``: the
     validation set and its schedule (timesteps).
@@ -68,6 +70,7 @@ class TrainConfig:
     residual_scale: float = 1.0
     zero_init: bool = True
     init_log_std: float = -2.0
+    action_noise_std: float = 0.0
     algo_kwargs: dict = field(default_factory=dict)
     normalize: dict = field(default_factory=lambda: {"norm_obs": True, "norm_reward": True, "clip_obs": 10.0})
     eval_freq: int = 100_000
@@ -92,6 +95,8 @@ class TrainConfig:
             raise ValueError(f"base={self.base!r}: choose none, passive, skyhook or lqg")
         if not (math.isfinite(self.residual_scale) and 0 < self.residual_scale <= 2):
             raise ValueError(f"residual_scale={self.residual_scale!r} must be in (0, 2]")
+        if not (math.isfinite(self.action_noise_std) and self.action_noise_std >= 0):
+            raise ValueError(f"action_noise_std={self.action_noise_std!r} must be >= 0")
         if not self.eval_duration_s > 2.0:
             raise ValueError(f"eval_duration_s={self.eval_duration_s!r} must be > 2 s")
 
@@ -261,7 +266,7 @@ def validate_policy(policy, cfg: TrainConfig, members: list[dict]) -> dict:
     """Ride index (mean, max), end-stop hits and force of ``policy`` on the validation episodes."""
     from .evaluation import rollout
 
-    env_kw = {k: v for k, v in cfg.env.items() if k != "randomize"}
+    env_kw = {k: v for k, v in cfg.env.items() if k not in TRAINING_ONLY}
     env_kw.update(duration_s=cfg.eval_duration_s, randomize=False)
     res = rollout(cfg.env_id, policy, episodes=len(members), seed=0, window_s=(2.0, None), env_kwargs=env_kw,
                   member_options=members)
@@ -322,6 +327,7 @@ def _callbacks(cfg: TrainConfig, out: str, members: list[dict], t_start: float, 
     return ValidationCallback()
 
 
+TRAINING_ONLY = ("randomize", "terminate_on_endstop")  # not part of the environment a policy is scored in
 CURVE_FIELDS = ("timesteps", "wall_s", "ride_mean", "ride_max", "end_stop_hits", "max_travel_m", "force_rms_n")
 
 
@@ -375,6 +381,33 @@ def _latest_checkpoint(out: str) -> tuple[str, int] | None:
         if m and os.path.isfile(os.path.join(d, "model.zip")):
             found.append((int(m.group(1)), d))
     return (max(found)[1], max(found)[0]) if found else None
+
+
+def _schedules(kwargs: dict) -> dict:
+    """``"linear:X"`` for ``learning_rate`` / ``clip_range``: X at the start, falling linearly to 0."""
+    out = dict(kwargs)
+    for key in ("learning_rate", "clip_range"):
+        v = out.get(key)
+        if isinstance(v, str):
+            kind, _, num = v.partition(":")
+            try:
+                x = float(num)
+            except ValueError:
+                x = math.nan
+            if kind != "linear" or not (x > 0):
+                raise ValueError(f"{key}={v!r}: give a number or 'linear:X' with X > 0")
+            out[key] = _Linear(x)
+    return out
+
+
+class _Linear:
+    """A picklable linear schedule (SB3 passes the remaining progress, 1 -> 0)."""
+
+    def __init__(self, x: float):
+        self.x = x
+
+    def __call__(self, progress_remaining: float) -> float:
+        return self.x * progress_remaining
 
 
 def _zero_init(model, cfg: TrainConfig) -> None:
@@ -454,8 +487,13 @@ def train(cfg: TrainConfig, out: str, resume: bool = False, progress: bool = Tru
             import tensorboard  # noqa: F401
         except ImportError:
             tb = None
+        extra = {}
+        if cfg.action_noise_std > 0 and cfg.algo in ("sac", "td3"):
+            from stable_baselines3.common.noise import NormalActionNoise
+
+            extra["action_noise"] = NormalActionNoise(np.zeros(1), np.full(1, cfg.action_noise_std))
         model = algo("MlpPolicy", vn, seed=cfg.seed, device="cpu", tensorboard_log=tb, verbose=verbose,
-                     **cfg.algo_kwargs)
+                     **_schedules(cfg.algo_kwargs), **extra)
         if cfg.base is not None and cfg.zero_init:
             _zero_init(model, cfg)
     t0 = time.perf_counter()

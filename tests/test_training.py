@@ -184,3 +184,40 @@ def test_small_report_writes_every_file_with_rows(tmp_path):
         report(out, roads="Z", progress=False)
     with pytest.raises(ValueError, match="seat"):
         report(out, seats=("rigid", "nonsense"), progress=False)
+
+
+def test_travel_penalty_is_the_squared_excess_over_the_margin():
+    from ridegym.envs.vector import SeatVectorEnv
+
+    kw = dict(duration_s=3.0, randomize=False, road="E", endstop_penalty=0.0)
+    plain = SeatVectorEnv(num_envs=1, **kw)
+    pen = SeatVectorEnv(num_envs=1, travel_penalty=2.0, travel_margin=0.25, **kw)
+    plain.reset(seed=1)
+    pen.reset(seed=1)
+    seen = 0
+    for _ in range(200):
+        a = np.full((1, 1), 0.3)
+        _, r0, *_ = plain.step(a)
+        obs, r1, *_ = pen.step(a)
+        x = abs(float(pen.core._sens[0, 2])) / 0.040
+        want = 2.0 * (max(x - 0.25, 0.0) / 0.75) ** 2
+        assert float(r0[0] - r1[0]) == pytest.approx(want, rel=1e-9, abs=1e-12)
+        seen += want > 0
+    assert seen > 10  # the push of 450 N takes the seat beyond the margin
+    with pytest.raises(ValueError, match="travel_margin"):
+        SeatVectorEnv(num_envs=1, travel_margin=1.0)
+
+
+@pytest.mark.parametrize("algo", ["sac", "td3"])
+def test_off_policy_algorithms_train_from_their_configs(tmp_path, algo):
+    cfg = default_config(algo)
+    cfg.timesteps, cfg.n_envs = 400, 4
+    cfg.algo_kwargs = dict(cfg.algo_kwargs, learning_starts=100, buffer_size=5000, batch_size=64)
+    cfg.eval_freq, cfg.checkpoint_freq = 10 ** 6, 10 ** 6
+    cfg.eval_humans, cfg.eval_duration_s = 2, 3.0
+    cfg.env = dict(cfg.env, duration_s=2.0)
+    out = str(tmp_path / algo)
+    train(cfg, out, progress=False)
+    res = rollout("ridegym/ActiveSeat-v0", out, episodes=1, seed=0, window_s=(1.0, None),
+                  env_kwargs=dict(duration_s=3.0, randomize=False))
+    assert np.isfinite(res["ride_index"][0])

@@ -57,7 +57,11 @@ class ActiveSeatEnv(SeatEnvBase):
     streaming filters as the ride index. So the episode mean of -reward is the
     squared ride index of the episode (penalties aside). Penalties, each in
     ``info["penalties"]``: end-stop contact (``endstop_penalty`` x the fraction of
-    the step in contact, on by default, 1 (m/s^2)^2), actuator force
+    the step in contact, on by default, 1 (m/s^2)^2), travel near the end-stops
+    (``travel_penalty`` x ((|travel| / stroke - m) / (1 - m))^2 beyond the margin
+    m = ``travel_margin`` of the stroke, at the step's end; off by default;
+    reported within ``info["penalties"]["endstop"]``),
+    actuator force
     (``force_penalty`` x (F / force_max)^2) and power (``power_penalty`` x
     |P| / (force_max x 1 m/s)), off by default.
 
@@ -71,7 +75,9 @@ class ActiveSeatEnv(SeatEnvBase):
 
     Truncation after ``duration_s`` (default 10 s = 1000 steps). Termination if
     the state turns non-finite: ``info["diverged"] = True`` and the reward is
-    ``-divergence_penalty``; it never raises.
+    ``-divergence_penalty``; it never raises. With ``terminate_on_endstop=True``
+    (a training aid, off by default) an end-stop contact also ends the episode,
+    with ``endstop_terminal_penalty`` (10) taken from that step's reward.
 
     ## Arguments
 
@@ -88,7 +94,9 @@ class ActiveSeatEnv(SeatEnvBase):
     | ``human``           | ``"nonlinear"``| or ``"linear"``                                            |
     | ``coupling``        | ``"full"``    | or ``"partial"``                                             |
     | ``seat``            | ``"active"``  | ``"passive"`` or ``"rigid"`` baselines ignore the action      |
-    | ``endstop_penalty``, ``force_penalty``, ``power_penalty`` | 1, 0, 0 | reward penalties |
+    | ``endstop_penalty``, ``travel_penalty``, ``force_penalty``, ``power_penalty`` | 1, 0, 0, 0 | reward penalties ((m/s^2)^2) |
+    | ``travel_margin``   | 0.75          | fraction of the stroke where ``travel_penalty`` starts       |
+    | ``terminate_on_endstop``, ``endstop_terminal_penalty`` | False, 10 | end the episode at an end-stop contact |
     | ``human_params``, ``seat_params``, ``vehicle_params`` | defaults | dataclasses (SI) |
 
     ``reset(options=...)``: ``{"human": {"k1": ..., ...}}`` fixes the human exactly

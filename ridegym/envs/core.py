@@ -149,6 +149,10 @@ class CoreConfig:
     sensor_noise: float = 0.0
     preview_m: tuple[float, ...] = ()
     endstop_penalty: float = 1.0
+    travel_penalty: float = 0.0
+    travel_margin: float = 0.75
+    terminate_on_endstop: bool = False
+    endstop_terminal_penalty: float = 10.0
     force_penalty: float = 0.0
     power_penalty: float = 0.0
     divergence_penalty: float = 100.0
@@ -173,7 +177,10 @@ class CoreConfig:
         ratio = 1.0 / (self.control_hz * self.dt_s)
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise ValueError(f"control_hz={self.control_hz} must divide the physics rate {1 / self.dt_s:g} Hz")
-        for name in ("sensor_noise", "endstop_penalty", "force_penalty", "power_penalty", "divergence_penalty"):
+        if not (isinstance(self.travel_margin, (int, float)) and 0 <= self.travel_margin < 1):
+            raise ValueError(f"travel_margin={self.travel_margin!r} must be a fraction of the stroke in [0, 1)")
+        for name in ("sensor_noise", "endstop_penalty", "travel_penalty", "force_penalty", "power_penalty",
+                     "divergence_penalty", "endstop_terminal_penalty"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name}={v!r} must be a finite number >= 0")
@@ -221,6 +228,7 @@ class SeatControlCore:
         self._human_info = [{k: float(getattr(self.nominal, k)) for k in STIFFNESS_DAMPING}] * self.n
         self._sens = np.zeros((self.n, 6))
         self.fmax = np.array([s.force_max for s in self.sim.seat_params])
+        self.stroke = np.array([s.stroke for s in self.sim.seat_params])
         self._before = np.zeros_like(self.sim.ACC)
         self._lo, self._hi = (None, None)
         self._terms = np.zeros((self.n, 12))
@@ -288,6 +296,7 @@ class SeatControlCore:
             self.human_values[k][b] = getattr(hp, k)
         self._human_info[b] = {k: float(getattr(hp, k)) for k in STIFFNESS_DAMPING}
         self.fmax[b] = self.sim.seat_params[b].force_max
+        self.stroke[b] = self.sim.seat_params[b].stroke
 
     # ------------------------------------------------------------- step
     def apply_action(self, action: np.ndarray) -> None:
@@ -315,8 +324,19 @@ class SeatControlCore:
                     cfg.endstop_penalty, cfg.force_penalty, cfg.power_penalty, cfg.divergence_penalty,
                     self._terms)
         T = self._terms
+        if cfg.travel_penalty > 0:  # a smooth warning before the end-stops, from the travel at the step's end
+            sens = self.sensors()
+            excess = np.maximum(np.abs(sens[:, 2]) / self.stroke - cfg.travel_margin, 0.0) / (1 - cfg.travel_margin)
+            pt = cfg.travel_penalty * excess ** 2
+            T[:, 0] -= np.where(self.sim.status != 0, 0.0, pt)
+            T[:, 2] += pt
         self.steps += 1
         terminated = self.sim.status != 0
+        if cfg.terminate_on_endstop:  # training aid: an end-stop contact ends the episode
+            hit = (T[:, 6] > 0) & ~terminated
+            if hit.any():
+                T[hit, 0] -= cfg.endstop_terminal_penalty
+                terminated = terminated | hit
         return {
             "reward": T[:, 0], "terminated": terminated,
             "truncated": (self.steps >= self.max_steps) & ~terminated,

@@ -51,7 +51,7 @@ class SB3SeatVecEnv(_SB3VecEnv):
         for i in np.flatnonzero(done):
             infos[i] = {"terminal_observation": obs[i].copy(),
                         "TimeLimit.truncated": bool(terms["truncated"][i] and not terms["terminated"][i]),
-                        "episode_ride_index": float(ride[i]), "diverged": bool(terms["terminated"][i])}
+                        "episode_ride_index": float(ride[i]), "diverged": bool(self.core.sim.diverged[i])}
             self.core.reset_member(i)
         if done.any():
             obs = self.core.observations()
