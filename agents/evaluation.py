@@ -255,7 +255,6 @@ def tune_passive(dampings=None, road: str = "C", speed_kmh: float = 60.0, durati
     Candidates that hit the end-stops are ruled out. Returns (best damping, {damping: ride index}).
     """
     import ridegym
-    from ridegym.seat import SeatParams
 
     c = np.asarray(dampings if dampings is not None else np.geomspace(100.0, 6400.0, 13), float)
     if c.ndim != 1 or c.size == 0 or np.any(~np.isfinite(c)) or np.any(c <= 0):

@@ -31,7 +31,6 @@ import tempfile
 import time
 import tomllib
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 

@@ -37,6 +37,11 @@ def test_human_json(capsys):
     (["simulate", "--set", "k1=abc"], "not a number"),
     (["simulate", "--set", "nope=1"], "unknown parameter 'nope'"),
     (["simulate", "--duration", "20"], "shorter than the analysis window"),
+    (["report", "--roads", "CZ", "--out", "/tmp/ridegym-never"], "roads ['Z']"),
+    (["report", "--seats", "rigid,magic", "--out", "/tmp/ridegym-never"], "seat 'magic'"),
+    (["report", "--cov", "-1", "--out", "/tmp/ridegym-never"], "cov=-1"),
+    (["train", "--config", "/nonexistent.toml", "--out", "/tmp/ridegym-never"], "does not exist"),
+    (["train", "--timesteps", "0", "--out", "/tmp/ridegym-never"], "timesteps=0"),
 ])
 def test_bad_input_is_one_line_and_nonzero(argv, match):
     p = subprocess.run([sys.executable, "-m", "ridegym.cli", *argv], capture_output=True, text=True)
