@@ -51,23 +51,35 @@ def augment(obs: np.ndarray, base_action: np.ndarray | None, base_state: np.ndar
     return np.hstack([obs, base_action.reshape(-1, 1), base_state]).astype(np.float32)
 
 
+def residual_weight(obs: np.ndarray, fade, stroke: float) -> np.ndarray | float:
+    """1 below ``fade[0]`` x stroke of travel, 0 beyond ``fade[1]`` x stroke, linear between (1.0 without fade)."""
+    if not fade:
+        return 1.0
+    x = np.abs(np.asarray(obs)[:, 2]) / stroke  # observation 2: suspension travel (m)
+    return np.clip((fade[1] - x) / (fade[1] - fade[0]), 0.0, 1.0)
+
+
 class SeatPolicy:
     """A trained policy as a batched controller (``predict`` like SB3 and the classic controllers).
 
     ``model``: an SB3 algorithm; ``obs_rms``: (mean, var) of the policy's
     observations (None: no normalisation); ``base``: a built controller or None;
     ``residual_scale``: the policy's action is scaled by this before it is added
-    to the base action. The recurrent ``state`` that ``predict`` passes around
-    is the base controller's state.
+    to the base action; ``fade``: (start, end) fractions of the stroke over which
+    the residual fades out with the travel (see :func:`residual_weight`). The
+    recurrent ``state`` that ``predict`` passes around is the base controller's
+    state.
     """
 
     def __init__(self, model, obs_rms=None, clip_obs: float = 10.0, epsilon: float = 1e-8, base=None,
-                 residual_scale: float = 1.0, name: str = "policy", config: dict | None = None):
+                 residual_scale: float = 1.0, name: str = "policy", config: dict | None = None, fade=()):
         self.model = model
         self.obs_rms = obs_rms
         self.clip_obs, self.epsilon = float(clip_obs), float(epsilon)
         self.base = base
         self.residual_scale = float(residual_scale)
+        self.fade = tuple(fade)
+        self.stroke = float(base.core.sim.seat_params[0].stroke) if base is not None else 0.04
         self.name = name
         self.config = dict(config or {})
 
@@ -98,6 +110,7 @@ class SeatPolicy:
             x = augment(o, a0, state)
             r, _ = self.model.predict(self.normalize(x), deterministic=deterministic)
             r = np.clip(np.asarray(r, float).reshape(n), -1.0, 1.0) * self.residual_scale
+            r = r * residual_weight(o, self.fade, self.stroke)
             action, state = self.base.act_with_residual(o, state, r)
         action = action.astype(np.float32).reshape(n, 1)
         return (action[0], state[0]) if single else (action, state)
@@ -140,7 +153,7 @@ class SeatPolicy:
                     raise ValueError(f"{norm_path}: statistics for {obs_rms[0].shape} observations, need ({want},)")
             clip_obs, eps = float(vn.clip_obs), float(vn.epsilon)
         return cls(model, obs_rms, clip_obs, eps, base, cfg.residual_scale, name=os.path.basename(folder.rstrip("/")),
-                   config=cfg.to_dict())
+                   config=cfg.to_dict(), fade=cfg.residual_fade)
 
 
 def _locate(path: str, model_file: str | None) -> tuple[str, str]:

@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .policy import ALGOS, SeatPolicy, _algo_class, augment, augmented_obs_dim
+from .policy import ALGOS, SeatPolicy, _algo_class, augment, augmented_obs_dim, residual_weight
 
 CONFIG_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "configs")
 BASES = (None, "passive", "skyhook", "lqg")
@@ -49,6 +49,9 @@ class TrainConfig:
     controller the policy's action is added to (residual learning) or ``None``
     for a policy that acts alone; ``base_kwargs``: its gains;
     ``residual_scale``: the policy's action in fractions of the force limit;
+    ``residual_fade``: ``(start, end)`` fractions of the stroke over which the
+    residual fades out with the suspension travel (a safety shield: near the
+    end-stops the base controller acts alone; empty: no fade);
     ``zero_init``: start a residual policy's action head at zero (training
     starts at the base controller); ``init_log_std``: SAC's initial log spread;
     ``action_noise_std``: Gaussian exploration noise of TD3 (and SAC), in
@@ -67,6 +70,7 @@ class TrainConfig:
     base: str | None = None
     base_kwargs: dict = field(default_factory=dict)
     residual_scale: float = 1.0
+    residual_fade: tuple = ()
     zero_init: bool = True
     init_log_std: float = -2.0
     action_noise_std: float = 0.0
@@ -96,6 +100,10 @@ class TrainConfig:
             raise ValueError(f"residual_scale={self.residual_scale!r} must be in (0, 2]")
         if not (math.isfinite(self.action_noise_std) and self.action_noise_std >= 0):
             raise ValueError(f"action_noise_std={self.action_noise_std!r} must be >= 0")
+        if self.residual_fade and not (len(self.residual_fade) == 2 and
+                                       0 <= self.residual_fade[0] < self.residual_fade[1] <= 1.5):
+            raise ValueError(f"residual_fade={self.residual_fade!r}: give (start, end) fractions of the stroke, "
+                             f"0 <= start < end")
         if not self.eval_duration_s > 2.0:
             raise ValueError(f"eval_duration_s={self.eval_duration_s!r} must be > 2 s")
 
@@ -104,6 +112,7 @@ class TrainConfig:
         d = dataclasses.asdict(self)
         d["base"] = d["base"] or "none"
         d["eval_road_seeds"] = list(d["eval_road_seeds"])
+        d["residual_fade"] = list(d["residual_fade"])
         return d
 
     @classmethod
@@ -115,6 +124,8 @@ class TrainConfig:
         d = dict(d)
         if d.get("base") in ("none", "", None):
             d["base"] = None
+        if "residual_fade" in d:
+            d["residual_fade"] = tuple(float(x) for x in d["residual_fade"])
         if "eval_road_seeds" in d:
             d["eval_road_seeds"] = tuple(int(s) for s in d["eval_road_seeds"])
         cfg = cls(**d)
@@ -189,7 +200,7 @@ def _vec_env_wrapper():
         with the total force actually applied.
         """
 
-        def __init__(self, venv, base, residual_scale: float):
+        def __init__(self, venv, base, residual_scale: float, fade=()):
             from gymnasium import spaces
 
             self.base = base
@@ -199,6 +210,8 @@ def _vec_env_wrapper():
             super().__init__(venv, observation_space=space)
             self._state = np.zeros((venv.num_envs, base.state_size()))
             self._obs = None
+            self.fade = tuple(fade)
+            self.stroke = float(base.core.sim.seat_params[0].stroke)
 
         def _augment(self, obs):
             self._obs = np.asarray(obs, float)
@@ -212,6 +225,7 @@ def _vec_env_wrapper():
 
         def step_async(self, actions):
             r = np.clip(np.asarray(actions, float).reshape(self.num_envs), -1, 1) * self.scale
+            r = r * residual_weight(self._obs, self.fade, self.stroke)
             total, self._state = self.base.act_with_residual(self._obs, self._state, r)
             self.venv.step_async(total.reshape(self.num_envs, 1))
 
@@ -241,7 +255,7 @@ def make_training_env(cfg: TrainConfig, seed: int | None = None):
     venv = raw
     base = build_base(cfg, raw)
     if base is not None:
-        venv = _vec_env_wrapper()(raw, base, cfg.residual_scale)
+        venv = _vec_env_wrapper()(raw, base, cfg.residual_scale, cfg.residual_fade)
     return VecMonitor(venv), raw
 
 
@@ -355,7 +369,8 @@ def _policy_of(model, vn, cfg: TrainConfig) -> "SeatPolicy":
         clip, eps = vn.clip_obs, vn.epsilon
 
     def make(env):
-        return SeatPolicy(model, obs_rms, clip, eps, build_base(cfg, env), cfg.residual_scale)
+        return SeatPolicy(model, obs_rms, clip, eps, build_base(cfg, env), cfg.residual_scale,
+                          fade=cfg.residual_fade)
 
     return make
 

@@ -311,6 +311,8 @@ def cmd_report(args) -> int:
     for c in res["checks"]:
         mark = "info" if c["pass"] is None else ("PASS" if c["pass"] else "FAIL")
         print(f"  {mark}: {c['check']}: {c['detail']}")
+    for w in res["warnings"]:
+        print(f"  end-stop warning: {w}")
     return 0
 
 

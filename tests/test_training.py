@@ -221,3 +221,15 @@ def test_off_policy_algorithms_train_from_their_configs(tmp_path, algo):
     res = rollout("ridegym/ActiveSeat-v0", out, episodes=1, seed=0, window_s=(1.0, None),
                   env_kwargs=dict(duration_s=3.0, randomize=False))
     assert np.isfinite(res["ride_index"][0])
+
+
+def test_residual_fades_out_towards_the_end_stops():
+    from agents.policy import residual_weight
+
+    obs = np.zeros((5, 5))
+    obs[:, 2] = [0.0, 0.019, -0.027, 0.034, -0.05]  # travel, m (stroke 40 mm)
+    w = residual_weight(obs, (0.5, 0.85), 0.040)
+    np.testing.assert_allclose(w, [1.0, 1.0, (0.85 - 0.675) / 0.35, 0.0, 0.0], atol=1e-12)
+    assert residual_weight(obs, (), 0.040) == 1.0
+    with pytest.raises(ValueError, match="residual_fade"):
+        TrainConfig.from_dict({"residual_fade": [0.9, 0.5]})

@@ -215,6 +215,7 @@ def report(out_dir: str, seats: Sequence[str] = DEFAULT_SEATS, policies: Sequenc
 
     res = {"settings": settings, "gains": gains, "rows": rows, "robustness": robust,
            "fmax_n": 1500.0, "checks": _checks(rows, focus_road, robust)}
+    res["warnings"] = _warnings(res)
     figs = _figures(out_dir, rows, surrogates, nominal, seats, roads, focus_road)
     res["figures"] = figs
     res["wall_time_s"] = round(time.perf_counter() - t_start, 1)
@@ -428,9 +429,23 @@ def _all_roads(res) -> tuple[list[str], list[list[str]]]:
     roads = res["settings"]["roads"]
     seats = list(dict.fromkeys(r["seat"] for r in res["rows"]))
     head = ["seat"] + [f"road {r}" for r in roads]
-    body = [[s] + [f"{_row(res['rows'], s, r)['mean']:.3f} +- {3 * _row(res['rows'], s, r)['std']:.3f}"
-                   for r in roads] for s in seats]
+
+    def cell(row):
+        hits = f" ({row['end_stop_hits']} hits)" if row["end_stop_hits"] else ""
+        return f"{row['mean']:.3f} +- {3 * row['std']:.3f}{hits}"
+
+    body = [[s] + [cell(_row(res["rows"], s, r)) for r in roads] for s in seats]
     return head, body
+
+
+def _warnings(res) -> list[str]:
+    """Seats that reach the end-stops on some road (their gains were tuned on the focus road)."""
+    out = []
+    for r in res["rows"]:
+        if r["end_stop_hits"]:
+            out.append(f"{r['seat']} on road {r['road']}: {r['end_stop_hits']} end-stop hits over {r['n_runs']} "
+                       f"runs, maximum travel {1e3 * r['max_travel_m']:.0f} mm, ride index {r['mean']:.3f} m/s^2")
+    return out
 
 
 def _md_table(head, body) -> list[str]:
@@ -464,6 +479,12 @@ def _markdown(res) -> str:
         p = res["rl_policy"]
         L += ["", "The shipped RL policy: " + ", ".join(f"{k} = {v}" for k, v in p.items()) + "."]
     L += ["", "## All roads: mean +- 3 sigma (m/s^2)", ""] + _md_table(*_all_roads(res))
+    warn = _warnings(res)
+    if warn:
+        L += ["", f"**End-stop warnings.** The gains were tuned on road {focus}; on these roads the seat reaches "
+              "its end-stops (an LQ controller whose model knows no end-stops can then fall into a saturated "
+              "limit cycle, which is what a ride index far above the passive seat's means):", ""]
+        L += [f"* {w}" for w in warn]
     L += ["", "![](fig_ride_index.png)", "", "## Ride-index distributions", "", "![](fig_pdfs.png)", "",
           "## Comfort-band probabilities (road " + focus + ")", ""]
     names = [b[2] for b in BANDS]
@@ -508,7 +529,13 @@ def _html(res, out_dir) -> str:
             cls, mark = ("", "info") if c["pass"] is None else (("pass", "PASS") if c["pass"] else ("fail", "FAIL"))
             parts.append(f"<li><b class='{cls}'>{mark}</b> {html.escape(c['check'])}: {html.escape(c['detail'])}</li>")
         parts.append("</ul>")
-    parts += ["<h2>All roads: mean &plusmn; 3 sigma (m/s<sup>2</sup>)</h2>", table(*_all_roads(res)),
+    parts += ["<h2>All roads: mean &plusmn; 3 sigma (m/s<sup>2</sup>)</h2>", table(*_all_roads(res))]
+    warn = _warnings(res)
+    if warn:
+        parts.append(f"<p><b>End-stop warnings.</b> The gains were tuned on road {focus}; on these roads the seat "
+                     "reaches its end-stops (an LQ controller whose model knows no end-stops can then fall into a "
+                     "saturated limit cycle):</p><ul>" + "".join(f"<li>{html.escape(w)}</li>" for w in warn) + "</ul>")
+    parts += [
               img("fig_ride_index.png"), "<h2>Ride-index distributions</h2>", img("fig_pdfs.png")]
     names = [b[2] for b in BANDS]
     parts += [f"<h2>Comfort-band probabilities (road {focus})</h2>",
