@@ -27,11 +27,14 @@ control period and model.
   sensors the RL agent gets (seat and floor accelerations, travel and its rate),
   with the road modelled as integrated white noise of the ISO 8608 class.
 
-Both LQ controllers saturate at the force limit, and neither pushes further
-into an end-stop once the travel exceeds ``endstop_guard`` (default 85 %) of
-the stroke: their linear model knows no end-stops, and without this guard a
-contact on a rough road can start a saturated limit cycle between the stops
-(measured: road D, 90 % of 10 s episodes end in it; with the guard none does).
+Both LQ controllers saturate at the force limit, and fade out the part of
+their force that pushes further into an end-stop between ``endstop_guard``
+(default 85 %) of the stroke and the stop: their linear model knows no
+end-stops, and without this guard a contact on a rough road can start a
+saturated limit cycle between the stops (measured with the LQG tuned on road C:
+on road D 90 % of 10 s episodes end in it, ride index about 16 m/s^2; with the
+guard none does, and road C's ride index rises by 0.4 %). ``endstop_guard=None``
+switches it off.
 """
 
 from __future__ import annotations
@@ -344,10 +347,11 @@ class _LQBase(Controller):
         return self._act(obs, state, residual=np.asarray(residual, float))
 
     def _guarded(self, f, obs):
-        """No force that pushes further into an end-stop once the travel exceeds ``guard`` x stroke."""
+        """The force that pushes further into an end-stop, faded out from ``guard`` x stroke to the stop."""
         x = obs[:, 2] / self.stroke
-        out = ((x > self.guard) & (f > 0)) | ((x < -self.guard) & (f < 0))
-        return np.where(out, 0.0, f)
+        fade = np.clip((1.0 - np.abs(x)) / (1.0 - min(self.guard, 0.999)), 0.0, 1.0)
+        into = (x * f) > 0
+        return np.where(into, f * fade, f)
 
 
 class LQR(_LQBase):

@@ -294,13 +294,21 @@ def cmd_train(args) -> int:
     return 0
 
 
+def _int_list(text: str) -> list[int]:
+    try:
+        return [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise ValueError(f"{text!r}: expected comma-separated integers, e.g. 101,102,103") from None
+
+
 def cmd_report(args) -> int:
     from uq.report import report
 
     seats = [x.strip() for x in args.seats.split(",") if x.strip()]
     res = report(args.out, seats=seats, policies=args.policy or (), roads=args.roads, speed_kmh=args.speed,
                  cov=args.cov, order=args.order, duration_s=args.duration, focus_road=args.focus_road,
-                 robust_cov=args.robust_cov, road_seed=args.seed, quick=args.quick, progress=sys.stderr.isatty())
+                 robust_cov=args.robust_cov, road_seed=args.seed, quick=args.quick, progress=sys.stderr.isatty(),
+                 tuning_seeds=_int_list(args.tuning_seeds) if args.tuning_seeds else None)
     focus = res["settings"]["focus_road"]
     print(f"report written to {args.out}/report.md and report.html ({res['wall_time_s']:.0f} s); road {focus}:")
     print(f"  {'seat':<12} {'mean':>8} {'sigma':>9} {'mean+3sd':>9} {'hits':>5}  (ride index, m/s^2)")
@@ -403,6 +411,8 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--order", type=int, help="gPC order (default 2; 1 with --quick)")
     rep.add_argument("--duration", type=float, help="s per run (default 50; 20 with --quick)")
     rep.add_argument("--seed", type=int, default=0, help="road seed shared by all seats")
+    rep.add_argument("--tuning-seeds", metavar="S1,S2,...",
+                     help="tune the classic seats on these road seeds (default: the evaluation road itself)")
     rep.add_argument("--quick", action="store_true", help="order 1, 20 s runs: a few minutes")
     rep.set_defaults(func=cmd_report)
     rp = sub.add_parser("reproduce", help="the seed paper's studies on our model: a report folder")

@@ -84,3 +84,18 @@ def test_rollout_accepts_an_sb3_policy_file_and_checks_its_spaces(tmp_path):
     with pytest.raises(ValueError, match="expects observations of shape"):
         rollout("ridegym/ActiveSeat-v0", str(path), episodes=1,
                 env_kwargs=dict(duration_s=3.0, preview_m=(1.0,)))
+
+
+def test_end_stop_guard_keeps_the_lqg_out_of_the_limit_cycle_on_a_rough_road():
+    """Without the guard, an end-stop contact on road D starts a saturated limit cycle; with it, none."""
+    env_kw = dict(duration_s=10.0, randomize=False, road="D")
+    kw = {"q_travel": 502.0, "r_force": 0.001}
+    bare = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=4, seed=0, env_kwargs=env_kw, window_s=(2.0, None),
+                   controller_kwargs={**kw, "endstop_guard": None})
+    guarded = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=4, seed=0, env_kwargs=env_kw, window_s=(2.0, None),
+                      controller_kwargs=kw)
+    passive = rollout("ridegym/ActiveSeat-v0", "passive", episodes=4, seed=0, env_kwargs=env_kw,
+                      window_s=(2.0, None))
+    assert max(bare["ride_index"]) > 3.0  # slamming between the stops
+    assert max(guarded["ride_index"]) < max(passive["ride_index"])
+    assert max(guarded["force_max_n"]) <= 1500.0 + 1e-9

@@ -64,16 +64,35 @@ def band_probabilities(samples: np.ndarray) -> dict[str, float]:
     return {name: float(np.mean((s >= lo) & (s < hi))) for lo, hi, name in BANDS}
 
 
-def tune_seats(road: str = "C", speed_kmh: float = 60.0, duration_s: float = 50.0, seed: int = 0) -> dict:
-    """Comfort-tuned gains of the passive, skyhook, LQG and LQR seats on the nominal human."""
+
+
+def _best(score_sets: list[dict]) -> float:
+    """The gain with the lowest mean ride index over all tuning roads, none with end-stop hits."""
+    gains = list(score_sets[0])
+    mean = {g: float(np.mean([s[g] for s in score_sets])) for g in gains}  # inf where any road hit a stop
+    best = min(mean, key=mean.get)
+    if not math.isfinite(mean[best]):
+        raise RuntimeError("every candidate gain hits the end-stops on some tuning road")
+    return best
+
+
+def tune_seats(road: str = "C", speed_kmh: float = 60.0, duration_s: float = 50.0,
+               seeds: Sequence[int] = (0,)) -> dict:
+    """Comfort-tuned gains of the passive, skyhook, LQG and LQR seats on the nominal human.
+
+    Each gain minimises the mean ride index over the tuning roads ``seeds``
+    (class ``road``), with no end-stop hit allowed on any of them.
+    """
     from agents.evaluation import tune_lq, tune_passive, tune_skyhook
 
-    base = dict(road=road, speed_kmh=speed_kmh, duration_s=duration_s, seed=seed)
-    c_pass, _ = tune_passive(**base)
-    c_sky, _ = tune_skyhook(**base)
-    lqg, _ = tune_lq(kind="lqg", **base)
-    lqr, _ = tune_lq(kind="lqr", **base)
-    return {"passive": {"damping": c_pass}, "skyhook": {"c_sky": c_sky}, "lqg": lqg, "lqr": lqr}
+    base = dict(road=road, speed_kmh=speed_kmh, duration_s=duration_s)
+    out = {"passive": {"damping": _best([tune_passive(seed=s, **base)[1] for s in seeds])},
+           "skyhook": {"c_sky": _best([tune_skyhook(seed=s, **base)[1] for s in seeds])}}
+    for kind in ("lqg", "lqr"):
+        r, q = _best([tune_lq(kind=kind, seed=s, **base)[1] for s in seeds])
+        out[kind] = {"r_force": r, "q_travel": q}
+    out["tuning_road_seeds"] = list(seeds)
+    return out
 
 
 def _seat_setup(seat: str, gains: dict) -> dict:
@@ -120,13 +139,20 @@ def report(out_dir: str, seats: Sequence[str] = DEFAULT_SEATS, policies: Sequenc
            roads: str | Sequence[str] = "ABCDE", speed_kmh: float = 60.0, cov: float = 0.05,
            uncertain: Sequence[str] | None = None, order: int | None = None, duration_s: float | None = None,
            focus_road: str = "C", robust_cov: float = 0.15, road_seed: int = 0, quick: bool = False,
-           progress: bool = True) -> dict:
+           tuning_seeds: Sequence[int] | None = None, progress: bool = True) -> dict:
     """Write the robust-seat evaluation report into ``out_dir``; returns its results dictionary.
 
     ``quick``: gPC of order 1 (26 runs per seat and road for the 12 parameters)
     over 20 s instead of order 2 (182 runs) over 50 s. ``robust_cov``: the
     sigma of the robustness check (RL against skyhook beyond the training spread).
+    The classic seats are tuned on the nominal human over the roads
+    ``tuning_seeds``: by default the evaluation road itself (``road_seed``), the
+    strongest baselines (each gain is the best hit-free one in hindsight); give
+    other seeds to tune on held-out roads instead.
     """
+    tuning_seeds = [road_seed] if tuning_seeds is None else [int(x) for x in tuning_seeds]
+    if not tuning_seeds:
+        raise ValueError("tuning_seeds must name at least one road seed")
     import matplotlib
 
     matplotlib.use("Agg")
@@ -171,7 +197,7 @@ def report(out_dir: str, seats: Sequence[str] = DEFAULT_SEATS, policies: Sequenc
             bar.set_postfix_str(what)
             bar.update(1)
 
-    gains = tune_seats(focus_road, speed_kmh, duration_s, road_seed)
+    gains = tune_seats(focus_road, speed_kmh, duration_s, tuning_seeds)
     tick("tuning")
     settings = {"roads": roads, "speed_kmh": speed_kmh, "uncertain": uncertain, "cov": cov, "dist": "normal",
                 "gpc_order": order, "gpc_grid": "regression" if len(uncertain) > 3 else "collocation",
@@ -460,7 +486,9 @@ def _intro(res) -> str:
             f"(BS 6841, root-sum-of-squares of the five weighted components). Human uncertainty: "
             f"{len(s['uncertain'])} parameters ({', '.join(s['uncertain'])}), Gaussian, sigma {100 * s['cov']:g} % "
             f"of nominal; gPC of order {s['gpc_order']} by {s['gpc_grid']}. Seats tuned for comfort on the nominal "
-            f"human (road {s['focus_road']}, no end-stop hits allowed): passive damping "
+            f"human over road {s['focus_road']} seed(s) {', '.join(map(str, g['tuning_road_seeds']))} "
+            f"({'the evaluation road itself: the best hit-free gains in hindsight' if g['tuning_road_seeds'] == [s['road_seed']] else 'held out from the evaluation road'}; "
+            f"lowest mean ride index, no end-stop hit allowed): passive damping "
             f"{g['passive']['damping']:.0f} N s/m, skyhook c_sky {g['skyhook']['c_sky']:.0f} N s/m, LQG q_travel "
             f"{g['lqg']['q_travel']:.0f}, LQR q_travel {g['lqr']['q_travel']:.0f}."
             + (" Quick mode." if s["quick"] else ""))
