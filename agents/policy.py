@@ -27,6 +27,8 @@ from typing import Any
 
 import numpy as np
 
+from ridegym.seat import SeatParams
+
 ALGOS = ("ppo", "sac", "td3")
 
 
@@ -79,7 +81,7 @@ class SeatPolicy:
         self.base = base
         self.residual_scale = float(residual_scale)
         self.fade = tuple(fade)
-        self.stroke = float(base.core.sim.seat_params[0].stroke) if base is not None else 0.04
+        self.stroke = float(base.core.sim.seat_params[0].stroke if base is not None else SeatParams().stroke)
         self.name = name
         self.config = dict(config or {})
 

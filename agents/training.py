@@ -27,7 +27,6 @@ import math
 import os
 import re
 import shutil
-import tempfile
 import time
 import tomllib
 from dataclasses import dataclass, field
@@ -159,16 +158,9 @@ def _drop_none(d):
 
 
 def atomic_write_text(path: str, text: str) -> None:
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".tmp-")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    from ridegym.cli import atomic_write_bytes
+
+    atomic_write_bytes(path, text.encode())
 
 
 def default_config(algo: str = "ppo") -> TrainConfig:

@@ -240,7 +240,7 @@ def report(out_dir: str, seats: Sequence[str] = DEFAULT_SEATS, policies: Sequenc
         bar.close()
 
     res = {"settings": settings, "gains": gains, "rows": rows, "robustness": robust,
-           "fmax_n": 1500.0, "checks": _checks(rows, focus_road, robust)}
+           "fmax_n": _force_limit(), "checks": _checks(rows, focus_road, robust)}
     res["warnings"] = _warnings(res)
     figs = _figures(out_dir, rows, surrogates, nominal, seats, roads, focus_road)
     res["figures"] = figs
@@ -282,6 +282,13 @@ def _policy_card() -> dict | None:
     return card
 
 
+def _force_limit() -> float:
+    """The active seat's actuator force limit (N), from the seat parameters every seat here uses."""
+    from ridegym.seat import SeatParams
+
+    return float(SeatParams().force_max)
+
+
 def _row(rows, seat, road):
     for r in rows:
         if r["seat"] == seat and r["road"] == road:
@@ -312,7 +319,9 @@ def _checks(rows: list[dict], road: str, robust: dict | None) -> list[dict]:
                   f"mean {rl['mean']:.4f} vs {o['mean']:.4f}; mean + 3 sigma {rl['mean_plus_3std']:.4f} vs "
                   f"{o['mean_plus_3std']:.4f} m/s^2")
     check("RL: no end-stop hits", rl["end_stop_hits"] == 0, f"{rl['end_stop_hits']} hits over {rl['n_runs']} runs")
-    check("RL: force within its limit", rl["force_max_n"] <= 1500.0 + 1e-6, f"peak {rl['force_max_n']:.0f} N of 1500 N")
+    fmax = _force_limit()
+    check("RL: force within its limit", rl["force_max_n"] <= fmax + 1e-6,
+          f"peak {rl['force_max_n']:.0f} N of {fmax:.0f} N")
     lqr = _row(rows, "lqr", road)
     if lqr:
         out.append({"check": "gap to full-state LQR (information only)", "pass": None,
