@@ -33,12 +33,12 @@ ALGOS = ("ppo", "sac", "td3")
 
 
 def _algo_class(name: str):
-    from stable_baselines3 import PPO, SAC, TD3
-
-    table = {"ppo": PPO, "sac": SAC, "td3": TD3}
-    if name not in table:
+    """The SB3 class of ``algo`` (imported lazily: SB3 and torch load on first use)."""
+    if name not in ALGOS:
         raise ValueError(f"algo={name!r}: choose one of {', '.join(ALGOS)}")
-    return table[name]
+    from .algorithms import algo_class
+
+    return algo_class(name)
 
 
 def augmented_obs_dim(base_obs_dim: int, base) -> int:
@@ -160,15 +160,17 @@ class SeatPolicy:
 
 def _locate(path: str, model_file: str | None) -> tuple[str, str]:
     if os.path.isdir(path):
-        folder = path
         zip_path = os.path.join(path, model_file or "model.zip")
         if not os.path.isfile(zip_path):
             raise ValueError(f"policy folder {path!r} has no {model_file or 'model.zip'}")
-        return folder, zip_path
+        return _locate(zip_path, None)
     if os.path.isfile(path):
+        # a model.zip in a run folder, in its best/ or in checkpoints/step_N/: the nearest config.toml above
         here = os.path.dirname(os.path.abspath(path))
-        folder = here if os.path.isfile(os.path.join(here, "config.toml")) else os.path.dirname(here)
-        return folder, path
+        for folder in (here, os.path.dirname(here), os.path.dirname(os.path.dirname(here))):
+            if os.path.isfile(os.path.join(folder, "config.toml")):
+                return folder, path
+        return here, path
     raise ValueError(f"policy {path!r} does not exist (give a policy folder or its model.zip)")
 
 

@@ -52,7 +52,12 @@ class TrainConfig:
     residual fades out with the suspension travel (a safety shield: near the
     end-stops the base controller acts alone; empty: no fade);
     ``zero_init``: start a residual policy's action head at zero (training
-    starts at the base controller); ``init_log_std``: SAC's initial log spread;
+    starts at the base controller); ``paired_baseline``: reward the policy
+    relative to a shadow copy of each environment driven by the base controller
+    alone on the same human, road and speed (common random numbers: the road's
+    own contribution to the reward cancels, so the return measures what the
+    residual changed; the shadow's reward does not depend on the policy's
+    actions, so the policy gradient's expectation is unchanged); ``init_log_std``: SAC's initial log spread;
     ``action_noise_std``: Gaussian exploration noise of TD3 (and SAC), in
     units of the action;
     ``algo_kwargs``: the SB3 algorithm's constructor arguments (``policy_kwargs``
@@ -71,6 +76,7 @@ class TrainConfig:
     residual_scale: float = 1.0
     residual_fade: tuple = ()
     zero_init: bool = True
+    paired_baseline: bool = False
     init_log_std: float = -2.0
     action_noise_std: float = 0.0
     algo_kwargs: dict = field(default_factory=dict)
@@ -103,6 +109,10 @@ class TrainConfig:
                                        0 <= self.residual_fade[0] < self.residual_fade[1] <= 1.5):
             raise ValueError(f"residual_fade={self.residual_fade!r}: give (start, end) fractions of the stroke, "
                              f"0 <= start < end")
+        if self.paired_baseline and self.base is None:
+            raise ValueError("paired_baseline needs a base controller (base = 'lqg', 'skyhook' or 'passive')")
+        if "critic_lr_scale" in self.algo_kwargs and self.algo != "ppo":
+            raise ValueError(f"algo_kwargs critic_lr_scale is a PPO option; algo is {self.algo!r}")
         if not self.eval_duration_s > 2.0:
             raise ValueError(f"eval_duration_s={self.eval_duration_s!r} must be > 2 s")
 
@@ -192,7 +202,7 @@ def _vec_env_wrapper():
         with the total force actually applied.
         """
 
-        def __init__(self, venv, base, residual_scale: float, fade=()):
+        def __init__(self, venv, base, residual_scale: float, fade=(), shadow=None):
             from gymnasium import spaces
 
             self.base = base
@@ -204,15 +214,30 @@ def _vec_env_wrapper():
             self._obs = None
             self.fade = tuple(fade)
             self.stroke = float(base.core.sim.seat_params[0].stroke)
+            # paired baseline: (core, controller) of a shadow copy driven by the base alone
+            self.shadow = shadow
+            if shadow is not None:
+                self._sstate = np.zeros((venv.num_envs, shadow[1].state_size()))
+                self._sobs = None
 
         def _augment(self, obs):
             self._obs = np.asarray(obs, float)
             a0, _ = self.base._act(self._obs, self._state.copy())
             return augment(self._obs, a0, self._state)
 
+        def _replay(self, members):
+            """Start the shadow copies of ``members`` on the same human, road and speed."""
+            core, _ = self.shadow
+            for i in members:
+                core.reset_member(int(i), self.venv.core.episode_options[i])
+                self._sstate[i] = 0.0
+            self._sobs = core.observations()
+
         def reset(self):
             obs = self.venv.reset()
             self._state[:] = 0.0
+            if self.shadow is not None:
+                self._replay(range(self.num_envs))
             return self._augment(obs)
 
         def step_async(self, actions):
@@ -223,12 +248,23 @@ def _vec_env_wrapper():
 
         def step_wait(self):
             obs, rew, done, infos = self.venv.step_wait()
+            if self.shadow is not None:
+                core, ctrl = self.shadow
+                a, self._sstate = ctrl.predict(self._sobs, state=self._sstate)
+                base_rew = core.step(np.asarray(a, float).reshape(self.num_envs))["reward"]
+                rew = (rew - base_rew).astype(np.float32)
+                self._sobs = core.observations()
+                if done.any():
+                    self._replay(np.flatnonzero(done))
             for i in np.flatnonzero(done):
-                self._state[i] = 0.0
                 if "terminal_observation" in infos[i]:
+                    # the final observation with the base's state at the episode's end (SB3 bootstraps
+                    # the value of truncated episodes from it)
                     t = infos[i]["terminal_observation"][None].astype(float)
-                    a0, _ = self.base._act(t, np.zeros((1, self._state.shape[1])))
-                    infos[i]["terminal_observation"] = augment(t, a0, np.zeros((1, self._state.shape[1])))[0]
+                    st = self._state[i:i + 1].copy()
+                    a0, _ = self.base._act(t, st.copy())
+                    infos[i]["terminal_observation"] = augment(t, a0, st)[0]
+                self._state[i] = 0.0
             return self._augment(obs), rew, done, infos
 
     return BaseControllerVecEnv
@@ -247,7 +283,13 @@ def make_training_env(cfg: TrainConfig, seed: int | None = None):
     venv = raw
     base = build_base(cfg, raw)
     if base is not None:
-        venv = _vec_env_wrapper()(raw, base, cfg.residual_scale, cfg.residual_fade)
+        shadow = None
+        if cfg.paired_baseline:
+            twin = SB3SeatVecEnv(num_envs=cfg.n_envs, seat=ENV_SEATS[cfg.env_id], **cfg.env)
+            s0 = cfg.seed if seed is None else seed
+            twin.core.rngs = [np.random.default_rng([s0, 1, i]) for i in range(cfg.n_envs)]  # sensor noise
+            shadow = (twin.core, build_base(cfg, twin))
+        venv = _vec_env_wrapper()(raw, base, cfg.residual_scale, cfg.residual_fade, shadow)
     return VecMonitor(venv), raw
 
 

@@ -79,6 +79,74 @@ def test_training_wrapper_with_zero_action_matches_the_base_rewards():
     np.testing.assert_allclose(np.array(rewards), np.array(ref), rtol=1e-5, atol=1e-7)
 
 
+def test_paired_baseline_cancels_the_road_and_keeps_the_residuals_effect():
+    """Common random numbers: with a zero residual the shadow (base alone, same human and road)
+    earns the same reward, so the paired return is ~0 while the plain one is about -20 per 2 s.
+    A constant residual's paired return is its plain return minus the base's."""
+    cfg = default_config("ppo")
+    cfg.n_envs = 3
+    cfg.env = dict(cfg.env, duration_s=2.0)
+    cfg.paired_baseline = True
+    returns = {}
+    for paired in (True, False):
+        for push in (0.0, 0.5):
+            cfg.paired_baseline = paired
+            venv, raw = make_training_env(cfg, seed=11)
+            venv.reset()
+            total = np.zeros(3)
+            for _ in range(200):  # one full episode; the shadow restarts with the next one
+                _, r, done, _ = venv.step(np.full((3, 1), push))
+                total += r
+            assert done.all()
+            returns[paired, push] = total
+    plain0, plain1 = returns[False, 0.0], returns[False, 0.5]
+    assert np.all(plain0 < -1.0)
+    assert np.all(np.abs(returns[True, 0.0]) < 1e-4 * np.abs(plain0))  # only the sensor noise differs
+    np.testing.assert_allclose(returns[True, 0.5], plain1 - plain0, rtol=1e-3, atol=1e-3)
+    assert np.all(returns[True, 0.5] < 0)  # a constant 135 N push costs comfort
+    # after the automatic reset the shadow replays the new episodes (a second zero-residual episode)
+    cfg.paired_baseline = True
+    venv, raw = make_training_env(cfg, seed=11)
+    venv.reset()
+    for _ in range(200):
+        venv.step(np.full((3, 1), 0.5))
+    total = np.zeros(3)
+    for _ in range(200):
+        _, r, _, _ = venv.step(np.zeros((3, 1)))
+        total += r
+    assert np.all(np.abs(total) < 1e-4 * np.abs(plain0))
+    with pytest.raises(ValueError, match="paired_baseline needs a base"):
+        TrainConfig.from_dict({"paired_baseline": True, "base": "none"})
+
+
+def test_ppo_critic_learns_at_its_own_rate_and_saves_and_loads(tmp_path):
+    """SeatPPO: a second optimiser group for the value network at critic_lr_scale x the
+    (scheduled) learning rate; save/load keeps it; plain SB3 PPO zips still load."""
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+
+    from agents.algorithms import SeatPPO
+
+    env = gym.make("Pendulum-v1")
+    m = SeatPPO("MlpPolicy", env, n_steps=64, batch_size=64, n_epochs=1, learning_rate=1e-4,
+                critic_lr_scale=10.0, seed=0, device="cpu")
+    groups = m.policy.optimizer.param_groups
+    critic = {id(p) for p in list(m.policy.value_net.parameters()) + list(m.policy.mlp_extractor.value_net.parameters())}
+    assert len(groups) == 2 and {id(p) for p in groups[1]["params"]} == critic
+    assert not critic & {id(p) for p in groups[0]["params"]}
+    m.learn(128)
+    assert [g["lr"] for g in m.policy.optimizer.param_groups] == pytest.approx([1e-4, 1e-3])
+    m.save(str(tmp_path / "m.zip"))
+    again = SeatPPO.load(str(tmp_path / "m.zip"), device="cpu")
+    assert again.critic_lr_scale == 10.0 and len(again.policy.optimizer.param_groups) == 2
+    PPO("MlpPolicy", env, n_steps=64, device="cpu").save(str(tmp_path / "plain.zip"))
+    assert len(SeatPPO.load(str(tmp_path / "plain.zip"), device="cpu").policy.optimizer.param_groups) == 1
+    with pytest.raises(ValueError, match="critic_lr_scale"):
+        SeatPPO("MlpPolicy", env, critic_lr_scale=0.0, device="cpu")
+    with pytest.raises(ValueError, match="PPO option"):
+        TrainConfig.from_dict({"algo": "sac", "algo_kwargs": {"critic_lr_scale": 3.0}})
+
+
 @pytest.fixture(scope="module")
 def tiny_run(tmp_path_factory):
     out = str(tmp_path_factory.mktemp("run") / "tiny")

@@ -226,6 +226,8 @@ class SeatControlCore:
         self.human_values = {k: np.array([getattr(self.nominal, k)] * self.n) for k in STIFFNESS_DAMPING}
         self.road_class = [config.road] * self.n
         self._human_info = [{k: float(getattr(self.nominal, k)) for k in STIFFNESS_DAMPING}] * self.n
+        # reset options that replay each member's current episode (same human, road, speed, seat)
+        self.episode_options: list[dict[str, Any]] = [{} for _ in range(self.n)]
         self._sens = np.zeros((self.n, 6))
         self.fmax = np.array([s.force_max for s in self.sim.seat_params])
         self.stroke = np.array([s.stroke for s in self.sim.seat_params])
@@ -297,6 +299,10 @@ class SeatControlCore:
         self._human_info[b] = {k: float(getattr(hp, k)) for k in STIFFNESS_DAMPING}
         self.fmax[b] = self.sim.seat_params[b].force_max
         self.stroke[b] = self.sim.seat_params[b].stroke
+        self.episode_options[b] = {"human": {f.name: float(getattr(hp, f.name)) for f in fields(hp)
+                                             if isinstance(getattr(hp, f.name), (int, float))},
+                                   "road": str(road), "road_seed": int(seed), "speed_kmh": speed,
+                                   "seat": self.sim.seat_params[b]}
 
     # ------------------------------------------------------------- step
     def apply_action(self, action: np.ndarray) -> None:
