@@ -23,6 +23,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import glob
+import json
 import math
 import os
 import re
@@ -334,8 +335,12 @@ def _callbacks(cfg: TrainConfig, out: str, members: list[dict], t_start: float, 
             self.last_eval = -1
             self.last_ckpt = 0
             self.best = math.inf
+            best = os.path.join(out, "best", "validation.json")
             curve = os.path.join(out, "validation.csv")
-            if os.path.isfile(curve):
+            if os.path.isfile(best):  # a resumed run: the best so far, even if it came after the checkpoint
+                with open(best) as f:
+                    self.best = float(json.load(f)["ride_mean"])
+            elif os.path.isfile(curve):
                 with open(curve) as f:
                     rows = list(csv.DictReader(f))
                 ok = [float(r["ride_mean"]) for r in rows if int(r["end_stop_hits"]) == 0]
@@ -351,7 +356,11 @@ def _callbacks(cfg: TrainConfig, out: str, members: list[dict], t_start: float, 
                 self.evaluate()
             if self.num_timesteps - self.last_ckpt >= cfg.checkpoint_freq:
                 self.last_ckpt = self.num_timesteps
-                save_run(self.model, os.path.join(out, "checkpoints", f"step_{self.num_timesteps:09d}"))
+                folder = os.path.join(out, "checkpoints", f"step_{self.num_timesteps:09d}")
+                save_run(self.model, folder)
+                wall = t_offset + time.perf_counter() - t_start
+                atomic_write_text(os.path.join(folder, "progress.json"),
+                                  json.dumps({"timesteps": int(self.num_timesteps), "wall_s": round(wall, 1)}))
             return True
 
         def evaluate(self):
@@ -367,6 +376,7 @@ def _callbacks(cfg: TrainConfig, out: str, members: list[dict], t_start: float, 
                 self.best = m["ride_mean"]
                 save_run(self.model, os.path.join(out, "best"))
                 cfg.write_toml(os.path.join(out, "best", "config.toml"))
+                atomic_write_text(os.path.join(out, "best", "validation.json"), json.dumps(m, indent=1))
 
         def _on_training_end(self):
             self.evaluate()
@@ -383,7 +393,10 @@ def _append_curve(path: str, row: dict) -> None:
     if os.path.isfile(path):
         with open(path) as f:
             rows = list(csv.DictReader(f))
-    rows = [r for r in rows if int(r["timesteps"]) < row["timesteps"]] + [row]
+    _write_curve(path, [r for r in rows if int(r["timesteps"]) < row["timesteps"]] + [row])
+
+
+def _write_curve(path: str, rows: list[dict]) -> None:
     import io
 
     buf = io.StringIO()
@@ -512,10 +525,16 @@ def train(cfg: TrainConfig, out: str, resume: bool = False, progress: bool = Tru
         if start is None:
             raise ValueError(f"nothing to resume in {out!r}: no checkpoint yet")
         curve = os.path.join(out, "validation.csv")
-        if os.path.isfile(curve):
+        rows = []
+        if os.path.isfile(curve):  # the curve beyond the checkpoint is measured again
             with open(curve) as f:
                 rows = [r for r in csv.DictReader(f) if int(r["timesteps"]) <= start[1]]
-            t_offset = float(rows[-1]["wall_s"]) if rows else 0.0
+            _write_curve(curve, rows)
+        progress = os.path.join(start[0], "progress.json")
+        t_offset = float(rows[-1]["wall_s"]) if rows else 0.0  # time spent up to the checkpoint's validation
+        if os.path.isfile(progress):
+            with open(progress) as f:
+                t_offset = max(t_offset, float(json.load(f)["wall_s"]))
     elif os.path.isfile(os.path.join(out, "model.zip")) or _latest_checkpoint(out):
         raise ValueError(f"{out!r} already holds a run; use --resume or another --out")
     cfg.write_toml(cfg_path)

@@ -1,5 +1,6 @@
 """Training pipeline, trained-policy loading and the robust-seat report."""
 
+import csv
 import json
 import os
 
@@ -180,10 +181,21 @@ def test_resume_continues_from_the_last_checkpoint(tiny_run):
     cfg, out, _ = tiny_run
     import copy
 
+    ckpts = sorted(os.listdir(os.path.join(out, "checkpoints")))
+    with open(os.path.join(out, "checkpoints", ckpts[-1], "progress.json")) as f:
+        progress = json.load(f)
+    assert progress["timesteps"] == int(ckpts[-1][5:]) and progress["wall_s"] > 0
     more = copy.deepcopy(cfg)
     more.timesteps = 2048
     summary = train(more, out, resume=True, progress=False)
     assert summary["timesteps"] >= 2048
+    # the curve is measured again beyond the checkpoint: steps rise strictly, and so does the wall time
+    with open(os.path.join(out, "validation.csv")) as f:
+        rows = list(csv.DictReader(f))
+    steps = [int(r["timesteps"]) for r in rows]
+    walls = [float(r["wall_s"]) for r in rows]
+    assert steps == sorted(set(steps)) and max(steps) >= 2048
+    assert all(b >= a for a, b in zip(walls, walls[1:]))
     other = copy.deepcopy(more)
     other.seed = 99
     with pytest.raises(ValueError, match="differs"):
