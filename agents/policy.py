@@ -41,13 +41,15 @@ def _algo_class(name: str):
     return algo_class(name)
 
 
-def augmented_obs_dim(base_obs_dim: int, base) -> int:
-    """Size of the policy's observation: the environment's, the base action, the base's state."""
-    return base_obs_dim if base is None else base_obs_dim + 1 + base.state_size()
+def augmented_obs_dim(base_obs_dim: int, base, washout: bool = False) -> int:
+    """Size of the policy's observation: the environment's, the base action, the base's state
+    (and the washout filter's state)."""
+    return base_obs_dim if base is None else base_obs_dim + 1 + base.state_size() + int(bool(washout))
 
 
 def augment(obs: np.ndarray, base_action: np.ndarray | None, base_state: np.ndarray | None) -> np.ndarray:
-    """(N, d) observations -> (N, d [+ 1 + k]) with the base action and the base controller's state."""
+    """(N, d) observations -> (N, d [+ 1 + k]) with the base action and the residual's state
+    (the base controller's, then the washout filter's)."""
     if base_action is None:
         return np.asarray(obs, np.float32)
     return np.hstack([obs, base_action.reshape(-1, 1), base_state]).astype(np.float32)
@@ -61,6 +63,22 @@ def residual_weight(obs: np.ndarray, fade, stroke: float) -> np.ndarray | float:
     return np.clip((fade[1] - x) / (fade[1] - fade[0]), 0.0, 1.0)
 
 
+def washout(residual: np.ndarray, low: np.ndarray, washout_s: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """First-order high-pass of the residual force: (N,) residual, (N,) its low-pass -> applied, new low-pass.
+
+    ``low`` follows the residual with time constant ``washout_s`` (s) and the
+    applied residual is the difference, so a residual policy cannot hold a
+    steady force: the static seat position stays the base controller's
+    (without it PPO's residual drifted to a constant 50-100 N, moving the seat
+    5-10 mm off centre and eating the stroke the rough stretches need).
+    ``washout_s = 0``: no filter.
+    """
+    if not washout_s:
+        return residual, low
+    low = low + (dt / (washout_s + dt)) * (residual - low)
+    return residual - low, low
+
+
 class SeatPolicy:
     """A trained policy as a batched controller (``predict`` like SB3 and the classic controllers).
 
@@ -68,13 +86,15 @@ class SeatPolicy:
     observations (None: no normalisation); ``base``: a built controller or None;
     ``residual_scale``: the policy's action is scaled by this before it is added
     to the base action; ``fade``: (start, end) fractions of the stroke over which
-    the residual fades out with the travel (see :func:`residual_weight`). The
-    recurrent ``state`` that ``predict`` passes around is the base controller's
-    state.
+    the residual fades out with the travel (see :func:`residual_weight`);
+    ``washout_s``: time constant of the residual's washout filter (see
+    :func:`washout`; 0: none). The recurrent ``state`` that ``predict`` passes
+    around is the base controller's state, then the washout filter's.
     """
 
     def __init__(self, model, obs_rms=None, clip_obs: float = 10.0, epsilon: float = 1e-8, base=None,
-                 residual_scale: float = 1.0, name: str = "policy", config: dict | None = None, fade=()):
+                 residual_scale: float = 1.0, name: str = "policy", config: dict | None = None, fade=(),
+                 washout_s: float = 0.0):
         self.model = model
         self.obs_rms = obs_rms
         self.clip_obs, self.epsilon = float(clip_obs), float(epsilon)
@@ -82,11 +102,13 @@ class SeatPolicy:
         self.residual_scale = float(residual_scale)
         self.fade = tuple(fade)
         self.stroke = float(base.core.sim.seat_params[0].stroke if base is not None else SeatParams().stroke)
+        self.washout_s = float(washout_s) if base is not None else 0.0
+        self.dt = base.dt if base is not None else 0.01
         self.name = name
         self.config = dict(config or {})
 
     def state_size(self) -> int:
-        return 0 if self.base is None else self.base.state_size()
+        return 0 if self.base is None else self.base.state_size() + int(bool(self.washout_s))
 
     def normalize(self, obs: np.ndarray) -> np.ndarray:
         if self.obs_rms is None:
@@ -107,13 +129,16 @@ class SeatPolicy:
             a, _ = self.model.predict(self.normalize(o.astype(np.float32)), deterministic=deterministic)
             action = np.clip(np.asarray(a, float).reshape(n), -1.0, 1.0)
         else:
+            kb = self.base.state_size()
             # the base's action now (its state is advanced below, with the total force)
-            a0, _ = self.base._act(o, state.copy())
+            a0, _ = self.base._act(o, state[:, :kb].copy())
             x = augment(o, a0, state)
             r, _ = self.model.predict(self.normalize(x), deterministic=deterministic)
             r = np.clip(np.asarray(r, float).reshape(n), -1.0, 1.0) * self.residual_scale
             r = r * residual_weight(o, self.fade, self.stroke)
-            action, state = self.base.act_with_residual(o, state, r)
+            if self.washout_s:
+                r, state[:, kb] = washout(r, state[:, kb], self.washout_s, self.dt)
+            action, state[:, :kb] = self.base.act_with_residual(o, state[:, :kb], r)
         action = action.astype(np.float32).reshape(n, 1)
         return (action[0], state[0]) if single else (action, state)
 
@@ -133,7 +158,7 @@ class SeatPolicy:
         cfg = TrainConfig.from_toml(cfg_path)
         base = build_base(cfg, env)
         n_env_obs = env.single_observation_space.shape[0]
-        want = augmented_obs_dim(n_env_obs, base)
+        want = augmented_obs_dim(n_env_obs, base, cfg.residual_washout_s > 0)
         model = _algo_class(cfg.algo).load(zip_path, device="cpu")
         if model.observation_space.shape != (want,):
             raise ValueError(f"policy {zip_path!r} expects observations of shape {model.observation_space.shape}; "
@@ -155,7 +180,7 @@ class SeatPolicy:
                     raise ValueError(f"{norm_path}: statistics for {obs_rms[0].shape} observations, need ({want},)")
             clip_obs, eps = float(vn.clip_obs), float(vn.epsilon)
         return cls(model, obs_rms, clip_obs, eps, base, cfg.residual_scale, name=os.path.basename(folder.rstrip("/")),
-                   config=cfg.to_dict(), fade=cfg.residual_fade)
+                   config=cfg.to_dict(), fade=cfg.residual_fade, washout_s=cfg.residual_washout_s)
 
 
 def _locate(path: str, model_file: str | None) -> tuple[str, str]:

@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .policy import ALGOS, SeatPolicy, _algo_class, augment, augmented_obs_dim, residual_weight
+from .policy import ALGOS, SeatPolicy, _algo_class, augment, augmented_obs_dim, residual_weight, washout
 
 CONFIG_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "configs")
 BASES = (None, "passive", "skyhook", "lqg")
@@ -52,6 +52,9 @@ class TrainConfig:
     ``residual_fade``: ``(start, end)`` fractions of the stroke over which the
     residual fades out with the suspension travel (a safety shield: near the
     end-stops the base controller acts alone; empty: no fade);
+    ``residual_washout_s``: time constant (s) of a first-order washout
+    (high-pass) filter on the residual force, so the policy cannot shift the
+    seat's static position (0: none; see :func:`agents.policy.washout`);
     ``zero_init``: start a residual policy's action head at zero (training
     starts at the base controller); ``paired_baseline``: reward the policy
     relative to a shadow copy of each environment driven by the base controller
@@ -76,6 +79,7 @@ class TrainConfig:
     base_kwargs: dict = field(default_factory=dict)
     residual_scale: float = 1.0
     residual_fade: tuple = ()
+    residual_washout_s: float = 0.0
     zero_init: bool = True
     paired_baseline: bool = False
     init_log_std: float = -2.0
@@ -110,6 +114,9 @@ class TrainConfig:
                                        0 <= self.residual_fade[0] < self.residual_fade[1] <= 1.5):
             raise ValueError(f"residual_fade={self.residual_fade!r}: give (start, end) fractions of the stroke, "
                              f"0 <= start < end")
+        w = self.residual_washout_s
+        if not (isinstance(w, (int, float)) and math.isfinite(w) and w >= 0):
+            raise ValueError(f"residual_washout_s={w!r} must be a time constant >= 0 s (0: no washout)")
         if self.paired_baseline and self.base is None:
             raise ValueError("paired_baseline needs a base controller (base = 'lqg', 'skyhook' or 'passive')")
         if "critic_lr_scale" in self.algo_kwargs and self.algo != "ppo":
@@ -203,15 +210,17 @@ def _vec_env_wrapper():
         with the total force actually applied.
         """
 
-        def __init__(self, venv, base, residual_scale: float, fade=(), shadow=None):
+        def __init__(self, venv, base, residual_scale: float, fade=(), shadow=None, washout_s: float = 0.0):
             from gymnasium import spaces
 
             self.base = base
             self.scale = float(residual_scale)
-            d = augmented_obs_dim(venv.observation_space.shape[0], base)
+            self.washout_s = float(washout_s)
+            d = augmented_obs_dim(venv.observation_space.shape[0], base, self.washout_s > 0)
             space = spaces.Box(-np.inf, np.inf, shape=(d,), dtype=np.float32)
             super().__init__(venv, observation_space=space)
             self._state = np.zeros((venv.num_envs, base.state_size()))
+            self._low = np.zeros((venv.num_envs, int(self.washout_s > 0)))  # the washout filter's state
             self._obs = None
             self.fade = tuple(fade)
             self.stroke = float(base.core.sim.seat_params[0].stroke)
@@ -224,7 +233,7 @@ def _vec_env_wrapper():
         def _augment(self, obs):
             self._obs = np.asarray(obs, float)
             a0, _ = self.base._act(self._obs, self._state.copy())
-            return augment(self._obs, a0, self._state)
+            return augment(self._obs, a0, np.hstack([self._state, self._low]))
 
         def _replay(self, members):
             """Start the shadow copies of ``members`` on the same human, road and speed."""
@@ -237,6 +246,7 @@ def _vec_env_wrapper():
         def reset(self):
             obs = self.venv.reset()
             self._state[:] = 0.0
+            self._low[:] = 0.0
             if self.shadow is not None:
                 self._replay(range(self.num_envs))
             return self._augment(obs)
@@ -244,6 +254,8 @@ def _vec_env_wrapper():
         def step_async(self, actions):
             r = np.clip(np.asarray(actions, float).reshape(self.num_envs), -1, 1) * self.scale
             r = r * residual_weight(self._obs, self.fade, self.stroke)
+            if self.washout_s:
+                r, self._low[:, 0] = washout(r, self._low[:, 0], self.washout_s, self.base.dt)
             total, self._state = self.base.act_with_residual(self._obs, self._state, r)
             self.venv.step_async(total.reshape(self.num_envs, 1))
 
@@ -264,8 +276,9 @@ def _vec_env_wrapper():
                     t = infos[i]["terminal_observation"][None].astype(float)
                     st = self._state[i:i + 1].copy()
                     a0, _ = self.base._act(t, st.copy())
-                    infos[i]["terminal_observation"] = augment(t, a0, st)[0]
+                    infos[i]["terminal_observation"] = augment(t, a0, np.hstack([st, self._low[i:i + 1]]))[0]
                 self._state[i] = 0.0
+                self._low[i] = 0.0
             return self._augment(obs), rew, done, infos
 
     return BaseControllerVecEnv
@@ -290,7 +303,8 @@ def make_training_env(cfg: TrainConfig, seed: int | None = None):
             s0 = cfg.seed if seed is None else seed
             twin.core.rngs = [np.random.default_rng([s0, 1, i]) for i in range(cfg.n_envs)]  # sensor noise
             shadow = (twin.core, build_base(cfg, twin))
-        venv = _vec_env_wrapper()(raw, base, cfg.residual_scale, cfg.residual_fade, shadow)
+        venv = _vec_env_wrapper()(raw, base, cfg.residual_scale, cfg.residual_fade, shadow,
+                                  cfg.residual_washout_s)
     return VecMonitor(venv), raw
 
 
@@ -417,7 +431,7 @@ def _policy_of(model, vn, cfg: TrainConfig) -> "SeatPolicy":
 
     def make(env):
         return SeatPolicy(model, obs_rms, clip, eps, build_base(cfg, env), cfg.residual_scale,
-                          fade=cfg.residual_fade)
+                          fade=cfg.residual_fade, washout_s=cfg.residual_washout_s)
 
     return make
 

@@ -120,6 +120,53 @@ def test_paired_baseline_cancels_the_road_and_keeps_the_residuals_effect():
         TrainConfig.from_dict({"paired_baseline": True, "base": "none"})
 
 
+def test_washout_keeps_the_static_seat_position_the_bases():
+    """A constant residual moves the seat off centre; through the washout filter (time constant
+    1 s) it decays as exp(-t / 1 s), so 10 s later the seat is back where the base holds it."""
+    from agents.policy import washout
+
+    low = np.zeros(1)
+    applied = []
+    for _ in range(300):  # 3 s at 100 Hz
+        a, low = washout(np.ones(1), low, 1.0, 0.01)
+        applied.append(a[0])
+    assert applied[0] == pytest.approx(1 - 0.01 / 1.01)
+    assert applied[100] == pytest.approx(np.exp(-1.0), rel=0.02)  # after 1 s: 1/e
+    assert applied[-1] < 0.06
+    offsets, dims = {}, {}
+    for tau in (0.0, 1.0):
+        cfg = default_config("ppo")
+        cfg.n_envs, cfg.residual_washout_s = 2, tau
+        cfg.env = dict(cfg.env, duration_s=12.0, road="flat")
+        venv, raw = make_training_env(cfg, seed=3)
+        venv.reset()
+        travel = []
+        for _ in range(1200):
+            obs, _, _, _ = venv.step(np.full((2, 1), 0.5))  # +225 N held
+            travel.append(raw.core.observations()[:, 2])
+        offsets[tau] = np.mean(travel[-200:])  # the last 2 s
+        dims[tau] = venv.observation_space.shape[0]
+    assert abs(offsets[0.0]) > 2e-3  # a held force moves the seat by millimetres
+    assert abs(offsets[1.0]) < 0.05 * abs(offsets[0.0])
+    assert dims[1.0] == dims[0.0] + 1  # the policy observes the filter's state
+    # a loaded SeatPolicy filters its residual the same way
+    from agents.controllers import LQG
+
+    class _Push:
+        def predict(self, obs, deterministic=True):
+            assert obs.shape[1] == dims[1.0]
+            return np.full((len(obs), 1), 0.5, np.float32), None
+
+    kw = {"r_force": 0.001, "q_travel": 502.0}
+    res = rollout("ridegym/ActiveSeat-v0",
+                  lambda env: SeatPolicy(_Push(), base=LQG.for_env(env, **kw), residual_scale=0.3, washout_s=1.0),
+                  episodes=1, env_kwargs=dict(duration_s=12.0, road="flat", randomize=False), record=True)
+    tr = res["record"]["travel"][0]
+    np.testing.assert_allclose(np.mean(tr[-2000:]), offsets[1.0], atol=0.05 * abs(offsets[0.0]))
+    with pytest.raises(ValueError, match="residual_washout_s"):
+        TrainConfig.from_dict({"residual_washout_s": -1.0, "base": "lqg"})
+
+
 def test_ppo_critic_learns_at_its_own_rate_and_saves_and_loads(tmp_path):
     """SeatPPO: a second optimiser group for the value network at critic_lr_scale x the
     (scheduled) learning rate; save/load keeps it; plain SB3 PPO zips still load."""
