@@ -54,6 +54,7 @@ def test_zero_residual_is_exactly_the_base_controller():
 def test_training_wrapper_with_zero_action_matches_the_base_rewards():
     cfg = default_config("ppo")
     cfg.n_envs = 2
+    cfg.paired_baseline = False  # the plain rewards (the paired ones are tested below)
     cfg.env = dict(cfg.env, duration_s=2.0)
     venv, raw = make_training_env(cfg, seed=5)
     obs = venv.reset()
