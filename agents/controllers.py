@@ -35,6 +35,15 @@ saturated limit cycle between the stops (measured with the LQG tuned on road C:
 on road D 90 % of 10 s episodes end in it, ride index about 16 m/s^2; with the
 guard none does, and road C's ride index rises by 0.4 %). ``endstop_guard=None``
 switches it off.
+
+The LQG also clips each sensor's innovation at ``innovation_gate`` (default
+3) sigmas of its steady-state innovation covariance: an end-stop contact is
+an outlier for its linear model, and without the gate one contact could turn
+the Kalman estimate into garbage and the force into a saturated limit cycle
+(road D, seed 0, 50 s, tuned on road C: ride index 13.8 m/s^2 ungated, 1.1
+gated; 18 of 20 random 50 s episodes above 2 m/s^2 ungated, none gated; on
+road C the gate never acts: 0.2748 either way). ``innovation_gate=None``
+switches it off.
 """
 
 from __future__ import annotations
@@ -381,8 +390,12 @@ class LQG(_LQBase):
     """LQR gain on a steady-state Kalman estimate from the sensor observations."""
 
     def __init__(self, core, r_force: float = 0.05, q_travel: float = 2e4, member: int = 0,
-                 road_class: str | None = None, sensor_std=None, endstop_guard: float | None = 0.85):
+                 road_class: str | None = None, sensor_std=None, endstop_guard: float | None = 0.85,
+                 innovation_gate: float | None = 3.0):
         super().__init__(core, r_force, q_travel, member, endstop_guard)
+        if innovation_gate is not None and not (math.isfinite(innovation_gate) and innovation_gate > 0):
+            raise ValueError(f"innovation_gate={innovation_gate!r} must be a number of sigmas > 0 or None")
+        self.gate_sigmas = None if innovation_gate is None else float(innovation_gate)
         from scipy.linalg import expm, solve_discrete_are
 
         m = self.model
@@ -410,7 +423,9 @@ class LQG(_LQBase):
                          SENSOR_NOISE_STD * max(core.cfg.sensor_noise, 0.2), float)
         Rv = np.diag(std ** 2)
         P = solve_discrete_are(self.Ae.T, self.Ce.T, Qw, Rv)
-        self.L = P @ self.Ce.T @ np.linalg.inv(self.Ce @ P @ self.Ce.T + Rv)  # measurement update gain
+        S = self.Ce @ P @ self.Ce.T + Rv  # innovation covariance
+        self.L = P @ self.Ce.T @ np.linalg.inv(S)  # measurement update gain
+        self.innovation_sd = np.sqrt(np.diag(S))
         self.ne = n
 
     def state_size(self) -> int:
@@ -424,6 +439,9 @@ class LQG(_LQBase):
         y = obs[:, :4]
         # measurement update with the sensors taken after the last step
         innov = y - xe @ self.Ce.T - u_prev[:, None] * self.De[:, 0]
+        if self.gate_sigmas is not None:  # an end-stop contact is an outlier of the linear model
+            lim = self.gate_sigmas * self.innovation_sd
+            innov = np.clip(innov, -lim, lim)
         xe = xe + innov @ self.L.T
         f = self._force(xe[:, :self.nx], xf)
         if residual is not None:

@@ -91,7 +91,7 @@ def test_end_stop_guard_keeps_the_lqg_out_of_the_limit_cycle_on_a_rough_road():
     env_kw = dict(duration_s=10.0, randomize=False, road="D")
     kw = {"q_travel": 502.0, "r_force": 0.001}
     bare = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=4, seed=0, env_kwargs=env_kw, window_s=(2.0, None),
-                   controller_kwargs={**kw, "endstop_guard": None})
+                   controller_kwargs={**kw, "endstop_guard": None, "innovation_gate": None})
     guarded = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=4, seed=0, env_kwargs=env_kw, window_s=(2.0, None),
                       controller_kwargs=kw)
     passive = rollout("ridegym/ActiveSeat-v0", "passive", episodes=4, seed=0, env_kwargs=env_kw,
@@ -99,3 +99,25 @@ def test_end_stop_guard_keeps_the_lqg_out_of_the_limit_cycle_on_a_rough_road():
     assert max(bare["ride_index"]) > 3.0  # slamming between the stops
     assert max(guarded["ride_index"]) < max(passive["ride_index"])
     assert max(guarded["force_max_n"]) <= 1500.0 + 1e-9
+
+
+def test_innovation_gate_keeps_the_lqg_estimate_through_end_stop_contacts():
+    """Tuned on road C and driven on road D, the ungated LQG's Kalman estimate breaks at an end-stop
+    contact and the force saturates into a limit cycle; clipping the innovations at 3 sigma keeps it
+    out, and on road C (no contacts) the gate changes nothing."""
+    kw = {"q_travel": 316.98, "r_force": 0.001}
+    rough = dict(duration_s=30.0, randomize=False, road="D")
+    bare = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=3, seed=0, env_kwargs=rough, window_s=(2.0, None),
+                   controller_kwargs={**kw, "innovation_gate": None})
+    gated = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=3, seed=0, env_kwargs=rough, window_s=(2.0, None),
+                    controller_kwargs=kw)
+    assert max(bare["ride_index"]) > 5.0
+    assert max(gated["ride_index"]) < 2.0
+    smooth = dict(duration_s=10.0, randomize=False, road="C")
+    a = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=3, seed=0, env_kwargs=smooth, controller_kwargs=kw)
+    b = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=3, seed=0, env_kwargs=smooth,
+                controller_kwargs={**kw, "innovation_gate": None})
+    np.testing.assert_allclose(a["ride_index"], b["ride_index"], rtol=1e-3)
+    with pytest.raises(ValueError, match="innovation_gate"):
+        rollout("ridegym/ActiveSeat-v0", "lqg", episodes=1, env_kwargs=smooth,
+                controller_kwargs={**kw, "innovation_gate": -1.0})
