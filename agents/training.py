@@ -66,7 +66,10 @@ class TrainConfig:
     units of the action;
     ``algo_kwargs``: the SB3 algorithm's constructor arguments (``policy_kwargs``
     included); ``normalize``: VecNormalize's arguments; ``eval_*``: the
-    validation set and its schedule (timesteps).
+    validation set and its schedule (timesteps); ``eval_select``: what the
+    best hit-free checkpoint minimises, ``"mean"`` (the validation mean ride
+    index) or ``"mean+worst"`` (mean plus the worst validation run: weighs the
+    rough roads, which the mean underrates; docs/TRAINING.md, session 3).
     """
 
     algo: str = "ppo"
@@ -90,6 +93,7 @@ class TrainConfig:
     eval_humans: int = 26
     eval_duration_s: float = 20.0
     eval_road_seeds: tuple = (1001, 1002)
+    eval_select: str = "mean"
     checkpoint_freq: int = 200_000
     torch_threads: int = 0
 
@@ -121,6 +125,8 @@ class TrainConfig:
             raise ValueError("paired_baseline needs a base controller (base = 'lqg', 'skyhook' or 'passive')")
         if "critic_lr_scale" in self.algo_kwargs and self.algo != "ppo":
             raise ValueError(f"algo_kwargs critic_lr_scale is a PPO option; algo is {self.algo!r}")
+        if self.eval_select not in EVAL_SELECT:
+            raise ValueError(f"eval_select={self.eval_select!r}: choose one of {', '.join(EVAL_SELECT)}")
         if not self.eval_duration_s > 2.0:
             raise ValueError(f"eval_duration_s={self.eval_duration_s!r} must be > 2 s")
 
@@ -353,11 +359,11 @@ def _callbacks(cfg: TrainConfig, out: str, members: list[dict], t_start: float, 
             curve = os.path.join(out, "validation.csv")
             if os.path.isfile(best):  # a resumed run: the best so far, even if it came after the checkpoint
                 with open(best) as f:
-                    self.best = float(json.load(f)["ride_mean"])
+                    self.best = selection_score(json.load(f), cfg.eval_select)
             elif os.path.isfile(curve):
                 with open(curve) as f:
                     rows = list(csv.DictReader(f))
-                ok = [float(r["ride_mean"]) for r in rows if int(r["end_stop_hits"]) == 0]
+                ok = [selection_score(r, cfg.eval_select) for r in rows if int(r["end_stop_hits"]) == 0]
                 self.best = min(ok) if ok else math.inf
 
         def _on_training_start(self):
@@ -386,8 +392,8 @@ def _callbacks(cfg: TrainConfig, out: str, members: list[dict], t_start: float, 
             wall = t_offset + time.perf_counter() - t_start
             m.update(timesteps=int(self.num_timesteps), wall_s=round(wall, 1))
             _append_curve(os.path.join(out, "validation.csv"), m)
-            if m["end_stop_hits"] == 0 and m["ride_mean"] < self.best:
-                self.best = m["ride_mean"]
+            if m["end_stop_hits"] == 0 and selection_score(m, cfg.eval_select) < self.best:
+                self.best = selection_score(m, cfg.eval_select)
                 save_run(self.model, os.path.join(out, "best"))
                 cfg.write_toml(os.path.join(out, "best", "config.toml"))
                 atomic_write_text(os.path.join(out, "best", "validation.json"), json.dumps(m, indent=1))
@@ -396,6 +402,17 @@ def _callbacks(cfg: TrainConfig, out: str, members: list[dict], t_start: float, 
             self.evaluate()
 
     return ValidationCallback()
+
+
+EVAL_SELECT = ("mean", "mean+worst")
+
+
+def selection_score(row: dict, select: str = "mean") -> float:
+    """What the best checkpoint minimises, from a validation row (``ride_mean``, ``ride_max``; m/s^2)."""
+    if select not in EVAL_SELECT:
+        raise ValueError(f"eval_select={select!r}: choose one of {', '.join(EVAL_SELECT)}")
+    score = float(row["ride_mean"])
+    return score + float(row["ride_max"]) if select == "mean+worst" else score
 
 
 TRAINING_ONLY = ("randomize", "terminate_on_endstop")  # not part of the environment a policy is scored in
@@ -586,7 +603,7 @@ def train(cfg: TrainConfig, out: str, resume: bool = False, progress: bool = Tru
     save_run(model, out)
     wall = t_offset + time.perf_counter() - t0
     summary = {"out": out, "timesteps": int(model.num_timesteps), "wall_s": round(wall, 1),
-               "best_ride_mean": cb.best if math.isfinite(cb.best) else None}
+               "best_score": cb.best if math.isfinite(cb.best) else None, "select": cfg.eval_select}
     _plot_curve(out)
     return summary
 

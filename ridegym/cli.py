@@ -289,8 +289,9 @@ def cmd_train(args) -> int:
     if args.json:
         print(json.dumps(res))
     else:
-        print(f"done: {res['timesteps']} steps in {res['wall_s']:.0f} s; best validation ride index "
-              f"{res['best_ride_mean']} m/s^2; policy folder {args.out}/best (final model in {args.out})")
+        what = "ride index" if res["select"] == "mean" else "ride index mean + worst"
+        print(f"done: {res['timesteps']} steps in {res['wall_s']:.0f} s; best validation {what} "
+              f"{res['best_score']} m/s^2; policy folder {args.out}/best (final model in {args.out})")
     return 0
 
 

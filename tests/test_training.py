@@ -225,6 +225,24 @@ def test_train_writes_model_statistics_config_curve_and_checkpoints(tiny_run):
         train(cfg, out, progress=False)
 
 
+def test_best_checkpoint_minimises_the_selection_score(tiny_run):
+    """best/ holds the hit-free validation row with the lowest score; mean + worst weighs the rough roads."""
+    from agents.training import selection_score
+
+    cfg, out, _ = tiny_run
+    with open(os.path.join(out, "validation.csv")) as f:
+        rows = [r for r in csv.DictReader(f) if int(r["end_stop_hits"]) == 0]
+    with open(os.path.join(out, "best", "validation.json")) as f:
+        best = json.load(f)
+    assert selection_score(best, cfg.eval_select) == pytest.approx(min(selection_score(r) for r in rows))
+    a = {"ride_mean": 0.21, "ride_max": 0.30}  # better mean, worse rough road
+    b = {"ride_mean": 0.22, "ride_max": 0.27}
+    assert selection_score(a) < selection_score(b)
+    assert selection_score(a, "mean+worst") > selection_score(b, "mean+worst")
+    with pytest.raises(ValueError, match="eval_select"):
+        TrainConfig.from_dict({"eval_select": "median"})
+
+
 def test_resume_continues_from_the_last_checkpoint(tiny_run):
     cfg, out, _ = tiny_run
     import copy
