@@ -79,6 +79,37 @@ def washout(residual: np.ndarray, low: np.ndarray, washout_s: float, dt: float) 
     return residual - low, low
 
 
+def residual_observation(base, obs: np.ndarray, state: np.ndarray) -> np.ndarray:
+    """What a residual policy observes: (N, d) observations, (N, k) residual state -> (N, d + 1 + k).
+
+    The environment's observation, the base controller's action now (from a
+    copy of its state) and the residual's state: the base's, then the washout
+    filter's (see :func:`residual_step`).
+    """
+    kb = base.state_size()
+    a0, _ = base._act(obs, state[:, :kb].copy())
+    return augment(obs, a0, state)
+
+
+def residual_step(base, obs: np.ndarray, state: np.ndarray, action: np.ndarray, scale: float, fade=(),
+                  stroke: float = 0.0, washout_s: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """One control step of a residual policy: (N,) policy actions in [-1, 1] -> (N,) total actions.
+
+    The action is scaled by ``scale`` (fractions of the force limit), faded out
+    near the end-stops (``fade``, :func:`residual_weight`), high-passed
+    (``washout_s``, :func:`washout`) and added to the base controller's action;
+    ``state`` (N, base state + washout state) is advanced with the force
+    applied. The training wrapper and :class:`SeatPolicy` both act through this.
+    """
+    kb = base.state_size()
+    r = np.clip(np.asarray(action, float).reshape(len(obs)), -1.0, 1.0) * scale
+    r = r * residual_weight(obs, fade, stroke)
+    if washout_s:
+        r, state[:, kb] = washout(r, state[:, kb], washout_s, base.dt)
+    total, state[:, :kb] = base.act_with_residual(obs, state[:, :kb], r)
+    return total, state
+
+
 class SeatPolicy:
     """A trained policy as a batched controller (``predict`` like SB3 and the classic controllers).
 
@@ -103,7 +134,6 @@ class SeatPolicy:
         self.fade = tuple(fade)
         self.stroke = float(base.core.sim.seat_params[0].stroke if base is not None else SeatParams().stroke)
         self.washout_s = float(washout_s) if base is not None else 0.0
-        self.dt = base.dt if base is not None else 0.01
         self.name = name
         self.config = dict(config or {})
 
@@ -129,16 +159,10 @@ class SeatPolicy:
             a, _ = self.model.predict(self.normalize(o.astype(np.float32)), deterministic=deterministic)
             action = np.clip(np.asarray(a, float).reshape(n), -1.0, 1.0)
         else:
-            kb = self.base.state_size()
-            # the base's action now (its state is advanced below, with the total force)
-            a0, _ = self.base._act(o, state[:, :kb].copy())
-            x = augment(o, a0, state)
+            x = residual_observation(self.base, o, state)
             r, _ = self.model.predict(self.normalize(x), deterministic=deterministic)
-            r = np.clip(np.asarray(r, float).reshape(n), -1.0, 1.0) * self.residual_scale
-            r = r * residual_weight(o, self.fade, self.stroke)
-            if self.washout_s:
-                r, state[:, kb] = washout(r, state[:, kb], self.washout_s, self.dt)
-            action, state[:, :kb] = self.base.act_with_residual(o, state[:, :kb], r)
+            action, state = residual_step(self.base, o, state, r, self.residual_scale, self.fade, self.stroke,
+                                          self.washout_s)
         action = action.astype(np.float32).reshape(n, 1)
         return (action[0], state[0]) if single else (action, state)
 

@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .policy import ALGOS, SeatPolicy, _algo_class, augment, augmented_obs_dim, residual_weight, washout
+from .policy import ALGOS, SeatPolicy, _algo_class, augmented_obs_dim, residual_observation, residual_step
 
 CONFIG_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "configs")
 BASES = (None, "passive", "skyhook", "lqg")
@@ -61,7 +61,8 @@ class TrainConfig:
     alone on the same human, road and speed (common random numbers: the road's
     own contribution to the reward cancels, so the return measures what the
     residual changed; the shadow's reward does not depend on the policy's
-    actions, so the policy gradient's expectation is unchanged); ``init_log_std``: SAC's initial log spread;
+    actions, so the policy gradient's expectation is unchanged);
+    ``init_log_std``: SAC's initial log spread;
     ``action_noise_std``: Gaussian exploration noise of TD3 (and SAC), in
     units of the action;
     ``algo_kwargs``: the SB3 algorithm's constructor arguments (``policy_kwargs``
@@ -221,15 +222,15 @@ def _vec_env_wrapper():
 
             self.base = base
             self.scale = float(residual_scale)
+            self.fade = tuple(fade)
             self.washout_s = float(washout_s)
+            self.stroke = float(base.core.sim.seat_params[0].stroke)
             d = augmented_obs_dim(venv.observation_space.shape[0], base, self.washout_s > 0)
             space = spaces.Box(-np.inf, np.inf, shape=(d,), dtype=np.float32)
             super().__init__(venv, observation_space=space)
-            self._state = np.zeros((venv.num_envs, base.state_size()))
-            self._low = np.zeros((venv.num_envs, int(self.washout_s > 0)))  # the washout filter's state
+            # the residual's state: the base's, then the washout filter's
+            self._state = np.zeros((venv.num_envs, base.state_size() + int(self.washout_s > 0)))
             self._obs = None
-            self.fade = tuple(fade)
-            self.stroke = float(base.core.sim.seat_params[0].stroke)
             # paired baseline: (core, controller) of a shadow copy driven by the base alone
             self.shadow = shadow
             if shadow is not None:
@@ -238,8 +239,7 @@ def _vec_env_wrapper():
 
         def _augment(self, obs):
             self._obs = np.asarray(obs, float)
-            a0, _ = self.base._act(self._obs, self._state.copy())
-            return augment(self._obs, a0, np.hstack([self._state, self._low]))
+            return residual_observation(self.base, self._obs, self._state)
 
         def _replay(self, members):
             """Start the shadow copies of ``members`` on the same human, road and speed."""
@@ -252,17 +252,13 @@ def _vec_env_wrapper():
         def reset(self):
             obs = self.venv.reset()
             self._state[:] = 0.0
-            self._low[:] = 0.0
             if self.shadow is not None:
                 self._replay(range(self.num_envs))
             return self._augment(obs)
 
         def step_async(self, actions):
-            r = np.clip(np.asarray(actions, float).reshape(self.num_envs), -1, 1) * self.scale
-            r = r * residual_weight(self._obs, self.fade, self.stroke)
-            if self.washout_s:
-                r, self._low[:, 0] = washout(r, self._low[:, 0], self.washout_s, self.base.dt)
-            total, self._state = self.base.act_with_residual(self._obs, self._state, r)
+            total, self._state = residual_step(self.base, self._obs, self._state, actions, self.scale, self.fade,
+                                               self.stroke, self.washout_s)
             self.venv.step_async(total.reshape(self.num_envs, 1))
 
         def step_wait(self):
@@ -277,14 +273,11 @@ def _vec_env_wrapper():
                     self._replay(np.flatnonzero(done))
             for i in np.flatnonzero(done):
                 if "terminal_observation" in infos[i]:
-                    # the final observation with the base's state at the episode's end (SB3 bootstraps
+                    # the final observation with the residual's state at the episode's end (SB3 bootstraps
                     # the value of truncated episodes from it)
                     t = infos[i]["terminal_observation"][None].astype(float)
-                    st = self._state[i:i + 1].copy()
-                    a0, _ = self.base._act(t, st.copy())
-                    infos[i]["terminal_observation"] = augment(t, a0, np.hstack([st, self._low[i:i + 1]]))[0]
+                    infos[i]["terminal_observation"] = residual_observation(self.base, t, self._state[i:i + 1])[0]
                 self._state[i] = 0.0
-                self._low[i] = 0.0
             return self._augment(obs), rew, done, infos
 
     return BaseControllerVecEnv
