@@ -20,7 +20,7 @@ import math
 
 from stable_baselines3 import PPO, SAC, TD3
 
-ALGOS = ("ppo", "sac", "td3")
+from .config import ALGOS
 
 
 class SeatPPO(PPO):

@@ -54,10 +54,10 @@ from typing import Any
 
 import numpy as np
 
-from ridegym import _dynamics as dyn
-from ridegym import comfort
+from ridegym import comfort, kernel
 from ridegym import road as road_mod
 from ridegym.envs.core import SENSOR_NOISE_STD, SeatControlCore
+from ridegym.plant import linear_model, zoh
 
 CONTROLLERS = ("passive", "skyhook", "groundhook", "hybrid", "lqr", "lqg")
 
@@ -111,11 +111,13 @@ class Controller:
             state = np.array(state, dtype=float).reshape(n, self.state_size())
         if episode_start is not None:
             state[np.asarray(episode_start, bool).reshape(n)] = 0.0
-        action, state = self._act(o, state)
+        action, state = self.act(o, state)
         action = np.clip(action, -1.0, 1.0).astype(np.float32).reshape(n, 1)
         return (action[0], state[0]) if single else (action, state)
 
-    def _act(self, obs, state):
+    def act(self, obs: np.ndarray, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """One control step for a batch: (N, d) observations and (N, k) state -> (N,) actions
+        (not yet clipped to [-1, 1]) and the new state (updated in place). ``predict`` wraps it."""
         raise NotImplementedError
 
     def act_with_residual(self, obs, state, residual):
@@ -125,11 +127,12 @@ class Controller:
         (a residual policy on top of a classic law). Controllers with an internal
         model (LQG, LQR) propagate it with the total, the force actually applied.
         """
-        a, state = self._act(obs, state)
+        a, state = self.act(obs, state)
         return np.clip(a + residual, -1.0, 1.0), state
 
-    def _force_to_action(self, force, obs):
-        """Map a desired force (N, up on the seat frame) to the environment's action."""
+    def force_to_action(self, force: np.ndarray, obs: np.ndarray) -> np.ndarray:
+        """Map a desired force (N, up on the seat frame) to the environment's action: the fraction of
+        the force limit (active seat) or, for a semi-active seat, the damping that best realises it."""
         if self.seat == "semiactive":
             rate = obs[:, 3]  # travel rate
             with np.errstate(divide="ignore", invalid="ignore"):
@@ -142,7 +145,7 @@ class Controller:
 class Passive(Controller):
     """No control: zero actuator force (active seat) or the minimum damping (semi-active)."""
 
-    def _act(self, obs, state):
+    def act(self, obs, state):
         if self.seat == "semiactive":
             return np.full(obs.shape[0], -1.0), state
         return np.zeros(obs.shape[0]), state
@@ -160,7 +163,8 @@ class _VelocityEstimates(Controller):
     def state_size(self) -> int:
         return 2
 
-    def _velocities(self, obs, state):
+    def velocities(self, obs: np.ndarray, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Advance the leaky integrals in ``state`` and return (seat, floor) velocity estimates (m/s)."""
         state[:, 0] = self.leak * state[:, 0] + obs[:, 0] * self.dt
         state[:, 1] = self.leak * state[:, 1] + obs[:, 1] * self.dt
         return state[:, 0], state[:, 1]
@@ -173,9 +177,9 @@ class Skyhook(_VelocityEstimates):
         super().__init__(core, highpass_hz)
         self.c_sky = float(c_sky)
 
-    def _act(self, obs, state):
-        vs, _ = self._velocities(obs, state)
-        return self._force_to_action(-self.c_sky * vs, obs), state
+    def act(self, obs, state):
+        vs, _ = self.velocities(obs, state)
+        return self.force_to_action(-self.c_sky * vs, obs), state
 
 
 class Groundhook(_VelocityEstimates):
@@ -185,9 +189,9 @@ class Groundhook(_VelocityEstimates):
         super().__init__(core, highpass_hz)
         self.c_ground = float(c_ground)
 
-    def _act(self, obs, state):
-        _, vf = self._velocities(obs, state)
-        return self._force_to_action(self.c_ground * vf, obs), state
+    def act(self, obs, state):
+        _, vf = self.velocities(obs, state)
+        return self.force_to_action(self.c_ground * vf, obs), state
 
 
 class Hybrid(_VelocityEstimates):
@@ -200,117 +204,20 @@ class Hybrid(_VelocityEstimates):
             raise ValueError(f"alpha={alpha!r} must be in [0, 1]")
         self.c_sky, self.c_ground, self.alpha = float(c_sky), float(c_ground), float(alpha)
 
-    def _act(self, obs, state):
-        vs, vf = self._velocities(obs, state)
+    def act(self, obs, state):
+        vs, vf = self.velocities(obs, state)
         f = self.alpha * (-self.c_sky * vs) + (1 - self.alpha) * self.c_ground * vf
-        return self._force_to_action(f, obs), state
+        return self.force_to_action(f, obs), state
 
 
 # ------------------------------------------------------------ model-based
-@dataclass
-class LinearModel:
-    """Linearised coupled model about the static equilibrium (deviation coordinates).
-
-    ``x' = A x + Bu u + Bw w``, ``w = (front, rear road height)``; accelerations at the
-    five comfort points ``a = Ca x + Da u``; sensors ``y = Cy x + Dy u`` (seat acc,
-    floor acc, travel, travel rate). ``x0`` is the equilibrium state.
-    """
-
-    A: np.ndarray
-    Bu: np.ndarray
-    Bw: np.ndarray
-    Ca: np.ndarray
-    Da: np.ndarray
-    Cy: np.ndarray
-    Dy: np.ndarray
-    x0: np.ndarray
-
-
-def linear_model(core: SeatControlCore, member: int = 0) -> LinearModel:
-    """Finite-difference linearisation of the compiled equations (linear human, no end-stop)."""
-    sim = core.sim
-    p = sim.P[member].copy()
-    x0 = np.zeros(dyn.NY)
-    x0[5:10] = p[dyn.P_Q0:dyn.P_Q0 + 5]
-    road = np.zeros((1, 4))
-    floor = np.zeros((1, 4, 3))
-    aux = np.zeros(dyn.NAUX)
-    cs = float(sim.c_nominal[member])
-
-    def f(x, u):
-        dy = np.empty(dyn.NY)
-        dyn.rhs(0.0, 0, x, dy, p, road, 0, -1e3, 1.0, floor, 0, u, cs, sim._seat_flag, dyn.HUMAN_LINEAR,
-                int(sim.coupling == "full"), dyn.EXCITE_VEHICLE, aux)
-        return dy
-
-    def outputs(x, u):
-        dy = f(x, u)
-        acc = np.empty(5)
-        dyn.measurement_accelerations(x, dy, p, True, acc)
-        xi = p[dyn.P_XI]
-        zf, zfd = x[0] + xi * x[1], x[10] + xi * x[11]
-        zfdd = dy[10] + xi * dy[11]
-        seat_acc = dy[14] if sim.seat != "rigid" else zfdd
-        sens = np.array([seat_acc, zfdd, x[4] - zf, x[14] - zfd])
-        return dy, acc, sens
-
-    n = dyn.NY
-    A = np.zeros((n, n))
-    Ca = np.zeros((5, n))
-    Cy = np.zeros((4, n))
-    for j in range(n):
-        e = np.zeros(n)
-        e[j] = 1e-6
-        d1, a1, s1 = outputs(x0 + e, 0.0)
-        d0, a0, s0 = outputs(x0 - e, 0.0)
-        A[:, j] = (d1 - d0) / 2e-6
-        Ca[:, j] = (a1 - a0) / 2e-6
-        Cy[:, j] = (s1 - s0) / 2e-6
-    d1, a1, s1 = outputs(x0, 1.0)
-    d0, a0, s0 = outputs(x0, -1.0)
-    Bu, Da, Dy = (d1 - d0) / 2, (a1 - a0) / 2, (s1 - s0) / 2
-    Bw = np.zeros((n, 2))
-    Bw[12, 0] = p[dyn.P_KTF] / p[dyn.P_MUF]
-    Bw[13, 1] = p[dyn.P_KTR] / p[dyn.P_MUR]
-    if sim.seat == "rigid":  # the seat frame states do not exist for a rigid seat
-        for j in (4, 14, 20):
-            A[j, :] = 0.0
-            A[j, j] = -1.0
-    return LinearModel(A, Bu[:, None], Bw, Ca, Da[:, None], Cy, Dy[:, None], x0)
-
-
-def weighting_filters(exclude_lowpass: bool = True):
-    """Continuous state space (A, B, C, D) of the five weightings, block-diagonal.
-
-    Input: the five raw accelerations; output: the five weighted accelerations times
-    their axis factors. The 100 Hz band-limit is left out of the design by default
-    (it is 1 within 1 % below 30 Hz and would only make the design stiff).
-    """
-    from scipy import signal
-    from scipy.linalg import block_diag
-
-    As, Bs, Cs, Ds = [], [], [], []
-    for comp in comfort.COMPONENTS:
-        num, den = np.array([comp.factor]), np.array([1.0])
-        for i, (b, a, _) in enumerate(comfort.analog_sections(comp.weighting)):
-            if exclude_lowpass and i == 1:
-                continue
-            num, den = np.polymul(num, b), np.polymul(den, a)
-        A, B, C, D = signal.tf2ss(np.trim_zeros(num, "f"), den)
-        As.append(A)
-        Bs.append(B)
-        Cs.append(C)
-        Ds.append(D)
-    return block_diag(*As), block_diag(*Bs), block_diag(*Cs), block_diag(*Ds)
-
-
 class _LQBase(Controller):
     """LQR gain on the model augmented with the weighting filters, at the control period."""
 
     def __init__(self, core, r_force: float = 0.05, q_travel: float = 2e4, member: int = 0,
                  endstop_guard: float | None = 0.85):
         super().__init__(core)
-        from scipy.linalg import expm, solve_discrete_are
+        from scipy.linalg import solve_discrete_are
 
         self.stroke = float(core.sim.seat_params[member].stroke)
         if endstop_guard is not None and not (0 < endstop_guard <= 1.5):
@@ -319,9 +226,11 @@ class _LQBase(Controller):
         if not (r_force > 0 and q_travel >= 0):
             raise ValueError(f"need r_force > 0 and q_travel >= 0, got {r_force}, {q_travel}")
         self.r_force, self.q_travel = float(r_force), float(q_travel)
-        m = linear_model(core, member)
+        sim = core.sim  # the controller's model: the plant's parameters of ``member`` (privileged knowledge)
+        m = linear_model(sim.human_params[member], sim.seat_params[member], sim.vehicle_params[member],
+                         sim.seat, sim.coupling)
         self.model = m
-        Af, Bf, Cf, Df = weighting_filters()
+        Af, Bf, Cf, Df = comfort.weighting_state_space()
         nx, nf = m.A.shape[0], Af.shape[0]
         self.nx, self.nf = nx, nf
         # augmented continuous system: plant, then filters driven by a = Ca x + Da u
@@ -332,12 +241,7 @@ class _LQBase(Controller):
         # travel (m) and force (in units of force_max) in the cost as well
         Ct = np.zeros((1, nx + nf))
         Ct[0, :nx] = m.Cy[2]
-        n = nx + nf
-        M = np.zeros((n + 1, n + 1))
-        M[:n, :n] = A
-        M[:n, n:] = B
-        E = expm(M * self.dt)
-        self.Ad, self.Bd = E[:n, :n], E[:n, n:]
+        self.Ad, self.Bd = zoh(A, B, self.dt)
         Q = Cz.T @ Cz + self.q_travel * Ct.T @ Ct
         S = Cz.T @ Dz
         R = Dz.T @ Dz + self.r_force / self.fmax ** 2
@@ -353,7 +257,19 @@ class _LQBase(Controller):
         return -(np.hstack([x, xf]) @ self.K.T)[:, 0]
 
     def act_with_residual(self, obs, state, residual):
-        return self._act(obs, state, residual=np.asarray(residual, float))
+        return self.act(obs, state, residual=np.asarray(residual, float))
+
+    def _apply(self, x: np.ndarray, xf: np.ndarray, obs: np.ndarray, residual) -> tuple[np.ndarray, np.ndarray]:
+        """The force of plant state ``x`` and filter state ``xf`` (plus a residual, saturated, guarded)
+        and the design filters' state over the coming step with that force: (force N, new xf)."""
+        f = self._force(x, xf)
+        if residual is not None:
+            f = f + residual * self.fmax
+        f = np.clip(f, -self.fmax, self.fmax)
+        if self.guard is not None:
+            f = self._guarded(f, obs)
+        xf_next = (np.hstack([x, xf]) @ self.Ad.T + f[:, None] @ self.Bd.T)[:, self.nx:]
+        return f, xf_next
 
     def _guarded(self, f, obs):
         """The force that pushes further into an end-stop, faded out from ``guard`` x stroke to the stop."""
@@ -371,18 +287,10 @@ class LQR(_LQBase):
     def state_size(self) -> int:
         return self.nf  # the design filters' states
 
-    def _act(self, obs, state, residual=None):
+    def act(self, obs, state, residual=None):
         k = 5 + self.core.preview.size
-        x = obs[:, k:k + dyn.NY] - self.model.x0
-        f = self._force(x, state)
-        if residual is not None:
-            f = f + residual * self.fmax
-        f = np.clip(f, -self.fmax, self.fmax)
-        if self.guard is not None:
-            f = self._guarded(f, obs)
-        # propagate the design filters over the coming step with the applied force
-        xa = np.hstack([x, state])
-        state[:] = (xa @ self.Ad.T + f[:, None] @ self.Bd.T)[:, self.nx:]
+        x = obs[:, k:k + kernel.NY] - self.model.x0
+        f, state[:] = self._apply(x, state, obs, residual)
         return f / self.fmax, state
 
 
@@ -396,7 +304,7 @@ class LQG(_LQBase):
         if innovation_gate is not None and not (math.isfinite(innovation_gate) and innovation_gate > 0):
             raise ValueError(f"innovation_gate={innovation_gate!r} must be a number of sigmas > 0 or None")
         self.gate_sigmas = None if innovation_gate is None else float(innovation_gate)
-        from scipy.linalg import expm, solve_discrete_are
+        from scipy.linalg import solve_discrete_are
 
         m = self.model
         nx = self.nx
@@ -409,11 +317,7 @@ class LQG(_LQBase):
         A = np.block([[m.A, m.Bw], [np.zeros((2, nx)), -leak * np.eye(2)]])
         B = np.vstack([m.Bu, np.zeros((2, 1))])
         n = nx + 2
-        Mx = np.zeros((n + 1, n + 1))
-        Mx[:n, :n] = A
-        Mx[:n, n:] = B
-        E = expm(Mx * self.dt)
-        self.Ae, self.Be = E[:n, :n], E[:n, n:]
+        self.Ae, self.Be = zoh(A, B, self.dt)
         self.Ce = np.hstack([m.Cy, np.zeros((4, 2))])
         self.De = m.Dy
         Qw = np.zeros((n, n))
@@ -431,7 +335,7 @@ class LQG(_LQBase):
     def state_size(self) -> int:
         return self.ne + self.nf + 1  # estimate, design-filter states, last force
 
-    def _act(self, obs, state, residual=None):
+    def act(self, obs, state, residual=None):
         ne, nf = self.ne, self.nf
         xe = state[:, :ne]
         xf = state[:, ne:ne + nf]
@@ -443,23 +347,32 @@ class LQG(_LQBase):
             lim = self.gate_sigmas * self.innovation_sd
             innov = np.clip(innov, -lim, lim)
         xe = xe + innov @ self.L.T
-        f = self._force(xe[:, :self.nx], xf)
-        if residual is not None:
-            f = f + residual * self.fmax
-        f = np.clip(f, -self.fmax, self.fmax)
-        if self.guard is not None:
-            f = self._guarded(f, obs)
-        xa = np.hstack([xe[:, :self.nx], xf])
-        state[:, ne:ne + nf] = (xa @ self.Ad.T + f[:, None] @ self.Bd.T)[:, self.nx:]
+        f, state[:, ne:ne + nf] = self._apply(xe[:, :self.nx], xf, obs, residual)
         state[:, :ne] = xe @ self.Ae.T + f[:, None] @ self.Be.T  # time update
         state[:, ne + nf] = f
         return f / self.fmax, state
 
 
+_TABLE = {"passive": Passive, "skyhook": Skyhook, "groundhook": Groundhook, "hybrid": Hybrid, "lqr": LQR,
+          "lqg": LQG}
+
+
+def controller_class(name: str) -> type[Controller]:
+    """The controller class of a name in :data:`CONTROLLERS`."""
+    if name not in _TABLE:
+        raise ValueError(f"unknown controller {name!r}; choose one of {', '.join(CONTROLLERS)} or a policy file")
+    return _TABLE[name]
+
+
+def env_requirements(controller) -> dict[str, Any]:
+    """Environment options a controller needs: ``{"obs": "full"}`` for the full-state LQR, else ``{}``.
+
+    ``controller``: a name or anything else (policies and objects need nothing)."""
+    if isinstance(controller, str) and controller in _TABLE and _TABLE[controller].needs_full_obs:
+        return {"obs": "full"}
+    return {}
+
+
 def make_controller(name: str, env, **kwargs: Any) -> Controller:
     """A controller by name: passive, skyhook, groundhook, hybrid, lqr, lqg."""
-    table = {"passive": Passive, "skyhook": Skyhook, "groundhook": Groundhook, "hybrid": Hybrid,
-             "lqr": LQR, "lqg": LQG}
-    if name not in table:
-        raise ValueError(f"unknown controller {name!r}; choose one of {', '.join(CONTROLLERS)} or a policy file")
-    return table[name].for_env(env, **kwargs)
+    return controller_class(name).for_env(env, **kwargs)

@@ -3,7 +3,7 @@
 A policy folder, as ``ridegym train`` writes it (and as the shipped default,
 ``agents/policies/rl``, is laid out)::
 
-    config.toml          the full training configuration (see agents.training.TrainConfig)
+    config.toml          the full training configuration (see agents.config.TrainConfig)
     model.zip            the stable-baselines3 model (weights, optimiser state)
     vecnormalize.pkl     VecNormalize's running observation/reward statistics
     validation.csv       the training curve on the validation humans
@@ -27,87 +27,20 @@ from typing import Any
 
 import numpy as np
 
+from ridegym.files import atomic_write
 from ridegym.seat import SeatParams
 
-ALGOS = ("ppo", "sac", "td3")
+from .config import ALGOS, TrainConfig, build_base
+from .residual import augmented_obs_dim, residual_observation, residual_step
 
 
-def _algo_class(name: str):
-    """The SB3 class of ``algo`` (imported lazily: SB3 and torch load on first use)."""
+def algo_class(name: str):
+    """The SB3 class of ``algo`` (imported on first use: SB3 and torch load only then)."""
     if name not in ALGOS:
         raise ValueError(f"algo={name!r}: choose one of {', '.join(ALGOS)}")
-    from .algorithms import algo_class
+    from .algorithms import algo_class as sb3_class
 
-    return algo_class(name)
-
-
-def augmented_obs_dim(base_obs_dim: int, base, washout: bool = False) -> int:
-    """Size of the policy's observation: the environment's, the base action, the base's state
-    (and the washout filter's state)."""
-    return base_obs_dim if base is None else base_obs_dim + 1 + base.state_size() + int(bool(washout))
-
-
-def augment(obs: np.ndarray, base_action: np.ndarray | None, base_state: np.ndarray | None) -> np.ndarray:
-    """(N, d) observations -> (N, d [+ 1 + k]) with the base action and the residual's state
-    (the base controller's, then the washout filter's)."""
-    if base_action is None:
-        return np.asarray(obs, np.float32)
-    return np.hstack([obs, base_action.reshape(-1, 1), base_state]).astype(np.float32)
-
-
-def residual_weight(obs: np.ndarray, fade, stroke: float) -> np.ndarray | float:
-    """1 below ``fade[0]`` x stroke of travel, 0 beyond ``fade[1]`` x stroke, linear between (1.0 without fade)."""
-    if not fade:
-        return 1.0
-    x = np.abs(np.asarray(obs)[:, 2]) / stroke  # observation 2: suspension travel (m)
-    return np.clip((fade[1] - x) / (fade[1] - fade[0]), 0.0, 1.0)
-
-
-def washout(residual: np.ndarray, low: np.ndarray, washout_s: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """First-order high-pass of the residual force: (N,) residual, (N,) its low-pass -> applied, new low-pass.
-
-    ``low`` follows the residual with time constant ``washout_s`` (s) and the
-    applied residual is the difference, so a residual policy cannot hold a
-    steady force: the static seat position stays the base controller's
-    (without it PPO's residual drifted to a constant 50-100 N, moving the seat
-    5-10 mm off centre and eating the stroke the rough stretches need).
-    ``washout_s = 0``: no filter.
-    """
-    if not washout_s:
-        return residual, low
-    low = low + (dt / (washout_s + dt)) * (residual - low)
-    return residual - low, low
-
-
-def residual_observation(base, obs: np.ndarray, state: np.ndarray) -> np.ndarray:
-    """What a residual policy observes: (N, d) observations, (N, k) residual state -> (N, d + 1 + k).
-
-    The environment's observation, the base controller's action now (from a
-    copy of its state) and the residual's state: the base's, then the washout
-    filter's (see :func:`residual_step`).
-    """
-    kb = base.state_size()
-    a0, _ = base._act(obs, state[:, :kb].copy())
-    return augment(obs, a0, state)
-
-
-def residual_step(base, obs: np.ndarray, state: np.ndarray, action: np.ndarray, scale: float, fade=(),
-                  stroke: float = 0.0, washout_s: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-    """One control step of a residual policy: (N,) policy actions in [-1, 1] -> (N,) total actions.
-
-    The action is scaled by ``scale`` (fractions of the force limit), faded out
-    near the end-stops (``fade``, :func:`residual_weight`), high-passed
-    (``washout_s``, :func:`washout`) and added to the base controller's action;
-    ``state`` (N, base state + washout state) is advanced with the force
-    applied. The training wrapper and :class:`SeatPolicy` both act through this.
-    """
-    kb = base.state_size()
-    r = np.clip(np.asarray(action, float).reshape(len(obs)), -1.0, 1.0) * scale
-    r = r * residual_weight(obs, fade, stroke)
-    if washout_s:
-        r, state[:, kb] = washout(r, state[:, kb], washout_s, base.dt)
-    total, state[:, :kb] = base.act_with_residual(obs, state[:, :kb], r)
-    return total, state
+    return sb3_class(name)
 
 
 class SeatPolicy:
@@ -172,8 +105,6 @@ class SeatPolicy:
 
         Only load files you trust: they unpickle.
         """
-        from .training import TrainConfig, build_base
-
         folder, zip_path = _locate(path, model_file)
         cfg_path = os.path.join(folder, "config.toml")
         if not os.path.isfile(cfg_path):
@@ -183,7 +114,7 @@ class SeatPolicy:
         base = build_base(cfg, env)
         n_env_obs = env.single_observation_space.shape[0]
         want = augmented_obs_dim(n_env_obs, base, cfg.residual_washout_s > 0)
-        model = _algo_class(cfg.algo).load(zip_path, device="cpu")
+        model = algo_class(cfg.algo).load(zip_path, device="cpu")
         if model.observation_space.shape != (want,):
             raise ValueError(f"policy {zip_path!r} expects observations of shape {model.observation_space.shape}; "
                              f"this environment (with base {cfg.base!r}) gives ({want},). Make the environment "
@@ -205,6 +136,18 @@ class SeatPolicy:
             clip_obs, eps = float(vn.clip_obs), float(vn.epsilon)
         return cls(model, obs_rms, clip_obs, eps, base, cfg.residual_scale, name=os.path.basename(folder.rstrip("/")),
                    config=cfg.to_dict(), fade=cfg.residual_fade, washout_s=cfg.residual_washout_s)
+
+
+def save_policy(model, folder: str) -> None:
+    """Write a policy folder's model: ``model.zip`` and, if the model normalises, ``vecnormalize.pkl``.
+
+    Each file is written atomically (a unique temporary name in ``folder``, then renamed).
+    """
+    os.makedirs(folder, exist_ok=True)
+    atomic_write(os.path.join(folder, "model.zip"), model.save)
+    vn = model.get_vec_normalize_env()
+    if vn is not None:
+        atomic_write(os.path.join(folder, "vecnormalize.pkl"), vn.save)
 
 
 def _locate(path: str, model_file: str | None) -> tuple[str, str]:
@@ -239,7 +182,5 @@ def default_policy_path() -> str:
 
 def policy_info(path: str) -> dict[str, Any]:
     """The configuration of a policy folder, without loading the model."""
-    from .training import TrainConfig
-
     folder, _ = _locate(path, None)
     return TrainConfig.from_toml(os.path.join(folder, "config.toml")).to_dict()

@@ -65,28 +65,23 @@ def reference_ride_index(sim, b: int) -> float:
     """Plain route: solve_ivp on the same equations, dense output at 1 kHz, offline weighting."""
     from scipy.integrate import solve_ivp
 
-    from ridegym import _dynamics as dyn
+    from ridegym import kernel
     from ridegym import comfort
 
     p = sim.P[b]
-    aux = np.zeros(dyn.NAUX)
-    extra = (sim._road, int(sim._road_idx[b]), sim.roads.x0, 1.0 / sim.roads.dx, sim._floor, 0, 0.0,
-             float(sim.c_nominal[b]), dyn.SEAT_RIGID, dyn.HUMAN_NONLINEAR, 1, dyn.EXCITE_VEHICLE)
 
     def f(t, y):
-        dy = np.empty(dyn.NY)
-        dyn.rhs(t, 0, y, dy, p, *extra, aux)
-        return dy
+        return sim.derivative(b, t, y)
 
-    y0 = np.zeros(dyn.NY)
-    y0[5:10] = p[dyn.P_Q0:dyn.P_Q0 + 5]
-    t_out = np.arange(sim.n_total) * sim.dt
+    y0 = np.zeros(kernel.NY)
+    y0[5:10] = p[kernel.P_Q0:kernel.P_Q0 + 5]
+    t_out = np.arange(sim.n_steps) * sim.dt
     sol = solve_ivp(f, (0.0, t_out[-1]), y0, method="RK45", rtol=1e-6, atol=1e-9, t_eval=t_out)
     acc = np.empty((5, t_out.size))
     a5 = np.empty(5)
     for k in range(t_out.size):
         y = sol.y[:, k]
-        dyn.measurement_accelerations(y, f(t_out[k], y), p, False, a5)
+        kernel.measurement_accelerations(y, f(t_out[k], y), p, False, a5)
         acc[:, k] = a5
     return float(comfort.ride_index(acc, sim.fs, window_s=(5.0, 50.0)).overall)
 

@@ -8,7 +8,9 @@ import argparse
 import time
 
 from ridegym.human import STIFFNESS_DAMPING
-from uq import Uncertain, gpc, mcs, nominal_value, open_loop
+from agents import open_loop
+from ridegym.simulation import nominal_value
+from uq import Uncertain, gpc, mcs
 
 PAPER_TABLE3 = {"k1": (0.4306, 0.85e-3), "k3": (0.4304, 1.36e-2), "kT1": (0.4312, 1.45e-5),
                 "kT2": (0.4312, 2.27e-6), "c1": (0.4311, 0.62e-2), "c3": (0.4311, 0.52e-2),

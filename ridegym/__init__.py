@@ -1,22 +1,26 @@
 """ridegym: active seat control and robust ride comfort.
 
 A coupled vehicle-seat-occupant simulator (ISO 8608 roads, a pitch-plane
-half-car, rigid/passive/active seats and the nonlinear 5-DOF seated human of
-Bae & Kang), the BS 6841 ride index, and (in later modules) Gymnasium
-environments and polynomial-chaos uncertainty quantification.
+half-car, rigid/passive/active/semi-active seats and the nonlinear 5-DOF seated
+human of Bae & Kang), the BS 6841 ride index, and the Gymnasium environments
+``ridegym/ActiveSeat-v0`` and ``ridegym/SemiActiveSeat-v0`` (registered on
+import). Controllers, training and seat scoring live in :mod:`agents`, generic
+uncertainty quantification in :mod:`uq`, the command line and the reports in
+:mod:`ridegym.apps`; docs/ARCHITECTURE.md draws the layers.
 """
 
 from . import comfort, human, rig, road, seat, vehicle
+from .envs import register_envs
 from .human import HumanParams
 from .seat import SeatParams
-from .simulation import SimResult, Simulator, parameter_names, simulate
+from .simulation import CHANNELS, SimResult, Simulator, nominal_value, parameter_names, simulate
 from .vehicle import VehicleParams
-from .envs import register_envs as _register_envs
 
-_register_envs()
+register_envs()
 
 __all__ = [
     "comfort", "human", "rig", "road", "seat", "vehicle", "HumanParams", "SeatParams",
-    "VehicleParams", "SimResult", "Simulator", "simulate", "parameter_names",
+    "VehicleParams", "SimResult", "Simulator", "simulate", "parameter_names", "nominal_value", "CHANNELS",
+    "register_envs",
 ]
 __version__ = "0.1.0"

@@ -30,11 +30,11 @@ import numpy as np
 from numba import njit
 from scipy import signal
 
-from . import _dynamics as dyn
+from . import kernel
 
 _Q = 1.0 / math.sqrt(2.0)
 
-# f1, f2, f3, f4, Q4, f5, Q5, f6, Q6, K  (FACTS.md section 3; BS 6841 Table 3, ISO 2631-1 Table A.2)
+# f1, f2, f3, f4, Q4, f5, Q5, f6, Q6, K  (docs/FACTS.md section 3; BS 6841 Table 3, ISO 2631-1 Table A.2)
 WEIGHTINGS: dict[str, tuple] = {
     "Wb": (0.4, 100.0, 16.0, 16.0, 0.55, 2.5, 0.9, 4.0, 0.95, 1.024),
     "Wc": (0.4, 100.0, 8.0, 8.0, 0.63, None, None, None, None, 1.0),
@@ -64,6 +64,10 @@ COMPONENTS: tuple[Component, ...] = (
     Component("backrest_vertical", "Wd", 0.40, "m/s^2", "same point, vertical"),
 )
 COMPONENT_NAMES = tuple(c.name for c in COMPONENTS)
+FACTORS = np.array([c.factor for c in COMPONENTS])
+"""Axis multiplying factors of the five components, in :data:`COMPONENTS` order."""
+COMBINE_RULES = ("rss", "sum")
+"""Overall ride value from the components: ``"rss"`` (BS 6841) or ``"sum"`` (the seed paper's wording)."""
 
 COMFORT_SCALE: tuple[tuple[float, float, str], ...] = (
     (0.0, 0.315, "not uncomfortable"),
@@ -74,6 +78,24 @@ COMFORT_SCALE: tuple[tuple[float, float, str], ...] = (
     (2.0, math.inf, "extremely uncomfortable"),
 )
 """ISO 2631-1 Annex C / BS 6841 comfort scale (m/s^2); the bands overlap in the standard."""
+
+COMFORT_BANDS: tuple[tuple[float, float, str], ...] = tuple(
+    (lo, COMFORT_SCALE[i + 1][0] if i + 1 < len(COMFORT_SCALE) else math.inf, name)
+    for i, (lo, _, name) in enumerate(COMFORT_SCALE))
+"""The comfort scale partitioned: each band runs from its lower edge to the next band's lower
+edge (0-0.315-0.5-0.8-1.25-2 m/s^2), so that every ride value falls in exactly one band."""
+
+
+def band_probabilities(samples) -> dict[str, float]:
+    """Fraction of ride-value samples (m/s^2) in each of :data:`COMFORT_BANDS`."""
+    s = np.asarray(samples, float)
+    return {name: float(np.mean((s >= lo) & (s < hi))) for lo, hi, name in COMFORT_BANDS}
+
+
+def check_combine(combine: str) -> str:
+    if combine not in COMBINE_RULES:
+        raise ValueError(f"combine={combine!r}: choose 'rss' (BS 6841) or 'sum' (seed paper)")
+    return combine
 
 
 def _check_weighting(name: str) -> tuple:
@@ -182,7 +204,7 @@ def _stream_step(sos, state, x, out):
     n, c = x.shape
     for i in range(n):
         for j in range(c):
-            out[i, j] = dyn.sos_step(sos[j], state[i, j], x[i, j])
+            out[i, j] = kernel.sos_step(sos[j], state[i, j], x[i, j])
 
 
 # ---------------------------------------------------------------- ride values
@@ -209,24 +231,67 @@ class RideValues:
         return comfort_label(self.overall)
 
 
+@njit(cache=True, inline="always")
+def overall_from_components(comp, use_sum):
+    """The overall ride value (m/s^2) of five component ride values: their root-sum-of-squares
+    (BS 6841) or, with ``use_sum``, their sum (the seed paper).
+
+    The one definition of the overall value: :func:`overall_value` (offline, the
+    simulator, rollouts, the environments' info) and the environments' reward
+    (compiled) all call it.
+    """
+    s = 0.0
+    if use_sum:
+        for j in range(comp.shape[0]):
+            s += comp[j]
+        return s
+    for j in range(comp.shape[0]):
+        s += comp[j] * comp[j]
+    return math.sqrt(s)
+
+
+@njit(cache=True)
+def _overall_rows(comp, use_sum, out):
+    for i in range(comp.shape[0]):
+        out[i] = overall_from_components(comp[i], use_sum)
+
+
+def component_values(mean_square) -> np.ndarray:
+    """Component ride values (..., 5), m/s^2: r.m.s. of the weighted accelerations times the axis factors.
+
+    ``mean_square``: (..., 5) mean squares of the weighted accelerations (no factor).
+    """
+    return np.sqrt(np.asarray(mean_square, float)) * FACTORS
+
+
+def overall_value(components, combine: str = "rss") -> np.ndarray:
+    """Overall ride value (...,), m/s^2, of component ride values (..., 5) by ``combine``."""
+    check_combine(combine)
+    comp = np.asarray(components, float)
+    flat = np.ascontiguousarray(comp.reshape(-1, comp.shape[-1]))
+    out = np.empty(flat.shape[0])
+    _overall_rows(flat, combine == "sum", out)
+    return out.reshape(comp.shape[:-1])
+
+
 def ride_from_moments(sum2, sum4, peak, n, fs: float, combine: str = "rss") -> RideValues:
     """Ride values from running moments of the weighted accelerations.
 
     ``sum2``, ``sum4``, ``peak``: (..., 5) sums of a_w^2 and a_w^4 and max |a_w|
     per component (before axis factors) over ``n`` samples (...,) at ``fs``.
-    This is the single place where ride values are formed: the offline
-    :func:`ride_index`, the simulator and the environments all call it.
+    The offline :func:`ride_index`, the simulator and the rollouts form their
+    ride values here; the overall value always comes from
+    :func:`overall_from_components`.
     """
-    if combine not in ("rss", "sum"):
-        raise ValueError(f"combine={combine!r}: choose 'rss' (BS 6841) or 'sum' (seed paper)")
+    check_combine(combine)
     sum2 = np.asarray(sum2, float)
     n = np.asarray(n, float)
     if np.any(n <= 0):
         raise ValueError("no samples in the analysis window")
-    factors = np.array([c.factor for c in COMPONENTS])
+    factors = FACTORS
     rms = np.sqrt(sum2 / n[..., None])
     comp = rms * factors
-    overall = np.sqrt(np.sum(comp ** 2, axis=-1)) if combine == "rss" else np.sum(comp, axis=-1)
+    overall = overall_value(comp, combine)
     vdv = (np.asarray(sum4, float) / fs) ** 0.25 * factors
     with np.errstate(invalid="ignore", divide="ignore"):
         crest = np.where(rms > 0, np.asarray(peak, float) / rms, np.nan)
@@ -275,6 +340,31 @@ def ride_index(accelerations, fs: float, window_s: tuple[float, float] | None = 
     w = aw[..., sel]
     return ride_from_moments(np.sum(w ** 2, -1), np.sum(w ** 4, -1), np.max(np.abs(w), -1),
                              np.full(w.shape[:-2], float(sel.sum())), fs, combine)
+
+
+def weighting_state_space(exclude_lowpass: bool = True):
+    """Continuous state space (A, B, C, D) of the five weightings, block-diagonal.
+
+    Input: the five raw accelerations (:data:`COMPONENTS` order); output: the five
+    weighted accelerations times their axis factors. The 100 Hz band limit is left
+    out by default (it is 1 within 1 % below 30 Hz and would only make a
+    controller design stiff).
+    """
+    from scipy.linalg import block_diag
+
+    As, Bs, Cs, Ds = [], [], [], []
+    for comp in COMPONENTS:
+        num, den = np.array([comp.factor]), np.array([1.0])
+        for i, (b, a, _) in enumerate(analog_sections(comp.weighting)):
+            if exclude_lowpass and i == 1:
+                continue
+            num, den = np.polymul(num, b), np.polymul(den, a)
+        A, B, C, D = signal.tf2ss(np.trim_zeros(num, "f"), den)
+        As.append(A)
+        Bs.append(B)
+        Cs.append(C)
+        Ds.append(D)
+    return block_diag(*As), block_diag(*Bs), block_diag(*Cs), block_diag(*Ds)
 
 
 def comfort_label(value):

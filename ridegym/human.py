@@ -43,8 +43,8 @@ from typing import Mapping
 
 import numpy as np
 
-from . import _dynamics as dyn
-from ._validate import check_fields
+from . import kernel
+from .checks import check_fields
 
 GRAVITY = 9.80665  # m/s^2, standard gravity
 
@@ -130,34 +130,34 @@ class HumanParams:
 
 
 def _raw_vector(h: HumanParams) -> np.ndarray:
-    p = np.zeros(dyn.NP)
+    p = np.zeros(kernel.NP)
     for i, name in enumerate(("m1", "m2", "m3", "J1", "J2", "J3", "L_th", "L_tr", "L_h", "l1", "l2",
                               "l3", "l4", "T_th", "T_tr", "k1", "k2", "k3", "k4", "kT1", "kT2",
                               "c1", "c2", "c3", "c4", "cT1", "cT2")):
         p[i] = getattr(h, name)
-    p[dyn.P_BETA] = h.theta2_ref if h.backrest_angle is None else h.backrest_angle
-    p[dyn.P_SINB] = math.sin(p[dyn.P_BETA])
-    p[dyn.P_COSB] = math.cos(p[dyn.P_BETA])
-    p[dyn.P_G] = h.gravity
-    p[dyn.P_Q0:dyn.P_Q0 + 5] = h.q_ref
-    p[dyn.P_LB] = 0.5 * (h.l3 + h.l4)
+    p[kernel.P_BETA] = h.theta2_ref if h.backrest_angle is None else h.backrest_angle
+    p[kernel.P_SINB] = math.sin(p[kernel.P_BETA])
+    p[kernel.P_COSB] = math.cos(p[kernel.P_BETA])
+    p[kernel.P_G] = h.gravity
+    p[kernel.P_Q0:kernel.P_Q0 + 5] = h.q_ref
+    p[kernel.P_LB] = 0.5 * (h.l3 + h.l4)
     a1, a2, a3 = 0.5 * h.m1 * h.L_th, (0.5 * h.m2 + h.m3) * h.L_tr, 0.5 * h.m3 * h.L_h
-    p[dyn.P_A1], p[dyn.P_A2], p[dyn.P_A3] = a1, a2, a3
-    p[dyn.P_A23] = 0.5 * h.m3 * h.L_tr * h.L_h
-    p[dyn.P_MT] = h.mass
-    p[dyn.P_INVMT] = 1.0 / h.mass
+    p[kernel.P_A1], p[kernel.P_A2], p[kernel.P_A3] = a1, a2, a3
+    p[kernel.P_A23] = 0.5 * h.m3 * h.L_tr * h.L_h
+    p[kernel.P_MT] = h.mass
+    p[kernel.P_INVMT] = 1.0 / h.mass
     # Schur complement of the (x, z) block of M: constant diagonal
-    p[dyn.P_S11] = h.J1 + 0.25 * h.m1 * h.L_th ** 2 - a1 * a1 / h.mass
-    p[dyn.P_S22] = h.J2 + 0.25 * h.m2 * h.L_tr ** 2 + h.m3 * h.L_tr ** 2 - a2 * a2 / h.mass
-    p[dyn.P_S33] = h.J3 + 0.25 * h.m3 * h.L_h ** 2 - a3 * a3 / h.mass
-    p[dyn.P_INVS11] = 1.0 / p[dyn.P_S11]
+    p[kernel.P_S11] = h.J1 + 0.25 * h.m1 * h.L_th ** 2 - a1 * a1 / h.mass
+    p[kernel.P_S22] = h.J2 + 0.25 * h.m2 * h.L_tr ** 2 + h.m3 * h.L_tr ** 2 - a2 * a2 / h.mass
+    p[kernel.P_S33] = h.J3 + 0.25 * h.m3 * h.L_h ** 2 - a3 * a3 / h.mass
+    p[kernel.P_INVS11] = 1.0 / p[kernel.P_S11]
     return p
 
 
 def _jacobians(q: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     geo = np.empty(4)
     jac = np.empty((4, 5))
-    dyn.spring_kinematics(q, p, geo, jac)
+    kernel.spring_kinematics(q, p, geo, jac)
     return geo, jac
 
 
@@ -237,7 +237,7 @@ def linearise(h: HumanParams) -> Linearised:
     K = jac.T @ (k[:, None] * jac) + _TORSION_JAC.T @ (np.array([h.kT1, h.kT2])[:, None] * _TORSION_JAC)
     C = jac.T @ (c[:, None] * jac) + _TORSION_JAC.T @ (np.array([h.cT1, h.cT2])[:, None] * _TORSION_JAC)
     # geometric stiffness: preloads times the springs' curvature, and gravity's Hessian
-    beta = p[dyn.P_BETA]
+    beta = p[kernel.P_BETA]
     th1, th2 = q0[2], q0[3]
     for i, li in enumerate((h.l1, h.l2)):
         K[2, 2] += F[i] * (0.5 * h.T_th * math.cos(th1) - li * math.sin(th1))
@@ -254,25 +254,38 @@ def linearise(h: HumanParams) -> Linearised:
     return Linearised(M=mass_matrix(q0, h), C=C, K=K, Kb=Kb, Cb=Cb, jac=jac, forces=F, E=E)
 
 
-def pack(h: HumanParams) -> np.ndarray:
-    """The human's part of the compiled parameter vector (length ``NP``)."""
-    p = _raw_vector(h)
+def pack(h: HumanParams, p: np.ndarray | None = None) -> np.ndarray:
+    """Write the human's part of the compiled parameter vector ``p`` (length ``NP``) and return it.
+
+    ``p=None``: a new vector (zeros outside the human's slots). Like
+    :func:`ridegym.seat.pack` and :func:`ridegym.vehicle.pack`.
+    """
+    v = _raw_vector(h)
+    _pack_posture(h, v)
+    if p is None:
+        return v
+    for sl in kernel.HUMAN_SLOTS:
+        p[sl] = v[sl]
+    return p
+
+
+def _pack_posture(h: HumanParams, p: np.ndarray) -> None:
+    """Spring offsets, rest angles and the linearised matrices about the reference posture."""
     q0 = h.q_ref
     geo, _ = _jacobians(q0, p)
     lin = linearise(h)
     F = lin.forces
     k = np.array([h.k1, h.k2, h.k3, h.k4])
-    p[dyn.P_S1:dyn.P_S1 + 4] = geo - F[:4] / k
-    p[dyn.P_PHI1] = q0[3] - q0[2] - F[4] / h.kT1
-    p[dyn.P_PHI2] = q0[4] - q0[3] - F[5] / h.kT2
+    p[kernel.P_S1:kernel.P_S1 + 4] = geo - F[:4] / k
+    p[kernel.P_PHI1] = q0[3] - q0[2] - F[4] / h.kT1
+    p[kernel.P_PHI2] = q0[4] - q0[3] - F[5] / h.kT2
     Minv = np.linalg.inv(lin.M)
-    p[dyn.P_AQ:dyn.P_AQ + 25] = (Minv @ lin.K).ravel()
-    p[dyn.P_AV:dyn.P_AV + 25] = (Minv @ lin.C).ravel()
-    p[dyn.P_AB:dyn.P_AB + 10] = (Minv @ lin.Kb).ravel()
-    p[dyn.P_ABD:dyn.P_ABD + 10] = (Minv @ lin.Cb).ravel()
-    p[dyn.P_B0:dyn.P_B0 + 20] = lin.jac.ravel()
-    p[dyn.P_F0:dyn.P_F0 + 4] = F[:4]
-    return p
+    p[kernel.P_AQ:kernel.P_AQ + 25] = (Minv @ lin.K).ravel()
+    p[kernel.P_AV:kernel.P_AV + 25] = (Minv @ lin.C).ravel()
+    p[kernel.P_AB:kernel.P_AB + 10] = (Minv @ lin.Kb).ravel()
+    p[kernel.P_ABD:kernel.P_ABD + 10] = (Minv @ lin.Cb).ravel()
+    p[kernel.P_B0:kernel.P_B0 + 20] = lin.jac.ravel()
+    p[kernel.P_F0:kernel.P_F0 + 4] = F[:4]
 
 
 def with_values(h: HumanParams, values: Mapping[str, float]) -> HumanParams:
@@ -375,16 +388,16 @@ def energy(q: np.ndarray, qd: np.ndarray, params: HumanParams | None = None,
     z3 = z + h.L_tr * np.sin(t2) + 0.5 * h.L_h * np.sin(t3)
     Vg = h.gravity * (h.m1 * z1 + h.m2 * z2 + h.m3 * z3)
     p = pack(h)
-    beta = p[dyn.P_BETA]
+    beta = p[kernel.P_BETA]
     sb, cb = math.sin(beta), math.cos(beta)
-    d1 = z - 0.5 * h.T_th * np.cos(t1) + h.l1 * np.sin(t1) - zb - p[dyn.P_S1]
-    d2 = z - 0.5 * h.T_th * np.cos(t1) + h.l2 * np.sin(t1) - zb - p[dyn.P_S2]
+    d1 = z - 0.5 * h.T_th * np.cos(t1) + h.l1 * np.sin(t1) - zb - p[kernel.P_S1]
+    d2 = z - 0.5 * h.T_th * np.cos(t1) + h.l2 * np.sin(t1) - zb - p[kernel.P_S2]
     d3 = ((x - xb) * sb - (z - zb) * cb - h.l3 * np.sin(t2 - beta) - 0.5 * h.T_tr * np.cos(t2 - beta)
-          - p[dyn.P_S3])
+          - p[kernel.P_S3])
     d4 = ((x - xb) * sb - (z - zb) * cb - h.l4 * np.sin(t2 - beta) - 0.5 * h.T_tr * np.cos(t2 - beta)
-          - p[dyn.P_S4])
-    r1 = t2 - t1 - p[dyn.P_PHI1]
-    r2 = t3 - t2 - p[dyn.P_PHI2]
+          - p[kernel.P_S4])
+    r1 = t2 - t1 - p[kernel.P_PHI1]
+    r2 = t3 - t2 - p[kernel.P_PHI2]
     Vs = 0.5 * (h.k1 * d1 ** 2 + h.k2 * d2 ** 2 + h.k3 * d3 ** 2 + h.k4 * d4 ** 2
                 + h.kT1 * r1 ** 2 + h.kT2 * r2 ** 2)
     return T + Vs + Vg

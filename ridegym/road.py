@@ -31,6 +31,7 @@ ROAD_CLASSES: dict[str, float] = {
 N0 = 0.1  # cycle/m
 OMEGA_MIN = 0.02 * math.pi  # rad/m, seed section 2.2
 OMEGA_MAX = 10.0 * math.pi
+LEAD_IN_M = 10.0  # random roads fade in over this distance, from 1 m past the front wheel's start
 
 
 @dataclass(frozen=True)
@@ -165,3 +166,17 @@ def random_profile(road_class: str, length_m: float, seed=None, dx_m: float = 0.
     """:func:`iso8608` as a :class:`RoadProfile`."""
     x, z = iso8608(road_class, length_m, dx_m, seed)
     return RoadProfile(z, dx_m, name=f"ISO 8608 {str(road_class).upper()}")
+
+
+def fade_in(z, dx_m: float, wheelbase_m: float, lead_in_m: float = LEAD_IN_M) -> np.ndarray:
+    """Heights ``z`` (m, from x = 0 at spacing ``dx_m``) faded in with a raised cosine.
+
+    The profile is zero up to 1 m past the front wheel's start (``wheelbase_m``
+    from x = 0, where the rear wheel starts) and reaches full height ``lead_in_m``
+    later, so a run starts from static equilibrium. The simulator and the
+    environments both fade random roads in through this function.
+    """
+    z = np.asarray(z, float)
+    x = dx_m * np.arange(z.size)
+    u = np.clip((x - wheelbase_m - 1.0) / lead_in_m, 0.0, 1.0)
+    return z * 0.5 * (1 - np.cos(np.pi * u))

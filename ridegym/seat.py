@@ -27,7 +27,7 @@ stiffness         10.4 kN/m   assumed: 2.0 Hz isolation frequency with the
                               seats (1.5-2.5 Hz)
 damping           500 N s/m   assumed: damping ratio about 0.3
 stroke            0.040 m     +-40 mm, passenger-car active seat requirements
-                              (MDPI Machines 14(3):288, 2026; FACTS.md s. 4)
+                              (MDPI Machines 14(3):288, 2026; docs/FACTS.md s. 4)
 endstop_k         100 kN/m    assumed elastomer bump stop
 endstop_c         1000 N s/m  assumed
 force_max         1500 N      RL seat/suspension studies use 1.2-3 kN (FACTS s. 4)
@@ -42,8 +42,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _dynamics as dyn
-from ._validate import check_fields
+from . import kernel
+from .checks import check_fields
 
 SEAT_KINDS = ("rigid", "passive", "active", "semiactive")
 
@@ -69,16 +69,20 @@ class SeatParams:
             raise ValueError(f"seat c_min={self.c_min} must not exceed c_max={self.c_max}")
 
 
-def pack(seat: SeatParams, p: np.ndarray) -> None:
-    """Write the seat's part of the compiled parameter vector ``p`` in place."""
-    p[dyn.P_MS] = seat.mass
-    p[dyn.P_KS] = seat.stiffness
-    p[dyn.P_CS] = seat.damping
-    p[dyn.P_STROKE] = seat.stroke
-    p[dyn.P_KES] = seat.endstop_k
-    p[dyn.P_CES] = seat.endstop_c
-    p[dyn.P_FMAX] = seat.force_max
-    p[dyn.P_TAU] = seat.actuator_tau
+def pack(seat: SeatParams, p: np.ndarray | None = None) -> np.ndarray:
+    """Write the seat's part of the compiled parameter vector ``p`` (new if None) and return it.
+
+    The damping is not packed: the kernel takes it per step (semi-active seats command it).
+    """
+    p = np.zeros(kernel.NP) if p is None else p
+    p[kernel.P_MS] = seat.mass
+    p[kernel.P_KS] = seat.stiffness
+    p[kernel.P_STROKE] = seat.stroke
+    p[kernel.P_KES] = seat.endstop_k
+    p[kernel.P_CES] = seat.endstop_c
+    p[kernel.P_FMAX] = seat.force_max
+    p[kernel.P_TAU] = seat.actuator_tau
+    return p
 
 
 def check_kind(kind: str) -> str:

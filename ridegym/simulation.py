@@ -6,6 +6,12 @@ control step at a time. Both integrate with classic RK4 at a fixed step
 (1 ms by default) and weight the five comfort components with streaming
 filters while integrating, so a large batch holds no time histories unless
 ``record=True``.
+
+Window rule, the same for every metric and every seat: the ride values,
+travel, end-stop hits and contact time, force and power are accumulated over
+the output samples of the analysis window ``[start, end)``;
+:meth:`Simulator.restart_window` starts it anew at the current step
+(rollouts of controllers use it at their window start).
 """
 
 from __future__ import annotations
@@ -16,28 +22,51 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from . import _dynamics as dyn
-from . import comfort, human as human_mod, road as road_mod, seat as seat_mod, vehicle as vehicle_mod
+from . import comfort, kernel, road as road_mod, seat as seat_mod
 from .human import HumanParams
+from .plant import COUPLINGS, fastest_rate, pack_member
 from .rig import FloorMotion
 from .road import RoadProfile
 from .seat import SeatParams
 from .vehicle import VehicleParams
 
 HUMAN_MODELS = ("nonlinear", "linear")
-COUPLINGS = ("full", "partial")
-LEAD_IN_M = 10.0  # random roads fade in over this distance after the front wheel
 RK4_STABLE_HL = 2.5  # |lambda| h kept below this (RK4's real-axis limit is 2.785)
 
 _HUMAN_FIELDS = {f.name for f in fields(HumanParams)}
 _SEAT_FIELDS = {f.name for f in fields(SeatParams)}
 _VEHICLE_FIELDS = {f.name for f in fields(VehicleParams)}
 
+CHANNELS: dict[str, tuple[int, int]] = {
+    "accelerations": (kernel.REC_ACC, 5), "weighted": (kernel.REC_WACC, 5), "q": (kernel.REC_Q, 5),
+    "qd": (kernel.REC_QD, 5), "floor_z": (kernel.REC_ZF, 1), "floor_x": (kernel.REC_XF, 1),
+    "seat_z": (kernel.REC_ZSEAT, 1), "travel": (kernel.REC_TRAVEL, 1),
+    "actuator_force": (kernel.REC_FA, 1), "seat_load": (kernel.REC_LOAD, 1),
+    "seat_fx": (kernel.REC_FXSEAT, 1), "body_z": (kernel.REC_ZC, 1), "body_pitch": (kernel.REC_THC, 1),
+    "wheel_front_z": (kernel.REC_ZUF, 1), "wheel_rear_z": (kernel.REC_ZUR, 1),
+}
+"""Recorded channels: name -> (first row in the kernel's record array, number of rows).
+Units SI: accelerations and weighted (the five components, m/s^2 or rad/s^2), q and qd
+(human coordinates and rates), floor_z/x, seat_z, travel, body_z, wheel_*_z (m),
+body_pitch (rad), actuator_force, seat_load (occupant's downward force on the seat), seat_fx (N)."""
+
 
 def parameter_names() -> list[str]:
     """Names accepted in ``params``: human fields bare (``k1``), ``seat.<field>``, ``vehicle.<field>``."""
     return (sorted(_HUMAN_FIELDS) + [f"seat.{n}" for n in sorted(_SEAT_FIELDS)]
             + [f"vehicle.{n}" for n in sorted(_VEHICLE_FIELDS)])
+
+
+def nominal_value(name: str) -> float:
+    """Default value (SI) of a parameter named as in ``params``: ``k1``, ``seat.damping``, ``vehicle.k_front``."""
+    if name.startswith("seat.") and name[5:] in _SEAT_FIELDS:
+        return float(getattr(SeatParams(), name[5:]))
+    if name.startswith("vehicle.") and name[8:] in _VEHICLE_FIELDS:
+        return float(getattr(VehicleParams(), name[8:]))
+    key = name[6:] if name.startswith("human.") else name
+    if key not in _HUMAN_FIELDS:
+        raise ValueError(f"unknown parameter {name!r}; valid: {', '.join(parameter_names())}")
+    return float(getattr(HumanParams(), key))
 
 
 def _split_params(params: Mapping[str, Any] | None) -> tuple[dict, dict, dict, int]:
@@ -105,10 +134,8 @@ def _build_roads(road, seed, B: int, length_needed: float, wheelbase: float) -> 
             key = (item.upper(), int(s))
             if key not in cache:
                 prof = road_mod.random_profile(item, length_needed, seed=int(s))
-                # fade in after the front wheel so the run starts from static equilibrium
-                x = prof.x
-                u = np.clip((x - wheelbase - 1.0) / LEAD_IN_M, 0.0, 1.0)
-                cache[key] = RoadProfile(prof.z * 0.5 * (1 - np.cos(np.pi * u)), prof.dx,
+                # faded in after the front wheel so the run starts from static equilibrium
+                cache[key] = RoadProfile(road_mod.fade_in(prof.z, prof.dx, wheelbase), prof.dx,
                                          name=f"ISO 8608 {key[0]} seed {key[1]}")
             prof = cache[key]
         else:
@@ -126,23 +153,74 @@ def _build_roads(road, seed, B: int, length_needed: float, wheelbase: float) -> 
     return Roads(z=z, x0=x0, dx=dx, index=index, names=[p.name for p in profiles])
 
 
-def _fastest_rate(h: HumanParams, s: SeatParams, seat: str) -> float:
-    """Largest |eigenvalue| (1/s) that the fixed-step integrator must keep stable.
+def _positive_number(name: str, value, upper: float | None = None, unit: str = "") -> float:
+    """``value`` (a Python or numpy number) as a float; ValueError naming it unless finite, > 0
+    (and <= ``upper``)."""
+    ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+    v = float(value) if ok else math.nan
+    if not (math.isfinite(v) and v > 0 and (upper is None or v <= upper)):
+        rng = f"in (0, {upper:g}]" if upper is not None else "a positive number"
+        raise ValueError(f"{name}={value!r} must be {rng}{' ' + unit if unit else ''}")
+    return v
 
-    The human's linearised spectrum holds a stiff, overdamped head-neck mode
-    (about -2.8e3 1/s for the nominal human: classic RK4 at exactly 1 ms sits on
-    its stability limit), so the step is subdivided until |lambda| h <= 2.5.
-    A suspended seat adds its frame's rates (springs, end-stops, dampers, lag).
-    """
-    lin = human_mod.linearise(h)
-    A = np.block([[np.zeros((5, 5)), np.eye(5)],
-                  [-np.linalg.solve(lin.M, lin.K), -np.linalg.solve(lin.M, lin.C)]])
-    lam = float(np.max(np.abs(np.linalg.eigvals(A))))
-    if seat != "rigid":
-        k = s.stiffness + s.endstop_k + h.k1 + h.k2
-        c = max(s.damping, s.c_max) + s.endstop_c + h.c1 + h.c2
-        lam = max(lam, math.sqrt(k / s.mass), c / s.mass, 1.0 / s.actuator_tau)
-    return lam
+
+def _batch_size(B: int, speeds: np.ndarray, road, seed, batch_size: int | None) -> int:
+    """The batch size implied by params (B), speeds, roads and seeds, all of which must agree."""
+    if speeds.size > 1:
+        if B and speeds.size != B:
+            raise ValueError(f"speed_kmh has {speeds.size} values for a batch of {B}")
+        B = speeds.size
+    nseeds = np.atleast_1d(np.asarray(seed if seed is not None else 0)).size
+    nroads = len(road) if isinstance(road, (list, tuple)) else 1
+    n_in = max(nseeds, nroads)
+    if n_in > 1:
+        if B and n_in != B:
+            raise ValueError(f"{n_in} roads/seeds for a batch of {B}")
+        B = n_in
+    if batch_size is not None:
+        if B and B != batch_size:
+            raise ValueError(f"batch_size={batch_size} but the inputs imply {B}")
+        B = batch_size
+    return max(B, 1)
+
+
+@dataclass
+class Members:
+    """The parameter dataclasses of each batch member and their packed rows."""
+
+    P: np.ndarray  # (B, NP)
+    human: list[HumanParams]
+    seat: list[SeatParams]
+    vehicle: list[VehicleParams]
+    rate: float  # the fastest eigenvalue magnitude over the batch, 1/s
+
+
+def _members(B: int, params, h0: HumanParams, s0: SeatParams, v0: VehicleParams, seat: str,
+             coupling: str) -> Members:
+    """One (human, seat, vehicle) per member from the defaults and ``params``, packed (identical ones once)."""
+    hum, sea, veh, _ = _split_params(params)
+    out = Members(np.zeros((B, kernel.NP)), [], [], [], 0.0)
+    cache: dict = {}
+    for b in range(B):
+        hv, sv, vv = _member(hum, b), _member(sea, b), _member(veh, b)
+        try:
+            key = (replace(h0, **hv) if hv else h0, replace(s0, **sv) if sv else s0,
+                   replace(v0, **vv) if vv else v0)
+        except ValueError as e:
+            raise ValueError(f"batch member {b}: {e}") from None
+        if key not in cache:
+            out.rate = max(out.rate, fastest_rate(key[0], key[1], seat))
+            cache[key] = pack_member(*key, seat, coupling)
+        out.P[b] = cache[key]
+        out.human.append(key[0])
+        out.seat.append(key[1])
+        out.vehicle.append(key[2])
+    return out
+
+
+def substeps_for(rate: float, dt_s: float) -> int:
+    """RK4 steps per output step of ``dt_s`` that keep ``rate * h <= RK4_STABLE_HL``."""
+    return max(1, int(math.ceil(rate * dt_s / RK4_STABLE_HL)))
 
 
 class Simulator:
@@ -151,15 +229,22 @@ class Simulator:
     Build it with :meth:`Simulator.build` (the same arguments as
     :func:`simulate`); ``step(n, force=..., damping=...)`` integrates n steps of
     ``dt`` with a held actuator force command (N, (B,)) and seat damping
-    (N s/m, (B,), semi-active seats); ``ride()`` forms the ride values of what
-    the accumulators hold.
+    (N s/m, (B,), semi-active seats); ``ride()`` and ``statistics()`` read what
+    the accumulators hold; ``observe()`` gives the sensor quantities and
+    ``road_ahead()`` the road heights ahead of the front wheels.
+
+    Public state (read it, do not reassign it): ``P`` (B, NP) packed parameters,
+    ``Y`` (B, NY) states, ``ACC`` (B, NACC) accumulators, ``status``, ``fail_t``;
+    layouts in :mod:`ridegym.kernel`. ``n`` is the batch clock in steps.
+    ``window`` is the analysis window in steps ``[start, end)``; ``end`` None:
+    open-ended (the environments accumulate until a member is reset).
     """
 
     def __init__(self, P: np.ndarray, seat_kind: str, human_kind: str, coupling: str,
-                 roads: Roads | None, floor: np.ndarray | None, dt: float, win: tuple[int, int],
+                 roads: Roads | None, floor: np.ndarray | None, dt: float, window: tuple[int, int | None],
                  human_params: list[HumanParams], seat_params: list[SeatParams],
                  vehicle_params: list[VehicleParams], speed: np.ndarray, combine: str = "rss",
-                 substeps: int = 1):
+                 substeps: int = 1, n_steps: int = 0):
         self.P = P
         self.B = P.shape[0]
         self.seat = seat_kind
@@ -168,29 +253,28 @@ class Simulator:
         self.dt = dt
         self.substeps = int(substeps)
         self.fs = 1.0 / dt
-        self.win = win
-        self.combine = combine
+        self.window = (int(window[0]), None if window[1] is None else int(window[1]))
+        self.n_steps = int(n_steps)  # the run's length in steps (simulate); 0: open-ended (environments)
+        self.combine = comfort.check_combine(combine)
         self.roads = roads
         self.human_params = human_params
         self.seat_params = seat_params
         self.vehicle_params = vehicle_params
         self.speed = speed
         self.sos = comfort.sos_bank(self.fs)
-        self._road = roads.z if roads is not None else np.zeros((1, 2))
-        self._road_idx = roads.index if roads is not None else np.zeros(self.B, np.int64)
         self._floor = floor if floor is not None else np.zeros((1, 4, 1))
         self._floor_idx = np.zeros(self.B, np.int64)
-        self._seat_flag = dyn.SEAT_RIGID if seat_kind == "rigid" else dyn.SEAT_SUSPENDED
-        self._human_flag = dyn.HUMAN_LINEAR if human_kind == "linear" else dyn.HUMAN_NONLINEAR
-        self._excite = dyn.EXCITE_RIG if floor is not None else dyn.EXCITE_VEHICLE
+        self._flags = (kernel.SEAT_RIGID if seat_kind == "rigid" else kernel.SEAT_SUSPENDED,
+                       kernel.HUMAN_LINEAR if human_kind == "linear" else kernel.HUMAN_NONLINEAR,
+                       int(coupling == "full"), kernel.EXCITE_RIG if floor is not None else kernel.EXCITE_VEHICLE)
         self.c_min = np.array([s.c_min for s in seat_params])
         self.c_max = np.array([s.c_max for s in seat_params])
         self.c_nominal = np.array([s.damping for s in seat_params])
         self._zeros = np.zeros(self.B)
-        self._norec = np.zeros((self.B, dyn.NREC, 0))
-        self.Y = np.zeros((self.B, dyn.NY))
-        self.FZ = np.zeros((self.B, dyn.NCOMP, self.sos.shape[1], 2))
-        self.ACC = np.zeros((self.B, dyn.NACC))
+        self._norec = np.zeros((self.B, kernel.NREC, 0))
+        self.Y = np.zeros((self.B, kernel.NY))
+        self.FZ = np.zeros((self.B, kernel.NCOMP, self.sos.shape[1], 2))
+        self.ACC = np.zeros((self.B, kernel.NACC))
         self.status = np.zeros(self.B, np.int64)
         self.fail_t = np.full(self.B, np.nan)
         self.n = 0
@@ -202,96 +286,42 @@ class Simulator:
               coupling="full", seed=0, params=None, *, dt_s=1e-3, window_s=(5.0, 50.0),
               combine="rss", rig: FloorMotion | None = None, human_params: HumanParams | None = None,
               seat_params: SeatParams | None = None, vehicle_params: VehicleParams | None = None,
-              batch_size: int | None = None) -> "Simulator":
+              batch_size: int | None = None, open_ended: bool = False) -> "Simulator":
+        """A batch built from :func:`simulate`'s arguments.
+
+        ``open_ended``: the analysis window starts at 0 and never ends (the
+        environments step on past ``duration_s`` while members reset one by one);
+        ``window_s`` is then ignored.
+        """
         seat_mod.check_kind(seat)
         if human not in HUMAN_MODELS:
             raise ValueError(f"unknown human model {human!r}; choose one of {', '.join(HUMAN_MODELS)}")
         if coupling not in COUPLINGS:
             raise ValueError(f"unknown coupling {coupling!r}; choose one of {', '.join(COUPLINGS)}")
-        if not (isinstance(dt_s, (int, float)) and math.isfinite(dt_s) and 0 < dt_s <= 2e-3):
-            raise ValueError(f"dt_s={dt_s!r} must be in (0, 0.002] s (the weightings need fs >= 500 Hz)")
-        if not (isinstance(duration_s, (int, float)) and math.isfinite(duration_s) and duration_s > 0):
-            raise ValueError(f"duration_s={duration_s!r} must be a positive number of seconds")
-        if window_s is None:
-            window_s = (0.0, float(duration_s))
-        w0, w1 = (float(v) for v in window_s)
-        if not (0 <= w0 < w1):
-            raise ValueError(f"analysis window {window_s} must satisfy 0 <= start < end (s)")
-        if duration_s < w1 - 1e-12:
-            raise ValueError(f"duration_s={duration_s} is shorter than the analysis window "
-                             f"{w0:g}-{w1:g} s; lengthen it or pass window_s=(start, end)")
-        hum, sea, veh, B = _split_params(params)
+        comfort.check_combine(combine)
+        dt_s = _positive_number("dt_s", dt_s, 2e-3, "s (the weightings need fs >= 500 Hz)")
+        duration_s = _positive_number("duration_s", duration_s, unit="s")
+        window = (0, None) if open_ended else _window_steps(window_s, duration_s, dt_s)
         speeds = np.atleast_1d(np.asarray(speed_kmh, float))
         if speeds.ndim != 1 or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0):
             raise ValueError(f"speed_kmh={speed_kmh!r} must be > 0 km/h")
-        if speeds.size > 1:
-            if B and speeds.size != B:
-                raise ValueError(f"speed_kmh has {speeds.size} values for a batch of {B}")
-            B = speeds.size
-        nseeds = np.atleast_1d(np.asarray(seed if seed is not None else 0)).size
-        nroads = len(road) if isinstance(road, (list, tuple)) else 1
-        n_in = max(nseeds, nroads)
-        if n_in > 1:
-            if B and n_in != B:
-                raise ValueError(f"{n_in} roads/seeds for a batch of {B}")
-            B = n_in
-        if batch_size is not None:
-            if B and B != batch_size:
-                raise ValueError(f"batch_size={batch_size} but the inputs imply {B}")
-            B = batch_size
-        B = max(B, 1)
-        h0 = human_params or HumanParams()
-        s0 = seat_params or SeatParams()
-        v0 = vehicle_params or VehicleParams()
-        hps, sps, vps = [], [], []
-        P = np.zeros((B, dyn.NP))
+        B = _batch_size(_split_params(params)[3], speeds, road, seed, batch_size)
+        m = _members(B, params, human_params or HumanParams(), seat_params or SeatParams(),
+                     vehicle_params or VehicleParams(), seat, coupling)
         speed = np.broadcast_to(speeds / 3.6, (B,)).astype(float).copy()
-        cache: dict = {}
-        lam_max = 0.0
-        for b in range(B):
-            hv, sv, vv = _member(hum, b), _member(sea, b), _member(veh, b)
-            try:
-                hp = replace(h0, **hv) if hv else h0
-                sp = replace(s0, **sv) if sv else s0
-                vp = replace(v0, **vv) if vv else v0
-            except ValueError as e:
-                raise ValueError(f"batch member {b}: {e}") from None
-            key = (hp, sp, vp)
-            if key not in cache:
-                lam_max = max(lam_max, _fastest_rate(hp, sp, seat))
-                p = human_mod.pack(hp)
-                seat_mod.pack(sp, p)
-                carried = 0.0
-                if coupling == "full":
-                    carried = hp.mass + (sp.mass if seat != "rigid" else 0.0)
-                vehicle_mod.pack(vp, p, carried, hp.gravity)
-                cache[key] = p
-            P[b] = cache[key]
-            hps.append(hp)
-            sps.append(sp)
-            vps.append(vp)
-        P[:, dyn.P_SPEED] = speed
+        m.P[:, kernel.P_SPEED] = speed
         nsteps = int(round(duration_s / dt_s))
-        substeps = max(1, int(math.ceil(lam_max * dt_s / RK4_STABLE_HL)))
-        floor = None
-        roads = None
+        substeps = substeps_for(m.rate, dt_s)
+        floor, roads = None, None
         if rig is not None:
-            if not isinstance(rig, FloorMotion):
-                raise ValueError(f"rig={rig!r} must be a ridegym.rig.FloorMotion")
-            th = 0.5 * dt_s / substeps * np.arange(2 * nsteps * substeps + 1)
-            floor = np.stack([np.asarray(v, float) for v in rig.evaluate(th)])[None]
-            if not np.all(np.isfinite(floor)):
-                raise ValueError("rig floor motion is not finite")
+            floor = _floor_motion(rig, dt_s, substeps, nsteps)
         else:
-            wheelbase = max(v.wheelbase for v in vps)
+            wheelbase = max(v.wheelbase for v in m.vehicle)
             length = float(np.max(speed)) * duration_s + wheelbase + 5.0
             roads = _build_roads(road, seed, B, length, wheelbase)
-            P[:, dyn.P_XSTART] = roads.x0
-        win = (int(math.ceil(w0 / dt_s - 1e-9)), int(math.ceil(w1 / dt_s - 1e-9)))
-        sim = cls(P, seat, human, coupling, roads, floor, dt_s, win, hps, sps, vps, speed, combine,
-                  substeps)
-        sim.n_total = nsteps
-        return sim
+            m.P[:, kernel.P_XSTART] = roads.x0
+        return cls(m.P, seat, human, coupling, roads, floor, dt_s, window, m.human, m.seat, m.vehicle, speed,
+                   combine, substeps, nsteps)
 
     # ------------------------------------------------------- per member
     def set_member(self, b: int, human_params: HumanParams | None = None,
@@ -304,20 +334,16 @@ class Simulator:
         hp = human_params or self.human_params[b]
         sp = seat_params or self.seat_params[b]
         vp = vehicle_params or self.vehicle_params[b]
-        p = human_mod.pack(hp)
-        seat_mod.pack(sp, p)
-        carried = hp.mass + (sp.mass if self.seat != "rigid" else 0.0) if self.coupling == "full" else 0.0
-        vehicle_mod.pack(vp, p, carried, hp.gravity)
-        p[dyn.P_XSTART] = self.P[b, dyn.P_XSTART]
-        p[dyn.P_SPEED] = self.P[b, dyn.P_SPEED] if speed_kmh is None else speed_kmh / 3.6
-        if not p[dyn.P_SPEED] > 0:
+        p = pack_member(hp, sp, vp, self.seat, self.coupling)
+        p[kernel.P_XSTART] = self.P[b, kernel.P_XSTART]
+        p[kernel.P_SPEED] = self.P[b, kernel.P_SPEED] if speed_kmh is None else speed_kmh / 3.6
+        if not p[kernel.P_SPEED] > 0:
             raise ValueError(f"speed_kmh={speed_kmh!r} must be > 0")
         self.P[b] = p
-        self.speed[b] = p[dyn.P_SPEED]
+        self.speed[b] = p[kernel.P_SPEED]
         self.human_params[b], self.seat_params[b], self.vehicle_params[b] = hp, sp, vp
         self.c_min[b], self.c_max[b], self.c_nominal[b] = sp.c_min, sp.c_max, sp.damping
-        need = max(1, int(math.ceil(_fastest_rate(hp, sp, self.seat) * self.dt / RK4_STABLE_HL)))
-        self.substeps = max(self.substeps, need)
+        self.substeps = max(self.substeps, substeps_for(fastest_rate(hp, sp, self.seat), self.dt))
 
     def allocate_roads(self, n_points: int, dx: float) -> None:
         """One flat road row of ``n_points`` heights at spacing ``dx`` (m) per member, from x = 0."""
@@ -325,7 +351,6 @@ class Simulator:
             raise ValueError("a rig-driven simulator has no road")
         self.roads = Roads(z=np.zeros((self.B, int(n_points))), x0=0.0, dx=float(dx),
                            index=np.arange(self.B, dtype=np.int64), names=["flat"] * self.B)
-        self._road, self._road_idx = self.roads.z, self.roads.index
 
     def set_road(self, b: int, z: np.ndarray, x_start: float = 0.0) -> None:
         """Give member ``b`` its own road heights (after :meth:`allocate_roads`).
@@ -338,7 +363,7 @@ class Simulator:
         z = np.asarray(z, float)
         self.roads.z[b, :] = z[n - 1] if z.size < n else 0.0
         self.roads.z[b, : min(n, z.size)] = z[:n]
-        self.P[b, dyn.P_XSTART] = self.roads.x0 + x_start - self.speed[b] * self.n * self.dt
+        self.P[b, kernel.P_XSTART] = self.roads.x0 + x_start - self.speed[b] * self.n * self.dt
 
     @property
     def time(self) -> float:
@@ -350,13 +375,23 @@ class Simulator:
         """Put members (all, or a boolean/index ``mask``) back at static equilibrium, t = 0."""
         idx = np.arange(self.B) if mask is None else np.arange(self.B)[np.asarray(mask)]
         self.Y[idx] = 0.0
-        self.Y[idx, 5:10] = self.P[idx, dyn.P_Q0:dyn.P_Q0 + 5]
+        self.Y[idx, 5:10] = self.P[idx, kernel.P_Q0:kernel.P_Q0 + 5]
         self.FZ[idx] = 0.0
         self.ACC[idx] = 0.0
-        self.status[idx] = dyn.STATUS_OK
+        self.status[idx] = kernel.STATUS_OK
         self.fail_t[idx] = np.nan
         if mask is None:
             self.n = 0
+
+    def restart_window(self) -> None:
+        """Zero every member's accumulators: the analysis window starts at the current step."""
+        self.ACC[:] = 0.0
+
+    def _road_args(self) -> tuple:
+        r = self.roads
+        if r is None:
+            return np.zeros((1, 2)), np.zeros(self.B, np.int64), 0.0, 1.0
+        return r.z, r.index, float(r.x0), float(r.dx)
 
     def step(self, nsteps: int, force=None, damping=None, record: np.ndarray | None = None,
              rec_every: int = 1) -> None:
@@ -372,25 +407,60 @@ class Simulator:
         else:
             cs = np.clip(np.broadcast_to(np.asarray(damping, float), (self.B,)), self.c_min, self.c_max)
         rec = record if record is not None else self._norec
-        dyn.advance(self.Y, self.FZ, self.ACC, self.status, self.fail_t, self.P, self._road,
-                    self._road_idx, float(self.roads.x0 if self.roads else 0.0),
-                    float(self.roads.dx if self.roads else 1.0), self._floor, self._floor_idx,
-                    u, np.ascontiguousarray(cs), self.sos,
-                    self._seat_flag, self._human_flag, int(self.coupling == "full"), self._excite,
-                    self.n, int(nsteps), self.dt, self.substeps, self.win[0], self.win[1], rec, int(rec_every))
+        w0, w1 = self.window
+        kernel.advance(self.Y, self.FZ, self.ACC, self.status, self.fail_t, self.P, *self._road_args(),
+                       self._floor, self._floor_idx, u, np.ascontiguousarray(cs), self.sos, *self._flags,
+                       self.n, int(nsteps), self.dt, self.substeps, w0, 2 ** 62 if w1 is None else w1, rec,
+                       int(rec_every))
         self.n += int(nsteps)
+
+    def derivative(self, b: int, t: float, y: np.ndarray, force: float = 0.0,
+                   damping: float | None = None) -> np.ndarray:
+        """dy/dt (NY,) of member ``b``'s equations at time ``t`` (s) and state ``y``, with the actuator
+        command ``force`` (N) and seat damping (N s/m, default nominal): for reference integrators."""
+        z, idx, x0, dx = self._road_args()
+        hidx = int(round(2.0 * t * self.substeps / self.dt))  # half-step index of the rig's floor samples
+        hidx = min(max(hidx, 0), self._floor.shape[2] - 1)
+        cs = float(self.c_nominal[b] if damping is None else damping)
+        dy = np.empty(kernel.NY)
+        kernel.rhs(float(t), hidx, np.asarray(y, float), dy, self.P[b], z, int(idx[b]), x0, 1.0 / dx, self._floor,
+                   int(self._floor_idx[b]), float(force), cs, *self._flags, np.empty(kernel.NAUX))
+        return dy
+
+    def observe(self, force: np.ndarray, damping: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """Sensor quantities of every member now into ``out`` (B, 6) (see ``kernel.observe``): seat and
+        floor vertical acceleration (m/s^2), travel (m), travel rate, seat and floor velocity (m/s)."""
+        kernel.observe(self.Y, self.P, *self._road_args(), self._floor, self._floor_idx,
+                       np.ascontiguousarray(force, dtype=float), np.ascontiguousarray(damping, dtype=float),
+                       *self._flags, self.time, 0, out)
+        return out
+
+    def road_ahead(self, distances_m: np.ndarray) -> np.ndarray:
+        """Road heights (B, k), m, at ``distances_m`` (k,) ahead of each member's front wheel now."""
+        r = self.roads
+        x_front = self.P[:, kernel.P_XSTART] + self.speed * self.time + np.array(
+            [v.wheelbase for v in self.vehicle_params])
+        out = np.empty((self.B, len(distances_m)))
+        rows = r.index
+        last = r.z.shape[1] - 1.000001
+        for j, dist in enumerate(distances_m):
+            idx = np.clip((x_front + dist - r.x0) / r.dx, 0, last)
+            i0 = idx.astype(np.int64)
+            w = idx - i0
+            out[:, j] = (1 - w) * r.z[rows, i0] + w * r.z[rows, i0 + 1]
+        return out
 
     @property
     def diverged(self) -> np.ndarray:
-        return self.status != dyn.STATUS_OK
+        return self.status != kernel.STATUS_OK
 
     def ride(self) -> comfort.RideValues:
         """Ride values of the accumulated analysis window (NaN for diverged members)."""
         A = self.ACC
-        n = np.maximum(A[:, dyn.A_N], 1.0)
-        rv = comfort.ride_from_moments(A[:, dyn.A_SUM2:dyn.A_SUM2 + 5], A[:, dyn.A_SUM4:dyn.A_SUM4 + 5],
-                                       A[:, dyn.A_MAX:dyn.A_MAX + 5], n, self.fs, self.combine)
-        bad = self.diverged | (A[:, dyn.A_N] == 0)
+        n = np.maximum(A[:, kernel.A_N], 1.0)
+        rv = comfort.ride_from_moments(A[:, kernel.A_SUM2:kernel.A_SUM2 + 5], A[:, kernel.A_SUM4:kernel.A_SUM4 + 5],
+                                       A[:, kernel.A_MAX:kernel.A_MAX + 5], n, self.fs, self.combine)
+        bad = self.diverged | (A[:, kernel.A_N] == 0)
         if bad.any():
             for d in (rv.components, rv.vdv, rv.crest):
                 for k in d:
@@ -398,6 +468,44 @@ class Simulator:
             rv = replace(rv, overall=np.where(bad, np.nan, rv.overall),
                          vdv_overall=np.where(bad, np.nan, rv.vdv_overall))
         return rv
+
+    def statistics(self) -> dict[str, np.ndarray]:
+        """Seat statistics (B,) of the analysis window: ``max_travel_m``, ``end_stop_hits``,
+        ``end_stop_time_s``, ``force_rms_n``, ``force_max_n`` (N), ``power_mean_w`` (W, positive:
+        the actuator delivers energy)."""
+        A = self.ACC
+        n = np.maximum(A[:, kernel.A_N], 1.0)
+        return {
+            "max_travel_m": A[:, kernel.A_TRAVEL_MAX].copy(),
+            "end_stop_hits": A[:, kernel.A_HITS].astype(int),
+            "end_stop_time_s": A[:, kernel.A_CONTACT] * self.dt,
+            "force_rms_n": np.sqrt(A[:, kernel.A_F2] / n),
+            "force_max_n": A[:, kernel.A_FMAX].copy(),
+            "power_mean_w": A[:, kernel.A_POWER] / n,
+        }
+
+
+def _window_steps(window_s, duration_s: float, dt_s: float) -> tuple[int, int]:
+    if window_s is None:
+        window_s = (0.0, duration_s)
+    w0, w1 = (float(v) for v in window_s)
+    if not (0 <= w0 < w1):
+        raise ValueError(f"analysis window {window_s} must satisfy 0 <= start < end (s)")
+    if duration_s < w1 - 1e-12:
+        raise ValueError(f"duration_s={duration_s} is shorter than the analysis window "
+                         f"{w0:g}-{w1:g} s; lengthen it or pass window_s=(start, end)")
+    return int(math.ceil(w0 / dt_s - 1e-9)), int(math.ceil(w1 / dt_s - 1e-9))
+
+
+def _floor_motion(rig: FloorMotion, dt_s: float, substeps: int, nsteps: int) -> np.ndarray:
+    """The rig's floor motion sampled every half RK4 step, (1, 4, 2 nsteps substeps + 1)."""
+    if not isinstance(rig, FloorMotion):
+        raise ValueError(f"rig={rig!r} must be a ridegym.rig.FloorMotion")
+    th = 0.5 * dt_s / substeps * np.arange(2 * nsteps * substeps + 1)
+    floor = np.stack([np.asarray(v, float) for v in rig.evaluate(th)])[None]
+    if not np.all(np.isfinite(floor)):
+        raise ValueError("rig floor motion is not finite")
+    return floor
 
 
 @dataclass
@@ -450,7 +558,7 @@ class SimResult:
         if name in ch:
             return ch[name]
         raise AttributeError(f"SimResult has no attribute {name!r}"
-                             + (" (pass record=True to keep time histories)" if name in _CHANNELS else ""))
+                             + (" (pass record=True to keep time histories)" if name in CHANNELS else ""))
 
     def summary(self) -> dict:
         """JSON-ready summary; scalars for a batch of one, lists otherwise."""
@@ -476,15 +584,6 @@ class SimResult:
             **self.config,
         }
 
-
-_CHANNELS = {
-    "accelerations": (dyn.REC_ACC, 5), "weighted": (dyn.REC_WACC, 5), "q": (dyn.REC_Q, 5),
-    "qd": (dyn.REC_QD, 5), "floor_z": (dyn.REC_ZF, 1), "floor_x": (dyn.REC_XF, 1),
-    "seat_z": (dyn.REC_ZSEAT, 1), "travel": (dyn.REC_TRAVEL, 1),
-    "actuator_force": (dyn.REC_FA, 1), "seat_load": (dyn.REC_LOAD, 1),
-    "seat_fx": (dyn.REC_FXSEAT, 1), "body_z": (dyn.REC_ZC, 1), "body_pitch": (dyn.REC_THC, 1),
-    "wheel_front_z": (dyn.REC_ZUF, 1), "wheel_rear_z": (dyn.REC_ZUR, 1),
-}
 
 RECORD_LIMIT_BYTES = 2 * 1024 ** 3
 
@@ -523,52 +622,39 @@ def simulate(road: str | RoadProfile | Sequence = "C", speed_kmh=60.0, duration_
     -------
     SimResult, with ``ride_index`` of shape (B,).
     """
-    if combine not in ("rss", "sum"):
-        raise ValueError(f"combine={combine!r}: choose 'rss' (BS 6841) or 'sum' (seed paper)")
+    comfort.check_combine(combine)
     if not (isinstance(record_every, int) and record_every >= 1):
         raise ValueError(f"record_every={record_every!r} must be an integer >= 1")
     sim = Simulator.build(road, speed_kmh, duration_s, seat, human, coupling, seed, params,
                           dt_s=dt_s, window_s=window_s, combine=combine, rig=rig,
                           human_params=human_params, seat_params=seat_params,
                           vehicle_params=vehicle_params)
-    B, N = sim.B, sim.n_total
+    B, N = sim.B, sim.n_steps
     if record is None:
         record = B == 1
     rec = None
     if record:
         m = (N + record_every - 1) // record_every
-        nbytes = B * dyn.NREC * m * 8
+        nbytes = B * kernel.NREC * m * 8
         if nbytes > RECORD_LIMIT_BYTES:
             raise ValueError(f"recording {B} members x {m} samples needs {nbytes / 2**30:.1f} GiB; "
                              f"pass record=False (ride values are accumulated anyway) or record_every")
-        rec = np.full((B, dyn.NREC, m), np.nan)
+        rec = np.full((B, kernel.NREC, m), np.nan)
     sim.step(N, force=actuator_force, damping=seat_damping, record=rec, rec_every=record_every)
-    rv = sim.ride()
-    A = sim.ACC
-    n = np.maximum(A[:, dyn.A_N], 1.0)
     messages = [f"member {b}: state became non-finite at t = {sim.fail_t[b]:.4f} s; stopped there"
                 for b in np.flatnonzero(sim.diverged)]
+    w0, w1 = sim.window
     config = {
         "road": sim.roads.names if sim.roads is not None else None,
         "rig": rig.name if rig is not None else None,
         "speed_kmh": [float(s * 3.6) for s in sim.speed] if B > 1 else float(sim.speed[0] * 3.6),
         "duration_s": float(duration_s), "seat": seat, "human": human, "coupling": coupling,
-        "dt_s": dt_s, "window_s": [sim.win[0] * dt_s, sim.win[1] * dt_s], "combine": combine,
+        "dt_s": dt_s, "window_s": [w0 * dt_s, w1 * dt_s], "combine": combine,
     }
-    res = SimResult(
-        ride=rv,
-        max_travel_m=A[:, dyn.A_TRAVEL_MAX].copy(),
-        end_stop_hits=A[:, dyn.A_HITS].astype(int),
-        end_stop_time_s=A[:, dyn.A_CONTACT] * dt_s,
-        force_rms_n=np.sqrt(A[:, dyn.A_F2] / n),
-        force_max_n=A[:, dyn.A_FMAX].copy(),
-        power_mean_w=A[:, dyn.A_POWER] / n,
-        diverged=sim.diverged.copy(),
-        messages=messages,
-        config=config,
-    )
+    res = SimResult(ride=sim.ride(), **sim.statistics(), diverged=sim.diverged.copy(), messages=messages,
+                    config=config)
     if rec is not None:
         res.t = dt_s * record_every * np.arange(rec.shape[2])
-        for name, (i0, k) in _CHANNELS.items():
+        for name, (i0, k) in CHANNELS.items():
             res.channels[name] = rec[:, i0:i0 + k] if k > 1 else rec[:, i0]
     return res

@@ -40,8 +40,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from . import _dynamics as dyn
-from ._validate import check_fields
+from . import kernel
+from .checks import check_fields
 
 
 @dataclass(frozen=True)
@@ -76,25 +76,32 @@ class VehicleParams:
         return self.cg_to_front + self.cg_to_rear
 
 
-def pack(v: VehicleParams, p: np.ndarray, carried_mass: float, gravity: float) -> None:
-    """Write the vehicle's part of ``p``; ``carried_mass`` (kg) rides on the seat."""
-    p[dyn.P_MB] = v.body_mass
-    p[dyn.P_IB] = v.pitch_inertia
-    p[dyn.P_A] = v.cg_to_front
-    p[dyn.P_B] = v.cg_to_rear
-    p[dyn.P_MUF] = v.unsprung_front
-    p[dyn.P_MUR] = v.unsprung_rear
-    p[dyn.P_KSF] = v.k_front
-    p[dyn.P_KSR] = v.k_rear
-    p[dyn.P_CSF] = v.c_front
-    p[dyn.P_CSR] = v.c_rear
-    p[dyn.P_KTF] = v.tyre_front
-    p[dyn.P_KTR] = v.tyre_rear
-    p[dyn.P_XI] = v.seat_x
-    p[dyn.P_HS] = v.seat_height
+def pack(v: VehicleParams, p: np.ndarray | None = None, carried_mass: float = 0.0,
+         gravity: float = 9.81) -> np.ndarray:
+    """Write the vehicle's part of the compiled parameter vector ``p`` (new if None) and return it.
+
+    ``carried_mass`` (kg) rides on the seat mounting (occupant and seat frame in
+    full coupling) and loads the tyres statically; ``gravity`` in m/s^2.
+    """
+    p = np.zeros(kernel.NP) if p is None else p
+    p[kernel.P_MB] = v.body_mass
+    p[kernel.P_IB] = v.pitch_inertia
+    p[kernel.P_A] = v.cg_to_front
+    p[kernel.P_B] = v.cg_to_rear
+    p[kernel.P_MUF] = v.unsprung_front
+    p[kernel.P_MUR] = v.unsprung_rear
+    p[kernel.P_KSF] = v.k_front
+    p[kernel.P_KSR] = v.k_rear
+    p[kernel.P_CSF] = v.c_front
+    p[kernel.P_CSR] = v.c_rear
+    p[kernel.P_KTF] = v.tyre_front
+    p[kernel.P_KTR] = v.tyre_rear
+    p[kernel.P_XI] = v.seat_x
+    p[kernel.P_HS] = v.seat_height
     L = v.wheelbase
     # static axle loads of body plus carried mass, plus the unsprung weight
     front = (v.body_mass * v.cg_to_rear + carried_mass * (v.cg_to_rear + v.seat_x)) / L
     rear = (v.body_mass * v.cg_to_front + carried_mass * (v.cg_to_front - v.seat_x)) / L
-    p[dyn.P_FTF0] = (front + v.unsprung_front) * gravity
-    p[dyn.P_FTR0] = (rear + v.unsprung_rear) * gravity
+    p[kernel.P_FTF0] = (front + v.unsprung_front) * gravity
+    p[kernel.P_FTR0] = (rear + v.unsprung_rear) * gravity
+    return p

@@ -6,7 +6,7 @@ Eq. (1) energies with the spring deflections of Fig. 2 (backrest springs
 measured from the moving seat frame), applies Lagrange's equation and
 
 * prints the mass matrix S_ij and right-hand side P_i next to Appendix B's
-  expressions (with the OCR typos listed in FACTS.md corrected), term by term;
+  expressions (with the OCR typos listed in docs/FACTS.md corrected), term by term;
 * returns numeric functions M(q, p) and P(q, qd, base, p) for tests.
 """
 
@@ -71,7 +71,7 @@ def derive():
 
 
 def appendix_b(sym):
-    """Appendix B's S_ij and the undamped part of P_i, OCR typos corrected (FACTS.md s. 1).
+    """Appendix B's S_ij and the undamped part of P_i, OCR typos corrected (docs/FACTS.md s. 1).
 
     Corrections: S15 has no theta3-double-dot; the thigh springs act at l1 and l2
     (not both at l2) and the backrest springs at l3 and l4; "g_Lh" in P3 is

@@ -1,24 +1,24 @@
-"""Uncertainty quantification of the ride index: gPC surrogates and Monte Carlo.
+"""Generic uncertainty quantification: gPC surrogates, Monte Carlo, and studies that run them.
 
-Any seat, trained or passive, gets the mean and standard deviation of its
-BS 6841 ride index under uncertainty about who sits on it::
+Nothing here knows about seats or vehicles: a *model* is any function from a
+dict of parameter arrays (one entry per node) to outputs, evaluated in
+batches. The project's models of seats (:class:`agents.OpenLoop`,
+:class:`agents.ClosedLoop`) and seat scores (:func:`agents.score`) build on
+this package::
 
-    from uq import Uncertain, gpc, mcs, open_loop
+    from uq import Uncertain, gpc, mcs
+    from agents import open_loop
     model = open_loop(road="C", seat="rigid")
     unc = [Uncertain("k1", 66.6e3, cov=0.05)]
     g = gpc(model, unc, order=2)          # 3 runs, one batched simulation
     m = mcs(model, unc, samples=2000)     # 2000 runs, one batched simulation
     g.mean, g.std, m.ci_mean, m.ci_std, g.sobol_total()
-
-Every run of a study goes through the batched simulator.
 """
 
-from .gpc import DISTRIBUTIONS, GPCResult, Uncertain, fit, gpc, multi_indices, n_terms, nodes
-from .model import ClosedLoop, OpenLoop, closed_loop, nominal_value, open_loop
-from .study import evaluate
-from .score import convergence, score, time_resolved
+from .gpc import (DISTRIBUTIONS, GPCResult, Uncertain, design_matrix, fit, gpc, multi_indices, n_terms,
+                  nodes)
 from .montecarlo import MCResult, draw_standard, mcs
+from .study import evaluate, local_processes
 
 __all__ = ["Uncertain", "GPCResult", "MCResult", "gpc", "mcs", "fit", "nodes", "multi_indices", "n_terms",
-           "draw_standard", "open_loop", "closed_loop", "OpenLoop", "ClosedLoop", "nominal_value",
-           "evaluate", "score", "time_resolved", "convergence", "DISTRIBUTIONS"]
+           "design_matrix", "draw_standard", "evaluate", "local_processes", "DISTRIBUTIONS"]

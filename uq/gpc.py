@@ -2,7 +2,7 @@
 
 Every uncertain input is a *standard* random variable xi of the Askey scheme
 (seed Table 2) mapped to its physical value inside the model wrapper
-(FACTS.md s. 5: chaospy's moment and Sobol routines go wrong, silently, for
+(docs/FACTS.md s. 5: chaospy's moment and Sobol routines go wrong, silently, for
 distributions in physical units at order >= 3):
 
 =========  ==================  =====================  ==============================
@@ -38,6 +38,9 @@ from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
 import numpy as np
+from scipy import stats
+
+from .study import evaluate
 
 DISTRIBUTIONS = ("normal", "uniform", "gamma", "beta")
 
@@ -84,6 +87,28 @@ class Uncertain:
             s = math.sqrt(a * b / ((a + b) ** 2 * (a + b + 1)))
             z = (xi - m) / s
         return self.nominal * (1.0 + self.cov * z)
+
+
+def draw_standard(unc: Sequence[Uncertain], n: int, seed=None, qmc: bool = False) -> np.ndarray:
+    """Standard-variable samples (d, n): pseudo-random from ``seed`` or scrambled Sobol (qmc)."""
+    if not (isinstance(n, int) and n >= 2):
+        raise ValueError(f"samples={n!r} must be an integer >= 2")
+    rng = np.random.default_rng(seed)
+    d = len(unc)
+    u = stats.qmc.Sobol(d, scramble=True, seed=rng).random(n) if qmc else rng.random((n, d))
+    u = np.clip(u, 1e-12, 1 - 1e-12)
+    out = np.empty((d, n))
+    for i, v in enumerate(unc):
+        if v.dist == "normal":
+            out[i] = stats.norm.ppf(u[:, i])
+        elif v.dist == "uniform":
+            out[i] = 2 * u[:, i] - 1
+        elif v.dist == "gamma":
+            out[i] = stats.gamma.ppf(u[:, i], v.shape[0])
+        else:
+            out[i] = stats.beta.ppf(u[:, i], *v.shape)
+    return out
+
 
 
 def multi_indices(n_dim: int, order: int) -> np.ndarray:
@@ -172,11 +197,9 @@ def nodes(unc: Sequence[Uncertain], order: int, method: str = "collocation", ove
         x = np.stack([g.ravel() for g in np.meshgrid(*axes, indexing="ij")])
     elif method == "sparse":
         x, _ = chaospy.generate_quadrature(order + 1, joint, rule="gaussian", sparse=True)
-    elif method == "regression":
+    else:  # regression
         m = int(math.ceil(oversampling * n_terms(len(unc), order)))
         x = joint.sample(m, rule="sobol")  # deterministic low-discrepancy points
-    else:
-        raise ValueError(f"method={method!r}: choose 'collocation', 'sparse' or 'regression'")
     return np.atleast_2d(np.asarray(x, float))
 
 
@@ -223,17 +246,13 @@ class GPCResult:
         """Evaluate the surrogate at standard nodes (n, M)."""
         return design_matrix(self.uncertain, self.order, np.atleast_2d(xi), self.alphas) @ self.coefficients
 
-    def sample(self, n: int, seed=None) -> np.ndarray:
-        """Surrogate values at n draws of the inputs (for its PDF)."""
-        import chaospy
+    def sample(self, n: int, seed: int | np.random.Generator | None = None) -> np.ndarray:
+        """Surrogate values at ``n`` random draws of the inputs (for its PDF).
 
-        joint = chaospy.J(*[u.standard() for u in self.uncertain])
-        rng_state = np.random.get_state()
-        try:
-            np.random.seed(seed if isinstance(seed, int) else 0)
-            xi = np.atleast_2d(joint.sample(n))
-        finally:
-            np.random.set_state(rng_state)
+        ``seed``: an int, a ``numpy.random.Generator`` (drawn from, so successive
+        calls differ) or None (fresh entropy). NumPy's global RNG is not touched.
+        """
+        xi = draw_standard(self.uncertain, n, seed)
         return self(xi)
 
 
@@ -264,8 +283,6 @@ def gpc(model: Callable[[dict[str, np.ndarray]], np.ndarray], unc: Sequence[Unce
     ``run``: ``batch_size``, ``executor``, ``checkpoint``, ``progress`` for
     :func:`uq.study.evaluate`.
     """
-    from .study import evaluate
-
     if not (isinstance(order, int) and order >= 1):
         raise ValueError(f"order={order!r} must be an integer >= 1")
     if not unc:

@@ -9,28 +9,8 @@ from typing import Callable, Sequence
 import numpy as np
 from scipy import stats
 
-from .gpc import Uncertain
-
-
-def draw_standard(unc: Sequence[Uncertain], n: int, seed=None, qmc: bool = False) -> np.ndarray:
-    """Standard-variable samples (d, n): pseudo-random from ``seed`` or scrambled Sobol (qmc)."""
-    if not (isinstance(n, int) and n >= 2):
-        raise ValueError(f"samples={n!r} must be an integer >= 2")
-    rng = np.random.default_rng(seed)
-    d = len(unc)
-    u = stats.qmc.Sobol(d, scramble=True, seed=rng).random(n) if qmc else rng.random((n, d))
-    u = np.clip(u, 1e-12, 1 - 1e-12)
-    out = np.empty((d, n))
-    for i, v in enumerate(unc):
-        if v.dist == "normal":
-            out[i] = stats.norm.ppf(u[:, i])
-        elif v.dist == "uniform":
-            out[i] = 2 * u[:, i] - 1
-        elif v.dist == "gamma":
-            out[i] = stats.gamma.ppf(u[:, i], v.shape[0])
-        else:
-            out[i] = stats.beta.ppf(u[:, i], *v.shape)
-    return out
+from .gpc import Uncertain, draw_standard  # noqa: F401 (draw_standard is part of this module's API)
+from .study import evaluate
 
 
 @dataclass
@@ -75,8 +55,6 @@ def mcs(model: Callable[[dict[str, np.ndarray]], np.ndarray], unc: Sequence[Unce
 
     ``run``: ``batch_size``, ``executor``, ``checkpoint``, ``progress`` for :func:`uq.study.evaluate`.
     """
-    from .study import evaluate
-
     if not unc:
         raise ValueError("give at least one uncertain parameter")
     xi = draw_standard(unc, samples, seed, qmc)

@@ -16,11 +16,12 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import tempfile
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from typing import Callable, Mapping
 
 import numpy as np
+
+from ridegym.files import atomic_write  # the one project import: the shared file utilities
 
 
 def _init_worker(threads: int) -> None:
@@ -65,16 +66,7 @@ def _fingerprint(params: Mapping[str, np.ndarray], model) -> str:
 
 
 def _save_atomic(path: str, arrays: dict) -> None:
-    folder = os.path.dirname(os.path.abspath(path)) or "."
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".tmp-", suffix=".npz")
-    os.close(fd)
-    try:
-        np.savez(tmp, **arrays)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    atomic_write(path, lambda tmp: np.savez(tmp, **arrays))
 
 
 def evaluate(model: Callable[[Mapping[str, np.ndarray]], np.ndarray], params: Mapping[str, np.ndarray], *,

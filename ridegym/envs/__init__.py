@@ -16,19 +16,20 @@ from .core import CoreConfig, DomainRandomization, SeatControlCore
 from .semi_active_seat import SemiActiveSeatEnv
 from .vector import SeatVectorEnv
 
-ENV_IDS = ("ridegym/ActiveSeat-v0", "ridegym/SemiActiveSeat-v0")
+from gymnasium.envs.registration import register, registry
+
+ENV_SEATS = {"ridegym/ActiveSeat-v0": "active", "ridegym/SemiActiveSeat-v0": "semiactive"}
+"""The registered environment ids and the seat each one drives."""
+ENV_IDS = tuple(ENV_SEATS)
+_ENTRY = {"active": "ActiveSeatEnv", "semiactive": "SemiActiveSeatEnv"}
 
 
 def register_envs() -> None:
-    from gymnasium.envs.registration import register, registry
-
-    for env_id, cls, seat in (("ridegym/ActiveSeat-v0", "ActiveSeatEnv", "active"),
-                              ("ridegym/SemiActiveSeat-v0", "SemiActiveSeatEnv", "semiactive")):
-        if env_id in registry:
-            continue
-        register(id=env_id, entry_point=f"ridegym.envs:{cls}",
-                 vector_entry_point="ridegym.envs.vector:make_vector_" + seat)
-
+    """Register the environments with Gymnasium (done on ``import ridegym``; idempotent)."""
+    for env_id, seat in ENV_SEATS.items():
+        if env_id not in registry:
+            register(id=env_id, entry_point=f"ridegym.envs:{_ENTRY[seat]}",
+                     vector_entry_point="ridegym.envs.vector:make_vector_" + seat)
 
 
 
@@ -41,4 +42,4 @@ def __getattr__(name):  # stable-baselines3 (and torch) load only when asked for
 
 
 __all__ = ["ActiveSeatEnv", "SemiActiveSeatEnv", "SeatVectorEnv", "SB3SeatVecEnv", "DomainRandomization",
-           "CoreConfig", "SeatControlCore", "register_envs", "ENV_IDS"]
+           "CoreConfig", "SeatControlCore", "register_envs", "ENV_IDS", "ENV_SEATS"]

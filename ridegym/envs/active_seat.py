@@ -45,7 +45,7 @@ class ActiveSeatEnv(SeatEnvBase):
     Values are clipped to these bounds. ``sensor_noise=s`` adds Gaussian noise of
     s x (0.05 m/s^2, 0.05 m/s^2, 0.5 mm, 5 mm/s) to channels 0-3.
     ``obs="full"`` appends the model state (21 values, see
-    ``ridegym._dynamics``) and the 40 weighting-filter states: privileged
+    ``ridegym.kernel``) and the 40 weighting-filter states: privileged
     information for upper-bound studies.
 
     ## Rewards
@@ -55,7 +55,10 @@ class ActiveSeatEnv(SeatEnvBase):
     components (hip vertical Wb, hip fore-aft Wd, trunk pitch We x 0.4,
     backrest fore-aft Wc x 0.8, backrest vertical Wd x 0.4), from the same
     streaming filters as the ride index. So the episode mean of -reward is the
-    squared ride index of the episode (penalties aside). Penalties, each in
+    squared ride index of the episode (penalties aside). With ``combine="sum"``
+    (the seed paper's wording) the step's comfort term is the square of the sum
+    of the factored component values instead; both rules come from
+    ``ridegym.comfort.overall_from_components``, like the ride index. Penalties, each in
     ``info["penalties"]``: end-stop contact (``endstop_penalty`` x the fraction of
     the step in contact, on by default, 1 (m/s^2)^2), travel near the end-stops
     (``travel_penalty`` x ((|travel| / stroke - m) / (1 - m))^2 beyond the margin
@@ -79,6 +82,29 @@ class ActiveSeatEnv(SeatEnvBase):
     (a training aid, off by default) an end-stop contact also ends the episode,
     with ``endstop_terminal_penalty`` (10) taken from that step's reward.
 
+    ## Info
+
+    The single environment and the vector environments (``make_vec``, SB3) return
+    the same keys (the vector forms as arrays over the members, with Gymnasium's
+    ``_key`` masks), after a reset and after every step:
+
+    | key                | meaning                                                        | unit      |
+    |--------------------|----------------------------------------------------------------|-----------|
+    | ``ride_index``     | overall ride value of the episode so far                       | m/s^2     |
+    | ``travel``         | suspension travel at the last observation                      | m         |
+    | ``actuator_force`` | actuator force now                                             | N         |
+    | ``damping``        | seat damping now (semi-active: commanded)                      | N s/m     |
+    | ``human``          | the episode's 12 stiffness and damping values                  | SI        |
+    | ``road``, ``speed_kmh`` | the episode's road class and speed                        | -, km/h   |
+    | ``diverged``       | the state turned non-finite                                    |           |
+    | ``weighted_acc``   | per component, r.m.s. weighted acceleration over the step (no factor) | m/s^2 |
+    | ``reward_comfort`` | the comfort part of the step's reward                          | (m/s^2)^2 |
+    | ``penalties``      | ``endstop``, ``force``, ``power`` parts of the step's reward   | (m/s^2)^2 |
+    | ``power``          | mean actuator power over the step (+: delivered)               | W         |
+    | ``endstop_contact``| fraction of the step in end-stop contact                       |           |
+
+    After a reset the step quantities are 0.
+
     ## Arguments
 
     | argument            | default       | meaning                                                      |
@@ -93,6 +119,7 @@ class ActiveSeatEnv(SeatEnvBase):
     | ``randomize``       | True          | True (5 % Gaussian), False, a dict or ``DomainRandomization`` |
     | ``human``           | ``"nonlinear"``| or ``"linear"``                                            |
     | ``coupling``        | ``"full"``    | or ``"partial"``                                             |
+    | ``combine``         | ``"rss"``     | overall value: root-sum-of-squares (BS 6841) or ``"sum"``    |
     | ``seat``            | ``"active"``  | ``"passive"`` or ``"rigid"`` baselines ignore the action      |
     | ``endstop_penalty``, ``travel_penalty``, ``force_penalty``, ``power_penalty`` | 1, 0, 0, 0 | reward penalties ((m/s^2)^2) |
     | ``travel_margin``   | 0.75          | fraction of the stroke where ``travel_penalty`` starts       |

@@ -17,18 +17,17 @@ from typing import Any, Callable, Mapping
 import numpy as np
 from numba import njit
 
-from .. import _dynamics as dyn
-from .. import comfort, road as road_mod
+from .. import comfort, kernel, road as road_mod
 from ..human import STIFFNESS_DAMPING, HumanParams
+from ..plant import COUPLINGS
 from ..seat import SeatParams
-from ..simulation import HUMAN_MODELS, COUPLINGS, Simulator
+from ..simulation import HUMAN_MODELS, Simulator
 from ..vehicle import VehicleParams
 
 _HUMAN_FIELDS = {f.name for f in fields(HumanParams)}
-FACTORS2 = np.array([c.factor for c in comfort.COMPONENTS]) ** 2
-SENSOR_NAMES = ("seat_acc", "floor_acc", "travel", "travel_rate", "prev_action")
-# default sensor noise standard deviations at sensor_noise = 1 (SI)
 SENSOR_NOISE_STD = np.array([0.05, 0.05, 0.5e-3, 5e-3])
+"""Standard deviations of the sensor noise at ``sensor_noise = 1`` (SI): seat and floor
+acceleration (m/s^2), travel (m), travel rate (m/s)."""
 _ACC_BOUND = 100.0  # m/s^2 (about 10 g): observations are clipped to the space
 _RATE_BOUND = 5.0  # m/s
 
@@ -145,6 +144,7 @@ class CoreConfig:
     duration_s: float = 10.0
     control_hz: float = 100.0
     dt_s: float = 1e-3
+    combine: str = "rss"
     obs: str = "sensors"
     sensor_noise: float = 0.0
     preview_m: tuple[float, ...] = ()
@@ -168,6 +168,7 @@ class CoreConfig:
             raise ValueError(f"human={self.human!r}: choose one of {', '.join(HUMAN_MODELS)}")
         if self.coupling not in COUPLINGS:
             raise ValueError(f"coupling={self.coupling!r}: choose one of {', '.join(COUPLINGS)}")
+        comfort.check_combine(self.combine)
         if self.obs not in ("sensors", "full"):
             raise ValueError(f"obs={self.obs!r}: choose 'sensors' or 'full'")
         for name in ("speed_kmh", "duration_s", "control_hz", "dt_s"):
@@ -205,10 +206,9 @@ class SeatControlCore:
         vmax = max(self.rand.speed_kmh[1], config.speed_kmh) / 3.6
         self.sim = Simulator.build(road="flat", speed_kmh=config.speed_kmh, duration_s=config.duration_s,
                                    seat=sim_seat, human=config.human, coupling=config.coupling,
-                                   dt_s=config.dt_s, window_s=None, human_params=self.nominal,
+                                   dt_s=config.dt_s, combine=config.combine, human_params=self.nominal,
                                    seat_params=config.seat_params, vehicle_params=config.vehicle_params,
-                                   batch_size=self.n)
-        self.sim.win = (0, 2 ** 62)
+                                   batch_size=self.n, open_ended=True)
         self.wheelbase = self.sim.vehicle_params[0].wheelbase
         self.preview = np.asarray(config.preview_m, float)
         length = vmax * config.duration_s + self.wheelbase + (self.preview.max() if self.preview.size else 0) + 5
@@ -225,16 +225,15 @@ class SeatControlCore:
         self.damping = self.sim.c_nominal.copy()
         self.human_values = {k: np.array([getattr(self.nominal, k)] * self.n) for k in STIFFNESS_DAMPING}
         self.road_class = [config.road] * self.n
-        self._human_info = [{k: float(getattr(self.nominal, k)) for k in STIFFNESS_DAMPING}] * self.n
         # reset options that replay each member's current episode (same human, road, speed, seat)
         self.episode_options: list[dict[str, Any]] = [{} for _ in range(self.n)]
-        self._sens = np.zeros((self.n, 6))
+        self.last_sensors = np.zeros((self.n, 6))  # the readings of the last sensors() call (see there)
         self.fmax = np.array([s.force_max for s in self.sim.seat_params])
         self.stroke = np.array([s.stroke for s in self.sim.seat_params])
         self._before = np.zeros_like(self.sim.ACC)
         self._lo, self._hi = (None, None)
         self._terms = np.zeros((self.n, 12))
-        self.obs_dim = 5 + self.preview.size + (dyn.NY + dyn.NCOMP * self.sim.sos.shape[1] * 2
+        self.obs_dim = 5 + self.preview.size + (kernel.NY + kernel.NCOMP * self.sim.sos.shape[1] * 2
                                                 if config.obs == "full" else 0)
         self._bounds_cache()
 
@@ -283,9 +282,7 @@ class SeatControlCore:
             z = np.zeros(self.road_len)
         else:
             z = road_mod.iso8608(road, (self.road_len - 1) * self.road_dx, self.road_dx, seed=seed)[1]
-            x = self.road_dx * np.arange(z.size)
-            u = np.clip((x - self.wheelbase - 1.0) / 10.0, 0.0, 1.0)
-            z = z * 0.5 * (1 - np.cos(np.pi * u))
+            z = road_mod.fade_in(z, self.road_dx, self.wheelbase)
         self.sim.set_road(b, z)
         self.sim.reset([b])
         self.reset_count += 1
@@ -296,7 +293,6 @@ class SeatControlCore:
         self.road_class[b] = str(road)
         for k in STIFFNESS_DAMPING:
             self.human_values[k][b] = getattr(hp, k)
-        self._human_info[b] = {k: float(getattr(hp, k)) for k in STIFFNESS_DAMPING}
         self.fmax[b] = self.sim.seat_params[b].force_max
         self.stroke[b] = self.sim.seat_params[b].stroke
         self.episode_options[b] = {"human": {f.name: float(getattr(hp, f.name)) for f in fields(hp)
@@ -318,7 +314,7 @@ class SeatControlCore:
         """Advance one control step; returns reward terms and per-member diagnostics.
 
         ``record``: an optional (N, NREC, substeps) array that receives the physics
-        samples of the step (see ``ridegym.simulation._CHANNELS``).
+        samples of the step (see ``ridegym.simulation.CHANNELS``).
         """
         self.apply_action(action)
         A = self.sim.ACC
@@ -326,9 +322,9 @@ class SeatControlCore:
         self.sim.step(self.substeps_per_action, force=self.force,
                       damping=self.damping if self.cfg.seat == "semiactive" else None, record=record)
         cfg = self.cfg
-        _step_terms(self._before, A, self.sim.status, FACTORS2, float(self.substeps_per_action), self.fmax,
-                    cfg.endstop_penalty, cfg.force_penalty, cfg.power_penalty, cfg.divergence_penalty,
-                    self._terms)
+        _step_terms(self._before, A, self.sim.status, comfort.FACTORS, cfg.combine == "sum",
+                    float(self.substeps_per_action), self.fmax, cfg.endstop_penalty, cfg.force_penalty,
+                    cfg.power_penalty, cfg.divergence_penalty, self._terms)
         T = self._terms
         if cfg.travel_penalty > 0:  # a smooth warning before the end-stops, from the travel at the step's end
             sens = self.sensors()
@@ -352,18 +348,18 @@ class SeatControlCore:
         }
 
     def running_ride_index(self) -> np.ndarray:
+        """(N,) ride index (m/s^2) of each member's episode so far (its accumulators since its reset)."""
         A = self.sim.ACC
-        n = np.maximum(A[:, dyn.A_N], 1.0)
-        return np.sqrt(A[:, dyn.A_SUM2:dyn.A_SUM2 + 5] @ FACTORS2 / n)
+        n = np.maximum(A[:, kernel.A_N], 1.0)
+        return comfort.overall_value(comfort.component_values(A[:, kernel.A_SUM2:kernel.A_SUM2 + 5] / n[:, None]),
+                                     self.cfg.combine)
 
     # ------------------------------------------------------ observation
     def sensors(self) -> np.ndarray:
-        """(N, 6): seat acc, floor acc, travel, travel rate, seat velocity, floor velocity (SI)."""
-        s = self.sim
-        dyn.observe(s.Y, s.P, s._road, s._road_idx, float(s.roads.x0), float(s.roads.dx), s._floor,
-                    s._floor_idx, np.ascontiguousarray(self.force), np.ascontiguousarray(self.damping),
-                    s._seat_flag, s._human_flag, int(s.coupling == "full"), s._excite, s.time, 0, self._sens)
-        return self._sens
+        """(N, 6): seat acc, floor acc, travel, travel rate, seat velocity, floor velocity (SI), noise-free.
+
+        Also kept in ``last_sensors`` until the next call."""
+        return self.sim.observe(self.force, self.damping, self.last_sensors)
 
     def observations(self) -> np.ndarray:
         sens = self.sensors()
@@ -378,63 +374,86 @@ class SeatControlCore:
         obs[:, 4] = self.prev_action
         k = 5
         if self.preview.size:
-            s = self.sim
-            x_front = s.P[:, dyn.P_XSTART] + s.speed * s.time + self.wheelbase
-            for j, dist in enumerate(self.preview):
-                xq = x_front + dist
-                idx = np.clip((xq - s.roads.x0) / s.roads.dx, 0, self.road_len - 1.000001)
-                i0 = idx.astype(np.int64)
-                w = idx - i0
-                rows = np.arange(self.n)
-                obs[:, k + j] = (1 - w) * s.roads.z[rows, i0] + w * s.roads.z[rows, i0 + 1]
+            obs[:, k:k + self.preview.size] = self.sim.road_ahead(self.preview)
             k += self.preview.size
         if self.cfg.obs == "full":
-            obs[:, k:k + dyn.NY] = self.sim.Y
-            obs[:, k + dyn.NY:] = self.sim.FZ.reshape(self.n, -1)
+            obs[:, k:k + kernel.NY] = self.sim.Y
+            obs[:, k + kernel.NY:] = self.sim.FZ.reshape(self.n, -1)
         return _finite_clip(obs, self._lo, self._hi)
 
-    def info(self, b: int, terms: dict | None = None) -> dict[str, Any]:
-        """The info dict of member ``b`` (plain floats)."""
-        A = self.sim.ACC[b]
-        ride = math.sqrt(float(A[dyn.A_SUM2:dyn.A_SUM2 + 5] @ FACTORS2) / max(float(A[dyn.A_N]), 1.0))
-        out: dict[str, Any] = {
-            "ride_index": ride,
-            "travel": float(self._sens[b, 2]),
-            "actuator_force": float(self.sim.Y[b, 20]),
-            "damping": float(self.damping[b]),
-            "human": dict(self._human_info[b]),
-            "road": self.road_class[b],
-            "speed_kmh": float(self.sim.speed[b] * 3.6),
-            "diverged": bool(self.sim.diverged[b]),
+    def info_batch(self, terms: dict | None = None) -> dict[str, Any]:
+        """The info of every member as arrays (N,) (nested dicts of arrays for ``human``,
+        ``weighted_acc`` and ``penalties``); ``terms``: the last :meth:`step`'s, None after a reset.
+
+        The keys, always present (after a reset the step's terms are 0):
+        ``ride_index`` (episode so far, m/s^2), ``travel`` (m), ``actuator_force`` (N),
+        ``damping`` (N s/m), ``human`` (the 12 stiffness and damping values), ``road``
+        (class), ``speed_kmh``, ``diverged``; from the step: ``weighted_acc`` (per component,
+        r.m.s. over the step, no factor), ``power`` (W), ``reward_comfort`` (the comfort part of
+        the reward), ``penalties`` (``endstop``, ``force``, ``power``), ``endstop_contact``
+        (fraction of the step in contact). The single and the vector environments return these.
+        """
+        if terms is None:
+            terms = self._zero_terms
+        return {
+            "ride_index": self.running_ride_index(),
+            "travel": self.last_sensors[:, 2].copy(),
+            "actuator_force": self.sim.Y[:, 20].copy(),
+            "damping": self.damping.copy(),
+            "human": {k: v.copy() for k, v in self.human_values.items()},
+            "road": np.array(self.road_class, dtype=object),
+            "speed_kmh": self.sim.speed * 3.6,
+            "diverged": self.sim.diverged.copy(),
+            "weighted_acc": {nm: terms["weighted_rms"][:, i].copy() for i, nm in enumerate(comfort.COMPONENT_NAMES)},
+            "power": terms["power"].copy(),
+            "reward_comfort": -terms["comfort_term"],
+            "penalties": {"endstop": terms["endstop_penalty"].copy(), "force": terms["force_penalty"].copy(),
+                          "power": terms["power_penalty"].copy()},
+            "endstop_contact": terms["contact_fraction"].copy(),
         }
-        if terms is not None:
-            out["weighted_acc"] = dict(zip(comfort.COMPONENT_NAMES, terms["weighted_rms"][b].tolist()))
-            out["power"] = float(terms["power"][b])
-            out["reward_comfort"] = float(-terms["comfort_term"][b])
-            out["penalties"] = {"endstop": float(terms["endstop_penalty"][b]),
-                                "force": float(terms["force_penalty"][b]),
-                                "power": float(terms["power_penalty"][b])}
-            out["endstop_contact"] = float(terms["contact_fraction"][b])
-        return out
+
+    def info(self, b: int, terms: dict | None = None) -> dict[str, Any]:
+        """The info dict of member ``b`` (plain Python values; the keys of :meth:`info_batch`)."""
+        return _member_info(self.info_batch(terms), b)
+
+    @property
+    def _zero_terms(self) -> dict[str, np.ndarray]:
+        z = np.zeros(self.n)
+        return {"comfort_term": z, "endstop_penalty": z, "force_penalty": z, "power_penalty": z, "power": z,
+                "contact_fraction": z, "weighted_rms": np.zeros((self.n, 5))}
+
+
+def _member_info(batch: dict, b: int) -> dict:
+    out = {}
+    for k, v in batch.items():
+        if isinstance(v, dict):
+            out[k] = _member_info(v, b)
+        else:
+            x = v[b]
+            out[k] = x if isinstance(x, str) else (bool(x) if isinstance(x, np.bool_) else float(x))
+    return out
 
 
 @njit(cache=True)
-def _step_terms(before, after, status, factors2, m, fmax, w_es, w_f, w_p, w_div, out):
+def _step_terms(before, after, status, factors, use_sum, m, fmax, w_es, w_f, w_p, w_div, out):
     """Reward and its terms for one control step from the accumulators' increments.
 
-    out[:, 0] reward, 1 comfort term (mean squared overall weighted acceleration),
-    2-4 end-stop / force / power penalties, 5 mean power (W), 6 end-stop contact
-    fraction, 7-11 weighted r.m.s. per component over the step.
+    out[:, 0] reward, 1 comfort term (the square of the overall ride value over the
+    step, by ``comfort.overall_from_components``), 2-4 end-stop / force / power
+    penalties, 5 mean power (W), 6 end-stop contact fraction, 7-11 weighted r.m.s.
+    per component over the step (no factor).
     """
+    comp = np.empty(5)
     for b in range(before.shape[0]):
-        c = 0.0
         for j in range(5):
-            d2 = (after[b, dyn.A_SUM2 + j] - before[b, dyn.A_SUM2 + j]) / m
-            c += factors2[j] * d2
+            d2 = (after[b, kernel.A_SUM2 + j] - before[b, kernel.A_SUM2 + j]) / m
             out[b, 7 + j] = math.sqrt(d2) if d2 > 0 else 0.0
-        contact = (after[b, dyn.A_CONTACT] - before[b, dyn.A_CONTACT]) / m
-        f2 = (after[b, dyn.A_F2] - before[b, dyn.A_F2]) / m
-        absp = (after[b, dyn.A_ABSPOWER] - before[b, dyn.A_ABSPOWER]) / m
+            comp[j] = factors[j] * out[b, 7 + j]
+        overall = comfort.overall_from_components(comp, use_sum)
+        c = overall * overall
+        contact = (after[b, kernel.A_CONTACT] - before[b, kernel.A_CONTACT]) / m
+        f2 = (after[b, kernel.A_F2] - before[b, kernel.A_F2]) / m
+        absp = (after[b, kernel.A_ABSPOWER] - before[b, kernel.A_ABSPOWER]) / m
         fm = max(fmax[b], 1.0)
         pes = w_es * contact
         pf = w_f * f2 / (fm * fm)
@@ -447,7 +466,7 @@ def _step_terms(before, after, status, factors2, m, fmax, w_es, w_f, w_p, w_div,
         out[b, 2] = pes
         out[b, 3] = pf
         out[b, 4] = pp
-        out[b, 5] = (after[b, dyn.A_POWER] - before[b, dyn.A_POWER]) / m
+        out[b, 5] = (after[b, kernel.A_POWER] - before[b, kernel.A_POWER]) / m
         out[b, 6] = contact
 
 

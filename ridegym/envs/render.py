@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .. import _dynamics as dyn
+from .. import kernel
 
 EXAGGERATE = 3.0  # motions (and pitch) are drawn 3x so that a comfortable ride is still visible
 
@@ -53,9 +53,9 @@ class SideView:
         ax.set_ylim(-0.45, 2.0)
         ax.set_aspect("equal")
         ax.axis("off")
-        a, bb, xi = p[dyn.P_A], p[dyn.P_B], p[dyn.P_XI]
+        a, bb, xi = p[kernel.P_A], p[kernel.P_B], p[kernel.P_XI]
         t = sim.time
-        x_rear = p[dyn.P_XSTART] + sim.speed[b] * t
+        x_rear = p[kernel.P_XSTART] + sim.speed[b] * t
         xs = np.linspace(-2.6, 2.6, 200)
         road = np.interp(x_rear + bb + xs, sim.roads.x0 + sim.roads.dx * np.arange(sim.roads.z.shape[1]),
                          sim.roads.z[b])
@@ -76,12 +76,12 @@ class SideView:
         q = y[5:10]
         hip = hip0 + [q[0] * E, q[1] * E]
         ax.plot([xi - 0.1, xi + 0.45], [hip0[1] - 0.09 + seat_z] * 2, color="0.3", lw=5)  # seat pan
-        beta = p[dyn.P_BETA]
+        beta = p[kernel.P_BETA]
         back = hip0 + [-0.12, seat_z] + np.outer([0.0, 0.65], [math.cos(beta), math.sin(beta)])
         ax.plot(back[:, 0], back[:, 1], color="0.3", lw=5)
-        knee = hip + p[dyn.P_LTH] * np.array([math.cos(q[2]), math.sin(q[2])])
-        neck = hip + p[dyn.P_LTR] * np.array([math.cos(q[3]), math.sin(q[3])])
-        head = neck + p[dyn.P_LH] * np.array([math.cos(q[4]), math.sin(q[4])])
+        knee = hip + p[kernel.P_LTH] * np.array([math.cos(q[2]), math.sin(q[2])])
+        neck = hip + p[kernel.P_LTR] * np.array([math.cos(q[3]), math.sin(q[3])])
+        head = neck + p[kernel.P_LH] * np.array([math.cos(q[4]), math.sin(q[4])])
         ax.plot([hip[0], knee[0]], [hip[1], knee[1]], color="#e6550d", lw=7, solid_capstyle="round")
         ax.plot([hip[0], neck[0]], [hip[1], neck[1]], color="#e6550d", lw=9, solid_capstyle="round")
         ax.add_patch(_circle(*(0.5 * (neck + head)), 0.1, "#fdae6b"))

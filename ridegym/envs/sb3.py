@@ -9,7 +9,7 @@ import numpy as np
 from gymnasium import spaces
 
 from .core import SeatControlCore
-from .vector import _config
+from .vector import config_from_kwargs
 
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv as _SB3VecEnv
 
@@ -22,7 +22,7 @@ class SB3SeatVecEnv(_SB3VecEnv):
     """
 
     def __init__(self, num_envs: int = 1, seat: str = "active", **kwargs: Any):
-        self.core = SeatControlCore(num_envs, _config(seat, kwargs, None))
+        self.core = SeatControlCore(num_envs, config_from_kwargs(seat, kwargs, None))
         lo, hi = self.core.observation_bounds()
         obs_space = spaces.Box(lo, hi, dtype=np.float32)
         act_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)

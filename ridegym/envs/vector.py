@@ -26,7 +26,8 @@ from .core import CoreConfig, SeatControlCore
 from .render import RendersFirstMember
 
 
-def _config(seat: str, kwargs: dict, max_episode_steps: int | None) -> CoreConfig:
+def config_from_kwargs(seat: str, kwargs: dict, max_episode_steps: int | None = None) -> CoreConfig:
+    """The :class:`CoreConfig` of the environment keyword arguments (``max_episode_steps`` sets the duration)."""
     kwargs = dict(kwargs)
     kwargs.setdefault("seat", seat)
     if max_episode_steps is not None:
@@ -46,7 +47,7 @@ class SeatVectorEnv(RendersFirstMember, VectorEnv):
                  max_episode_steps: int | None = None, **kwargs: Any):
         if not (isinstance(num_envs, int) and num_envs >= 1):
             raise ValueError(f"num_envs={num_envs!r} must be an integer >= 1")
-        self.core = SeatControlCore(num_envs, _config(seat, kwargs, max_episode_steps))
+        self.core = SeatControlCore(num_envs, config_from_kwargs(seat, kwargs, max_episode_steps))
         self.num_envs = num_envs
         self.render_mode = render_mode
         lo, hi = self.core.observation_bounds()
@@ -88,31 +89,20 @@ class SeatVectorEnv(RendersFirstMember, VectorEnv):
         return self.core.observations(), reward, terminated, truncated, self._infos(terms)
 
     def _infos(self, terms) -> dict[str, Any]:
-        n = self.num_envs
-        ones = np.ones(n, bool)
-        info: dict[str, Any] = {
-            "ride_index": self.core.running_ride_index(), "_ride_index": ones,
-            "actuator_force": self.core.sim.Y[:, 20].copy(), "_actuator_force": ones,
-            "travel": self.core._sens[:, 2].copy(), "_travel": ones,
-            "diverged": self.core.sim.diverged.copy(), "_diverged": ones,
-            "human": self._human_info(), "_human": ones,
-        }
-        if terms is not None:
-            info.update({"reward_comfort": -terms["comfort_term"], "_reward_comfort": ones,
-                         "endstop_penalty": terms["endstop_penalty"], "_endstop_penalty": ones,
-                         "power": terms["power"], "_power": ones})
-        return info
-
-    def _human_info(self) -> dict:
-        """The episode's human parameters (N,) per name; a new dict only after a reset changed them."""
-        stamp = self.core.reset_count
-        if getattr(self, "_human_stamp", None) != stamp:
-            self._human_cache = {k: v.copy() for k, v in self.core.human_values.items()}
-            self._human_stamp = stamp
-        return self._human_cache
+        """The core's info of every member (the single environment's keys), with Gymnasium's masks."""
+        return _with_masks(self.core.info_batch(terms), np.ones(self.num_envs, bool))
 
     def close_extras(self, **kwargs):
         self._close_renderer()
+
+
+def _with_masks(info: dict, ones: np.ndarray) -> dict:
+    """Gymnasium's vector-info layout: every key ``k`` gets a boolean mask ``_k`` (all members)."""
+    out: dict[str, Any] = {}
+    for k, v in info.items():
+        out[k] = _with_masks(v, ones) if isinstance(v, dict) else v
+        out["_" + k] = ones
+    return out
 
 
 def _seed_list(seed, n) -> list:

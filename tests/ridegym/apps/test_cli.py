@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from ridegym import cli
+from ridegym.apps import cli
 
 
 def test_simulate_json(capsys):
@@ -44,7 +44,28 @@ def test_human_json(capsys):
     (["train", "--timesteps", "0", "--out", "/tmp/ridegym-never"], "timesteps=0"),
 ])
 def test_bad_input_is_one_line_and_nonzero(argv, match):
-    p = subprocess.run([sys.executable, "-m", "ridegym.cli", *argv], capture_output=True, text=True)
+    p = subprocess.run([sys.executable, "-m", "ridegym.apps.cli", *argv], capture_output=True, text=True)
     assert p.returncode == 2
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and match in lines[0] and "Traceback" not in p.stderr
+
+
+def test_rollout_cli_json(capsys):
+    assert cli.main(["rollout", "--controller", "skyhook", "--episodes", "2", "--duration", "8",
+                     "--window-start", "2", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert len(out["ride_index"]) == 2 and out["ride_index_mean"] > 0
+
+
+def test_uq_cli_json_and_errors(capsys):
+    assert cli.main(["uq", "--method", "gpc", "--uncertain", "k1", "--duration", "8", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert {"mean", "std", "n_runs", "wall_time_s", "sobol_first", "sobol_total", "loo_error"} <= set(out)
+    assert cli.main(["uq", "--method", "mcs", "--samples", "20", "--duration", "8", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert len(out["ci_mean"]) == 2 and len(out["ci_std"]) == 2
+    assert cli.main(["uq", "--uncertain", "k99"]) == 2
+    assert cli.main(["uq", "--cov", "0"]) == 2
+    assert cli.main(["uq", "--order", "0"]) == 2
+    assert cli.main(["uq", "--method", "mcs", "--samples", "1"]) == 2
+    assert "error" in capsys.readouterr().err

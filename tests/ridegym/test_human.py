@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from ridegym import _dynamics as dyn
+from ridegym import kernel
 from ridegym import human
 from ridegym.human import HumanParams
 
@@ -19,7 +19,7 @@ def derivation():
 def _sym_args(h, p, q, qd, base):
     vals = [h.m1, h.m2, h.m3, h.J1, h.J2, h.J3, h.L_th, h.L_tr, h.L_h, h.l1, h.l2, h.l3, h.l4,
             h.T_th, h.T_tr, h.k1, h.k2, h.k3, h.k4, h.kT1, h.kT2, h.c1, h.c2, h.c3, h.c4, h.cT1,
-            h.cT2, p[dyn.P_BETA], *p[dyn.P_S1:dyn.P_S1 + 4], p[dyn.P_PHI1], p[dyn.P_PHI2], h.gravity]
+            h.cT2, p[kernel.P_BETA], *p[kernel.P_S1:kernel.P_S1 + 4], p[kernel.P_PHI1], p[kernel.P_PHI2], h.gravity]
     return [*q, *qd, *base, *vals]
 
 
@@ -42,7 +42,7 @@ def test_compiled_equations_match_symbolic_lagrange(derivation):
         expected = np.linalg.solve(M, P)
         qdd = np.zeros(5)
         fs = np.zeros(2)
-        dyn.human_accelerations(q, qd, *base, p, False, qdd, fs)
+        kernel.human_accelerations(q, qd, *base, p, False, qdd, fs)
         np.testing.assert_allclose(qdd, expected, rtol=1e-9, atol=1e-9 * np.abs(expected).max())
         np.testing.assert_allclose(human.mass_matrix(q, h), M, rtol=1e-12, atol=1e-12)
 
@@ -52,7 +52,7 @@ def test_reference_posture_is_static_equilibrium():
         p = human.pack(h)
         qdd = np.zeros(5)
         fs = np.zeros(2)
-        dyn.human_accelerations(h.q_ref, np.zeros(5), 0.0, 0.0, 0.0, 0.0, p, False, qdd, fs)
+        kernel.human_accelerations(h.q_ref, np.zeros(5), 0.0, 0.0, 0.0, 0.0, p, False, qdd, fs)
         assert np.abs(qdd).max() < 1e-10
         # the seat carries exactly the weight, and no net horizontal force
         assert fs[1] == pytest.approx(-h.mass * h.gravity, rel=1e-12)
@@ -75,7 +75,7 @@ def test_linearisation_is_the_jacobian_of_the_nonlinear_model():
 
     def acc(q, qd, base):
         out = np.zeros(5)
-        dyn.human_accelerations(q, qd, *base, p, False, out, np.zeros(2))
+        kernel.human_accelerations(q, qd, *base, p, False, out, np.zeros(2))
         return out
 
     eps = 1e-6

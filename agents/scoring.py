@@ -1,17 +1,122 @@
-"""Scoring seats: mean and standard deviation of the ride index under human uncertainty."""
+"""Seats under uncertainty: models from physical parameter arrays to seat outputs, and seat scores.
+
+* :class:`OpenLoop` (rigid and passive seats: one batched :func:`ridegym.simulate`)
+  and :class:`ClosedLoop` (a controller or policy in closed loop: one batch of
+  the vector environment) turn a dict of parameter arrays into the outputs of
+  :data:`OUTPUTS`, one run per node: the models the generic UQ of :mod:`uq`
+  (gPC, Monte Carlo, studies) evaluates. Both are picklable, so studies can
+  send their batches to other processes.
+* :func:`score`: mean, sigma and mean + 3 sigma of a seat's ride index under
+  human uncertainty on common roads, with travel, hits, force and power.
+* :func:`time_resolved`: gPC of an acceleration history (seed Fig. 8);
+  :func:`convergence`: a surrogate's moments against its order.
+
+Every metric follows the simulator's window rule (ride index, travel, hits,
+force and power over the same analysis window, for every seat).
+"""
 
 from __future__ import annotations
 
 import math
-from typing import Any, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
 from ridegym.human import STIFFNESS_DAMPING
+from ridegym.simulation import nominal_value, simulate
+from uq import GPCResult, Uncertain, design_matrix, evaluate, fit, gpc, nodes
+from uq.montecarlo import MCResult, draw_standard
 
-from .gpc import GPCResult, Uncertain, design_matrix, fit, gpc, nodes
-from .model import OUTPUTS, ClosedLoop, OpenLoop, nominal_value
-from .study import evaluate
+from .evaluation import rollout
+
+
+OUTPUTS = ("ride_index", "max_travel_m", "force_rms_n", "end_stop_hits", "force_max_n", "power_mean_w")
+"""What a model can return per run: ride index (m/s^2), maximum suspension travel
+(m), r.m.s. and peak actuator force (N), end-stop hits (count) and mean
+actuator power (W, positive: the actuator delivers energy)."""
+
+
+def _check_outputs(output) -> None:
+    names = (output,) if isinstance(output, str) else tuple(output)
+    bad = [n for n in names if n not in OUTPUTS]
+    if bad or not names:
+        raise ValueError(f"output={output!r}: choose from {', '.join(OUTPUTS)} (a name or a tuple)")
+
+
+def _select(values, output) -> np.ndarray:
+    """One output (n,) or several stacked (n, k)."""
+    if isinstance(output, str):
+        return np.asarray(values[output], float)
+    return np.stack([np.asarray(values[n], float) for n in output], axis=1)
+
+
+class OpenLoop:
+    """Rigid or passive seat: a batch of nodes in one call of :func:`ridegym.simulate` (picklable).
+
+    Every node sees the same road (``seed``): the spread is the human's alone.
+    ``output``: one of :data:`OUTPUTS` or a tuple of them (then the call returns
+    (n, k)). ``kwargs`` go to :func:`ridegym.simulate` (``seat_params``, ...).
+    """
+
+    def __init__(self, road: str = "C", speed_kmh: float = 60.0, seat: str = "rigid", duration_s: float = 50.0,
+                 window_s=(5.0, 50.0), seed: int = 0, human: str = "nonlinear", coupling: str = "full",
+                 output: str = "ride_index", **kwargs: Any):
+        _check_outputs(output)
+        self.kw = dict(road=road, speed_kmh=speed_kmh, duration_s=duration_s, seat=seat, human=human,
+                       coupling=coupling, seed=seed, window_s=tuple(window_s) if window_s else None, **kwargs)
+        self.output = output
+
+    def describe(self) -> dict:
+        return {"open_loop": self.kw, "output": self.output}
+
+    def __call__(self, params: Mapping[str, np.ndarray]) -> np.ndarray:
+        r = simulate(params=dict(params), record=False, **self.kw)
+        if r.diverged.any():
+            raise RuntimeError("; ".join(r.messages))
+        return _select({n: getattr(r, n) for n in OUTPUTS}, self.output)
+
+
+def open_loop(**kwargs: Any) -> OpenLoop:
+    """:class:`OpenLoop` with the given settings."""
+    return OpenLoop(**kwargs)
+
+
+class ClosedLoop:
+    """A controlled seat (controller name or SB3 policy file) in closed loop at every node (picklable).
+
+    All nodes of a batch run as one batch of the vector environment, each with its
+    human fixed (``reset(options={"human": ...})``) and the same road seed.
+    """
+
+    def __init__(self, controller: str, env_id: str = "ridegym/ActiveSeat-v0", road: str = "C",
+                 speed_kmh: float = 60.0, duration_s: float = 50.0, window_start_s: float = 5.0, seed: int = 0,
+                 env_kwargs: Mapping[str, Any] | None = None, controller_kwargs: Mapping[str, Any] | None = None,
+                 output: str = "ride_index"):
+        _check_outputs(output)
+        self.controller, self.env_id, self.road, self.speed = controller, env_id, road, speed_kmh
+        self.duration, self.w0, self.seed, self.output = duration_s, window_start_s, seed, output
+        self.env_kwargs = dict(env_kwargs or {})
+        self.controller_kwargs = dict(controller_kwargs or {})
+
+    def describe(self) -> dict:
+        return {k: (v if isinstance(v, (str, int, float, dict)) else repr(v)) for k, v in vars(self).items()}
+
+    def __call__(self, params: Mapping[str, np.ndarray]) -> np.ndarray:
+        names = list(params)
+        n = len(np.atleast_1d(params[names[0]]))
+        member_options = [{"human": {k: float(np.atleast_1d(params[k])[i]) for k in names},
+                           "road_seed": self.seed, "road": self.road, "speed_kmh": self.speed} for i in range(n)]
+        res = rollout(self.env_id, self.controller, episodes=n, seed=self.seed, window_s=(self.w0, None),
+                      env_kwargs=dict(duration_s=self.duration, randomize=False, road=self.road,
+                                      speed_kmh=self.speed, **self.env_kwargs),
+                      controller_kwargs=self.controller_kwargs, member_options=member_options)
+        return _select(res, self.output)
+
+
+def closed_loop(controller, **kwargs: Any) -> ClosedLoop:
+    """:class:`ClosedLoop` for ``controller``."""
+    return ClosedLoop(controller, **kwargs)
+
 
 OPEN_LOOP_SEATS = ("rigid", "passive")
 
@@ -32,11 +137,8 @@ def _model(controller, output, road, speed_kmh, duration_s, seed, window_start_s
         extra = {k: v for k, v in (env_kwargs or {}).items() if k in ("seat_params", "vehicle_params", "human")}
         return OpenLoop(road=road, speed_kmh=speed_kmh, seat=controller, duration_s=duration_s,
                         window_s=(window_start_s, duration_s), seed=seed, output=output, **extra)
-    kw = dict(env_kwargs or {})
-    if controller == "lqr":
-        kw.setdefault("obs", "full")
     return ClosedLoop(controller, road=road, speed_kmh=speed_kmh, duration_s=duration_s,
-                      window_start_s=window_start_s, seed=seed, env_kwargs=kw, output=output,
+                      window_start_s=window_start_s, seed=seed, env_kwargs=env_kwargs, output=output,
                       controller_kwargs=controller_kwargs)
 
 
@@ -55,7 +157,7 @@ def score(controller: Any = "rigid", uncertain: Sequence[str | Uncertain] | None
     road; the human-uncertainty statistics are averaged over the roads and the
     road-to-road spread of the mean is reported separately. ``controller_kwargs``
     set the controller's gains (e.g. ``{"c_sky": 1414}``); ``run`` goes to
-    :func:`uq.study.evaluate` (``executor``, ``batch_size``, ``checkpoint``, ``progress``).
+    :func:`uq.evaluate` (``executor``, ``batch_size``, ``checkpoint``, ``progress``).
     """
     if method not in ("gpc", "mcs"):
         raise ValueError(f"method={method!r}: choose 'gpc' or 'mcs'")
@@ -81,8 +183,6 @@ def score(controller: Any = "rigid", uncertain: Sequence[str | Uncertain] | None
                     stats["n_runs"] = res.n_runs
                     stats["surrogate"] = res
         else:
-            from .montecarlo import MCResult, draw_standard
-
             xi = draw_standard(unc, samples, s)
             phys = {u.name: u.to_physical(xi[d]) for d, u in enumerate(unc)}
             vals = evaluate(model, phys, desc=f"{controller} road seed {s}", **run)
@@ -121,11 +221,9 @@ def time_resolved(unc: Sequence[Uncertain], order: int = 2, component: int = 0, 
     Returns the time, the coefficients (S+1, N), mean and sigma histories, and a
     function ``pdf_samples(t_s, n)`` drawing surrogate values at one instant (Fig. 9).
     """
-    import ridegym
-
     xi = nodes(unc, order, "collocation")
     phys = {u.name: u.to_physical(xi[d]) for d, u in enumerate(unc)}
-    r = ridegym.simulate(road=road, speed_kmh=speed_kmh, duration_s=duration_s, seat=seat, human=human,
+    r = simulate(road=road, speed_kmh=speed_kmh, duration_s=duration_s, seat=seat, human=human,
                          seed=seed, params=phys, window_s=None, record=True)
     Y = r.accelerations[:, component, :]  # (M, N)
     g0 = fit(Y[:, 0], xi, unc, order, "collocation")

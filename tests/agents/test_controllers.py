@@ -1,13 +1,9 @@
 """Classic controllers on the environments: interface, physics, model-based designs."""
 
-import json
-
 import numpy as np
 import pytest
 
-from agents import LQG, LQR, Passive, Skyhook, linear_model, rollout
-from agents.controllers import weighting_filters
-from ridegym import cli, comfort
+from agents import LQG, LQR, Passive, Skyhook, rollout
 from ridegym.envs import SeatVectorEnv
 
 KW = dict(duration_s=12.0, randomize=False)
@@ -21,18 +17,6 @@ def test_predict_matches_sb3_signature():
     assert a.shape == (2, 1) and a.dtype == np.float32 and s.shape == (2, 2)
     a1, s1 = sky.predict(obs[0], state=None, episode_start=np.array([True]), deterministic=True)
     assert a1.shape == (1,)
-
-
-def test_linear_model_matches_the_compiled_equations():
-    env = SeatVectorEnv(num_envs=1, obs="full", **KW)
-    m = linear_model(env.core)
-    assert np.all(np.real(np.linalg.eigvals(m.A)) < 0)  # the coupled system is stable
-    # the filter bank reproduces the analogue weightings times the axis factors
-    Af, Bf, Cf, Df = weighting_filters(exclude_lowpass=False)
-    s = 2j * np.pi * 5.0
-    H = Cf @ np.linalg.solve(s * np.eye(Af.shape[0]) - Af, Bf) + Df
-    for i, c in enumerate(comfort.COMPONENTS):
-        assert H[i, i] == pytest.approx(c.factor * comfort.frequency_response(c.weighting, 5.0), rel=1e-9)
 
 
 def test_control_beats_the_passive_seat_on_the_nominal_human():
@@ -60,13 +44,6 @@ def test_controller_errors():
     with pytest.raises(ValueError, match="unknown controller"):
         rollout("ridegym/ActiveSeat-v0", "fuzzy", episodes=1, env_kwargs=KW)
     assert Passive(semi.core).predict(np.zeros(5))[0][0] == -1.0
-
-
-def test_rollout_cli_json(capsys):
-    assert cli.main(["rollout", "--controller", "skyhook", "--episodes", "2", "--duration", "8",
-                     "--window-start", "2", "--json"]) == 0
-    out = json.loads(capsys.readouterr().out)
-    assert len(out["ride_index"]) == 2 and out["ride_index_mean"] > 0
 
 
 def test_rollout_accepts_an_sb3_policy_file_and_checks_its_spaces(tmp_path):

@@ -1,4 +1,4 @@
-"""Training pipeline, trained-policy loading and the robust-seat report."""
+"""Training pipeline: configuration, residual wrapper, paired baseline, validation, resume; trained policies."""
 
 import csv
 import json
@@ -7,9 +7,16 @@ import os
 import numpy as np
 import pytest
 
+from agents.config import TrainConfig, default_config, selection_score
+from agents.controllers import LQG
 from agents.evaluation import rollout
 from agents.policy import SeatPolicy, default_policy_path
-from agents.training import TrainConfig, default_config, make_training_env, train
+from agents.residual import residual_weight, washout
+from agents.training import train
+from agents.vec_env import make_training_env
+from ridegym.envs.sb3 import SB3SeatVecEnv
+from ridegym.envs.vector import SeatVectorEnv
+from ridegym.seat import SeatParams
 
 
 class _Zero:
@@ -42,8 +49,6 @@ def test_zero_residual_is_exactly_the_base_controller():
     kw = {"r_force": 0.001, "q_travel": 502.0}
     ref = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=2, seed=3, env_kwargs=env_kw, controller_kwargs=kw,
                   window_s=(1.0, None))
-    from agents.controllers import LQG
-
     res = rollout("ridegym/ActiveSeat-v0", lambda env: SeatPolicy(_Zero(), base=LQG.for_env(env, **kw),
                                                                    residual_scale=0.3),
                   episodes=2, seed=3, env_kwargs=env_kw, window_s=(1.0, None))
@@ -65,9 +70,6 @@ def test_training_wrapper_with_zero_action_matches_the_base_rewards():
         rewards.append(r)
     assert np.all(np.isfinite(rewards)) and np.mean(rewards) < 0
     # the same episodes driven by the LQG alone, stepped by hand
-    from agents.controllers import LQG
-    from ridegym.envs.sb3 import SB3SeatVecEnv
-
     env = SB3SeatVecEnv(num_envs=2, seat="active", **cfg.env)
     env.seed(5)
     ctrl = LQG.for_env(env, **cfg.base_kwargs)  # designed on the nominal human, as the wrapper's base
@@ -124,8 +126,6 @@ def test_paired_baseline_cancels_the_road_and_keeps_the_residuals_effect():
 def test_washout_keeps_the_static_seat_position_the_bases():
     """A constant residual moves the seat off centre; through the washout filter (time constant
     1 s) it decays as exp(-t / 1 s), so 10 s later the seat is back where the base holds it."""
-    from agents.policy import washout
-
     low = np.zeros(1)
     applied = []
     for _ in range(300):  # 3 s at 100 Hz
@@ -151,8 +151,6 @@ def test_washout_keeps_the_static_seat_position_the_bases():
     assert abs(offsets[1.0]) < 0.05 * abs(offsets[0.0])
     assert dims[1.0] == dims[0.0] + 1  # the policy observes the filter's state
     # a loaded SeatPolicy filters its residual the same way
-    from agents.controllers import LQG
-
     class _Push:
         def predict(self, obs, deterministic=True):
             assert obs.shape[1] == dims[1.0]
@@ -227,8 +225,6 @@ def test_train_writes_model_statistics_config_curve_and_checkpoints(tiny_run):
 
 def test_best_checkpoint_minimises_the_selection_score(tiny_run):
     """best/ holds the hit-free validation row with the lowest score; mean + worst weighs the rough roads."""
-    from agents.training import selection_score
-
     cfg, out, _ = tiny_run
     with open(os.path.join(out, "validation.csv")) as f:
         rows = [r for r in csv.DictReader(f) if int(r["end_stop_hits"]) == 0]
@@ -297,44 +293,21 @@ def test_shipped_policy_is_complete_and_drives_the_seat():
     assert abs(np.mean(res["ride_index"]) / np.mean(lqg["ride_index"]) - 1) < 0.2
 
 
-def test_band_probabilities_partition_the_comfort_scale():
-    from uq.report import BANDS, band_probabilities
-
-    s = np.array([0.1, 0.4, 0.6, 0.9, 1.3, 2.5, 3.0, 0.2])
-    p = band_probabilities(s)
-    assert sum(p.values()) == pytest.approx(1.0)
-    assert p[BANDS[0][2]] == pytest.approx(2 / 8) and p[BANDS[-1][2]] == pytest.approx(2 / 8)
-
-
-def test_small_report_writes_every_file_with_rows(tmp_path):
-    from uq.report import report
-
-    out = str(tmp_path / "rep")
-    res = report(out, seats=("rigid", "passive", "rl"), roads="BC", uncertain=["k1", "c1"], order=1,
-                 duration_s=6.0, progress=False)
-    for name in ("report.md", "report.html", "results.json", "fig_ride_index.png", "fig_pdfs.png", "fig_psd.png",
-                 "fig_time.png", "fig_sobol.png"):
-        assert os.path.getsize(os.path.join(out, name)) > 200, name
-    with open(os.path.join(out, "results.json")) as f:
-        data = json.load(f)
-    assert len(data["rows"]) == 6
-    row = data["rows"][0]
-    for key in ("seat", "road", "mean", "std", "end_stop_hits", "mean_plus_3std", "p_bands", "sobol_total"):
-        assert key in row
-    rb, rc = [r for r in data["rows"] if r["seat"] == "rigid"]
-    assert rc["mean"] == pytest.approx(2 * rb["mean"], rel=0.15)  # class C is twice class B's roughness
-    html = open(os.path.join(out, "report.html")).read()
-    assert "data:image/png;base64," in html and 'src="fig_' not in html  # self-contained
-    assert res["checks"] and res["checks"][0]["check"].startswith("RL mean")
-    with pytest.raises(ValueError, match="road"):
-        report(out, roads="Z", progress=False)
-    with pytest.raises(ValueError, match="seat"):
-        report(out, seats=("rigid", "nonsense"), progress=False)
+def test_shipped_policy_keeps_its_margin_over_the_lqg_on_the_reports_road():
+    """Regression: on the report's road (C, seed 0, 60 km/h, 50 s, window 5-50 s), nominal human, the
+    shipped RL seat is 2.4 % below the LQG with the report's tuned gains (measured 0.2682 against
+    0.2748 m/s^2; README and TRAINING.md quote it), with no end-stop hit."""
+    kw = dict(duration_s=50.0, randomize=False, road="C")
+    rl = rollout("ridegym/ActiveSeat-v0", "rl", episodes=1, seed=0, env_kwargs=kw, options={"road_seed": 0})
+    lqg = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=1, seed=0, env_kwargs=kw, options={"road_seed": 0},
+                  controller_kwargs={"q_travel": 316.98, "r_force": 0.001})
+    assert rl["ride_index"][0] == pytest.approx(0.2682, abs=5e-4)
+    assert lqg["ride_index"][0] == pytest.approx(0.2748, abs=5e-4)
+    assert 1 - rl["ride_index"][0] / lqg["ride_index"][0] > 0.02
+    assert rl["end_stop_hits"] == [0] and rl["force_max_n"][0] < SeatParams().force_max
 
 
 def test_travel_penalty_is_the_squared_excess_over_the_margin():
-    from ridegym.envs.vector import SeatVectorEnv
-
     kw = dict(duration_s=3.0, randomize=False, road="E", endstop_penalty=0.0)
     plain = SeatVectorEnv(num_envs=1, **kw)
     pen = SeatVectorEnv(num_envs=1, travel_penalty=2.0, travel_margin=0.25, **kw)
@@ -345,7 +318,7 @@ def test_travel_penalty_is_the_squared_excess_over_the_margin():
         a = np.full((1, 1), 0.3)
         _, r0, *_ = plain.step(a)
         obs, r1, *_ = pen.step(a)
-        x = abs(float(pen.core._sens[0, 2])) / 0.040
+        x = abs(float(pen.core.last_sensors[0, 2])) / 0.040
         want = 2.0 * (max(x - 0.25, 0.0) / 0.75) ** 2
         assert float(r0[0] - r1[0]) == pytest.approx(want, rel=1e-9, abs=1e-12)
         seen += want > 0
@@ -370,8 +343,6 @@ def test_off_policy_algorithms_train_from_their_configs(tmp_path, algo):
 
 
 def test_residual_fades_out_towards_the_end_stops():
-    from agents.policy import residual_weight
-
     obs = np.zeros((5, 5))
     obs[:, 2] = [0.0, 0.019, -0.027, 0.034, -0.05]  # travel, m (stroke 40 mm)
     w = residual_weight(obs, (0.5, 0.85), 0.040)

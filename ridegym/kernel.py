@@ -42,7 +42,6 @@ from numba import njit, prange
 _FM = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
 NY = 21
-NQ = 5  # human generalised coordinates
 
 # ----------------------------------------------------------------- parameters
 # human, nonlinear
@@ -68,13 +67,14 @@ P_SINB, P_COSB = 135, 136  # sin and cos of the backrest angle
 # Schur-complement diagonal s11, s22, s33 and 1/s11
 P_A1, P_A2, P_A3, P_A23, P_MT, P_INVMT, P_S11, P_S22, P_S33, P_INVS11 = (
     170, 171, 172, 173, 174, 175, 176, 177, 178, 179)
-# seat
-P_MS, P_KS, P_CS, P_STROKE, P_KES, P_CES, P_FMAX, P_TAU = 140, 141, 142, 143, 144, 145, 146, 147
+# seat (slot 142 unused: the damping is an input of every step, see advance's CS)
+P_MS, P_KS, P_STROKE, P_KES, P_CES, P_FMAX, P_TAU = 140, 141, 143, 144, 145, 146, 147
 # vehicle
 P_MB, P_IB, P_A, P_B, P_MUF, P_MUR = 150, 151, 152, 153, 154, 155
 P_KSF, P_KSR, P_CSF, P_CSR, P_KTF, P_KTR = 156, 157, 158, 159, 160, 161
 P_XI, P_HS, P_FTF0, P_FTR0, P_SPEED, P_XSTART = 162, 163, 164, 165, 166, 167
 NP = 180
+HUMAN_SLOTS = (slice(0, 140), slice(170, 180))  # the human's part of the vector (human.pack)
 
 # ------------------------------------------------------------- mode switches
 SEAT_RIGID, SEAT_SUSPENDED = 0, 1

@@ -183,3 +183,51 @@ def test_record_video_writes_a_file(tmp_path):
     env.close()
     videos = list(tmp_path.glob("*.mp4"))
     assert videos and videos[0].stat().st_size > 1000
+
+
+def _keys(d, prefix=""):
+    out = set()
+    for k, v in d.items():
+        if k.startswith("_"):
+            continue
+        out.add(prefix + k)
+        if isinstance(v, dict):
+            out |= _keys(v, prefix + k + ".")
+    return out
+
+
+def test_single_and_vector_environments_return_the_same_info_keys_and_values():
+    env = gym.make("ridegym/ActiveSeat-v0", duration_s=0.5)
+    venv = gym.make_vec("ridegym/ActiveSeat-v0", num_envs=2, duration_s=0.5)
+    _, i1 = env.reset(seed=4)
+    _, iv = venv.reset(seed=3)  # member 1 is seeded 4
+    assert _keys(i1) == _keys(iv)
+    a = np.array([0.3], np.float32)
+    for _ in range(10):
+        _, _, _, _, i1 = env.step(a)
+        _, _, _, _, iv = venv.step(np.stack([a, a]))
+    assert _keys(i1) == _keys(iv) >= {"ride_index", "penalties.endstop", "weighted_acc.hip_vertical", "road",
+                                      "speed_kmh", "damping", "endstop_contact", "human.k1"}
+    for key in _keys(i1):
+        a1, av = i1, iv
+        for part in key.split("."):
+            a1, av = a1[part], av[part]
+        if not isinstance(a1, dict):
+            assert a1 == pytest.approx(av[1], rel=1e-12) if not isinstance(a1, str) else a1 == av[1], key
+    assert all("_" + k in iv for k in iv if not k.startswith("_"))  # Gymnasium's masks
+
+
+def test_reward_and_ride_index_follow_the_combination_rule():
+    """combine="sum": the episode's ride index is the sum of the component values, and the reward's
+    comfort term is the square of each step's summed value (one rule, comfort.overall_from_components)."""
+    env = gym.make("ridegym/ActiveSeat-v0", duration_s=1.0, combine="sum", endstop_penalty=0.0)
+    env.reset(seed=2)
+    for _ in range(100):
+        _, r, _, _, info = env.step(np.zeros(1, np.float32))
+        comp = np.array([info["weighted_acc"][c.name] * c.factor for c in ridegym.comfort.COMPONENTS])
+        assert -r == pytest.approx(comp.sum() ** 2, rel=1e-12)
+    core = env.unwrapped.core
+    ms = core.sim.ACC[0, :5] / core.sim.ACC[0, 15]
+    assert info["ride_index"] == pytest.approx(float((np.sqrt(ms) * ridegym.comfort.FACTORS).sum()), rel=1e-12)
+    with pytest.raises(ValueError, match="combine"):
+        gym.make("ridegym/ActiveSeat-v0", combine="mean")

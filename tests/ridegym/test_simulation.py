@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import ridegym
-from ridegym import _dynamics as dyn
+from ridegym import kernel
 from ridegym import comfort, human, rig
 from ridegym.simulation import Simulator, simulate
 
@@ -17,12 +17,12 @@ def _free_vibration(dt, duration=10.0):
     """Undamped, unforced human on a still rigid seat, started off its equilibrium."""
     sim = Simulator.build(rig=rig.still(), duration_s=duration, params=UNDAMPED, dt_s=dt, window_s=None)
     sim.Y[:, 5:10] += [0.004, -0.006, 0.03, -0.04, 0.06]
-    n = sim.n_total
+    n = sim.n_steps
     every = max(1, int(round(1e-3 / dt)))
-    rec = np.zeros((1, dyn.NREC, n // every))
+    rec = np.zeros((1, kernel.NREC, n // every))
     sim.step(n, record=rec, rec_every=every)
-    q = rec[0, dyn.REC_Q:dyn.REC_Q + 5].T
-    qd = rec[0, dyn.REC_QD:dyn.REC_QD + 5].T
+    q = rec[0, kernel.REC_Q:kernel.REC_Q + 5].T
+    qd = rec[0, kernel.REC_QD:kernel.REC_QD + 5].T
     h = ridegym.HumanParams(**UNDAMPED)
     E = human.energy(q, qd, h)
     E_eq = human.energy(h.q_ref, np.zeros(5), h)
@@ -85,17 +85,11 @@ def test_ride_index_matches_tight_solve_ivp():
 
     sim = Simulator.build(road="C", duration_s=10.0, window_s=(2.0, 10.0), seed=4)
     rk4 = Simulator.build(road="C", duration_s=10.0, window_s=(2.0, 10.0), seed=4)
-    rk4.step(rk4.n_total)
-    args = (sim.P[0], sim._road, 0, sim.roads.x0, 1.0 / sim.roads.dx, sim._floor, 0, 0.0,
-            float(sim.c_nominal[0]), dyn.SEAT_RIGID, dyn.HUMAN_NONLINEAR, 1, dyn.EXCITE_VEHICLE)
-    aux = np.zeros(dyn.NAUX)
-
+    rk4.step(rk4.n_steps)
     def f(t, y):
-        dy = np.empty(dyn.NY)
-        dyn.rhs(t, 0, y, dy, args[0], *args[1:], aux)
-        return dy
+        return sim.derivative(0, t, y)
 
-    t_out = np.arange(sim.n_total) * sim.dt
+    t_out = np.arange(sim.n_steps) * sim.dt
     sol = solve_ivp(f, (0, t_out[-1]), sim.Y[0].copy(), method="DOP853", rtol=1e-10, atol=1e-12,
                     t_eval=t_out, max_step=5e-4)
     assert sol.success
@@ -103,7 +97,7 @@ def test_ride_index_matches_tight_solve_ivp():
     a5 = np.empty(5)
     for k in range(t_out.size):
         y = sol.y[:, k]
-        acc[:, k] = (dyn.measurement_accelerations(y, f(t_out[k], y), sim.P[0], False, a5), a5)[1]
+        acc[:, k] = (kernel.measurement_accelerations(y, f(t_out[k], y), sim.P[0], False, a5), a5)[1]
     ref = comfort.ride_index(acc, sim.fs, window_s=(2.0, 10.0))
     got = rk4.ride()
     assert got.overall[0] == pytest.approx(ref.overall, rel=0.005)
@@ -172,7 +166,7 @@ def test_rig_sine_reproduces_apparent_mass():
 def test_diverged_member_is_flagged_and_others_go_on():
     sim = Simulator.build(road="C", duration_s=2.0, window_s=(0.5, 2.0), params={"cT2": [200.0, 2e4]})
     sim.substeps = 1  # the stiff second member is then unstable at 1 ms
-    sim.step(sim.n_total)
+    sim.step(sim.n_steps)
     assert list(sim.diverged) == [False, True]
     rv = sim.ride()
     assert math.isfinite(rv.overall[0]) and math.isnan(rv.overall[1])

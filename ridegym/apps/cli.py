@@ -11,10 +11,22 @@ import json
 import math
 import os
 import sys
-import tempfile
 import time
 
-from . import comfort
+import numpy as np
+
+from agents import closed_loop, open_loop, rollout
+from agents.config import ALGOS
+from uq import Uncertain, gpc, mcs, n_terms
+
+from .. import comfort, human, road
+from ..envs import ENV_IDS
+from ..files import save_figure
+from ..plant import COUPLINGS
+from ..simulation import HUMAN_MODELS, nominal_value, simulate
+from ..seat import SEAT_KINDS
+from .report import DEFAULT_SEATS, report
+from .reproduce import reproduce
 
 
 def _parse_set(items: list[str]) -> dict[str, float]:
@@ -34,8 +46,6 @@ def _parse_set(items: list[str]) -> dict[str, float]:
 
 
 def _road_arg(text: str):
-    from . import road
-
     if os.path.isfile(text):
         return road.from_csv(text)
     low = text.lower()
@@ -46,27 +56,7 @@ def _road_arg(text: str):
     return text
 
 
-def atomic_write_bytes(path: str, data: bytes) -> None:
-    """Write a file atomically: a temporary file in the same folder, then rename."""
-    folder = os.path.dirname(os.path.abspath(path)) or "."
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".tmp-", suffix=os.path.basename(path))
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a report is for reading
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def _plot(res, path: str) -> None:
-    import io
-
     import matplotlib
 
     matplotlib.use("Agg")
@@ -99,15 +89,10 @@ def _plot(res, path: str) -> None:
         ax.axvspan(w0, w1, color="0.95", zorder=-1)
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
-    plt.close(fig)
-    atomic_write_bytes(path, buf.getvalue())
+    save_figure(fig, path)
 
 
 def cmd_simulate(args) -> int:
-    from .simulation import simulate
-
     params = _parse_set(args.set)
     t0 = time.perf_counter()
     res = simulate(road=_road_arg(args.road), speed_kmh=args.speed, duration_s=args.duration,
@@ -140,10 +125,6 @@ def cmd_simulate(args) -> int:
 
 
 def cmd_human(args) -> int:
-    import numpy as np
-
-    from . import human
-
     h = human.with_values(human.HumanParams(), _parse_set(args.set))
     m = human.modes(h)
     F = human.static_forces(h)
@@ -177,12 +158,8 @@ def cmd_human(args) -> int:
 
 
 def cmd_rollout(args) -> int:
-    from agents import rollout
-
     env_kwargs = dict(road=args.road, speed_kmh=args.speed, duration_s=args.duration,
                       randomize=bool(args.randomize), human=args.human)
-    if args.controller == "lqr":
-        env_kwargs["obs"] = "full"
     ctrl_kwargs = {}
     for item in args.gain or []:
         k, v = _parse_set([item]).popitem()
@@ -205,9 +182,6 @@ def cmd_rollout(args) -> int:
 
 
 def cmd_uq(args) -> int:
-    import numpy as np
-
-    from uq import Uncertain, closed_loop, gpc, mcs, n_terms, nominal_value, open_loop
 
     names = [n.strip() for n in args.uncertain.split(",") if n.strip()]
     if not names:
@@ -219,7 +193,7 @@ def cmd_uq(args) -> int:
     unc = [Uncertain(n, nominal_value(n), args.cov, args.dist) for n in names]
     if args.controller:
         model = closed_loop(args.controller, road=args.road, speed_kmh=args.speed, duration_s=args.duration,
-                            seed=args.seed, env_kwargs={"obs": "full"} if args.controller == "lqr" else None)
+                            seed=args.seed)
     else:
         model = open_loop(road=args.road, speed_kmh=args.speed, seat=args.seat, duration_s=args.duration,
                           window_s=(min(5.0, args.duration / 2), args.duration), seed=args.seed)
@@ -256,8 +230,6 @@ def cmd_uq(args) -> int:
 
 
 def cmd_reproduce(args) -> int:
-    from uq.reproduce import reproduce
-
     res = reproduce(args.out, quick=args.quick, progress=sys.stderr.isatty())
     print(f"report written to {args.out}/report.md ({res['wall_time_s']:.0f} s)")
     for k, v in res["table3"].items():
@@ -266,7 +238,8 @@ def cmd_reproduce(args) -> int:
 
 
 def cmd_train(args) -> int:
-    from agents.training import TrainConfig, default_config, train
+    from agents.config import TrainConfig, default_config
+    from agents.training import train  # loads stable-baselines3 and torch
 
     if args.config:
         cfg = TrainConfig.from_toml(args.config)
@@ -303,8 +276,6 @@ def _int_list(text: str) -> list[int]:
 
 
 def cmd_report(args) -> int:
-    from uq.report import report
-
     seats = [x.strip() for x in args.seats.split(",") if x.strip()]
     res = report(args.out, seats=seats, policies=args.policy or (), roads=args.roads, speed_kmh=args.speed,
                  cov=args.cov, order=args.order, duration_s=args.duration, focus_road=args.focus_road,
@@ -325,9 +296,7 @@ def cmd_report(args) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="ridegym", description=__doc__.splitlines()[0])
-    sub = p.add_subparsers(dest="command", required=True)
+def _add_simulate(sub) -> None:
     s = sub.add_parser("simulate", help="simulate the coupled model and print its BS 6841 ride index")
     s.add_argument("--road", default="C",
                    help="ISO 8608 class A-H, 'flat', 'bump', 'pothole' or a CSV file of x,z in m")
@@ -335,9 +304,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--duration", type=float, default=50.0, help="simulated time in s (default 50)")
     s.add_argument("--window", type=float, nargs=2, default=(5.0, 50.0), metavar=("START", "END"),
                    help="analysis window in s (default 5 50)")
-    s.add_argument("--seat", default="rigid", choices=("rigid", "passive", "active", "semiactive"))
-    s.add_argument("--human", default="nonlinear", choices=("nonlinear", "linear"))
-    s.add_argument("--coupling", default="full", choices=("full", "partial"))
+    s.add_argument("--seat", default="rigid", choices=SEAT_KINDS)
+    s.add_argument("--human", default="nonlinear", choices=HUMAN_MODELS)
+    s.add_argument("--coupling", default="full", choices=COUPLINGS)
     s.add_argument("--seed", type=int, default=0, help="road seed")
     s.add_argument("--set", action="append", metavar="NAME=VALUE",
                    help="override a parameter in SI units (k1=70000, seat.damping=800, vehicle.body_mass=1700)")
@@ -347,13 +316,19 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.add_argument("--plot", metavar="FILE.png", help="write a time-history figure")
     s.set_defaults(func=cmd_simulate)
+
+
+def _add_human(sub) -> None:
     h = sub.add_parser("human", help="posture, static preloads, modes and apparent mass of the seated human")
     h.add_argument("--set", action="append", metavar="NAME=VALUE", help="override a human parameter (SI)")
     h.add_argument("--json", action="store_true")
     h.set_defaults(func=cmd_human)
+
+
+def _add_rollout(sub) -> None:
     r = sub.add_parser("rollout", help="run a seat controller in the environment and report its ride index")
     r.add_argument("--env", default="ridegym/ActiveSeat-v0",
-                   choices=("ridegym/ActiveSeat-v0", "ridegym/SemiActiveSeat-v0"))
+                   choices=ENV_IDS)
     r.add_argument("--controller", default="passive",
                    help="passive, skyhook, groundhook, hybrid, lqg, lqr, or an SB3 policy file (trusted files only)")
     r.add_argument("--gain", action="append", metavar="NAME=VALUE",
@@ -364,10 +339,13 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--window-start", type=float, default=5.0, help="ride index from this time, s")
     r.add_argument("--episodes", type=int, default=5)
     r.add_argument("--seed", type=int, default=0)
-    r.add_argument("--human", default="nonlinear", choices=("nonlinear", "linear"))
+    r.add_argument("--human", default="nonlinear", choices=HUMAN_MODELS)
     r.add_argument("--randomize", action="store_true", help="draw the human's stiffness and damping at 5 %%")
     r.add_argument("--json", action="store_true")
     r.set_defaults(func=cmd_rollout)
+
+
+def _add_uq(sub) -> None:
     u = sub.add_parser("uq", help="mean and standard deviation of the ride index under parameter uncertainty")
     u.add_argument("--method", default="gpc", choices=("gpc", "mcs", "qmc"))
     u.add_argument("--uncertain", default="k1", help="comma-separated parameter names (k1,k3,c1,...)")
@@ -387,10 +365,13 @@ def build_parser() -> argparse.ArgumentParser:
     u.add_argument("--checkpoint", metavar="FILE.npz", help="keep finished batches here and resume from them")
     u.add_argument("--json", action="store_true")
     u.set_defaults(func=cmd_uq)
+
+
+def _add_train(sub) -> None:
     t = sub.add_parser("train", help="train a seat controller with stable-baselines3 (domain randomisation on)")
-    t.add_argument("--algo", choices=("ppo", "sac", "td3"), help="algorithm (default: ppo, or the config's)")
+    t.add_argument("--algo", choices=ALGOS, help="algorithm (default: ppo, or the config's)")
     t.add_argument("--config", metavar="FILE.toml", help="training configuration (default agents/configs/ALGO.toml)")
-    t.add_argument("--env", choices=("ridegym/ActiveSeat-v0", "ridegym/SemiActiveSeat-v0"))
+    t.add_argument("--env", choices=ENV_IDS)
     t.add_argument("--timesteps", type=int, help="total environment steps")
     t.add_argument("--n-envs", type=int, help="batched environment copies")
     t.add_argument("--seed", type=int)
@@ -398,6 +379,9 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--resume", action="store_true", help="continue from the newest checkpoint in --out")
     t.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     t.set_defaults(func=cmd_train)
+
+
+def _add_report(sub) -> None:
     rep = sub.add_parser("report", help="robust-seat evaluation report: seats compared under human uncertainty")
     rep.add_argument("--out", default="seat-report", help="report folder (default seat-report)")
     rep.add_argument("--seats", default="rigid,passive,skyhook,lqg,lqr,rl",
@@ -416,10 +400,20 @@ def build_parser() -> argparse.ArgumentParser:
                      help="tune the classic seats on these road seeds (default: the evaluation road itself)")
     rep.add_argument("--quick", action="store_true", help="order 1, 20 s runs: a few minutes")
     rep.set_defaults(func=cmd_report)
+
+
+def _add_reproduce(sub) -> None:
     rp = sub.add_parser("reproduce", help="the seed paper's studies on our model: a report folder")
     rp.add_argument("--out", default="reproduce-report", help="report folder")
     rp.add_argument("--quick", action="store_true", help="small Monte Carlo and map grids")
     rp.set_defaults(func=cmd_reproduce)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="ridegym", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+    for add in (_add_simulate, _add_human, _add_rollout, _add_uq, _add_train, _add_report, _add_reproduce):
+        add(sub)
     return p
 
 

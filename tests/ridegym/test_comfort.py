@@ -32,7 +32,7 @@ def test_analogue_weighting_matches_standard_table(name):
 
 
 def test_wb_against_its_definition():
-    """Wb from the BS 6841 factors written out independently (FACTS.md s. 3)."""
+    """Wb from the BS 6841 factors written out independently (docs/FACTS.md s. 3)."""
     f = np.logspace(-1, 2.3, 200)
     s = 2j * np.pi * f
     w = {i: 2 * np.pi * fi for i, fi in {1: 0.4, 2: 100.0, 3: 16.0, 4: 16.0, 5: 2.5, 6: 4.0}.items()}
@@ -111,3 +111,26 @@ def test_bad_input():
         comfort.ride_index(np.zeros((3, 10)), 1000.0)
     with pytest.raises(ValueError, match="holds no sample"):
         comfort.ride_index(np.zeros((5, 100)), 1000.0, window_s=(5, 50))
+
+
+def test_weighting_state_space_is_the_analogue_weighting_times_the_factor():
+    Af, Bf, Cf, Df = comfort.weighting_state_space(exclude_lowpass=False)
+    for f in (0.5, 5.0, 40.0):
+        s = 2j * np.pi * f
+        H = Cf @ np.linalg.solve(s * np.eye(Af.shape[0]) - Af, Bf) + Df
+        for i, c in enumerate(comfort.COMPONENTS):
+            assert H[i, i] == pytest.approx(c.factor * comfort.frequency_response(c.weighting, f), rel=1e-9)
+            assert np.all(np.abs(np.delete(H[i], i)) < 1e-12)  # block diagonal: no cross-talk
+
+
+def test_one_overall_rule_and_one_band_partition():
+    comp = np.array([[0.3, 0.1, 0.2, 0.05, 0.02], [0.0, 0.0, 0.0, 0.0, 0.0]])
+    np.testing.assert_allclose(comfort.overall_value(comp, "rss"), np.sqrt((comp ** 2).sum(1)), rtol=1e-15)
+    np.testing.assert_allclose(comfort.overall_value(comp, "sum"), comp.sum(1), rtol=1e-15)
+    with pytest.raises(ValueError, match="combine='max'"):
+        comfort.overall_value(comp, "max")
+    edges = [b[0] for b in comfort.COMFORT_BANDS]
+    assert edges == [lo for lo, _, _ in comfort.COMFORT_SCALE]  # the standard's lower edges
+    assert all(b[1] == n[0] for b, n in zip(comfort.COMFORT_BANDS, comfort.COMFORT_BANDS[1:]))
+    p = comfort.band_probabilities([0.1, 0.4, 0.55, 0.9, 1.3, 3.0])
+    assert list(p.values()) == [pytest.approx(1 / 6)] * 6

@@ -1,0 +1,193 @@
+"""The configuration of a training run (``TrainConfig``), its TOML form and the shipped defaults.
+
+A run's every hyperparameter lives in a :class:`TrainConfig`, read from and
+written to TOML (``agents/configs/{ppo,sac,td3}.toml`` are the shipped ones;
+``ridegym train`` writes the full configuration of a run to ``OUT/config.toml``).
+A policy folder's ``config.toml`` says how to rebuild the policy's base
+controller and observation (:func:`build_base`, :mod:`agents.policy`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import tomllib
+from dataclasses import dataclass, field
+
+from ridegym.envs import ENV_SEATS
+from ridegym.files import atomic_write_text
+
+from .controllers import make_controller
+
+ALGOS = ("ppo", "sac", "td3")
+"""The stable-baselines3 algorithms a run can use (see :mod:`agents.algorithms`)."""
+EVAL_SELECT = ("mean", "mean+worst")
+"""What the best checkpoint minimises (see :func:`selection_score`)."""
+TRAINING_ONLY = ("randomize", "terminate_on_endstop")
+"""Environment options of the training environment that the validation environment leaves out."""
+
+CONFIG_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "configs")
+BASES = (None, "passive", "skyhook", "lqg")
+
+
+@dataclass
+class TrainConfig:
+    """Everything a training run depends on (units: SI; speeds km/h as in the environments).
+
+    ``env``: keyword arguments of the environment (``duration_s``, ``road``,
+    ``speed_kmh``, ``randomize``, penalties, ...); ``base``: a classic
+    controller the policy's action is added to (residual learning) or ``None``
+    for a policy that acts alone; ``base_kwargs``: its gains;
+    ``residual_scale``: the policy's action in fractions of the force limit;
+    ``residual_fade``: ``(start, end)`` fractions of the stroke over which the
+    residual fades out with the suspension travel (a safety shield: near the
+    end-stops the base controller acts alone; empty: no fade);
+    ``residual_washout_s``: time constant (s) of a first-order washout
+    (high-pass) filter on the residual force, so the policy cannot shift the
+    seat's static position (0: none; see :func:`agents.policy.washout`);
+    ``zero_init``: start a residual policy's action head at zero (training
+    starts at the base controller); ``paired_baseline``: reward the policy
+    relative to a shadow copy of each environment driven by the base controller
+    alone on the same human, road and speed (common random numbers: the road's
+    own contribution to the reward cancels, so the return measures what the
+    residual changed; the shadow's reward does not depend on the policy's
+    actions, so the policy gradient's expectation is unchanged);
+    ``init_log_std``: SAC's initial log spread;
+    ``action_noise_std``: Gaussian exploration noise of TD3 (and SAC), in
+    units of the action;
+    ``algo_kwargs``: the SB3 algorithm's constructor arguments (``policy_kwargs``
+    included); ``normalize``: VecNormalize's arguments; ``eval_*``: the
+    validation set and its schedule (timesteps); ``eval_select``: what the
+    best hit-free checkpoint minimises, ``"mean"`` (the validation mean ride
+    index) or ``"mean+worst"`` (mean plus the worst validation run: weighs the
+    rough roads, which the mean underrates; docs/TRAINING.md, session 3).
+    """
+
+    algo: str = "ppo"
+    env_id: str = "ridegym/ActiveSeat-v0"
+    timesteps: int = 1_000_000
+    n_envs: int = 16
+    seed: int = 0
+    env: dict = field(default_factory=lambda: {"duration_s": 10.0, "road": "C", "speed_kmh": 60.0})
+    base: str | None = None
+    base_kwargs: dict = field(default_factory=dict)
+    residual_scale: float = 1.0
+    residual_fade: tuple = ()
+    residual_washout_s: float = 0.0
+    zero_init: bool = True
+    paired_baseline: bool = False
+    init_log_std: float = -2.0
+    action_noise_std: float = 0.0
+    algo_kwargs: dict = field(default_factory=dict)
+    normalize: dict = field(default_factory=lambda: {"norm_obs": True, "norm_reward": True, "clip_obs": 10.0})
+    eval_freq: int = 100_000
+    eval_humans: int = 26
+    eval_duration_s: float = 20.0
+    eval_road_seeds: tuple = (1001, 1002)
+    eval_select: str = "mean"
+    checkpoint_freq: int = 200_000
+    torch_threads: int = 0
+
+    def validate(self) -> None:
+        if self.algo not in ALGOS:
+            raise ValueError(f"algo={self.algo!r}: choose one of {', '.join(ALGOS)}")
+        if self.env_id not in ENV_SEATS:
+            raise ValueError(f"env_id={self.env_id!r}: choose one of {', '.join(ENV_SEATS)}")
+        for name in ("timesteps", "n_envs", "eval_freq", "eval_humans", "checkpoint_freq"):
+            v = getattr(self, name)
+            if not (isinstance(v, int) and v >= 1):
+                raise ValueError(f"{name}={v!r} must be an integer >= 1")
+        if self.base not in BASES:
+            raise ValueError(f"base={self.base!r}: choose none, passive, skyhook or lqg")
+        if not (math.isfinite(self.residual_scale) and 0 < self.residual_scale <= 2):
+            raise ValueError(f"residual_scale={self.residual_scale!r} must be in (0, 2]")
+        if not (math.isfinite(self.action_noise_std) and self.action_noise_std >= 0):
+            raise ValueError(f"action_noise_std={self.action_noise_std!r} must be >= 0")
+        if self.residual_fade and not (len(self.residual_fade) == 2 and
+                                       0 <= self.residual_fade[0] < self.residual_fade[1] <= 1.5):
+            raise ValueError(f"residual_fade={self.residual_fade!r}: give (start, end) fractions of the stroke, "
+                             f"0 <= start < end")
+        w = self.residual_washout_s
+        if not (isinstance(w, (int, float)) and math.isfinite(w) and w >= 0):
+            raise ValueError(f"residual_washout_s={w!r} must be a time constant >= 0 s (0: no washout)")
+        if self.paired_baseline and self.base is None:
+            raise ValueError("paired_baseline needs a base controller (base = 'lqg', 'skyhook' or 'passive')")
+        if "critic_lr_scale" in self.algo_kwargs and self.algo != "ppo":
+            raise ValueError(f"algo_kwargs critic_lr_scale is a PPO option; algo is {self.algo!r}")
+        if self.eval_select not in EVAL_SELECT:
+            raise ValueError(f"eval_select={self.eval_select!r}: choose one of {', '.join(EVAL_SELECT)}")
+        if not self.eval_duration_s > 2.0:
+            raise ValueError(f"eval_duration_s={self.eval_duration_s!r} must be > 2 s")
+
+    # ---------------------------------------------------------- TOML
+    def to_dict(self) -> dict:
+        d = dataclasses.asdict(self)
+        d["base"] = d["base"] or "none"
+        d["eval_road_seeds"] = list(d["eval_road_seeds"])
+        d["residual_fade"] = list(d["residual_fade"])
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "TrainConfig":
+        known = {f.name for f in dataclasses.fields(cls)}
+        bad = sorted(set(d) - known)
+        if bad:
+            raise ValueError(f"unknown configuration key(s) {bad}; valid: {sorted(known)}")
+        d = dict(d)
+        if d.get("base") in ("none", "", None):
+            d["base"] = None
+        if "residual_fade" in d:
+            d["residual_fade"] = tuple(float(x) for x in d["residual_fade"])
+        if "eval_road_seeds" in d:
+            d["eval_road_seeds"] = tuple(int(s) for s in d["eval_road_seeds"])
+        cfg = cls(**d)
+        cfg.validate()
+        return cfg
+
+    @classmethod
+    def from_toml(cls, path: str) -> "TrainConfig":
+        if not os.path.isfile(path):
+            raise ValueError(f"configuration file {path!r} does not exist")
+        with open(path, "rb") as f:
+            try:
+                return cls.from_dict(tomllib.load(f))
+            except tomllib.TOMLDecodeError as e:
+                raise ValueError(f"{path}: not valid TOML ({e})") from None
+
+    def write_toml(self, path: str) -> None:
+        import tomli_w
+
+        text = ("# ridegym training configuration (written by ridegym train; SI units, speeds km/h)\n"
+                + tomli_w.dumps(_drop_none(self.to_dict())))
+        atomic_write_text(path, text)
+
+
+def _drop_none(d):
+    if isinstance(d, dict):
+        return {k: _drop_none(v) for k, v in d.items() if v is not None}
+    if isinstance(d, (list, tuple)):
+        return [_drop_none(v) for v in d]
+    return d
+
+
+def default_config(algo: str = "ppo") -> TrainConfig:
+    """The shipped configuration for ``algo`` (``agents/configs/<algo>.toml``)."""
+    if algo not in ALGOS:
+        raise ValueError(f"algo={algo!r}: choose one of {', '.join(ALGOS)}")
+    return TrainConfig.from_toml(os.path.join(CONFIG_DIR, f"{algo}.toml"))
+
+
+def build_base(cfg: TrainConfig, env):
+    """The base controller of a residual policy, built for ``env`` (None without a base)."""
+    if cfg.base is None:
+        return None
+    return make_controller(cfg.base, env, **cfg.base_kwargs)
+
+
+def selection_score(row: dict, select: str = "mean") -> float:
+    """What the best checkpoint minimises, from a validation row (``ride_mean``, ``ride_max``; m/s^2)."""
+    if select not in EVAL_SELECT:
+        raise ValueError(f"eval_select={select!r}: choose one of {', '.join(EVAL_SELECT)}")
+    score = float(row["ride_mean"])
+    return score + float(row["ride_max"]) if select == "mean+worst" else score

@@ -1,0 +1,140 @@
+"""Tuning the classic seats for comfort on the nominal human: passive damping, skyhook gain, LQ weights.
+
+Each tuner scores a grid of candidates in one batch (one simulation or one
+vector-environment rollout) on the nominal human and rules out every candidate
+that reaches the end-stops; :func:`tune_seats` tunes all of them over several
+tuning roads at once (the report's baselines).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+
+from ridegym.simulation import simulate
+
+from .controllers import Controller, Skyhook, controller_class, env_requirements
+from .evaluation import make_env, rollout
+
+
+def tune_skyhook(env_id: str = "ridegym/ActiveSeat-v0", gains=None, duration_s: float = 20.0,
+                 seed: int = 0, **env_kwargs) -> tuple[float, dict[float, float]]:
+    """Pick the skyhook gain with the lowest ride index on the nominal human (one batched run).
+
+    Candidates that hit the end-stops are ruled out. Returns (best gain, {gain: ride index}).
+    """
+    gains = np.asarray(gains if gains is not None else np.geomspace(250.0, 16000.0, 13), float)
+    env = make_env(env_id, gains.size, duration_s=duration_s, randomize=False, **env_kwargs)
+    ctrl = _PerMemberSkyhook(env, gains)
+    res = rollout(env, ctrl, episodes=gains.size, seed=seed, window_s=(min(5.0, duration_s / 4), None),
+                  options={"road_seed": seed})
+    scores = {float(g): (r if h == 0 else math.inf) for g, r, h in
+              zip(gains, res["ride_index"], res["end_stop_hits"])}
+    best = min(scores, key=scores.get)
+    return best, scores
+
+
+def tune_lq(env_id: str = "ridegym/ActiveSeat-v0", r_force=(0.001,),
+            q_travel=tuple(np.geomspace(200.0, 2e4, 11)), kind: str = "lqg", duration_s: float = 20.0, seed: int = 0,
+            **env_kwargs) -> tuple[dict, dict]:
+    """Grid-search the LQ weights (r_force, q_travel) on the nominal human; end-stop hits rule out.
+
+    The force weight matters little next to the travel weight (the force limit is
+    enforced by saturation), so the default grid scans the travel weight only.
+    """
+    grid = [(float(r), float(q)) for r in r_force for q in q_travel]
+    if kind not in ("lqg", "lqr"):
+        raise ValueError(f"kind={kind!r}: choose 'lqg' or 'lqr'")
+    env_kwargs = {**env_kwargs, **env_requirements(kind)}
+    env = make_env(env_id, len(grid), duration_s=duration_s, randomize=False, **env_kwargs)
+    cls = controller_class(kind)
+    ctrls = [cls(env.core, r_force=r, q_travel=q) for r, q in grid]
+    res = rollout(env, _Stack(ctrls), episodes=len(grid), seed=seed, window_s=(min(5.0, duration_s / 4), None),
+                  options={"road_seed": seed})
+    scores = {g: (r if h == 0 else math.inf) for g, r, h in zip(grid, res["ride_index"], res["end_stop_hits"])}
+    best = min(scores, key=scores.get)
+    return {"r_force": float(best[0]), "q_travel": float(best[1])}, scores
+
+
+class _PerMemberSkyhook(Controller):
+    """Skyhook with one gain per environment copy (for tuning in one batch)."""
+
+    def __init__(self, env, gains):
+        self._sky = Skyhook(env.core)
+        super().__init__(env.core)
+        self.gains = np.asarray(gains, float)
+
+    def state_size(self) -> int:
+        return 2
+
+    def act(self, obs, state):
+        vs, _ = self._sky.velocities(obs, state)
+        return self._sky.force_to_action(-self.gains * vs, obs), state
+
+
+class _Stack(Controller):
+    """Different controllers for the members of one batch (same state size)."""
+
+    def __init__(self, ctrls):
+        super().__init__(ctrls[0].core)
+        self.ctrls = ctrls
+
+    def state_size(self) -> int:
+        return self.ctrls[0].state_size()
+
+    def act(self, obs, state):
+        out = np.zeros(obs.shape[0])
+        for i, c in enumerate(self.ctrls):
+            a, s = c.act(obs[i:i + 1], state[i:i + 1])
+            out[i] = a[0]
+            state[i] = s[0]
+        return out, state
+
+
+def tune_passive(dampings=None, road: str = "C", speed_kmh: float = 60.0, duration_s: float = 50.0,
+                 seed: int = 0) -> tuple[float, dict[float, float]]:
+    """The passive seat's damping (N s/m) with the lowest ride index on the nominal human (one batch).
+
+    Candidates that hit the end-stops are ruled out. Returns (best damping, {damping: ride index}).
+    """
+    c = np.asarray(dampings if dampings is not None else np.geomspace(100.0, 6400.0, 13), float)
+    if c.ndim != 1 or c.size == 0 or np.any(~np.isfinite(c)) or np.any(c <= 0):
+        raise ValueError(f"dampings={dampings!r} must be positive N s/m values")
+    r = simulate(road=road, speed_kmh=speed_kmh, duration_s=duration_s, seat="passive", seed=seed,
+                         params={"seat.damping": c}, window_s=(min(5.0, duration_s / 4), duration_s),
+                         record=False)
+    scores = {float(ci): (float(ri) if h == 0 else math.inf) for ci, ri, h in
+              zip(c, r.ride_index, r.end_stop_hits)}
+    best = min(scores, key=scores.get)
+    return best, scores
+
+
+def _best(score_sets: list[dict]) -> float:
+    """The gain with the lowest mean ride index over all tuning roads, none with end-stop hits."""
+    gains = list(score_sets[0])
+    mean = {g: float(np.mean([s[g] for s in score_sets])) for g in gains}  # inf where any road hit a stop
+    best = min(mean, key=mean.get)
+    if not math.isfinite(mean[best]):
+        raise RuntimeError("every candidate gain hits the end-stops on some tuning road")
+    return best
+
+
+def tune_seats(road: str = "C", speed_kmh: float = 60.0, duration_s: float = 50.0,
+               seeds: Sequence[int] = (0,)) -> dict:
+    """Comfort-tuned gains of the passive, skyhook, LQG and LQR seats on the nominal human.
+
+    Each gain minimises the mean ride index over the tuning roads ``seeds``
+    (class ``road``), with no end-stop hit allowed on any of them. Returns
+    ``{"passive": {"damping"}, "skyhook": {"c_sky"}, "lqg"/"lqr": {"r_force", "q_travel"},
+    "tuning_road_seeds"}`` (SI: N s/m).
+    """
+    base = dict(road=road, speed_kmh=speed_kmh, duration_s=duration_s)
+    out = {"passive": {"damping": _best([tune_passive(seed=s, **base)[1] for s in seeds])},
+           "skyhook": {"c_sky": _best([tune_skyhook(seed=s, **base)[1] for s in seeds])}}
+    for kind in ("lqg", "lqr"):
+        r, q = _best([tune_lq(kind=kind, seed=s, **base)[1] for s in seeds])
+        out[kind] = {"r_force": r, "q_travel": q}
+    out["tuning_road_seeds"] = list(seeds)
+    return out

@@ -1,0 +1,180 @@
+"""Validation during training: the fixed validation episodes, scoring, the best checkpoint, the curve.
+
+A :class:`ValidationCallback` scores the policy being trained, with frozen
+observation statistics, on fixed validation humans (gPC regression nodes of
+the 12 stiffness and damping values at 5 %) each on its own fixed road, logs to
+TensorBoard, keeps the best hit-free policy in ``OUT/best``, writes
+``validation.csv`` (and ``training_curve.png``) and the checkpoints.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import time
+
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
+
+from ridegym.files import atomic_write_text, save_figure
+from ridegym.human import STIFFNESS_DAMPING
+from ridegym.simulation import nominal_value
+from uq import Uncertain, nodes
+
+from .config import TRAINING_ONLY, TrainConfig, build_base, selection_score
+from .evaluation import rollout
+from .policy import SeatPolicy, save_policy
+
+def validation_members(cfg: TrainConfig) -> list[dict]:
+    """Reset options of the validation episodes: humans at gPC nodes, fixed roads."""
+    unc = [Uncertain(n, nominal_value(n), 0.05) for n in STIFFNESS_DAMPING]
+    xi = nodes(unc, 1, "regression", oversampling=cfg.eval_humans / (len(unc) + 1))[:, :cfg.eval_humans]
+    seeds = list(cfg.eval_road_seeds)
+    road = cfg.env.get("road", "C")
+    speed = cfg.env.get("speed_kmh", 60.0)
+    return [{"human": {u.name: float(u.to_physical(xi[d, i])) for d, u in enumerate(unc)},
+             "road_seed": seeds[i % len(seeds)], "road": road, "speed_kmh": speed} for i in range(xi.shape[1])]
+
+
+def validate_policy(policy, cfg: TrainConfig, members: list[dict]) -> dict:
+    """Ride index (mean, max), end-stop hits and force of ``policy`` on the validation episodes."""
+    env_kw = {k: v for k, v in cfg.env.items() if k not in TRAINING_ONLY}
+    env_kw.update(duration_s=cfg.eval_duration_s, randomize=False)
+    res = rollout(cfg.env_id, policy, episodes=len(members), seed=0, window_s=(2.0, None), env_kwargs=env_kw,
+                  member_options=members)
+    r = np.asarray(res["ride_index"], float)
+    return {"ride_mean": float(np.mean(r)), "ride_max": float(np.max(r)),
+            "end_stop_hits": int(sum(res["end_stop_hits"])), "max_travel_m": float(max(res["max_travel_m"])),
+            "force_rms_n": float(np.mean(res["force_rms_n"]))}
+
+
+class ValidationCallback(BaseCallback):
+    """Scores the policy on the validation set; keeps the best; writes the curve and checkpoints.
+
+    ``cfg``: the run's configuration; ``out``: its folder; ``members``: the
+    validation episodes (:func:`validation_members`); ``t_start`` (perf_counter
+    time) and ``t_offset`` (s spent before a resume) time the run.
+    """
+
+    def __init__(self, cfg: TrainConfig, out: str, members: list[dict], t_start: float, t_offset: float):
+        super().__init__()
+        self.cfg, self.out, self.members = cfg, out, members
+        self.t_start, self.t_offset = t_start, t_offset
+        self.last_eval = -1
+        self.last_ckpt = 0
+        self.best = math.inf
+        best = os.path.join(self.out, "best", "validation.json")
+        curve = os.path.join(self.out, "validation.csv")
+        if os.path.isfile(best):  # a resumed run: the best so far, even if it came after the checkpoint
+            with open(best) as f:
+                self.best = selection_score(json.load(f), self.cfg.eval_select)
+        elif os.path.isfile(curve):
+            rows = read_curve(curve)
+            ok = [selection_score(r, self.cfg.eval_select) for r in rows if int(r["end_stop_hits"]) == 0]
+            self.best = min(ok) if ok else math.inf
+
+    def _on_training_start(self):
+        self.last_eval = self.num_timesteps - self.cfg.eval_freq if self.num_timesteps == 0 else self.num_timesteps
+        self.last_ckpt = self.num_timesteps
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps - self.last_eval >= self.cfg.eval_freq:
+            self.last_eval = self.num_timesteps
+            self.evaluate()
+        if self.num_timesteps - self.last_ckpt >= self.cfg.checkpoint_freq:
+            self.last_ckpt = self.num_timesteps
+            folder = os.path.join(self.out, "checkpoints", f"step_{self.num_timesteps:09d}")
+            save_policy(self.model, folder)
+            wall = self.t_offset + time.perf_counter() - self.t_start
+            atomic_write_text(os.path.join(folder, "progress.json"),
+                              json.dumps({"timesteps": int(self.num_timesteps), "wall_s": round(wall, 1)}))
+        return True
+
+    def evaluate(self):
+        vn = self.model.get_vec_normalize_env()
+        pol = _policy_of(self.model, vn, self.cfg)
+        m = validate_policy(pol, self.cfg, self.members)
+        for k, v in m.items():
+            self.logger.record(f"validation/{k}", v)
+        wall = self.t_offset + time.perf_counter() - self.t_start
+        m.update(timesteps=int(self.num_timesteps), wall_s=round(wall, 1))
+        _append_curve(os.path.join(self.out, "validation.csv"), m)
+        if m["end_stop_hits"] == 0 and selection_score(m, self.cfg.eval_select) < self.best:
+            self.best = selection_score(m, self.cfg.eval_select)
+            save_policy(self.model, os.path.join(self.out, "best"))
+            self.cfg.write_toml(os.path.join(self.out, "best", "config.toml"))
+            atomic_write_text(os.path.join(self.out, "best", "validation.json"), json.dumps(m, indent=1))
+
+    def _on_training_end(self):
+        self.evaluate()
+
+
+CURVE_FIELDS = ("timesteps", "wall_s", "ride_mean", "ride_max", "end_stop_hits", "max_travel_m", "force_rms_n")
+
+
+def _append_curve(path: str, row: dict) -> None:
+    rows = read_curve(path)
+    write_curve(path, [r for r in rows if int(r["timesteps"]) < row["timesteps"]] + [row])
+
+
+def read_curve(path: str) -> list[dict]:
+    """The rows of a ``validation.csv`` (strings, as csv reads them); [] if it does not exist."""
+    if not os.path.isfile(path):
+        return []
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def write_curve(path: str, rows: list[dict]) -> None:
+    """Write ``validation.csv`` rows (atomically)."""
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=CURVE_FIELDS, extrasaction="ignore")
+    w.writeheader()
+    for r in rows:
+        w.writerow(r)
+    atomic_write_text(path, buf.getvalue())
+
+
+def _policy_of(model, vn, cfg: TrainConfig) -> "SeatPolicy":
+    """The model being trained as a frozen-statistics controller (a callable of the env)."""
+    obs_rms = None
+    clip, eps = 10.0, 1e-8
+    if vn is not None and vn.norm_obs:
+        obs_rms = (vn.obs_rms.mean.copy(), vn.obs_rms.var.copy())
+        clip, eps = vn.clip_obs, vn.epsilon
+
+    def make(env):
+        return SeatPolicy(model, obs_rms, clip, eps, build_base(cfg, env), cfg.residual_scale,
+                          fade=cfg.residual_fade, washout_s=cfg.residual_washout_s)
+
+    return make
+
+
+def plot_curve(out: str) -> None:
+    """training_curve.png from validation.csv (ride index of the validation humans against steps)."""
+    rows = read_curve(os.path.join(out, "validation.csv"))
+    if not rows:
+        return
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = np.array([float(r["timesteps"]) for r in rows])
+    m = np.array([float(r["ride_mean"]) for r in rows])
+    mx = np.array([float(r["ride_max"]) for r in rows])
+    hits = np.array([int(r["end_stop_hits"]) for r in rows])
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    ax.plot(t / 1e6, m, "o-", label="mean over validation humans")
+    ax.plot(t / 1e6, mx, "--", label="worst validation human")
+    if hits.any():
+        ax.plot(t[hits > 0] / 1e6, m[hits > 0], "rx", label="end-stop hits")
+    ax.set_xlabel("environment steps (millions)")
+    ax.set_ylabel("ride index (m/s$^2$)")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    save_figure(fig, os.path.join(out, "training_curve.png"))

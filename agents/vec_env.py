@@ -1,0 +1,108 @@
+"""The training VecEnv stack: the batched environment, the residual wrapper, the paired baseline.
+
+``SB3SeatVecEnv`` (N batched seats) -> :class:`BaseControllerVecEnv` (residual
+learning on a classic controller, optionally against a paired shadow baseline)
+-> ``VecMonitor``. This module imports stable-baselines3; ``agents.training``
+is its only user.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from gymnasium import spaces
+from stable_baselines3.common.vec_env import VecEnvWrapper, VecMonitor
+
+from ridegym.envs import ENV_SEATS
+from ridegym.envs.sb3 import SB3SeatVecEnv
+
+from .config import TrainConfig, build_base
+from .residual import augmented_obs_dim, residual_observation, residual_step
+
+
+class BaseControllerVecEnv(VecEnvWrapper):
+    """Residual learning on a classic controller: total action = base + scale x policy action.
+
+    The policy observes the environment's observation, the base action and the
+    base controller's state (for LQG: its Kalman estimate of the coupled
+    model and the weighting filters); the base's internal model is propagated
+    with the total force actually applied.
+    """
+
+    def __init__(self, venv, base, residual_scale: float, fade=(), shadow=None, washout_s: float = 0.0):
+        self.base = base
+        self.scale = float(residual_scale)
+        self.fade = tuple(fade)
+        self.washout_s = float(washout_s)
+        self.stroke = float(base.core.sim.seat_params[0].stroke)
+        d = augmented_obs_dim(venv.observation_space.shape[0], base, self.washout_s > 0)
+        space = spaces.Box(-np.inf, np.inf, shape=(d,), dtype=np.float32)
+        super().__init__(venv, observation_space=space)
+        # the residual's state: the base's, then the washout filter's
+        self._state = np.zeros((venv.num_envs, base.state_size() + int(self.washout_s > 0)))
+        self._obs = None
+        # paired baseline: (core, controller) of a shadow copy driven by the base alone
+        self.shadow = shadow
+        if shadow is not None:
+            self._sstate = np.zeros((venv.num_envs, shadow[1].state_size()))
+            self._sobs = None
+
+    def _augment(self, obs):
+        self._obs = np.asarray(obs, float)
+        return residual_observation(self.base, self._obs, self._state)
+
+    def _replay(self, members):
+        """Start the shadow copies of ``members`` on the same human, road and speed."""
+        core, _ = self.shadow
+        for i in members:
+            core.reset_member(int(i), self.venv.core.episode_options[i])
+            self._sstate[i] = 0.0
+        self._sobs = core.observations()
+
+    def reset(self):
+        obs = self.venv.reset()
+        self._state[:] = 0.0
+        if self.shadow is not None:
+            self._replay(range(self.num_envs))
+        return self._augment(obs)
+
+    def step_async(self, actions):
+        total, self._state = residual_step(self.base, self._obs, self._state, actions, self.scale, self.fade,
+                                           self.stroke, self.washout_s)
+        self.venv.step_async(total.reshape(self.num_envs, 1))
+
+    def step_wait(self):
+        obs, rew, done, infos = self.venv.step_wait()
+        if self.shadow is not None:
+            core, ctrl = self.shadow
+            a, self._sstate = ctrl.predict(self._sobs, state=self._sstate)
+            base_rew = core.step(np.asarray(a, float).reshape(self.num_envs))["reward"]
+            rew = (rew - base_rew).astype(np.float32)
+            self._sobs = core.observations()
+            if done.any():
+                self._replay(np.flatnonzero(done))
+        for i in np.flatnonzero(done):
+            if "terminal_observation" in infos[i]:
+                # the final observation with the residual's state at the episode's end (SB3 bootstraps
+                # the value of truncated episodes from it)
+                t = infos[i]["terminal_observation"][None].astype(float)
+                infos[i]["terminal_observation"] = residual_observation(self.base, t, self._state[i:i + 1])[0]
+            self._state[i] = 0.0
+        return self._augment(obs), rew, done, infos
+
+
+def make_training_env(cfg: TrainConfig, seed: int | None = None):
+    """The wrapped training VecEnv (without VecNormalize) and its raw core environment."""
+    raw = SB3SeatVecEnv(num_envs=cfg.n_envs, seat=ENV_SEATS[cfg.env_id], **cfg.env)
+    raw.seed(cfg.seed if seed is None else seed)
+    venv = raw
+    base = build_base(cfg, raw)
+    if base is not None:
+        shadow = None
+        if cfg.paired_baseline:
+            twin = SB3SeatVecEnv(num_envs=cfg.n_envs, seat=ENV_SEATS[cfg.env_id], **cfg.env)
+            s0 = cfg.seed if seed is None else seed
+            twin.core.rngs = [np.random.default_rng([s0, 1, i]) for i in range(cfg.n_envs)]  # sensor noise
+            shadow = (twin.core, build_base(cfg, twin))
+        venv = BaseControllerVecEnv(raw, base, cfg.residual_scale, cfg.residual_fade, shadow,
+                                    cfg.residual_washout_s)
+    return VecMonitor(venv), raw

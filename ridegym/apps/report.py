@@ -1,0 +1,542 @@
+"""The robust-seat evaluation report (``ridegym report``): seats compared under human uncertainty.
+
+For every seat (rigid; passive suspension with its damping tuned for comfort on
+the nominal human; skyhook, LQG and full-state LQR tuned the same way; the
+shipped RL policy; any policy the user names) and every road class, the gPC
+module (:func:`agents.score`) computes the mean and sigma of the BS 6841 ride index
+under uncertainty about the occupant (default: the 12 stiffness and damping
+values, Gaussian, sigma 5 %), mean + 3 sigma, the probability of each comfort
+band (from the surrogate), Sobol indices, seat travel, end-stop hits, r.m.s.
+and peak force and mean power. All seats see the same road realisation (road
+seed) and the same humans (gPC nodes).
+
+The report folder::
+
+    report.md, report.html   the report (HTML self-contained: figures inlined)
+    results.json             settings, tuned gains, one row per seat and road, checks
+    fig_ride_index.png       ride index with 3-sigma bars over the comfort bands, per road and seat
+    fig_pdfs.png             ride-index PDFs on the focus road (surrogate samples, KDE)
+    fig_psd.png              PSD of the Wb-weighted hip vertical acceleration, nominal human
+    fig_time.png             time-history excerpt: weighted acceleration, travel, force
+    fig_sobol.png            total Sobol indices per seat on the focus road
+
+:func:`evaluate_seats` runs the study and returns its data; :func:`write_report`
+renders the data into the folder (figures, one :class:`~ridegym.apps.document.Document`
+rendered to report.md and report.html, results.json); :func:`report` does both.
+
+Units: SI throughout (ride index m/s^2, travel mm in tables, force N, power W);
+speed in km/h at this edge. Every file is written atomically.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from typing import Any, Sequence
+
+import numpy as np
+
+from agents import rollout, score, tune_seats
+from agents.policy import default_policy_path, policy_info
+from ridegym.comfort import COMFORT_BANDS, band_probabilities, comfort_label
+from ridegym.files import atomic_write_text, save_figure
+from ridegym.human import STIFFNESS_DAMPING
+from ridegym.road import ROAD_CLASSES
+from ridegym.seat import SeatParams
+
+from .document import Document
+
+DEFAULT_SEATS = ("rigid", "passive", "skyhook", "lqg", "lqr", "rl")
+BAND_COLOURS = ("#edf8e9", "#c7e9c0", "#fff3b0", "#fdd0a2", "#fdae6b", "#fc9272")
+PDF_SAMPLES = 20000  # surrogate draws per seat for the band probabilities and the PDFs
+
+
+def _seat_setup(seat: str, gains: dict) -> dict:
+    """Arguments of :func:`agents.score` for one seat."""
+    if seat == "rigid":
+        return {"controller": "rigid"}
+    if seat == "passive":
+        return {"controller": "passive", "env_kwargs": {"seat_params": SeatParams(damping=gains["passive"]["damping"])}}
+    if seat in ("skyhook", "lqg", "lqr"):
+        return {"controller": seat, "controller_kwargs": gains[seat]}
+    return {"controller": seat}  # "rl" or a policy path
+
+
+def seat_label(seat: str) -> str:
+    if seat in DEFAULT_SEATS:
+        return seat
+    return os.path.basename(os.path.normpath(seat))
+
+
+def _nominal_run(seat: str, gains: dict, road: str, speed_kmh: float, duration_s: float, seed: int) -> dict:
+    """One nominal-human run with time histories (for the PSD and time-history figures)."""
+    setup = _seat_setup(seat, gains)
+    env_kwargs = dict(duration_s=duration_s, randomize=False, road=road, speed_kmh=speed_kmh)
+    ctrl = setup["controller"]
+    if seat in ("rigid", "passive"):
+        env_kwargs["seat"] = seat
+        if seat == "passive":
+            env_kwargs["seat_params"] = setup["env_kwargs"]["seat_params"]
+        ctrl = "passive"
+    res = rollout("ridegym/ActiveSeat-v0", ctrl, episodes=1, seed=seed, env_kwargs=env_kwargs,
+                  controller_kwargs=setup.get("controller_kwargs"), options={"road_seed": seed}, record=True)
+    rec = res.pop("record")
+    return {"t": rec["t"], "wb_hip": rec["weighted"][0, 0], "travel": rec["travel"][0],
+            "force": rec["actuator_force"][0], "ride_index": res["ride_index"][0]}
+
+
+def _check_arguments(seats, roads, focus_road: str, speed_kmh: float, cov: float, tuning_seeds) -> tuple:
+    """Validated (seats, roads, focus road, tuning seeds); ValueError naming the bad value."""
+    tuning_seeds = list(tuning_seeds)
+    if not tuning_seeds:
+        raise ValueError("tuning_seeds must name at least one road seed")
+    roads = [str(r).upper() for r in roads]
+    bad = [r for r in roads if r not in ROAD_CLASSES]
+    if bad or not roads:
+        raise ValueError(f"roads {bad or roads}: choose ISO 8608 classes from {', '.join(ROAD_CLASSES)}")
+    if focus_road.upper() not in roads:
+        raise ValueError(f"focus road {focus_road!r} must be one of the report's roads {roads}")
+    if not (math.isfinite(speed_kmh) and 0 < speed_kmh <= 200):
+        raise ValueError(f"speed {speed_kmh!r} km/h must be in (0, 200]")
+    if not (math.isfinite(cov) and 0 < cov < 0.5):
+        raise ValueError(f"cov={cov!r} must be in (0, 0.5)")
+    for s in seats:
+        if s not in DEFAULT_SEATS and not os.path.exists(s):
+            raise ValueError(f"seat {s!r}: choose from {', '.join(DEFAULT_SEATS)} or give a policy folder/zip")
+    if len({seat_label(s) for s in seats}) != len(seats):
+        raise ValueError(f"seats {seats}: two seats have the same name")
+    return list(seats), roads, focus_road.upper(), tuning_seeds
+
+
+class _Progress:
+    """A tqdm bar over the study's stages (or nothing)."""
+
+    def __init__(self, total: int, enabled: bool):
+        self.bar = None
+        if enabled:
+            from tqdm.auto import tqdm
+
+            self.bar = tqdm(total=total, desc="report", leave=False)
+
+    def tick(self, what: str) -> None:
+        if self.bar is not None:
+            self.bar.set_postfix_str(what)
+            self.bar.update(1)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _score_row(seat: str, road: str, r: dict, samples: np.ndarray) -> dict:
+    """One results row from :func:`agents.score`'s output and the surrogate's samples."""
+    pr = r["per_road"][0]
+    return {"seat": seat_label(seat), "road": road, "mean": r["mean"], "std": r["std"],
+            "mean_plus_3std": r["mean_plus_3std"], "comfort": comfort_label(r["mean"]),
+            "p_bands": band_probabilities(samples), "sobol_total": pr["sobol_total"],
+            "loo_error": pr["loo_error"], "n_runs": r["n_runs"],
+            "max_travel_m": r["max_travel_worst_m"], "mean_max_travel_m": r["max_travel_m"],
+            "end_stop_hits": r["end_stop_hits"], "force_rms_n": r["force_rms_n"],
+            "force_max_n": r["force_max_n"], "power_mean_w": r["power_mean_w"]}
+
+
+def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[str] = "ABCDE",
+                   speed_kmh: float = 60.0, cov: float = 0.05, uncertain: Sequence[str] | None = None,
+                   order: int = 2, duration_s: float = 50.0, focus_road: str = "C", robust_cov: float = 0.15,
+                   road_seed: int = 0, tuning_seeds: Sequence[int] | None = None,
+                   progress: bool = False) -> dict:
+    """The report's study: tune the classic seats, score every seat on every road, nominal runs.
+
+    Returns the results (``settings``, ``gains``, ``rows``, ``robustness``,
+    ``checks``, ``warnings``; JSON-ready) and, under ``"data"``, what the figures
+    need (surrogate samples on the focus road, nominal time histories).
+    """
+    tuning_seeds = [road_seed] if tuning_seeds is None else [int(x) for x in tuning_seeds]
+    seats, roads, focus_road, tuning_seeds = _check_arguments(seats, roads, focus_road, speed_kmh, cov,
+                                                              tuning_seeds)
+    uncertain = list(uncertain or STIFFNESS_DAMPING)
+    window0 = min(5.0, duration_s / 4)
+    robust_pair = "rl" in seats and "skyhook" in seats
+    bar = _Progress(1 + len(seats) * len(roads) + len(seats) + 2 * robust_pair, progress)
+    gains = tune_seats(focus_road, speed_kmh, duration_s, tuning_seeds)
+    bar.tick("tuning")
+    common = dict(uncertain=uncertain, speed_kmh=speed_kmh, duration_s=duration_s, order=order,
+                  road_seeds=(road_seed,), window_start_s=window0)
+    rows, samples = [], {}
+    for road in roads:
+        for seat in seats:
+            r = score(cov=cov, road=road, **common, **_seat_setup(seat, gains))
+            s = r["per_road"][0]["surrogate"].sample(PDF_SAMPLES, seed=1)
+            rows.append(_score_row(seat, road, r, s))
+            if road == focus_road:
+                samples[seat_label(seat)] = s
+            bar.tick(f"{seat_label(seat)} road {road}")
+    nominal = {}
+    for seat in seats:
+        nominal[seat_label(seat)] = _nominal_run(seat, gains, focus_road, speed_kmh, duration_s, road_seed)
+        bar.tick(f"{seat_label(seat)} time history")
+    robust = None
+    if robust_pair:
+        robust = {}
+        for seat in ("rl", "skyhook"):
+            r = score(cov=robust_cov, road=focus_road, **common, **_seat_setup(seat, gains))
+            robust[seat] = {"mean": r["mean"], "std": r["std"], "mean_plus_3std": r["mean_plus_3std"],
+                            "end_stop_hits": r["end_stop_hits"], "cov": robust_cov}
+            bar.tick(f"{seat} at sigma {robust_cov:g}")
+    bar.close()
+    settings = {"roads": roads, "speed_kmh": speed_kmh, "uncertain": uncertain, "cov": cov, "dist": "normal",
+                "gpc_order": order, "gpc_grid": "regression" if len(uncertain) > 3 else "collocation",
+                "duration_s": duration_s, "window_s": [window0, duration_s], "road_seed": road_seed,
+                "focus_road": focus_road, "units": "SI (ride index m/s^2, travel m, force N, power W)"}
+    res = {"settings": settings, "gains": gains, "rows": rows, "robustness": robust,
+           "fmax_n": float(SeatParams().force_max), "checks": _checks(rows, focus_road, robust),
+           "rl_policy": _policy_card() if "rl" in seats else None}
+    res["warnings"] = _warnings(res)
+    res["data"] = {"samples": samples, "nominal": nominal}
+    return res
+
+
+def report(out_dir: str, seats: Sequence[str] = DEFAULT_SEATS, policies: Sequence[str] = (),
+           roads: str | Sequence[str] = "ABCDE", speed_kmh: float = 60.0, cov: float = 0.05,
+           uncertain: Sequence[str] | None = None, order: int | None = None, duration_s: float | None = None,
+           focus_road: str = "C", robust_cov: float = 0.15, road_seed: int = 0, quick: bool = False,
+           tuning_seeds: Sequence[int] | None = None, progress: bool = True) -> dict:
+    """Write the robust-seat evaluation report into ``out_dir``; returns its results dictionary.
+
+    ``quick``: gPC of order 1 (26 runs per seat and road for the 12 parameters)
+    over 20 s instead of order 2 (182 runs) over 50 s. ``robust_cov``: the
+    sigma of the robustness check (RL against skyhook beyond the training spread).
+    The classic seats are tuned on the nominal human over the roads
+    ``tuning_seeds``: by default the evaluation road itself (``road_seed``), the
+    strongest baselines (each gain is the best hit-free one in hindsight); give
+    other seeds to tune on held-out roads instead.
+    """
+    t_start = time.perf_counter()
+    res = evaluate_seats(list(seats) + list(policies), roads, speed_kmh, cov, uncertain, order or (1 if quick else 2),
+                         duration_s or (20.0 if quick else 50.0), focus_road, robust_cov, road_seed, tuning_seeds,
+                         progress)
+    res["settings"]["quick"] = quick
+    write_report(res, out_dir, t_start)
+    return res
+
+
+def write_report(res: dict, out_dir: str, t_start: float | None = None) -> None:
+    """Render :func:`evaluate_seats`' results into ``out_dir``: figures, report.md, report.html, results.json.
+
+    ``res["figures"]`` and ``res["wall_time_s"]`` (from ``t_start``, a perf_counter time) are set here.
+    """
+    os.makedirs(out_dir, exist_ok=True)
+    data = res.pop("data")
+    res["figures"] = _figures(out_dir, res, data)
+    res["wall_time_s"] = round(time.perf_counter() - t_start, 1) if t_start is not None else None
+    atomic_write_text(os.path.join(out_dir, "results.json"), json.dumps(res, indent=1, default=_json))
+    doc = _document(res)
+    atomic_write_text(os.path.join(out_dir, "report.md"), doc.to_markdown())
+    atomic_write_text(os.path.join(out_dir, "report.html"), doc.to_html(out_dir))
+
+
+def _json(o):
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    return str(o)
+
+
+def _policy_card() -> dict | None:
+    try:
+        info = policy_info(default_policy_path())
+    except ValueError:
+        return None
+    card = {k: info[k] for k in ("algo", "timesteps", "n_envs", "seed", "base", "base_kwargs", "residual_scale")}
+    trained = os.path.join(default_policy_path(), "TRAINED.json")
+    if os.path.isfile(trained):
+        with open(trained) as f:
+            card.update(json.load(f))
+    return card
+
+
+def _row(rows, seat, road):
+    for r in rows:
+        if r["seat"] == seat and r["road"] == road:
+            return r
+    return None
+
+
+def _checks(rows: list[dict], road: str, robust: dict | None) -> list[dict]:
+    """The acceptance checks of the RL policy on the focus road, measured from the rows."""
+    rl = _row(rows, "rl", road)
+    if rl is None:
+        return []
+    out = []
+
+    def check(name, ok, detail):
+        out.append({"check": name, "pass": bool(ok), "detail": detail})
+
+    pas = _row(rows, "passive", road)
+    if pas:
+        red = 1 - rl["mean"] / pas["mean"]
+        check("RL mean at least 30 % below the tuned passive seat", red >= 0.30,
+              f"{rl['mean']:.4f} vs {pas['mean']:.4f} m/s^2: {100 * red:.1f} % lower")
+    for other in ("skyhook", "lqg"):
+        o = _row(rows, other, road)
+        if o:
+            check(f"RL below {other} in mean and mean + 3 sigma",
+                  rl["mean"] < o["mean"] and rl["mean_plus_3std"] < o["mean_plus_3std"],
+                  f"mean {rl['mean']:.4f} vs {o['mean']:.4f}; mean + 3 sigma {rl['mean_plus_3std']:.4f} vs "
+                  f"{o['mean_plus_3std']:.4f} m/s^2")
+    check("RL: no end-stop hits", rl["end_stop_hits"] == 0, f"{rl['end_stop_hits']} hits over {rl['n_runs']} runs")
+    fmax = float(SeatParams().force_max)
+    check("RL: force within its limit", rl["force_max_n"] <= fmax + 1e-6,
+          f"peak {rl['force_max_n']:.0f} N of {fmax:.0f} N")
+    lqr = _row(rows, "lqr", road)
+    if lqr:
+        out.append({"check": "gap to full-state LQR (information only)", "pass": None,
+                    "detail": f"RL {rl['mean']:.4f} vs LQR {lqr['mean']:.4f} m/s^2 "
+                              f"({100 * (rl['mean'] / lqr['mean'] - 1):+.1f} %)"})
+    if robust:
+        a, b = robust["rl"], robust["skyhook"]
+        check(f"RL better than skyhook for humans at sigma {100 * a['cov']:.0f} %",
+              a["mean"] < b["mean"] and a["mean_plus_3std"] < b["mean_plus_3std"],
+              f"mean {a['mean']:.4f} vs {b['mean']:.4f}; mean + 3 sigma {a['mean_plus_3std']:.4f} vs "
+              f"{b['mean_plus_3std']:.4f} m/s^2; RL hits {a['end_stop_hits']}")
+    return out
+
+
+# ------------------------------------------------------------------ figures
+def _figures(out_dir: str, res: dict, data: dict) -> list[str]:
+    """Write the report's figures; returns their file names."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    rows, roads = res["rows"], res["settings"]["roads"]
+    focus = res["settings"]["focus_road"]
+    labels = list(dict.fromkeys(r["seat"] for r in rows))
+    figures = {"fig_ride_index.png": _fig_ride_index(rows, roads, labels),
+               "fig_pdfs.png": _fig_pdfs(data["samples"], labels, focus),
+               "fig_psd.png": _fig_psd(data["nominal"], labels, focus),
+               "fig_time.png": _fig_time(data["nominal"], labels, focus),
+               "fig_sobol.png": _fig_sobol(rows, labels, focus)}
+    for name, fig in figures.items():
+        save_figure(fig, os.path.join(out_dir, name))
+    return list(figures)
+
+
+def _fig_ride_index(rows, roads, labels):
+    """Ride index over roads, 3-sigma bars, comfort bands."""
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(9, 4.8))
+    lo_all = min(r["mean"] - 3 * r["std"] for r in rows)
+    hi_all = max(r["mean"] + 3 * r["std"] for r in rows)
+    ymin, ymax = max(0.02, 0.7 * lo_all), 1.4 * hi_all
+    for (lo, hi, name), col in zip(COMFORT_BANDS, BAND_COLOURS):
+        if hi > ymin and lo < ymax:
+            ax.axhspan(max(lo, ymin), min(hi, ymax), color=col, zorder=0)
+            ax.text(len(roads) - 0.45, math.sqrt(max(lo, ymin) * min(hi, ymax)), name, fontsize=7, va="center",
+                    ha="right", color="0.35")
+    w = 0.8 / len(labels)
+    for j, lab in enumerate(labels):
+        m = np.array([_row(rows, lab, rd)["mean"] for rd in roads])
+        s = np.array([_row(rows, lab, rd)["std"] for rd in roads])
+        x = np.arange(len(roads)) - 0.4 + w * (j + 0.5)
+        ax.errorbar(x, m, yerr=3 * s, fmt="o", ms=4, capsize=3, label=lab, color=f"C{j}")
+    ax.set_yscale("log")
+    ax.set_ylim(ymin, ymax)
+    ax.set_xticks(range(len(roads)), [f"road {r}" for r in roads])
+    ax.set_ylabel("BS 6841 ride index (m/s$^2$), mean +- 3 sigma")
+    ax.legend(ncol=len(labels), fontsize=8, loc="upper left")
+    ax.set_title("Ride index under human uncertainty, per road class and seat")
+    fig.tight_layout()
+    return fig
+
+
+def _fig_pdfs(samples, labels, focus):
+    """Ride-index PDFs of the surrogates on the focus road (KDE of the samples)."""
+    import matplotlib.pyplot as plt
+    from scipy.stats import gaussian_kde
+
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for j, lab in enumerate(labels):
+        s = samples[lab]
+        if np.std(s) > 0:
+            xs = np.linspace(s.min(), s.max(), 300)
+            dens = gaussian_kde(s)(xs)
+            ax.plot(xs, dens, color=f"C{j}", label=lab)
+            ax.fill_between(xs, dens, color=f"C{j}", alpha=0.15)
+    ax.set_xlabel("ride index (m/s$^2$)")
+    ax.set_ylabel("probability density (1/(m/s$^2$))")
+    ax.set_title(f"Ride-index PDFs (gPC surrogate), road {focus}")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def _fig_psd(nominal, labels, focus):
+    """PSD of the Wb-weighted hip vertical acceleration of each seat's nominal run."""
+    import matplotlib.pyplot as plt
+    from scipy.signal import welch
+
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for j, lab in enumerate(labels):
+        run = nominal[lab]
+        t = run["t"]
+        sel = t >= min(5.0, t[-1] / 4)
+        f, p = welch(run["wb_hip"][sel], fs=1.0 / (t[1] - t[0]), nperseg=4096)
+        ax.loglog(f[1:], p[1:], color=f"C{j}", label=f"{lab} ({run['ride_index']:.3f} m/s$^2$)", lw=1)
+    ax.set_xlim(0.3, 80)
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel("PSD of Wb-weighted hip z acc. ((m/s$^2$)$^2$/Hz)")
+    ax.set_title(f"Weighted seat acceleration spectra, nominal human, road {focus}")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def _fig_time(nominal, labels, focus):
+    """A 3 s excerpt of the nominal runs: weighted acceleration, travel (with the stops), force."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
+    for j, lab in enumerate(labels):
+        run = nominal[lab]
+        t = run["t"]
+        t0 = min(20.0, t[-1] - 3.0)
+        sel = (t >= t0) & (t <= t0 + 3.0)
+        axes[0].plot(t[sel], run["wb_hip"][sel], color=f"C{j}", lw=0.8, label=lab)
+        axes[1].plot(t[sel], 1e3 * run["travel"][sel], color=f"C{j}", lw=0.8)
+        axes[2].plot(t[sel], run["force"][sel], color=f"C{j}", lw=0.8)
+    axes[0].set_ylabel("Wb-weighted hip\nz acc. (m/s$^2$)")
+    axes[1].set_ylabel("seat travel (mm)")
+    stroke_mm = 1e3 * SeatParams().stroke
+    for y in (-stroke_mm, stroke_mm):
+        axes[1].axhline(y, color="k", ls=":", lw=0.8)
+    axes[2].set_ylabel("actuator force (N)")
+    axes[2].set_xlabel("time (s)")
+    axes[0].legend(ncol=len(labels), fontsize=7)
+    fig.suptitle(f"Time-history excerpt, nominal human, road {focus}")
+    fig.tight_layout()
+    return fig
+
+
+def _fig_sobol(rows, labels, focus):
+    """Total Sobol indices of the human parameters per seat on the focus road."""
+    import matplotlib.pyplot as plt
+
+    names = list(rows[0]["sobol_total"])
+    fig, ax = plt.subplots(figsize=(9, 4))
+    w = 0.8 / len(labels)
+    for j, lab in enumerate(labels):
+        st = _row(rows, lab, focus)["sobol_total"]
+        ax.bar(np.arange(len(names)) - 0.4 + w * (j + 0.5), [st[n] for n in names], w, label=lab, color=f"C{j}")
+    ax.set_xticks(range(len(names)), names)
+    ax.set_ylabel("total Sobol index")
+    ax.set_title(f"Which human parameters drive the ride-index spread (road {focus})")
+    ax.legend(fontsize=8, ncol=len(labels))
+    fig.tight_layout()
+    return fig
+
+
+# ----------------------------------------------------------------- document
+def _headline(res) -> tuple[list[str], list[list[str]]]:
+    focus = res["settings"]["focus_road"]
+    head = ["seat", "mean (m/s^2)", "sigma", "mean + 3 sigma", "vs passive", "comfort (mean)", "P(not uncomf.)",
+            "max travel (mm)", "end-stop hits", "F rms (N)", "F peak (N)", "power (W)"]
+    pas = _row(res["rows"], "passive", focus)
+    body = []
+    for r in res["rows"]:
+        if r["road"] != focus:
+            continue
+        vs = f"{100 * (r['mean'] / pas['mean'] - 1):+.1f} %" if pas else ""
+        body.append([r["seat"], f"{r['mean']:.4f}", f"{r['std']:.2e}", f"{r['mean_plus_3std']:.4f}", vs, r["comfort"],
+                     f"{r['p_bands']['not uncomfortable']:.3f}", f"{1e3 * r['max_travel_m']:.1f}",
+                     str(r["end_stop_hits"]), f"{r['force_rms_n']:.0f}", f"{r['force_max_n']:.0f}",
+                     f"{r['power_mean_w']:.1f}"])
+    return head, body
+
+
+def _all_roads(res) -> tuple[list[str], list[list[str]]]:
+    roads = res["settings"]["roads"]
+    seats = list(dict.fromkeys(r["seat"] for r in res["rows"]))
+    head = ["seat"] + [f"road {r}" for r in roads]
+
+    def cell(row):
+        hits = f" ({row['end_stop_hits']} hits)" if row["end_stop_hits"] else ""
+        return f"{row['mean']:.3f} +- {3 * row['std']:.3f}{hits}"
+
+    body = [[s] + [cell(_row(res["rows"], s, r)) for r in roads] for s in seats]
+    return head, body
+
+
+def _warnings(res) -> list[str]:
+    """Seats that reach the end-stops on some road (their gains were tuned on the focus road)."""
+    out = []
+    for r in res["rows"]:
+        if r["end_stop_hits"]:
+            out.append(f"{r['seat']} on road {r['road']}: {r['end_stop_hits']} end-stop hits over {r['n_runs']} "
+                       f"runs, maximum travel {1e3 * r['max_travel_m']:.0f} mm, ride index {r['mean']:.3f} m/s^2")
+    return out
+
+
+def _intro(res) -> str:
+    s = res["settings"]
+    g = res["gains"]
+    return (f"Roads {', '.join(s['roads'])} (ISO 8608) at {s['speed_kmh']:g} km/h, road seed {s['road_seed']} for "
+            f"every seat; {s['duration_s']:g} s runs, ride index over {s['window_s'][0]:g}-{s['window_s'][1]:g} s "
+            f"(BS 6841, root-sum-of-squares of the five weighted components). Human uncertainty: "
+            f"{len(s['uncertain'])} parameters ({', '.join(s['uncertain'])}), Gaussian, sigma {100 * s['cov']:g} % "
+            f"of nominal; gPC of order {s['gpc_order']} by {s['gpc_grid']}. Seats tuned for comfort on the nominal "
+            f"human over road {s['focus_road']} seed(s) {', '.join(map(str, g['tuning_road_seeds']))} "
+            f"({'the evaluation road itself: the best hit-free gains in hindsight' if g['tuning_road_seeds'] == [s['road_seed']] else 'held out from the evaluation road'}; "
+            f"lowest mean ride index, no end-stop hit allowed): passive damping "
+            f"{g['passive']['damping']:.0f} N s/m, skyhook c_sky {g['skyhook']['c_sky']:.0f} N s/m, LQG q_travel "
+            f"{g['lqg']['q_travel']:.0f}, LQR q_travel {g['lqr']['q_travel']:.0f}."
+            + (" Quick mode." if s["quick"] else ""))
+
+
+def _document(res: dict) -> Document:
+    """The report's text, tables and figures, in reading order (rendered to Markdown and HTML)."""
+    focus = res["settings"]["focus_road"]
+    doc = Document("Robust-seat evaluation report")
+    doc.para(_intro(res))
+    doc.heading(f"Headline: road {focus}")
+    doc.table(*_headline(res))
+    if res["checks"]:
+        doc.heading("Checks (RL policy, measured here)")
+        doc.bullets([("info" if c["pass"] is None else ("PASS" if c["pass"] else "FAIL"),
+                      f"{c['check']}: {c['detail']}") for c in res["checks"]])
+    if res.get("rl_policy"):
+        p = res["rl_policy"]
+        doc.para("The shipped RL policy: " + ", ".join(f"{k} = {v}" for k, v in p.items()) + ".")
+    doc.heading("All roads: mean +- 3 sigma (m/s^2)")
+    doc.table(*_all_roads(res))
+    if res["warnings"]:
+        doc.para(f"End-stop warnings. The gains were tuned on road {focus}; on these roads the seat reaches its "
+                 "end-stops (an LQ controller whose model knows no end-stops can then fall into a saturated "
+                 "limit cycle, which is what a ride index far above the passive seat's means):")
+        doc.bullets(res["warnings"])
+    doc.image("fig_ride_index.png")
+    doc.heading("Ride-index distributions")
+    doc.image("fig_pdfs.png")
+    doc.heading(f"Comfort-band probabilities (road {focus})")
+    names = [b[2] for b in COMFORT_BANDS]
+    doc.table(["seat"] + names, [[r["seat"]] + [f"{r['p_bands'][n]:.3f}" for n in names]
+                                 for r in res["rows"] if r["road"] == focus])
+    doc.para("Bands of BS 6841 / ISO 2631-1 Annex C; they overlap in the standard, so each band here runs from "
+             "its lower edge to the next band's lower edge.")
+    doc.heading("Spectra and time histories (nominal human)")
+    doc.image("fig_psd.png")
+    doc.image("fig_time.png")
+    doc.heading("Sensitivity: total Sobol indices")
+    doc.image("fig_sobol.png")
+    if res["robustness"]:
+        doc.heading("Robustness beyond the training spread")
+        doc.table(["seat", "sigma", "mean", "sd", "mean + 3 sigma", "end-stop hits"],
+                  [[k, f"{100 * v['cov']:.0f} %", f"{v['mean']:.4f}", f"{v['std']:.2e}",
+                    f"{v['mean_plus_3std']:.4f}", str(v["end_stop_hits"])] for k, v in res["robustness"].items()])
+    wall = res.get("wall_time_s")
+    doc.para((f"Wall time {wall:.0f} s. " if wall is not None else "") + "Data: results.json.")
+    return doc

@@ -1,0 +1,153 @@
+"""The coupled vehicle-seat-occupant plant as data, and its linearisation.
+
+* :func:`pack_member`: the compiled parameter row (``kernel.NP``) of one
+  human, seat and vehicle: the one place where the three dataclasses become the
+  kernel's layout (the simulator, the environments and the linear model all use it).
+* :func:`fastest_rate`: the largest eigenvalue magnitude a fixed-step
+  integrator must keep stable for one member (the step-size rule).
+* :func:`linear_model`: the linearised coupled model about the static
+  equilibrium (finite differences of the compiled equations with the linear
+  human, no end-stops), the model of the LQ controllers.
+* :func:`zoh`: zero-order-hold discretisation of a continuous state space.
+
+Everything is SI; states follow the table in :mod:`ridegym.kernel`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import human as human_mod
+from . import kernel
+from . import seat as seat_mod
+from . import vehicle as vehicle_mod
+from .human import HumanParams
+from .seat import SeatParams
+from .vehicle import VehicleParams
+
+COUPLINGS = ("full", "partial")
+
+
+def pack_member(human: HumanParams, seat: SeatParams, vehicle: VehicleParams, seat_kind: str = "rigid",
+                coupling: str = "full") -> np.ndarray:
+    """The compiled parameter row (NP,) of one coupled model.
+
+    In full coupling the occupant (and a suspended seat's frame) ride on the
+    body, so they load the tyres statically; in partial coupling they do not.
+    Speed and road start (``P_SPEED``, ``P_XSTART``) are left at 0 for the caller.
+    """
+    p = human_mod.pack(human)
+    seat_mod.pack(seat, p)
+    carried = 0.0
+    if coupling == "full":
+        carried = human.mass + (seat.mass if seat_kind != "rigid" else 0.0)
+    vehicle_mod.pack(vehicle, p, carried, human.gravity)
+    return p
+
+
+def fastest_rate(human: HumanParams, seat: SeatParams, seat_kind: str) -> float:
+    """Largest |eigenvalue| (1/s) that the fixed-step integrator must keep stable.
+
+    The human's linearised spectrum holds a stiff, overdamped head-neck mode
+    (about -2.8e3 1/s for the nominal human: classic RK4 at exactly 1 ms sits on
+    its stability limit). A suspended seat adds its frame's rates (springs,
+    end-stops, dampers, actuator lag).
+    """
+    lin = human_mod.linearise(human)
+    A = np.block([[np.zeros((5, 5)), np.eye(5)],
+                  [-np.linalg.solve(lin.M, lin.K), -np.linalg.solve(lin.M, lin.C)]])
+    lam = float(np.max(np.abs(np.linalg.eigvals(A))))
+    if seat_kind != "rigid":
+        k = seat.stiffness + seat.endstop_k + human.k1 + human.k2
+        c = max(seat.damping, seat.c_max) + seat.endstop_c + human.c1 + human.c2
+        lam = max(lam, math.sqrt(k / seat.mass), c / seat.mass, 1.0 / seat.actuator_tau)
+    return lam
+
+
+@dataclass
+class LinearModel:
+    """Linearised coupled model about the static equilibrium (deviation coordinates).
+
+    ``x' = A x + Bu u + Bw w``, ``w = (front, rear road height)`` (m), ``u`` the
+    actuator force command (N); accelerations at the five comfort points
+    ``a = Ca x + Da u``; sensors ``y = Cy x + Dy u`` (seat acc, floor acc,
+    travel, travel rate: the environment's first four observations). ``x0`` is
+    the equilibrium state (the human's reference angles).
+    """
+
+    A: np.ndarray
+    Bu: np.ndarray
+    Bw: np.ndarray
+    Ca: np.ndarray
+    Da: np.ndarray
+    Cy: np.ndarray
+    Dy: np.ndarray
+    x0: np.ndarray
+
+
+def linear_model(human: HumanParams, seat: SeatParams, vehicle: VehicleParams, seat_kind: str = "active",
+                 coupling: str = "full", damping: float | None = None) -> LinearModel:
+    """Finite-difference linearisation of the compiled equations (linear human, no end-stops).
+
+    ``damping``: the seat damper (N s/m; default ``seat.damping``). Central
+    differences of ``kernel.rhs`` about the equilibrium: exact for the model
+    with the linear human, whose equations are linear away from the end-stops.
+    """
+    p = pack_member(human, seat, vehicle, seat_kind, coupling)
+    x0 = np.zeros(kernel.NY)
+    x0[5:10] = p[kernel.P_Q0:kernel.P_Q0 + 5]
+    road = np.zeros((1, 4))
+    floor = np.zeros((1, 4, 3))
+    aux = np.zeros(kernel.NAUX)
+    cs = float(seat.damping if damping is None else damping)
+    seat_flag = kernel.SEAT_RIGID if seat_kind == "rigid" else kernel.SEAT_SUSPENDED
+    full = int(coupling == "full")
+
+    def outputs(x, u):
+        dy = np.empty(kernel.NY)
+        kernel.rhs(0.0, 0, x, dy, p, road, 0, -1e3, 1.0, floor, 0, u, cs, seat_flag, kernel.HUMAN_LINEAR,
+                   full, kernel.EXCITE_VEHICLE, aux)
+        acc = np.empty(5)
+        kernel.measurement_accelerations(x, dy, p, True, acc)
+        xi = p[kernel.P_XI]
+        zf, zfd = x[0] + xi * x[1], x[10] + xi * x[11]
+        zfdd = dy[10] + xi * dy[11]
+        seat_acc = dy[14] if seat_kind != "rigid" else zfdd
+        return dy, acc, np.array([seat_acc, zfdd, x[4] - zf, x[14] - zfd])
+
+    n = kernel.NY
+    A, Ca, Cy = np.zeros((n, n)), np.zeros((5, n)), np.zeros((4, n))
+    for j in range(n):
+        e = np.zeros(n)
+        e[j] = 1e-6
+        d1, a1, s1 = outputs(x0 + e, 0.0)
+        d0, a0, s0 = outputs(x0 - e, 0.0)
+        A[:, j] = (d1 - d0) / 2e-6
+        Ca[:, j] = (a1 - a0) / 2e-6
+        Cy[:, j] = (s1 - s0) / 2e-6
+    d1, a1, s1 = outputs(x0, 1.0)
+    d0, a0, s0 = outputs(x0, -1.0)
+    Bu, Da, Dy = (d1 - d0) / 2, (a1 - a0) / 2, (s1 - s0) / 2
+    Bw = np.zeros((n, 2))
+    Bw[12, 0] = p[kernel.P_KTF] / p[kernel.P_MUF]
+    Bw[13, 1] = p[kernel.P_KTR] / p[kernel.P_MUR]
+    if seat_kind == "rigid":  # the seat frame states do not exist for a rigid seat
+        for j in (4, 14, 20):
+            A[j, :] = 0.0
+            A[j, j] = -1.0
+    return LinearModel(A, Bu[:, None], Bw, Ca, Da[:, None], Cy, Dy[:, None], x0)
+
+
+def zoh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Zero-order-hold discretisation of ``x' = A x + B u`` at period ``dt`` (s): (Ad, Bd)."""
+    from scipy.linalg import expm
+
+    n, m = A.shape[0], B.shape[1]
+    M = np.zeros((n + m, n + m))
+    M[:n, :n] = A
+    M[:n, n:] = B
+    E = expm(M * dt)
+    return E[:n, :n], E[:n, n:]

@@ -1,0 +1,84 @@
+"""The robust-seat report: its numbers against independent calls, its checks, and its two renderings."""
+
+import html as html_mod
+import json
+import os
+import re
+
+import pytest
+
+from agents import score
+from ridegym.apps.report import report
+from ridegym.seat import SeatParams
+
+
+@pytest.fixture(scope="module")
+def small_report(tmp_path_factory):
+    out = str(tmp_path_factory.mktemp("rep") / "rep")
+    res = report(out, seats=("rigid", "passive", "rl"), roads="BC", uncertain=["k1", "c1"], order=1,
+                 duration_s=6.0, progress=False)
+    return out, res
+
+
+def test_report_rows_are_the_scores_of_independent_calls(small_report):
+    out, res = small_report
+    with open(os.path.join(out, "results.json")) as f:
+        data = json.load(f)
+    assert [(r["seat"], r["road"]) for r in data["rows"]] == [(s, r) for r in "BC" for s in ("rigid", "passive", "rl")]
+    common = dict(uncertain=["k1", "c1"], cov=0.05, speed_kmh=60.0, duration_s=6.0, order=1, road_seeds=(0,),
+                  window_start_s=1.5)
+    for road in "BC":
+        rigid = score("rigid", road=road, **common)
+        row = next(r for r in data["rows"] if r["seat"] == "rigid" and r["road"] == road)
+        assert row["mean"] == pytest.approx(rigid["mean"], rel=1e-12)
+        assert row["std"] == pytest.approx(rigid["std"], rel=1e-9)
+    damping = data["gains"]["passive"]["damping"]
+    passive = score("passive", road="C", env_kwargs={"seat_params": SeatParams(damping=damping)}, **common)
+    row = next(r for r in data["rows"] if r["seat"] == "passive" and r["road"] == "C")
+    assert row["mean"] == pytest.approx(passive["mean"], rel=1e-12)
+    rb, rc = [r for r in data["rows"] if r["seat"] == "rigid"]
+    assert rc["mean"] == pytest.approx(2 * rb["mean"], rel=0.15)  # class C is twice class B's roughness
+    for r in data["rows"]:
+        assert sum(r["p_bands"].values()) == pytest.approx(1.0)
+        assert r["mean_plus_3std"] == pytest.approx(r["mean"] + 3 * r["std"])
+
+
+def test_report_checks_follow_from_its_rows(small_report):
+    _, res = small_report
+    rows = {(r["seat"], r["road"]): r for r in res["rows"]}
+    rl, pas = rows[("rl", "C")], rows[("passive", "C")]
+    first = res["checks"][0]
+    assert first["check"].startswith("RL mean at least 30 % below")
+    assert first["pass"] == (1 - rl["mean"] / pas["mean"] >= 0.30)
+    hits = next(c for c in res["checks"] if c["check"] == "RL: no end-stop hits")
+    assert hits["pass"] == (rl["end_stop_hits"] == 0)
+
+
+def _text_of_html(page: str) -> str:
+    page = re.sub(r"<img[^>]*>", " ", page)
+    page = re.sub(r"<style.*?</style>", " ", page, flags=re.S)
+    return re.sub(r"\s+", " ", html_mod.unescape(re.sub(r"<[^>]+>", " ", page)))
+
+
+def test_report_html_carries_everything_the_markdown_does(small_report):
+    out, _ = small_report
+    md = open(os.path.join(out, "report.md")).read()
+    page = open(os.path.join(out, "report.html")).read()
+    assert "data:image/png;base64," in page and 'src="fig_' not in page  # self-contained
+    text = _text_of_html(page)
+    for line in md.splitlines():
+        plain = line.strip().lstrip("#*| ").replace("**", "")
+        if not plain or plain.startswith("![") or set(plain) <= set("-|"):
+            continue
+        for cell in (c.strip() for c in plain.split("|")):
+            assert re.sub(r"\s+", " ", cell) in text, cell
+    imgs = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", md)
+    assert len(imgs) == 5 and all(f'alt="{name}"' in page for name in imgs)
+
+
+def test_report_refuses_bad_arguments_before_any_work(tmp_path):
+    with pytest.raises(ValueError, match="road"):
+        report(str(tmp_path), roads="Z", progress=False)
+    with pytest.raises(ValueError, match="seat"):
+        report(str(tmp_path), seats=("rigid", "nonsense"), progress=False)
+    assert not os.listdir(tmp_path)
