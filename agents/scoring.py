@@ -142,6 +142,29 @@ def _model(controller, output, road, speed_kmh, duration_s, seed, window_start_s
                       controller_kwargs=controller_kwargs)
 
 
+def _road_statistics(vals: np.ndarray, xi: np.ndarray, unc: list[Uncertain], method: str, order: int,
+                     grid: str) -> dict:
+    """Mean, sigma, max and sum of every output over one road's runs (gPC surrogate or Monte Carlo),
+    with the ride index's Sobol indices and leave-one-out error (gPC) or confidence intervals (MC)."""
+    stats: dict[str, Any] = {}
+    for j, out in enumerate(OUTPUTS):
+        if method == "gpc":
+            res = fit(vals[:, j], xi, unc, order, grid)
+        else:
+            res = MCResult([u.name for u in unc], vals[:, j], xi, False)
+        stats[out] = {"mean": res.mean, "std": res.std, "max": float(np.max(vals[:, j])),
+                      "sum": float(np.sum(vals[:, j]))}
+        if out != "ride_index":
+            continue
+        stats["n_runs"] = res.n_runs
+        if method == "gpc":
+            stats.update(sobol_total=res.sobol_total(), sobol_first=res.sobol_first(), loo_error=res.loo_error,
+                         surrogate=res)
+        else:
+            stats.update(ci_mean=res.ci_mean, ci_std=res.ci_std)
+    return stats
+
+
 def score(controller: Any = "rigid", uncertain: Sequence[str | Uncertain] | None = None, *, cov: float = 0.05,
           dist: str = "normal", road: str = "C", speed_kmh: float = 60.0, duration_s: float = 50.0,
           method: str = "gpc", order: int = 2, grid: str | None = None, samples: int = 500,
@@ -165,34 +188,12 @@ def score(controller: Any = "rigid", uncertain: Sequence[str | Uncertain] | None
     grid = grid or ("collocation" if len(unc) <= 3 else "regression")
     per_road = []
     for s in road_seeds:
-        stats = {}
         model = _model(controller, OUTPUTS, road, speed_kmh, duration_s, s, window_start_s, env_kwargs,
                        controller_kwargs)
-        if method == "gpc":
-            xi = nodes(unc, order, grid)
-            phys = {u.name: u.to_physical(xi[d]) for d, u in enumerate(unc)}
-            vals = evaluate(model, phys, desc=f"{controller} road seed {s}", **run)
-            for j, out in enumerate(OUTPUTS):
-                res = fit(vals[:, j], xi, unc, order, grid)
-                stats[out] = {"mean": res.mean, "std": res.std, "max": float(np.max(vals[:, j])),
-                              "sum": float(np.sum(vals[:, j]))}
-                if out == "ride_index":
-                    stats["sobol_total"] = res.sobol_total()
-                    stats["sobol_first"] = res.sobol_first()
-                    stats["loo_error"] = res.loo_error
-                    stats["n_runs"] = res.n_runs
-                    stats["surrogate"] = res
-        else:
-            xi = draw_standard(unc, samples, s)
-            phys = {u.name: u.to_physical(xi[d]) for d, u in enumerate(unc)}
-            vals = evaluate(model, phys, desc=f"{controller} road seed {s}", **run)
-            for j, out in enumerate(OUTPUTS):
-                res = MCResult([u.name for u in unc], vals[:, j], xi, False)
-                stats[out] = {"mean": res.mean, "std": res.std, "max": float(np.max(vals[:, j])),
-                              "sum": float(np.sum(vals[:, j]))}
-                if out == "ride_index":
-                    stats.update(ci_mean=res.ci_mean, ci_std=res.ci_std, n_runs=res.n_runs)
-        per_road.append(stats)
+        xi = nodes(unc, order, grid) if method == "gpc" else draw_standard(unc, samples, s)
+        phys = {u.name: u.to_physical(xi[d]) for d, u in enumerate(unc)}
+        vals = evaluate(model, phys, desc=f"{controller} road seed {s}", **run)
+        per_road.append(_road_statistics(vals, xi, unc, method, order, grid))
     means = np.array([r["ride_index"]["mean"] for r in per_road])
     stds = np.array([r["ride_index"]["std"] for r in per_road])
     return {

@@ -70,8 +70,7 @@ def reference_ride_index(sim, b: int) -> float:
 
     p = sim.P[b]
 
-    def f(t, y):
-        return sim.derivative(b, t, y)
+    f = sim.rhs_function(b)
 
     y0 = np.zeros(kernel.NY)
     y0[5:10] = p[kernel.P_Q0:kernel.P_Q0 + 5]

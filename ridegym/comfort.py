@@ -268,6 +268,10 @@ def overall_value(components, combine: str = "rss") -> np.ndarray:
     """Overall ride value (...,), m/s^2, of component ride values (..., 5) by ``combine``."""
     check_combine(combine)
     comp = np.asarray(components, float)
+    if comp.ndim == 2 and comp.flags.c_contiguous:  # the common case, without copies
+        out = np.empty(comp.shape[0])
+        _overall_rows(comp, combine == "sum", out)
+        return out
     flat = np.ascontiguousarray(comp.reshape(-1, comp.shape[-1]))
     out = np.empty(flat.shape[0])
     _overall_rows(flat, combine == "sum", out)

@@ -414,18 +414,26 @@ class Simulator:
                        int(rec_every))
         self.n += int(nsteps)
 
-    def derivative(self, b: int, t: float, y: np.ndarray, force: float = 0.0,
-                   damping: float | None = None) -> np.ndarray:
-        """dy/dt (NY,) of member ``b``'s equations at time ``t`` (s) and state ``y``, with the actuator
-        command ``force`` (N) and seat damping (N s/m, default nominal): for reference integrators."""
+    def rhs_function(self, b: int, force: float = 0.0, damping: float | None = None):
+        """``f(t, y) -> dy/dt`` (NY,) of member ``b``'s equations, with the actuator command ``force``
+        (N) and seat damping (N s/m, default nominal) held: for reference integrators (solve_ivp)."""
         z, idx, x0, dx = self._road_args()
-        hidx = int(round(2.0 * t * self.substeps / self.dt))  # half-step index of the rig's floor samples
-        hidx = min(max(hidx, 0), self._floor.shape[2] - 1)
+        p, row, frow, inv_dx = self.P[b], int(idx[b]), int(self._floor_idx[b]), 1.0 / dx
         cs = float(self.c_nominal[b] if damping is None else damping)
-        dy = np.empty(kernel.NY)
-        kernel.rhs(float(t), hidx, np.asarray(y, float), dy, self.P[b], z, int(idx[b]), x0, 1.0 / dx, self._floor,
-                   int(self._floor_idx[b]), float(force), cs, *self._flags, np.empty(kernel.NAUX))
-        return dy
+        force = float(force)
+        flags = self._flags
+        aux = np.empty(kernel.NAUX)
+        rig = flags[3] == kernel.EXCITE_RIG
+        half_steps = 2.0 * self.substeps / self.dt
+        last = self._floor.shape[2] - 1
+
+        def f(t, y):
+            hidx = min(max(int(round(t * half_steps)), 0), last) if rig else 0  # the rig's floor sample
+            dy = np.empty(kernel.NY)
+            kernel.rhs(t, hidx, y, dy, p, z, row, x0, inv_dx, self._floor, frow, force, cs, *flags, aux)
+            return dy
+
+        return f
 
     def observe(self, force: np.ndarray, damping: np.ndarray, out: np.ndarray) -> np.ndarray:
         """Sensor quantities of every member now into ``out`` (B, 6) (see ``kernel.observe``): seat and

@@ -87,9 +87,47 @@ def evaluate(model: Callable[[Mapping[str, np.ndarray]], np.ndarray], params: Ma
     batches on :func:`local_processes` (one worker per core, at most one per
     batch); ``None`` runs every batch in this process; or any
     ``concurrent.futures.Executor`` (a Dask ``Client.get_executor()``, say).
-    The model must then be picklable (``uq.OpenLoop``/``uq.ClosedLoop`` are); with
+    The model must then be picklable (``agents.OpenLoop``/``agents.ClosedLoop`` are); with
     ``"local"`` a model that is not runs in this process.
     """
+    arrays, M = _as_arrays(params)
+    bs = M if batch_size is None else int(batch_size)
+    if bs < 1:
+        raise ValueError(f"batch_size={batch_size!r} must be >= 1")
+    res = _Results(M, bs, _fingerprint(arrays, model), checkpoint)
+    todo = [i for i in range(len(res.starts)) if not res.done[i]]
+
+    def chunk(i):
+        s = res.starts[i]
+        return {k: v[s:s + bs] for k, v in arrays.items()}
+
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=M, desc=desc, initial=res.finished_runs(), leave=False)
+    executor, own = _executor(executor, len(todo), model)
+    try:
+        if executor is None:
+            for i in todo:
+                res.store(i, model(chunk(i)))
+                if bar is not None:
+                    bar.update(res.size(i))
+        else:
+            futures = {executor.submit(model, chunk(i)): i for i in todo}
+            for fut in as_completed(futures):
+                res.store(futures[fut], fut.result())
+                if bar is not None:
+                    bar.update(res.size(futures[fut]))
+    finally:
+        if own is not None:
+            own.shutdown(wait=True, cancel_futures=True)
+        if bar is not None:
+            bar.close()
+    return res.values
+
+
+def _as_arrays(params: Mapping[str, np.ndarray]) -> tuple[dict[str, np.ndarray], int]:
     names = list(params)
     if not names:
         raise ValueError("no parameters to evaluate")
@@ -97,68 +135,50 @@ def evaluate(model: Callable[[Mapping[str, np.ndarray]], np.ndarray], params: Ma
     M = len(arrays[names[0]])
     if any(len(v) != M for v in arrays.values()):
         raise ValueError("parameter arrays of a study must have equal lengths")
-    bs = M if batch_size is None else int(batch_size)
-    if bs < 1:
-        raise ValueError(f"batch_size={batch_size!r} must be >= 1")
-    starts = list(range(0, M, bs))
-    out = None  # shaped (M,) or (M, k) after the first batch
-    done = np.zeros(len(starts), bool)
-    fp = _fingerprint(arrays, model)
-    if checkpoint and os.path.exists(checkpoint):
-        with np.load(checkpoint, allow_pickle=False) as z:
-            meta = json.loads(str(z["meta"]))
-            if meta.get("fingerprint") != fp or meta.get("batch_size") != bs:
-                raise ValueError(f"checkpoint {checkpoint} belongs to a different study "
-                                 f"(or batch size); remove it or choose another path")
-            out = np.array(z["values"])
-            done[:] = z["done"]
+    return arrays, M
 
-    def store(i, values):
-        nonlocal out
+
+def _executor(executor, n_batches: int, model) -> tuple[Executor | None, Executor | None]:
+    """The executor to use and the one this study owns (and must shut down), from ``evaluate``'s argument."""
+    if not isinstance(executor, str):
+        return executor, None
+    if executor != "local":
+        raise ValueError(f"executor={executor!r}: give 'local', None or a concurrent.futures.Executor")
+    if n_batches > 1 and (os.cpu_count() or 1) > 1 and _picklable(model):
+        own = local_processes(min(os.cpu_count() or 1, n_batches))
+        return own, own
+    return None, None
+
+
+class _Results:
+    """The outputs of a study's batches, kept in an atomic checkpoint file if one is named."""
+
+    def __init__(self, M: int, batch_size: int, fingerprint: str, checkpoint: str | None):
+        self.M, self.bs, self.fp, self.checkpoint = M, batch_size, fingerprint, checkpoint
+        self.starts = list(range(0, M, batch_size))
+        self.values = None  # (M,) or (M, k) after the first batch
+        self.done = np.zeros(len(self.starts), bool)
+        if checkpoint and os.path.exists(checkpoint):
+            with np.load(checkpoint, allow_pickle=False) as z:
+                meta = json.loads(str(z["meta"]))
+                if meta.get("fingerprint") != fingerprint or meta.get("batch_size") != batch_size:
+                    raise ValueError(f"checkpoint {checkpoint} belongs to a different study "
+                                     f"(or batch size); remove it or choose another path")
+                self.values = np.array(z["values"])
+                self.done[:] = z["done"]
+
+    def size(self, i: int) -> int:
+        return min(self.bs, self.M - self.starts[i])
+
+    def finished_runs(self) -> int:
+        return int(sum(self.size(i) for i in range(len(self.starts)) if self.done[i]))
+
+    def store(self, i: int, values) -> None:
         values = np.asarray(values, float)
-        if out is None:
-            out = np.full((M,) + values.shape[1:], np.nan)
-        out[starts[i]:starts[i] + bs] = values
-        done[i] = True
-        save()
-        if bar is not None:
-            bar.update(min(bs, M - starts[i]))
-
-    def save():
-        if checkpoint:
-            _save_atomic(checkpoint, {"values": out, "done": done,
-                                      "meta": np.array(json.dumps({"fingerprint": fp, "batch_size": bs}))})
-
-    bar = None
-    if progress:
-        from tqdm.auto import tqdm
-
-        bar = tqdm(total=M, desc=desc, initial=int(sum(min(bs, M - s) for s, d in zip(starts, done) if d)),
-                   leave=False)
-    todo = [i for i in range(len(starts)) if not done[i]]
-
-    def chunk(i):
-        s = starts[i]
-        return {k: v[s:s + bs] for k, v in arrays.items()}
-
-    own = None
-    if isinstance(executor, str):
-        if executor != "local":
-            raise ValueError(f"executor={executor!r}: give 'local', None or a concurrent.futures.Executor")
-        executor = None
-        if len(todo) > 1 and (os.cpu_count() or 1) > 1 and _picklable(model):
-            own = executor = local_processes(min(os.cpu_count() or 1, len(todo)))
-    try:
-        if executor is None:
-            for i in todo:
-                store(i, model(chunk(i)))
-        else:
-            futures = {executor.submit(model, chunk(i)): i for i in todo}
-            for fut in as_completed(futures):
-                store(futures[fut], fut.result())
-    finally:
-        if own is not None:
-            own.shutdown(wait=True, cancel_futures=True)
-        if bar is not None:
-            bar.close()
-    return out
+        if self.values is None:
+            self.values = np.full((self.M,) + values.shape[1:], np.nan)
+        self.values[self.starts[i]:self.starts[i] + self.bs] = values
+        self.done[i] = True
+        if self.checkpoint:
+            meta = np.array(json.dumps({"fingerprint": self.fp, "batch_size": self.bs}))
+            _save_atomic(self.checkpoint, {"values": self.values, "done": self.done, "meta": meta})

@@ -224,7 +224,9 @@ class SeatControlCore:
         self.force = np.zeros(self.n)
         self.damping = self.sim.c_nominal.copy()
         self.human_values = {k: np.array([getattr(self.nominal, k)] * self.n) for k in STIFFNESS_DAMPING}
-        self.road_class = [config.road] * self.n
+        self.road_class = np.array([config.road] * self.n, dtype=object)
+        self._human_floats = [{k: float(getattr(self.nominal, k)) for k in STIFFNESS_DAMPING}] * self.n
+        self._human_stamp, self._human_copy = -1, {}
         # reset options that replay each member's current episode (same human, road, speed, seat)
         self.episode_options: list[dict[str, Any]] = [{} for _ in range(self.n)]
         self.last_sensors = np.zeros((self.n, 6))  # the readings of the last sensors() call (see there)
@@ -232,10 +234,17 @@ class SeatControlCore:
         self.stroke = np.array([s.stroke for s in self.sim.seat_params])
         self._before = np.zeros_like(self.sim.ACC)
         self._lo, self._hi = (None, None)
-        self._terms = np.zeros((self.n, 12))
+        self._terms = np.zeros((self.n, 13))  # columns: see _step_terms
+        self._zeros = np.zeros((self.n, 13))
+        self._speed_kmh = np.full(self.n, float(config.speed_kmh))
+        self._table_views = {id(self._terms): _step_views(self._terms), id(self._zeros): _step_views(self._zeros)}
         self.obs_dim = 5 + self.preview.size + (kernel.NY + kernel.NCOMP * self.sim.sos.shape[1] * 2
                                                 if config.obs == "full" else 0)
         self._bounds_cache()
+        # live views of the per-member state the info reports (the buffers are updated in place)
+        self._state_views = {"travel": self.last_sensors[:, 2], "actuator_force": self.sim.Y[:, 20],
+                             "damping": self.damping, "human": self.human_values, "road": self.road_class,
+                             "speed_kmh": self._speed_kmh}
 
     # ---------------------------------------------------------- spaces
     def _bounds_cache(self) -> None:
@@ -291,8 +300,10 @@ class SeatControlCore:
         self.force[b] = 0.0
         self.damping[b] = self.sim.c_nominal[b]
         self.road_class[b] = str(road)
+        self._speed_kmh[b] = speed
         for k in STIFFNESS_DAMPING:
             self.human_values[k][b] = getattr(hp, k)
+        self._human_floats[b] = {k: float(getattr(hp, k)) for k in STIFFNESS_DAMPING}
         self.fmax[b] = self.sim.seat_params[b].force_max
         self.stroke[b] = self.sim.seat_params[b].stroke
         self.episode_options[b] = {"human": {f.name: float(getattr(hp, f.name)) for f in fields(hp)
@@ -311,7 +322,8 @@ class SeatControlCore:
             self.damping[:] = self.sim.c_min + 0.5 * (a + 1.0) * (self.sim.c_max - self.sim.c_min)
 
     def step(self, action: np.ndarray, record: np.ndarray | None = None) -> dict[str, np.ndarray]:
-        """Advance one control step; returns reward terms and per-member diagnostics.
+        """Advance one control step; returns reward terms and per-member diagnostics ((N,) arrays;
+        ``table``: all of them as one (N, 13) array, columns as in ``_step_terms``).
 
         ``record``: an optional (N, NREC, substeps) array that receives the physics
         samples of the step (see ``ridegym.simulation.CHANNELS``).
@@ -344,15 +356,14 @@ class SeatControlCore:
             "truncated": (self.steps >= self.max_steps) & ~terminated,
             "comfort_term": T[:, 1], "endstop_penalty": T[:, 2], "force_penalty": T[:, 3],
             "power_penalty": T[:, 4], "power": T[:, 5], "contact_fraction": T[:, 6],
-            "weighted_rms": T[:, 7:12],
+            "weighted_rms": T[:, 7:12], "table": T,
         }
 
     def running_ride_index(self) -> np.ndarray:
         """(N,) ride index (m/s^2) of each member's episode so far (its accumulators since its reset)."""
-        A = self.sim.ACC
-        n = np.maximum(A[:, kernel.A_N], 1.0)
-        return comfort.overall_value(comfort.component_values(A[:, kernel.A_SUM2:kernel.A_SUM2 + 5] / n[:, None]),
-                                     self.cfg.combine)
+        out = np.empty(self.n)
+        _running_ride(self.sim.ACC, comfort.FACTORS, self.cfg.combine == "sum", out)
+        return out
 
     # ------------------------------------------------------ observation
     def sensors(self) -> np.ndarray:
@@ -393,45 +404,51 @@ class SeatControlCore:
         the reward), ``penalties`` (``endstop``, ``force``, ``power``), ``endstop_contact``
         (fraction of the step in contact). The single and the vector environments return these.
         """
-        if terms is None:
-            terms = self._zero_terms
-        return {
-            "ride_index": self.running_ride_index(),
-            "travel": self.last_sensors[:, 2].copy(),
-            "actuator_force": self.sim.Y[:, 20].copy(),
-            "damping": self.damping.copy(),
-            "human": {k: v.copy() for k, v in self.human_values.items()},
-            "road": np.array(self.road_class, dtype=object),
-            "speed_kmh": self.sim.speed * 3.6,
-            "diverged": self.sim.diverged.copy(),
-            "weighted_acc": {nm: terms["weighted_rms"][:, i].copy() for i, nm in enumerate(comfort.COMPONENT_NAMES)},
-            "power": terms["power"].copy(),
-            "reward_comfort": -terms["comfort_term"],
-            "penalties": {"endstop": terms["endstop_penalty"].copy(), "force": terms["force_penalty"].copy(),
-                          "power": terms["power_penalty"].copy()},
-            "endstop_contact": terms["contact_fraction"].copy(),
-        }
+        views = self._info_views(terms)
+        if self._human_stamp != self.reset_count:  # the humans change only at resets: copied then
+            self._human_copy = {k: v.copy() for k, v in self.human_values.items()}
+            self._human_stamp = self.reset_count
+        views["human"] = self._human_copy
+        return {k: ({kk: vv.copy() for kk, vv in v.items()} if isinstance(v, dict) else v.copy())
+                for k, v in views.items()}
 
     def info(self, b: int, terms: dict | None = None) -> dict[str, Any]:
         """The info dict of member ``b`` (plain Python values; the keys of :meth:`info_batch`)."""
-        return _member_info(self.info_batch(terms), b)
+        views = self._info_views(terms)
+        views.pop("human")
+        out = _member_info(views, b)
+        out["human"] = dict(self._human_floats[b])  # kept as floats since the member's reset
+        return out
 
-    @property
-    def _zero_terms(self) -> dict[str, np.ndarray]:
-        z = np.zeros(self.n)
-        return {"comfort_term": z, "endstop_penalty": z, "force_penalty": z, "power_penalty": z, "power": z,
-                "contact_fraction": z, "weighted_rms": np.zeros((self.n, 5))}
+    def _info_views(self, terms: dict | None) -> dict[str, Any]:
+        """The one definition of the info keys: arrays (N,), views of the live buffers where possible."""
+        T = self._zeros if terms is None else terms["table"]  # the step's terms (see _step_terms)
+        step = self._table_views.get(id(T)) or _step_views(T)
+        return {"ride_index": self.running_ride_index(), **self._state_views, "diverged": self.sim.diverged, **step}
 
 
-def _member_info(batch: dict, b: int) -> dict:
-    out = {}
-    for k, v in batch.items():
-        if isinstance(v, dict):
-            out[k] = _member_info(v, b)
-        else:
-            x = v[b]
-            out[k] = x if isinstance(x, str) else (bool(x) if isinstance(x, np.bool_) else float(x))
-    return out
+def _step_views(T: np.ndarray) -> dict[str, Any]:
+    """The info entries of a step's terms table (columns as in :func:`_step_terms`), as views."""
+    return {"weighted_acc": {nm: T[:, 7 + i] for i, nm in enumerate(comfort.COMPONENT_NAMES)},
+            "power": T[:, 5], "reward_comfort": T[:, 12],
+            "penalties": {"endstop": T[:, 2], "force": T[:, 3], "power": T[:, 4]},
+            "endstop_contact": T[:, 6]}
+
+
+def _member_info(views: dict, b: int) -> dict:
+    """Member ``b`` of the info views as plain Python values (``ndarray.item``: float, bool, str)."""
+    return {k: _member_info(v, b) if type(v) is dict else v.item(b) for k, v in views.items()}
+
+
+@njit(cache=True)
+def _running_ride(acc, factors, use_sum, out):
+    """Overall ride value of each member's accumulators (``comfort.overall_from_components``)."""
+    comp = np.empty(5)
+    for b in range(acc.shape[0]):
+        n = max(acc[b, kernel.A_N], 1.0)
+        for j in range(5):
+            comp[j] = factors[j] * math.sqrt(acc[b, kernel.A_SUM2 + j] / n)
+        out[b] = comfort.overall_from_components(comp, use_sum)
 
 
 @njit(cache=True)
@@ -441,7 +458,7 @@ def _step_terms(before, after, status, factors, use_sum, m, fmax, w_es, w_f, w_p
     out[:, 0] reward, 1 comfort term (the square of the overall ride value over the
     step, by ``comfort.overall_from_components``), 2-4 end-stop / force / power
     penalties, 5 mean power (W), 6 end-stop contact fraction, 7-11 weighted r.m.s.
-    per component over the step (no factor).
+    per component over the step (no factor), 12 the comfort part of the reward (-out[:, 1]).
     """
     comp = np.empty(5)
     for b in range(before.shape[0]):
@@ -468,6 +485,7 @@ def _step_terms(before, after, status, factors, use_sum, m, fmax, w_es, w_f, w_p
         out[b, 4] = pp
         out[b, 5] = (after[b, kernel.A_POWER] - before[b, kernel.A_POWER]) / m
         out[b, 6] = contact
+        out[b, 12] = -c
 
 
 @njit(cache=True)

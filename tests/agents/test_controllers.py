@@ -57,7 +57,10 @@ def test_rollout_accepts_an_sb3_policy_file_and_checks_its_spaces(tmp_path):
     model.save(path)
     res = rollout("ridegym/ActiveSeat-v0", str(path), episodes=2, seed=0, window_s=(1.0, None),
                   env_kwargs=dict(duration_s=3.0, randomize=False))
-    assert len(res["ride_index"]) == 2 and all(np.isfinite(res["ride_index"]))
+    # the file acts exactly as the model it was saved from
+    direct = rollout("ridegym/ActiveSeat-v0", model, episodes=2, seed=0, window_s=(1.0, None),
+                     env_kwargs=dict(duration_s=3.0, randomize=False))
+    np.testing.assert_allclose(res["ride_index"], direct["ride_index"], rtol=1e-12)
     with pytest.raises(ValueError, match="expects observations of shape"):
         rollout("ridegym/ActiveSeat-v0", str(path), episodes=1,
                 env_kwargs=dict(duration_s=3.0, preview_m=(1.0,)))

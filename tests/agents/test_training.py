@@ -9,10 +9,11 @@ import pytest
 
 from agents.config import TrainConfig, default_config, selection_score
 from agents.controllers import LQG
-from agents.evaluation import rollout
+from agents.evaluation import load_policy, rollout
 from agents.policy import SeatPolicy, default_policy_path
 from agents.residual import residual_weight, washout
 from agents.training import train
+from agents.validation import validate_policy, validation_members
 from agents.vec_env import make_training_env
 from ridegym.envs.sb3 import SB3SeatVecEnv
 from ridegym.envs.vector import SeatVectorEnv
@@ -265,10 +266,14 @@ def test_resume_continues_from_the_last_checkpoint(tiny_run):
 
 
 def test_trained_policy_loads_and_mismatched_spaces_are_refused(tiny_run):
-    _, out, _ = tiny_run
-    res = rollout("ridegym/ActiveSeat-v0", out, episodes=1, seed=0, window_s=(1.0, None),
-                  env_kwargs=dict(duration_s=3.0, randomize=False))
-    assert np.isfinite(res["ride_index"][0])
+    """The best/ folder, loaded as a policy, scores on the validation episodes exactly what training
+    measured for it (best/validation.json): model, statistics and base rebuilt faithfully."""
+    cfg, out, _ = tiny_run
+    with open(os.path.join(out, "best", "validation.json")) as f:
+        measured = json.load(f)
+    again = validate_policy(lambda env: load_policy(os.path.join(out, "best"), env), cfg, validation_members(cfg))
+    assert again["ride_mean"] == pytest.approx(measured["ride_mean"], rel=1e-9)
+    assert again["end_stop_hits"] == measured["end_stop_hits"]
     with pytest.raises(ValueError, match="expects observations of shape"):
         rollout("ridegym/ActiveSeat-v0", out, episodes=1, env_kwargs=dict(duration_s=3.0, preview_m=(1.0,)))
 
@@ -337,9 +342,11 @@ def test_off_policy_algorithms_train_from_their_configs(tmp_path, algo):
     cfg.env = dict(cfg.env, duration_s=2.0)
     out = str(tmp_path / algo)
     train(cfg, out, progress=False)
-    res = rollout("ridegym/ActiveSeat-v0", out, episodes=1, seed=0, window_s=(1.0, None),
-                  env_kwargs=dict(duration_s=3.0, randomize=False))
-    assert np.isfinite(res["ride_index"][0])
+    # the saved final model scores what training's last validation measured for it
+    with open(os.path.join(out, "validation.csv")) as f:
+        last = list(csv.DictReader(f))[-1]
+    again = validate_policy(lambda env: load_policy(out, env), cfg, validation_members(cfg))
+    assert again["ride_mean"] == pytest.approx(float(last["ride_mean"]), rel=1e-6)
 
 
 def test_residual_fades_out_towards_the_end_stops():

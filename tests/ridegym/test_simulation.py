@@ -86,8 +86,7 @@ def test_ride_index_matches_tight_solve_ivp():
     sim = Simulator.build(road="C", duration_s=10.0, window_s=(2.0, 10.0), seed=4)
     rk4 = Simulator.build(road="C", duration_s=10.0, window_s=(2.0, 10.0), seed=4)
     rk4.step(rk4.n_steps)
-    def f(t, y):
-        return sim.derivative(0, t, y)
+    f = sim.rhs_function(0)
 
     t_out = np.arange(sim.n_steps) * sim.dt
     sol = solve_ivp(f, (0, t_out[-1]), sim.Y[0].copy(), method="DOP853", rtol=1e-10, atol=1e-12,

@@ -6,15 +6,19 @@ import sys
 
 import pytest
 
+from agents import rollout
 from ridegym.apps import cli
+from ridegym.simulation import simulate
 
 
 def test_simulate_json(capsys):
     assert cli.main(["simulate", "--road", "B", "--duration", "12", "--window", "4", "12", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert set(out) >= {"ride_index", "components", "comfort"}
-    assert len(out["components"]) == 5 and out["ride_index"] > 0
-    assert isinstance(out["comfort"], str)
+    api = simulate(road="B", duration_s=12.0, window_s=(4.0, 12.0))  # the CLI reports the API's numbers
+    assert out["ride_index"] == pytest.approx(float(api.ride_index[0]), rel=1e-12)
+    assert out["components"] == pytest.approx({k: float(v[0]) for k, v in api.components.items()}, rel=1e-12)
+    assert out["comfort"] == api.comfort[0]
 
 
 def test_simulate_set_and_plot(tmp_path, capsys):
@@ -54,7 +58,9 @@ def test_rollout_cli_json(capsys):
     assert cli.main(["rollout", "--controller", "skyhook", "--episodes", "2", "--duration", "8",
                      "--window-start", "2", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert len(out["ride_index"]) == 2 and out["ride_index_mean"] > 0
+    api = rollout("ridegym/ActiveSeat-v0", "skyhook", episodes=2, seed=0, window_s=(2.0, None),
+                  env_kwargs=dict(road="C", speed_kmh=60.0, duration_s=8.0, randomize=False))
+    assert out["ride_index"] == pytest.approx(api["ride_index"], rel=1e-12)
 
 
 def test_uq_cli_json_and_errors(capsys):

@@ -103,8 +103,9 @@ def test_domain_randomisation_draws_and_fixing():
     env = gym.make("ridegym/ActiveSeat-v0", duration_s=0.1)
     _, info = env.reset(seed=0, options={"human": {"k1": 70000.0, "c3": 800.0}})
     assert info["human"]["k1"] == 70000.0 and info["human"]["c3"] == 800.0
-    _, info_u = gym.make("ridegym/ActiveSeat-v0", randomize={"human": "uniform", "width": 0.1}).reset(seed=0)
-    assert info_u["human"]["k1"] != 66.6e3
+    _, info_u = SeatVectorEnv(num_envs=400, duration_s=0.05, randomize={"human": "uniform", "width": 0.1}).reset(seed=0)
+    u = info_u["human"]["k1"] / 66.6e3 - 1
+    assert np.all(np.abs(u) <= 0.1) and np.std(u, ddof=1) == pytest.approx(0.1 / np.sqrt(3), rel=0.1)
     _, nominal = gym.make("ridegym/ActiveSeat-v0", randomize=False).reset(seed=0)
     assert nominal["human"]["k1"] == 66.6e3
 
