@@ -388,10 +388,14 @@ class Simulator:
         self.ACC[:] = 0.0
 
     def _road_args(self) -> tuple:
+        """(heights, row of each member, x0, dx) for the kernel, cached until the road arrays change."""
         r = self.roads
-        if r is None:
-            return np.zeros((1, 2)), np.zeros(self.B, np.int64), 0.0, 1.0
-        return r.z, r.index, float(r.x0), float(r.dx)
+        key = None if r is None else (id(r), id(r.z))
+        if getattr(self, "_road_key", 0) != key:
+            self._road_key = key
+            self._road_cache = ((np.zeros((1, 2)), np.zeros(self.B, np.int64), 0.0, 1.0) if r is None
+                                else (r.z, r.index, float(r.x0), float(r.dx)))
+        return self._road_cache
 
     def step(self, nsteps: int, force=None, damping=None, record: np.ndarray | None = None,
              rec_every: int = 1) -> None:

@@ -238,6 +238,8 @@ class SeatControlCore:
         self._zeros = np.zeros((self.n, 13))
         self._speed_kmh = np.full(self.n, float(config.speed_kmh))
         self._table_views = {id(self._terms): _step_views(self._terms), id(self._zeros): _step_views(self._zeros)}
+        self._info_keys = ("ride_index", "travel", "actuator_force", "damping", "human", "road", "speed_kmh",
+                           "diverged", *_step_views(self._zeros))
         self.obs_dim = 5 + self.preview.size + (kernel.NY + kernel.NCOMP * self.sim.sos.shape[1] * 2
                                                 if config.obs == "full" else 0)
         self._bounds_cache()
@@ -404,13 +406,13 @@ class SeatControlCore:
         the reward), ``penalties`` (``endstop``, ``force``, ``power``), ``endstop_contact``
         (fraction of the step in contact). The single and the vector environments return these.
         """
-        views = self._info_views(terms)
         if self._human_stamp != self.reset_count:  # the humans change only at resets: copied then
             self._human_copy = {k: v.copy() for k, v in self.human_values.items()}
             self._human_stamp = self.reset_count
-        views["human"] = self._human_copy
-        return {k: ({kk: vv.copy() for kk, vv in v.items()} if isinstance(v, dict) else v.copy())
-                for k, v in views.items()}
+        T = (self._zeros if terms is None else terms["table"]).copy()  # one copy of all the step's terms
+        out = {k: v.copy() for k, v in self._info_views(None).items() if not isinstance(v, dict)}
+        out.update(_step_views(T), human=self._human_copy)
+        return {k: out[k] for k in self._info_keys}
 
     def info(self, b: int, terms: dict | None = None) -> dict[str, Any]:
         """The info dict of member ``b`` (plain Python values; the keys of :meth:`info_batch`)."""
