@@ -20,6 +20,8 @@ import math
 
 from stable_baselines3 import PPO, SAC, TD3
 
+from ridegym.checks import is_number
+
 from .config import ALGOS
 
 
@@ -33,7 +35,7 @@ class SeatPPO(PPO):
     """
 
     def __init__(self, *args, critic_lr_scale: float = 1.0, **kwargs):
-        if not (isinstance(critic_lr_scale, (int, float)) and math.isfinite(critic_lr_scale)
+        if not (is_number(critic_lr_scale) and math.isfinite(critic_lr_scale)
                 and critic_lr_scale > 0):
             raise ValueError(f"critic_lr_scale={critic_lr_scale!r} must be a finite number > 0")
         self.critic_lr_scale = float(critic_lr_scale)

@@ -15,6 +15,7 @@ import os
 import tomllib
 from dataclasses import dataclass, field
 
+from ridegym.checks import is_number
 from ridegym.envs import ENV_SEATS
 from ridegym.files import atomic_write_text
 
@@ -109,7 +110,7 @@ class TrainConfig:
             raise ValueError(f"residual_fade={self.residual_fade!r}: give (start, end) fractions of the stroke, "
                              f"0 <= start < end")
         w = self.residual_washout_s
-        if not (isinstance(w, (int, float)) and math.isfinite(w) and w >= 0):
+        if not (is_number(w) and math.isfinite(w) and w >= 0):
             raise ValueError(f"residual_washout_s={w!r} must be a time constant >= 0 s (0: no washout)")
         if self.paired_baseline and self.base is None:
             raise ValueError("paired_baseline needs a base controller (base = 'lqg', 'skyhook' or 'passive')")

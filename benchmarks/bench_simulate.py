@@ -120,7 +120,7 @@ def main(argv=None) -> int:
     single = min(times)
     figures["single_run_s"] = single
     print(f"one 50 s run, warm: {single:.3f} s  ({50.0 / single:.0f}x real time; ride index "
-          f"{r.ride_index[0]:.4f} m/s^2; RK4 substeps per 1 ms: {Simulator.build().substeps})")
+          f"{r.ride_index[0]:.4f} m/s^2; RK4 substeps per 1 ms: {Simulator.build().substeps[0]})")
 
     # 3. the batch, in its own process for an honest peak-memory figure
     code = f"""

@@ -1,23 +1,64 @@
-"""Shared validation of parameter dataclasses: one error style everywhere."""
+"""Shared validation: one error style everywhere (the bad value, its name, the valid range).
+
+Numbers are Python or numpy numbers alike (``np.float32(1e-3)`` is as good as ``0.001``);
+booleans are not numbers here.
+"""
 
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import fields
 
 
-def check_fields(obj, label: str, positive=(), signed=()) -> None:
-    """Every float field finite; those in ``positive`` > 0, those in ``signed`` any sign, others >= 0.
+def is_number(v) -> bool:
+    """A real number (Python or numpy), not a bool."""
+    return isinstance(v, numbers.Real) and not isinstance(v, bool)
+
+
+def number(name: str, v, low: float = -math.inf, high: float = math.inf, *, low_open: bool = False,
+           unit: str = "") -> float:
+    """``v`` as a float if it is a finite number in [low, high] ((low, high] with ``low_open``);
+    otherwise ValueError naming ``name``, the value and the range."""
+    ok = is_number(v) and math.isfinite(float(v))
+    x = float(v) if ok else math.nan
+    if not (ok and (x > low if low_open else x >= low) and x <= high):
+        lo = "(" if low_open else "["
+        rng = f"in {lo}{low:g}, {high:g}]" if math.isfinite(high) or math.isfinite(low) else "finite"
+        if low == 0 and not math.isfinite(high):
+            rng = "> 0" if low_open else ">= 0"
+        raise ValueError(f"{name}={v!r} must be a number {rng}{' ' + unit if unit else ''}")
+    return x
+
+
+def integer(name: str, v, low: int | None = None, high: int | None = None) -> int:
+    """``v`` as an int if it is an integer (Python or numpy, not bool, not 1.5) within the bounds."""
+    if not (isinstance(v, numbers.Integral) and not isinstance(v, bool)):
+        raise ValueError(f"{name}={v!r} must be an integer")
+    v = int(v)
+    if (low is not None and v < low) or (high is not None and v > high):
+        bounds = (f">= {low}" if high is None else f"in [{low}, {high}]") if low is not None else f"<= {high}"
+        raise ValueError(f"{name}={v!r} must be an integer {bounds}")
+    return v
+
+
+def check_fields(obj, label: str, positive=(), signed=(), upper: dict | None = None) -> None:
+    """Every float field finite; those in ``positive`` > 0, those in ``signed`` any sign, others >= 0;
+    ``upper``: field -> the largest physically meaningful value.
 
     Raises ValueError naming the field, its value and the allowed range.
     """
+    upper = upper or {}
     for f in fields(obj):
         v = getattr(obj, f.name)
         if v is None:
             continue
-        if not isinstance(v, (int, float)) or not math.isfinite(v):
+        if not is_number(v) or not math.isfinite(v):
             raise ValueError(f"{label} parameter {f.name}={v!r} must be a finite number")
         if f.name in positive and v <= 0:
             raise ValueError(f"{label} parameter {f.name}={v!r} must be > 0")
         if f.name not in positive and f.name not in signed and v < 0:
             raise ValueError(f"{label} parameter {f.name}={v!r} must be >= 0")
+        if f.name in upper and abs(v) > upper[f.name]:
+            raise ValueError(f"{label} parameter {f.name}={v!r} is outside its physical range "
+                             f"(|{f.name}| <= {upper[f.name]:g})")

@@ -328,6 +328,11 @@ def ride_index(accelerations, fs: float, window_s: tuple[float, float] | None = 
         a = np.asarray(accelerations, float)
         if a.ndim < 2 or a.shape[-2] != len(COMPONENTS):
             raise ValueError(f"accelerations must have shape (..., 5, N), got {a.shape}")
+    bad = ~np.isfinite(a)
+    if bad.any():
+        first = np.argwhere(bad)[0]
+        raise ValueError(f"accelerations hold {int(bad.sum())} non-finite values (the first: component "
+                         f"{COMPONENT_NAMES[first[-2]]}, sample {first[-1]}); the ride index needs finite signals")
     aw = np.stack([weight(a[..., i, :], fs, c.weighting) for i, c in enumerate(COMPONENTS)], axis=-2)
     N = a.shape[-1]
     t = t0 + np.arange(N) / fs

@@ -57,6 +57,18 @@ c1 = c2, c3 = c4); here each is its own parameter. (The project's issues speak o
 "16" such values but list these 12 names.)"""
 
 
+PHYSICAL_RANGE = {
+    **{n: 500.0 for n in ("m1", "m2", "m3")}, **{n: 50.0 for n in ("J1", "J2", "J3")},
+    **{n: 3.0 for n in ("L_th", "L_tr", "L_h", "l1", "l2", "l3", "l4", "T_th", "T_tr")},
+    **{n: 1e9 for n in ("k1", "k2", "k3", "k4")}, **{n: 1e8 for n in ("kT1", "kT2")},
+    **{n: 1e7 for n in ("c1", "c2", "c3", "c4")}, **{n: 1e6 for n in ("cT1", "cT2")},
+    **{n: 2 * math.pi for n in ("theta1_ref", "theta2_ref", "theta3_ref", "backrest_angle")}, "gravity": 100.0,
+}
+"""The largest physically meaningful value of each field (SI): about 1e4 x the seed's stiffness and damping,
+10 x a heavy adult's segments. Beyond these the model is no longer a person (a 1e30 N s/m damper made the
+apparent mass 3.6e22 kg); values outside are refused."""
+
+
 @dataclass(frozen=True)
 class HumanParams:
     """Parameters of the 5-DOF seated human, SI units (seed Appendix A defaults).
@@ -116,7 +128,7 @@ class HumanParams:
     def __post_init__(self) -> None:
         check_fields(self, "human",
                      positive=("m1", "m2", "m3", "J1", "J2", "J3", "L_th", "L_tr", "L_h", "gravity"),
-                     signed=("theta1_ref", "theta2_ref", "theta3_ref", "backrest_angle"))
+                     signed=("theta1_ref", "theta2_ref", "theta3_ref", "backrest_angle"), upper=PHYSICAL_RANGE)
 
     @property
     def mass(self) -> float:
@@ -186,7 +198,15 @@ def static_forces(h: HumanParams) -> np.ndarray:
         raise ValueError("static equilibrium needs every stiffness k1..k4, kT1, kT2 > 0, got "
                          + ", ".join(f"{n}={v:g}" for n, v in zip(STIFFNESS_DAMPING[:6], kappa)))
     Ks = J.T @ (kappa[:, None] * J)
-    u = np.linalg.solve(Ks, _gravity_force(q0, h))
+    try:
+        u = np.linalg.solve(Ks, _gravity_force(q0, h))
+    except np.linalg.LinAlgError:
+        u = None
+    if u is None or not np.all(np.isfinite(u)) or np.linalg.cond(Ks) > 1e14:
+        raise ValueError(f"the posture theta1_ref={h.theta1_ref:.4g}, theta2_ref={h.theta2_ref:.4g}, "
+                         f"theta3_ref={h.theta3_ref:.4g} rad (backrest {h.backrest_angle}) has no static "
+                         f"equilibrium on the springs (their stiffness matrix is singular there); the "
+                         f"reference posture is thigh 12, trunk 112, head 95 deg from the horizontal")
     return kappa * (J @ u)
 
 

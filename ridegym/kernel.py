@@ -73,6 +73,9 @@ P_MS, P_KS, P_STROKE, P_KES, P_CES, P_FMAX, P_TAU = 140, 141, 143, 144, 145, 146
 P_MB, P_IB, P_A, P_B, P_MUF, P_MUR = 150, 151, 152, 153, 154, 155
 P_KSF, P_KSR, P_CSF, P_CSR, P_KTF, P_KTR = 156, 157, 158, 159, 160, 161
 P_XI, P_HS, P_FTF0, P_FTR0, P_SPEED, P_XSTART = 162, 163, 164, 165, 166, 167
+# the member's clock: its time is (n - P_N0) dt at batch step n (members of an environment batch
+# restart one by one; a fresh member starts at its own t = 0 whatever the batch clock says)
+P_N0 = 168
 NP = 180
 HUMAN_SLOTS = (slice(0, 140), slice(170, 180))  # the human's part of the vector (human.pack)
 
@@ -516,11 +519,13 @@ def _output(n, step0, y, k1, p, linear, aux, acc, SOS, zi, ac, win0, win1, seat_
 
 def _advance(Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, road_dx, floor, floor_idx,
             U, CS, SOS, seat_kind, human_kind, coupling, excitation,
-            step0, nsteps, dt, substeps, win0, win1, REC, rec_every):
+            step0, nsteps, dt, SUB, sub_max, win0, win1, REC, rec_every, rec_step0):
     """Integrate every batch member ``nsteps`` output steps of ``dt`` from step ``step0``.
 
-    Each output step is ``substeps`` classic RK4 steps of ``dt / substeps``;
-    the rig's ``floor`` arrays are sampled every half RK4 step.
+    Member b takes ``SUB[b]`` classic RK4 steps of ``dt / SUB[b]`` per output step, so
+    its result does not depend on the rest of the batch; every ``SUB[b]`` divides
+    ``sub_max``, the grid on which the rig's ``floor`` arrays are sampled every half RK4
+    step. Member b's time is ``(n - P_N0) dt`` (its own clock, see ``P_N0``).
 
     Y (B, NY) states, FZ (B, NCOMP, nsos, 2) weighting-filter states and
     ACC (B, NACC) accumulators are updated in place. The output (filters,
@@ -528,13 +533,10 @@ def _advance(Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, road_dx, fl
     from the same derivative evaluation that starts the RK4 step.
     Accumulators only count steps with win0 <= n < win1. A member whose state
     turns non-finite gets STATUS = 1 and FAIL_T = its time and stops.
-    REC (B, NREC, m) receives every ``rec_every``-th step when m > 0.
+    REC (B, NREC, m) receives every ``rec_every``-th step from step ``rec_step0`` on when m > 0.
     """
     B = Y.shape[0]
     linear = human_kind == HUMAN_LINEAR
-    h = dt / substeps
-    hh = 0.5 * h
-    h6 = h / 6.0
     inv_dx = 1.0 / road_dx
     nrec = REC.shape[2]
     for bi in prange(B):
@@ -553,12 +555,18 @@ def _advance(Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, road_dx, fl
         u = U[bi]
         cs = CS[bi]
         stroke = p[P_STROKE]
+        substeps = SUB[bi]
+        ratio = sub_max // substeps  # half-step grid of the floor samples, per RK4 half step
+        h = dt / substeps
+        hh = 0.5 * h
+        h6 = h / 6.0
+        n0 = p[P_N0]
         for n in range(step0, step0 + nsteps):
-            t = n * dt
+            t = (n - n0) * dt
             ok = True
             for s in range(substeps):
                 ts = t + s * h
-                hs = 2 * (n * substeps + s)
+                hs = 2 * ratio * (n * substeps + s)
                 # classic RK4 stages through one call site of rhs
                 for st in range(4):
                     if st == 0:
@@ -570,16 +578,16 @@ def _advance(Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, road_dx, fl
                         for i in range(NY):
                             yt[i] = y[i] + h * kb[2, i]
                         tt = ts + h
-                        hi = hs + 2
+                        hi = hs + 2 * ratio
                     else:
                         for i in range(NY):
                             yt[i] = y[i] + hh * kb[st - 1, i]
                         tt = ts + hh
-                        hi = hs + 1
+                        hi = hs + ratio
                     rhs(tt, hi, yt, kb[st], p, road, rrow, road_x0, inv_dx, floor, frow, u, cs,
                         seat_kind, human_kind, coupling, excitation, aux)
                     if st == 0 and s == 0:
-                        _output(n, step0, y, kb[0], p, linear, aux, acc, SOS, zi, ac, win0, win1,
+                        _output(n, rec_step0, y, kb[0], p, linear, aux, acc, SOS, zi, ac, win0, win1,
                                 seat_kind, stroke, REC, bi, rec_every, nrec)
                 for i in range(NY):
                     y[i] += h6 * (kb[0, i] + 2.0 * kb[1, i] + 2.0 * kb[2, i] + kb[3, i])
@@ -599,8 +607,8 @@ advance = njit(cache=True, error_model="numpy", fastmath=_FM, parallel=True)(_ad
 
 @njit(cache=True, error_model="numpy", fastmath=_FM, parallel=True)
 def observe(Y, P, road, road_idx, road_x0, road_dx, floor, floor_idx, U, CS, seat_kind, human_kind,
-            coupling, excitation, t, hidx, OUT):
-    """Sensor quantities at time ``t`` for every member, into OUT (B, 6).
+            coupling, excitation, n, dt, hidx, OUT):
+    """Sensor quantities at batch step ``n`` (member b's time ``(n - P_N0) dt``) into OUT (B, 6).
 
     0 seat-frame (pan) vertical acceleration, 1 floor vertical acceleration (m/s^2),
     2 suspension travel (m), 3 travel rate (m/s), 4 seat-frame vertical velocity (m/s),
@@ -613,7 +621,8 @@ def observe(Y, P, road, road_idx, road_x0, road_dx, floor, floor_idx, U, CS, sea
         aux = np.empty(NAUX)
         p = P[bi]
         y = Y[bi]
-        rhs(t, hidx, y, dy, p, road, road_idx[bi], road_x0, inv_dx, floor, floor_idx[bi], U[bi], CS[bi],
+        rhs((n - p[P_N0]) * dt, hidx, y, dy, p, road, road_idx[bi], road_x0, inv_dx, floor, floor_idx[bi],
+            U[bi], CS[bi],
             seat_kind, human_kind, coupling, excitation, aux)
         if excitation == EXCITE_VEHICLE:
             zfdd = dy[10] + p[P_XI] * dy[11]

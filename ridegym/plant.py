@@ -16,7 +16,8 @@ Everything is SI; states follow the table in :mod:`ridegym.kernel`.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from dataclasses import fields as dataclass_fields
 
 import numpy as np
 
@@ -48,23 +49,68 @@ def pack_member(human: HumanParams, seat: SeatParams, vehicle: VehicleParams, se
     return p
 
 
-def fastest_rate(human: HumanParams, seat: SeatParams, seat_kind: str) -> float:
+def fastest_rate(human: HumanParams, seat: SeatParams, seat_kind: str,
+                 vehicle: VehicleParams | None = None) -> float:
     """Largest |eigenvalue| (1/s) that the fixed-step integrator must keep stable.
 
     The human's linearised spectrum holds a stiff, overdamped head-neck mode
     (about -2.8e3 1/s for the nominal human: classic RK4 at exactly 1 ms sits on
     its stability limit). A suspended seat adds its frame's rates (springs,
-    end-stops, dampers, actuator lag).
+    end-stops, dampers, actuator lag); the vehicle its wheel-hop rates (tyre and
+    suspension on the unsprung masses; ``vehicle=None``: the default vehicle).
     """
-    lin = human_mod.linearise(human)
-    A = np.block([[np.zeros((5, 5)), np.eye(5)],
-                  [-np.linalg.solve(lin.M, lin.K), -np.linalg.solve(lin.M, lin.C)]])
-    lam = float(np.max(np.abs(np.linalg.eigvals(A))))
+    return max(_rates(human, seat, seat_kind, vehicle or VehicleParams()).values())
+
+
+def _rates(human: HumanParams, seat: SeatParams, seat_kind: str, vehicle: VehicleParams) -> dict[str, float]:
+    """The fastest rates (1/s) of the plant's parts: ``human``, ``seat``, ``actuator``, ``vehicle``."""
+    try:
+        lin = human_mod.linearise(human)
+        A = np.block([[np.zeros((5, 5)), np.eye(5)],
+                      [-np.linalg.solve(lin.M, lin.K), -np.linalg.solve(lin.M, lin.C)]])
+        lam = float(np.max(np.abs(np.linalg.eigvals(A))))
+    except np.linalg.LinAlgError:
+        lam = math.inf
+    out = {"human": lam if math.isfinite(lam) else math.inf}
     if seat_kind != "rigid":
         k = seat.stiffness + seat.endstop_k + human.k1 + human.k2
         c = max(seat.damping, seat.c_max) + seat.endstop_c + human.c1 + human.c2
-        lam = max(lam, math.sqrt(k / seat.mass), c / seat.mass, 1.0 / seat.actuator_tau)
-    return lam
+        out["seat"] = max(math.sqrt(k / seat.mass), c / seat.mass)
+        out["actuator"] = 1.0 / seat.actuator_tau
+    v = vehicle
+    out["vehicle"] = max(math.sqrt((v.tyre_front + v.k_front) / v.unsprung_front),
+                         math.sqrt((v.tyre_rear + v.k_rear) / v.unsprung_rear),
+                         v.c_front / v.unsprung_front, v.c_rear / v.unsprung_rear)
+    return out
+
+
+def stiffness_culprit(human: HumanParams, seat: SeatParams, seat_kind: str, vehicle: VehicleParams) -> str:
+    """The parameter that makes a member stiff: ``"c1=8.9e+11 (default 890)"``, for error messages.
+
+    Each field that differs from its default is put back to the default in turn; the one whose
+    reset lowers the fastest rate most is named (or the part of the plant, if no single field).
+    """
+    base = fastest_rate(human, seat, seat_kind, vehicle)
+    best, name = base, None
+    for obj, prefix in ((human, ""), (seat, "seat."), (vehicle, "vehicle.")):
+        default = type(obj)()
+        for f in dataclass_fields(obj):
+            value, ref = getattr(obj, f.name), getattr(default, f.name)
+            if value == ref or not isinstance(value, (int, float)):
+                continue
+            trial = {"human": human, "seat": seat, "vehicle": vehicle}
+            key = "human" if prefix == "" else prefix[:-1]
+            try:
+                trial[key] = replace(obj, **{f.name: ref})
+                rate = fastest_rate(trial["human"], trial["seat"], seat_kind, trial["vehicle"])
+            except ValueError:
+                continue
+            if rate < best:
+                best, name = rate, f"{prefix}{f.name}={value:.3g} (default {ref:.3g})"
+    if name is None:
+        rates = _rates(human, seat, seat_kind, vehicle)
+        name = f"the {max(rates, key=rates.get)}'s parameters"
+    return name
 
 
 @dataclass

@@ -18,9 +18,12 @@ from __future__ import annotations
 
 import math
 import os
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
+
+from .checks import is_number
 
 ROAD_CLASSES: dict[str, float] = {
     "A": 16e-6, "B": 64e-6, "C": 256e-6, "D": 1024e-6,
@@ -31,6 +34,7 @@ ROAD_CLASSES: dict[str, float] = {
 N0 = 0.1  # cycle/m
 OMEGA_MIN = 0.02 * math.pi  # rad/m, seed section 2.2
 OMEGA_MAX = 10.0 * math.pi
+BUMP_MAX_M = 0.3  # documented range of bump and pothole heights
 LEAD_IN_M = 10.0  # random roads fade in over this distance, from 1 m past the front wheel's start
 
 
@@ -116,7 +120,16 @@ def flat(length_m: float, dx_m: float = 0.05) -> RoadProfile:
 
 def bump(height_m: float = 0.05, width_m: float = 0.5, position_m: float = 20.0,
          length_m: float = 100.0, dx_m: float = 0.01) -> RoadProfile:
-    """A single raised-cosine bump (negative ``height_m``: a pothole) on a flat road."""
+    """A single raised-cosine bump (negative ``height_m``: a pothole) on a flat road.
+
+    Documented range: |height_m| <= 0.3 m (a speed hump is 0.05-0.1 m); beyond it a warning says
+    that the vehicle model (tyres that never leave the road but for their load, no bump stops) is
+    outside its validity."""
+    if not (is_number(height_m) and math.isfinite(height_m)):
+        raise ValueError(f"bump height_m={height_m!r} must be a finite number of metres")
+    if abs(height_m) > BUMP_MAX_M:
+        warnings.warn(f"bump height_m={height_m:g} m is beyond the documented range |height| <= {BUMP_MAX_M} m: "
+                      f"the half-car has no bump stops, so results there are not physical", stacklevel=2)
     for name, v in (("width_m", width_m), ("length_m", length_m), ("dx_m", dx_m)):
         if not (math.isfinite(v) and v > 0):
             raise ValueError(f"bump {name}={v!r} must be > 0")

@@ -17,14 +17,16 @@ the output samples of the analysis window ``[start, end)``;
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field, fields, replace
 from typing import Any, Mapping, Sequence
 
 import numpy as np
 
 from . import comfort, kernel, road as road_mod, seat as seat_mod
+from .checks import integer, number
 from .human import HumanParams
-from .plant import COUPLINGS, fastest_rate, pack_member
+from .plant import COUPLINGS, fastest_rate, pack_member, stiffness_culprit
 from .rig import FloorMotion
 from .road import RoadProfile
 from .seat import SeatParams
@@ -32,6 +34,13 @@ from .vehicle import VehicleParams
 
 HUMAN_MODELS = ("nonlinear", "linear")
 RK4_STABLE_HL = 2.5  # |lambda| h kept below this (RK4's real-axis limit is 2.785)
+MAX_SUBSTEPS = 256
+"""The most RK4 steps per output step a member may take (a power of two). A member whose fastest
+mode needs more (|lambda| dt > 640 at dt = 1 ms, e.g. a damper of 1e9 N s/m on the 10 kg thigh)
+is refused with an error naming the parameter: it would take minutes per simulated second."""
+WORK_PER_CALL = 1_000_000
+"""Member-RK4-steps per call of the compiled kernel (about 0.2-0.5 s on one core): longer runs are
+integrated in chunks, so that Ctrl-C and SIGTERM reach Python within a second."""
 
 _HUMAN_FIELDS = {f.name for f in fields(HumanParams)}
 _SEAT_FIELDS = {f.name for f in fields(SeatParams)}
@@ -73,8 +82,15 @@ def _split_params(params: Mapping[str, Any] | None) -> tuple[dict, dict, dict, i
     """Validate ``params`` and split it by owner; return the batch size it implies."""
     hum, seat, veh = {}, {}, {}
     sizes = {}
+    if params is not None and not isinstance(params, Mapping):
+        raise ValueError(f"params={params!r} must be a mapping of parameter names to values or arrays")
     for name, value in (params or {}).items():
-        arr = np.asarray(value, dtype=float)
+        try:
+            arr = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"parameter {name}={value!r} must be a number or a 1-D array of numbers") from None
+        if arr.ndim == 1 and arr.size == 0:
+            raise ValueError(f"parameter {name} is an empty array: give a value or one per batch member")
         if arr.ndim > 1:
             raise ValueError(f"parameter {name} must be a scalar or a 1-D array, got shape {arr.shape}")
         if not np.all(np.isfinite(arr)):
@@ -112,10 +128,43 @@ class Roads:
     names: list[str]
 
 
+MAX_ROAD_POINTS = 50_000_000  # 400 MB of road heights: a run longer than this is refused
+USER_ROAD_SHIFT_WARN_M = 1e-3
+
+
+def _seeds(seed) -> np.ndarray:
+    """Road seeds as an int64 array; ValueError for anything but integers (1.5 is not a seed)."""
+    arr = np.atleast_1d(np.asarray(0 if seed is None else seed, dtype=object))
+    if arr.ndim != 1 or arr.size == 0:
+        raise ValueError(f"seed={seed!r} must be an integer or a non-empty 1-D sequence of integers")
+    return np.array([integer("seed", s, 0, 2 ** 63 - 1) for s in arr], dtype=np.int64)
+
+
+def _at_rest_height(prof: RoadProfile, wheelbase: float) -> RoadProfile:
+    """A user profile shifted so that the road under the rear wheel at the start is at height 0 (the
+    vehicle's rest height): a CSV of absolute elevations or a profile that does not start at 0 would
+    otherwise be a step at t = 0. Warns when the shift exceeds 1 mm, or when the front wheel starts
+    more than 1 mm off the rear's height (a step the vehicle takes at t = 0)."""
+    z0 = float(np.interp(prof.x0, prof.x, prof.z))
+    zf = float(np.interp(prof.x0 + wheelbase, prof.x, prof.z))
+    if abs(z0) > USER_ROAD_SHIFT_WARN_M:
+        warnings.warn(f"road {prof.name!r} starts at {z0:.4g} m: shifted by {-z0:.4g} m so that the vehicle starts "
+                      f"at rest height", stacklevel=4)
+    if abs(zf - z0) > USER_ROAD_SHIFT_WARN_M:
+        warnings.warn(f"road {prof.name!r}: the front wheel starts {zf - z0:.4g} m above the rear wheel: a step at "
+                      f"t = 0", stacklevel=4)
+    return prof if z0 == 0.0 else RoadProfile(prof.z - z0, prof.dx, prof.x0, prof.name)
+
+
 def _build_roads(road, seed, B: int, length_needed: float, wheelbase: float) -> Roads:
     """Resolve ``road``/``seed`` into R profiles on a common grid and a member -> row map."""
-    seeds = np.atleast_1d(np.asarray(seed if seed is not None else 0))
+    seeds = _seeds(seed)
     items = list(road) if isinstance(road, (list, tuple)) else [road]
+    if not items:
+        raise ValueError("road=[]: give a road, or one per batch member")
+    if length_needed / 0.02 > MAX_ROAD_POINTS:
+        raise ValueError(f"the run needs {length_needed / 1e3:.3g} km of road ({length_needed / 0.02:.3g} heights), "
+                         f"more than the limit of {MAX_ROAD_POINTS:.0e}: shorten duration_s or lower speed_kmh")
     if len(items) > 1 and len(seeds) > 1 and len(items) != len(seeds):
         raise ValueError(f"{len(items)} roads and {len(seeds)} seeds: give one, or equal numbers")
     n_roads = max(len(items), len(seeds))
@@ -127,7 +176,7 @@ def _build_roads(road, seed, B: int, length_needed: float, wheelbase: float) -> 
         item = items[r if len(items) > 1 else 0]
         s = seeds[r if len(seeds) > 1 else 0]
         if isinstance(item, RoadProfile):
-            prof = item
+            prof = _at_rest_height(item, wheelbase)
         elif isinstance(item, str) and item.lower() == "flat":
             prof = road_mod.flat(length_needed, 0.02)
         elif isinstance(item, str):
@@ -153,15 +202,23 @@ def _build_roads(road, seed, B: int, length_needed: float, wheelbase: float) -> 
     return Roads(z=z, x0=x0, dx=dx, index=index, names=[p.name for p in profiles])
 
 
-def _positive_number(name: str, value, upper: float | None = None, unit: str = "") -> float:
-    """``value`` (a Python or numpy number) as a float; ValueError naming it unless finite, > 0
-    (and <= ``upper``)."""
-    ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
-    v = float(value) if ok else math.nan
-    if not (math.isfinite(v) and v > 0 and (upper is None or v <= upper)):
-        rng = f"in (0, {upper:g}]" if upper is not None else "a positive number"
-        raise ValueError(f"{name}={value!r} must be {rng}{' ' + unit if unit else ''}")
-    return v
+MAX_SPEED_KMH = 500.0  # refused above: no road vehicle; a warning above 250 km/h
+MAX_DURATION_S = 24 * 3600.0
+
+
+def _speeds(speed_kmh) -> np.ndarray:
+    """Speeds (km/h) as a 1-D array in (0, MAX_SPEED_KMH]; warns above 250 km/h."""
+    try:
+        speeds = np.atleast_1d(np.asarray(speed_kmh, float))
+    except (TypeError, ValueError):
+        raise ValueError(f"speed_kmh={speed_kmh!r} must be a number or a 1-D array of numbers (km/h)") from None
+    if speeds.ndim != 1 or speeds.size == 0 or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0) \
+            or np.any(speeds > MAX_SPEED_KMH):
+        raise ValueError(f"speed_kmh={speed_kmh!r} must be in (0, {MAX_SPEED_KMH:g}] km/h")
+    if np.any(speeds > 250.0):
+        warnings.warn(f"speed_kmh up to {speeds.max():g} km/h is beyond the documented range (0, 250] km/h",
+                      stacklevel=3)
+    return speeds
 
 
 def _batch_size(B: int, speeds: np.ndarray, road, seed, batch_size: int | None) -> int:
@@ -192,14 +249,14 @@ class Members:
     human: list[HumanParams]
     seat: list[SeatParams]
     vehicle: list[VehicleParams]
-    rate: float  # the fastest eigenvalue magnitude over the batch, 1/s
+    substeps: np.ndarray  # (B,) RK4 steps per output step of each member
 
 
 def _members(B: int, params, h0: HumanParams, s0: SeatParams, v0: VehicleParams, seat: str,
-             coupling: str) -> Members:
+             coupling: str, dt_s: float) -> Members:
     """One (human, seat, vehicle) per member from the defaults and ``params``, packed (identical ones once)."""
     hum, sea, veh, _ = _split_params(params)
-    out = Members(np.zeros((B, kernel.NP)), [], [], [], 0.0)
+    out = Members(np.zeros((B, kernel.NP)), [], [], [], np.ones(B, np.int64))
     cache: dict = {}
     for b in range(B):
         hv, sv, vv = _member(hum, b), _member(sea, b), _member(veh, b)
@@ -209,9 +266,8 @@ def _members(B: int, params, h0: HumanParams, s0: SeatParams, v0: VehicleParams,
         except ValueError as e:
             raise ValueError(f"batch member {b}: {e}") from None
         if key not in cache:
-            out.rate = max(out.rate, fastest_rate(key[0], key[1], seat))
-            cache[key] = pack_member(*key, seat, coupling)
-        out.P[b] = cache[key]
+            cache[key] = (pack_member(*key, seat, coupling), member_substeps(*key, seat, dt_s, f"batch member {b}"))
+        out.P[b], out.substeps[b] = cache[key]
         out.human.append(key[0])
         out.seat.append(key[1])
         out.vehicle.append(key[2])
@@ -219,8 +275,28 @@ def _members(B: int, params, h0: HumanParams, s0: SeatParams, v0: VehicleParams,
 
 
 def substeps_for(rate: float, dt_s: float) -> int:
-    """RK4 steps per output step of ``dt_s`` that keep ``rate * h <= RK4_STABLE_HL``."""
-    return max(1, int(math.ceil(rate * dt_s / RK4_STABLE_HL)))
+    """RK4 steps per output step of ``dt_s`` that keep ``rate * h <= RK4_STABLE_HL``: the smallest
+    power of two that does (so that every member's step divides the batch's finest one)."""
+    need = rate * dt_s / RK4_STABLE_HL
+    if not need <= MAX_SUBSTEPS:  # also NaN and inf
+        return MAX_SUBSTEPS + 1
+    return 1 << max(0, math.ceil(math.log2(max(need, 1.0)) - 1e-12))
+
+
+def member_substeps(human: HumanParams, seat: SeatParams, vehicle: VehicleParams, seat_kind: str, dt_s: float,
+                    who: str = "the member") -> int:
+    """The RK4 steps per output step of one member (the step-size rule over the whole plant).
+
+    Raises ValueError naming the parameter that makes the member too stiff to
+    integrate within :data:`MAX_SUBSTEPS`.
+    """
+    rate = fastest_rate(human, seat, seat_kind, vehicle)
+    n = substeps_for(rate, dt_s)
+    if n > MAX_SUBSTEPS:
+        raise ValueError(f"{who} is too stiff to integrate: its fastest mode ({rate:.3g} 1/s) needs "
+                         f"{rate * dt_s / RK4_STABLE_HL:.3g} RK4 steps per {dt_s * 1e3:g} ms output step, the "
+                         f"limit is {MAX_SUBSTEPS}; the cause: {stiffness_culprit(human, seat, seat_kind, vehicle)}")
+    return n
 
 
 class Simulator:
@@ -244,14 +320,14 @@ class Simulator:
                  roads: Roads | None, floor: np.ndarray | None, dt: float, window: tuple[int, int | None],
                  human_params: list[HumanParams], seat_params: list[SeatParams],
                  vehicle_params: list[VehicleParams], speed: np.ndarray, combine: str = "rss",
-                 substeps: int = 1, n_steps: int = 0):
+                 substeps=1, n_steps: int = 0):
         self.P = P
         self.B = P.shape[0]
         self.seat = seat_kind
         self.human = human_kind
         self.coupling = coupling
         self.dt = dt
-        self.substeps = int(substeps)
+        self.substeps = np.broadcast_to(np.asarray(substeps, np.int64), (self.B,)).copy()  # per member
         self.fs = 1.0 / dt
         self.window = (int(window[0]), None if window[1] is None else int(window[1]))
         self.n_steps = int(n_steps)  # the run's length in steps (simulate); 0: open-ended (environments)
@@ -299,29 +375,28 @@ class Simulator:
         if coupling not in COUPLINGS:
             raise ValueError(f"unknown coupling {coupling!r}; choose one of {', '.join(COUPLINGS)}")
         comfort.check_combine(combine)
-        dt_s = _positive_number("dt_s", dt_s, 2e-3, "s (the weightings need fs >= 500 Hz)")
-        duration_s = _positive_number("duration_s", duration_s, unit="s")
+        dt_s = number("dt_s", dt_s, 0, 2e-3, low_open=True, unit="s (the weightings need fs >= 500 Hz)")
+        duration_s = number("duration_s", duration_s, 0, MAX_DURATION_S, low_open=True, unit="s")
+        if duration_s < dt_s:
+            raise ValueError(f"duration_s={duration_s!r} is shorter than one output step dt_s={dt_s:g} s")
         window = (0, None) if open_ended else _window_steps(window_s, duration_s, dt_s)
-        speeds = np.atleast_1d(np.asarray(speed_kmh, float))
-        if speeds.ndim != 1 or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0):
-            raise ValueError(f"speed_kmh={speed_kmh!r} must be > 0 km/h")
+        speeds = _speeds(speed_kmh)
         B = _batch_size(_split_params(params)[3], speeds, road, seed, batch_size)
         m = _members(B, params, human_params or HumanParams(), seat_params or SeatParams(),
-                     vehicle_params or VehicleParams(), seat, coupling)
+                     vehicle_params or VehicleParams(), seat, coupling, dt_s)
         speed = np.broadcast_to(speeds / 3.6, (B,)).astype(float).copy()
         m.P[:, kernel.P_SPEED] = speed
         nsteps = int(round(duration_s / dt_s))
-        substeps = substeps_for(m.rate, dt_s)
         floor, roads = None, None
         if rig is not None:
-            floor = _floor_motion(rig, dt_s, substeps, nsteps)
+            floor = _floor_motion(rig, dt_s, int(m.substeps.max()), nsteps)
         else:
             wheelbase = max(v.wheelbase for v in m.vehicle)
             length = float(np.max(speed)) * duration_s + wheelbase + 5.0
             roads = _build_roads(road, seed, B, length, wheelbase)
             m.P[:, kernel.P_XSTART] = roads.x0
         return cls(m.P, seat, human, coupling, roads, floor, dt_s, window, m.human, m.seat, m.vehicle, speed,
-                   combine, substeps, nsteps)
+                   combine, m.substeps, nsteps)
 
     # ------------------------------------------------------- per member
     def set_member(self, b: int, human_params: HumanParams | None = None,
@@ -329,13 +404,19 @@ class Simulator:
                    speed_kmh: float | None = None) -> None:
         """Re-parameterise member ``b`` (domain randomisation); call :meth:`reset` on it afterwards.
 
-        Raises the batch's RK4 substeps if the new member needs them.
+        The member's RK4 steps follow from its own parameters (ValueError if it is too stiff);
+        the rest of the batch is not touched.
         """
         hp = human_params or self.human_params[b]
         sp = seat_params or self.seat_params[b]
         vp = vehicle_params or self.vehicle_params[b]
+        substeps = member_substeps(hp, sp, vp, self.seat, self.dt)
+        if self.floor_motion is not None and substeps > self.substeps.max():
+            raise ValueError(f"a rig-driven batch cannot take a member stiffer than the rig was sampled for "
+                             f"({substeps} > {self.substeps.max()} RK4 steps per output step)")
         p = pack_member(hp, sp, vp, self.seat, self.coupling)
         p[kernel.P_XSTART] = self.P[b, kernel.P_XSTART]
+        p[kernel.P_N0] = self.P[b, kernel.P_N0]
         p[kernel.P_SPEED] = self.P[b, kernel.P_SPEED] if speed_kmh is None else speed_kmh / 3.6
         if not p[kernel.P_SPEED] > 0:
             raise ValueError(f"speed_kmh={speed_kmh!r} must be > 0")
@@ -343,7 +424,7 @@ class Simulator:
         self.speed[b] = p[kernel.P_SPEED]
         self.human_params[b], self.seat_params[b], self.vehicle_params[b] = hp, sp, vp
         self.c_min[b], self.c_max[b], self.c_nominal[b] = sp.c_min, sp.c_max, sp.damping
-        self.substeps = max(self.substeps, substeps_for(fastest_rate(hp, sp, self.seat), self.dt))
+        self.substeps[b] = substeps
 
     def allocate_roads(self, n_points: int, dx: float) -> None:
         """One flat road row of ``n_points`` heights at spacing ``dx`` (m) per member, from x = 0."""
@@ -355,7 +436,8 @@ class Simulator:
     def set_road(self, b: int, z: np.ndarray, x_start: float = 0.0) -> None:
         """Give member ``b`` its own road heights (after :meth:`allocate_roads`).
 
-        The member's rear wheel is at ``x_start`` (m along the row) at the current time.
+        The member's rear wheel is at ``x_start`` (m along the row) now, and its clock starts now
+        (its time is 0 at the current batch step: a restarted member integrates exactly as a fresh one).
         """
         if self.roads is None or self.roads.z.shape[0] != self.B:
             raise ValueError("call allocate_roads() before set_road()")
@@ -363,12 +445,22 @@ class Simulator:
         z = np.asarray(z, float)
         self.roads.z[b, :] = z[n - 1] if z.size < n else 0.0
         self.roads.z[b, : min(n, z.size)] = z[:n]
-        self.P[b, kernel.P_XSTART] = self.roads.x0 + x_start - self.speed[b] * self.n * self.dt
+        self.P[b, kernel.P_XSTART] = self.roads.x0 + x_start
+        self.P[b, kernel.P_N0] = self.n
 
     @property
     def time(self) -> float:
-        """The batch clock, s (members reset later keep their own road position)."""
+        """The batch clock, s (members given a road later run on their own clocks, :meth:`member_time`)."""
         return self.n * self.dt
+
+    def member_time(self) -> np.ndarray:
+        """(B,) each member's own time, s (0 when it was last given a road by :meth:`set_road`)."""
+        return (self.n - self.P[:, kernel.P_N0]) * self.dt
+
+    @property
+    def floor_motion(self) -> np.ndarray | None:
+        """The rig's floor motion (1, 4, samples) on the half-step grid, or None (vehicle-driven)."""
+        return self._floor if self._flags[3] == kernel.EXCITE_RIG else None
 
     # ------------------------------------------------------------- running
     def reset(self, mask=None) -> None:
@@ -412,11 +504,20 @@ class Simulator:
             cs = np.clip(np.broadcast_to(np.asarray(damping, float), (self.B,)), self.c_min, self.c_max)
         rec = record if record is not None else self._norec
         w0, w1 = self.window
-        kernel.advance(self.Y, self.FZ, self.ACC, self.status, self.fail_t, self.P, *self._road_args(),
-                       self._floor, self._floor_idx, u, np.ascontiguousarray(cs), self.sos, *self._flags,
-                       self.n, int(nsteps), self.dt, self.substeps, w0, 2 ** 62 if w1 is None else w1, rec,
-                       int(rec_every))
-        self.n += int(nsteps)
+        w1 = 2 ** 62 if w1 is None else w1
+        cs = np.ascontiguousarray(cs)
+        road = self._road_args()
+        sub_max = int(self.substeps.max())
+        nsteps = int(nsteps)
+        chunk = max(1, WORK_PER_CALL // max(int(self.substeps.sum()), 1))  # output steps per kernel call
+        done, rec_step0 = 0, self.n
+        while done < nsteps:
+            k = min(chunk, nsteps - done)
+            kernel.advance(self.Y, self.FZ, self.ACC, self.status, self.fail_t, self.P, *road, self._floor,
+                           self._floor_idx, u, cs, self.sos, *self._flags, self.n, k, self.dt, self.substeps,
+                           sub_max, w0, w1, rec, int(rec_every), rec_step0)
+            self.n += k
+            done += k
 
     def rhs_function(self, b: int, force: float = 0.0, damping: float | None = None):
         """``f(t, y) -> dy/dt`` (NY,) of member ``b``'s equations, with the actuator command ``force``
@@ -428,7 +529,7 @@ class Simulator:
         flags = self._flags
         aux = np.empty(kernel.NAUX)
         rig = flags[3] == kernel.EXCITE_RIG
-        half_steps = 2.0 * self.substeps / self.dt
+        half_steps = 2.0 * int(self.substeps.max()) / self.dt
         last = self._floor.shape[2] - 1
 
         def f(t, y):
@@ -444,13 +545,13 @@ class Simulator:
         floor vertical acceleration (m/s^2), travel (m), travel rate, seat and floor velocity (m/s)."""
         kernel.observe(self.Y, self.P, *self._road_args(), self._floor, self._floor_idx,
                        np.ascontiguousarray(force, dtype=float), np.ascontiguousarray(damping, dtype=float),
-                       *self._flags, self.time, 0, out)
+                       *self._flags, self.n, self.dt, 0, out)
         return out
 
     def road_ahead(self, distances_m: np.ndarray) -> np.ndarray:
         """Road heights (B, k), m, at ``distances_m`` (k,) ahead of each member's front wheel now."""
         r = self.roads
-        x_front = self.P[:, kernel.P_XSTART] + self.speed * self.time + np.array(
+        x_front = self.P[:, kernel.P_XSTART] + self.speed * self.member_time() + np.array(
             [v.wheelbase for v in self.vehicle_params])
         out = np.empty((self.B, len(distances_m)))
         rows = r.index
@@ -500,13 +601,19 @@ class Simulator:
 def _window_steps(window_s, duration_s: float, dt_s: float) -> tuple[int, int]:
     if window_s is None:
         window_s = (0.0, duration_s)
-    w0, w1 = (float(v) for v in window_s)
+    try:
+        w0, w1 = (number("window_s", v) for v in window_s)
+    except TypeError:
+        raise ValueError(f"window_s={window_s!r} must be (start, end) in s, or None") from None
     if not (0 <= w0 < w1):
         raise ValueError(f"analysis window {window_s} must satisfy 0 <= start < end (s)")
     if duration_s < w1 - 1e-12:
         raise ValueError(f"duration_s={duration_s} is shorter than the analysis window "
                          f"{w0:g}-{w1:g} s; lengthen it or pass window_s=(start, end)")
-    return int(math.ceil(w0 / dt_s - 1e-9)), int(math.ceil(w1 / dt_s - 1e-9))
+    k0, k1 = int(math.ceil(w0 / dt_s - 1e-9)), int(math.ceil(w1 / dt_s - 1e-9))
+    if k1 <= k0:
+        raise ValueError(f"analysis window {w0:g}-{w1:g} s holds no output sample at dt_s={dt_s:g} s: widen it")
+    return k0, k1
 
 
 def _floor_motion(rig: FloorMotion, dt_s: float, substeps: int, nsteps: int) -> np.ndarray:

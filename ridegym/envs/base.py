@@ -41,7 +41,7 @@ class SeatEnvBase(RendersFirstMember, gym.Env):
         return obs, self.core.info(0)
 
     def step(self, action):
-        terms = self.core.step(np.asarray(action, dtype=float).reshape(1))
+        terms = self.core.step(action)  # the core checks its shape
         obs = self.core.observations()[0]
         info = self.core.info(0, terms)
         return (obs, float(terms["reward"][0]), bool(terms["terminated"][0]), bool(terms["truncated"][0]),

@@ -18,6 +18,7 @@ import numpy as np
 from numba import njit
 
 from .. import comfort, kernel, road as road_mod
+from ..checks import integer, is_number
 from ..human import STIFFNESS_DAMPING, HumanParams
 from ..plant import COUPLINGS
 from ..seat import SeatParams
@@ -62,7 +63,7 @@ class DomainRandomization:
             raise ValueError(f"randomize human={self.human!r}: choose 'gaussian', 'uniform', None or a callable")
         for name in ("sigma", "width", "mass_sigma", "posture_sigma_deg"):
             v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+            if not (is_number(v) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"randomize {name}={v!r} must be a finite number >= 0")
         if self.width >= 1:
             raise ValueError(f"randomize width={self.width} must be < 1 (relative half-width)")
@@ -173,7 +174,7 @@ class CoreConfig:
             raise ValueError(f"obs={self.obs!r}: choose 'sensors' or 'full'")
         for name in ("speed_kmh", "duration_s", "control_hz", "dt_s"):
             v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            if not (is_number(v) and math.isfinite(v) and v > 0):
                 raise ValueError(f"{name}={v!r} must be a positive number")
         ratio = 1.0 / (self.control_hz * self.dt_s)
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
@@ -183,7 +184,7 @@ class CoreConfig:
         for name in ("sensor_noise", "endstop_penalty", "travel_penalty", "force_penalty", "power_penalty",
                      "divergence_penalty", "endstop_terminal_penalty"):
             v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+            if not (is_number(v) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name}={v!r} must be a finite number >= 0")
         if any(not (math.isfinite(d) and d >= 0) for d in self.preview_m):
             raise ValueError(f"preview_m={self.preview_m} must be distances >= 0 m ahead of the front wheel")
@@ -198,7 +199,7 @@ class SeatControlCore:
     def __init__(self, n: int, config: CoreConfig):
         config.validate()
         self.cfg = config
-        self.n = int(n)
+        self.n = integer("num_envs", n, 1)
         self.rand = as_randomization(config.randomize, config.road, config.speed_kmh)
         self.nominal = config.human_params or HumanParams()
         sim_seat = {"active": "active", "semiactive": "semiactive", "passive": "passive",
@@ -314,9 +315,20 @@ class SeatControlCore:
                                    "seat": self.sim.seat_params[b]}
 
     # ------------------------------------------------------------- step
+    def check_action(self, action) -> np.ndarray:
+        """The action as (N,) floats; ValueError unless it holds one number per environment."""
+        try:
+            act = np.asarray(action, float)
+        except (TypeError, ValueError):
+            raise ValueError(f"action={action!r} must be numbers in [-1, 1]") from None
+        if act.size != self.n:
+            raise ValueError(f"action of shape {act.shape}: give one value in [-1, 1] per environment "
+                             f"({self.n}: shape ({self.n},) or ({self.n}, 1))")
+        return act.reshape(self.n)
+
     def apply_action(self, action: np.ndarray) -> None:
         a = self.prev_action
-        np.maximum(np.asarray(action, float).reshape(self.n), -1.0, out=a)
+        np.maximum(self.check_action(action), -1.0, out=a)
         np.minimum(a, 1.0, out=a)
         if self.cfg.seat == "active":
             np.multiply(a, self.fmax, out=self.force)

@@ -54,7 +54,7 @@ class SideView:
         ax.set_aspect("equal")
         ax.axis("off")
         a, bb, xi = p[kernel.P_A], p[kernel.P_B], p[kernel.P_XI]
-        t = sim.time
+        t = sim.member_time()[b]
         x_rear = p[kernel.P_XSTART] + sim.speed[b] * t
         xs = np.linspace(-2.6, 2.6, 200)
         road = np.interp(x_rear + bb + xs, sim.roads.x0 + sim.roads.dx * np.arange(sim.roads.z.shape[1]),

@@ -40,7 +40,7 @@ class SB3SeatVecEnv(_SB3VecEnv):
         return self.core.observations()
 
     def step_async(self, actions: np.ndarray) -> None:
-        self._actions = np.asarray(actions, dtype=float).reshape(self.num_envs)
+        self._actions = self.core.check_action(actions)
 
     def step_wait(self):
         terms = self.core.step(self._actions)

@@ -73,7 +73,7 @@ class SeatVectorEnv(RendersFirstMember, VectorEnv):
         return self.core.observations(), self._infos(None)
 
     def step(self, actions):
-        actions = np.asarray(actions, dtype=float).reshape(self.num_envs)
+        actions = self.core.check_action(actions)
         done_before = self._prev_done.copy()
         terms = self.core.step(actions)
         reward = terms["reward"].astype(np.float64)

@@ -26,7 +26,7 @@ def _free_vibration(dt, duration=10.0):
     h = ridegym.HumanParams(**UNDAMPED)
     E = human.energy(q, qd, h)
     E_eq = human.energy(h.q_ref, np.zeros(5), h)
-    return (E - E_eq), sim.substeps
+    return (E - E_eq), int(sim.substeps[0])
 
 
 def test_energy_conserved_without_damping():
@@ -164,7 +164,7 @@ def test_rig_sine_reproduces_apparent_mass():
 
 def test_diverged_member_is_flagged_and_others_go_on():
     sim = Simulator.build(road="C", duration_s=2.0, window_s=(0.5, 2.0), params={"cT2": [200.0, 2e4]})
-    sim.substeps = 1  # the stiff second member is then unstable at 1 ms
+    sim.substeps[:] = 1  # the stiff second member is then unstable at 1 ms (fault injection)
     sim.step(sim.n_steps)
     assert list(sim.diverged) == [False, True]
     rv = sim.ride()

@@ -127,7 +127,7 @@ def test_bad_configuration_fails_at_construction(kwargs, match):
 def test_divergence_terminates_without_crash():
     env = gym.make("ridegym/ActiveSeat-v0", duration_s=1.0)
     env.reset(seed=0, options={"human": {"cT2": 2e4}})
-    env.unwrapped.core.sim.substeps = 1  # force RK4 past its stability limit
+    env.unwrapped.core.sim.substeps[:] = 1  # fault injection: RK4 past its stability limit
     for _ in range(50):
         obs, r, term, trunc, info = env.step(np.zeros(1, np.float32))
         if term:
