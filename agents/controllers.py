@@ -48,13 +48,14 @@ switches it off.
 
 from __future__ import annotations
 
+import inspect
 import math
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from ridegym import comfort, kernel
+from ridegym.checks import is_number
 from ridegym import road as road_mod
 from ridegym.envs.core import SENSOR_NOISE_STD, SeatControlCore
 from ridegym.plant import linear_model, zoh
@@ -92,6 +93,21 @@ class Controller:
 
     @classmethod
     def for_env(cls, env, **kwargs) -> "Controller":
+        """The controller for ``env`` (a ridegym environment, vector environment or core) with gains ``kwargs``.
+
+        Unknown gain names and non-numeric gains are refused with the valid names."""
+        params = [p for p in inspect.signature(cls.__init__).parameters.values()
+                  if p.name not in ("self", "core") and p.kind is p.POSITIONAL_OR_KEYWORD]
+        names = [p.name for p in params]
+        bad = [k for k in kwargs if k not in names]
+        if bad:
+            raise ValueError(f"{cls.__name__} has no gain {', '.join(map(repr, bad))}; its gains: "
+                             f"{', '.join(names) or 'none'}")
+        for k, v in kwargs.items():
+            if not (v is None or is_number(v) or isinstance(v, (str, tuple, list, np.ndarray))):
+                raise ValueError(f"{cls.__name__} gain {k}={v!r} must be a number")
+            if is_number(v) and not math.isfinite(v):
+                raise ValueError(f"{cls.__name__} gain {k}={v!r} must be finite")
         return cls(_core_of(env), **kwargs)
 
     def supported_seats(self) -> tuple[str, ...]:

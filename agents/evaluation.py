@@ -14,7 +14,7 @@ from ridegym.envs.vector import SeatVectorEnv
 from ridegym.simulation import CHANNELS
 
 from .controllers import CONTROLLERS, env_requirements, make_controller
-from .policy import SeatPolicy, default_policy_path, is_policy_folder
+from .policy import SeatPolicy, default_policy_path, is_policy_folder, load_model
 
 
 def make_env(env_id: str, num_envs: int, **kwargs) -> SeatVectorEnv:
@@ -25,40 +25,23 @@ def make_env(env_id: str, num_envs: int, **kwargs) -> SeatVectorEnv:
     return SeatVectorEnv(num_envs=num_envs, **kwargs)
 
 
-def load_policy(path: str, env) -> Any:
+def load_policy(path: str, env, trust: bool = False) -> Any:
     """Load a policy for ``env``: ``"rl"`` (the shipped one), a ``ridegym train`` folder, or an SB3 zip.
 
     A folder (or a zip inside one, next to its ``config.toml``) becomes a
     :class:`agents.policy.SeatPolicy` with its normalisation and base controller;
     a bare SB3 zip acts on the raw observations. Observation and action spaces
-    must match the environment, or the policy is refused. Only load files you
-    trust: they unpickle.
+    must match the environment, or the policy is refused. Nothing is unpickled
+    unless ``trust=True`` (see :mod:`agents.policy`); a damaged file is a ValueError.
     """
-    from stable_baselines3 import PPO, SAC, TD3  # loaded on first use: SB3 brings torch
-
     if path == "rl":
         path = default_policy_path()
     if is_policy_folder(path):
-        return SeatPolicy.load(path, env)
+        return SeatPolicy.load(path, env, trust=trust)
     if not os.path.isfile(path):
         raise ValueError(f"policy file {path!r} does not exist")
-    last = None
-    for algo in (SAC, PPO, TD3):
-        try:
-            model = algo.load(path, device="cpu")
-            break
-        except Exception as e:  # wrong algorithm class: try the next
-            last = e
-    else:
-        raise ValueError(f"cannot load {path!r} as an SB3 SAC/PPO/TD3 model: {last}")
-    obs_space = env.single_observation_space
-    if model.observation_space.shape != obs_space.shape:
-        raise ValueError(f"policy {path!r} expects observations of shape {model.observation_space.shape}, "
-                         f"the environment gives {obs_space.shape}")
-    if model.action_space.shape != env.single_action_space.shape:
-        raise ValueError(f"policy {path!r} acts with shape {model.action_space.shape}, "
-                         f"the environment needs {env.single_action_space.shape}")
-    return model
+    return load_model(path, obs_shape=env.single_observation_space.shape, act_shape=env.single_action_space.shape,
+                      trust=trust)
 
 
 def rollout(env_id_or_env, controller, episodes: int = 5, seed: int = 0, *, window_s=(5.0, None),
@@ -164,7 +147,10 @@ def _resolve(controller, env, kwargs) -> Any:
         if controller in CONTROLLERS:
             return make_controller(controller, env, **kwargs)
         if controller == "rl" or os.path.exists(controller) or controller.endswith(".zip"):
-            return load_policy(controller, env)
+            bad = [k for k in kwargs if k != "trust"]
+            if bad:
+                raise ValueError(f"a policy takes no gains ({', '.join(bad)}); its only option is trust")
+            return load_policy(controller, env, trust=bool(kwargs.get("trust", False)))
         raise ValueError(f"unknown controller {controller!r}; choose one of {', '.join(CONTROLLERS)} "
                          f"or give a policy file")
     if hasattr(controller, "predict"):

@@ -5,7 +5,7 @@ A policy folder, as ``ridegym train`` writes it (and as the shipped default,
 
     config.toml          the full training configuration (see agents.config.TrainConfig)
     model.zip            the stable-baselines3 model (weights, optimiser state)
-    vecnormalize.pkl     VecNormalize's running observation/reward statistics
+    normalization.json   VecNormalize's running observation/reward statistics (JSON)
     validation.csv       the training curve on the validation humans
 
 :class:`SeatPolicy` turns such a folder into a controller with the same
@@ -15,19 +15,24 @@ residual policy adds its action to, e.g., the LQG) for the environment it will
 drive, augments and normalises the observation exactly as in training (frozen
 statistics), and returns the total action.
 
-**Security**: SB3 zip files and ``vecnormalize.pkl`` unpickle Python objects:
-load only policies you trust.
+**Security**: nothing is unpickled by default. SB3 zips keep some entries as
+pickles (spaces, schedules, the policy class): :func:`load_model` replaces every one
+of them and loads the weights with torch's ``weights_only``; the observation
+statistics are JSON. Legacy folders with SB3's ``vecnormalize.pkl`` only load with
+``trust=True`` (``--trust-policy``), because unpickling a crafted file runs its code.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import pickle
+import zipfile
 from typing import Any
 
 import numpy as np
 
-from ridegym.files import atomic_write
+from ridegym.files import atomic_write, atomic_write_text
 from ridegym.seat import SeatParams
 
 from .config import ALGOS, TrainConfig, build_base
@@ -100,10 +105,12 @@ class SeatPolicy:
         return (action[0], state[0]) if single else (action, state)
 
     @classmethod
-    def load(cls, path: str, env, model_file: str | None = None) -> "SeatPolicy":
+    def load(cls, path: str, env, model_file: str | None = None, trust: bool = False) -> "SeatPolicy":
         """Load a policy folder (or a ``model.zip`` inside one) for ``env``; refuses mismatched spaces.
 
-        Only load files you trust: they unpickle.
+        Nothing is unpickled: the model through :func:`load_model` and the observation statistics
+        from ``normalization.json``. A folder that has only SB3's ``vecnormalize.pkl`` (a pickle,
+        which can run code when loaded) is refused unless ``trust=True``.
         """
         folder, zip_path = _locate(path, model_file)
         cfg_path = os.path.join(folder, "config.toml")
@@ -114,32 +121,170 @@ class SeatPolicy:
         base = build_base(cfg, env)
         n_env_obs = env.single_observation_space.shape[0]
         want = augmented_obs_dim(n_env_obs, base, cfg.residual_washout_s > 0)
-        model = algo_class(cfg.algo).load(zip_path, device="cpu")
-        if model.observation_space.shape != (want,):
-            raise ValueError(f"policy {zip_path!r} expects observations of shape {model.observation_space.shape}; "
-                             f"this environment (with base {cfg.base!r}) gives ({want},). Make the environment "
-                             f"as in its config.toml (obs, preview_m) or retrain")
-        if model.action_space.shape != env.single_action_space.shape:
-            raise ValueError(f"policy {zip_path!r} acts with shape {model.action_space.shape}, "
-                             f"the environment needs {env.single_action_space.shape}")
+        model = load_model(zip_path, cfg.algo, obs_shape=(want,), act_shape=env.single_action_space.shape,
+                           trust=trust, hint=f"this environment (with base {cfg.base!r}) gives ({want},); make the "
+                                             f"environment as in its config.toml (obs, preview_m) or retrain")
+        norm = _read_normalization([os.path.dirname(zip_path), folder], trust)
         obs_rms, clip_obs, eps = None, 10.0, 1e-8
-        norm_path = os.path.join(os.path.dirname(zip_path), "vecnormalize.pkl")
-        if not os.path.isfile(norm_path):
-            norm_path = os.path.join(folder, "vecnormalize.pkl")
-        if os.path.isfile(norm_path):
-            with open(norm_path, "rb") as f:
-                vn = pickle.load(f)  # noqa: S301 (trusted files only, as documented)
-            if vn.norm_obs:
-                obs_rms = (np.asarray(vn.obs_rms.mean, float), np.asarray(vn.obs_rms.var, float))
-                if obs_rms[0].shape != (want,):
-                    raise ValueError(f"{norm_path}: statistics for {obs_rms[0].shape} observations, need ({want},)")
-            clip_obs, eps = float(vn.clip_obs), float(vn.epsilon)
+        if norm is not None:
+            if norm["norm_obs"]:
+                obs_rms = (np.asarray(norm["obs_mean"], float), np.asarray(norm["obs_var"], float))
+                if obs_rms[0].shape != (want,) or obs_rms[1].shape != (want,):
+                    raise ValueError(f"{folder}: normalisation statistics for {obs_rms[0].shape} observations, "
+                                     f"need ({want},)")
+            clip_obs, eps = float(norm["clip_obs"]), float(norm["epsilon"])
         return cls(model, obs_rms, clip_obs, eps, base, cfg.residual_scale, name=os.path.basename(folder.rstrip("/")),
                    config=cfg.to_dict(), fade=cfg.residual_fade, washout_s=cfg.residual_washout_s)
 
 
+NORMALIZATION_FILE = "normalization.json"
+"""VecNormalize's statistics of a policy folder, as JSON (observation and return mean, variance and
+count, the clip limits, gamma and epsilon): written by :func:`save_policy`, read without unpickling."""
+
+
+def normalization_dict(vn) -> dict[str, Any]:
+    """The state of an SB3 ``VecNormalize`` as plain JSON data."""
+    return {"norm_obs": bool(vn.norm_obs), "norm_reward": bool(vn.norm_reward),
+            "obs_mean": np.asarray(vn.obs_rms.mean, float).tolist(), "obs_var": np.asarray(vn.obs_rms.var, float).tolist(),
+            "obs_count": float(vn.obs_rms.count), "ret_mean": float(np.asarray(vn.ret_rms.mean)),
+            "ret_var": float(np.asarray(vn.ret_rms.var)), "ret_count": float(vn.ret_rms.count),
+            "clip_obs": float(vn.clip_obs), "clip_reward": float(vn.clip_reward), "gamma": float(vn.gamma),
+            "epsilon": float(vn.epsilon)}
+
+
+def _read_normalization(folders, trust: bool) -> dict | None:
+    for folder in folders:
+        path = os.path.join(folder, NORMALIZATION_FILE)
+        if os.path.isfile(path):
+            try:
+                with open(path) as f:
+                    d = json.load(f)
+                for k in ("norm_obs", "obs_mean", "obs_var", "clip_obs", "epsilon"):
+                    d[k]  # noqa: B018 (present)
+            except (OSError, ValueError, KeyError, TypeError) as e:
+                raise ValueError(f"{path}: not a valid normalisation file ({type(e).__name__}: {e})") from None
+            return d
+    for folder in folders:
+        legacy = os.path.join(folder, "vecnormalize.pkl")
+        if os.path.isfile(legacy):
+            if not trust:
+                raise ValueError(f"{legacy} is a pickle (SB3's VecNormalize): loading it can run any code. Load it "
+                                 f"only if you trust its source: trust=True (--trust-policy on the command line), "
+                                 f"or convert it once with agents.policy.convert_normalization")
+            return normalization_dict(_unpickle(legacy))
+    return None
+
+
+def _unpickle(path: str):
+    try:
+        with open(path, "rb") as f:
+            return pickle.load(f)  # noqa: S301 (only with trust=True, as documented)
+    except Exception as e:
+        raise ValueError(f"{path}: cannot be read ({type(e).__name__}: {e})") from None
+
+
+def convert_normalization(folder: str) -> str:
+    """Write ``normalization.json`` from a trusted folder's ``vecnormalize.pkl`` (which it unpickles)."""
+    d = normalization_dict(_unpickle(os.path.join(folder, "vecnormalize.pkl")))
+    path = os.path.join(folder, NORMALIZATION_FILE)
+    atomic_write_text(path, json.dumps(d, indent=1))
+    return path
+
+
+def load_model(path: str, algo: str | None = None, obs_shape=None, act_shape=None, trust: bool = False,
+               hint: str = "", custom_objects: dict | None = None):
+    """An SB3 model from its zip without unpickling anything (unless ``trust``).
+
+    SB3 keeps a model's spaces, policy class, schedules and buffers as pickles inside the zip's
+    ``data`` JSON; they are replaced here by ``custom_objects`` (the spaces rebuilt from the JSON's
+    own description, the policy class of the algorithm, constant schedules), and the weights load
+    with torch's ``weights_only``. ``algo``: ``ppo``, ``sac`` or ``td3`` (default: from the zip).
+    ``obs_shape``/``act_shape``: the shapes the caller needs (checked before loading).
+    """
+    from gymnasium import spaces
+
+    try:
+        with zipfile.ZipFile(path) as z:
+            data = json.loads(z.read("data").decode("utf-8"))
+    except (OSError, zipfile.BadZipFile, KeyError, ValueError, UnicodeDecodeError, EOFError) as e:
+        raise ValueError(f"{path}: not a stable-baselines3 model file ({type(e).__name__}: {e})") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: not a stable-baselines3 model file (its data is not a mapping)")
+    algo = algo or _algo_of(data, path)
+    cls = algo_class(algo)
+    box = {k: _box(data.get(k), path, k) for k in ("observation_space", "action_space")}
+    for (key, shape), what in (((("observation_space", obs_shape)), "expects observations of shape"),
+                               ((("action_space", act_shape)), "acts with shape")):
+        if shape is not None and box[key].shape != tuple(shape):
+            raise ValueError(f"policy {path!r} {what} {box[key].shape}, the environment gives {tuple(shape)}"
+                             + (f"; {hint}" if hint and key == "observation_space" else ""))
+    if trust:
+        custom = dict(custom_objects or {})
+    else:
+        custom = {k: None for k, v in data.items() if isinstance(v, dict) and ":serialized:" in v}
+        custom.update(policy_class=cls.policy_aliases["MlpPolicy"], **box)
+        for key in ("learning_rate", "lr_schedule", "clip_range"):
+            if key in custom:
+                custom[key] = _constant_of(data[key])
+        if "train_freq" in custom:  # kept only as a pickle; SB3's default (training passes its config's)
+            custom["train_freq"] = (1, "step")
+        custom.update(custom_objects or {})
+    try:
+        model = cls.load(path, device="cpu", custom_objects=custom)
+    except Exception as e:  # a damaged or foreign zip: one clear error
+        raise ValueError(f"{path}: cannot load it as a stable-baselines3 {algo.upper()} model "
+                         f"({type(e).__name__}: {' '.join(str(e).split())[:300]})") from None
+    return model
+
+
+def _algo_of(data: dict, path: str) -> str:
+    entry = data.get("policy_class")
+    module = entry.get("__module__", "") if isinstance(entry, dict) else ""
+    for algo, mod in (("sac", "stable_baselines3.sac"), ("td3", "stable_baselines3.td3"),
+                      ("ppo", "stable_baselines3.common.policies")):
+        if module.startswith(mod):
+            return algo
+    raise ValueError(f"{path}: the model's policy class ({module or 'unknown'}) is not one of PPO, SAC or TD3")
+
+
+def _box(entry, path: str, key: str):
+    """A gymnasium Box from the JSON description SB3 keeps next to its pickle (dtype, shape, low, high)."""
+    from gymnasium import spaces
+
+    try:
+        shape = entry["_shape"]
+        shape = tuple(int(n) for n in (json.loads(shape) if isinstance(shape, str) else shape))
+        dtype = np.dtype(entry["dtype"])
+
+        def values(v):
+            if isinstance(v, str):
+                v = v.replace("[", " ").replace("]", " ").split()
+            return np.array([float(x) for x in np.ravel(v)], dtype)
+
+        low, high = values(entry["low"]), values(entry["high"])
+        if low.size != int(np.prod(shape)) or high.size != low.size:
+            raise ValueError("its bounds are abbreviated")
+        return spaces.Box(low.reshape(shape), high.reshape(shape), shape, dtype)
+    except (TypeError, KeyError, ValueError) as e:
+        raise ValueError(f"{path}: cannot read its {key} without unpickling ({type(e).__name__}: {e}); "
+                         f"load it with trust=True if you trust it") from None
+
+
+def _constant_of(entry) -> float:
+    """The value of a serialized constant schedule (``ConstantSchedule(val=3e-05)``), else 0 (inference)."""
+    if isinstance(entry, (int, float)):
+        return float(entry)
+    text = str(entry.get("value_schedule", "")) if isinstance(entry, dict) else ""
+    if "val=" in text:
+        try:
+            return float(text.split("val=")[1].split(")")[0])
+        except ValueError:
+            pass
+    return 0.0
+
+
 def save_policy(model, folder: str) -> None:
-    """Write a policy folder's model: ``model.zip`` and, if the model normalises, ``vecnormalize.pkl``.
+    """Write a policy folder's model: ``model.zip`` and, if the model normalises, ``normalization.json``.
 
     Each file is written atomically (a unique temporary name in ``folder``, then renamed).
     """
@@ -147,7 +292,7 @@ def save_policy(model, folder: str) -> None:
     atomic_write(os.path.join(folder, "model.zip"), model.save)
     vn = model.get_vec_normalize_env()
     if vn is not None:
-        atomic_write(os.path.join(folder, "vecnormalize.pkl"), vn.save)
+        atomic_write_text(os.path.join(folder, NORMALIZATION_FILE), json.dumps(normalization_dict(vn), indent=1))
 
 
 def _locate(path: str, model_file: str | None) -> tuple[str, str]:

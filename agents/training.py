@@ -36,7 +36,7 @@ from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.vec_env import VecNormalize
 
 from .config import TrainConfig, build_base, default_config
-from .policy import algo_class, save_policy
+from .policy import NORMALIZATION_FILE, algo_class, load_model, save_policy
 from .validation import ValidationCallback, plot_curve, read_curve, validate_policy, validation_members, write_curve
 from .vec_env import make_training_env
 
@@ -127,9 +127,33 @@ def _resume_point(cfg: TrainConfig, out: str) -> tuple[tuple[str, int], float]:
     return start, t_offset
 
 
+def _normalizer(cfg: TrainConfig, venv, state: dict | None = None) -> VecNormalize:
+    """VecNormalize on ``venv`` as the config says, with a checkpoint's statistics (``normalization.json``)."""
+    vn = VecNormalize(venv, gamma=cfg.algo_kwargs.get("gamma", 0.99), **cfg.normalize)
+    if state is not None:
+        vn.obs_rms.mean, vn.obs_rms.var = np.asarray(state["obs_mean"]), np.asarray(state["obs_var"])
+        vn.obs_rms.count = state["obs_count"]
+        vn.ret_rms.mean, vn.ret_rms.var = np.asarray(state["ret_mean"]), np.asarray(state["ret_var"])
+        vn.ret_rms.count = state["ret_count"]
+    return vn
+
+
+def _resumed_model(cfg: TrainConfig, folder: str, venv):
+    """The model of a checkpoint folder on ``venv`` (nothing unpickled: the schedules come from the config)."""
+    with open(os.path.join(folder, NORMALIZATION_FILE)) as f:
+        vn = _normalizer(cfg, venv, json.load(f))
+    extra = {k: v for k, v in _schedules(cfg.algo_kwargs).items()
+             if k in ("learning_rate", "clip_range", "train_freq")}
+    if cfg.action_noise_std > 0 and cfg.algo in ("sac", "td3"):
+        extra["action_noise"] = NormalActionNoise(np.zeros(1), np.full(1, cfg.action_noise_std))
+    model = load_model(os.path.join(folder, "model.zip"), cfg.algo, custom_objects=extra)
+    model.set_env(vn)
+    return model
+
+
 def _new_model(cfg: TrainConfig, out: str, venv, verbose: int):
     """A fresh SB3 model on ``venv`` (wrapped in a new VecNormalize), its residual head at zero."""
-    vn = VecNormalize(venv, gamma=cfg.algo_kwargs.get("gamma", 0.99), **cfg.normalize)
+    vn = _normalizer(cfg, venv)
     tb = os.path.join(out, "tb") if importlib.util.find_spec("tensorboard") else None
     extra = {}
     if cfg.action_noise_std > 0 and cfg.algo in ("sac", "td3"):
@@ -163,8 +187,7 @@ def train(cfg: TrainConfig, out: str, resume: bool = False, progress: bool = Tru
     venv, _ = make_training_env(cfg)
     if start is not None:
         folder, done_steps = start
-        vn = VecNormalize.load(os.path.join(folder, "vecnormalize.pkl"), venv)
-        model = algo_class(cfg.algo).load(os.path.join(folder, "model.zip"), env=vn, device="cpu")
+        model = _resumed_model(cfg, folder, venv)
     else:
         done_steps = 0
         model = _new_model(cfg, out, venv, verbose)

@@ -10,8 +10,11 @@ import argparse
 import json
 import math
 import os
+import signal
 import sys
+import threading
 import time
+import warnings
 
 import numpy as np
 
@@ -92,6 +95,11 @@ def _plot(res, path: str) -> None:
     save_figure(fig, path)
 
 
+def _num(v, spec: str) -> str:
+    """A number formatted, or "not finite" (a diverged run's values are None in the summary)."""
+    return "not finite" if v is None else format(v, spec)
+
+
 def cmd_simulate(args) -> int:
     params = _parse_set(args.set)
     t0 = time.perf_counter()
@@ -100,9 +108,8 @@ def cmd_simulate(args) -> int:
                    params=params or None, window_s=(args.window[0], args.window[1]),
                    combine=args.combine, dt_s=args.dt, record=bool(args.plot))
     wall = time.perf_counter() - t0
-    if res.messages:
-        for m in res.messages:
-            print(f"warning: {m}", file=sys.stderr)
+    for m in res.messages:
+        print(f"ridegym: warning: {m}", file=sys.stderr)
     if args.plot:
         _plot(res, args.plot)
     out = res.summary()
@@ -114,12 +121,14 @@ def cmd_simulate(args) -> int:
               f"{args.seat} seat, {args.human} human, {args.coupling} coupling, "
               f"window {out['window_s'][0]:g}-{out['window_s'][1]:g} s")
         for c in comfort.COMPONENTS:
-            print(f"  {c.name:<20s} {c.weighting}  x{c.factor:<5g} {out['components'][c.name]:8.4f} m/s^2")
-        print(f"  {'overall (' + args.combine + ')':<33s} {out['ride_index']:8.4f} m/s^2  ({out['comfort']})")
-        print(f"  VDV overall {out['vdv_overall']:.3f} m/s^1.75; max crest factor "
-              f"{max(out['crest_factor'].values()):.2f}")
+            print(f"  {c.name:<20s} {c.weighting}  x{c.factor:<5g} {_num(out['components'][c.name], '8.4f')} m/s^2")
+        print(f"  {'overall (' + args.combine + ')':<33s} {_num(out['ride_index'], '8.4f')} m/s^2  ({out['comfort']})")
+        crest = [v for v in out["crest_factor"].values() if v is not None]
+        print(f"  VDV overall {_num(out['vdv_overall'], '.3f')} m/s^1.75; max crest factor "
+              f"{_num(max(crest) if crest else None, '.2f')}")
         if args.seat != "rigid":
-            print(f"  seat travel max {1e3 * out['max_travel_m']:.1f} mm, end-stop hits {out['end_stop_hits']}")
+            travel = None if out["max_travel_m"] is None else 1e3 * out["max_travel_m"]
+            print(f"  seat travel max {_num(travel, '.1f')} mm, end-stop hits {out['end_stop_hits']}")
         print(f"  wall time {wall:.2f} s" + (f"; plot written to {args.plot}" if args.plot else ""))
     return 1 if any(res.diverged) else 0
 
@@ -417,17 +426,51 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+class Terminated(BaseException):
+    """SIGTERM, raised where the process is so that every ``finally`` runs (worker pools shut down)."""
+
+
+def _on_sigterm(signum, frame):
+    raise Terminated()
+
+
+def _one_line(e: BaseException) -> str:
+    return " ".join(str(e).split()) or type(e).__name__
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run one command; every error is one line on stderr and a non-zero exit status.
+
+    2: bad input (ValueError, a file that cannot be read); 1: an internal error (set
+    RIDEGYM_DEBUG=1 for the traceback); 130: interrupted (Ctrl-C); 143: terminated (SIGTERM).
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
+    old = signal.signal(signal.SIGTERM, _on_sigterm) if threading.current_thread() is threading.main_thread() \
+        else None
     try:
-        return args.func(args)
-    except (ValueError, OSError, RuntimeError) as e:
-        print(f"ridegym: error: {e}", file=sys.stderr)
+        with warnings.catch_warnings():
+            warnings.simplefilter("default")
+            warnings.formatwarning = lambda m, c, *a, **k: f"ridegym: warning: {_one_line(m)}\n"
+            return args.func(args)
+    except (ValueError, OSError) as e:
+        print(f"ridegym: error: {_one_line(e)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("ridegym: interrupted", file=sys.stderr)
         return 130
+    except Terminated:
+        print("ridegym: terminated", file=sys.stderr)
+        return 143
+    except Exception as e:  # a bug: still one line, unless asked for the traceback
+        if os.environ.get("RIDEGYM_DEBUG"):
+            raise
+        print(f"ridegym: internal error: {type(e).__name__}: {_one_line(e)} (RIDEGYM_DEBUG=1 shows the "
+              f"traceback)", file=sys.stderr)
+        return 1
+    finally:
+        if old is not None:
+            signal.signal(signal.SIGTERM, old)
 
 
 if __name__ == "__main__":

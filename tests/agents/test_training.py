@@ -210,8 +210,8 @@ def tiny_run(tmp_path_factory):
 
 def test_train_writes_model_statistics_config_curve_and_checkpoints(tiny_run):
     cfg, out, summary = tiny_run
-    for name in ("config.toml", "model.zip", "vecnormalize.pkl", "validation.csv", "training_curve.png",
-                 "best/model.zip", "best/vecnormalize.pkl", "best/config.toml"):
+    for name in ("config.toml", "model.zip", "normalization.json", "validation.csv", "training_curve.png",
+                 "best/model.zip", "best/normalization.json", "best/config.toml"):
         assert os.path.isfile(os.path.join(out, name)), name
     assert os.path.isdir(os.path.join(out, "tb"))
     assert summary["timesteps"] >= cfg.timesteps
@@ -280,7 +280,7 @@ def test_trained_policy_loads_and_mismatched_spaces_are_refused(tiny_run):
 
 def test_shipped_policy_is_complete_and_drives_the_seat():
     folder = default_policy_path()
-    for name in ("config.toml", "model.zip", "vecnormalize.pkl", "validation.csv", "TRAINED.json"):
+    for name in ("config.toml", "model.zip", "normalization.json", "validation.csv", "TRAINED.json"):
         assert os.path.isfile(os.path.join(folder, name)), name
     with open(os.path.join(folder, "TRAINED.json")) as f:
         info = json.load(f)
