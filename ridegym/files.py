@@ -10,8 +10,11 @@ one, and an interrupted write leaves no partial file behind.
 
 from __future__ import annotations
 
+import hashlib
 import io
+import json
 import os
+import shutil
 import tempfile
 from typing import Callable
 
@@ -68,3 +71,49 @@ def figure_png(fig, dpi: int = 110) -> bytes:
 def save_figure(fig, path: str, dpi: int = 110) -> None:
     """Write a matplotlib figure to ``path`` as PNG, atomically; the figure is closed."""
     atomic_write_bytes(path, figure_png(fig, dpi))
+
+
+MANIFEST = "MANIFEST.json"
+
+
+def replace_folder(out_dir: str, build: Callable[[str], None]) -> None:
+    """Make ``out_dir`` hold exactly what ``build(folder)`` writes, in one step.
+
+    ``build`` fills a new folder beside ``out_dir`` (a unique name, so two runs never share it);
+    a ``MANIFEST.json`` listing every file with its size and SHA-256 is added, then the old
+    folder is renamed away, the new one renamed in and the old one deleted. If ``build`` fails or
+    the process is killed, ``out_dir`` still holds the previous complete set (a leftover
+    ``.tmp-*`` folder beside it can be deleted); a folder without a manifest never passes for a
+    finished report.
+    """
+    out = os.path.abspath(out_dir)
+    parent = os.path.dirname(out)
+    os.makedirs(parent, exist_ok=True)
+    if os.path.exists(out) and not os.path.isdir(out):
+        raise ValueError(f"{out_dir!r} exists and is not a folder")
+    tmp = tempfile.mkdtemp(dir=parent, prefix=".tmp-" + os.path.basename(out) + "-")
+    old = None
+    try:
+        build(tmp)
+        files = {}
+        for name in sorted(os.listdir(tmp)):
+            with open(os.path.join(tmp, name), "rb") as f:
+                data = f.read()
+            files[name] = {"bytes": len(data), "sha256": hashlib.sha256(data).hexdigest()}
+        atomic_write_text(os.path.join(tmp, MANIFEST), json.dumps({"complete": True, "files": files}, indent=1))
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes 0700; a report is for reading
+        if os.path.isdir(out):
+            old = tempfile.mkdtemp(dir=parent, prefix=".old-" + os.path.basename(out) + "-")
+            os.rmdir(old)
+            os.replace(out, old)
+        os.replace(tmp, out)
+    except BaseException:
+        if os.path.isdir(tmp):
+            shutil.rmtree(tmp, ignore_errors=True)
+        if old is not None and not os.path.exists(out) and os.path.isdir(old):
+            os.replace(old, out)  # put the previous report back
+        raise
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)

@@ -75,7 +75,10 @@ def nominal_value(name: str) -> float:
     key = name[6:] if name.startswith("human.") else name
     if key not in _HUMAN_FIELDS:
         raise ValueError(f"unknown parameter {name!r}; valid: {', '.join(parameter_names())}")
-    return float(getattr(HumanParams(), key))
+    h = HumanParams()
+    if key == "backrest_angle" and h.backrest_angle is None:  # None: the backrest follows the trunk
+        return float(h.theta2_ref)
+    return float(getattr(h, key))
 
 
 def _split_params(params: Mapping[str, Any] | None) -> tuple[dict, dict, dict, int]:

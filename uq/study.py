@@ -107,6 +107,7 @@ def evaluate(model: Callable[[Mapping[str, np.ndarray]], np.ndarray], params: Ma
 
         bar = tqdm(total=M, desc=desc, initial=res.finished_runs(), leave=False)
     executor, own = _executor(executor, len(todo), model)
+    ok = False
     try:
         if executor is None:
             for i in todo:
@@ -119,9 +120,13 @@ def evaluate(model: Callable[[Mapping[str, np.ndarray]], np.ndarray], params: Ma
                 res.store(futures[fut], fut.result())
                 if bar is not None:
                     bar.update(res.size(futures[fut]))
+        ok = True
     finally:
         if own is not None:
-            own.shutdown(wait=True, cancel_futures=True)
+            if ok:
+                own.shutdown(wait=True)
+            else:  # interrupted or failed: what finished is in the checkpoint; the workers stop now
+                _terminate(own)
         if bar is not None:
             bar.close()
     return res.values
@@ -159,13 +164,21 @@ class _Results:
         self.values = None  # (M,) or (M, k) after the first batch
         self.done = np.zeros(len(self.starts), bool)
         if checkpoint and os.path.exists(checkpoint):
-            with np.load(checkpoint, allow_pickle=False) as z:
-                meta = json.loads(str(z["meta"]))
-                if meta.get("fingerprint") != fingerprint or meta.get("batch_size") != batch_size:
-                    raise ValueError(f"checkpoint {checkpoint} belongs to a different study "
-                                     f"(or batch size); remove it or choose another path")
-                self.values = np.array(z["values"])
-                self.done[:] = z["done"]
+            try:
+                with np.load(checkpoint, allow_pickle=False) as z:
+                    meta = json.loads(str(z["meta"]))
+                    values, done = np.array(z["values"]), np.array(z["done"])
+            except Exception as e:  # truncated, empty, not an npz, missing keys
+                raise ValueError(f"checkpoint {checkpoint} is damaged ({type(e).__name__}: {e}); remove it to "
+                                 f"start the study again") from None
+            if meta.get("fingerprint") != fingerprint or meta.get("batch_size") != batch_size:
+                raise ValueError(f"checkpoint {checkpoint} belongs to a different study "
+                                 f"(or batch size); remove it or choose another path")
+            if meta.get("checksum") != _checksum(values, done) or done.shape != self.done.shape \
+                    or values.shape[0] != M:
+                raise ValueError(f"checkpoint {checkpoint} does not match its checksum (changed after it was "
+                                 f"written, or damaged); remove it to start the study again")
+            self.values, self.done[:] = values, done
 
     def size(self, i: int) -> int:
         return min(self.bs, self.M - self.starts[i])
@@ -180,5 +193,27 @@ class _Results:
         self.values[self.starts[i]:self.starts[i] + self.bs] = values
         self.done[i] = True
         if self.checkpoint:
-            meta = np.array(json.dumps({"fingerprint": self.fp, "batch_size": self.bs}))
+            meta = np.array(json.dumps({"fingerprint": self.fp, "batch_size": self.bs,
+                                        "checksum": _checksum(self.values, self.done)}))
             _save_atomic(self.checkpoint, {"values": self.values, "done": self.done, "meta": meta})
+
+
+def _checksum(values: np.ndarray, done: np.ndarray) -> str:
+    """SHA-256 of a checkpoint's arrays: a value changed by hand or by a damaged disk is noticed."""
+    h = hashlib.sha256()
+    for a in (np.ascontiguousarray(values, float), np.ascontiguousarray(done, bool)):
+        h.update(str(a.shape).encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def _terminate(executor: Executor) -> None:
+    """Stop a process pool now (on Ctrl-C, SIGTERM or an error): its workers are killed, not awaited."""
+    stop = getattr(executor, "terminate_workers", None)  # Python >= 3.14
+    if stop is not None:
+        stop()
+        return
+    for proc in list(getattr(executor, "_processes", {}).values()):  # ProcessPoolExecutor's workers
+        if proc.is_alive():
+            proc.terminate()
+    executor.shutdown(wait=False, cancel_futures=True)

@@ -18,7 +18,7 @@ import warnings
 
 import numpy as np
 
-from agents import closed_loop, open_loop, rollout
+from agents import CONTROLLERS, closed_loop, open_loop, rollout
 from agents.config import ALGOS
 from uq import Uncertain, gpc, mcs, n_terms
 
@@ -46,6 +46,18 @@ def _parse_set(items: list[str]) -> dict[str, float]:
             raise ValueError(f"--set {item!r}: value must be finite")
         out[name.strip()] = v
     return out
+
+
+def _progress() -> bool:
+    """Progress bars only on a terminal."""
+    return sys.stderr.isatty()
+
+
+def _trust(args, controller: str | None) -> dict:
+    """``{"trust": True}`` for a policy path with --trust-policy, else nothing."""
+    if getattr(args, "trust_policy", False) and controller and controller not in CONTROLLERS:
+        return {"trust": True}
+    return {}
 
 
 def _road_arg(text: str):
@@ -169,7 +181,7 @@ def cmd_human(args) -> int:
 def cmd_rollout(args) -> int:
     env_kwargs = dict(road=args.road, speed_kmh=args.speed, duration_s=args.duration,
                       randomize=bool(args.randomize), human=args.human)
-    ctrl_kwargs = {}
+    ctrl_kwargs = _trust(args, args.controller)
     for item in args.gain or []:
         k, v = _parse_set([item]).popitem()
         ctrl_kwargs[k] = v
@@ -202,7 +214,7 @@ def cmd_uq(args) -> int:
     unc = [Uncertain(n, nominal_value(n), args.cov, args.dist) for n in names]
     if args.controller:
         model = closed_loop(args.controller, road=args.road, speed_kmh=args.speed, duration_s=args.duration,
-                            seed=args.seed)
+                            seed=args.seed, controller_kwargs=_trust(args, args.controller) or None)
     else:
         model = open_loop(road=args.road, speed_kmh=args.speed, seat=args.seat, duration_s=args.duration,
                           window_s=(min(5.0, args.duration / 2), args.duration), seed=args.seed)
@@ -212,7 +224,7 @@ def cmd_uq(args) -> int:
         if args.grid == "regression" and args.oversampling * terms < terms:
             raise ValueError(f"--oversampling {args.oversampling} gives fewer runs than the {terms} terms")
         res = gpc(model, unc, order=args.order, method=args.grid, oversampling=args.oversampling,
-                  batch_size=args.batch_size, progress=sys.stderr.isatty(), checkpoint=args.checkpoint)
+                  batch_size=args.batch_size, progress=_progress(), checkpoint=args.checkpoint)
         out = {"method": "gpc", "grid": args.grid, "order": args.order, "mean": res.mean, "std": res.std,
                "n_runs": res.n_runs, "sobol_first": res.sobol_first(), "sobol_total": res.sobol_total(),
                "loo_error": None if not np.isfinite(res.loo_error) else res.loo_error}
@@ -221,7 +233,7 @@ def cmd_uq(args) -> int:
         if args.samples < need:
             raise ValueError(f"--samples {args.samples} must be >= {need}")
         res = mcs(model, unc, samples=args.samples, seed=args.seed, qmc=args.method == "qmc",
-                  batch_size=args.batch_size, progress=sys.stderr.isatty(), checkpoint=args.checkpoint)
+                  batch_size=args.batch_size, progress=_progress(), checkpoint=args.checkpoint)
         out = {"method": args.method, "mean": res.mean, "std": res.std, "n_runs": res.n_runs,
                "ci_mean": list(res.ci_mean), "ci_std": list(res.ci_std)}
     out.update(wall_time_s=time.perf_counter() - t0, uncertain=names, cov=args.cov, dist=args.dist,
@@ -239,7 +251,7 @@ def cmd_uq(args) -> int:
 
 
 def cmd_reproduce(args) -> int:
-    res = reproduce(args.out, quick=args.quick, progress=sys.stderr.isatty())
+    res = reproduce(args.out, quick=args.quick, progress=_progress())
     print(f"report written to {args.out}/report.md ({res['wall_time_s']:.0f} s)")
     for k, v in res["table3"].items():
         print(f"  {k:<4} mean {v['mean']:.4f} sd {v['std']:.3e}   (paper {v['paper_mean']:.4f}, {v['paper_std']:.2e})")
@@ -267,7 +279,7 @@ def cmd_train(args) -> int:
     cfg.validate()
     print(f"training {cfg.algo} on {cfg.env_id} ({cfg.n_envs} environments, {cfg.timesteps} steps, seed "
           f"{cfg.seed}, base {cfg.base or 'none'}) into {args.out}", file=sys.stderr)
-    res = train(cfg, args.out, resume=args.resume, progress=sys.stderr.isatty() and not args.json)
+    res = train(cfg, args.out, resume=args.resume, progress=_progress() and not args.json)
     if args.json:
         print(json.dumps(res))
     else:
@@ -288,8 +300,9 @@ def cmd_report(args) -> int:
     seats = [x.strip() for x in args.seats.split(",") if x.strip()]
     res = report(args.out, seats=seats, policies=args.policy or (), roads=args.roads, speed_kmh=args.speed,
                  cov=args.cov, order=args.order, duration_s=args.duration, focus_road=args.focus_road,
-                 robust_cov=args.robust_cov, road_seed=args.seed, quick=args.quick, progress=sys.stderr.isatty(),
-                 tuning_seeds=_int_list(args.tuning_seeds) if args.tuning_seeds else None)
+                 robust_cov=args.robust_cov, road_seed=args.seed, quick=args.quick, progress=_progress(),
+                 tuning_seeds=_int_list(args.tuning_seeds) if args.tuning_seeds else None,
+                 trust_policies=args.trust_policy)
     focus = res["settings"]["focus_road"]
     print(f"report written to {args.out}/report.md and report.html ({res['wall_time_s']:.0f} s); road {focus}:")
     print(f"  {'seat':<12} {'mean':>8} {'sigma':>9} {'mean+3sd':>9} {'hits':>5}  (ride index, m/s^2)")
@@ -339,7 +352,9 @@ def _add_rollout(sub) -> None:
     r.add_argument("--env", default="ridegym/ActiveSeat-v0",
                    choices=ENV_IDS)
     r.add_argument("--controller", default="passive",
-                   help="passive, skyhook, groundhook, hybrid, lqg, lqr, or an SB3 policy file (trusted files only)")
+                   help="passive, skyhook, groundhook, hybrid, lqg, lqr, rl, or a policy folder / SB3 zip")
+    r.add_argument("--trust-policy", action="store_true",
+                   help="allow a policy that needs unpickling (legacy vecnormalize.pkl): only for files you trust")
     r.add_argument("--gain", action="append", metavar="NAME=VALUE",
                    help="controller parameter, e.g. c_sky=1400 or q_travel=1000")
     r.add_argument("--road", default="C")
@@ -369,6 +384,8 @@ def _add_uq(sub) -> None:
     u.add_argument("--duration", type=float, default=50.0, help="s")
     u.add_argument("--seat", default="rigid", choices=("rigid", "passive"))
     u.add_argument("--controller", help="run a controlled active seat in closed loop: a controller name or policy")
+    u.add_argument("--trust-policy", action="store_true",
+                   help="allow a policy that needs unpickling (legacy vecnormalize.pkl): only for files you trust")
     u.add_argument("--seed", type=int, default=0, help="road seed (and Monte Carlo seed)")
     u.add_argument("--batch-size", type=int, default=None, help="runs per batched simulation (default: all)")
     u.add_argument("--checkpoint", metavar="FILE.npz", help="keep finished batches here and resume from them")
@@ -396,7 +413,9 @@ def _add_report(sub) -> None:
     rep.add_argument("--seats", default="rigid,passive,skyhook,lqg,lqr,rl",
                      help="comma-separated: rigid, passive, skyhook, lqg, lqr, rl (the shipped policy)")
     rep.add_argument("--policy", action="append", metavar="PATH",
-                     help="also a trained policy (run folder or model.zip; trusted files only: they unpickle)")
+                     help="also a trained policy (run folder or model.zip)")
+    rep.add_argument("--trust-policy", action="store_true",
+                     help="allow user policies that need unpickling (legacy vecnormalize.pkl): only for files you trust")
     rep.add_argument("--roads", default="ABCDE", help="ISO 8608 classes (default ABCDE)")
     rep.add_argument("--focus-road", default="C", help="road of the headline table, tuning and checks")
     rep.add_argument("--speed", type=float, default=60.0, help="km/h")
@@ -418,9 +437,16 @@ def _add_reproduce(sub) -> None:
     rp.set_defaults(func=cmd_reproduce)
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors as one line (``ridegym: error: ...``, exit status 2), like every other error."""
+
+    def error(self, message):
+        self.exit(2, f"ridegym: error: {self.prog}: {' '.join(message.split())} (see {self.prog.split()[0]} -h)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="ridegym", description=__doc__.splitlines()[0])
-    sub = p.add_subparsers(dest="command", required=True)
+    p = _Parser(prog="ridegym", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for add in (_add_simulate, _add_human, _add_rollout, _add_uq, _add_train, _add_report, _add_reproduce):
         add(sub)
     return p

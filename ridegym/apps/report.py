@@ -38,10 +38,11 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from agents import rollout, score, tune_seats
+from agents import load_policy, make_env, rollout, score, tune_seats
 from agents.policy import default_policy_path, policy_info
+from ridegym.checks import integer, number
 from ridegym.comfort import COMFORT_BANDS, band_probabilities, comfort_label
-from ridegym.files import atomic_write_text, save_figure
+from ridegym.files import atomic_write_text, replace_folder, save_figure
 from ridegym.human import STIFFNESS_DAMPING
 from ridegym.road import ROAD_CLASSES
 from ridegym.seat import SeatParams
@@ -53,15 +54,15 @@ BAND_COLOURS = ("#edf8e9", "#c7e9c0", "#fff3b0", "#fdd0a2", "#fdae6b", "#fc9272"
 PDF_SAMPLES = 20000  # surrogate draws per seat for the band probabilities and the PDFs
 
 
-def _seat_setup(seat: str, gains: dict) -> dict:
-    """Arguments of :func:`agents.score` for one seat."""
+def _seat_setup(seat: str, gains: dict, trust: bool = False) -> dict:
+    """Arguments of :func:`agents.score` for one seat (``trust``: a user policy may unpickle)."""
     if seat == "rigid":
         return {"controller": "rigid"}
     if seat == "passive":
         return {"controller": "passive", "env_kwargs": {"seat_params": SeatParams(damping=gains["passive"]["damping"])}}
     if seat in ("skyhook", "lqg", "lqr"):
         return {"controller": seat, "controller_kwargs": gains[seat]}
-    return {"controller": seat}  # "rl" or a policy path
+    return {"controller": seat, "controller_kwargs": {"trust": trust} if seat != "rl" else None}  # a policy
 
 
 def seat_label(seat: str) -> str:
@@ -70,9 +71,10 @@ def seat_label(seat: str) -> str:
     return os.path.basename(os.path.normpath(seat))
 
 
-def _nominal_run(seat: str, gains: dict, road: str, speed_kmh: float, duration_s: float, seed: int) -> dict:
+def _nominal_run(seat: str, gains: dict, road: str, speed_kmh: float, duration_s: float, seed: int,
+                 trust: bool = False) -> dict:
     """One nominal-human run with time histories (for the PSD and time-history figures)."""
-    setup = _seat_setup(seat, gains)
+    setup = _seat_setup(seat, gains, trust)
     env_kwargs = dict(duration_s=duration_s, randomize=False, road=road, speed_kmh=speed_kmh)
     ctrl = setup["controller"]
     if seat in ("rigid", "passive"):
@@ -87,9 +89,17 @@ def _nominal_run(seat: str, gains: dict, road: str, speed_kmh: float, duration_s
             "force": rec["actuator_force"][0], "ride_index": res["ride_index"][0]}
 
 
-def _check_arguments(seats, roads, focus_road: str, speed_kmh: float, cov: float, tuning_seeds) -> tuple:
-    """Validated (seats, roads, focus road, tuning seeds); ValueError naming the bad value."""
-    tuning_seeds = list(tuning_seeds)
+def _check_arguments(seats, roads, focus_road: str, speed_kmh: float, cov: float, tuning_seeds, order, duration_s,
+                     robust_cov, road_seed, trust: bool = False) -> tuple:
+    """Validated (seats, roads, focus road, tuning seeds), before any compute; ValueError naming the bad value.
+
+    Every policy is loaded once (into a small environment) so that a damaged or mismatched one fails now,
+    not after minutes of simulation."""
+    integer("order", order, 1, 6)
+    number("duration_s", duration_s, 4.0, 3600.0, unit="s (the window starts at a quarter of it, at most 5 s)")
+    number("robust_cov", robust_cov, 0.0, 0.5, low_open=True)
+    integer("road_seed", road_seed, 0)
+    tuning_seeds = [integer("tuning seed", x, 0) for x in tuning_seeds]
     if not tuning_seeds:
         raise ValueError("tuning_seeds must name at least one road seed")
     roads = [str(r).upper() for r in roads]
@@ -107,6 +117,9 @@ def _check_arguments(seats, roads, focus_road: str, speed_kmh: float, cov: float
             raise ValueError(f"seat {s!r}: choose from {', '.join(DEFAULT_SEATS)} or give a policy folder/zip")
     if len({seat_label(s) for s in seats}) != len(seats):
         raise ValueError(f"seats {seats}: two seats have the same name")
+    for s in seats:
+        if s not in DEFAULT_SEATS or s == "rl":
+            load_policy(s, make_env("ridegym/ActiveSeat-v0", 1, duration_s=1.0, randomize=False), trust=trust)
     return list(seats), roads, focus_road.upper(), tuning_seeds
 
 
@@ -146,16 +159,16 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
                    speed_kmh: float = 60.0, cov: float = 0.05, uncertain: Sequence[str] | None = None,
                    order: int = 2, duration_s: float = 50.0, focus_road: str = "C", robust_cov: float = 0.15,
                    road_seed: int = 0, tuning_seeds: Sequence[int] | None = None,
-                   progress: bool = False) -> dict:
+                   progress: bool = False, trust_policies: bool = False) -> dict:
     """The report's study: tune the classic seats, score every seat on every road, nominal runs.
 
     Returns the results (``settings``, ``gains``, ``rows``, ``robustness``,
     ``checks``, ``warnings``; JSON-ready) and, under ``"data"``, what the figures
     need (surrogate samples on the focus road, nominal time histories).
     """
-    tuning_seeds = [road_seed] if tuning_seeds is None else [int(x) for x in tuning_seeds]
-    seats, roads, focus_road, tuning_seeds = _check_arguments(seats, roads, focus_road, speed_kmh, cov,
-                                                              tuning_seeds)
+    tuning_seeds = [road_seed] if tuning_seeds is None else list(tuning_seeds)
+    seats, roads, focus_road, tuning_seeds = _check_arguments(seats, roads, focus_road, speed_kmh, cov, tuning_seeds,
+                                                              order, duration_s, robust_cov, road_seed, trust_policies)
     uncertain = list(uncertain or STIFFNESS_DAMPING)
     window0 = min(5.0, duration_s / 4)
     robust_pair = "rl" in seats and "skyhook" in seats
@@ -167,7 +180,7 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
     rows, samples = [], {}
     for road in roads:
         for seat in seats:
-            r = score(cov=cov, road=road, **common, **_seat_setup(seat, gains))
+            r = score(cov=cov, road=road, **common, **_seat_setup(seat, gains, trust_policies))
             s = r["per_road"][0]["surrogate"].sample(PDF_SAMPLES, seed=1)
             rows.append(_score_row(seat, road, r, s))
             if road == focus_road:
@@ -175,7 +188,8 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
             bar.tick(f"{seat_label(seat)} road {road}")
     nominal = {}
     for seat in seats:
-        nominal[seat_label(seat)] = _nominal_run(seat, gains, focus_road, speed_kmh, duration_s, road_seed)
+        nominal[seat_label(seat)] = _nominal_run(seat, gains, focus_road, speed_kmh, duration_s, road_seed,
+                                                 trust_policies)
         bar.tick(f"{seat_label(seat)} time history")
     robust = None
     if robust_pair:
@@ -202,7 +216,7 @@ def report(out_dir: str, seats: Sequence[str] = DEFAULT_SEATS, policies: Sequenc
            roads: str | Sequence[str] = "ABCDE", speed_kmh: float = 60.0, cov: float = 0.05,
            uncertain: Sequence[str] | None = None, order: int | None = None, duration_s: float | None = None,
            focus_road: str = "C", robust_cov: float = 0.15, road_seed: int = 0, quick: bool = False,
-           tuning_seeds: Sequence[int] | None = None, progress: bool = True) -> dict:
+           tuning_seeds: Sequence[int] | None = None, progress: bool = True, trust_policies: bool = False) -> dict:
     """Write the robust-seat evaluation report into ``out_dir``; returns its results dictionary.
 
     ``quick``: gPC of order 1 (26 runs per seat and road for the 12 parameters)
@@ -211,12 +225,15 @@ def report(out_dir: str, seats: Sequence[str] = DEFAULT_SEATS, policies: Sequenc
     The classic seats are tuned on the nominal human over the roads
     ``tuning_seeds``: by default the evaluation road itself (``road_seed``), the
     strongest baselines (each gain is the best hit-free one in hindsight); give
-    other seeds to tune on held-out roads instead.
+    other seeds to tune on held-out roads instead. ``trust_policies``: user policies may unpickle
+    (legacy folders; see :mod:`agents.policy`). The folder is written as a whole: into a new folder
+    beside it, then swapped in (:func:`write_report`).
     """
     t_start = time.perf_counter()
-    res = evaluate_seats(list(seats) + list(policies), roads, speed_kmh, cov, uncertain, order or (1 if quick else 2),
-                         duration_s or (20.0 if quick else 50.0), focus_road, robust_cov, road_seed, tuning_seeds,
-                         progress)
+    order = (1 if quick else 2) if order is None else order
+    duration_s = (20.0 if quick else 50.0) if duration_s is None else duration_s
+    res = evaluate_seats(list(seats) + list(policies), roads, speed_kmh, cov, uncertain, order, duration_s, focus_road,
+                         robust_cov, road_seed, tuning_seeds, progress, trust_policies)
     res["settings"]["quick"] = quick
     write_report(res, out_dir, t_start)
     return res
@@ -225,16 +242,22 @@ def report(out_dir: str, seats: Sequence[str] = DEFAULT_SEATS, policies: Sequenc
 def write_report(res: dict, out_dir: str, t_start: float | None = None) -> None:
     """Render :func:`evaluate_seats`' results into ``out_dir``: figures, report.md, report.html, results.json.
 
-    ``res["figures"]`` and ``res["wall_time_s"]`` (from ``t_start``, a perf_counter time) are set here.
+    The files are built in a new folder beside ``out_dir`` and replace its contents in one step
+    (:func:`ridegym.files.replace_folder`), with a ``MANIFEST.json`` of the complete set: an
+    interrupted run leaves the old report whole. ``res["figures"]`` and ``res["wall_time_s"]``
+    (from ``t_start``, a perf_counter time) are set here.
     """
-    os.makedirs(out_dir, exist_ok=True)
     data = res.pop("data")
-    res["figures"] = _figures(out_dir, res, data)
-    res["wall_time_s"] = round(time.perf_counter() - t_start, 1) if t_start is not None else None
-    atomic_write_text(os.path.join(out_dir, "results.json"), json.dumps(res, indent=1, default=_json))
-    doc = _document(res)
-    atomic_write_text(os.path.join(out_dir, "report.md"), doc.to_markdown())
-    atomic_write_text(os.path.join(out_dir, "report.html"), doc.to_html(out_dir))
+
+    def build(folder: str) -> None:
+        res["figures"] = _figures(folder, res, data)
+        res["wall_time_s"] = round(time.perf_counter() - t_start, 1) if t_start is not None else None
+        atomic_write_text(os.path.join(folder, "results.json"), json.dumps(res, indent=1, default=_json))
+        doc = _document(res)
+        atomic_write_text(os.path.join(folder, "report.md"), doc.to_markdown())
+        atomic_write_text(os.path.join(folder, "report.html"), doc.to_html(folder))
+
+    replace_folder(out_dir, build)
 
 
 def _json(o):

@@ -32,7 +32,7 @@ import numpy as np
 
 from agents import OpenLoop, convergence, time_resolved
 from ridegym.comfort import COMFORT_BANDS
-from ridegym.files import atomic_write_text, save_figure
+from ridegym.files import atomic_write_text, replace_folder, save_figure
 from ridegym.human import STIFFNESS_DAMPING
 from ridegym.simulation import nominal_value, simulate
 from uq import Uncertain, gpc, mcs
@@ -195,8 +195,15 @@ def write_reproduction(res: dict, out_dir: str, t_start: float | None = None) ->
     import matplotlib
 
     matplotlib.use("Agg")
-    os.makedirs(out_dir, exist_ok=True)
     data = res.pop("data")
+
+    def build(folder: str) -> None:
+        _write(res, data, folder, t_start)
+
+    replace_folder(out_dir, build)
+
+
+def _write(res: dict, data: dict, out_dir: str, t_start: float | None) -> None:
     figures = {"fig08_time_resolved.png": _fig08(data["fig8"]), "fig09_pdf.png": _fig09(data["fig8"]),
                "fig11_road_classes.png": _fig11(res["fig11"]),
                "fig12_pdfs.png": _fig12(res["table3"], data["table3_samples"]),

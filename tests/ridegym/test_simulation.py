@@ -216,3 +216,81 @@ def test_sweep_and_passive_seat_isolate_above_resonance():
     passive = simulate(rig=sweep, duration_s=10, window_s=(2, 10), seat="passive")
     assert passive.components["hip_vertical"][0] < 0.5 * rigid.components["hip_vertical"][0]
     assert passive.max_travel_m[0] > 0 and passive.end_stop_hits[0] == 0
+
+
+def test_batch_members_do_not_depend_on_each_other():
+    """Each member takes its own RK4 steps: a stiff neighbour changes nothing of the others."""
+    h = ridegym.HumanParams()
+    stiff = np.full(9, h.cT2)
+    stiff[4] = 600.0
+    a = simulate(duration_s=4.0, window_s=(1.0, 4.0), params={"cT2": stiff})
+    b = simulate(duration_s=4.0, window_s=(1.0, 4.0), params={"cT2": np.full(9, h.cT2)})
+    np.testing.assert_array_equal(np.delete(a.ride_index, 4), np.delete(b.ride_index, 4))
+    alone = simulate(duration_s=4.0, window_s=(1.0, 4.0), params={"cT2": [600.0]})
+    assert alone.ride_index[0] == a.ride_index[4]
+
+
+@pytest.mark.parametrize("params,culprit", [
+    ({"c1": 1e7}, "c1=1e+07"),
+    ({"seat.actuator_tau": 1e-9}, "seat.actuator_tau=1e-09"),
+    ({"vehicle.tyre_front": 1.01e14}, "vehicle.tyre_front=1.01e+14"),
+])
+def test_too_stiff_members_are_refused_naming_the_parameter(params, culprit):
+    import time
+
+    t0 = time.perf_counter()
+    with pytest.raises(ValueError, match="too stiff") as e:
+        simulate(seat="active", duration_s=6.0, window_s=(0.0, 6.0), params=params)
+    assert culprit in str(e.value) and time.perf_counter() - t0 < 5.0
+
+
+def test_long_runs_return_to_python_between_chunks(monkeypatch):
+    """Kernel calls are bounded in work, so a signal is handled within one chunk."""
+    from ridegym import simulation
+
+    calls = []
+    real = kernel.advance
+    monkeypatch.setattr(simulation, "WORK_PER_CALL", 2_000)
+    monkeypatch.setattr(kernel, "advance", lambda *a: (calls.append(a[20]), real(*a))[1])
+    sim = Simulator.build(road="C", duration_s=2.0, window_s=(0.5, 2.0), params={"k1": [66.6e3] * 4})
+    sim.step(sim.n_steps)
+    assert len(calls) > 1 and sum(calls) == sim.n_steps
+    assert max(calls) * int(sim.substeps.sum()) <= 2_000
+    ref = simulate(road="C", duration_s=2.0, window_s=(0.5, 2.0), params={"k1": [66.6e3] * 4})
+    np.testing.assert_array_equal(sim.ride().overall, ref.ride_index)  # chunking changes nothing
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    (dict(duration_s=1e-4, window_s=None), "shorter than one output step"),
+    (dict(duration_s=6.0, window_s=(5.9995, 6.0)), "holds no output sample"),
+    (dict(seed=1.5), "seed=1.5 must be an integer"),
+    (dict(speed_kmh=1e6), "speed_kmh"),
+    (dict(params={"k1": "abc"}), "parameter k1='abc'"),
+    (dict(params={"k1": []}), "parameter k1 is an empty array"),
+    (dict(road=[]), "road=\\[\\]"),
+    (dict(params={"c1": 1e30}), "physical range"),
+    (dict(params={"theta2_ref": 0.0}), "no static equilibrium"),
+])
+def test_bad_input_is_refused_with_the_value(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        simulate(**kwargs)
+
+
+def test_numpy_scalars_are_numbers():
+    a = simulate(duration_s=np.int64(3), window_s=(1, 3), dt_s=np.float32(1e-3), speed_kmh=np.float32(60))
+    b = simulate(duration_s=3.0, window_s=(1.0, 3.0), dt_s=float(np.float32(1e-3)), speed_kmh=60.0)
+    assert a.ride_index[0] == b.ride_index[0]
+
+
+def test_user_roads_start_at_rest_height():
+    from ridegym import road
+
+    with pytest.warns(UserWarning, match="shifted by -100"):
+        high = simulate(road=road.from_arrays([0.0, 50.0, 400.0], [100.0, 100.02, 100.0]), duration_s=6.0,
+                        window_s=(1.0, 6.0))
+    low = simulate(road=road.from_arrays([0.0, 50.0, 400.0], [0.0, 0.02, 0.0]), duration_s=6.0, window_s=(1.0, 6.0))
+    assert high.ride_index[0] == pytest.approx(low.ride_index[0], rel=1e-9)  # the elevation is no step
+    flat = simulate(road=road.from_arrays([0.0, 400.0], [0.5, 0.5]), duration_s=6.0, window_s=(1.0, 6.0))
+    assert flat.ride_index[0] < 1e-9
+    with pytest.warns(UserWarning, match="documented range"):
+        road.bump(height_m=1.0)

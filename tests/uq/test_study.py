@@ -1,6 +1,7 @@
 """Running studies: batches, executors (threads, spawned processes, Dask), checkpoints and resume."""
 
 import multiprocessing
+import os
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
 import numpy as np
@@ -60,3 +61,24 @@ def test_dask_local_cluster_executor():
                                   dashboard_address=None) as cluster, distributed.Client(cluster) as client:
         out = evaluate(model, params, batch_size=2, executor=client.get_executor())
     np.testing.assert_allclose(out, ref, rtol=1e-12)  # worker processes: equal to rounding
+
+
+def test_checkpoints_carry_a_checksum_and_damage_is_a_clear_error(tmp_path):
+    model = open_loop(road="C", duration_s=3.0, window_s=(1.0, 3.0))
+    params = {"k1": 66.6e3 * (1 + 0.05 * np.random.default_rng(2).standard_normal(4))}
+    ck = str(tmp_path / "study.npz")
+    ref = evaluate(model, params, batch_size=2, executor=None, checkpoint=ck)
+    with np.load(ck) as z:
+        arrays = {k: z[k] for k in z.files}
+    arrays["values"] = arrays["values"].copy()
+    arrays["values"][0] *= 2  # a tampered value with an intact fingerprint
+    np.savez(ck, **arrays)
+    with pytest.raises(ValueError, match="checksum"):
+        evaluate(model, params, batch_size=2, executor=None, checkpoint=ck)
+    for damaged in (b"", b"PK\x03\x04 truncated"):
+        with open(ck, "wb") as f:
+            f.write(damaged)
+        with pytest.raises(ValueError, match="damaged"):
+            evaluate(model, params, batch_size=2, executor=None, checkpoint=ck)
+    os.remove(ck)
+    np.testing.assert_array_equal(evaluate(model, params, batch_size=2, executor=None, checkpoint=ck), ref)

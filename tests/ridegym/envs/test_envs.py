@@ -232,3 +232,33 @@ def test_reward_and_ride_index_follow_the_combination_rule():
     assert info["ride_index"] == pytest.approx(float((np.sqrt(ms) * ridegym.comfort.FACTORS).sum()), rel=1e-12)
     with pytest.raises(ValueError, match="combine"):
         gym.make("ridegym/ActiveSeat-v0", combine="mean")
+
+
+def test_vector_autoreset_integrates_exactly_like_a_fresh_single_environment():
+    venv = SeatVectorEnv(num_envs=2, duration_s=0.3)
+    venv.reset(seed=10)
+    env = gym.make("ridegym/ActiveSeat-v0", duration_s=0.3)
+    env.reset(seed=11)  # member 1
+    a = np.full((2, 1), 0.2, np.float32)
+    vec, single = [], []
+    for _ in range(3 * 31 - 1):
+        vec.append(venv.step(a)[1][1])
+    for episode in range(3):
+        if episode:
+            single.append(0.0)  # the vector's reset step
+            env.reset()
+        single += [env.step(a[1])[1] for _ in range(30)]
+    np.testing.assert_array_equal(vec, single[:len(vec)])
+
+
+def test_bad_actions_and_sizes_are_refused():
+    env = gym.make("ridegym/ActiveSeat-v0", duration_s=0.5)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="one value in"):
+        env.step(np.zeros(3))
+    with pytest.raises(ValueError, match="num_envs=0"):
+        SB3SeatVecEnv(num_envs=0)
+    with pytest.raises(ValueError, match="too stiff"):
+        env.reset(options={"seat": ridegym.SeatParams(actuator_tau=1e-12)})
+    venv = gym.make("ridegym/ActiveSeat-v0", duration_s=np.int64(1))  # numpy numbers are numbers
+    assert venv.unwrapped.core.max_steps == 100

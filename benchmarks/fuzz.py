@@ -1,0 +1,362 @@
+"""The long fuzz run: targeted reproductions of known defects, random API, environment and CLI inputs, faults.
+
+    python benchmarks/fuzz.py [--api 2000] [--env 400] [--cli 150] [--seed 0]
+
+Every case ends in one of: ``ok`` (a finite result, or a non-finite one flagged with a reason),
+``clear error`` (a ValueError, or for the CLI a non-zero exit with one ``ridegym:`` line on
+stderr), ``crash`` (any other exception), ``hang`` (past the time limit), ``silent NaN`` (a
+non-finite number nobody flagged) or ``traceback`` (a CLI run that printed one). The summary
+counts them per category; all but the first two should be 0.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import warnings
+from collections import Counter
+
+import numpy as np
+
+CASE_LIMIT_S = 60.0
+
+
+class _Hang(Exception):
+    pass
+
+
+def _alarm(signum, frame):
+    raise _Hang()
+
+
+def _outcome_of_result(r) -> str:
+    for b in range(r.batch_size):
+        if not math.isfinite(float(r.ride_index[b])) and not (r.diverged[b] and r.messages):
+            return "silent NaN"
+    return "ok"
+
+
+def run_case(fn) -> tuple[str, str]:
+    """(outcome, detail) of one in-process case, with a time limit."""
+    signal.signal(signal.SIGALRM, _alarm)
+    signal.setitimer(signal.ITIMER_REAL, CASE_LIMIT_S)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            out = fn()
+        return out if isinstance(out, tuple) else (out, "")
+    except ValueError as e:
+        return ("clear error", str(e)) if str(e) else ("crash", "empty ValueError")
+    except _Hang:
+        return "hang", f"over {CASE_LIMIT_S:g} s"
+    except Exception as e:  # noqa: BLE001 (this is what the fuzz run counts)
+        return "crash", f"{type(e).__name__}: {e}"
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+
+
+def run_cli(argv: list[str], timeout: float = CASE_LIMIT_S) -> tuple[str, str]:
+    try:
+        p = subprocess.run([sys.executable, "-m", "ridegym.apps.cli", *argv], capture_output=True, text=True,
+                           timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return "hang", " ".join(argv)
+    err = [ln for ln in p.stderr.splitlines() if ln.strip() and not ln.startswith("ridegym: warning")]
+    if "Traceback" in p.stderr:
+        return "traceback", p.stderr.strip().splitlines()[-1]
+    if p.returncode == 0:
+        return ("silent NaN", p.stdout[:200]) if ("NaN" in p.stdout or "null" in p.stdout) else ("ok", "")
+    if len(err) == 1 and err[0].startswith("ridegym: ") and "internal error" not in err[0]:
+        return "clear error", err[0]
+    return "crash", " | ".join(err)[:300]
+
+
+# ---------------------------------------------------------------- targeted
+def targeted() -> list[tuple[str, object]]:
+    """The defects a fuzz run of the landed tree found (issue 11), each as its reproduction."""
+    import gymnasium as gym
+
+    import ridegym
+    from ridegym import comfort, road
+
+    def sim(**kw):
+        return lambda: _outcome_of_result(ridegym.simulate(**kw))
+
+    def env_reset(options):
+        def f():
+            env = gym.make("ridegym/ActiveSeat-v0")
+            env.reset(seed=0, options=options)
+            return "ok"
+        return f
+
+    def batch_independence():
+        h = ridegym.HumanParams()
+        cT2 = np.full(17, h.cT2)
+        cT2[5] = 600.0
+        a = ridegym.simulate(duration_s=6, window_s=(1, 6), params={"cT2": cT2}).ride_index
+        b = ridegym.simulate(duration_s=6, window_s=(1, 6), params={"cT2": np.full(17, h.cT2)}).ride_index
+        d = float(np.max(np.abs(np.delete(a, 5) / np.delete(b, 5) - 1)))
+        return ("ok", f"others shift by {d:.1e}") if d == 0 else ("crash", f"others shift by {d:.1e}")
+
+    return [
+        ("1 c1=8.9e11 (hung)", sim(params={"c1": 8.9e11})),
+        ("1 reset seat actuator_tau=1e-12 (hung)", env_reset({"seat": ridegym.SeatParams(actuator_tau=1e-12)})),
+        ("1 vehicle.tyre_front=1.01e14 (298 m/s^2 unflagged)", sim(params={"vehicle.tyre_front": 1.01e14})),
+        ("2 duration_s=1e-4, window None (silent NaN)", sim(duration_s=1e-4, window_s=None)),
+        ("2 window (5.9995, 6) (silent NaN)", sim(duration_s=6, window_s=(5.9995, 6))),
+        ("2 offline ride_index of NaN (silent NaN)",
+         lambda: _finite(comfort.ride_index(np.full((5, 10000), np.nan), 1000.0, window_s=None).overall)),
+        ("4 road not starting at 0 (3.88 m/s^2)",
+         lambda: ("ok", f"ride index {ridegym.simulate(road=road.from_arrays([0, 200], [0.5, 0.5]), duration_s=6, window_s=(1, 6)).ride_index[0]:.3g}")),
+        ("4 bump 1000 m (2346 m/s^2, no warning)", lambda: _warns(lambda: road.bump(height_m=1000.0))),
+        ("4 speed 1e6 km/h (23 s, 5 GB)", sim(speed_kmh=1e6)),
+        ("4 seed=1.5 (became 1)", sim(seed=1.5)),
+        ("4 human c1=1e30 (apparent mass 3.6e22 kg)", lambda: ridegym.HumanParams(c1=1e30) and "ok"),
+        ("5 numpy scalars refused", sim(duration_s=np.int64(6), window_s=(1, 6), dt_s=np.float32(1e-3))),
+        ("5 params k1='abc' (no name)", sim(params={"k1": "abc"})),
+        ("5 params k1=[] (IndexError)", sim(params={"k1": []})),
+        ("5 road=[] (IndexError)", sim(road=[])),
+        ("5 SB3SeatVecEnv(0) (IndexError)", lambda: __import__("ridegym.envs.sb3", fromlist=["x"]).SB3SeatVecEnv(0)),
+        ("5 theta2_ref=0 (Singular matrix)", sim(params={"theta2_ref": 0.0})),
+        ("5 wrong-shaped action (reshape error)", lambda: _step(np.zeros(3))),
+        ("6 batch members independent (5.2e-8)", batch_independence),
+    ]
+
+
+def _finite(x):
+    return "ok" if np.all(np.isfinite(x)) else "silent NaN"
+
+
+def _warns(fn):
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        fn()
+    return ("ok", f"warning: {w[0].message}") if w else ("silent NaN", "no warning")
+
+
+def _step(action):
+    import gymnasium as gym
+
+    env = gym.make("ridegym/ActiveSeat-v0", duration_s=1.0)
+    env.reset(seed=0)
+    env.step(action)
+    return "ok"
+
+
+CLI_TARGETED = [
+    ["simulate", "--duration", "6", "--window", "0", "6", "--set", "c1=1e12"],
+    ["simulate", "--set", "vehicle.k_front=1e14"],
+    ["simulate", "--speed", "1e9"],
+    ["rollout", "--controller", "skyhook", "--gain", "foo=1", "--episodes", "1", "--duration", "2"],
+    ["report", "--quick", "--order", "-1", "--out", "/tmp/ridegym-fuzz-never"],
+    ["report", "--quick", "--order", "0", "--out", "/tmp/ridegym-fuzz-never"],
+    ["report", "--duration", "0", "--out", "/tmp/ridegym-fuzz-never"],
+    ["report", "--policy", "/etc/hostname", "--out", "/tmp/ridegym-fuzz-never"],
+]
+
+
+# ------------------------------------------------------------------ random
+def random_api_case(rng: np.random.Generator):
+    import ridegym
+
+    pick = lambda xs: xs[int(rng.integers(len(xs)))]  # noqa: E731
+    weird = [0, -1, 1e-12, 1e30, math.nan, math.inf, "abc", None, [], [1.0, 2.0], np.int64(3), True]
+    kw = {}
+    kw["speed_kmh"] = pick(weird) if rng.random() < 0.2 else float(rng.uniform(5, 200))
+    kw["duration_s"] = pick(weird) if rng.random() < 0.2 else float(rng.uniform(0.05, 2.0))
+    kw["window_s"] = None if rng.random() < 0.7 else pick([(0, 1), (1, 0), (0.5, 5.0), ("a", 1), (0.0, 0.0005)])
+    kw["seed"] = pick(weird) if rng.random() < 0.1 else int(rng.integers(0, 1000))
+    kw["road"] = pick(["A", "B", "C", "D", "E", "F", "flat", "Q", 3])
+    kw["seat"] = pick(["rigid", "passive", "active", "semiactive", "bad"])
+    kw["human"] = pick(["nonlinear", "linear", "nonlinear", "x"])
+    names = ridegym.parameter_names() + ["zz", "seat.zz"]
+    params = {}
+    for _ in range(int(rng.integers(0, 4))):
+        name = pick(names)
+        if rng.random() < 0.3:
+            params[name] = pick(weird)
+        elif rng.random() < 0.5:
+            nominal = ridegym.nominal_value(name) if name not in ("zz", "seat.zz") else 1.0
+            params[name] = float(nominal * 10 ** rng.uniform(-3, 3) * (1 if rng.random() < 0.9 else -1))
+        else:
+            params[name] = list(rng.uniform(0.5, 1.5, 3) * 1e3)
+    kw["params"] = params
+    return lambda: _outcome_of_result(ridegym.simulate(**kw)), repr(kw)[:200]
+
+
+def random_env_case(rng: np.random.Generator):
+    import gymnasium as gym
+
+    pick = lambda xs: xs[int(rng.integers(len(xs)))]  # noqa: E731
+    kw = {}
+    for key, choices in (("duration_s", [0.1, 0.5, 1.0, -1.0, math.nan, "x", np.int64(1)]),
+                         ("control_hz", [100, 50, 300, 1000, 0]), ("sensor_noise", [0.0, 0.5, 2.0, -1.0]),
+                         ("preview_m", [(), (1.0,), (2.0, 5.0), (-1.0,)]), ("road", ["C", "E", "flat", "Z"]),
+                         ("obs", ["sensors", "full", "pixels"]), ("seat", ["active", "semiactive", "passive", "x"]),
+                         ("randomize", [True, False, {"sigma": 0.3}, {"mass_sigma": 0.3, "posture_sigma_deg": 2.0},
+                                        {"road_classes": ("A", "E")}, {"sigma": -1}]),
+                         ("combine", ["rss", "sum", "max"]), ("speed_kmh", [30.0, 120.0, 0.0, 600.0])):
+        if rng.random() < 0.4:
+            kw[key] = pick(choices)
+    env_id = pick(["ridegym/ActiveSeat-v0", "ridegym/SemiActiveSeat-v0"])
+    actions = [pick([0.0, 0.5, -1.0, 2.0, math.nan, math.inf]) if rng.random() < 0.1 else float(rng.uniform(-1, 1))
+               for _ in range(60)]
+
+    def f():
+        env = gym.make(env_id, **kw)
+        obs, _ = env.reset(seed=int(rng.integers(1000)))
+        for a in actions:
+            obs, r, term, trunc, info = env.step(np.array([a], np.float32))
+            if not (np.all(np.isfinite(obs)) and math.isfinite(r)):
+                return "silent NaN", f"obs or reward not finite after action {a}"
+            if term or trunc:
+                obs, _ = env.reset()
+        return "ok"
+
+    return f, f"{env_id} {kw!r}"[:200]
+
+
+def random_cli_case(rng: np.random.Generator) -> list[str]:
+    pick = lambda xs: xs[int(rng.integers(len(xs)))]  # noqa: E731
+    cmd = pick(["simulate", "human", "rollout", "uq", "report", "train", "reproduce", "nothing"])
+    values = ["-1", "0", "1e9", "nan", "inf", "abc", "0.3", "2", "C", "Z", "flat"]
+    opts = {"simulate": ["--speed", "--seed", "--road", "--seat", "--set", "--dt", "--combine"],
+            "human": ["--set"], "rollout": ["--controller", "--gain", "--episodes", "--road", "--speed", "--seed"],
+            "uq": ["--method", "--uncertain", "--cov", "--order", "--samples", "--grid", "--seat", "--controller"],
+            "report": ["--order", "--cov", "--roads", "--seats", "--policy", "--speed", "--duration"],
+            "train": ["--timesteps", "--n-envs", "--config", "--algo"], "reproduce": ["--out"], "nothing": ["--x"]}[cmd]
+    argv = [cmd]
+    for _ in range(int(rng.integers(0, 4))):
+        o = pick(opts)
+        v = pick(values + ["k1=1e30", "c1=abc", "foo=1", "k1=7e4", "skyhook", "lqg", "rl", "/etc/hostname", "k1,c3"])
+        argv += [o, v]
+    if cmd in ("simulate",):
+        argv += ["--duration", "1", "--window", "0", "1"]
+    elif cmd in ("rollout", "uq"):
+        argv += ["--duration", "1"]
+    elif cmd in ("report", "train", "reproduce"):
+        argv += ["--out", "/nonexistent/ridegym-fuzz", "--cov" if cmd == "report" else "--seed", "-1"]
+    return argv
+
+
+# ------------------------------------------------------------------ faults
+def fault_sigterm_uq() -> tuple[str, str]:
+    """SIGTERM during a multi-batch `ridegym uq`: the workers and the resource tracker must go too."""
+    p = subprocess.Popen([sys.executable, "-m", "ridegym.apps.cli", "uq", "--method", "mcs", "--samples", "2000",
+                          "--batch-size", "200", "--duration", "50"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True)
+    time.sleep(15)
+    children = _children(p.pid)
+    p.send_signal(signal.SIGTERM)
+    try:
+        _, err = p.communicate(timeout=20)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        return "hang", "did not stop within 20 s of SIGTERM"
+    time.sleep(2)
+    alive = [c for c in children if _alive(c)]
+    if alive:
+        return "crash", f"{len(alive)} of {len(children)} child processes orphaned"
+    return "ok", f"exit {p.returncode}, {len(children)} children stopped; stderr: {err.strip()[-60:]}"
+
+
+def fault_kill_report() -> tuple[str, str]:
+    """SIGKILL during a rerun of `report` into an existing folder: the old report must stay whole."""
+    out = tempfile.mkdtemp(prefix="ridegym-fuzz-report-")
+    args = ["report", "--quick", "--seats", "rigid,passive", "--roads", "C", "--out", out]
+    subprocess.run([sys.executable, "-m", "ridegym.apps.cli", *args], capture_output=True, timeout=600)
+    before = sorted(os.listdir(out))
+    p = subprocess.Popen([sys.executable, "-m", "ridegym.apps.cli", *args], stdout=subprocess.DEVNULL,
+                         stderr=subprocess.DEVNULL)
+    time.sleep(8)
+    p.kill()
+    p.wait()
+    after = sorted(os.listdir(out))
+    shutil.rmtree(out, ignore_errors=True)
+    ok = before == after and "MANIFEST.json" in after
+    return ("ok" if ok else "crash"), f"files before {len(before)}, after {len(after)}, manifest kept: {ok}"
+
+
+def _children(pid: int) -> list[int]:
+    out = subprocess.run(["ps", "-o", "pid=", "--ppid", str(pid)], capture_output=True, text=True).stdout
+    return [int(x) for x in out.split()]
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    with open(f"/proc/{pid}/stat") as f:
+        return f.read().split()[2] != "Z"
+
+
+# -------------------------------------------------------------------- main
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--api", type=int, default=2000, help="random simulate() cases")
+    ap.add_argument("--env", type=int, default=400, help="random environment configurations (60 steps each)")
+    ap.add_argument("--cli", type=int, default=150, help="random command lines (subprocesses)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--no-faults", action="store_true", help="skip the SIGTERM and SIGKILL fault cases")
+    args = ap.parse_args(argv)
+    rng = np.random.default_rng(args.seed)
+    counts: dict[str, Counter] = {}
+    bad: list[str] = []
+
+    def record(category, outcome, detail, what):
+        counts.setdefault(category, Counter())[outcome] += 1
+        if outcome not in ("ok", "clear error"):
+            bad.append(f"[{category}] {outcome}: {what} -> {detail}")
+
+    print("targeted reproductions (issue 11):")
+    for name, fn in targeted():
+        outcome, detail = run_case(fn)
+        record("targeted API", outcome, detail, name)
+        print(f"  {name:55s} {outcome}: {detail[:150]}")
+    for a in CLI_TARGETED:
+        t0 = time.perf_counter()
+        outcome, detail = run_cli(a)
+        record("targeted CLI", outcome, detail, " ".join(a))
+        print(f"  ridegym {' '.join(a):53s} {outcome} ({time.perf_counter() - t0:.1f} s): {detail[:120]}")
+    t0 = time.perf_counter()
+    for _ in range(args.api):
+        fn, what = random_api_case(rng)
+        record("random API", *run_case(fn), what)
+    print(f"random API cases: {args.api} in {time.perf_counter() - t0:.0f} s")
+    t0 = time.perf_counter()
+    for _ in range(args.env):
+        fn, what = random_env_case(rng)
+        record("random env", *run_case(fn), what)
+    print(f"random environment cases: {args.env} in {time.perf_counter() - t0:.0f} s")
+    t0 = time.perf_counter()
+    for _ in range(args.cli):
+        a = random_cli_case(rng)
+        record("random CLI", *run_cli(a), " ".join(a))
+    print(f"random CLI cases: {args.cli} in {time.perf_counter() - t0:.0f} s")
+    if not args.no_faults:
+        for name, fn in (("SIGTERM during uq", fault_sigterm_uq), ("SIGKILL during report rerun", fault_kill_report)):
+            outcome, detail = fn()
+            record("faults", outcome, detail, name)
+            print(f"  {name}: {outcome}: {detail}")
+    kinds = ("ok", "clear error", "crash", "hang", "silent NaN", "traceback")
+    print(f"\n{'category':14s} {'cases':>6s} " + " ".join(f"{k:>11s}" for k in kinds))
+    total = Counter()
+    for cat, c in counts.items():
+        total.update(c)
+        print(f"{cat:14s} {sum(c.values()):6d} " + " ".join(f"{c[k]:11d}" for k in kinds))
+    print(f"{'all':14s} {sum(total.values()):6d} " + " ".join(f"{total[k]:11d}" for k in kinds))
+    for line in bad[:40]:
+        print(line)
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,95 @@
+"""Policy files: nothing is unpickled unless trusted; damaged files are clear errors; statistics are JSON."""
+
+import json
+import os
+import pickle
+import shutil
+import zipfile
+
+import numpy as np
+import pytest
+
+from agents import load_policy, rollout
+from agents.policy import NORMALIZATION_FILE, default_policy_path
+from ridegym.envs import SeatVectorEnv
+
+
+class _Exploit:
+    """Unpickling this runs code (writes a marker file): what a crafted pickle does."""
+
+    def __init__(self, marker):
+        self.marker = marker
+
+    def __reduce__(self):
+        return (open, (self.marker, "w"))
+
+
+@pytest.fixture()
+def env():
+    return SeatVectorEnv(num_envs=1, duration_s=1.0, randomize=False)
+
+
+def test_a_crafted_pickle_beside_a_policy_is_never_run(tmp_path, env):
+    folder = tmp_path / "policy"
+    shutil.copytree(default_policy_path(), folder)
+    os.remove(folder / NORMALIZATION_FILE)
+    marker = tmp_path / "owned"
+    with open(folder / "vecnormalize.pkl", "wb") as f:
+        pickle.dump(_Exploit(str(marker)), f)
+    with pytest.raises(ValueError, match="pickle"):
+        load_policy(str(folder), env)
+    assert not marker.exists()
+
+
+def test_a_crafted_pickle_inside_an_sb3_zip_is_never_run(tmp_path, env):
+    marker = tmp_path / "owned"
+    src = os.path.join(default_policy_path(), "model.zip")
+    dst = tmp_path / "crafted" / "model.zip"
+    shutil.copytree(default_policy_path(), dst.parent)
+    import base64
+
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
+        for item in zin.namelist():
+            data = zin.read(item)
+            if item == "data":
+                d = json.loads(data)
+                payload = base64.b64encode(pickle.dumps(_Exploit(str(marker)))).decode()
+                for key in ("lr_schedule", "clip_range", "policy_class"):
+                    d[key] = {":type:": "x", ":serialized:": payload}
+                d["policy_class"]["__module__"] = "stable_baselines3.common.policies"
+                data = json.dumps(d).encode()
+            zout.writestr(item, data)
+    policy = load_policy(str(dst.parent), env)  # loads: the payload was replaced, not unpickled
+    assert not marker.exists() and policy.predict(np.zeros(5))[0].shape == (1,)
+
+
+@pytest.mark.parametrize("damage", ["empty", "truncated", "garbage", "no-data"])
+def test_damaged_policy_files_are_one_clear_error(tmp_path, env, damage):
+    folder = tmp_path / damage
+    shutil.copytree(default_policy_path(), folder)
+    z = folder / "model.zip"
+    if damage == "empty":
+        z.write_bytes(b"")
+    elif damage == "truncated":
+        z.write_bytes(z.read_bytes()[:5000])
+    elif damage == "garbage":
+        z.write_bytes(os.urandom(3000))
+    else:
+        with zipfile.ZipFile(z, "w") as out:
+            out.writestr("policy.pth", b"nothing")
+    with pytest.raises(ValueError, match="model.zip"):
+        load_policy(str(folder), env)
+    (folder / NORMALIZATION_FILE).write_text("{not json")
+    with pytest.raises(ValueError):
+        load_policy(str(folder), env)
+
+
+def test_shipped_policy_loads_from_json_statistics_alone():
+    folder = default_policy_path()
+    assert not os.path.exists(os.path.join(folder, "vecnormalize.pkl"))
+    with open(os.path.join(folder, NORMALIZATION_FILE)) as f:
+        stats = json.load(f)
+    assert stats["norm_obs"] and len(stats["obs_mean"]) == len(stats["obs_var"]) > 5
+    res = rollout("ridegym/ActiveSeat-v0", "rl", episodes=1, seed=0, window_s=(1.0, None),
+                  env_kwargs=dict(duration_s=3.0, randomize=False))
+    assert res["end_stop_hits"] == [0]
