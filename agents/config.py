@@ -15,7 +15,7 @@ import os
 import tomllib
 from dataclasses import dataclass, field
 
-from ridegym.checks import is_number
+from ridegym.checks import integer, is_number
 from ridegym.envs import ENV_SEATS
 from ridegym.files import atomic_write_text
 
@@ -95,6 +95,7 @@ class TrainConfig:
             raise ValueError(f"algo={self.algo!r}: choose one of {', '.join(ALGOS)}")
         if self.env_id not in ENV_SEATS:
             raise ValueError(f"env_id={self.env_id!r}: choose one of {', '.join(ENV_SEATS)}")
+        integer("seed", self.seed, 0, 2 ** 32 - 1)
         for name in ("timesteps", "n_envs", "eval_freq", "eval_humans", "checkpoint_freq"):
             v = getattr(self, name)
             if not (isinstance(v, int) and v >= 1):

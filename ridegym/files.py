@@ -18,6 +18,9 @@ import shutil
 import tempfile
 from typing import Callable
 
+_UMASK = os.umask(0o022)  # the process's umask, read once (reading it means setting it)
+os.umask(_UMASK)
+
 
 def atomic_write(path: str, write: Callable[[str], None]) -> None:
     """Create ``path`` atomically: ``write(tmp_path)`` fills a fresh temporary file, which then replaces ``path``.
@@ -33,9 +36,7 @@ def atomic_write(path: str, write: Callable[[str], None]) -> None:
     os.close(fd)
     try:
         write(tmp)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
+        os.chmod(tmp, 0o666 & ~_UMASK)
         os.replace(tmp, path)
     except BaseException:
         if os.path.lexists(tmp):
@@ -91,6 +92,9 @@ def replace_folder(out_dir: str, build: Callable[[str], None]) -> None:
     os.makedirs(parent, exist_ok=True)
     if os.path.exists(out) and not os.path.isdir(out):
         raise ValueError(f"{out_dir!r} exists and is not a folder")
+    if os.path.isdir(out) and os.listdir(out) and not os.path.isfile(os.path.join(out, MANIFEST)):
+        raise ValueError(f"{out_dir!r} holds files that are not a ridegym report (no {MANIFEST}); the report "
+                         f"replaces its folder as a whole, so give a new or empty folder")
     tmp = tempfile.mkdtemp(dir=parent, prefix=".tmp-" + os.path.basename(out) + "-")
     old = None
     try:
@@ -101,9 +105,7 @@ def replace_folder(out_dir: str, build: Callable[[str], None]) -> None:
                 data = f.read()
             files[name] = {"bytes": len(data), "sha256": hashlib.sha256(data).hexdigest()}
         atomic_write_text(os.path.join(tmp, MANIFEST), json.dumps({"complete": True, "files": files}, indent=1))
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes 0700; a report is for reading
+        os.chmod(tmp, 0o777 & ~_UMASK)  # mkdtemp makes 0700; a report is for reading
         if os.path.isdir(out):
             old = tempfile.mkdtemp(dir=parent, prefix=".old-" + os.path.basename(out) + "-")
             os.rmdir(old)

@@ -107,9 +107,15 @@ def stiffness_culprit(human: HumanParams, seat: SeatParams, seat_kind: str, vehi
                 continue
             if rate < best:
                 best, name = rate, f"{prefix}{f.name}={value:.3g} (default {ref:.3g})"
-    if name is None:
+    if name is None:  # no single field: name the stiff part and what differs from its defaults there
         rates = _rates(human, seat, seat_kind, vehicle)
-        name = f"the {max(rates, key=rates.get)}'s parameters"
+        part = max(rates, key=rates.get)
+        obj, prefix = {"human": (human, ""), "seat": (seat, "seat."), "actuator": (seat, "seat."),
+                       "vehicle": (vehicle, "vehicle.")}[part]
+        default = type(obj)()
+        changed = [f"{prefix}{f.name}={getattr(obj, f.name):.3g}" for f in dataclass_fields(obj)
+                   if isinstance(getattr(obj, f.name), (int, float)) and getattr(obj, f.name) != getattr(default, f.name)]
+        name = f"the {part}'s parameters" + (f" ({', '.join(changed[:6])} differ from the defaults)" if changed else "")
     return name
 
 

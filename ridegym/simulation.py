@@ -36,8 +36,8 @@ HUMAN_MODELS = ("nonlinear", "linear")
 RK4_STABLE_HL = 2.5  # |lambda| h kept below this (RK4's real-axis limit is 2.785)
 MAX_SUBSTEPS = 256
 """The most RK4 steps per output step a member may take (a power of two). A member whose fastest
-mode needs more (|lambda| dt > 640 at dt = 1 ms, e.g. a damper of 1e9 N s/m on the 10 kg thigh)
-is refused with an error naming the parameter: it would take minutes per simulated second."""
+mode needs more (|lambda| dt > 640 at dt = 1 ms, e.g. a thigh damper c1 of 1e7 N s/m, or an actuator
+lag of 1 ns) is refused with an error naming the parameter: it would take minutes per simulated second."""
 WORK_PER_CALL = 1_000_000
 """Member-RK4-steps per call of the compiled kernel (about 0.2-0.5 s on one core): longer runs are
 integrated in chunks, so that Ctrl-C and SIGTERM reach Python within a second."""
@@ -255,10 +255,11 @@ class Members:
     substeps: np.ndarray  # (B,) RK4 steps per output step of each member
 
 
-def _members(B: int, params, h0: HumanParams, s0: SeatParams, v0: VehicleParams, seat: str,
+def _members(B: int, split: tuple, h0: HumanParams, s0: SeatParams, v0: VehicleParams, seat: str,
              coupling: str, dt_s: float) -> Members:
-    """One (human, seat, vehicle) per member from the defaults and ``params``, packed (identical ones once)."""
-    hum, sea, veh, _ = _split_params(params)
+    """One (human, seat, vehicle) per member from the defaults and the split ``params``, packed (identical
+    ones once)."""
+    hum, sea, veh, _ = split
     out = Members(np.zeros((B, kernel.NP)), [], [], [], np.ones(B, np.int64))
     cache: dict = {}
     for b in range(B):
@@ -357,6 +358,7 @@ class Simulator:
         self.status = np.zeros(self.B, np.int64)
         self.fail_t = np.full(self.B, np.nan)
         self.n = 0
+        self._floor_sub = int(self.substeps.max())  # the half-step grid the rig's floor was sampled on
         self.reset()
 
     # ------------------------------------------------------------ building
@@ -384,8 +386,13 @@ class Simulator:
             raise ValueError(f"duration_s={duration_s!r} is shorter than one output step dt_s={dt_s:g} s")
         window = (0, None) if open_ended else _window_steps(window_s, duration_s, dt_s)
         speeds = _speeds(speed_kmh)
-        B = _batch_size(_split_params(params)[3], speeds, road, seed, batch_size)
-        m = _members(B, params, human_params or HumanParams(), seat_params or SeatParams(),
+        split = _split_params(params)
+        B = _batch_size(split[3], speeds, road, seed, batch_size)
+        for name, value, cls_ in (("human_params", human_params, HumanParams), ("seat_params", seat_params, SeatParams),
+                                  ("vehicle_params", vehicle_params, VehicleParams)):
+            if value is not None and not isinstance(value, cls_):
+                raise ValueError(f"{name}={value!r} must be a ridegym {cls_.__name__} (or None for the defaults)")
+        m = _members(B, split, human_params or HumanParams(), seat_params or SeatParams(),
                      vehicle_params or VehicleParams(), seat, coupling, dt_s)
         speed = np.broadcast_to(speeds / 3.6, (B,)).astype(float).copy()
         m.P[:, kernel.P_SPEED] = speed
@@ -414,9 +421,9 @@ class Simulator:
         sp = seat_params or self.seat_params[b]
         vp = vehicle_params or self.vehicle_params[b]
         substeps = member_substeps(hp, sp, vp, self.seat, self.dt)
-        if self.floor_motion is not None and substeps > self.substeps.max():
+        if self.floor_motion is not None and substeps > self._floor_sub:
             raise ValueError(f"a rig-driven batch cannot take a member stiffer than the rig was sampled for "
-                             f"({substeps} > {self.substeps.max()} RK4 steps per output step)")
+                             f"({substeps} > {self._floor_sub} RK4 steps per output step)")
         p = pack_member(hp, sp, vp, self.seat, self.coupling)
         p[kernel.P_XSTART] = self.P[b, kernel.P_XSTART]
         p[kernel.P_N0] = self.P[b, kernel.P_N0]
@@ -477,6 +484,7 @@ class Simulator:
         self.fail_t[idx] = np.nan
         if mask is None:
             self.n = 0
+            self.P[:, kernel.P_N0] = 0.0  # every member's clock restarts with the batch's
 
     def restart_window(self) -> None:
         """Zero every member's accumulators: the analysis window starts at the current step."""
@@ -505,13 +513,21 @@ class Simulator:
             cs = self.c_nominal
         else:
             cs = np.clip(np.broadcast_to(np.asarray(damping, float), (self.B,)), self.c_min, self.c_max)
+        nsteps = integer("nsteps", nsteps, 0)
+        rec_every = integer("rec_every", rec_every, 1)
+        if record is not None and (record.shape[:2] != (self.B, kernel.NREC) or record.dtype != np.float64
+                                   or not record.flags.c_contiguous or record.ndim != 3):
+            raise ValueError(f"record must be a C-contiguous float64 array of shape ({self.B}, {kernel.NREC}, m), "
+                             f"got {record.dtype} {record.shape}")
+        if self.floor_motion is not None and self.n + nsteps > self.n_steps:
+            raise ValueError(f"the rig's floor motion was sampled for {self.n_steps} steps; stepping to "
+                             f"{self.n + nsteps} would run past it")
         rec = record if record is not None else self._norec
         w0, w1 = self.window
         w1 = 2 ** 62 if w1 is None else w1
         cs = np.ascontiguousarray(cs)
         road = self._road_args()
-        sub_max = int(self.substeps.max())
-        nsteps = int(nsteps)
+        sub_max = self._floor_sub if self.floor_motion is not None else int(self.substeps.max())
         chunk = max(1, WORK_PER_CALL // max(int(self.substeps.sum()), 1))  # output steps per kernel call
         done, rec_step0 = 0, self.n
         while done < nsteps:
@@ -532,7 +548,7 @@ class Simulator:
         flags = self._flags
         aux = np.empty(kernel.NAUX)
         rig = flags[3] == kernel.EXCITE_RIG
-        half_steps = 2.0 * int(self.substeps.max()) / self.dt
+        half_steps = 2.0 * self._floor_sub / self.dt
         last = self._floor.shape[2] - 1
 
         def f(t, y):
@@ -548,7 +564,7 @@ class Simulator:
         floor vertical acceleration (m/s^2), travel (m), travel rate, seat and floor velocity (m/s)."""
         kernel.observe(self.Y, self.P, *self._road_args(), self._floor, self._floor_idx,
                        np.ascontiguousarray(force, dtype=float), np.ascontiguousarray(damping, dtype=float),
-                       *self._flags, self.n, self.dt, 0, out)
+                       *self._flags, self.n, self.dt, min(2 * self._floor_sub * self.n, self._floor.shape[2] - 1), out)
         return out
 
     def road_ahead(self, distances_m: np.ndarray) -> np.ndarray:
@@ -606,7 +622,9 @@ def _window_steps(window_s, duration_s: float, dt_s: float) -> tuple[int, int]:
         window_s = (0.0, duration_s)
     try:
         w0, w1 = (number("window_s", v) for v in window_s)
-    except TypeError:
+    except (TypeError, ValueError) as e:
+        if isinstance(e, ValueError) and "window_s=" in str(e) and "must be a number" in str(e):
+            raise
         raise ValueError(f"window_s={window_s!r} must be (start, end) in s, or None") from None
     if not (0 <= w0 < w1):
         raise ValueError(f"analysis window {window_s} must satisfy 0 <= start < end (s)")
@@ -623,6 +641,9 @@ def _floor_motion(rig: FloorMotion, dt_s: float, substeps: int, nsteps: int) -> 
     """The rig's floor motion sampled every half RK4 step, (1, 4, 2 nsteps substeps + 1)."""
     if not isinstance(rig, FloorMotion):
         raise ValueError(f"rig={rig!r} must be a ridegym.rig.FloorMotion")
+    if 2 * nsteps * substeps + 1 > MAX_ROAD_POINTS:
+        raise ValueError(f"the rig's floor motion would need {2 * nsteps * substeps + 1:.3g} samples (more than "
+                         f"{MAX_ROAD_POINTS:.0e}): shorten duration_s")
     th = 0.5 * dt_s / substeps * np.arange(2 * nsteps * substeps + 1)
     floor = np.stack([np.asarray(v, float) for v in rig.evaluate(th)])[None]
     if not np.all(np.isfinite(floor)):
@@ -745,8 +766,10 @@ def simulate(road: str | RoadProfile | Sequence = "C", speed_kmh=60.0, duration_
     SimResult, with ``ride_index`` of shape (B,).
     """
     comfort.check_combine(combine)
-    if not (isinstance(record_every, int) and record_every >= 1):
-        raise ValueError(f"record_every={record_every!r} must be an integer >= 1")
+    record_every = integer("record_every", record_every, 1)
+    for name, v in (("seat_damping", seat_damping), ("actuator_force", actuator_force)):
+        if v is not None and not np.all(np.isfinite(np.asarray(v, float))):
+            raise ValueError(f"{name}={v!r} must be finite")
     sim = Simulator.build(road, speed_kmh, duration_s, seat, human, coupling, seed, params,
                           dt_s=dt_s, window_s=window_s, combine=combine, rig=rig,
                           human_params=human_params, seat_params=seat_params,

@@ -174,6 +174,9 @@ class _Results:
             if meta.get("fingerprint") != fingerprint or meta.get("batch_size") != batch_size:
                 raise ValueError(f"checkpoint {checkpoint} belongs to a different study "
                                  f"(or batch size); remove it or choose another path")
+            if "checksum" not in meta:
+                raise ValueError(f"checkpoint {checkpoint} was written by an older ridegym (it has no checksum); "
+                                 f"remove it to start the study again")
             if meta.get("checksum") != _checksum(values, done) or done.shape != self.done.shape \
                     or values.shape[0] != M:
                 raise ValueError(f"checkpoint {checkpoint} does not match its checksum (changed after it was "

@@ -474,6 +474,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     old = signal.signal(signal.SIGTERM, _on_sigterm) if threading.current_thread() is threading.main_thread() \
         else None
+    show = warnings.formatwarning
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("default")
@@ -495,6 +496,7 @@ def main(argv: list[str] | None = None) -> int:
               f"traceback)", file=sys.stderr)
         return 1
     finally:
+        warnings.formatwarning = show
         if old is not None:
             signal.signal(signal.SIGTERM, old)
 

@@ -270,11 +270,20 @@ class SeatControlCore:
         if bad:
             raise ValueError(f"unknown reset option(s) {bad}; valid: {sorted(known)}")
         rng = self.rngs[b]
+        if "human" in options and not isinstance(options["human"], Mapping):
+            raise ValueError(f"reset option human={options['human']!r} must map parameter names to values")
+        if options.get("seat") is not None and not isinstance(options["seat"], SeatParams):
+            raise ValueError(f"reset option seat={options['seat']!r} must be a ridegym SeatParams")
+        if options.get("road_seed") is not None:
+            integer("reset option road_seed", options["road_seed"], 0)
         if "human" in options:
             vals = dict(options["human"])
             unknown = [k for k in vals if k not in _HUMAN_FIELDS]
             if unknown:
                 raise ValueError(f"reset options human: unknown parameter(s) {unknown}")
+            bad = [k for k, v in vals.items() if not is_number(v)]
+            if bad:
+                raise ValueError(f"reset options human: {', '.join(f'{k}={vals[k]!r}' for k in bad)} must be numbers")
             hp = replace(self.nominal, **{k: float(v) for k, v in vals.items()})
         else:
             hp = self.rand.draw_human(rng, self.nominal)
