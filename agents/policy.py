@@ -201,8 +201,6 @@ def load_model(path: str, algo: str | None = None, obs_shape=None, act_shape=Non
     with torch's ``weights_only``. ``algo``: ``ppo``, ``sac`` or ``td3`` (default: from the zip).
     ``obs_shape``/``act_shape``: the shapes the caller needs (checked before loading).
     """
-    from gymnasium import spaces
-
     try:
         with zipfile.ZipFile(path) as z:
             data = json.loads(z.read("data").decode("utf-8"))

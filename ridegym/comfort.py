@@ -256,14 +256,6 @@ def _overall_rows(comp, use_sum, out):
         out[i] = overall_from_components(comp[i], use_sum)
 
 
-def component_values(mean_square) -> np.ndarray:
-    """Component ride values (..., 5), m/s^2: r.m.s. of the weighted accelerations times the axis factors.
-
-    ``mean_square``: (..., 5) mean squares of the weighted accelerations (no factor).
-    """
-    return np.sqrt(np.asarray(mean_square, float)) * FACTORS
-
-
 def overall_value(components, combine: str = "rss") -> np.ndarray:
     """Overall ride value (...,), m/s^2, of component ride values (..., 5) by ``combine``."""
     check_combine(combine)

@@ -336,7 +336,7 @@ class Simulator:
         self.window = (int(window[0]), None if window[1] is None else int(window[1]))
         self.n_steps = int(n_steps)  # the run's length in steps (simulate); 0: open-ended (environments)
         self.combine = comfort.check_combine(combine)
-        self.roads = roads
+        self._set_roads(roads)
         self.human_params = human_params
         self.seat_params = seat_params
         self.vehicle_params = vehicle_params
@@ -440,8 +440,8 @@ class Simulator:
         """One flat road row of ``n_points`` heights at spacing ``dx`` (m) per member, from x = 0."""
         if self.roads is None:
             raise ValueError("a rig-driven simulator has no road")
-        self.roads = Roads(z=np.zeros((self.B, int(n_points))), x0=0.0, dx=float(dx),
-                           index=np.arange(self.B, dtype=np.int64), names=["flat"] * self.B)
+        self._set_roads(Roads(z=np.zeros((self.B, int(n_points))), x0=0.0, dx=float(dx),
+                              index=np.arange(self.B, dtype=np.int64), names=["flat"] * self.B))
 
     def set_road(self, b: int, z: np.ndarray, x_start: float = 0.0) -> None:
         """Give member ``b`` its own road heights (after :meth:`allocate_roads`).
@@ -491,14 +491,13 @@ class Simulator:
         self.ACC[:] = 0.0
 
     def _road_args(self) -> tuple:
-        """(heights, row of each member, x0, dx) for the kernel, cached until the road arrays change."""
-        r = self.roads
-        key = None if r is None else (id(r), id(r.z))
-        if getattr(self, "_road_key", 0) != key:
-            self._road_key = key
-            self._road_cache = ((np.zeros((1, 2)), np.zeros(self.B, np.int64), 0.0, 1.0) if r is None
-                                else (r.z, r.index, float(r.x0), float(r.dx)))
+        """(heights, row of each member, x0, dx) for the kernel; rebuilt when the roads are replaced."""
         return self._road_cache
+
+    def _set_roads(self, roads: Roads | None) -> None:
+        self.roads = roads
+        self._road_cache = ((np.zeros((1, 2)), np.zeros(self.B, np.int64), 0.0, 1.0) if roads is None
+                            else (roads.z, roads.index, float(roads.x0), float(roads.dx)))
 
     def step(self, nsteps: int, force=None, damping=None, record: np.ndarray | None = None,
              rec_every: int = 1) -> None:

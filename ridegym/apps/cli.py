@@ -28,7 +28,7 @@ from ..files import save_figure
 from ..plant import COUPLINGS
 from ..simulation import HUMAN_MODELS, nominal_value, simulate
 from ..seat import SEAT_KINDS
-from .report import DEFAULT_SEATS, report
+from .report import report
 from .reproduce import reproduce
 
 

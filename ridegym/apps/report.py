@@ -34,7 +34,7 @@ import json
 import math
 import os
 import time
-from typing import Any, Sequence
+from typing import Sequence
 
 import numpy as np
 

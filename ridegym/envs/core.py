@@ -238,7 +238,7 @@ class SeatControlCore:
         self._terms = np.zeros((self.n, 13))  # columns: see _step_terms
         self._zeros = np.zeros((self.n, 13))
         self._speed_kmh = np.full(self.n, float(config.speed_kmh))
-        self._table_views = {id(self._terms): _step_views(self._terms), id(self._zeros): _step_views(self._zeros)}
+        self._live_step_views, self._zero_step_views = _step_views(self._terms), _step_views(self._zeros)
         self._info_keys = ("ride_index", "travel", "actuator_force", "damping", "human", "road", "speed_kmh",
                            "diverged", *_step_views(self._zeros))
         self.obs_dim = 5 + self.preview.size + (kernel.NY + kernel.NCOMP * self.sim.sos.shape[1] * 2
@@ -445,8 +445,12 @@ class SeatControlCore:
 
     def _info_views(self, terms: dict | None) -> dict[str, Any]:
         """The one definition of the info keys: arrays (N,), views of the live buffers where possible."""
-        T = self._zeros if terms is None else terms["table"]  # the step's terms (see _step_terms)
-        step = self._table_views.get(id(T)) or _step_views(T)
+        if terms is None:
+            step = self._zero_step_views
+        elif terms["table"] is self._terms:  # the last step's terms: views of the live table
+            step = self._live_step_views
+        else:
+            step = _step_views(terms["table"])
         return {"ride_index": self.running_ride_index(), **self._state_views, "diverged": self.sim.diverged, **step}
 
 

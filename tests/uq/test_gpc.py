@@ -1,6 +1,5 @@
 """gPC against exact moments and against Monte Carlo; Sobol indices; the uq CLI."""
 
-import json
 import math
 
 import numpy as np
