@@ -330,14 +330,16 @@ class LQG(_LQBase):
         # road heights: leaky integrated white noise with the ISO 8608 velocity intensity
         S_w = 2 * math.pi ** 2 * road_mod.ROAD_CLASSES[cls] * road_mod.N0 ** 2 * v
         leak = 2 * math.pi * 0.05
-        A = np.block([[m.A, m.Bw], [np.zeros((2, nx)), -leak * np.eye(2)]])
+        # w' = -leak w + noise; the road rate reaches the plant through the tyre damping (Bwd) and,
+        # with rigid axles, the floor sensor (Dwd; its noise part is left out of the sensor model)
+        A = np.block([[m.A, m.Bw - leak * m.Bwd], [np.zeros((2, nx)), -leak * np.eye(2)]])
         B = np.vstack([m.Bu, np.zeros((2, 1))])
         n = nx + 2
         self.Ae, self.Be = zoh(A, B, self.dt)
-        self.Ce = np.hstack([m.Cy, np.zeros((4, 2))])
+        self.Ce = np.hstack([m.Cy, m.Dw - leak * m.Dwd])
         self.De = m.Dy
-        Qw = np.zeros((n, n))
-        Qw[nx:, nx:] = S_w * self.dt * np.eye(2)
+        G = np.vstack([m.Bwd, np.eye(2)])  # where the road-rate noise enters
+        Qw = G @ (S_w * self.dt * np.eye(2)) @ G.T
         Qw += 1e-12 * np.eye(n)
         std = np.asarray(sensor_std if sensor_std is not None else
                          SENSOR_NOISE_STD * max(core.cfg.sensor_noise, 0.2), float)

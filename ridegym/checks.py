@@ -51,7 +51,7 @@ def check_fields(obj, label: str, positive=(), signed=(), upper: dict | None = N
     upper = upper or {}
     for f in fields(obj):
         v = getattr(obj, f.name)
-        if v is None:
+        if v is None or isinstance(v, bool):  # switches: their owners check them
             continue
         if not is_number(v) or not math.isfinite(v):
             raise ValueError(f"{label} parameter {f.name}={v!r} must be a finite number")

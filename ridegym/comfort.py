@@ -66,6 +66,41 @@ COMPONENTS: tuple[Component, ...] = (
 COMPONENT_NAMES = tuple(c.name for c in COMPONENTS)
 FACTORS = np.array([c.factor for c in COMPONENTS])
 """Axis multiplying factors of the five components, in :data:`COMPONENTS` order."""
+
+FLOOR_CHANNELS: tuple[Component, ...] = (
+    Component("floor_vertical", "Wb", 1.0, "m/s^2", "floor under the seat, vertical (seat base z)"),
+    Component("floor_fore_aft", "Wd", 1.0, "m/s^2", "floor under the seat, fore-aft (seat base x)"),
+    Component("seat_pitch", "We", 0.40, "rad/s^2",
+              "pitch of the floor, which the seat surface follows (BS 6841 seat ry)"),
+)
+"""The floor under the seat, weighted as the simulator records it: the seat standards' input
+(ISO 10326-1 measures the SEAT value against the floor's vertical Wb r.m.s.) and BS 6841's seat
+pitch axis (the seat surface rotates with the floor: the rotation of the seat's own frame is
+not modelled)."""
+
+WEIGHTED_CHANNELS: tuple[Component, ...] = COMPONENTS + FLOOR_CHANNELS
+"""Every weighted channel of the simulator, in the compiled kernel's order (``kernel.NCH``)."""
+
+RIDE_COMPONENTS: dict[str, tuple[int, ...]] = {
+    "paper": (0, 1, 2, 3, 4),
+    "paper+seat_pitch": (0, 1, 2, 3, 4, 7),
+}
+"""Which weighted channels make the ride index (indices into :data:`WEIGHTED_CHANNELS`):
+
+* ``"paper"`` (default): the seed paper's five occupant components. Its third, the trunk's
+  angular acceleration (We, 0.4), stands in for BS 6841's seat pitch axis.
+* ``"paper+seat_pitch"``: the five plus BS 6841's own seat-surface pitch, the floor's pitch
+  acceleration (We, factor 0.4 m/rad). It can only raise the index; on the sedan on road C at
+  60 km/h it adds about 0.1 % (rss: pitch is small and squared), on the tractor off-road far
+  more (docs/ARCHITECTURE.md, "Ride index")."""
+
+
+def check_ride_components(name: str) -> tuple[int, ...]:
+    """The channel indices of a ride-component set (:data:`RIDE_COMPONENTS`); ValueError naming the choices."""
+    try:
+        return RIDE_COMPONENTS[name]
+    except (KeyError, TypeError):
+        raise ValueError(f"ride_components={name!r}: choose one of {', '.join(RIDE_COMPONENTS)}") from None
 COMBINE_RULES = ("rss", "sum")
 """Overall ride value from the components: ``"rss"`` (BS 6841) or ``"sum"`` (the seed paper's wording)."""
 
@@ -270,28 +305,40 @@ def overall_value(components, combine: str = "rss") -> np.ndarray:
     return out.reshape(comp.shape[:-1])
 
 
-def ride_from_moments(sum2, sum4, peak, n, fs: float, combine: str = "rss") -> RideValues:
+def ride_from_moments(sum2, sum4, peak, n, fs: float, combine: str = "rss",
+                      components: str = "paper") -> RideValues:
     """Ride values from running moments of the weighted accelerations.
 
-    ``sum2``, ``sum4``, ``peak``: (..., 5) sums of a_w^2 and a_w^4 and max |a_w|
-    per component (before axis factors) over ``n`` samples (...,) at ``fs``.
+    ``sum2``, ``sum4``, ``peak``: (..., 5) or (..., 8) sums of a_w^2 and a_w^4 and max |a_w|
+    per channel (before axis factors) over ``n`` samples (...,) at ``fs``: the five
+    :data:`COMPONENTS`, or all :data:`WEIGHTED_CHANNELS`, of which ``components``
+    (:data:`RIDE_COMPONENTS`) picks those that make the ride index.
     The offline :func:`ride_index`, the simulator and the rollouts form their
     ride values here; the overall value always comes from
     :func:`overall_from_components`.
     """
     check_combine(combine)
-    sum2 = np.asarray(sum2, float)
+    idx = list(check_ride_components(components))
+    sum2, sum4, peak = (np.asarray(a, float) for a in (sum2, sum4, peak))
+    if sum2.shape[-1] == len(COMPONENTS) and max(idx) < len(COMPONENTS):
+        chans = COMPONENTS
+    elif sum2.shape[-1] == len(WEIGHTED_CHANNELS):
+        chans = WEIGHTED_CHANNELS
+    else:
+        raise ValueError(f"ride_components={components!r} needs the moments of all {len(WEIGHTED_CHANNELS)} "
+                         f"weighted channels, got {sum2.shape[-1]}")
+    sum2, sum4, peak = sum2[..., idx], sum4[..., idx], peak[..., idx]
     n = np.asarray(n, float)
     if np.any(n <= 0):
         raise ValueError("no samples in the analysis window")
-    factors = FACTORS
+    factors = np.array([chans[i].factor for i in idx])
     rms = np.sqrt(sum2 / n[..., None])
     comp = rms * factors
     overall = overall_value(comp, combine)
-    vdv = (np.asarray(sum4, float) / fs) ** 0.25 * factors
+    vdv = (sum4 / fs) ** 0.25 * factors
     with np.errstate(invalid="ignore", divide="ignore"):
-        crest = np.where(rms > 0, np.asarray(peak, float) / rms, np.nan)
-    names = COMPONENT_NAMES
+        crest = np.where(rms > 0, peak / rms, np.nan)
+    names = [chans[i].name for i in idx]
     return RideValues(
         overall=overall,
         components={nm: comp[..., i] for i, nm in enumerate(names)},

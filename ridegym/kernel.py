@@ -76,7 +76,11 @@ P_XI, P_HS, P_FTF0, P_FTR0, P_SPEED, P_XSTART = 162, 163, 164, 165, 166, 167
 # the member's clock: its time is (n - P_N0) dt at batch step n (members of an environment batch
 # restart one by one; a fresh member starts at its own t = 0 whatever the batch clock says)
 P_N0 = 168
-NP = 180
+# vehicle, continued: tyre damping (N s/m per axle) and rigid axles (P_RIGID = 1: no axle suspension,
+# the wheels move with the body, whose heave-pitch mass matrix then includes them: its inverse
+# P_RI11, P_RI12, P_RI22, see vehicle.pack)
+P_CTF, P_CTR, P_RIGID, P_RI11, P_RI12, P_RI22 = 180, 181, 182, 183, 184, 185
+NP = 186
 HUMAN_SLOTS = (slice(0, 140), slice(170, 180))  # the human's part of the vector (human.pack)
 
 # ------------------------------------------------------------- mode switches
@@ -89,7 +93,8 @@ AUX_ZF, AUX_XF, AUX_ZFD, AUX_XFD = 0, 1, 2, 3  # floor motion at the seat
 AUX_FZ, AUX_FX = 4, 5  # force of the occupant on the seat (N, up / forward positive)
 AUX_TRAVEL, AUX_TRAVEL_RATE, AUX_FES, AUX_FA = 6, 7, 8, 9
 AUX_ZB, AUX_ZBD = 10, 11  # seat pan vertical displacement and velocity
-NAUX = 12
+AUX_ZFDD, AUX_XFDD, AUX_PFDD = 12, 13, 14  # floor vertical, fore-aft (m/s^2) and pitch (rad/s^2) acceleration
+NAUX = 15
 
 # ------------------------------------------------------- recorded channels
 # acc: 0-4 measurement-point accelerations, 5-9 the same weighted (no axis factor)
@@ -97,14 +102,18 @@ REC_ACC, REC_WACC = 0, 5
 REC_Q, REC_QD = 10, 15
 REC_ZF, REC_XF, REC_ZSEAT, REC_TRAVEL, REC_FA, REC_LOAD, REC_FXSEAT = 20, 21, 22, 23, 24, 25, 26
 REC_ZC, REC_THC, REC_ZUF, REC_ZUR = 27, 28, 29, 30
-NREC = 31
+# floor at the seat mounting: raw (vertical, fore-aft m/s^2, pitch rad/s^2) and weighted (Wb, Wd, We)
+REC_FACC, REC_FWACC = 31, 34
+NREC = 37
 
 # -------------------------------------------------------------- accumulators
-NCOMP = 5
-A_SUM2, A_SUM4, A_MAX = 0, 5, 10  # per component, weighted acceleration (no factor)
+NCOMP = 5  # the occupant's five ride components (comfort.COMPONENTS)
+NFLOOR = 3  # the floor under the seat: vertical (Wb), fore-aft (Wd), pitch (We) (comfort.FLOOR_CHANNELS)
+NCH = NCOMP + NFLOOR  # weighted channels: 0-4 the occupant, 5-7 the floor
+A_SUM2, A_SUM4, A_MAX = 0, NCH, 2 * NCH  # per channel, weighted acceleration (no factor)
 A_N, A_TRAVEL_MAX, A_HITS, A_CONTACT, A_F2, A_POWER, A_FMAX, A_INCONTACT, A_ABSPOWER = (
-    15, 16, 17, 18, 19, 20, 21, 22, 23)
-NACC = 24
+    3 * NCH + i for i in range(9))
+NACC = 3 * NCH + 9
 
 STATUS_OK, STATUS_DIVERGED = 0, 1
 
@@ -297,15 +306,16 @@ def human_accelerations(q, qd, xb, zb, xbd, zbd, p, linear, qdd, fseat):
 
 @njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
 def _road_height(road, row, x0, inv_dx, x):
+    """Road height (m) and slope dz/dx at ``x``: linear interpolation of the row's samples (flat beyond)."""
     u = (x - x0) * inv_dx
     n = road.shape[1]
     if u <= 0.0:
-        return road[row, 0]
+        return road[row, 0], 0.0
     if u >= n - 1:
-        return road[row, n - 1]
+        return road[row, n - 1], 0.0
     i = int(u)
     w = u - i
-    return (1.0 - w) * road[row, i] + w * road[row, i + 1]
+    return (1.0 - w) * road[row, i] + w * road[row, i + 1], (road[row, i + 1] - road[row, i]) * inv_dx
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
@@ -376,26 +386,48 @@ def rhs(t, hidx, y, dy, p, road, road_row, road_x0, road_inv_dx, floor, floor_ro
     if excitation == EXCITE_VEHICLE:
         a = p[P_A]
         b = p[P_B]
-        xr = p[P_XSTART] + p[P_SPEED] * t
-        zrf = _road_height(road, road_row, road_x0, road_inv_dx, xr + a + b)
-        zrr = _road_height(road, road_row, road_x0, road_inv_dx, xr)
-        fsf = p[P_KSF] * (y[2] - y[0] - a * y[1]) + p[P_CSF] * (y[12] - y[10] - a * y[11])
-        fsr = p[P_KSR] * (y[3] - y[0] + b * y[1]) + p[P_CSR] * (y[13] - y[10] + b * y[11])
-        ftf = p[P_KTF] * (zrf - y[2])
+        v = p[P_SPEED]
+        xr = p[P_XSTART] + v * t
+        zrf, sf = _road_height(road, road_row, road_x0, road_inv_dx, xr + a + b)
+        zrr, sr = _road_height(road, road_row, road_x0, road_inv_dx, xr)
+        rigid = p[P_RIGID] > 0.0
+        if rigid:  # no axle suspension: the tyres act on the body at the axles
+            zwf, zwr = y[0] + a * y[1], y[0] - b * y[1]
+            vwf, vwr = y[10] + a * y[11], y[10] - b * y[11]
+        else:
+            zwf, zwr, vwf, vwr = y[2], y[3], y[12], y[13]
+        # point-contact tyres, spring and damper; a tyre cannot pull: it leaves the road
+        ftf = p[P_KTF] * (zrf - zwf) + p[P_CTF] * (sf * v - vwf)
         if ftf < -p[P_FTF0]:
-            ftf = -p[P_FTF0]  # the tyre leaves the road
-        ftr = p[P_KTR] * (zrr - y[3])
+            ftf = -p[P_FTF0]
+        ftr = p[P_KTR] * (zrr - zwr) + p[P_CTR] * (sr * v - vwr)
         if ftr < -p[P_FTR0]:
             ftr = -p[P_FTR0]
+        if rigid:
+            fsf, fsr = ftf, ftr
+        else:
+            fsf = p[P_KSF] * (y[2] - y[0] - a * y[1]) + p[P_CSF] * (y[12] - y[10] - a * y[11])
+            fsr = p[P_KSR] * (y[3] - y[0] + b * y[1]) + p[P_CSR] * (y[13] - y[10] + b * y[11])
         fz_b = fsf + fsr
         my_b = a * fsf - b * fsr
         if coupling:
             fz_b += floor_fz
             my_b += p[P_XI] * floor_fz - p[P_HS] * floor_fx
-        dy[10] = fz_b / p[P_MB]
-        dy[11] = my_b / p[P_IB]
-        dy[12] = (ftf - fsf) / p[P_MUF]
-        dy[13] = (ftr - fsr) / p[P_MUR]
+        if rigid:  # body and axles as one rigid body (its 2x2 mass matrix inverted in vehicle.pack)
+            dy[10] = p[P_RI11] * fz_b + p[P_RI12] * my_b
+            dy[11] = p[P_RI12] * fz_b + p[P_RI22] * my_b
+        else:
+            dy[10] = fz_b / p[P_MB]
+            dy[11] = my_b / p[P_IB]
+            dy[12] = (ftf - fsf) / p[P_MUF]
+            dy[13] = (ftr - fsr) / p[P_MUR]
+        aux[AUX_ZFDD] = dy[10] + p[P_XI] * dy[11]
+        aux[AUX_XFDD] = -p[P_HS] * dy[11]
+        aux[AUX_PFDD] = dy[11]
+    else:  # the rig prescribes the floor's displacement and velocity; its acceleration is not tracked
+        aux[AUX_ZFDD] = 0.0
+        aux[AUX_XFDD] = 0.0
+        aux[AUX_PFDD] = 0.0
 
     aux[AUX_ZF] = zf
     aux[AUX_XF] = xf
@@ -466,10 +498,13 @@ def _output(n, step0, y, k1, p, linear, aux, acc, SOS, zi, ac, win0, win1, seat_
             REC, bi, rec_every, nrec):
     """Weighting filters, accumulators and recording at output step n (time n dt)."""
     measurement_accelerations(y, k1, p, linear, acc)
+    acc[NCOMP] = aux[AUX_ZFDD]
+    acc[NCOMP + 1] = aux[AUX_XFDD]
+    acc[NCOMP + 2] = aux[AUX_PFDD]
     inwin = win0 <= n < win1
     r = n - step0
     dorec = nrec > 0 and r % rec_every == 0 and r // rec_every < nrec
-    for c in range(NCOMP):
+    for c in range(NCH):
         aw = sos_step(SOS[c], zi[c], acc[c])
         if inwin:
             a2 = aw * aw
@@ -478,7 +513,10 @@ def _output(n, step0, y, k1, p, linear, aux, acc, SOS, zi, ac, win0, win1, seat_
             if abs(aw) > ac[A_MAX + c]:
                 ac[A_MAX + c] = abs(aw)
         if dorec:
-            REC[bi, REC_WACC + c, r // rec_every] = aw
+            if c < NCOMP:
+                REC[bi, REC_WACC + c, r // rec_every] = aw
+            else:
+                REC[bi, REC_FWACC + c - NCOMP, r // rec_every] = aw
     if inwin:
         ac[A_N] += 1.0
         tr = abs(aux[AUX_TRAVEL])
@@ -515,6 +553,8 @@ def _output(n, step0, y, k1, p, linear, aux, acc, SOS, zi, ac, win0, win1, seat_
         REC[bi, REC_THC, j] = y[1]
         REC[bi, REC_ZUF, j] = y[2]
         REC[bi, REC_ZUR, j] = y[3]
+        for c in range(NFLOOR):
+            REC[bi, REC_FACC + c, j] = acc[NCOMP + c]
 
 
 def _advance(Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, road_dx, floor, floor_idx,
@@ -527,7 +567,7 @@ def _advance(Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, road_dx, fl
     ``sub_max``, the grid on which the rig's ``floor`` arrays are sampled every half RK4
     step. Member b's time is ``(n - P_N0) dt`` (its own clock, see ``P_N0``).
 
-    Y (B, NY) states, FZ (B, NCOMP, nsos, 2) weighting-filter states and
+    Y (B, NY) states, FZ (B, NCH, nsos, 2) weighting-filter states and
     ACC (B, NACC) accumulators are updated in place. The output (filters,
     accumulators, recording) at each step is taken at its start, t_n = n dt,
     from the same derivative evaluation that starts the RK4 step.
@@ -547,7 +587,7 @@ def _advance(Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, road_dx, fl
         kb = np.empty((4, NY))
         yt = np.empty(NY)
         aux = np.empty(NAUX)
-        acc = np.empty(NCOMP)
+        acc = np.empty(NCH)
         zi = FZ[bi]
         ac = ACC[bi]
         rrow = road_idx[bi]
@@ -624,10 +664,7 @@ def observe(Y, P, road, road_idx, road_x0, road_dx, floor, floor_idx, U, CS, sea
         rhs((n - p[P_N0]) * dt, hidx, y, dy, p, road, road_idx[bi], road_x0, inv_dx, floor, floor_idx[bi],
             U[bi], CS[bi],
             seat_kind, human_kind, coupling, excitation, aux)
-        if excitation == EXCITE_VEHICLE:
-            zfdd = dy[10] + p[P_XI] * dy[11]
-        else:
-            zfdd = 0.0  # the rig prescribes displacement; its acceleration is not tracked
+        zfdd = aux[AUX_ZFDD]  # 0 on a rig: it prescribes displacement; its acceleration is not tracked
         OUT[bi, 0] = dy[14] if seat_kind == SEAT_SUSPENDED else zfdd
         OUT[bi, 1] = zfdd
         OUT[bi, 2] = aux[AUX_TRAVEL]

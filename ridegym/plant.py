@@ -78,9 +78,15 @@ def _rates(human: HumanParams, seat: SeatParams, seat_kind: str, vehicle: Vehicl
         out["seat"] = max(math.sqrt(k / seat.mass), c / seat.mass)
         out["actuator"] = 1.0 / seat.actuator_tau
     v = vehicle
-    out["vehicle"] = max(math.sqrt((v.tyre_front + v.k_front) / v.unsprung_front),
-                         math.sqrt((v.tyre_rear + v.k_rear) / v.unsprung_rear),
-                         v.c_front / v.unsprung_front, v.c_rear / v.unsprung_rear)
+    if v.rigid_axles:  # body and axles on the tyres
+        M, C, K = vehicle_mod.matrices(v)
+        out["vehicle"] = float(np.max(np.abs(np.linalg.eigvals(np.block([
+            [np.zeros((2, 2)), np.eye(2)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])))))
+    else:
+        out["vehicle"] = max(math.sqrt((v.tyre_front + v.k_front) / v.unsprung_front),
+                             math.sqrt((v.tyre_rear + v.k_rear) / v.unsprung_rear),
+                             (v.c_front + v.tyre_damping_front) / v.unsprung_front,
+                             (v.c_rear + v.tyre_damping_rear) / v.unsprung_rear)
     return out
 
 
@@ -123,11 +129,13 @@ def stiffness_culprit(human: HumanParams, seat: SeatParams, seat_kind: str, vehi
 class LinearModel:
     """Linearised coupled model about the static equilibrium (deviation coordinates).
 
-    ``x' = A x + Bu u + Bw w``, ``w = (front, rear road height)`` (m), ``u`` the
+    ``x' = A x + Bu u + Bw w + Bwd w'``, ``w = (front, rear road height)`` (m) under the
+    tyres and ``w'`` its rate (m/s; it enters through the tyre damping), ``u`` the
     actuator force command (N); accelerations at the five comfort points
-    ``a = Ca x + Da u``; sensors ``y = Cy x + Dy u`` (seat acc, floor acc,
-    travel, travel rate: the environment's first four observations). ``x0`` is
-    the equilibrium state (the human's reference angles).
+    ``a = Ca x + Da u``; sensors ``y = Cy x + Dy u + Dw w + Dwd w'`` (seat acc, floor
+    acc, travel, travel rate: the environment's first four observations; ``Dw``,
+    ``Dwd`` are zero unless the tyres act on the body directly, ``rigid_axles``).
+    ``x0`` is the equilibrium state (the human's reference angles).
     """
 
     A: np.ndarray
@@ -138,6 +146,9 @@ class LinearModel:
     Cy: np.ndarray
     Dy: np.ndarray
     x0: np.ndarray
+    Bwd: np.ndarray
+    Dw: np.ndarray
+    Dwd: np.ndarray
 
 
 def linear_model(human: HumanParams, seat: SeatParams, vehicle: VehicleParams, seat_kind: str = "active",
@@ -183,14 +194,29 @@ def linear_model(human: HumanParams, seat: SeatParams, vehicle: VehicleParams, s
     d1, a1, s1 = outputs(x0, 1.0)
     d0, a0, s0 = outputs(x0, -1.0)
     Bu, Da, Dy = (d1 - d0) / 2, (a1 - a0) / 2, (s1 - s0) / 2
-    Bw = np.zeros((n, 2))
-    Bw[12, 0] = p[kernel.P_KTF] / p[kernel.P_MUF]
-    Bw[13, 1] = p[kernel.P_KTR] / p[kernel.P_MUR]
-    if seat_kind == "rigid":  # the seat frame states do not exist for a rigid seat
+    # the road acts through the tyre forces: k_t w + c_t w' on the wheel, or on the body at the axle
+    Bw, Bwd = np.zeros((n, 2)), np.zeros((n, 2))
+    if vehicle.rigid_axles:
+        lever = np.array([[1.0, 1.0], [vehicle.cg_to_front, -vehicle.cg_to_rear]])  # (Fz, My) per tyre force
+        Minv = np.array([[p[kernel.P_RI11], p[kernel.P_RI12]], [p[kernel.P_RI12], p[kernel.P_RI22]]])
+        G = Minv @ lever
+        Bw[10:12] = G * np.array([p[kernel.P_KTF], p[kernel.P_KTR]])
+        Bwd[10:12] = G * np.array([p[kernel.P_CTF], p[kernel.P_CTR]])
+        for j in (2, 3, 12, 13):  # no wheel states
+            A[j, :] = 0.0
+            A[j, j] = -1.0
+    else:
+        Bw[12, 0], Bw[13, 1] = p[kernel.P_KTF] / p[kernel.P_MUF], p[kernel.P_KTR] / p[kernel.P_MUR]
+        Bwd[12, 0], Bwd[13, 1] = p[kernel.P_CTF] / p[kernel.P_MUF], p[kernel.P_CTR] / p[kernel.P_MUR]
+    Dw, Dwd = np.zeros((4, 2)), np.zeros((4, 2))  # the floor-acceleration sensor's feedthrough
+    Dw[1] = Bw[10] + p[kernel.P_XI] * Bw[11]
+    Dwd[1] = Bwd[10] + p[kernel.P_XI] * Bwd[11]
+    if seat_kind == "rigid":  # the seat frame states do not exist; the seat acceleration is the floor's
+        Dw[0], Dwd[0] = Dw[1], Dwd[1]
         for j in (4, 14, 20):
             A[j, :] = 0.0
             A[j, j] = -1.0
-    return LinearModel(A, Bu[:, None], Bw, Ca, Da[:, None], Cy, Dy[:, None], x0)
+    return LinearModel(A, Bu[:, None], Bw, Ca, Da[:, None], Cy, Dy[:, None], x0, Bwd, Dw, Dwd)
 
 
 def zoh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:

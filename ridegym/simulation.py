@@ -23,7 +23,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from . import comfort, kernel, road as road_mod, seat as seat_mod
+from . import comfort, human as human_mod, kernel, road as road_mod, seat as seat_mod, vehicle as vehicle_mod
 from .checks import integer, number
 from .human import HumanParams
 from .plant import COUPLINGS, fastest_rate, pack_member, stiffness_culprit
@@ -42,7 +42,9 @@ WORK_PER_CALL = 1_000_000
 """Member-RK4-steps per call of the compiled kernel (about 0.2-0.5 s on one core): longer runs are
 integrated in chunks, so that Ctrl-C and SIGTERM reach Python within a second."""
 
-_HUMAN_FIELDS = {f.name for f in fields(HumanParams)}
+_HUMAN_FIELDS = {f.name for f in fields(HumanParams)} | {"body_mass", "stature"}
+"""HumanParams' fields and the occupant's size: ``body_mass`` (kg) and ``stature`` (m) scale the human
+(:func:`ridegym.human.scaled`) before its other fields are set."""
 _SEAT_FIELDS = {f.name for f in fields(SeatParams)}
 _VEHICLE_FIELDS = {f.name for f in fields(VehicleParams)}
 
@@ -53,15 +55,21 @@ CHANNELS: dict[str, tuple[int, int]] = {
     "actuator_force": (kernel.REC_FA, 1), "seat_load": (kernel.REC_LOAD, 1),
     "seat_fx": (kernel.REC_FXSEAT, 1), "body_z": (kernel.REC_ZC, 1), "body_pitch": (kernel.REC_THC, 1),
     "wheel_front_z": (kernel.REC_ZUF, 1), "wheel_rear_z": (kernel.REC_ZUR, 1),
+    "floor_acceleration": (kernel.REC_FACC, 2), "floor_pitch_acceleration": (kernel.REC_FACC + 2, 1),
+    "floor_weighted": (kernel.REC_FWACC, 3),
 }
 """Recorded channels: name -> (first row in the kernel's record array, number of rows).
 Units SI: accelerations and weighted (the five components, m/s^2 or rad/s^2), q and qd
 (human coordinates and rates), floor_z/x, seat_z, travel, body_z, wheel_*_z (m),
-body_pitch (rad), actuator_force, seat_load (occupant's downward force on the seat), seat_fx (N)."""
+body_pitch (rad), actuator_force, seat_load (occupant's downward force on the seat), seat_fx (N);
+floor_acceleration (vertical, fore-aft; m/s^2) and floor_pitch_acceleration (rad/s^2) of the floor
+under the seat (zero on a rig, which prescribes displacement), floor_weighted (the same three
+weighted Wb, Wd, We, no factor; :data:`ridegym.comfort.FLOOR_CHANNELS`)."""
 
 
 def parameter_names() -> list[str]:
-    """Names accepted in ``params``: human fields bare (``k1``), ``seat.<field>``, ``vehicle.<field>``."""
+    """Names accepted in ``params``: human fields bare (``k1``; ``body_mass`` kg and ``stature`` m scale the
+    whole human, :func:`ridegym.human.scaled`), ``seat.<field>``, ``vehicle.<field>``."""
     return (sorted(_HUMAN_FIELDS) + [f"seat.{n}" for n in sorted(_SEAT_FIELDS)]
             + [f"vehicle.{n}" for n in sorted(_VEHICLE_FIELDS)])
 
@@ -76,6 +84,8 @@ def nominal_value(name: str) -> float:
     if key not in _HUMAN_FIELDS:
         raise ValueError(f"unknown parameter {name!r}; valid: {', '.join(parameter_names())}")
     h = HumanParams()
+    if key in ("body_mass", "stature"):
+        return float(getattr(human_mod, key)(h))
     if key == "backrest_angle" and h.backrest_angle is None:  # None: the backrest follows the trunk
         return float(h.theta2_ref)
     return float(getattr(h, key))
@@ -265,8 +275,7 @@ def _members(B: int, split: tuple, h0: HumanParams, s0: SeatParams, v0: VehicleP
     for b in range(B):
         hv, sv, vv = _member(hum, b), _member(sea, b), _member(veh, b)
         try:
-            key = (replace(h0, **hv) if hv else h0, replace(s0, **sv) if sv else s0,
-                   replace(v0, **vv) if vv else v0)
+            key = (_human(h0, hv), replace(s0, **sv) if sv else s0, replace(v0, **vv) if vv else v0)
         except ValueError as e:
             raise ValueError(f"batch member {b}: {e}") from None
         if key not in cache:
@@ -276,6 +285,16 @@ def _members(B: int, split: tuple, h0: HumanParams, s0: SeatParams, v0: VehicleP
         out.seat.append(key[1])
         out.vehicle.append(key[2])
     return out
+
+
+def _human(h0: HumanParams, values: dict) -> HumanParams:
+    """``h0`` scaled to the member's ``body_mass`` / ``stature`` (if given), then its other fields set."""
+    if not values:
+        return h0
+    values = dict(values)
+    size = {k: values.pop(k) for k in ("body_mass", "stature") if k in values}
+    h = human_mod.scaled(size.get("body_mass"), size.get("stature"), h0) if size else h0
+    return replace(h, **values) if values else h
 
 
 def substeps_for(rate: float, dt_s: float) -> int:
@@ -324,7 +343,7 @@ class Simulator:
                  roads: Roads | None, floor: np.ndarray | None, dt: float, window: tuple[int, int | None],
                  human_params: list[HumanParams], seat_params: list[SeatParams],
                  vehicle_params: list[VehicleParams], speed: np.ndarray, combine: str = "rss",
-                 substeps=1, n_steps: int = 0):
+                 substeps=1, n_steps: int = 0, ride_components: str = "paper"):
         self.P = P
         self.B = P.shape[0]
         self.seat = seat_kind
@@ -336,12 +355,14 @@ class Simulator:
         self.window = (int(window[0]), None if window[1] is None else int(window[1]))
         self.n_steps = int(n_steps)  # the run's length in steps (simulate); 0: open-ended (environments)
         self.combine = comfort.check_combine(combine)
+        comfort.check_ride_components(ride_components)
+        self.ride_components = ride_components
         self._set_roads(roads)
         self.human_params = human_params
         self.seat_params = seat_params
         self.vehicle_params = vehicle_params
         self.speed = speed
-        self.sos = comfort.sos_bank(self.fs)
+        self.sos = comfort.sos_bank(self.fs, [c.weighting for c in comfort.WEIGHTED_CHANNELS])
         self._floor = floor if floor is not None else np.zeros((1, 4, 1))
         self._floor_idx = np.zeros(self.B, np.int64)
         self._flags = (kernel.SEAT_RIGID if seat_kind == "rigid" else kernel.SEAT_SUSPENDED,
@@ -353,7 +374,7 @@ class Simulator:
         self._zeros = np.zeros(self.B)
         self._norec = np.zeros((self.B, kernel.NREC, 0))
         self.Y = np.zeros((self.B, kernel.NY))
-        self.FZ = np.zeros((self.B, kernel.NCOMP, self.sos.shape[1], 2))
+        self.FZ = np.zeros((self.B, kernel.NCH, self.sos.shape[1], 2))
         self.ACC = np.zeros((self.B, kernel.NACC))
         self.status = np.zeros(self.B, np.int64)
         self.fail_t = np.full(self.B, np.nan)
@@ -367,7 +388,8 @@ class Simulator:
               coupling="full", seed=0, params=None, *, dt_s=1e-3, window_s=(5.0, 50.0),
               combine="rss", rig: FloorMotion | None = None, human_params: HumanParams | None = None,
               seat_params: SeatParams | None = None, vehicle_params: VehicleParams | None = None,
-              batch_size: int | None = None, open_ended: bool = False) -> "Simulator":
+              batch_size: int | None = None, open_ended: bool = False, vehicle: str | VehicleParams | None = None,
+              ride_components: str = "paper") -> "Simulator":
         """A batch built from :func:`simulate`'s arguments.
 
         ``open_ended``: the analysis window starts at 0 and never ends (the
@@ -380,6 +402,11 @@ class Simulator:
         if coupling not in COUPLINGS:
             raise ValueError(f"unknown coupling {coupling!r}; choose one of {', '.join(COUPLINGS)}")
         comfort.check_combine(combine)
+        comfort.check_ride_components(ride_components)
+        if vehicle is not None and vehicle_params is not None:
+            raise ValueError("give vehicle= (a preset name or VehicleParams) or vehicle_params=, not both")
+        if vehicle is not None:
+            vehicle_params = vehicle_mod.as_vehicle(vehicle)
         dt_s = number("dt_s", dt_s, 0, 2e-3, low_open=True, unit="s (the weightings need fs >= 500 Hz)")
         duration_s = number("duration_s", duration_s, 0, MAX_DURATION_S, low_open=True, unit="s")
         if duration_s < dt_s:
@@ -406,7 +433,7 @@ class Simulator:
             roads = _build_roads(road, seed, B, length, wheelbase)
             m.P[:, kernel.P_XSTART] = roads.x0
         return cls(m.P, seat, human, coupling, roads, floor, dt_s, window, m.human, m.seat, m.vehicle, speed,
-                   combine, m.substeps, nsteps)
+                   combine, m.substeps, nsteps, ride_components)
 
     # ------------------------------------------------------- per member
     def set_member(self, b: int, human_params: HumanParams | None = None,
@@ -589,8 +616,10 @@ class Simulator:
         """Ride values of the accumulated analysis window (NaN for diverged members)."""
         A = self.ACC
         n = np.maximum(A[:, kernel.A_N], 1.0)
-        rv = comfort.ride_from_moments(A[:, kernel.A_SUM2:kernel.A_SUM2 + 5], A[:, kernel.A_SUM4:kernel.A_SUM4 + 5],
-                                       A[:, kernel.A_MAX:kernel.A_MAX + 5], n, self.fs, self.combine)
+        nch = kernel.NCH
+        rv = comfort.ride_from_moments(A[:, kernel.A_SUM2:kernel.A_SUM2 + nch], A[:, kernel.A_SUM4:kernel.A_SUM4 + nch],
+                                       A[:, kernel.A_MAX:kernel.A_MAX + nch], n, self.fs, self.combine,
+                                       self.ride_components)
         bad = self.diverged | (A[:, kernel.A_N] == 0)
         if bad.any():
             for d in (rv.components, rv.vdv, rv.crest):
@@ -603,10 +632,19 @@ class Simulator:
     def statistics(self) -> dict[str, np.ndarray]:
         """Seat statistics (B,) of the analysis window: ``max_travel_m``, ``end_stop_hits``,
         ``end_stop_time_s``, ``force_rms_n``, ``force_max_n`` (N), ``power_mean_w`` (W, positive:
-        the actuator delivers energy)."""
+        the actuator delivers energy); the floor under the seat: ``floor_wrms`` (B, 3), the
+        weighted r.m.s. of its vertical (Wb), fore-aft (Wd, m/s^2) and pitch (We, rad/s^2)
+        acceleration, no axis factor; ``seat_value_pct``: the SEAT value (ISO 10326-1), the seat
+        surface's vertical Wb r.m.s. (at the occupant's hip, the ride index's first component)
+        over the floor's, in % (NaN on a rig, whose floor acceleration is not tracked)."""
         A = self.ACC
         n = np.maximum(A[:, kernel.A_N], 1.0)
+        f0 = kernel.A_SUM2 + kernel.NCOMP
+        floor = np.sqrt(A[:, f0:f0 + kernel.NFLOOR] / n[:, None])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            seat_value = np.where(floor[:, 0] > 0, 100.0 * np.sqrt(A[:, kernel.A_SUM2] / n) / floor[:, 0], np.nan)
         return {
+            "floor_wrms": floor, "seat_value_pct": seat_value,
             "max_travel_m": A[:, kernel.A_TRAVEL_MAX].copy(),
             "end_stop_hits": A[:, kernel.A_HITS].astype(int),
             "end_stop_time_s": A[:, kernel.A_CONTACT] * self.dt,
@@ -614,6 +652,11 @@ class Simulator:
             "force_max_n": A[:, kernel.A_FMAX].copy(),
             "power_mean_w": A[:, kernel.A_POWER] / n,
         }
+
+
+def _vehicle_name(v: VehicleParams) -> str:
+    """The preset a vehicle is, or ``"custom"``."""
+    return next((name for name, p in vehicle_mod.PRESETS.items() if p == v), "custom")
 
 
 def _window_steps(window_s, duration_s: float, dt_s: float) -> tuple[int, int]:
@@ -659,11 +702,16 @@ class SimResult:
     comfort: label per member; vdv, vdv_overall, crest: see
     :class:`ridegym.comfort.RideValues`; max_travel_m, end_stop_hits,
     end_stop_time_s, force_rms_n, force_max_n, power_mean_w: seat statistics
-    over the analysis window; diverged (B,) and messages for failed members.
+    over the analysis window; floor_wrms (B, 3): the weighted r.m.s. of the floor
+    under the seat, vertical Wb and fore-aft Wd (m/s^2), pitch We (rad/s^2), no
+    factor; seat_value_pct (B,): the SEAT value, %, of ISO 10326-1 (seat-surface
+    vertical Wb r.m.s. over the floor's); diverged (B,) and messages for failed members.
     With ``record``: t (N,) and channels (B, ..., N): accelerations and
     weighted (5 components, SI), q and qd (human coordinates and rates),
     floor_z, floor_x, seat_z, travel, actuator_force, seat_load (occupant's
-    downward force on the seat, N), body_z, body_pitch, wheel_front_z, wheel_rear_z.
+    downward force on the seat, N), body_z, body_pitch, wheel_front_z, wheel_rear_z,
+    floor_acceleration (B, 2, N: vertical, fore-aft, m/s^2), floor_pitch_acceleration,
+    floor_weighted (:data:`CHANNELS`).
     """
 
     ride: comfort.RideValues
@@ -673,6 +721,8 @@ class SimResult:
     force_rms_n: np.ndarray
     force_max_n: np.ndarray
     power_mean_w: np.ndarray
+    floor_wrms: np.ndarray
+    seat_value_pct: np.ndarray
     diverged: np.ndarray
     messages: list[str]
     config: dict
@@ -720,6 +770,8 @@ class SimResult:
             "max_travel_m": val(self.max_travel_m),
             "end_stop_hits": val(self.end_stop_hits),
             "force_rms_n": val(self.force_rms_n),
+            "floor_wrms": {c.name: val(self.floor_wrms[:, i]) for i, c in enumerate(comfort.FLOOR_CHANNELS)},
+            "seat_value_pct": val(self.seat_value_pct),
             "diverged": [bool(d) for d in self.diverged] if self.batch_size > 1 else bool(self.diverged[0]),
             "messages": self.messages,
             "units": {"ride_index": "m/s^2", "vdv": "m/s^1.75", "travel": "m", "force": "N"},
@@ -737,7 +789,8 @@ def simulate(road: str | RoadProfile | Sequence = "C", speed_kmh=60.0, duration_
              record: bool | None = None, record_every: int = 1, rig: FloorMotion | None = None,
              human_params: HumanParams | None = None, seat_params: SeatParams | None = None,
              vehicle_params: VehicleParams | None = None, seat_damping=None,
-             actuator_force=None) -> SimResult:
+             actuator_force=None, vehicle: str | VehicleParams | None = None,
+             ride_components: str = "paper") -> SimResult:
     """Simulate the coupled vehicle-seat-occupant model and return its ride comfort.
 
     Parameters
@@ -757,6 +810,11 @@ def simulate(road: str | RoadProfile | Sequence = "C", speed_kmh=60.0, duration_
     combine : ``"rss"`` (BS 6841) or ``"sum"`` (seed paper) for the overall value.
     record : keep time histories (default: only for a batch of one).
     rig : a :class:`~ridegym.rig.FloorMotion`: drive the seat directly, no vehicle.
+    vehicle : a preset name (``"sedan"``, the default; ``"suv"``, ``"tractor"``, ``"textbook"``:
+        :data:`ridegym.vehicle.PRESETS`) or a :class:`~ridegym.vehicle.VehicleParams`
+        (``vehicle_params=`` is the older spelling of the same).
+    ride_components : ``"paper"`` (the seed's five components) or ``"paper+seat_pitch"`` (adds
+        BS 6841's seat pitch axis, the floor's pitch; :data:`ridegym.comfort.RIDE_COMPONENTS`).
     seat_damping : semi-active damping command (N s/m), held; actuator_force : active
         seat force command (N), held.
 
@@ -772,7 +830,7 @@ def simulate(road: str | RoadProfile | Sequence = "C", speed_kmh=60.0, duration_
     sim = Simulator.build(road, speed_kmh, duration_s, seat, human, coupling, seed, params,
                           dt_s=dt_s, window_s=window_s, combine=combine, rig=rig,
                           human_params=human_params, seat_params=seat_params,
-                          vehicle_params=vehicle_params)
+                          vehicle_params=vehicle_params, vehicle=vehicle, ride_components=ride_components)
     B, N = sim.B, sim.n_steps
     if record is None:
         record = B == 1
@@ -794,6 +852,8 @@ def simulate(road: str | RoadProfile | Sequence = "C", speed_kmh=60.0, duration_
         "speed_kmh": [float(s * 3.6) for s in sim.speed] if B > 1 else float(sim.speed[0] * 3.6),
         "duration_s": float(duration_s), "seat": seat, "human": human, "coupling": coupling,
         "dt_s": dt_s, "window_s": [w0 * dt_s, w1 * dt_s], "combine": combine,
+        "ride_components": ride_components,
+        "vehicle": vehicle if isinstance(vehicle, str) else _vehicle_name(sim.vehicle_params[0]),
     }
     res = SimResult(ride=sim.ride(), **sim.statistics(), diverged=sim.diverged.copy(), messages=messages,
                     config=config)

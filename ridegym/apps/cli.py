@@ -22,7 +22,7 @@ from agents import CONTROLLERS, closed_loop, open_loop, rollout
 from agents.config import ALGOS
 from uq import Uncertain, gpc, mcs, n_terms
 
-from .. import comfort, human, road
+from .. import comfort, human, road, vehicle as vehicle_mod
 from ..envs import ENV_IDS
 from ..files import save_figure
 from ..plant import COUPLINGS
@@ -118,7 +118,8 @@ def cmd_simulate(args) -> int:
     res = simulate(road=_road_arg(args.road), speed_kmh=args.speed, duration_s=args.duration,
                    seat=args.seat, human=args.human, coupling=args.coupling, seed=args.seed,
                    params=params or None, window_s=(args.window[0], args.window[1]),
-                   combine=args.combine, dt_s=args.dt, record=bool(args.plot))
+                   combine=args.combine, dt_s=args.dt, record=bool(args.plot), vehicle=args.vehicle,
+                   human_params=human.preset(args.human_preset), ride_components=args.ride_components)
     wall = time.perf_counter() - t0
     for m in res.messages:
         print(f"ridegym: warning: {m}", file=sys.stderr)
@@ -129,15 +130,21 @@ def cmd_simulate(args) -> int:
     if args.json:
         print(json.dumps(out))
     else:
-        print(f"road {out['road'][0] if out['road'] else out['rig']}, {args.speed:g} km/h, "
-              f"{args.seat} seat, {args.human} human, {args.coupling} coupling, "
+        print(f"road {out['road'][0] if out['road'] else out['rig']}, {args.speed:g} km/h, {args.vehicle}, "
+              f"{args.seat} seat, {args.human} {args.human_preset} human, {args.coupling} coupling, "
               f"window {out['window_s'][0]:g}-{out['window_s'][1]:g} s")
-        for c in comfort.COMPONENTS:
-            print(f"  {c.name:<20s} {c.weighting}  x{c.factor:<5g} {_num(out['components'][c.name], '8.4f')} m/s^2")
+        for c in comfort.WEIGHTED_CHANNELS:
+            if c.name in out["components"]:
+                print(f"  {c.name:<20s} {c.weighting}  x{c.factor:<5g} {_num(out['components'][c.name], '8.4f')} "
+                      f"{c.unit if c.factor == 1 else 'm/s^2'}")
         print(f"  {'overall (' + args.combine + ')':<33s} {_num(out['ride_index'], '8.4f')} m/s^2  ({out['comfort']})")
         crest = [v for v in out["crest_factor"].values() if v is not None]
         print(f"  VDV overall {_num(out['vdv_overall'], '.3f')} m/s^1.75; max crest factor "
               f"{_num(max(crest) if crest else None, '.2f')}")
+        fw = out["floor_wrms"]
+        print(f"  floor under the seat (weighted r.m.s.): vertical {_num(fw['floor_vertical'], '.4f')}, "
+              f"fore-aft {_num(fw['floor_fore_aft'], '.4f')} m/s^2, pitch {_num(fw['seat_pitch'], '.4f')} rad/s^2; "
+              f"SEAT value {_num(out['seat_value_pct'], '.1f')} %")
         if args.seat != "rigid":
             travel = None if out["max_travel_m"] is None else 1e3 * out["max_travel_m"]
             print(f"  seat travel max {_num(travel, '.1f')} mm, end-stop hits {out['end_stop_hits']}")
@@ -145,8 +152,31 @@ def cmd_simulate(args) -> int:
     return 1 if any(res.diverged) else 0
 
 
+def cmd_vehicle(args) -> int:
+    v = vehicle_mod.preset(args.preset)
+    modes = vehicle_mod.modes(v)
+    out = {"preset": args.preset, "modes": [{"name": m.name, "frequency_hz": m.frequency_hz,
+                                             "damped_frequency_hz": m.damped_frequency_hz,
+                                             "damping_ratio": m.damping_ratio} for m in modes]}
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    op = vehicle_mod.OPERATION[args.preset]
+    print(f"vehicle {args.preset}: body {v.body_mass:g} kg, pitch inertia {v.pitch_inertia:g} kg m^2, wheelbase "
+          f"{v.wheelbase:.3f} m, {'rigid axles (tyres only)' if v.rigid_axles else 'suspended axles'}; "
+          f"operation: roads {', '.join(op.road_classes)} at {op.speed_kmh[0]:g}-{op.speed_kmh[1]:g} km/h")
+    print(f"  {'mode':<16s} {'undamped Hz':>11s} {'damped Hz':>10s} {'damping ratio':>14s}")
+    for m in modes:
+        print(f"  {m.name:<16s} {m.frequency_hz:11.3f} {m.damped_frequency_hz:10.3f} {m.damping_ratio:14.3f}")
+    print("  (linear model of the empty vehicle; SI inside, Hz here)")
+    return 0
+
+
 def cmd_human(args) -> int:
-    h = human.with_values(human.HumanParams(), _parse_set(args.set))
+    base = human.preset(args.preset)
+    if args.body_mass is not None or args.stature is not None:
+        base = human.scaled(args.body_mass, args.stature, base)
+    h = human.with_values(base, _parse_set(args.set))
     m = human.modes(h)
     F = human.static_forces(h)
     f = np.linspace(0.5, 20.0, 3901)
@@ -180,7 +210,7 @@ def cmd_human(args) -> int:
 
 def cmd_rollout(args) -> int:
     env_kwargs = dict(road=args.road, speed_kmh=args.speed, duration_s=args.duration,
-                      randomize=bool(args.randomize), human=args.human)
+                      randomize=bool(args.randomize), human=args.human, vehicle=args.vehicle)
     ctrl_kwargs = _trust(args, args.controller)
     for item in args.gain or []:
         k, v = _parse_set([item]).popitem()
@@ -335,13 +365,25 @@ def _add_simulate(sub) -> None:
     s.add_argument("--combine", default="rss", choices=("rss", "sum"),
                    help="overall ride value: root-sum-of-squares (BS 6841) or sum (seed paper)")
     s.add_argument("--dt", type=float, default=1e-3, help="output step in s (default 0.001)")
+    s.add_argument("--vehicle", default="sedan", choices=tuple(vehicle_mod.PRESETS), help="vehicle preset")
+    s.add_argument("--human-preset", default="bae-kang", choices=human.HUMAN_PRESETS)
+    s.add_argument("--ride-components", default="paper", choices=tuple(comfort.RIDE_COMPONENTS),
+                   help="the seed's five components, or with BS 6841's seat pitch")
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.add_argument("--plot", metavar="FILE.png", help="write a time-history figure")
     s.set_defaults(func=cmd_simulate)
 
 
 def _add_human(sub) -> None:
+    v = sub.add_parser("vehicle", help="modes of a vehicle preset (bounce, pitch, wheel hop)")
+    v.add_argument("--preset", default="sedan", choices=tuple(vehicle_mod.PRESETS))
+    v.add_argument("--json", action="store_true", help='print {"modes": [{"name", "frequency_hz", ...}]}')
+    v.set_defaults(func=cmd_vehicle)
+
     h = sub.add_parser("human", help="posture, static preloads, modes and apparent mass of the seated human")
+    h.add_argument("--preset", default="bae-kang", choices=human.HUMAN_PRESETS)
+    h.add_argument("--body-mass", type=float, help="scale the human to this body mass, kg")
+    h.add_argument("--stature", type=float, help="scale the human to this stature, m")
     h.add_argument("--set", action="append", metavar="NAME=VALUE", help="override a human parameter (SI)")
     h.add_argument("--json", action="store_true")
     h.set_defaults(func=cmd_human)
@@ -364,6 +406,7 @@ def _add_rollout(sub) -> None:
     r.add_argument("--episodes", type=int, default=5)
     r.add_argument("--seed", type=int, default=0)
     r.add_argument("--human", default="nonlinear", choices=HUMAN_MODELS)
+    r.add_argument("--vehicle", default="sedan", choices=tuple(vehicle_mod.PRESETS), help="vehicle preset")
     r.add_argument("--randomize", action="store_true", help="draw the human's stiffness and damping at 5 %%")
     r.add_argument("--json", action="store_true")
     r.set_defaults(func=cmd_rollout)

@@ -116,7 +116,7 @@ class ActiveSeatEnv(SeatEnvBase):
     | ``obs``             | ``"sensors"`` | or ``"full"``                                                |
     | ``sensor_noise``    | 0             | noise scale, see above                                       |
     | ``preview_m``       | ()            | road-preview distances ahead of the front wheel, m           |
-    | ``randomize``       | True          | True (5 % Gaussian), False, a dict or ``DomainRandomization`` |
+    | ``randomize``       | True          | True (5 % Gaussian), False, a dict or ``DomainRandomization`` (e.g. ``body_mass_kg=(55, 100)``) |
     | ``human``           | ``"nonlinear"``| or ``"linear"``                                            |
     | ``coupling``        | ``"full"``    | or ``"partial"``                                             |
     | ``combine``         | ``"rss"``     | overall value: root-sum-of-squares (BS 6841) or ``"sum"``    |
@@ -124,6 +124,7 @@ class ActiveSeatEnv(SeatEnvBase):
     | ``endstop_penalty``, ``travel_penalty``, ``force_penalty``, ``power_penalty`` | 1, 0, 0, 0 | reward penalties ((m/s^2)^2) |
     | ``travel_margin``   | 0.75          | fraction of the stroke where ``travel_penalty`` starts       |
     | ``terminate_on_endstop``, ``endstop_terminal_penalty`` | False, 10 | end the episode at an end-stop contact |
+    | ``vehicle``         | ``"sedan"``   | a preset: ``"sedan"``, ``"suv"``, ``"tractor"``, ``"textbook"`` (``ridegym.vehicle``) |
     | ``human_params``, ``seat_params``, ``vehicle_params`` | defaults | dataclasses (SI) |
 
     ``reset(options=...)``: ``{"human": {"k1": ..., ...}}`` fixes the human exactly

@@ -17,7 +17,7 @@ from typing import Any, Callable, Mapping
 import numpy as np
 from numba import njit
 
-from .. import comfort, kernel, road as road_mod
+from .. import comfort, human as human_mod, kernel, road as road_mod
 from ..checks import integer, is_number
 from ..human import STIFFNESS_DAMPING, HumanParams
 from ..plant import COUPLINGS
@@ -43,6 +43,8 @@ class DomainRandomization:
     params: which human fields (default the 12 stiffness and damping values).
     mass_sigma: relative sigma of one factor scaling all segment masses and
     inertias; posture_sigma_deg: sigma of each reference angle (deg).
+    body_mass_kg: (low, high) uniform range of the occupant's body mass (kg): the
+    nominal human is scaled to it (:func:`ridegym.human.scaled`) before the rest is drawn.
     road_classes / road_probs: ISO 8608 classes drawn per episode;
     speed_kmh: (low, high) uniform speed range.
     """
@@ -57,6 +59,7 @@ class DomainRandomization:
     road_classes: tuple[str, ...] = ("C",)
     road_probs: tuple[float, ...] | None = None
     speed_kmh: tuple[float, float] = (60.0, 60.0)
+    body_mass_kg: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         if not (self.human is None or callable(self.human) or self.human in ("gaussian", "uniform")):
@@ -84,8 +87,16 @@ class DomainRandomization:
         lo, hi = self.speed_kmh
         if not (0 < lo <= hi and math.isfinite(hi)):
             raise ValueError(f"randomize speed_kmh={self.speed_kmh} must be (low, high) with 0 < low <= high")
+        if self.body_mass_kg is not None:
+            lo, hi = self.body_mass_kg
+            if not (is_number(lo) and is_number(hi) and 20 <= lo <= hi <= 250):
+                raise ValueError(f"randomize body_mass_kg={self.body_mass_kg} must be (low, high) kg with "
+                                 f"20 <= low <= high <= 250")
 
     def draw_human(self, rng: np.random.Generator, nominal: HumanParams) -> HumanParams:
+        if self.body_mass_kg is not None:
+            lo, hi = self.body_mass_kg
+            nominal = human_mod.scaled(float(lo if lo == hi else rng.uniform(lo, hi)), None, nominal)
         values: dict[str, float] = {}
         if callable(self.human):
             values = dict(self.human(rng, nominal))
@@ -161,6 +172,7 @@ class CoreConfig:
     human_params: HumanParams | None = None
     seat_params: SeatParams | None = None
     vehicle_params: VehicleParams | None = None
+    vehicle: str | None = None
 
     def validate(self) -> None:
         if self.seat not in ("active", "semiactive", "passive", "rigid"):
@@ -209,7 +221,7 @@ class SeatControlCore:
                                    seat=sim_seat, human=config.human, coupling=config.coupling,
                                    dt_s=config.dt_s, combine=config.combine, human_params=self.nominal,
                                    seat_params=config.seat_params, vehicle_params=config.vehicle_params,
-                                   batch_size=self.n, open_ended=True)
+                                   vehicle=config.vehicle, batch_size=self.n, open_ended=True)
         self.wheelbase = self.sim.vehicle_params[0].wheelbase
         self.preview = np.asarray(config.preview_m, float)
         length = vmax * config.duration_s + self.wheelbase + (self.preview.max() if self.preview.size else 0) + 5
@@ -412,7 +424,7 @@ class SeatControlCore:
             k += self.preview.size
         if self.cfg.obs == "full":
             obs[:, k:k + kernel.NY] = self.sim.Y
-            obs[:, k + kernel.NY:] = self.sim.FZ.reshape(self.n, -1)
+            obs[:, k + kernel.NY:] = self.sim.FZ[:, :kernel.NCOMP].reshape(self.n, -1)
         return _finite_clip(obs, self._lo, self._hi)
 
     def info_batch(self, terms: dict | None = None) -> dict[str, Any]:

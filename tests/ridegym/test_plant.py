@@ -12,21 +12,29 @@ from ridegym.simulation import simulate
 from ridegym.vehicle import VehicleParams
 
 
-def test_linear_model_reproduces_the_simulator_at_small_amplitude():
+@pytest.mark.parametrize("vehicle", ["sedan", "tractor", "textbook"])
+def test_linear_model_reproduces_the_simulator_at_small_amplitude(vehicle):
     """A 2 mm bump at 30 km/h: the simulator (linear or nonlinear human, passive seat away from its
-    stops) and the linear model driven by the same wheel inputs give the same five comfort
-    accelerations (measured: within 2e-4 of the peak)."""
-    h, s, v = HumanParams(), SeatParams(), VehicleParams()
+    stops) and the linear model driven by the same wheel inputs (heights and their rates, which act
+    through the tyre damping) give the same five comfort accelerations (measured: within 3e-4 of the
+    peak), with axle suspension (sedan, textbook) and without (tractor: the tyres act on the body)."""
+    h, s, v = HumanParams(), SeatParams(), VehicleParams.preset(vehicle)
     m = linear_model(h, s, v, "passive", "full")
     assert np.all(np.real(np.linalg.eigvals(m.A)) < 0)  # the coupled system is stable
     prof = road.bump(height_m=0.002, width_m=0.5, position_m=5.0, length_m=40.0, dx_m=0.005)
+    speed = 30.0 / 3.6
+    slope_x = 0.5 * (prof.x[1:] + prof.x[:-1])
+    slope = np.diff(prof.z) / np.diff(prof.x)
     for human in ("linear", "nonlinear"):
         r = simulate(road=prof, speed_kmh=30.0, duration_s=3.0, seat="passive", human=human, window_s=None,
-                     record=True)
+                     record=True, vehicle=vehicle)
         assert r.end_stop_hits[0] == 0
-        x_rear = prof.x0 + 30.0 / 3.6 * r.t
-        w = np.stack([np.interp(x_rear + v.wheelbase, prof.x, prof.z), np.interp(x_rear, prof.x, prof.z)], axis=1)
-        _, acc, _ = signal.lsim(signal.StateSpace(m.A, m.Bw, m.Ca, np.zeros((5, 2))), w, r.t, interp=True)
+        x_rear = prof.x0 + speed * r.t
+        xs = (x_rear + v.wheelbase, x_rear)
+        w = np.stack([np.interp(x, prof.x, prof.z) for x in xs]
+                     + [speed * np.interp(x, slope_x, slope) for x in xs], axis=1)
+        sys = signal.StateSpace(m.A, np.hstack([m.Bw, m.Bwd]), m.Ca, np.zeros((5, 4)))
+        _, acc, _ = signal.lsim(sys, w, r.t, interp=True)
         sim_acc = r.accelerations[0].T  # (n, 5)
         peak = np.max(np.abs(sim_acc), axis=0)
         assert np.all(peak > 5e-3)  # the bump is felt at every point
