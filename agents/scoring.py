@@ -55,25 +55,40 @@ class OpenLoop:
 
     Every node sees the same road (``seed``): the spread is the human's alone.
     ``output``: one of :data:`OUTPUTS` or a tuple of them (then the call returns
-    (n, k)). ``kwargs`` go to :func:`ridegym.simulate` (``seat_params``, ...).
+    (n, k)). ``tie``: parameter -> the parameters that take its value (``{"k1": ("k2",)}``:
+    one thigh stiffness for both thigh springs). ``kwargs`` go to :func:`ridegym.simulate`
+    (``seat_params``, ``vehicle``, ...).
     """
 
     def __init__(self, road: str = "C", speed_kmh: float = 60.0, seat: str = "rigid", duration_s: float = 50.0,
                  window_s=(5.0, 50.0), seed: int = 0, human: str = "nonlinear", coupling: str = "full",
-                 output: str = "ride_index", **kwargs: Any):
+                 output: str = "ride_index", tie: Mapping[str, Sequence[str]] | None = None, **kwargs: Any):
         _check_outputs(output)
         self.kw = dict(road=road, speed_kmh=speed_kmh, duration_s=duration_s, seat=seat, human=human,
                        coupling=coupling, seed=seed, window_s=tuple(window_s) if window_s else None, **kwargs)
         self.output = output
+        self.tie = {k: tuple(v) for k, v in (tie or {}).items()}
 
     def describe(self) -> dict:
-        return {"open_loop": self.kw, "output": self.output}
+        return {"open_loop": self.kw, "output": self.output, "tie": self.tie}
 
     def __call__(self, params: Mapping[str, np.ndarray]) -> np.ndarray:
-        r = simulate(params=dict(params), record=False, **self.kw)
+        r = simulate(params=tied(params, self.tie), record=False, **self.kw)
         if r.diverged.any():
             raise RuntimeError("; ".join(r.messages))
         return _select({n: getattr(r, n) for n in OUTPUTS}, self.output)
+
+
+def tied(params: Mapping[str, Any], tie: Mapping[str, Sequence[str]] | None) -> dict:
+    """``params`` with each tied partner that ``params`` does not set given its leader's value
+    (``tie``: leader -> partners)."""
+    out = dict(params)
+    for leader, partners in (tie or {}).items():
+        if leader in params:
+            for p in partners:
+                if p not in params:
+                    out[p] = params[leader]
+    return out
 
 
 def open_loop(**kwargs: Any) -> OpenLoop:
@@ -215,17 +230,18 @@ def score(controller: Any = "rigid", uncertain: Sequence[str | Uncertain] | None
 
 def time_resolved(unc: Sequence[Uncertain], order: int = 2, component: int = 0, *, road: str = "C",
                   speed_kmh: float = 60.0, duration_s: float = 25.0, seed: int = 0, seat: str = "rigid",
-                  human: str = "nonlinear") -> dict:
+                  human: str = "nonlinear", tie: Mapping[str, Sequence[str]] | None = None) -> dict:
     """gPC coefficients a_j(t) of a measurement-point acceleration history (seed Eq. 8, Fig. 8).
 
-    ``component``: 0 hip vertical, 1 hip fore-aft, 2 trunk pitch, 3/4 backrest x/z.
+    ``component``: 0 hip vertical, 1 hip fore-aft, 2 trunk pitch, 3/4 backrest x/z; ``tie`` as in
+    :class:`OpenLoop`.
     Returns the time, the coefficients (S+1, N), mean and sigma histories, and a
     function ``pdf_samples(t_s, n)`` drawing surrogate values at one instant (Fig. 9).
     """
     xi = nodes(unc, order, "collocation")
     phys = {u.name: u.to_physical(xi[d]) for d, u in enumerate(unc)}
     r = simulate(road=road, speed_kmh=speed_kmh, duration_s=duration_s, seat=seat, human=human,
-                         seed=seed, params=phys, window_s=None, record=True)
+                         seed=seed, params=tied(phys, tie), window_s=None, record=True)
     Y = r.accelerations[:, component, :]  # (M, N)
     g0 = fit(Y[:, 0], xi, unc, order, "collocation")
     T = design_matrix(unc, order, xi, g0.alphas)

@@ -37,7 +37,7 @@ def tune_skyhook(env_id: str = "ridegym/ActiveSeat-v0", gains=None, duration_s: 
 
 
 def tune_lq(env_id: str = "ridegym/ActiveSeat-v0", r_force=(0.001,),
-            q_travel=tuple(np.geomspace(200.0, 2e4, 11)), kind: str = "lqg", duration_s: float = 20.0, seed: int = 0,
+            q_travel=tuple(np.geomspace(50.0, 2e4, 14)), kind: str = "lqg", duration_s: float = 20.0, seed: int = 0,
             **env_kwargs) -> tuple[dict, dict]:
     """Grid-search the LQ weights (r_force, q_travel) on the nominal human; end-stop hits rule out.
 
@@ -94,17 +94,18 @@ class _Stack(Controller):
 
 
 def tune_passive(dampings=None, road: str = "C", speed_kmh: float = 60.0, duration_s: float = 50.0,
-                 seed: int = 0) -> tuple[float, dict[float, float]]:
+                 seed: int = 0, vehicle=None, seat_params=None) -> tuple[float, dict[float, float]]:
     """The passive seat's damping (N s/m) with the lowest ride index on the nominal human (one batch).
 
     Candidates that hit the end-stops are ruled out. Returns (best damping, {damping: ride index}).
+    ``vehicle``: a preset name or VehicleParams (default the sedan); ``seat_params``: the seat's other values.
     """
     c = np.asarray(dampings if dampings is not None else np.geomspace(100.0, 6400.0, 13), float)
     if c.ndim != 1 or c.size == 0 or np.any(~np.isfinite(c)) or np.any(c <= 0):
         raise ValueError(f"dampings={dampings!r} must be positive N s/m values")
     r = simulate(road=road, speed_kmh=speed_kmh, duration_s=duration_s, seat="passive", seed=seed,
-                         params={"seat.damping": c}, window_s=(min(5.0, duration_s / 4), duration_s),
-                         record=False)
+                 params={"seat.damping": c}, window_s=(min(5.0, duration_s / 4), duration_s),
+                 record=False, vehicle=vehicle, seat_params=seat_params)
     scores = {float(ci): (float(ri) if h == 0 else math.inf) for ci, ri, h in
               zip(c, r.ride_index, r.end_stop_hits)}
     best = min(scores, key=scores.get)
@@ -122,15 +123,16 @@ def _best(score_sets: list[dict]) -> float:
 
 
 def tune_seats(road: str = "C", speed_kmh: float = 60.0, duration_s: float = 50.0,
-               seeds: Sequence[int] = (0,)) -> dict:
+               seeds: Sequence[int] = (0,), vehicle=None, seat_params=None) -> dict:
     """Comfort-tuned gains of the passive, skyhook, LQG and LQR seats on the nominal human.
 
     Each gain minimises the mean ride index over the tuning roads ``seeds``
-    (class ``road``), with no end-stop hit allowed on any of them. Returns
+    (class ``road``), with no end-stop hit allowed on any of them, on ``vehicle`` (a preset name;
+    default the sedan) with ``seat_params`` (default SeatParams()). Returns
     ``{"passive": {"damping"}, "skyhook": {"c_sky"}, "lqg"/"lqr": {"r_force", "q_travel"},
     "tuning_road_seeds"}`` (SI: N s/m).
     """
-    base = dict(road=road, speed_kmh=speed_kmh, duration_s=duration_s)
+    base = dict(road=road, speed_kmh=speed_kmh, duration_s=duration_s, vehicle=vehicle, seat_params=seat_params)
     out = {"passive": {"damping": _best([tune_passive(seed=s, **base)[1] for s in seeds])},
            "skyhook": {"c_sky": _best([tune_skyhook(seed=s, **base)[1] for s in seeds])}}
     for kind in ("lqg", "lqr"):

@@ -613,7 +613,8 @@ _FAIRLEY_GRIFFIN_VALUES: dict[str, float] = {
     "cT2": 40.009,
 }
 """The stored result of ``fit_apparent_mass(FIT_FREQUENCIES_HZ, fairley_griffin_1989(FIT_FREQUENCIES_HZ))`` (5 significant
-digits; SI). cT1 and cT2 end on the fit's lower bound (base / 5): the apparent mass hardly depends on them."""
+digits; SI). k3, cT1 and cT2 end on the fit's lower bound (base / 5): the vertical apparent mass does not
+determine them (12 values, two curves; tools/fit_human.py prints each value against the seed's)."""
 
 HUMAN_PRESETS = ("bae-kang", "fairley-griffin")
 """Named humans: ``"bae-kang"`` (the seed paper's Appendix A: the default, so that the paper's study

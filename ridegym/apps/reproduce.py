@@ -18,7 +18,14 @@
 :func:`reproduction_study` runs the studies and returns their data;
 :func:`write_reproduction` renders it; :func:`reproduce` does both.
 
-Road C at 60 km/h, rigid seat and full coupling throughout, sigma = 5 % of the mean.
+Road C at 60 km/h, rigid seat and full coupling throughout, sigma = 5 % of the mean, on the
+default vehicle (``sedan``, the large sedan like the seed's CarSim E-class) and the seed's human.
+
+The paper names only k1, k3, c1, c3 among the translational values and calls k1 the stiffness
+"related with thigh" and k3 that of the back; Appendix A gives k1 = k2, k3 = k4, c1 = c2,
+c3 = c4. So each is one parameter of a pair here (:data:`PAPER_TIES`): uncertain k1 moves both
+thigh springs together, k3 both backrest springs, and likewise the dampers (Table 3, Fig. 8,
+11, 13 and 14). The torsional values are single springs.
 """
 
 from __future__ import annotations
@@ -30,7 +37,7 @@ import time
 
 import numpy as np
 
-from agents import OpenLoop, convergence, time_resolved
+from agents import OpenLoop, convergence, tied, time_resolved
 from ridegym.comfort import COMFORT_BANDS
 from ridegym.files import atomic_write_text, replace_folder, save_figure
 from ridegym.human import STIFFNESS_DAMPING
@@ -43,6 +50,8 @@ PAPER_TABLE3 = {"k1": (0.4306, 0.85e-3), "k3": (0.4304, 1.36e-2), "kT1": (0.4312
                 "kT2": (0.4312, 2.27e-6), "c1": (0.4311, 0.62e-2), "c3": (0.4311, 0.52e-2),
                 "cT1": (0.4312, 0.97e-5), "cT2": (0.4312, 2.39e-6)}
 TABLE3_GROUPS = (("k1", "k3"), ("kT1", "kT2"), ("c1", "c3"), ("cT1", "cT2"))  # the panels of Fig. 12
+PAPER_TIES = {"k1": ("k2",), "k3": ("k4",), "c1": ("c2",), "c3": ("c4",)}
+"""The pairs the paper varies together (module docstring)."""
 FIG8_T = 21.1  # s, the instant of the seed's Fig. 9
 MAP_SCALES = (0.2, 1.8)  # range of the scaled parameters k1*, k3*, c1*, c3* (Fig. 13-14)
 
@@ -56,10 +65,11 @@ def study_time_resolved(n_mc: int, duration_s: float = 22.0) -> dict:
     """Fig. 8-9: gPC of the hip vertical acceleration history against Monte Carlo, for k1, k3, kT1."""
     out = {}
     for name in ("k1", "k3", "kT1"):
-        tr = time_resolved(_unc(name), order=2, duration_s=duration_s)
+        tr = time_resolved(_unc(name), order=2, duration_s=duration_s, tie=PAPER_TIES)
         u = _unc(name)[0]
         xi = np.random.default_rng(5).standard_normal(min(n_mc // 2, 100))  # recorded: 25 MB per run
-        r = simulate(duration_s=duration_s, window_s=None, params={name: u.to_physical(xi)}, record=True)
+        r = simulate(duration_s=duration_s, window_s=None, params=tied({name: u.to_physical(xi)}, PAPER_TIES),
+                     record=True)
         acc = r.accelerations[:, 0, :]
         sel = (tr["t"] >= 20.0) & (tr["t"] <= 22.0)
         k = int(round(FIG8_T / 1e-3))
@@ -74,7 +84,7 @@ def study_time_resolved(n_mc: int, duration_s: float = 22.0) -> dict:
 
 def study_gpc_vs_mc(n_mc: int) -> dict:
     """gPC (order 2, 3 runs) against Monte Carlo for k1, k3 and c1: moments, confidence intervals, wall time."""
-    model = OpenLoop(road="C")
+    model = OpenLoop(road="C", tie=PAPER_TIES)
     out = {}
     for name in ("k1", "k3", "c1"):
         t0 = time.perf_counter()
@@ -91,7 +101,7 @@ def study_gpc_vs_mc(n_mc: int) -> dict:
 
 def study_convergence(quick: bool) -> dict:
     """The surrogate's moments against the order p: k1, k3, c1 together (collocation) and all 12 (regression)."""
-    model = OpenLoop(road="C")
+    model = OpenLoop(road="C", tie=PAPER_TIES)
     three = [_unc(n)[0] for n in ("k1", "k3", "c1")]
     return {"k1,k3,c1 (collocation)": convergence(model, three, (1, 2, 3) if quick else (1, 2, 3, 4)),
             "all 12 (regression)": convergence(model, [_unc(n)[0] for n in STIFFNESS_DAMPING],
@@ -102,14 +112,14 @@ def study_road_classes() -> dict:
     """Fig. 11: mean and sigma of the ride index on roads A-E for k1, k3 and kT1 uncertain."""
     out = {}
     for name in ("k1", "k3", "kT1"):
-        gs = [gpc(OpenLoop(road=cls), _unc(name), order=2) for cls in "ABCDE"]
+        gs = [gpc(OpenLoop(road=cls, tie=PAPER_TIES), _unc(name), order=2) for cls in "ABCDE"]
         out[name] = {"mean": [g.mean for g in gs], "std": [g.std for g in gs]}
     return out
 
 
 def study_table3() -> tuple[dict, dict]:
     """Table 3 and Fig. 12: one parameter uncertain at a time on road C; (table, surrogate samples)."""
-    model = OpenLoop(road="C")
+    model = OpenLoop(road="C", tie=PAPER_TIES)
     table, samples = {}, {}
     for name in (n for group in TABLE3_GROUPS for n in group):
         g = gpc(model, _unc(name), order=2)
@@ -134,7 +144,7 @@ def study_map(pa: str, pb: str, human: str, grid_n: int) -> dict:
                 for x in xi:
                     params[pa].append(nominal_value(pa) * sa * (1 + 0.05 * x * (unc_name == pa)))
                     params[pb].append(nominal_value(pb) * sb * (1 + 0.05 * x * (unc_name == pb)))
-    vals = OpenLoop(road="C", human=human)({k: np.array(v) for k, v in params.items()})
+    vals = OpenLoop(road="C", human=human, tie=PAPER_TIES)({k: np.array(v) for k, v in params.items()})
     vals = vals.reshape(grid_n, grid_n, 2, 3)
     w = np.array([1 / 6, 2 / 3, 1 / 6])
     mean = vals[:, :, 0] @ w
@@ -320,9 +330,15 @@ def _fig_maps(maps: dict, pa: str, pb: str, number: int):
 
 def _document(res: dict) -> Document:
     doc = Document("The seed paper's studies on ridegym's model")
-    doc.para("Road C (ISO 8608), 60 km/h, rigid seat, full coupling, 50 s with the 5-50 s window, human parameters "
-             "Gaussian with sigma = 5 % of the mean, gPC of order 2 by collocation (3 runs per parameter)"
-             + (" - quick mode: small Monte Carlo and map grids." if res["quick"] else "."))
+    doc.para("Road C (ISO 8608), 60 km/h, the default vehicle (sedan: a large sedan like the paper's CarSim "
+             "E-class), the paper's human (Appendix A), rigid seat, full coupling, 50 s with the 5-50 s window, "
+             "human parameters Gaussian with sigma = 5 % of the mean, gPC of order 2 by collocation (3 runs per "
+             "parameter)" + (" - quick mode: small Monte Carlo and map grids." if res["quick"] else "."))
+    doc.para("Tied pairs, as the paper did it: the paper names only k1, k3, c1, c3 among the translational values, "
+             "calls k1 the thigh's stiffness and k3 the back's, and its Appendix A gives k1 = k2, k3 = k4, c1 = c2, "
+             "c3 = c4. So uncertain k1 moves both thigh springs together (k2 = k1), k3 both backrest springs "
+             "(k4 = k3), and likewise c1 and c3, in every study below but the 12-parameter convergence row (where "
+             "each value is its own). The torsional values are single springs and dampers.")
     doc.heading("gPC against Monte Carlo")
     doc.table(["parameter", "gPC mean", "gPC sd", "runs", "wall s", "MC mean (95 % CI)", "MC sd (95 % CI)", "runs",
                "wall s"],
@@ -356,9 +372,10 @@ def _document(res: dict) -> Document:
         "Agree: gPC with 3 runs reproduces Monte Carlo's mean and standard deviation; the translational stiffness "
         "and damping dominate the spread, the torsional ones are orders of magnitude smaller; the spread grows with "
         "road roughness; stiffer cushions worsen and more damping improves comfort.",
-        "Differ: our mean ride index on road C is higher (our half-car is not CarSim's E-class and our ride value is "
-        "the BS 6841 root-sum-of-squares of five components); k1 matters more than k3 here (the paper has the "
-        "opposite); and our nonlinear and linear humans differ by far less than the paper's, because our reference "
+        "Differ: our mean ride index on road C is higher (our sedan is like CarSim's E-class but not it, its "
+        "12 Hz wheel hop reaches a rigid seat unfiltered where Wb weighs most, and our ride value is "
+        "the BS 6841 root-sum-of-squares of five components); k1 (the thigh pair) matters more than k3 (the back "
+        "pair) here (the paper has the opposite); and our nonlinear and linear humans differ by far less than the paper's, because our reference "
         "posture is an exact static equilibrium and the model's geometric nonlinearity is weak at road-C "
         "amplitudes."])
     if res.get("wall_time_s") is not None:

@@ -67,8 +67,11 @@ def test_rollout_accepts_an_sb3_policy_file_and_checks_its_spaces(tmp_path):
 
 
 def test_end_stop_guard_keeps_the_lqg_out_of_the_limit_cycle_on_a_rough_road():
-    """Without the guard, an end-stop contact on road D starts a saturated limit cycle; with it, none."""
-    env_kw = dict(duration_s=10.0, randomize=False, road="D")
+    """Without the guard, an end-stop contact on road D starts a saturated limit cycle; with it, none.
+
+    On the textbook vehicle, where the LQG tuned on road C meets its end-stops on road D (the sedan
+    puts less of road D into the stroke at this gain)."""
+    env_kw = dict(duration_s=10.0, randomize=False, road="D", vehicle="textbook")
     kw = {"q_travel": 502.0, "r_force": 0.001}
     bare = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=4, seed=0, env_kwargs=env_kw, window_s=(2.0, None),
                    controller_kwargs={**kw, "endstop_guard": None, "innovation_gate": None})
@@ -84,16 +87,17 @@ def test_end_stop_guard_keeps_the_lqg_out_of_the_limit_cycle_on_a_rough_road():
 def test_innovation_gate_keeps_the_lqg_estimate_through_end_stop_contacts():
     """Tuned on road C and driven on road D, the ungated LQG's Kalman estimate breaks at an end-stop
     contact and the force saturates into a limit cycle; clipping the innovations at 3 sigma keeps it
-    out, and on road C (no contacts) the gate changes nothing."""
+    out, and on road C (no contacts) the gate changes nothing. (The textbook vehicle: the case where the
+    LQG tuned on road C meets its end-stops on road D.)"""
     kw = {"q_travel": 316.98, "r_force": 0.001}
-    rough = dict(duration_s=30.0, randomize=False, road="D")
+    rough = dict(duration_s=30.0, randomize=False, road="D", vehicle="textbook")
     bare = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=3, seed=0, env_kwargs=rough, window_s=(2.0, None),
                    controller_kwargs={**kw, "innovation_gate": None})
     gated = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=3, seed=0, env_kwargs=rough, window_s=(2.0, None),
                     controller_kwargs=kw)
     assert max(bare["ride_index"]) > 5.0
     assert max(gated["ride_index"]) < 2.0
-    smooth = dict(duration_s=10.0, randomize=False, road="C")
+    smooth = dict(duration_s=10.0, randomize=False, road="C", vehicle="textbook")
     a = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=3, seed=0, env_kwargs=smooth, controller_kwargs=kw)
     b = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=3, seed=0, env_kwargs=smooth,
                 controller_kwargs={**kw, "innovation_gate": None})

@@ -3,10 +3,12 @@
 import csv
 import json
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+import agents
 from agents.config import TrainConfig, default_config, selection_score
 from agents.controllers import LQG
 from agents.evaluation import load_policy, rollout
@@ -298,18 +300,30 @@ def test_shipped_policy_is_complete_and_drives_the_seat():
     assert abs(np.mean(res["ride_index"]) / np.mean(lqg["ride_index"]) - 1) < 0.2
 
 
-def test_shipped_policy_keeps_its_margin_over_the_lqg_on_the_reports_road():
-    """Regression: on the report's road (C, seed 0, 60 km/h, 50 s, window 5-50 s), nominal human, the
-    shipped RL seat is 2.4 % below the LQG with the report's tuned gains (measured 0.2682 against
-    0.2748 m/s^2; README and TRAINING.md quote it), with no end-stop hit."""
+def test_shipped_policy_keeps_its_numbers_on_the_reports_road():
+    """Regression: on the report's road (C, seed 0, 60 km/h, 50 s, window 5-50 s), nominal human, sedan:
+    the shipped RL seat scores 0.1212 against 0.1210 for the comfort-tuned LQG (q_travel 317) and
+    0.1405 for its own base (q_travel 502), with no end-stop hit (README and TRAINING.md quote these)."""
     kw = dict(duration_s=50.0, randomize=False, road="C")
     rl = rollout("ridegym/ActiveSeat-v0", "rl", episodes=1, seed=0, env_kwargs=kw, options={"road_seed": 0})
     lqg = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=1, seed=0, env_kwargs=kw, options={"road_seed": 0},
                   controller_kwargs={"q_travel": 316.98, "r_force": 0.001})
-    assert rl["ride_index"][0] == pytest.approx(0.2682, abs=5e-4)
-    assert lqg["ride_index"][0] == pytest.approx(0.2748, abs=5e-4)
-    assert 1 - rl["ride_index"][0] / lqg["ride_index"][0] > 0.02
+    assert rl["ride_index"][0] == pytest.approx(0.1212, abs=3e-4)
+    assert lqg["ride_index"][0] == pytest.approx(0.1210, abs=3e-4)
     assert rl["end_stop_hits"] == [0] and rl["force_max_n"][0] < SeatParams().force_max
+
+
+def test_textbook_vehicle_reproduces_ridegym_0_2_bit_for_bit():
+    """The old plant under its own name: the policy of ridegym 0.2 on the textbook vehicle scores exactly what
+    it scored there (0.26820273683700435 against the LQG's 0.2748 on the report's road)."""
+    kw = dict(duration_s=50.0, randomize=False, road="C", vehicle="textbook")
+    folder = str(Path(agents.__file__).parent / "policies" / "rl-textbook")
+    old = rollout("ridegym/ActiveSeat-v0", folder, episodes=1, seed=0, env_kwargs=kw,
+                  options={"road_seed": 0})
+    lqg = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=1, seed=0, env_kwargs=kw, options={"road_seed": 0},
+                  controller_kwargs={"q_travel": 316.98, "r_force": 0.001})
+    assert old["ride_index"][0] == 0.26820273683700435
+    assert lqg["ride_index"][0] == pytest.approx(0.2748, abs=5e-5)
 
 
 def test_travel_penalty_is_the_squared_excess_over_the_margin():

@@ -8,6 +8,7 @@ import pytest
 from ridegym import kernel
 from ridegym import human
 from ridegym.human import HumanParams
+from ridegym.simulation import nominal_value, simulate
 
 
 @pytest.fixture(scope="module")
@@ -138,3 +139,75 @@ def test_bad_parameters_are_named():
         HumanParams(m2=0.0)
     with pytest.raises(ValueError, match="unknown human parameter"):
         human.modes({"kk": 1.0})
+
+
+# ------------------------------------------------------- occupants of every size, calibrated humans
+def test_scaled_occupants_keep_the_normalised_apparent_mass():
+    """Dynamic similarity: masses with body mass, lengths with stature; the normalised apparent mass
+    and the modes barely move between a 52 kg and a 100 kg occupant (Fairley & Griffin 1989)."""
+    f = np.geomspace(0.5, 20.0, 30)
+    ref = human.normalised_apparent_mass(f)
+    f_ref = human.modes().damped_frequencies_hz
+    for name, (mass, height) in human.OCCUPANTS.items():
+        h = human.occupant(name)
+        assert human.body_mass(h) == pytest.approx(mass, rel=1e-12)
+        assert human.stature(h) == pytest.approx(height, rel=1e-12)
+        assert h.mass == pytest.approx(mass * human.SEATED_FRACTION, rel=1e-12)
+        m = human.normalised_apparent_mass(f, h)
+        assert np.max(np.abs(m - ref)) < 0.08, name
+        np.testing.assert_allclose(human.modes(h).damped_frequencies_hz, f_ref, rtol=0.05)
+    light, heavy = human.occupant("female-5th"), human.occupant("male-95th")
+    assert abs(human.apparent_mass(0.5, heavy)) / abs(human.apparent_mass(0.5, light)) == pytest.approx(
+        100 / 52, rel=0.02)
+    with pytest.raises(ValueError, match="body_mass_kg=500"):
+        human.scaled(body_mass_kg=500)
+
+
+def test_body_mass_is_a_parameter_of_simulate():
+    a = simulate(road="C", duration_s=6.0, window_s=(1.0, 6.0), seat="passive", params={"body_mass": [55.0, 100.0]})
+    b = simulate(road="C", duration_s=6.0, window_s=(1.0, 6.0), seat="passive",
+                 human_params=human.scaled(100.0), record=False)
+    assert a.ride_index[1] == pytest.approx(b.ride_index[0], rel=1e-12)
+    assert a.ride_index[0] != a.ride_index[1]
+    assert nominal_value("body_mass") == pytest.approx(66.0)
+
+
+def test_fairley_griffin_preset_lands_on_the_measured_apparent_mass():
+    """The fitted human: modulus within 0.02 and phase within 1 deg of the target over 0.5-20 Hz, peak
+    1.4-1.5 at 4-5 Hz, phase near -46 deg at 5 Hz; the seed's human peaks at 2.15 near 4 Hz."""
+    f = np.linspace(0.5, 20.0, 400)
+    target = human.fairley_griffin_1989(f)
+    fit = human.normalised_apparent_mass(f, human.preset("fairley-griffin"))
+    assert np.max(np.abs(np.abs(fit) - np.abs(target))) < 0.02
+    assert np.degrees(np.max(np.abs(np.angle(fit / target)))) < 1.0
+    k = int(np.argmax(np.abs(fit)))
+    assert 1.4 <= abs(fit[k]) <= 1.52 and 4.0 <= f[k] <= 5.0  # "about 1.4-1.5"
+    assert -50 < np.degrees(np.angle(human.normalised_apparent_mass([5.0], human.preset("fairley-griffin"))[0])) < -42
+    seed = np.abs(human.normalised_apparent_mass(f, human.preset("bae-kang")))
+    assert 2.0 < seed.max() < 2.3 and 3.5 < f[np.argmax(seed)] < 4.5
+    assert human.preset("bae-kang") == HumanParams()
+    with pytest.raises(ValueError, match="choose one of bae-kang, fairley-griffin"):
+        human.preset("average")
+
+
+def test_fit_apparent_mass_recovers_known_parameters():
+    """Data made by a known human (k1 x 1.3, c3 x 0.7) and fitted from the seed's values: both found to 1e-4."""
+    true = HumanParams(k1=66.6e3 * 1.3, c3=940.0 * 0.7)
+    f = np.geomspace(0.5, 20.0, 25)
+    data = human.apparent_mass(f, true)  # kg, not normalised
+    res = human.fit_apparent_mass(f, data, names=("k1", "c3"), normalise_at_hz=None)
+    assert res.values["k1"] == pytest.approx(true.k1, rel=1e-4)
+    assert res.values["c3"] == pytest.approx(true.c3, rel=1e-4)
+    assert res.residual_modulus < 1e-6
+    with pytest.raises(ValueError, match="can fit only stiffness and damping"):
+        human.fit_apparent_mass(f, data, names=("m1",))
+
+
+def test_fairley_griffin_fit_reruns_to_its_stored_values():
+    """The stored preset is what the fit gives (tools/fit_human.py): same residual, same parameters."""
+    f = human.FIT_FREQUENCIES_HZ
+    res = human.fit_apparent_mass(f, human.fairley_griffin_1989(f))
+    stored = human.preset("fairley-griffin")
+    for k, v in res.values.items():
+        assert getattr(stored, k) == pytest.approx(v, rel=1e-3), k
+    assert res.residual_modulus < 0.008 and res.residual_phase_deg < 0.2

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import ridegym  # noqa: F401  (registers the environments)
+from ridegym import kernel
 from ridegym.envs import SeatVectorEnv
 from ridegym.envs.sb3 import SB3SeatVecEnv
 
@@ -228,7 +229,7 @@ def test_reward_and_ride_index_follow_the_combination_rule():
         comp = np.array([info["weighted_acc"][c.name] * c.factor for c in ridegym.comfort.COMPONENTS])
         assert -r == pytest.approx(comp.sum() ** 2, rel=1e-12)
     core = env.unwrapped.core
-    ms = core.sim.ACC[0, :5] / core.sim.ACC[0, 15]
+    ms = core.sim.ACC[0, kernel.A_SUM2:kernel.A_SUM2 + 5] / core.sim.ACC[0, kernel.A_N]
     assert info["ride_index"] == pytest.approx(float((np.sqrt(ms) * ridegym.comfort.FACTORS).sum()), rel=1e-12)
     with pytest.raises(ValueError, match="combine"):
         gym.make("ridegym/ActiveSeat-v0", combine="mean")
