@@ -4,7 +4,8 @@
 
 Nominal human (the seed's), road seed 0, window from 5 s. For the sedan and the textbook set:
 rigid, passive, LQG and the RL policy on roads A-E at 60 km/h, the passive seat's damping and the
-LQG's travel weight tuned on road C of that vehicle (``agents.tune_seats``), the SEAT value
+LQG's travel weight tuned on road C of that vehicle (``agents.tune_passive``, ``agents.tune_lq``; no
+end-stop hit allowed), the SEAT value
 (ISO 10326-1) and the floor's weighted r.m.s. on road C. The RL policy is the shipped one on the
 sedan and ``--old-policy`` (the policy of ridegym 0.2, trained on the textbook set;
 ``agents/policies/rl-textbook``) on the textbook set. The tractor: rigid, passive and LQG seats
@@ -16,7 +17,7 @@ import time
 
 import numpy as np
 
-from agents import rollout, tune_seats
+from agents import rollout, tune_lq, tune_passive
 from ridegym import SeatParams, simulate, vehicle
 
 
@@ -42,13 +43,18 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=50.0)
     ap.add_argument("--old-policy", default="agents/policies/rl-textbook")
+    ap.add_argument("--vehicles", default="sedan,textbook,tractor")
     args = ap.parse_args()
     t0 = time.perf_counter()
     cases = [("sedan", "rl", "ABCDE", 60.0, "C", {}), ("textbook", args.old_policy, "ABCDE", 60.0, "C", {}),
              ("tractor", None, "DE", 10.0, "D", {"stroke": vehicle.operation("tractor").seat_stroke_m})]
     for veh, policy, roads, speed, tune_road, seat_params in cases:
+        if veh not in args.vehicles.split(","):
+            continue
         sp = SeatParams(**seat_params)
-        gains = tune_seats(tune_road, speed, args.duration, (0,), vehicle=veh, seat_params=sp)
+        base = dict(road=tune_road, speed_kmh=speed, duration_s=args.duration, vehicle=veh, seat_params=sp)
+        lqg, _ = tune_lq(kind="lqg", q_travel=tuple(np.geomspace(50.0, 2e5, 21)), **base)
+        gains = {"passive": {"damping": tune_passive(**base)[0]}, "lqg": lqg}
         print(f"\n{veh}: {speed:g} km/h; tuned on road {tune_road}: passive damping "
               f"{gains['passive']['damping']:.0f} N s/m, LQG q_travel {gains['lqg']['q_travel']:.0f}"
               + (f"; seat stroke +-{1e3 * sp.stroke:.0f} mm" if seat_params else ""))

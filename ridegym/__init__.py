@@ -23,4 +23,4 @@ __all__ = [
     "VehicleParams", "SimResult", "Simulator", "simulate", "parameter_names", "nominal_value", "CHANNELS",
     "register_envs",
 ]
-__version__ = "0.2.0"
+__version__ = "0.3.0"
