@@ -44,7 +44,7 @@ from typing import Mapping
 import numpy as np
 
 from . import kernel
-from .checks import check_fields
+from .checks import check_fields, number
 
 GRAVITY = 9.80665  # m/s^2, standard gravity
 
@@ -502,8 +502,6 @@ def occupant(name: str, base: "HumanParams | str | None" = None) -> HumanParams:
 
 
 def _positive(name: str, v, lo: float, hi: float) -> float:
-    from .checks import number
-
     return number(name, v, lo, hi, unit="(adult range)")
 
 

@@ -14,8 +14,8 @@ idx   name         meaning
 ====  ===========  ==========================================================
 0     z_c          vehicle body heave at the CG, up positive (m)
 1     theta_c      body pitch, nose up positive (rad)
-2     z_uf         front unsprung mass (m)
-3     z_ur         rear unsprung mass (m)
+2     z_uf         front unsprung mass (m; stays 0 with rigid axles, P_RIGID)
+3     z_ur         rear unsprung mass (m; likewise)
 4     z_s          suspended seat frame vertical displacement (m)
 5     x_h          hip joint fore-aft, forward positive (m)
 6     z_h          hip joint vertical (m)

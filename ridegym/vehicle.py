@@ -305,9 +305,7 @@ def modes(vehicle: "str | VehicleParams | None" = None, carried_mass: float = 0.
     lam, R = eig(A)
     up = np.imag(lam) > 0
     lam, R = lam[up], R[:n, up]
-    overdamped = np.flatnonzero(np.abs(np.imag(np.linalg.eigvals(A))) < 1e-9)
-    zeta = np.full(n, 1.0 if overdamped.size else np.nan)
-    fd = np.zeros(n)
+    zeta, fd = np.ones(n), np.zeros(n)  # a mode with no oscillating eigenvalue is overdamped
     for k in range(lam.size):
         # M-weighted correlation of the complex mode shape with each undamped mode
         corr = np.abs(V.T @ M @ R[:, k]) / np.linalg.norm(R[:, k])
