@@ -275,7 +275,7 @@ def _members(B: int, split: tuple, h0: HumanParams, s0: SeatParams, v0: VehicleP
     for b in range(B):
         hv, sv, vv = _member(hum, b), _member(sea, b), _member(veh, b)
         try:
-            key = (_human(h0, hv), replace(s0, **sv) if sv else s0, replace(v0, **vv) if vv else v0)
+            key = (member_human(h0, hv), replace(s0, **sv) if sv else s0, replace(v0, **vv) if vv else v0)
         except ValueError as e:
             raise ValueError(f"batch member {b}: {e}") from None
         if key not in cache:
@@ -287,8 +287,9 @@ def _members(B: int, split: tuple, h0: HumanParams, s0: SeatParams, v0: VehicleP
     return out
 
 
-def _human(h0: HumanParams, values: dict) -> HumanParams:
-    """``h0`` scaled to the member's ``body_mass`` / ``stature`` (if given), then its other fields set."""
+def member_human(h0: HumanParams, values: Mapping[str, float]) -> HumanParams:
+    """``h0`` scaled to ``values``' ``body_mass`` (kg) / ``stature`` (m) if given, then its other fields set
+    (the rule of ``params``; the environments' reset option ``human`` follows it too)."""
     if not values:
         return h0
     values = dict(values)

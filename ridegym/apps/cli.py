@@ -244,10 +244,12 @@ def cmd_uq(args) -> int:
     unc = [Uncertain(n, nominal_value(n), args.cov, args.dist) for n in names]
     if args.controller:
         model = closed_loop(args.controller, road=args.road, speed_kmh=args.speed, duration_s=args.duration,
-                            seed=args.seed, controller_kwargs=_trust(args, args.controller) or None)
+                            seed=args.seed, controller_kwargs=_trust(args, args.controller) or None,
+                            env_kwargs={"vehicle": args.vehicle})
     else:
         model = open_loop(road=args.road, speed_kmh=args.speed, seat=args.seat, duration_s=args.duration,
-                          window_s=(min(5.0, args.duration / 2), args.duration), seed=args.seed)
+                          window_s=(min(5.0, args.duration / 2), args.duration), seed=args.seed,
+                          vehicle=args.vehicle)
     t0 = time.perf_counter()
     if args.method == "gpc":
         terms = n_terms(len(unc), args.order)
@@ -415,7 +417,8 @@ def _add_rollout(sub) -> None:
 def _add_uq(sub) -> None:
     u = sub.add_parser("uq", help="mean and standard deviation of the ride index under parameter uncertainty")
     u.add_argument("--method", default="gpc", choices=("gpc", "mcs", "qmc"))
-    u.add_argument("--uncertain", default="k1", help="comma-separated parameter names (k1,k3,c1,...)")
+    u.add_argument("--uncertain", default="k1",
+                   help="comma-separated parameter names (k1,k3,c1,...; body_mass in kg)")
     u.add_argument("--cov", type=float, default=0.05, help="coefficient of variation (sigma / mean)")
     u.add_argument("--dist", default="normal", choices=("normal", "uniform"))
     u.add_argument("--order", type=int, default=2, help="gPC order p")
@@ -426,6 +429,7 @@ def _add_uq(sub) -> None:
     u.add_argument("--speed", type=float, default=60.0, help="km/h")
     u.add_argument("--duration", type=float, default=50.0, help="s")
     u.add_argument("--seat", default="rigid", choices=("rigid", "passive"))
+    u.add_argument("--vehicle", default="sedan", choices=tuple(vehicle_mod.PRESETS), help="vehicle preset")
     u.add_argument("--controller", help="run a controlled active seat in closed loop: a controller name or policy")
     u.add_argument("--trust-policy", action="store_true",
                    help="allow a policy that needs unpickling (legacy vecnormalize.pkl): only for files you trust")

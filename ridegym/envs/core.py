@@ -22,7 +22,7 @@ from ..checks import integer, is_number
 from ..human import STIFFNESS_DAMPING, HumanParams
 from ..plant import COUPLINGS
 from ..seat import SeatParams
-from ..simulation import HUMAN_MODELS, Simulator
+from ..simulation import HUMAN_MODELS, Simulator, member_human
 from ..vehicle import VehicleParams
 
 _HUMAN_FIELDS = {f.name for f in fields(HumanParams)}
@@ -290,13 +290,13 @@ class SeatControlCore:
             integer("reset option road_seed", options["road_seed"], 0)
         if "human" in options:
             vals = dict(options["human"])
-            unknown = [k for k in vals if k not in _HUMAN_FIELDS]
+            unknown = [k for k in vals if k not in _HUMAN_FIELDS | {"body_mass", "stature"}]
             if unknown:
                 raise ValueError(f"reset options human: unknown parameter(s) {unknown}")
             bad = [k for k, v in vals.items() if not is_number(v)]
             if bad:
                 raise ValueError(f"reset options human: {', '.join(f'{k}={vals[k]!r}' for k in bad)} must be numbers")
-            hp = replace(self.nominal, **{k: float(v) for k, v in vals.items()})
+            hp = member_human(self.nominal, {k: float(v) for k, v in vals.items()})
         else:
             hp = self.rand.draw_human(rng, self.nominal)
         road = options.get("road") or self.rand.draw_road(rng)
