@@ -149,7 +149,8 @@ def _uncertain(uncertain, cov: float, dist: str) -> list[Uncertain]:
 
 def _model(controller, output, road, speed_kmh, duration_s, seed, window_start_s, env_kwargs, controller_kwargs):
     if controller in OPEN_LOOP_SEATS:
-        extra = {k: v for k, v in (env_kwargs or {}).items() if k in ("seat_params", "vehicle_params", "human")}
+        extra = {k: v for k, v in (env_kwargs or {}).items()
+                 if k in ("seat_params", "vehicle_params", "vehicle", "human")}
         return OpenLoop(road=road, speed_kmh=speed_kmh, seat=controller, duration_s=duration_s,
                         window_s=(window_start_s, duration_s), seed=seed, output=output, **extra)
     return ClosedLoop(controller, road=road, speed_kmh=speed_kmh, duration_s=duration_s,

@@ -7,14 +7,11 @@ and the analogue of the seed paper's Table 3 (road C, 60 km/h, rigid seat, full 
 import argparse
 import time
 
-from ridegym.human import STIFFNESS_DAMPING
 from agents import open_loop
+from ridegym.apps.reproduce import PAPER_TABLE3, PAPER_TIES
+from ridegym.human import STIFFNESS_DAMPING
 from ridegym.simulation import nominal_value
 from uq import Uncertain, gpc, mcs
-
-PAPER_TABLE3 = {"k1": (0.4306, 0.85e-3), "k3": (0.4304, 1.36e-2), "kT1": (0.4312, 1.45e-5),
-                "kT2": (0.4312, 2.27e-6), "c1": (0.4311, 0.62e-2), "c3": (0.4311, 0.52e-2),
-                "cT1": (0.4312, 0.97e-5), "cT2": (0.4312, 2.39e-6)}
 
 
 def main() -> None:
@@ -54,9 +51,11 @@ def main() -> None:
           f"mean {g.mean:.5f}, std {g.std:.4e}, leave-one-out error {g.loo_error:.2e}; largest total Sobol: "
           + ", ".join(f"{k} {v:.3f}" for k, v in top))
 
-    print("Table 3 analogue (one parameter at a time, 5 %, p = 2): ours | paper")
+    print("Table 3 analogue (one parameter at a time, 5 %, p = 2; k1 = k2, k3 = k4, c1 = c2, c3 = c4 tied as "
+          "the paper did): ours | paper")
+    tied = open_loop(road="C", speed_kmh=60.0, seat="rigid", tie=PAPER_TIES)
     for name, (pm, ps) in PAPER_TABLE3.items():
-        g = gpc(model, [Uncertain(name, nominal_value(name), 0.05)], order=2)
+        g = gpc(tied, [Uncertain(name, nominal_value(name), 0.05)], order=2)
         print(f"  {name:<4} mean {g.mean:.4f} std {g.std:.3e} | mean {pm:.4f} std {ps:.3e}")
 
 

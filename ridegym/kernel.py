@@ -396,13 +396,18 @@ def rhs(t, hidx, y, dy, p, road, road_row, road_x0, road_inv_dx, floor, floor_ro
             vwf, vwr = y[10] + a * y[11], y[10] - b * y[11]
         else:
             zwf, zwr, vwf, vwr = y[2], y[3], y[12], y[13]
-        # point-contact tyres, spring and damper; a tyre cannot pull: it leaves the road
-        ftf = p[P_KTF] * (zrf - zwf) + p[P_CTF] * (sf * v - vwf)
-        if ftf < -p[P_FTF0]:
+        # point-contact tyres, spring and damper. A tyre whose spring is unloaded has left the road (no
+        # force at all: -F0 cancels its static load); in contact its damper cannot pull it below zero either
+        ftf = p[P_KTF] * (zrf - zwf)
+        if ftf <= -p[P_FTF0]:
             ftf = -p[P_FTF0]
-        ftr = p[P_KTR] * (zrr - zwr) + p[P_CTR] * (sr * v - vwr)
-        if ftr < -p[P_FTR0]:
+        else:
+            ftf = max(ftf + p[P_CTF] * (sf * v - vwf), -p[P_FTF0])
+        ftr = p[P_KTR] * (zrr - zwr)
+        if ftr <= -p[P_FTR0]:
             ftr = -p[P_FTR0]
+        else:
+            ftr = max(ftr + p[P_CTR] * (sr * v - vwr), -p[P_FTR0])
         if rigid:
             fsf, fsr = ftf, ftr
         else:

@@ -46,7 +46,7 @@ _HUMAN_FIELDS = {f.name for f in fields(HumanParams)} | {"body_mass", "stature"}
 """HumanParams' fields and the occupant's size: ``body_mass`` (kg) and ``stature`` (m) scale the human
 (:func:`ridegym.human.scaled`) before its other fields are set."""
 _SEAT_FIELDS = {f.name for f in fields(SeatParams)}
-_VEHICLE_FIELDS = {f.name for f in fields(VehicleParams)}
+_VEHICLE_FIELDS = {f.name for f in fields(VehicleParams) if f.type not in ("bool", bool)}  # not rigid_axles: a preset sets it
 
 CHANNELS: dict[str, tuple[int, int]] = {
     "accelerations": (kernel.REC_ACC, 5), "weighted": (kernel.REC_WACC, 5), "q": (kernel.REC_Q, 5),
@@ -74,12 +74,13 @@ def parameter_names() -> list[str]:
             + [f"vehicle.{n}" for n in sorted(_VEHICLE_FIELDS)])
 
 
-def nominal_value(name: str) -> float:
-    """Default value (SI) of a parameter named as in ``params``: ``k1``, ``seat.damping``, ``vehicle.k_front``."""
+def nominal_value(name: str, vehicle: str | VehicleParams | None = None) -> float:
+    """Default value (SI) of a parameter named as in ``params``: ``k1``, ``seat.damping``, ``vehicle.k_front``
+    (of ``vehicle``: a preset name or VehicleParams; default the sedan)."""
     if name.startswith("seat.") and name[5:] in _SEAT_FIELDS:
         return float(getattr(SeatParams(), name[5:]))
     if name.startswith("vehicle.") and name[8:] in _VEHICLE_FIELDS:
-        return float(getattr(VehicleParams(), name[8:]))
+        return float(getattr(vehicle_mod.as_vehicle(vehicle), name[8:]))
     key = name[6:] if name.startswith("human.") else name
     if key not in _HUMAN_FIELDS:
         raise ValueError(f"unknown parameter {name!r}; valid: {', '.join(parameter_names())}")
@@ -404,6 +405,9 @@ class Simulator:
             raise ValueError(f"unknown coupling {coupling!r}; choose one of {', '.join(COUPLINGS)}")
         comfort.check_combine(combine)
         comfort.check_ride_components(ride_components)
+        if rig is not None and ride_components != "paper":
+            raise ValueError(f"ride_components={ride_components!r} needs the floor's pitch, which a rig does not "
+                             f"track: use 'paper' with rig=")
         if vehicle is not None and vehicle_params is not None:
             raise ValueError("give vehicle= (a preset name or VehicleParams) or vehicle_params=, not both")
         if vehicle is not None:
@@ -775,7 +779,8 @@ class SimResult:
             "seat_value_pct": val(self.seat_value_pct),
             "diverged": [bool(d) for d in self.diverged] if self.batch_size > 1 else bool(self.diverged[0]),
             "messages": self.messages,
-            "units": {"ride_index": "m/s^2", "vdv": "m/s^1.75", "travel": "m", "force": "N"},
+            "units": {"ride_index": "m/s^2", "vdv": "m/s^1.75", "travel": "m", "force": "N",
+                      "floor_wrms": "m/s^2 (vertical, fore-aft), rad/s^2 (seat_pitch)", "seat_value_pct": "%"},
             **self.config,
         }
 
@@ -854,7 +859,8 @@ def simulate(road: str | RoadProfile | Sequence = "C", speed_kmh=60.0, duration_
         "duration_s": float(duration_s), "seat": seat, "human": human, "coupling": coupling,
         "dt_s": dt_s, "window_s": [w0 * dt_s, w1 * dt_s], "combine": combine,
         "ride_components": ride_components,
-        "vehicle": vehicle if isinstance(vehicle, str) else _vehicle_name(sim.vehicle_params[0]),
+        "vehicle": (_vehicle_name(sim.vehicle_params[0]) if all(v == sim.vehicle_params[0] for v in sim.vehicle_params)
+                    else "custom"),
     }
     res = SimResult(ride=sim.ride(), **sim.statistics(), diverged=sim.diverged.copy(), messages=messages,
                     config=config)

@@ -241,7 +241,7 @@ def cmd_uq(args) -> int:
         raise ValueError(f"--cov {args.cov} must be > 0")
     if args.order < 1:
         raise ValueError(f"--order {args.order} must be >= 1")
-    unc = [Uncertain(n, nominal_value(n), args.cov, args.dist) for n in names]
+    unc = [Uncertain(n, nominal_value(n, args.vehicle), args.cov, args.dist) for n in names]
     if args.controller:
         model = closed_loop(args.controller, road=args.road, speed_kmh=args.speed, duration_s=args.duration,
                             seed=args.seed, controller_kwargs=_trust(args, args.controller) or None,

@@ -88,7 +88,8 @@ class DomainRandomization:
         if not (0 < lo <= hi and math.isfinite(hi)):
             raise ValueError(f"randomize speed_kmh={self.speed_kmh} must be (low, high) with 0 < low <= high")
         if self.body_mass_kg is not None:
-            lo, hi = self.body_mass_kg
+            ok = isinstance(self.body_mass_kg, (tuple, list)) and len(self.body_mass_kg) == 2
+            lo, hi = self.body_mass_kg if ok else (math.nan, math.nan)
             if not (is_number(lo) and is_number(hi) and 20 <= lo <= hi <= 250):
                 raise ValueError(f"randomize body_mass_kg={self.body_mass_kg} must be (low, high) kg with "
                                  f"20 <= low <= high <= 250")

@@ -263,3 +263,20 @@ def test_bad_actions_and_sizes_are_refused():
         env.reset(options={"seat": ridegym.SeatParams(actuator_tau=1e-12)})
     venv = gym.make("ridegym/ActiveSeat-v0", duration_s=np.int64(1))  # numpy numbers are numbers
     assert venv.unwrapped.core.max_steps == 100
+
+
+def test_body_mass_in_domain_randomisation_and_reset_options():
+    """randomize={"body_mass_kg": (55, 100)} draws occupants of that range (scaled humans); the reset option
+    human={"body_mass": ...} fixes one, as params={"body_mass": ...} does in simulate."""
+    from ridegym import human
+
+    venv = SeatVectorEnv(num_envs=8, duration_s=0.5, randomize={"body_mass_kg": (55.0, 100.0), "sigma": 0.0})
+    venv.reset(seed=3)
+    masses = [human.body_mass(h) for h in venv.core.sim.human_params]
+    assert min(masses) >= 55.0 and max(masses) <= 100.0 and np.std(masses) > 5.0
+    env = gym.make("ridegym/ActiveSeat-v0", duration_s=0.5)
+    env.reset(seed=0, options={"human": {"body_mass": 100.0}})
+    h = env.unwrapped.core.sim.human_params[0]
+    assert h == human.scaled(100.0)
+    with pytest.raises(ValueError, match="body_mass_kg"):
+        SeatVectorEnv(num_envs=1, randomize={"body_mass_kg": (55.0, 400.0)})
