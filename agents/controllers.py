@@ -60,7 +60,7 @@ from ridegym import road as road_mod
 from ridegym.envs.core import SENSOR_NOISE_STD, SeatControlCore
 from ridegym.plant import linear_model, zoh
 
-CONTROLLERS = ("passive", "skyhook", "groundhook", "hybrid", "lqr", "lqg")
+CONTROLLERS = ("passive", "skyhook", "groundhook", "hybrid", "lqr", "lqg", "adaptive_lqg")
 
 
 def _core_of(env) -> SeatControlCore:
@@ -233,8 +233,6 @@ class _LQBase(Controller):
     def __init__(self, core, r_force: float = 0.05, q_travel: float = 2e4, member: int = 0,
                  endstop_guard: float | None = 0.85):
         super().__init__(core)
-        from scipy.linalg import solve_discrete_are
-
         self.stroke = float(core.sim.seat_params[member].stroke)
         if endstop_guard is not None and not (0 < endstop_guard <= 1.5):
             raise ValueError(f"endstop_guard={endstop_guard!r} must be a fraction of the stroke in (0, 1.5] or None")
@@ -258,13 +256,21 @@ class _LQBase(Controller):
         Ct = np.zeros((1, nx + nf))
         Ct[0, :nx] = m.Cy[2]
         self.Ad, self.Bd = zoh(A, B, self.dt)
-        Q = Cz.T @ Cz + self.q_travel * Ct.T @ Ct
+        self._design = (Cz, Dz, Ct)
+        self.K = self._gain(self.q_travel)
+        # filter propagation alone (used with a plant state measured or estimated)
+        self.Afd, self.Bfd = self.Ad[nx:, nx:], self.Ad[nx:, :nx]
+
+    def _gain(self, q_travel: float) -> np.ndarray:
+        """The discrete LQR gain (1, nx + nf) for travel weight ``q_travel`` (the design of ``__init__``)."""
+        from scipy.linalg import solve_discrete_are
+
+        Cz, Dz, Ct = self._design
+        Q = Cz.T @ Cz + q_travel * Ct.T @ Ct
         S = Cz.T @ Dz
         R = Dz.T @ Dz + self.r_force / self.fmax ** 2
         P = solve_discrete_are(self.Ad, self.Bd, Q * self.dt, R * self.dt, s=S * self.dt)
-        self.K = np.linalg.solve(R * self.dt + self.Bd.T @ P @ self.Bd, self.Bd.T @ P @ self.Ad + (S * self.dt).T)
-        # filter propagation alone (used with a plant state measured or estimated)
-        self.Afd, self.Bfd = self.Ad[nx:, nx:], self.Ad[nx:, :nx]
+        return np.linalg.solve(R * self.dt + self.Bd.T @ P @ self.Bd, self.Bd.T @ P @ self.Ad + (S * self.dt).T)
 
     def supported_seats(self):
         return ("active",)
@@ -371,8 +377,63 @@ class LQG(_LQBase):
         return f / self.fmax, state
 
 
+class AdaptiveLQG(LQG):
+    """A road-adaptive LQG: the comfort LQG on smooth roads, a damped suspension on rough ones.
+
+    The force is the blend ``(1 - w) F_lqg + w F_damper`` of the LQG's (travel weight
+    ``q_travel``) and a plain damper's on the measured travel rate,
+    ``F_damper = -damping * travel_rate`` (N s/m, on top of the seat's own damper). ``w`` is
+    scheduled on how rough the road is, measured where the seat is: the r.m.s. of the floor's
+    vertical acceleration over the last ``hold_s`` (an exponential window), 0 below
+    ``rms_soft``, 1 above ``rms_stiff`` (m/s^2), linear in between. (A schedule on the travel
+    itself cannot tell a seat that uses its stroke on purpose from one that runs out of it; a
+    stiff LQG is no fallback either: a seat held to the floor is a rigid seat.) The Kalman
+    estimate sees the blended force; the end-stop guard and the innovation gate stay on.
+
+    The defaults are ``agents.tune_over_roads`` on the sedan (nominal human, road seed 0, 50 s,
+    60 km/h, roads A-E, the seat's own 500 N s/m damper): ride index 0.030 / 0.057 / 0.113 /
+    0.588 / 1.817 m/s^2 on roads A-E, no end-stop hit, against 0.111 / 0.221 / 0.443 / 0.886 /
+    1.769 for the passive seat tuned on road C (1131 N s/m). It still loses 2.7 % to that
+    passive seat on road E, where its damper acts through the actuator's 8 ms lag; on a seat
+    whose own damper is the tuned 1131 N s/m (``damping=0``, ``q_travel=100``, rms 1.1 / 2.0) it
+    equals the passive seat on road E and beats it on A-D (0.026 / 0.049 / 0.129 / 0.806).
+    """
+
+    def __init__(self, core, r_force: float = 0.001, q_travel: float = 200.0, damping: float = 630.0,
+                 rms_soft: float = 1.2, rms_stiff: float = 2.4, hold_s: float = 2.0, member: int = 0,
+                 road_class: str | None = None, sensor_std=None, endstop_guard: float | None = 0.85,
+                 innovation_gate: float | None = 3.0):
+        super().__init__(core, r_force, q_travel, member, road_class, sensor_std, endstop_guard, innovation_gate)
+        if not (math.isfinite(damping) and damping >= 0):
+            raise ValueError(f"damping={damping!r} must be >= 0 N s/m")
+        if not (0 <= rms_soft < rms_stiff and math.isfinite(rms_stiff)):
+            raise ValueError(f"need 0 <= rms_soft < rms_stiff (floor acceleration r.m.s., m/s^2), got "
+                             f"{rms_soft!r}, {rms_stiff!r}")
+        if not (math.isfinite(hold_s) and hold_s > 0):
+            raise ValueError(f"hold_s={hold_s!r} must be > 0 s")
+        self.damping, self.rms_soft, self.rms_stiff = float(damping), float(rms_soft), float(rms_stiff)
+        self.decay = math.exp(-self.dt / float(hold_s))
+        self._w, self._f_damper = np.zeros(1), np.zeros(1)
+
+    def state_size(self) -> int:
+        return super().state_size() + 1  # the floor's mean square acceleration
+
+    def _force(self, x, xf):
+        return (1.0 - self._w) * super()._force(x, xf) + self._w * self._f_damper
+
+    def act(self, obs, state, residual=None):
+        ms = self.decay * state[:, -1] + (1.0 - self.decay) * obs[:, 1] ** 2
+        state[:, -1] = ms
+        self._w = np.clip((np.sqrt(ms) - self.rms_soft) / (self.rms_stiff - self.rms_soft), 0.0, 1.0)
+        self._f_damper = -self.damping * obs[:, 3]
+        inner = state[:, :-1]
+        action, inner = super().act(obs, inner, residual)
+        state[:, :-1] = inner
+        return action, state
+
+
 _TABLE = {"passive": Passive, "skyhook": Skyhook, "groundhook": Groundhook, "hybrid": Hybrid, "lqr": LQR,
-          "lqg": LQG}
+          "lqg": LQG, "adaptive_lqg": AdaptiveLQG}
 
 
 def controller_class(name: str) -> type[Controller]:

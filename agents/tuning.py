@@ -140,3 +140,48 @@ def tune_seats(road: str = "C", speed_kmh: float = 60.0, duration_s: float = 50.
         out[kind] = {"r_force": r, "q_travel": q}
     out["tuning_road_seeds"] = list(seeds)
     return out
+
+
+def tune_over_roads(kind: str, grid: Sequence[dict], roads: str | Sequence[str] = "ABCDE", speed_kmh: float = 60.0,
+                    duration_s: float = 50.0, seed: int = 0, passive_damping: float | None = None,
+                    **env_kwargs) -> tuple[dict, dict]:
+    """The gains of ``kind`` (a controller name) over the whole range of roads, not one.
+
+    Every candidate of ``grid`` (a list of gain dicts) drives the nominal human on every road of
+    ``roads`` (road seed ``seed``, the environments' roads) in one batch per road, next to the
+    passive seat with ``passive_damping`` (N s/m; default the seat's own) on the same roads. A
+    candidate qualifies if it is no worse than that passive seat on any road and hits no end-stop
+    on roads A-C; of those, the one with the lowest mean of ride index / passive ride index over
+    the roads wins (if none qualifies, the lowest such mean). Returns (best gains, ``{"passive":
+    {road: ride index}, "candidates": [{"gains", "ride_index", "end_stop_hits", "score",
+    "qualifies"}, ...]}``).
+    """
+    from dataclasses import replace
+
+    from ridegym.seat import SeatParams
+
+    roads = [str(r).upper() for r in roads]
+    cls = controller_class(kind)
+    env_kwargs = {**env_kwargs, **env_requirements(kind)}
+    seat = env_kwargs.pop("seat_params", None) or SeatParams()
+    passive_seat = seat if passive_damping is None else replace(seat, damping=float(passive_damping))
+    window = (min(5.0, duration_s / 4), None)
+    passive, rows = {}, [{"gains": dict(g), "ride_index": {}, "end_stop_hits": {}} for g in grid]
+    for road in roads:
+        base = dict(duration_s=duration_s, randomize=False, road=road, speed_kmh=speed_kmh, **env_kwargs)
+        ref = rollout(make_env("ridegym/ActiveSeat-v0", 1, seat_params=passive_seat, **base), "passive", episodes=1,
+                      seed=seed, window_s=window, options={"road_seed": seed})
+        passive[road] = float(ref["ride_index"][0])
+        env = make_env("ridegym/ActiveSeat-v0", len(rows), seat_params=seat, **base)
+        ctrls = [cls(env.core, **row["gains"]) for row in rows]
+        res = rollout(env, _Stack(ctrls), episodes=len(rows), seed=seed, window_s=window,
+                      options={"road_seed": seed})
+        for row, ri, h in zip(rows, res["ride_index"], res["end_stop_hits"]):
+            row["ride_index"][road], row["end_stop_hits"][road] = float(ri), int(h)
+    for row in rows:
+        row["score"] = float(np.mean([row["ride_index"][r] / passive[r] for r in roads]))
+        row["qualifies"] = all(row["ride_index"][r] <= passive[r] for r in roads) and all(
+            row["end_stop_hits"][r] == 0 for r in roads if r in "ABC")
+    pool = [r for r in rows if r["qualifies"]] or rows
+    best = min(pool, key=lambda r: r["score"])
+    return dict(best["gains"]), {"passive": passive, "candidates": rows}

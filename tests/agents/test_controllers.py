@@ -5,6 +5,7 @@ import pytest
 
 from agents import LQG, LQR, Passive, Skyhook, rollout
 from ridegym.envs import SeatVectorEnv
+from ridegym.seat import SeatParams
 
 KW = dict(duration_s=12.0, randomize=False)
 
@@ -105,3 +106,40 @@ def test_innovation_gate_keeps_the_lqg_estimate_through_end_stop_contacts():
     with pytest.raises(ValueError, match="innovation_gate"):
         rollout("ridegym/ActiveSeat-v0", "lqg", episodes=1, env_kwargs=smooth,
                 controller_kwargs={**kw, "innovation_gate": -1.0})
+
+
+def test_adaptive_lqg_is_the_lqg_on_smooth_roads_and_a_damper_on_rough_ones():
+    """Below its roughness threshold the adaptive LQG is the LQG exactly; above it, on a seat whose own damper
+    is the tuned passive one and no extra damping, it rides as that passive seat (the actuator idles)."""
+    kw = dict(duration_s=10.0, randomize=False, road="B")
+    lqg = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=2, seed=0, env_kwargs=kw,
+                  controller_kwargs={"q_travel": 200.0, "r_force": 0.001})
+    never = rollout("ridegym/ActiveSeat-v0", "adaptive_lqg", episodes=2, seed=0, env_kwargs=kw,
+                    controller_kwargs={"q_travel": 200.0, "rms_soft": 50.0, "rms_stiff": 60.0})
+    np.testing.assert_allclose(never["ride_index"], lqg["ride_index"], rtol=1e-12)
+    seat = SeatParams(damping=1131.0)
+    rough = dict(duration_s=20.0, randomize=False, road="E", seat_params=seat)
+    passive = rollout("ridegym/ActiveSeat-v0", "passive", episodes=1, seed=0, env_kwargs=rough,
+                      options={"road_seed": 0})
+    always = rollout("ridegym/ActiveSeat-v0", "adaptive_lqg", episodes=1, seed=0, env_kwargs=rough,
+                     options={"road_seed": 0}, controller_kwargs={"damping": 0.0, "rms_soft": 0.0, "rms_stiff": 1e-9})
+    assert always["ride_index"][0] == pytest.approx(passive["ride_index"][0], rel=1e-3)
+    plain = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=1, seed=0, env_kwargs=rough, options={"road_seed": 0},
+                    controller_kwargs={"q_travel": 200.0, "r_force": 0.001})
+    assert plain["ride_index"][0] > 1.5 * passive["ride_index"][0]  # what the schedule avoids
+    with pytest.raises(ValueError, match="rms_soft"):
+        rollout("ridegym/ActiveSeat-v0", "adaptive_lqg", episodes=1, env_kwargs=kw,
+                controller_kwargs={"rms_soft": 2.0, "rms_stiff": 1.0})
+
+
+def test_tune_over_roads_compares_every_candidate_with_the_passive_seat_on_the_same_roads():
+    from agents.tuning import tune_over_roads
+
+    grid = [{"q_travel": 200.0}, {"q_travel": 200.0, "rms_soft": 50.0, "rms_stiff": 60.0}]
+    best, out = tune_over_roads("adaptive_lqg", grid, roads="BE", duration_s=12.0)
+    a, never = out["candidates"]
+    assert set(out["passive"]) == {"B", "E"} and a["qualifies"] in (True, False)
+    assert never["ride_index"]["E"] > out["passive"]["E"]  # the plain LQG on road E: worse than passive
+    assert a["ride_index"]["E"] < never["ride_index"]["E"]
+    pool = [c for c in out["candidates"] if c["qualifies"]] or out["candidates"]
+    assert best == min(pool, key=lambda c: c["score"])["gains"]
