@@ -334,7 +334,7 @@ def cmd_report(args) -> int:
                  cov=args.cov, order=args.order, duration_s=args.duration, focus_road=args.focus_road,
                  robust_cov=args.robust_cov, road_seed=args.seed, quick=args.quick, progress=_progress(),
                  tuning_seeds=_int_list(args.tuning_seeds) if args.tuning_seeds else None,
-                 trust_policies=args.trust_policy)
+                 trust_policies=args.trust_policy, vehicle=args.vehicle)
     focus = res["settings"]["focus_road"]
     print(f"report written to {args.out}/report.md and report.html ({res['wall_time_s']:.0f} s); road {focus}:")
     print(f"  {'seat':<12} {'mean':>8} {'sigma':>9} {'mean+3sd':>9} {'hits':>5}  (ride index, m/s^2)")
@@ -466,6 +466,8 @@ def _add_report(sub) -> None:
     rep.add_argument("--roads", default="ABCDE", help="ISO 8608 classes (default ABCDE)")
     rep.add_argument("--focus-road", default="C", help="road of the headline table, tuning and checks")
     rep.add_argument("--speed", type=float, default=60.0, help="km/h")
+    rep.add_argument("--vehicle", default="sedan", choices=tuple(vehicle_mod.PRESETS),
+                     help="vehicle preset (the RL policy was trained on the sedan)")
     rep.add_argument("--cov", type=float, default=0.05, help="sigma / mean of the human parameters")
     rep.add_argument("--robust-cov", type=float, default=0.15, help="sigma of the robustness check")
     rep.add_argument("--order", type=int, help="gPC order (default 2; 1 with --quick)")

@@ -40,6 +40,7 @@ import numpy as np
 
 from agents import load_policy, make_env, rollout, score, tune_seats
 from agents.policy import default_policy_path, policy_info
+from ridegym import vehicle as vehicle_mod
 from ridegym.checks import integer, number
 from ridegym.comfort import COMFORT_BANDS, band_probabilities, comfort_label
 from ridegym.files import atomic_write_text, replace_folder, save_figure
@@ -54,15 +55,18 @@ BAND_COLOURS = ("#edf8e9", "#c7e9c0", "#fff3b0", "#fdd0a2", "#fdae6b", "#fc9272"
 PDF_SAMPLES = 20000  # surrogate draws per seat for the band probabilities and the PDFs
 
 
-def _seat_setup(seat: str, gains: dict, trust: bool = False) -> dict:
-    """Arguments of :func:`agents.score` for one seat (``trust``: a user policy may unpickle)."""
+def _seat_setup(seat: str, gains: dict, trust: bool = False, vehicle: str = "sedan") -> dict:
+    """Arguments of :func:`agents.score` for one seat (``trust``: a user policy may unpickle) on ``vehicle``."""
+    env = {"vehicle": vehicle}
     if seat == "rigid":
-        return {"controller": "rigid"}
+        return {"controller": "rigid", "env_kwargs": env}
     if seat == "passive":
-        return {"controller": "passive", "env_kwargs": {"seat_params": SeatParams(damping=gains["passive"]["damping"])}}
+        return {"controller": "passive",
+                "env_kwargs": {**env, "seat_params": SeatParams(damping=gains["passive"]["damping"])}}
     if seat in ("skyhook", "lqg", "lqr"):
-        return {"controller": seat, "controller_kwargs": gains[seat]}
-    return {"controller": seat, "controller_kwargs": {"trust": trust} if seat != "rl" else None}  # a policy
+        return {"controller": seat, "controller_kwargs": gains[seat], "env_kwargs": env}
+    return {"controller": seat, "controller_kwargs": {"trust": trust} if seat != "rl" else None,  # a policy
+            "env_kwargs": env}
 
 
 def seat_label(seat: str) -> str:
@@ -72,10 +76,10 @@ def seat_label(seat: str) -> str:
 
 
 def _nominal_run(seat: str, gains: dict, road: str, speed_kmh: float, duration_s: float, seed: int,
-                 trust: bool = False) -> dict:
+                 trust: bool = False, vehicle: str = "sedan") -> dict:
     """One nominal-human run with time histories (for the PSD and time-history figures)."""
-    setup = _seat_setup(seat, gains, trust)
-    env_kwargs = dict(duration_s=duration_s, randomize=False, road=road, speed_kmh=speed_kmh)
+    setup = _seat_setup(seat, gains, trust, vehicle)
+    env_kwargs = dict(duration_s=duration_s, randomize=False, road=road, speed_kmh=speed_kmh, vehicle=vehicle)
     ctrl = setup["controller"]
     if seat in ("rigid", "passive"):
         env_kwargs["seat"] = seat
@@ -159,8 +163,9 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
                    speed_kmh: float = 60.0, cov: float = 0.05, uncertain: Sequence[str] | None = None,
                    order: int = 2, duration_s: float = 50.0, focus_road: str = "C", robust_cov: float = 0.15,
                    road_seed: int = 0, tuning_seeds: Sequence[int] | None = None,
-                   progress: bool = False, trust_policies: bool = False) -> dict:
-    """The report's study: tune the classic seats, score every seat on every road, nominal runs.
+                   progress: bool = False, trust_policies: bool = False, vehicle: str = "sedan") -> dict:
+    """The report's study: tune the classic seats, score every seat on every road, nominal runs, on
+    ``vehicle`` (a preset name, :data:`ridegym.vehicle.PRESETS`).
 
     Returns the results (``settings``, ``gains``, ``rows``, ``robustness``,
     ``checks``, ``warnings``; JSON-ready) and, under ``"data"``, what the figures
@@ -173,14 +178,15 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
     window0 = min(5.0, duration_s / 4)
     robust_pair = "rl" in seats and "skyhook" in seats
     bar = _Progress(1 + len(seats) * len(roads) + len(seats) + 2 * robust_pair, progress)
-    gains = tune_seats(focus_road, speed_kmh, duration_s, tuning_seeds)
+    vehicle_mod.preset(vehicle)  # a bad name fails before any compute
+    gains = tune_seats(focus_road, speed_kmh, duration_s, tuning_seeds, vehicle=vehicle)
     bar.tick("tuning")
     common = dict(uncertain=uncertain, speed_kmh=speed_kmh, duration_s=duration_s, order=order,
                   road_seeds=(road_seed,), window_start_s=window0)
     rows, samples = [], {}
     for road in roads:
         for seat in seats:
-            r = score(cov=cov, road=road, **common, **_seat_setup(seat, gains, trust_policies))
+            r = score(cov=cov, road=road, **common, **_seat_setup(seat, gains, trust_policies, vehicle))
             s = r["per_road"][0]["surrogate"].sample(PDF_SAMPLES, seed=1)
             rows.append(_score_row(seat, road, r, s))
             if road == focus_road:
@@ -189,13 +195,13 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
     nominal = {}
     for seat in seats:
         nominal[seat_label(seat)] = _nominal_run(seat, gains, focus_road, speed_kmh, duration_s, road_seed,
-                                                 trust_policies)
+                                                 trust_policies, vehicle)
         bar.tick(f"{seat_label(seat)} time history")
     robust = None
     if robust_pair:
         robust = {}
         for seat in ("rl", "skyhook"):
-            r = score(cov=robust_cov, road=focus_road, **common, **_seat_setup(seat, gains))
+            r = score(cov=robust_cov, road=focus_road, **common, **_seat_setup(seat, gains, vehicle=vehicle))
             robust[seat] = {"mean": r["mean"], "std": r["std"], "mean_plus_3std": r["mean_plus_3std"],
                             "end_stop_hits": r["end_stop_hits"], "cov": robust_cov}
             bar.tick(f"{seat} at sigma {robust_cov:g}")
@@ -203,7 +209,8 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
     settings = {"roads": roads, "speed_kmh": speed_kmh, "uncertain": uncertain, "cov": cov, "dist": "normal",
                 "gpc_order": order, "gpc_grid": "regression" if len(uncertain) > 3 else "collocation",
                 "duration_s": duration_s, "window_s": [window0, duration_s], "road_seed": road_seed,
-                "focus_road": focus_road, "units": "SI (ride index m/s^2, travel m, force N, power W)"}
+                "focus_road": focus_road, "vehicle": vehicle,
+                "units": "SI (ride index m/s^2, travel m, force N, power W)"}
     res = {"settings": settings, "gains": gains, "rows": rows, "robustness": robust,
            "fmax_n": float(SeatParams().force_max), "checks": _checks(rows, focus_road, robust),
            "rl_policy": _policy_card() if "rl" in seats else None}
@@ -216,7 +223,8 @@ def report(out_dir: str, seats: Sequence[str] = DEFAULT_SEATS, policies: Sequenc
            roads: str | Sequence[str] = "ABCDE", speed_kmh: float = 60.0, cov: float = 0.05,
            uncertain: Sequence[str] | None = None, order: int | None = None, duration_s: float | None = None,
            focus_road: str = "C", robust_cov: float = 0.15, road_seed: int = 0, quick: bool = False,
-           tuning_seeds: Sequence[int] | None = None, progress: bool = True, trust_policies: bool = False) -> dict:
+           tuning_seeds: Sequence[int] | None = None, progress: bool = True, trust_policies: bool = False,
+           vehicle: str = "sedan") -> dict:
     """Write the robust-seat evaluation report into ``out_dir``; returns its results dictionary.
 
     ``quick``: gPC of order 1 (26 runs per seat and road for the 12 parameters)
@@ -233,7 +241,7 @@ def report(out_dir: str, seats: Sequence[str] = DEFAULT_SEATS, policies: Sequenc
     order = (1 if quick else 2) if order is None else order
     duration_s = (20.0 if quick else 50.0) if duration_s is None else duration_s
     res = evaluate_seats(list(seats) + list(policies), roads, speed_kmh, cov, uncertain, order, duration_s, focus_road,
-                         robust_cov, road_seed, tuning_seeds, progress, trust_policies)
+                         robust_cov, road_seed, tuning_seeds, progress, trust_policies, vehicle)
     res["settings"]["quick"] = quick
     write_report(res, out_dir, t_start)
     return res
@@ -507,7 +515,8 @@ def _warnings(res) -> list[str]:
 def _intro(res) -> str:
     s = res["settings"]
     g = res["gains"]
-    return (f"Roads {', '.join(s['roads'])} (ISO 8608) at {s['speed_kmh']:g} km/h, road seed {s['road_seed']} for "
+    return (f"Vehicle {s.get('vehicle', 'sedan')} (ridegym.vehicle). "
+            f"Roads {', '.join(s['roads'])} (ISO 8608) at {s['speed_kmh']:g} km/h, road seed {s['road_seed']} for "
             f"every seat; {s['duration_s']:g} s runs, ride index over {s['window_s'][0]:g}-{s['window_s'][1]:g} s "
             f"(BS 6841, root-sum-of-squares of the five weighted components). Human uncertainty: "
             f"{len(s['uncertain'])} parameters ({', '.join(s['uncertain'])}), Gaussian, sigma {100 * s['cov']:g} % "

@@ -82,3 +82,20 @@ def test_report_refuses_bad_arguments_before_any_work(tmp_path):
     with pytest.raises(ValueError, match="seat"):
         report(str(tmp_path), seats=("rigid", "nonsense"), progress=False)
     assert not os.listdir(tmp_path)
+
+
+def test_report_on_another_vehicle(tmp_path):
+    """``vehicle=`` reaches every seat: the rigid row on the textbook car is the textbook car's score, not the
+    sedan's; a bad name is refused before any compute."""
+    common = dict(uncertain=["k1"], cov=0.05, speed_kmh=60.0, duration_s=6.0, order=1, road_seeds=(0,),
+                  window_start_s=1.5)
+    res = report(str(tmp_path / "tb"), seats=("rigid", "passive"), roads="C", uncertain=["k1"], order=1,
+                 duration_s=6.0, progress=False, vehicle="textbook")
+    row = next(r for r in res["rows"] if r["seat"] == "rigid")
+    textbook = score("rigid", road="C", env_kwargs={"vehicle": "textbook"}, **common)
+    sedan = score("rigid", road="C", **common)
+    assert row["mean"] == pytest.approx(textbook["mean"], rel=1e-12) and row["mean"] != pytest.approx(sedan["mean"])
+    assert res["settings"]["vehicle"] == "textbook"
+    with pytest.raises(ValueError, match="unknown vehicle 'bus'"):
+        report(str(tmp_path / "bad"), seats=("rigid",), vehicle="bus", progress=False)
+    assert not (tmp_path / "bad").exists()
