@@ -532,8 +532,10 @@ class Simulator:
                             else (roads.z, roads.index, float(roads.x0), float(roads.dx)))
 
     def step(self, nsteps: int, force=None, damping=None, record: np.ndarray | None = None,
-             rec_every: int = 1) -> None:
-        """Integrate ``nsteps`` steps with held commands; ``record`` (B, NREC, m) receives samples."""
+             rec_every: int = 1, record_from: int | None = None) -> None:
+        """Integrate ``nsteps`` steps with held commands; ``record`` (B, NREC, m) receives samples, its
+        index 0 being batch step ``record_from`` (default: now; give the same value over several calls
+        to fill one record)."""
         if force is None:
             u = self._zeros
         elif isinstance(force, np.ndarray) and force.shape == (self.B,) and force.dtype == np.float64:
@@ -560,7 +562,7 @@ class Simulator:
         road = self._road_args()
         sub_max = self._floor_sub if self.floor_motion is not None else int(self.substeps.max())
         chunk = max(1, WORK_PER_CALL // max(int(self.substeps.sum()), 1))  # output steps per kernel call
-        done, rec_step0 = 0, self.n
+        done, rec_step0 = 0, self.n if record_from is None else integer("record_from", record_from, 0)
         while done < nsteps:
             k = min(chunk, nsteps - done)
             kernel.advance(self.Y, self.FZ, self.ACC, self.status, self.fail_t, self.P, *road, self._floor,
@@ -657,6 +659,23 @@ class Simulator:
             "force_max_n": A[:, kernel.A_FMAX].copy(),
             "power_mean_w": A[:, kernel.A_POWER] / n,
         }
+
+
+def _force_series(force, B: int, N: int) -> np.ndarray | None:
+    """An actuator force time series (B, K) from ``simulate``'s argument, or None for a held command."""
+    if force is None:
+        return None
+    F = np.asarray(force, float)
+    if F.ndim == 1 and B == 1 and F.size > 1:
+        F = F[None]
+    if F.ndim != 2:
+        return None
+    if F.shape[0] != B or F.shape[1] < 1:
+        raise ValueError(f"actuator_force time series must have shape ({B}, K), got {F.shape}")
+    if N % F.shape[1]:
+        raise ValueError(f"actuator_force has {F.shape[1]} samples for {N} output steps: the steps per sample "
+                         f"must be whole (K must divide {N})")
+    return F
 
 
 def _vehicle_name(v: VehicleParams) -> str:
@@ -822,7 +841,10 @@ def simulate(road: str | RoadProfile | Sequence = "C", speed_kmh=60.0, duration_
     ride_components : ``"paper"`` (the seed's five components) or ``"paper+seat_pitch"`` (adds
         BS 6841's seat pitch axis, the floor's pitch; :data:`ridegym.comfort.RIDE_COMPONENTS`).
     seat_damping : semi-active damping command (N s/m), held; actuator_force : active
-        seat force command (N), held.
+        seat force command (N): a number or (B,) held for the whole run, or a time series
+        (B, K), or (K,) for a batch of one, sample k held over [k T / K, (k + 1) T / K) of the run's
+        T = ``duration_s`` (T / K a whole number of ``dt_s``): a force history to replay (a
+        controller's, or a bound's).
 
     Returns
     -------
@@ -832,7 +854,7 @@ def simulate(road: str | RoadProfile | Sequence = "C", speed_kmh=60.0, duration_
     record_every = integer("record_every", record_every, 1)
     for name, v in (("seat_damping", seat_damping), ("actuator_force", actuator_force)):
         if v is not None and not np.all(np.isfinite(np.asarray(v, float))):
-            raise ValueError(f"{name}={v!r} must be finite")
+            raise ValueError(f"{name} must be finite, got {np.asarray(v, float).ravel()[:5]}...")
     sim = Simulator.build(road, speed_kmh, duration_s, seat, human, coupling, seed, params,
                           dt_s=dt_s, window_s=window_s, combine=combine, rig=rig,
                           human_params=human_params, seat_params=seat_params,
@@ -848,7 +870,14 @@ def simulate(road: str | RoadProfile | Sequence = "C", speed_kmh=60.0, duration_
             raise ValueError(f"recording {B} members x {m} samples needs {nbytes / 2**30:.1f} GiB; "
                              f"pass record=False (ride values are accumulated anyway) or record_every")
         rec = np.full((B, kernel.NREC, m), np.nan)
-    sim.step(N, force=actuator_force, damping=seat_damping, record=rec, rec_every=record_every)
+    series = _force_series(actuator_force, B, N)
+    if series is None:
+        sim.step(N, force=actuator_force, damping=seat_damping, record=rec, rec_every=record_every)
+    else:
+        per = N // series.shape[1]
+        for k in range(series.shape[1]):
+            sim.step(per, force=np.ascontiguousarray(series[:, k]), damping=seat_damping, record=rec,
+                     rec_every=record_every, record_from=0)
     messages = [f"member {b}: state became non-finite at t = {sim.fail_t[b]:.4f} s; stopped there"
                 for b in np.flatnonzero(sim.diverged)]
     w0, w1 = sim.window
