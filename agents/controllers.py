@@ -397,6 +397,10 @@ class AdaptiveLQG(LQG):
     passive seat on road E, where its damper acts through the actuator's 8 ms lag; on a seat
     whose own damper is the tuned 1131 N s/m (``damping=0``, ``q_travel=100``, rms 1.1 / 2.0) it
     equals the passive seat on road E and beats it on A-D (0.026 / 0.049 / 0.129 / 0.806).
+    Held out (16 humans at 5 % on their own roads, 30 s): far more robust than the plain LQG
+    (60 km/h road D 0.886 against 1.765, passive 0.901), but not yet never worse than passive:
+    at 30 km/h on road E the floor accelerates too little to trip the schedule (2.39 against
+    1.04), and at 120 km/h on roads C-D it loses 4-17 % with end-stop hits.
     """
 
     def __init__(self, core, r_force: float = 0.001, q_travel: float = 200.0, damping: float = 630.0,
