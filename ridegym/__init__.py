@@ -10,6 +10,7 @@ uncertainty quantification in :mod:`uq`, the command line and the reports in
 """
 
 from . import comfort, human, rig, road, seat, vehicle
+from .clairvoyant import BoundResult, bound
 from .envs import register_envs
 from .human import HumanParams
 from .seat import SeatParams
@@ -21,6 +22,6 @@ register_envs()
 __all__ = [
     "comfort", "human", "rig", "road", "seat", "vehicle", "HumanParams", "SeatParams",
     "VehicleParams", "SimResult", "Simulator", "simulate", "parameter_names", "nominal_value", "CHANNELS",
-    "register_envs",
+    "register_envs", "bound", "BoundResult",
 ]
 __version__ = "0.3.0"

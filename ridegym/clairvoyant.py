@@ -1,0 +1,282 @@
+"""The clairvoyant limit: the best force history any active seat could apply on one run.
+
+:func:`bound` knows the whole road in advance and solves, on the linearised coupled model
+(:func:`ridegym.plant.linear_model`, the linear human, no end-stops) with the BS 6841 weighting
+filters in it (:func:`ridegym.comfort.weighting_state_space`, the 100 Hz band limit left out),
+
+    minimise    integral over the analysis window of ||z(t)||^2 dt   (z: the five weighted,
+                factored accelerations, so that the ride index is sqrt(mean ||z||^2), rss)
+    subject to  |travel(t_k)| <= stroke_fraction * stroke,  |u_k| <= force_max,
+
+for the actuator command ``u`` held over each control period (the actuator's first-order lag is
+part of the model). This is a convex quadratic programme with one state constraint and box
+bounds. It is solved by ADMM (the alternating direction method of multipliers): each iteration
+is one linear-quadratic problem with the road as a known disturbance, solved exactly by a
+Riccati recursion (O(N n^2); the recursion is compiled), then a projection onto the box.
+(A general QP solver on the dense condensed problem took minutes for 10 s of road here:
+docs/FACTS.md section 8.) The cost is the exact integral over each period (Van Loan), with
+the road held at its mid-period value.
+
+No causal controller can beat the optimum on the linear model; replayed in the nonlinear
+simulator (``simulate(seat="active", actuator_force=result.force, ...)``,
+:meth:`BoundResult.replay`) it reproduces its ride index closely as long as the travel stays
+off the end-stops (the margin ``stroke_fraction``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+from scipy.linalg import expm
+
+from . import comfort, kernel
+from .checks import integer, number
+from .human import HumanParams
+from .plant import linear_model
+from .seat import SeatParams
+from .simulation import SimResult, Simulator, simulate
+
+
+@dataclass
+class BoundResult:
+    """The clairvoyant optimum of one run.
+
+    ride_index: its ride index on the linear model, m/s^2 (BS 6841 rss of the five components,
+    over ``window_s``); force (K,): the actuator command, N, one value per control period
+    ``dt_s`` (K = duration / dt_s); travel (K,): the predicted suspension travel at the start of
+    each period, m; converged: whether ADMM met its tolerance; iterations; primal_residual (the
+    largest constraint violation, in units of the limits); ``run``: the arguments to replay it.
+    """
+
+    ride_index: float
+    force: np.ndarray
+    travel: np.ndarray
+    window_s: tuple[float, float]
+    dt_s: float
+    converged: bool
+    iterations: int
+    primal_residual: float
+    run: dict = field(default_factory=dict)
+
+    def replay(self) -> SimResult:
+        """The force history replayed in the nonlinear simulator, on the same road, human and seat."""
+        return simulate(seat="active", actuator_force=self.force[None], record=False, **self.run)
+
+
+def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: float = 50.0, *,
+          human: HumanParams | None = None, seat: SeatParams | None = None, vehicle=None,
+          window_s: tuple[float, float] = (5.0, 50.0), control_hz: float = 100.0, stroke_fraction: float = 0.95,
+          coupling: str = "full", max_iterations: int = 3000, tolerance: float = 1e-3, rho0: float = 1e-3,
+          verbose: bool = False) -> BoundResult:
+    """The non-causal optimal actuator force of one run (see the module docstring).
+
+    ``road``, ``seed``, ``speed_kmh``, ``duration_s``, ``window_s``: the run, as in
+    :func:`ridegym.simulate` (the same road realisation); ``human``, ``seat``, ``vehicle``: the
+    plant (defaults: the seed's human, the default active seat, the sedan); ``control_hz``: the
+    rate at which the force may change; ``stroke_fraction``: the travel limit as a fraction of
+    the stroke (a margin for the nonlinear human and the sampling); ``tolerance``: ADMM's
+    stopping test on the constraint violation (units of the limits) and on the change of the
+    constrained values.
+    """
+    human = human or HumanParams()
+    seat = seat or SeatParams()
+    control_hz = number("control_hz", control_hz, 0, 1000.0, low_open=True, unit="Hz")
+    stroke_fraction = number("stroke_fraction", stroke_fraction, 0, 1.0, low_open=True)
+    max_iterations = integer("max_iterations", max_iterations, 1)
+    run = dict(road=road, seed=seed, speed_kmh=speed_kmh, duration_s=duration_s, window_s=tuple(window_s),
+               human_params=human, seat_params=seat, vehicle=vehicle, coupling=coupling)
+    sim = Simulator.build(seat="active", **run)
+    if sim.B != 1:
+        raise ValueError("bound() solves one run: give one road, one seed and one speed")
+    h = 1.0 / control_hz
+    per = h / sim.dt
+    if abs(per - round(per)) > 1e-9:
+        raise ValueError(f"control_hz={control_hz:g} must divide the physics rate {sim.fs:g} Hz")
+    N = int(round(duration_s * control_hz))
+    k0, k1 = int(math.ceil(window_s[0] * control_hz - 1e-9)), int(math.ceil(window_s[1] * control_hz - 1e-9))
+    v = sim.vehicle_params[0]
+    m = linear_model(human, seat, v, "active", coupling)
+    Af, Bf, Cf, Df = comfort.weighting_state_space()
+    nx, nf = m.A.shape[0], Af.shape[0]
+    n = nx + nf
+    # augmented continuous model: X = (plant, filters), inputs (u, road heights front/rear, their rates)
+    Ac = np.block([[m.A, np.zeros((nx, nf))], [Bf @ m.Ca, Af]])
+    Bc = np.vstack([m.Bu, Bf @ m.Da])
+    Ec = np.vstack([np.hstack([m.Bw, m.Bwd]), np.zeros((nf, 4))])
+    Cz = np.hstack([Df @ m.Ca, Cf])
+    Dz = np.hstack([Df @ m.Da, np.zeros((Df.shape[0], 4))])
+    sub = int(round(per))
+    Ad, Bd, Qxx, Qxu, Quu, e_end, qr, rr = _blocked_model(Ac, Bc, Ec, Cz, Dz, sim.dt, sub,
+                                                           _road_inputs(sim, v.wheelbase, sim.dt, N * sub))
+    w = np.zeros(N)
+    w[k0:min(k1, N)] = 1.0
+    lim = stroke_fraction * seat.stroke
+    fmax = seat.force_max
+    # a vanishing force cost keeps the subproblems well posed (the accelerations do not feel the force
+    # directly: the actuator lag is in between): 1e-6 (m/s^2)^2 s at the force limit, every period
+    reg = 1e-6 * h / fmax ** 2
+    Ct = np.zeros(n)
+    Ct[:nx] = m.Cy[2]  # travel
+    qr, rr = qr * w[:, None], rr * w
+    s = np.zeros((N, 2))
+    lam = np.zeros((N, 2))
+    rho = rho0
+    X = U = None
+    prim = math.inf
+    it = 0
+    ric = _riccati(Ad, Bd, Qxx, Qxu, Quu, Ct, w, rho, lim, fmax, reg)
+    converged = False
+    for it in range(1, max_iterations + 1):
+        X, U = _lq_solve(Ad, Bd, e_end, ric, qr, rr, Ct, s - lam, rho, lim, fmax)
+        c = np.stack([X[:N] @ Ct / lim, U / fmax], axis=1)
+        s_old = s
+        s = np.clip(c + lam, -1.0, 1.0)
+        lam = lam + c - s
+        prim = float(np.max(np.abs(c - s)))
+        dual = float(np.max(np.abs(s - s_old)))
+        if verbose and it % 25 == 0:
+            print(it, rho, prim, dual)
+        if it > 1 and prim < tolerance and dual < tolerance:
+            converged = True
+            break
+        if it % 25 == 0 and (prim > 10 * dual or dual > 10 * prim):  # balance the residuals
+            f = 4.0 if prim > dual else 0.25
+            rho *= f
+            lam /= f
+            ric = _riccati(Ad, Bd, Qxx, Qxu, Quu, Ct, w, rho, lim, fmax, reg)
+    U = np.clip(U, -fmax, fmax)
+    # the ride index of that force on the linear model: the 1 ms samples of ||z||^2 over the window
+    cost = _windowed_cost(Ac, Bc, Ec, Cz, Dz, sim.dt, sub, _road_inputs(sim, v.wheelbase, sim.dt, N * sub), U,
+                          k0 * sub, min(k1, N) * sub)
+    return BoundResult(ride_index=math.sqrt(max(cost, 0.0)), force=U.copy(), travel=X[:N] @ Ct,
+                       window_s=(k0 * h, min(k1, N) * h), dt_s=h, converged=converged, iterations=it,
+                       primal_residual=prim, run=run)
+
+
+def _fine(Ac, Bc, Ec, dt):
+    """Zero-order-hold model at the output step ``dt``: (A1, B1, E1)."""
+    n = Ac.shape[0]
+    m = Bc.shape[1] + Ec.shape[1]
+    F = np.zeros((n + m, n + m))
+    F[:n, :n], F[:n, n:] = Ac, np.hstack([Bc, Ec])
+    E = expm(F * dt)
+    return E[:n, :n], E[:n, n:n + Bc.shape[1]], E[:n, n + Bc.shape[1]:]
+
+
+def _blocked_model(Ac, Bc, Ec, Cz, Dz, dt, sub, road):
+    """The model over one control period of ``sub`` output steps with the force held ("move blocking"),
+    and its cost: the sum over the period's output samples of ||z||^2 dt, as the simulator's
+    accumulators sum it. ``road`` (N sub, 4): the road inputs at every output step.
+
+    Returns the period's transition (A, b), the cost's quadratic blocks (Qxx, Qxu, Quu) and, per
+    period k, the road's effect on the next state ``e`` (N, n) and the cost's linear terms
+    (qr (N, n), rr (N,)) (in the 1/2-quadratic convention of the LQ recursion)."""
+    A1, B1, E1 = _fine(Ac, Bc, Ec, dt)
+    n = A1.shape[0]
+    N = road.shape[0] // sub
+    Czz = Cz.T @ Cz * dt
+    Aj, Bj = np.eye(n), np.zeros((n, 1))
+    Qxx, Qxu, Quu = np.zeros((n, n)), np.zeros((n, 1)), np.zeros((1, 1))
+    rj = road.reshape(N, sub, -1)
+    e = np.zeros((N, n))  # the road's state perturbation inside each period, from zero
+    qr, rr = np.zeros((N, n)), np.zeros(N)
+    for j in range(sub):
+        Qxx += Aj.T @ Czz @ Aj
+        Qxu += Aj.T @ Czz @ Bj
+        Quu += Bj.T @ Czz @ Bj
+        ce = e @ Czz  # (N, n)
+        qr += 2.0 * ce @ Aj
+        rr += 2.0 * (ce @ Bj)[:, 0]
+        e = e @ A1.T + rj[:, j] @ E1.T
+        Aj, Bj = A1 @ Aj, A1 @ Bj + B1
+    del Dz  # the force reaches the accelerations only through the actuator's lag (Da = 0)
+    return Aj, Bj, 2.0 * Qxx, 2.0 * Qxu, 2.0 * Quu, e, qr, rr
+
+
+def _windowed_cost(Ac, Bc, Ec, Cz, Dz, dt, sub, road, U, n0, n1):
+    """Mean of ||z||^2 over output steps [n0, n1) of the linear model driven by ``U`` held ``sub`` steps."""
+    A1, B1, E1 = _fine(Ac, Bc, Ec, dt)
+    u = np.repeat(U, sub)
+    x = np.zeros(A1.shape[0])
+    total = 0.0
+    for i in range(n1):
+        if i >= n0:
+            zi = Cz @ x
+            total += float(zi @ zi)
+        x = A1 @ x + B1[:, 0] * u[i] + E1 @ road[i]
+    return total / max(n1 - n0, 1)
+
+
+def _road_inputs(sim: Simulator, wheelbase: float, h: float, N: int) -> np.ndarray:
+    """(N, 4) front and rear road heights (m) and rates (m/s) in the middle of each of N steps of ``h``."""
+    roads = sim.roads
+    z = roads.z[roads.index[0]]
+    v = float(sim.speed[0])
+    t = (np.arange(N) + 0.5) * h
+    x_rear = sim.P[0, kernel.P_XSTART] + v * t
+    xs = roads.x0 + roads.dx * np.arange(z.size)
+    slope = np.diff(z) / roads.dx
+    out = np.empty((N, 4))
+    for j, x in enumerate((x_rear + wheelbase, x_rear)):
+        out[:, j] = np.interp(x, xs, z)
+        u = np.clip(((x - roads.x0) / roads.dx).astype(np.int64), 0, z.size - 2)
+        inside = (x > xs[0]) & (x < xs[-1])
+        out[:, 2 + j] = np.where(inside, slope[u], 0.0) * v
+    return out
+
+
+def _riccati(A, B, Qxx, Qxu, Quu, Ct, w, rho, lim, fmax, reg):
+    """The time-varying Riccati recursion of the ADMM subproblem (its quadratic part only):
+    value matrices P (N+1, n, n), gains K (N, n) and the input Hessians Huu (N,)."""
+    N, n = w.size, A.shape[0]
+    Qc = rho * np.outer(Ct, Ct) / lim ** 2
+    Rc = rho / fmax ** 2
+    P = np.zeros((N + 1, n, n))
+    K = np.zeros((N, n))
+    Huu = np.zeros(N)
+    b = B[:, 0]
+    Pk = np.zeros((n, n))
+    for k in range(N - 1, -1, -1):
+        wk = w[k]
+        Pb = Pk @ b
+        huu = wk * Quu[0, 0] + 2.0 * reg + Rc + b @ Pb
+        hux = wk * Qxu[:, 0] + A.T @ Pb
+        Kk = hux / huu
+        Pk = wk * Qxx + Qc + A.T @ Pk @ A - np.outer(hux, Kk)
+        Pk = 0.5 * (Pk + Pk.T)
+        P[k], K[k], Huu[k] = Pk, Kk, huu
+    return P, K, Huu
+
+
+def _lq_solve(A, B, e, riccati, qr, rr, Ct, target, rho, lim, fmax):
+    """The ADMM subproblem: the LQ optimum with the road known (its effect ``e`` on each next state) and
+    the constraint targets ``target``."""
+    P, K, Huu = riccati
+    q = qr - rho * np.outer(target[:, 0], Ct) / lim
+    ru = rr - rho * target[:, 1] / fmax
+    return _affine_pass(A, np.ascontiguousarray(B[:, 0]), np.ascontiguousarray(e), P, K, Huu, q, ru)
+
+
+@njit(cache=True)
+def _affine_pass(A, b, Er, P, K, Huu, q, ru):
+    """Backward pass of the affine terms, then the forward rollout from rest: (X (N+1, n), U (N,)).
+
+    Stage cost 1/2 X'QX + X'S u + 1/2 R u^2 + q'X + ru u, next state A X + b u + Er_k; the
+    quadratic part (P, K = Hux / Huu, Huu) comes from :func:`_riccati`."""
+    N, n = q.shape
+    p = np.zeros(n)
+    kff = np.zeros(N)
+    AT = A.T.copy()
+    for k in range(N - 1, -1, -1):
+        g = P[k + 1] @ Er[k] + p
+        kff[k] = (ru[k] + b @ g) / Huu[k]
+        p = q[k] + AT @ g - K[k] * (Huu[k] * kff[k])
+    X = np.zeros((N + 1, n))
+    U = np.zeros(N)
+    for k in range(N):
+        U[k] = -(K[k] @ X[k]) - kff[k]
+        X[k + 1] = A @ X[k] + b * U[k] + Er[k]
+    return X, U
