@@ -298,18 +298,19 @@ def test_user_roads_start_at_rest_height():
 
 def test_actuator_force_time_series_is_replayed_sample_by_sample():
     """A force history (K samples over the run) is held sample by sample: a constant history is the held
-    force to the last bit; a two-level one equals stepping the simulator by hand; the record is whole."""
+    force; a two-level one equals stepping the simulator by hand; the record is whole."""
     kw = dict(road="C", duration_s=2.0, window_s=(0.5, 2.0), seat="active")
     held = simulate(**kw, actuator_force=200.0)
     const = simulate(**kw, actuator_force=np.full(200, 200.0))
-    assert const.ride_index[0] == held.ride_index[0]
-    np.testing.assert_array_equal(const.travel, held.travel)
+    assert const.ride_index[0] == pytest.approx(held.ride_index[0], rel=1e-12)
+    np.testing.assert_allclose(const.travel, held.travel, rtol=1e-10, atol=1e-15)
     two = np.r_[np.full(100, -300.0), np.full(100, 300.0)]
     rep = simulate(**kw, actuator_force=two)
     sim = Simulator.build(**kw)
     sim.step(1000, force=-300.0)
     sim.step(1000, force=300.0)
-    assert rep.ride_index[0] == sim.ride().overall[0]
+    # to rounding: a fresh numba build (fastmath) may round a chunked run differently in the last bits
+    assert rep.ride_index[0] == pytest.approx(sim.ride().overall[0], rel=1e-12)
     assert np.all(np.isfinite(rep.travel))
     with pytest.raises(ValueError, match="K must divide 2000"):
         simulate(**kw, actuator_force=np.zeros(300))
