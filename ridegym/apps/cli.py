@@ -172,6 +172,39 @@ def cmd_vehicle(args) -> int:
     return 0
 
 
+def cmd_bound(args) -> int:
+    from ..clairvoyant import bound
+    from ..files import atomic_write_text
+
+    t0 = time.perf_counter()
+    b = bound(road=args.road, seed=args.seed, speed_kmh=args.speed, duration_s=args.duration,
+              window_s=(args.window[0], args.window[1]), vehicle=args.vehicle, stroke_fraction=args.stroke_fraction,
+              human=human.preset(args.human_preset))
+    wall = time.perf_counter() - t0
+    rep = b.replay()
+    out = {"ride_index": b.ride_index, "replayed_ride_index": float(rep.ride_index[0]),
+           "replayed_end_stop_hits": int(rep.end_stop_hits[0]), "replayed_max_travel_m": float(rep.max_travel_m[0]),
+           "window_s": list(b.window_s), "force_dt_s": b.dt_s, "force_rms_n": float(np.sqrt(np.mean(b.force ** 2))),
+           "converged": b.converged, "iterations": b.iterations, "wall_time_s": wall,
+           "units": {"ride_index": "m/s^2", "force": "N", "travel": "m"}}
+    if args.out:
+        t = b.dt_s * np.arange(b.force.size)
+        atomic_write_text(args.out, "t_s,force_n,travel_m\n" + "".join(
+            f"{ti:.6f},{fi:.9g},{xi:.9g}\n" for ti, fi, xi in zip(t, b.force, b.travel)))
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    print(f"clairvoyant limit: road {args.road} seed {args.seed}, {args.speed:g} km/h, {args.vehicle}, "
+          f"window {b.window_s[0]:g}-{b.window_s[1]:g} s, travel within {100 * args.stroke_fraction:g} % of the stroke")
+    print(f"  ride index {b.ride_index:.4f} m/s^2 on the linear model; replayed in the nonlinear simulator "
+          f"{out['replayed_ride_index']:.4f} m/s^2 ({out['replayed_end_stop_hits']} end-stop hits, max travel "
+          f"{1e3 * out['replayed_max_travel_m']:.1f} mm)")
+    print(f"  force r.m.s. {out['force_rms_n']:.0f} N at {1 / b.dt_s:g} Hz; "
+          f"{'converged' if b.converged else 'NOT converged'} in {b.iterations} iterations, {wall:.1f} s"
+          + (f"; force history written to {args.out}" if args.out else ""))
+    return 0
+
+
 def cmd_human(args) -> int:
     base = human.preset(args.preset)
     if args.body_mass is not None or args.stature is not None:
@@ -376,6 +409,22 @@ def _add_simulate(sub) -> None:
     s.set_defaults(func=cmd_simulate)
 
 
+def _add_bound(sub) -> None:
+    b = sub.add_parser("bound", help="the clairvoyant limit of one run: the best force any active seat could apply")
+    b.add_argument("--road", default="C", help="ISO 8608 class A-H")
+    b.add_argument("--seed", type=int, default=0, help="road seed")
+    b.add_argument("--speed", type=float, default=60.0, help="speed in km/h (default 60)")
+    b.add_argument("--duration", type=float, default=50.0, help="simulated time in s (default 50)")
+    b.add_argument("--window", type=float, nargs=2, default=(5.0, 50.0), metavar=("START", "END"),
+                   help="analysis window in s (default 5 50)")
+    b.add_argument("--vehicle", default="sedan", choices=tuple(vehicle_mod.PRESETS))
+    b.add_argument("--human-preset", default="bae-kang", choices=human.HUMAN_PRESETS)
+    b.add_argument("--stroke-fraction", type=float, default=0.95, help="travel limit, fraction of the stroke")
+    b.add_argument("--out", metavar="FILE.csv", help="write the force history (t_s, force_n, travel_m)")
+    b.add_argument("--json", action="store_true")
+    b.set_defaults(func=cmd_bound)
+
+
 def _add_human(sub) -> None:
     v = sub.add_parser("vehicle", help="modes of a vehicle preset (bounce, pitch, wheel hop)")
     v.add_argument("--preset", default="sedan", choices=tuple(vehicle_mod.PRESETS))
@@ -496,7 +545,8 @@ class _Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="ridegym", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for add in (_add_simulate, _add_human, _add_rollout, _add_uq, _add_train, _add_report, _add_reproduce):
+    for add in (_add_simulate, _add_human, _add_rollout, _add_uq, _add_train, _add_report, _add_reproduce,
+                _add_bound):
         add(sub)
     return p
 

@@ -46,6 +46,8 @@ def test_human_json(capsys):
     (["report", "--cov", "-1", "--out", "/tmp/ridegym-never"], "cov=-1"),
     (["train", "--config", "/nonexistent.toml", "--out", "/tmp/ridegym-never"], "does not exist"),
     (["train", "--timesteps", "0", "--out", "/tmp/ridegym-never"], "timesteps=0"),
+    (["bound", "--stroke-fraction", "2"], "stroke_fraction=2"),
+    (["vehicle", "--preset", "bus"], "invalid choice: 'bus'"),
 ])
 def test_bad_input_is_one_line_and_nonzero(argv, match):
     p = subprocess.run([sys.executable, "-m", "ridegym.apps.cli", *argv], capture_output=True, text=True)
@@ -75,3 +77,14 @@ def test_uq_cli_json_and_errors(capsys):
     assert cli.main(["uq", "--order", "0"]) == 2
     assert cli.main(["uq", "--method", "mcs", "--samples", "1"]) == 2
     assert "error" in capsys.readouterr().err
+
+
+def test_bound_cli_writes_the_force_history_and_its_replay(capsys, tmp_path):
+    path = tmp_path / "force.csv"
+    assert cli.main(["bound", "--road", "B", "--duration", "4", "--window", "1", "4", "--json", "--out",
+                     str(path)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["converged"] and out["replayed_end_stop_hits"] == 0
+    assert out["replayed_ride_index"] == pytest.approx(out["ride_index"], rel=0.03)
+    rows = path.read_text().splitlines()
+    assert rows[0] == "t_s,force_n,travel_m" and len(rows) == 401
