@@ -39,6 +39,7 @@ from typing import Sequence
 import numpy as np
 
 from agents import load_policy, make_env, rollout, score, tune_seats
+from ridegym.clairvoyant import bound
 from agents.policy import default_policy_path, policy_info
 from ridegym import vehicle as vehicle_mod
 from ridegym.checks import integer, number
@@ -177,7 +178,7 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
     uncertain = list(uncertain or STIFFNESS_DAMPING)
     window0 = min(5.0, duration_s / 4)
     robust_pair = "rl" in seats and "skyhook" in seats
-    bar = _Progress(1 + len(seats) * len(roads) + len(seats) + 2 * robust_pair, progress)
+    bar = _Progress(1 + len(seats) * len(roads) + len(seats) + 2 * robust_pair + len(roads), progress)
     vehicle_mod.preset(vehicle)  # a bad name fails before any compute
     gains = tune_seats(focus_road, speed_kmh, duration_s, tuning_seeds, vehicle=vehicle)
     bar.tick("tuning")
@@ -205,6 +206,10 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
             robust[seat] = {"mean": r["mean"], "std": r["std"], "mean_plus_3std": r["mean_plus_3std"],
                             "end_stop_hits": r["end_stop_hits"], "cov": robust_cov}
             bar.tick(f"{seat} at sigma {robust_cov:g}")
+    ceiling = {}
+    for road in roads:
+        ceiling[road] = _ceiling(road, speed_kmh, duration_s, road_seed, window0, vehicle)
+        bar.tick(f"bound road {road}")
     bar.close()
     settings = {"roads": roads, "speed_kmh": speed_kmh, "uncertain": uncertain, "cov": cov, "dist": "normal",
                 "gpc_order": order, "gpc_grid": "regression" if len(uncertain) > 3 else "collocation",
@@ -212,6 +217,7 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
                 "focus_road": focus_road, "vehicle": vehicle,
                 "units": "SI (ride index m/s^2, travel m, force N, power W)"}
     res = {"settings": settings, "gains": gains, "rows": rows, "robustness": robust,
+           "bound": {"roads": ceiling, "scores": _scores(rows, ceiling)},
            "fmax_n": float(SeatParams().force_max), "checks": _checks(rows, focus_road, robust),
            "rl_policy": _policy_card() if "rl" in seats else None}
     res["warnings"] = _warnings(res)
@@ -287,6 +293,29 @@ def _policy_card() -> dict | None:
         with open(trained) as f:
             card.update(json.load(f))
     return card
+
+
+def _ceiling(road: str, speed_kmh: float, duration_s: float, seed: int, window0: float, vehicle: str) -> dict:
+    """The clairvoyant limit (``ridegym.bound``) of the nominal human on the report's road, and its replay."""
+    b = bound(road=road, seed=seed, speed_kmh=speed_kmh, duration_s=duration_s, window_s=(window0, duration_s),
+              vehicle=vehicle)
+    rep = b.replay()
+    return {"seat": "bound", "road": road, "ride_index": b.ride_index, "replayed": float(rep.ride_index[0]),
+            "replayed_end_stop_hits": int(rep.end_stop_hits[0]), "max_travel_m": float(rep.max_travel_m[0]),
+            "converged": b.converged, "human": "nominal (the seed's)"}
+
+
+def _scores(rows: list[dict], ceiling: dict) -> dict:
+    """Normalised score per seat and road: (passive - seat) / (passive - bound), from the rows' means;
+    0 is the tuned passive seat, 1 the clairvoyant limit."""
+    out: dict = {}
+    for r in rows:
+        pas = _row(rows, "passive", r["road"])
+        lim = ceiling.get(r["road"])
+        if pas is None or lim is None or not pas["mean"] > lim["ride_index"]:
+            continue
+        out.setdefault(r["seat"], {})[r["road"]] = (pas["mean"] - r["mean"]) / (pas["mean"] - lim["ride_index"])
+    return out
 
 
 def _row(rows, seat, road):
@@ -551,6 +580,23 @@ def _document(res: dict) -> Document:
                  "limit cycle, which is what a ride index far above the passive seat's means):")
         doc.bullets(res["warnings"])
     doc.image("fig_ride_index.png")
+    if res.get("bound"):
+        roads = res["settings"]["roads"]
+        lim = res["bound"]["roads"]
+        doc.heading("The ceiling: the clairvoyant limit and normalised scores")
+        doc.para("The limit (ridegym.bound) is the best force any active seat could apply on the road, knowing it "
+                 "in advance: the optimum on the linearised model with the weighting filters, travel within 95 % "
+                 "of the stroke, force within its limit, for the nominal human. Its force replayed in the "
+                 "nonlinear simulator gives the second line. Score = (passive - seat) / (passive - limit), from "
+                 "the means above: 0 is the tuned passive seat, 1 the limit, below 0 worse than passive.")
+        head = ["", *[f"road {r}" for r in roads]]
+        body = [["limit (linear model)", *[f"{lim[r]['ride_index']:.4f}" for r in roads]],
+                ["limit replayed", *[f"{lim[r]['replayed']:.4f}" + (f" ({lim[r]['replayed_end_stop_hits']} hits)"
+                                                                    if lim[r]["replayed_end_stop_hits"] else "")
+                                     for r in roads]]]
+        for seat, sc in res["bound"]["scores"].items():
+            body.append([f"score: {seat}", *[f"{sc[r]:+.2f}" if r in sc else "" for r in roads]])
+        doc.table(head, body)
     doc.heading("Ride-index distributions")
     doc.image("fig_pdfs.png")
     doc.heading(f"Comfort-band probabilities (road {focus})")

@@ -99,3 +99,21 @@ def test_report_on_another_vehicle(tmp_path):
     with pytest.raises(ValueError, match="unknown vehicle 'bus'"):
         report(str(tmp_path / "bad"), seats=("rigid",), vehicle="bus", progress=False)
     assert not (tmp_path / "bad").exists()
+
+
+def test_report_shows_the_ceiling(small_report):
+    """Every road has its clairvoyant limit, below every seat, replayed within 3 %; the normalised score is 0
+    for the passive seat and (passive - seat) / (passive - limit) for the others."""
+    out, res = small_report
+    lim = res["bound"]["roads"]
+    for road in "BC":
+        assert lim[road]["converged"] and lim[road]["replayed_end_stop_hits"] == 0
+        assert lim[road]["replayed"] == pytest.approx(lim[road]["ride_index"], rel=0.03)
+        means = {r["seat"]: r["mean"] for r in res["rows"] if r["road"] == road}
+        assert lim[road]["ride_index"] < min(means.values())
+        sc = res["bound"]["scores"]
+        assert sc["passive"][road] == 0.0
+        assert sc["rl"][road] == pytest.approx((means["passive"] - means["rl"]) /
+                                               (means["passive"] - lim[road]["ride_index"]), rel=1e-12)
+    with open(os.path.join(out, "report.html")) as f:
+        assert "The ceiling: the clairvoyant limit" in f.read()
