@@ -6,7 +6,6 @@ Prints per road: the bound and its nonlinear replay, the passive seat (1131 N s/
 the adaptive LQG, the shipped RL seat, and their normalised scores (passive - seat) / (passive - bound).
 """
 import time
-import numpy as np
 import ridegym
 from agents import rollout
 for road in "ABCDE":
