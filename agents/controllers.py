@@ -54,11 +54,11 @@ from typing import Any
 
 import numpy as np
 
-from ridegym import comfort, kernel
+from ridegym import kernel
 from ridegym.checks import is_number
 from ridegym import road as road_mod
 from ridegym.envs.core import SENSOR_NOISE_STD, SeatControlCore
-from ridegym.plant import linear_model, zoh
+from ridegym.plant import linear_model, weighted_model, zoh
 
 CONTROLLERS = ("passive", "skyhook", "groundhook", "hybrid", "lqr", "lqg", "adaptive_lqg")
 
@@ -244,14 +244,11 @@ class _LQBase(Controller):
         m = linear_model(sim.human_params[member], sim.seat_params[member], sim.vehicle_params[member],
                          sim.seat, sim.coupling)
         self.model = m
-        Af, Bf, Cf, Df = comfort.weighting_state_space()
-        nx, nf = m.A.shape[0], Af.shape[0]
+        wm = weighted_model(m)
+        A, B, Cz, Dz = wm.A, wm.B, wm.Cz, wm.Dz
+        nx = wm.nx
+        nf = A.shape[0] - nx
         self.nx, self.nf = nx, nf
-        # augmented continuous system: plant, then filters driven by a = Ca x + Da u
-        A = np.block([[m.A, np.zeros((nx, nf))], [Bf @ m.Ca, Af]])
-        B = np.vstack([m.Bu, Bf @ m.Da])
-        Cz = np.hstack([Df @ m.Ca, Cf])
-        Dz = Df @ m.Da
         # travel (m) and force (in units of force_max) in the cost as well
         Ct = np.zeros((1, nx + nf))
         Ct[0, :nx] = m.Cy[2]

@@ -9,10 +9,12 @@ tuning roads at once (the report's baselines).
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Sequence
 
 import numpy as np
 
+from ridegym.seat import SeatParams
 from ridegym.simulation import simulate
 
 from .controllers import Controller, Skyhook, controller_class, env_requirements
@@ -156,10 +158,6 @@ def tune_over_roads(kind: str, grid: Sequence[dict], roads: str | Sequence[str] 
     {road: ride index}, "candidates": [{"gains", "ride_index", "end_stop_hits", "score",
     "qualifies"}, ...]}``).
     """
-    from dataclasses import replace
-
-    from ridegym.seat import SeatParams
-
     roads = [str(r).upper() for r in roads]
     cls = controller_class(kind)
     env_kwargs = {**env_kwargs, **env_requirements(kind)}

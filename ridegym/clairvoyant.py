@@ -32,10 +32,10 @@ import numpy as np
 from numba import njit
 from scipy.linalg import expm
 
-from . import comfort, kernel
+from . import kernel
 from .checks import integer, number
 from .human import HumanParams
-from .plant import linear_model
+from .plant import linear_model, weighted_model
 from .seat import SeatParams
 from .simulation import SimResult, Simulator, simulate
 
@@ -69,8 +69,8 @@ class BoundResult:
 def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: float = 50.0, *,
           human: HumanParams | None = None, seat: SeatParams | None = None, vehicle=None,
           window_s: tuple[float, float] = (5.0, 50.0), control_hz: float = 100.0, stroke_fraction: float = 0.95,
-          coupling: str = "full", max_iterations: int = 3000, tolerance: float = 1e-3, rho0: float = 1e-3,
-          verbose: bool = False) -> BoundResult:
+          coupling: str = "full", max_iterations: int = 3000, tolerance: float = 1e-3,
+          rho0: float = 1e-3) -> BoundResult:
     """The non-causal optimal actuator force of one run (see the module docstring).
 
     ``road``, ``seed``, ``speed_kmh``, ``duration_s``, ``window_s``: the run, as in
@@ -79,7 +79,8 @@ def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: f
     rate at which the force may change; ``stroke_fraction``: the travel limit as a fraction of
     the stroke (a margin for the nonlinear human and the sampling); ``tolerance``: ADMM's
     stopping test on the constraint violation (units of the limits) and on the change of the
-    constrained values.
+    constrained values; ``rho0``: ADMM's first penalty weight (balanced against the residuals every
+    25 iterations).
     """
     human = human or HumanParams()
     seat = seat or SeatParams()
@@ -99,18 +100,15 @@ def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: f
     k0, k1 = int(math.ceil(window_s[0] * control_hz - 1e-9)), int(math.ceil(window_s[1] * control_hz - 1e-9))
     v = sim.vehicle_params[0]
     m = linear_model(human, seat, v, "active", coupling)
-    Af, Bf, Cf, Df = comfort.weighting_state_space()
-    nx, nf = m.A.shape[0], Af.shape[0]
-    n = nx + nf
-    # augmented continuous model: X = (plant, filters), inputs (u, road heights front/rear, their rates)
-    Ac = np.block([[m.A, np.zeros((nx, nf))], [Bf @ m.Ca, Af]])
-    Bc = np.vstack([m.Bu, Bf @ m.Da])
-    Ec = np.vstack([np.hstack([m.Bw, m.Bwd]), np.zeros((nf, 4))])
-    Cz = np.hstack([Df @ m.Ca, Cf])
-    Dz = np.hstack([Df @ m.Da, np.zeros((Df.shape[0], 4))])
+    wm = weighted_model(m)  # X = (plant, filters); inputs u and the road heights front/rear and their rates
+    if np.any(wm.Dz != 0):
+        raise ValueError("bound() needs a force that reaches the accelerations through the actuator's lag only "
+                         "(seat actuator_tau > 0)")
+    nx, n = wm.nx, wm.A.shape[0]
     sub = int(round(per))
-    Ad, Bd, Qxx, Qxu, Quu, e_end, qr, rr = _blocked_model(Ac, Bc, Ec, Cz, Dz, sim.dt, sub,
-                                                           _road_inputs(sim, v.wheelbase, sim.dt, N * sub))
+    fine = _fine(wm.A, wm.B, wm.E, sim.dt)
+    road = _road_inputs(sim, v.wheelbase, sim.dt, N * sub)
+    Ad, Bd, Qxx, Qxu, Quu, e_end, qr, rr = _blocked_model(fine, wm.Cz, sim.dt, sub, road)
     w = np.zeros(N)
     w[k0:min(k1, N)] = 1.0
     lim = stroke_fraction * seat.stroke
@@ -124,9 +122,6 @@ def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: f
     s = np.zeros((N, 2))
     lam = np.zeros((N, 2))
     rho = rho0
-    X = U = None
-    prim = math.inf
-    it = 0
     ric = _riccati(Ad, Bd, Qxx, Qxu, Quu, Ct, w, rho, lim, fmax, reg)
     converged = False
     for it in range(1, max_iterations + 1):
@@ -137,8 +132,6 @@ def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: f
         lam = lam + c - s
         prim = float(np.max(np.abs(c - s)))
         dual = float(np.max(np.abs(s - s_old)))
-        if verbose and it % 25 == 0:
-            print(it, rho, prim, dual)
         if it > 1 and prim < tolerance and dual < tolerance:
             converged = True
             break
@@ -149,8 +142,7 @@ def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: f
             ric = _riccati(Ad, Bd, Qxx, Qxu, Quu, Ct, w, rho, lim, fmax, reg)
     U = np.clip(U, -fmax, fmax)
     # the ride index of that force on the linear model: the 1 ms samples of ||z||^2 over the window
-    cost = _windowed_cost(Ac, Bc, Ec, Cz, Dz, sim.dt, sub, _road_inputs(sim, v.wheelbase, sim.dt, N * sub), U,
-                          k0 * sub, min(k1, N) * sub)
+    cost = _windowed_cost(fine, wm.Cz, sub, road, U, k0 * sub, min(k1, N) * sub)
     return BoundResult(ride_index=math.sqrt(max(cost, 0.0)), force=U.copy(), travel=X[:N] @ Ct,
                        window_s=(k0 * h, min(k1, N) * h), dt_s=h, converged=converged, iterations=it,
                        primal_residual=prim, run=run)
@@ -166,15 +158,16 @@ def _fine(Ac, Bc, Ec, dt):
     return E[:n, :n], E[:n, n:n + Bc.shape[1]], E[:n, n + Bc.shape[1]:]
 
 
-def _blocked_model(Ac, Bc, Ec, Cz, Dz, dt, sub, road):
+def _blocked_model(fine, Cz, dt, sub, road):
     """The model over one control period of ``sub`` output steps with the force held ("move blocking"),
     and its cost: the sum over the period's output samples of ||z||^2 dt, as the simulator's
-    accumulators sum it. ``road`` (N sub, 4): the road inputs at every output step.
+    accumulators sum it. ``fine``: the model at the output step (:func:`_fine`); ``road`` (N sub, 4):
+    the road inputs at every output step.
 
     Returns the period's transition (A, b), the cost's quadratic blocks (Qxx, Qxu, Quu) and, per
     period k, the road's effect on the next state ``e`` (N, n) and the cost's linear terms
     (qr (N, n), rr (N,)) (in the 1/2-quadratic convention of the LQ recursion)."""
-    A1, B1, E1 = _fine(Ac, Bc, Ec, dt)
+    A1, B1, E1 = fine
     n = A1.shape[0]
     N = road.shape[0] // sub
     Czz = Cz.T @ Cz * dt
@@ -192,13 +185,12 @@ def _blocked_model(Ac, Bc, Ec, Cz, Dz, dt, sub, road):
         rr += 2.0 * (ce @ Bj)[:, 0]
         e = e @ A1.T + rj[:, j] @ E1.T
         Aj, Bj = A1 @ Aj, A1 @ Bj + B1
-    del Dz  # the force reaches the accelerations only through the actuator's lag (Da = 0)
     return Aj, Bj, 2.0 * Qxx, 2.0 * Qxu, 2.0 * Quu, e, qr, rr
 
 
-def _windowed_cost(Ac, Bc, Ec, Cz, Dz, dt, sub, road, U, n0, n1):
+def _windowed_cost(fine, Cz, sub, road, U, n0, n1):
     """Mean of ||z||^2 over output steps [n0, n1) of the linear model driven by ``U`` held ``sub`` steps."""
-    A1, B1, E1 = _fine(Ac, Bc, Ec, dt)
+    A1, B1, E1 = fine
     u = np.repeat(U, sub)
     x = np.zeros(A1.shape[0])
     total = 0.0

@@ -482,8 +482,9 @@ def scaled(body_mass_kg: float | None = None, stature_m: float | None = None,
     mid-stroke (the weight adjustment of real seats; travel is measured from there).
     """
     h = preset(base) if isinstance(base, str) else (base or HumanParams())
-    rm = 1.0 if body_mass_kg is None else _positive("body_mass_kg", body_mass_kg, 20.0, 250.0) / body_mass(h)
-    rl = 1.0 if stature_m is None else _positive("stature_m", stature_m, 1.0, 2.3) / stature(h)
+    adult = "(adult range)"
+    rm = 1.0 if body_mass_kg is None else number("body_mass_kg", body_mass_kg, 20.0, 250.0, unit=adult) / body_mass(h)
+    rl = 1.0 if stature_m is None else number("stature_m", stature_m, 1.0, 2.3, unit=adult) / stature(h)
     rt = math.sqrt(rm / rl)
     lengths = ("L_th", "L_tr", "L_h", "l1", "l2", "l3", "l4")
     values = {n: getattr(h, n) * rm for n in ("m1", "m2", "m3", "k1", "k2", "k3", "k4", "c1", "c2", "c3", "c4")}
@@ -499,10 +500,6 @@ def occupant(name: str, base: "HumanParams | str | None" = None) -> HumanParams:
         raise ValueError(f"unknown occupant {name!r}; choose one of {', '.join(OCCUPANTS)}")
     m, s = OCCUPANTS[name]
     return scaled(m, s, base)
-
-
-def _positive(name: str, v, lo: float, hi: float) -> float:
-    return number(name, v, lo, hi, unit="(adult range)")
 
 
 # ------------------------------------------------------------ calibrated humans

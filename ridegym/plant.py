@@ -21,6 +21,7 @@ from dataclasses import fields as dataclass_fields
 
 import numpy as np
 
+from . import comfort
 from . import human as human_mod
 from . import kernel
 from . import seat as seat_mod
@@ -217,6 +218,31 @@ def linear_model(human: HumanParams, seat: SeatParams, vehicle: VehicleParams, s
             A[j, :] = 0.0
             A[j, j] = -1.0
     return LinearModel(A, Bu[:, None], Bw, Ca, Da[:, None], Cy, Dy[:, None], x0, Bwd, Dw, Dwd)
+
+
+@dataclass
+class WeightedModel:
+    """The linear model with the BS 6841 weighting filters in series (the design model of the LQ seats and
+    of the clairvoyant bound): ``X = (x, filter states)``, ``X' = A X + B u + E (w, w')``, and the five
+    weighted accelerations times their axis factors ``z = Cz X + Dz u`` (so that the rss ride index is
+    the r.m.s. of ||z||). ``nx``: the plant's states (the first ``nx`` of X)."""
+
+    A: np.ndarray
+    B: np.ndarray
+    E: np.ndarray
+    Cz: np.ndarray
+    Dz: np.ndarray
+    nx: int
+
+
+def weighted_model(m: LinearModel) -> WeightedModel:
+    """``m`` with the weightings of :func:`ridegym.comfort.weighting_state_space` (100 Hz band limit left out)."""
+    Af, Bf, Cf, Df = comfort.weighting_state_space()
+    nx, nf = m.A.shape[0], Af.shape[0]
+    A = np.block([[m.A, np.zeros((nx, nf))], [Bf @ m.Ca, Af]])  # plant, then filters driven by Ca x + Da u
+    B = np.vstack([m.Bu, Bf @ m.Da])
+    E = np.vstack([np.hstack([m.Bw, m.Bwd]), np.zeros((nf, 4))])
+    return WeightedModel(A, B, E, np.hstack([Df @ m.Ca, Cf]), Df @ m.Da, nx)
 
 
 def zoh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:

@@ -46,7 +46,7 @@ _HUMAN_FIELDS = {f.name for f in fields(HumanParams)} | {"body_mass", "stature"}
 """HumanParams' fields and the occupant's size: ``body_mass`` (kg) and ``stature`` (m) scale the human
 (:func:`ridegym.human.scaled`) before its other fields are set."""
 _SEAT_FIELDS = {f.name for f in fields(SeatParams)}
-_VEHICLE_FIELDS = {f.name for f in fields(VehicleParams) if f.type not in ("bool", bool)}  # not rigid_axles: a preset sets it
+_VEHICLE_FIELDS = {f.name for f in fields(VehicleParams) if not isinstance(f.default, bool)}  # rigid_axles: a preset's
 
 CHANNELS: dict[str, tuple[int, int]] = {
     "accelerations": (kernel.REC_ACC, 5), "weighted": (kernel.REC_WACC, 5), "q": (kernel.REC_Q, 5),

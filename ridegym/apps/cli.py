@@ -383,25 +383,29 @@ def cmd_report(args) -> int:
     return 0
 
 
+def _add_run_arguments(p, road_help: str) -> None:
+    """The arguments that name one run (road, seed, speed, duration, window, vehicle, human preset)."""
+    p.add_argument("--road", default="C", help=road_help)
+    p.add_argument("--seed", type=int, default=0, help="road seed")
+    p.add_argument("--speed", type=float, default=60.0, help="speed in km/h (default 60)")
+    p.add_argument("--duration", type=float, default=50.0, help="simulated time in s (default 50)")
+    p.add_argument("--window", type=float, nargs=2, default=(5.0, 50.0), metavar=("START", "END"),
+                   help="analysis window in s (default 5 50)")
+    p.add_argument("--vehicle", default="sedan", choices=tuple(vehicle_mod.PRESETS), help="vehicle preset")
+    p.add_argument("--human-preset", default="bae-kang", choices=human.HUMAN_PRESETS)
+
+
 def _add_simulate(sub) -> None:
     s = sub.add_parser("simulate", help="simulate the coupled model and print its BS 6841 ride index")
-    s.add_argument("--road", default="C",
-                   help="ISO 8608 class A-H, 'flat', 'bump', 'pothole' or a CSV file of x,z in m")
-    s.add_argument("--speed", type=float, default=60.0, help="speed in km/h (default 60)")
-    s.add_argument("--duration", type=float, default=50.0, help="simulated time in s (default 50)")
-    s.add_argument("--window", type=float, nargs=2, default=(5.0, 50.0), metavar=("START", "END"),
-                   help="analysis window in s (default 5 50)")
+    _add_run_arguments(s, "ISO 8608 class A-H, 'flat', 'bump', 'pothole' or a CSV file of x,z in m")
     s.add_argument("--seat", default="rigid", choices=SEAT_KINDS)
     s.add_argument("--human", default="nonlinear", choices=HUMAN_MODELS)
     s.add_argument("--coupling", default="full", choices=COUPLINGS)
-    s.add_argument("--seed", type=int, default=0, help="road seed")
     s.add_argument("--set", action="append", metavar="NAME=VALUE",
                    help="override a parameter in SI units (k1=70000, seat.damping=800, vehicle.body_mass=1700)")
     s.add_argument("--combine", default="rss", choices=("rss", "sum"),
                    help="overall ride value: root-sum-of-squares (BS 6841) or sum (seed paper)")
     s.add_argument("--dt", type=float, default=1e-3, help="output step in s (default 0.001)")
-    s.add_argument("--vehicle", default="sedan", choices=tuple(vehicle_mod.PRESETS), help="vehicle preset")
-    s.add_argument("--human-preset", default="bae-kang", choices=human.HUMAN_PRESETS)
     s.add_argument("--ride-components", default="paper", choices=tuple(comfort.RIDE_COMPONENTS),
                    help="the seed's five components, or with BS 6841's seat pitch")
     s.add_argument("--json", action="store_true", help="print one JSON object")
@@ -411,14 +415,7 @@ def _add_simulate(sub) -> None:
 
 def _add_bound(sub) -> None:
     b = sub.add_parser("bound", help="the clairvoyant limit of one run: the best force any active seat could apply")
-    b.add_argument("--road", default="C", help="ISO 8608 class A-H")
-    b.add_argument("--seed", type=int, default=0, help="road seed")
-    b.add_argument("--speed", type=float, default=60.0, help="speed in km/h (default 60)")
-    b.add_argument("--duration", type=float, default=50.0, help="simulated time in s (default 50)")
-    b.add_argument("--window", type=float, nargs=2, default=(5.0, 50.0), metavar=("START", "END"),
-                   help="analysis window in s (default 5 50)")
-    b.add_argument("--vehicle", default="sedan", choices=tuple(vehicle_mod.PRESETS))
-    b.add_argument("--human-preset", default="bae-kang", choices=human.HUMAN_PRESETS)
+    _add_run_arguments(b, "ISO 8608 class A-H")
     b.add_argument("--stroke-fraction", type=float, default=0.95, help="travel limit, fraction of the stroke")
     b.add_argument("--out", metavar="FILE.csv", help="write the force history (t_s, force_n, travel_m)")
     b.add_argument("--json", action="store_true")
