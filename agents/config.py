@@ -23,13 +23,13 @@ from .controllers import make_controller
 
 ALGOS = ("ppo", "sac", "td3")
 """The stable-baselines3 algorithms a run can use (see :mod:`agents.algorithms`)."""
-EVAL_SELECT = ("mean", "mean+worst")
+EVAL_SELECT = ("mean", "mean+worst", "ratio", "ratio+worst")
 """What the best checkpoint minimises (see :func:`selection_score`)."""
 TRAINING_ONLY = ("randomize", "terminate_on_endstop")
 """Environment options of the training environment that the validation environment leaves out."""
 
 CONFIG_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "configs")
-BASES = (None, "passive", "skyhook", "lqg")
+BASES = (None, "passive", "skyhook", "lqg", "adaptive_lqg")
 
 
 @dataclass
@@ -59,10 +59,19 @@ class TrainConfig:
     units of the action;
     ``algo_kwargs``: the SB3 algorithm's constructor arguments (``policy_kwargs``
     included); ``normalize``: VecNormalize's arguments; ``eval_*``: the
-    validation set and its schedule (timesteps); ``eval_select``: what the
-    best hit-free checkpoint minimises, ``"mean"`` (the validation mean ride
-    index) or ``"mean+worst"`` (mean plus the worst validation run: weighs the
-    rough roads, which the mean underrates; docs/TRAINING.md, session 3).
+    validation set and its schedule (timesteps); ``eval_roads``,
+    ``eval_speeds_kmh``, ``eval_body_mass_kg``: the validation conditions over the
+    operating range (road classes and speeds cycled over the validation humans, body
+    masses spread evenly over a (low, high) range in kg; empty: the training
+    environment's road and speed, the seed occupant's mass); ``eval_select``: what the
+    best checkpoint minimises, ``"mean"`` (the validation mean ride index),
+    ``"mean+worst"`` (mean plus the worst validation run: weighs the rough roads,
+    which the mean underrates; docs/TRAINING.md, session 3), ``"ratio"`` (the mean
+    over the validation runs of ride index / the passive seat's on the same run: every
+    road counts alike, whatever its roughness) or ``"ratio+worst"`` (plus the worst
+    such ratio: a checkpoint worse than passive anywhere pays for it). A checkpoint
+    qualifies if it has no more end-stop hits than the passive seat (the seat's own
+    suspension, actuator idle) on the same runs (zero with ``"mean"`` selections).
     """
 
     algo: str = "ppo"
@@ -87,6 +96,9 @@ class TrainConfig:
     eval_duration_s: float = 20.0
     eval_road_seeds: tuple = (1001, 1002)
     eval_select: str = "mean"
+    eval_roads: tuple = ()
+    eval_speeds_kmh: tuple = ()
+    eval_body_mass_kg: tuple = ()
     checkpoint_freq: int = 200_000
     torch_threads: int = 0
 
@@ -119,6 +131,16 @@ class TrainConfig:
             raise ValueError(f"algo_kwargs critic_lr_scale is a PPO option; algo is {self.algo!r}")
         if self.eval_select not in EVAL_SELECT:
             raise ValueError(f"eval_select={self.eval_select!r}: choose one of {', '.join(EVAL_SELECT)}")
+        from ridegym.road import ROAD_CLASSES
+
+        bad = [r for r in self.eval_roads if str(r).upper() not in ROAD_CLASSES]
+        if bad:
+            raise ValueError(f"eval_roads {bad}: choose ISO 8608 classes from {', '.join(ROAD_CLASSES)}")
+        if any(not (is_number(v) and 0 < v <= 200) for v in self.eval_speeds_kmh):
+            raise ValueError(f"eval_speeds_kmh={list(self.eval_speeds_kmh)} must be speeds in (0, 200] km/h")
+        m = self.eval_body_mass_kg
+        if m and not (len(m) == 2 and all(is_number(x) for x in m) and 0 < m[0] <= m[1]):
+            raise ValueError(f"eval_body_mass_kg={list(m)} must be (low, high) kg with 0 < low <= high")
         if not self.eval_duration_s > 2.0:
             raise ValueError(f"eval_duration_s={self.eval_duration_s!r} must be > 2 s")
 
@@ -127,6 +149,8 @@ class TrainConfig:
         d = dataclasses.asdict(self)
         d["base"] = d["base"] or "none"
         d["eval_road_seeds"] = list(d["eval_road_seeds"])
+        for k in ("eval_roads", "eval_speeds_kmh", "eval_body_mass_kg"):
+            d[k] = list(d[k])
         d["residual_fade"] = list(d["residual_fade"])
         return d
 
@@ -143,6 +167,9 @@ class TrainConfig:
             d["residual_fade"] = tuple(float(x) for x in d["residual_fade"])
         if "eval_road_seeds" in d:
             d["eval_road_seeds"] = tuple(int(s) for s in d["eval_road_seeds"])
+        for k in ("eval_roads", "eval_speeds_kmh", "eval_body_mass_kg"):
+            if k in d:
+                d[k] = tuple(d[k])
         cfg = cls(**d)
         cfg.validate()
         return cfg
@@ -188,8 +215,10 @@ def build_base(cfg: TrainConfig, env):
 
 
 def selection_score(row: dict, select: str = "mean") -> float:
-    """What the best checkpoint minimises, from a validation row (``ride_mean``, ``ride_max``; m/s^2)."""
+    """What the best checkpoint minimises, from a validation row (``ride_mean``, ``ride_max`` in m/s^2;
+    ``ratio_mean``, ``ratio_max``: ride index over the passive seat's on the same runs)."""
     if select not in EVAL_SELECT:
         raise ValueError(f"eval_select={select!r}: choose one of {', '.join(EVAL_SELECT)}")
-    score = float(row["ride_mean"])
-    return score + float(row["ride_max"]) if select == "mean+worst" else score
+    key = "ratio" if select.startswith("ratio") else "ride"
+    score = float(row[f"{key}_mean"])
+    return score + float(row[f"{key}_max"]) if select.endswith("+worst") else score

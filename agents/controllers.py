@@ -59,6 +59,7 @@ from ridegym.checks import is_number
 from ridegym import road as road_mod
 from ridegym.envs.core import SENSOR_NOISE_STD, SeatControlCore
 from ridegym.plant import linear_model, weighted_model, zoh
+from ridegym.simulation import member_human
 
 CONTROLLERS = ("passive", "skyhook", "groundhook", "hybrid", "lqr", "lqg", "adaptive_lqg")
 
@@ -231,7 +232,7 @@ class _LQBase(Controller):
     """LQR gain on the model augmented with the weighting filters, at the control period."""
 
     def __init__(self, core, r_force: float = 0.05, q_travel: float = 2e4, member: int = 0,
-                 endstop_guard: float | None = 0.85):
+                 endstop_guard: float | None = 0.85, human=None):
         super().__init__(core)
         self.stroke = float(core.sim.seat_params[member].stroke)
         if endstop_guard is not None and not (0 < endstop_guard <= 1.5):
@@ -241,8 +242,8 @@ class _LQBase(Controller):
             raise ValueError(f"need r_force > 0 and q_travel >= 0, got {r_force}, {q_travel}")
         self.r_force, self.q_travel = float(r_force), float(q_travel)
         sim = core.sim  # the controller's model: the plant's parameters of ``member`` (privileged knowledge)
-        m = linear_model(sim.human_params[member], sim.seat_params[member], sim.vehicle_params[member],
-                         sim.seat, sim.coupling)
+        m = linear_model(human if human is not None else sim.human_params[member], sim.seat_params[member],
+                         sim.vehicle_params[member], sim.seat, sim.coupling)
         self.model = m
         wm = weighted_model(m)
         A, B, Cz, Dz = wm.A, wm.B, wm.Cz, wm.Dz
@@ -318,8 +319,8 @@ class LQG(_LQBase):
 
     def __init__(self, core, r_force: float = 0.05, q_travel: float = 2e4, member: int = 0,
                  road_class: str | None = None, sensor_std=None, endstop_guard: float | None = 0.85,
-                 innovation_gate: float | None = 3.0):
-        super().__init__(core, r_force, q_travel, member, endstop_guard)
+                 innovation_gate: float | None = 3.0, human=None):
+        super().__init__(core, r_force, q_travel, member, endstop_guard, human)
         if innovation_gate is not None and not (math.isfinite(innovation_gate) and innovation_gate > 0):
             raise ValueError(f"innovation_gate={innovation_gate!r} must be a number of sigmas > 0 or None")
         self.gate_sigmas = None if innovation_gate is None else float(innovation_gate)
@@ -374,63 +375,166 @@ class LQG(_LQBase):
         return f / self.fmax, state
 
 
-class AdaptiveLQG(LQG):
-    """A road-adaptive LQG: the comfort LQG on smooth roads, a damped suspension on rough ones.
+class AdaptiveLQG(Controller):
+    """A constraint-aware LQG: the comfort LQG where the stroke allows, the passive seat where it does not.
 
     The force is the blend ``(1 - w) F_lqg + w F_damper`` of the LQG's (travel weight
-    ``q_travel``) and a plain damper's on the measured travel rate,
-    ``F_damper = -damping * travel_rate`` (N s/m, on top of the seat's own damper). ``w`` is
-    scheduled on how rough the road is, measured where the seat is: the r.m.s. of the floor's
-    vertical acceleration over the last ``hold_s`` (an exponential window), 0 below
-    ``rms_soft``, 1 above ``rms_stiff`` (m/s^2), linear in between. (A schedule on the travel
-    itself cannot tell a seat that uses its stroke on purpose from one that runs out of it; a
-    stiff LQG is no fallback either: a seat held to the floor is a rigid seat.) The Kalman
-    estimate sees the blended force; the end-stop guard and the innovation gate stay on.
+    ``q_travel``) and a damper's on the measured travel rate, ``F_damper = -damping *
+    travel_rate`` (N s/m, on top of the seat's own damper; default 0: the fallback is the seat's
+    own passive suspension). The schedule ``w`` in [0, 1] is the largest of three indicators,
+    each 0 below its ``*_soft`` and 1 above its ``*_stiff`` threshold, linear in between:
 
-    The defaults are ``agents.tune_over_roads`` on the sedan (nominal human, road seed 0, 50 s,
-    60 km/h, roads A-E, the seat's own 500 N s/m damper): ride index 0.030 / 0.057 / 0.113 /
-    0.588 / 1.817 m/s^2 on roads A-E, no end-stop hit, against 0.111 / 0.221 / 0.443 / 0.886 /
-    1.769 for the passive seat tuned on road C (1131 N s/m). It still loses 2.7 % to that
-    passive seat on road E, where its damper acts through the actuator's 8 ms lag; on a seat
-    whose own damper is the tuned 1131 N s/m (``damping=0``, ``q_travel=100``, rms 1.1 / 2.0) it
-    equals the passive seat on road E and beats it on A-D (0.026 / 0.049 / 0.129 / 0.806).
-    Held out (16 humans at 5 % on their own roads, 30 s): far more robust than the plain LQG
-    (60 km/h road D 0.886 against 1.765, passive 0.901), but not yet never worse than passive:
-    at 30 km/h on road E the floor accelerates too little to trip the schedule (2.39 against
-    1.04), and at 120 km/h on roads C-D it loses 4-17 % with end-stop hits.
+    * **road roughness**: the r.m.s. of the floor's vertical acceleration over the last ``hold_s``
+      (an exponential window; ``rms_soft``, ``rms_stiff`` in m/s^2);
+    * **stroke demand**: the r.m.s. of the floor's vertical displacement above ``highpass_hz``
+      (twice leaky-integrated floor accelerometer, same window) as a fraction of the stroke
+      (``disp_soft``, ``disp_stiff``): an isolating seat needs about that much travel, and at low
+      speed a rough road asks for stroke long before the floor accelerates much;
+    * **stroke used**: the peak travel as a fraction of the stroke, held with a decay time
+      ``travel_hold_s`` (``travel_soft``, ``travel_stiff``): the safety net when a rough stretch
+      arrives faster than the windows see it.
+
+    ``math.inf`` as a soft threshold switches that indicator off. Thresholds may be arrays with
+    one value per environment copy (batched tuning, :func:`agents.tune_over_roads`). A residual
+    policy's action fades with ``1 - w`` (``act_with_residual``): where the schedule has fallen
+    back to the passive seat, so has the residual. The Kalman estimate sees the blended force;
+    the end-stop guard and the innovation gate stay on.
+
+    **Occupant-aware**: the LQG is designed for the occupant's body mass, as a seat's weight adjustment
+    measures it (``core.occupant_mass_kg``): one design per mass of ``occupant_masses_kg`` (kg, the
+    occupant scaled from the environment's nominal one, :func:`ridegym.simulation.member_human`), each
+    copy driven by the design nearest its occupant (``None``: one design, for ``member``'s occupant).
+    One LQG for the 77 kg seed occupant drives a 55 kg or a 100 kg occupant into the end-stops on road C
+    at 80 km/h (ride index up to 2.3 times the passive seat's); the bank removes that.
+
+    Meant to run on the tuned passive seat's hardware (``SeatParams(damping=<tuned>)``), so that
+    ``w = 1`` *is* that passive seat: the actuator then applies no force. (A damper emulated
+    through the actuator, ``damping > 0`` on a softer seat, acts with the 10 ms zero-order hold
+    plus the 8 ms actuator lag, 55 degrees of phase at the 12 Hz wheel hop, and loses 2.6 % to
+    the real damper on roads D-E.) The defaults are tuned over the whole operating range
+    (``examples/adaptive_lqg.py``; roads A-E, 30-120 km/h, held-out road seeds; docstring of the
+    example for the figures).
     """
 
-    def __init__(self, core, r_force: float = 0.001, q_travel: float = 200.0, damping: float = 630.0,
-                 rms_soft: float = 1.2, rms_stiff: float = 2.4, hold_s: float = 2.0, member: int = 0,
-                 road_class: str | None = None, sensor_std=None, endstop_guard: float | None = 0.85,
-                 innovation_gate: float | None = 3.0):
-        super().__init__(core, r_force, q_travel, member, road_class, sensor_std, endstop_guard, innovation_gate)
+    OCCUPANT_MASSES_KG = (45.0, 55.0, 65.0, 75.0, 85.0, 95.0, 105.0, 115.0, 125.0)
+
+    def __init__(self, core, r_force: float = 0.001, q_travel: float = 50.0, damping: float = 0.0,
+                 rms_soft=math.inf, rms_stiff=math.inf, hold_s: float = 2.0, disp_soft=0.3, disp_stiff=0.6,
+                 highpass_hz: float = 0.3, travel_soft=0.7, travel_stiff=0.95, travel_hold_s: float = 3.0,
+                 member: int = 0, road_class: str | None = "C", sensor_std=None,
+                 endstop_guard: float | None = 0.85, innovation_gate: float | None = 3.0,
+                 occupant_masses_kg=OCCUPANT_MASSES_KG):
+        super().__init__(core)
         if not (math.isfinite(damping) and damping >= 0):
             raise ValueError(f"damping={damping!r} must be >= 0 N s/m")
-        if not (0 <= rms_soft < rms_stiff and math.isfinite(rms_stiff)):
-            raise ValueError(f"need 0 <= rms_soft < rms_stiff (floor acceleration r.m.s., m/s^2), got "
-                             f"{rms_soft!r}, {rms_stiff!r}")
-        if not (math.isfinite(hold_s) and hold_s > 0):
-            raise ValueError(f"hold_s={hold_s!r} must be > 0 s")
-        self.damping, self.rms_soft, self.rms_stiff = float(damping), float(rms_soft), float(rms_stiff)
+        self.thresholds = {}
+        for name, lo, hi, unit in (("rms", rms_soft, rms_stiff, "floor acceleration r.m.s., m/s^2"),
+                                   ("disp", disp_soft, disp_stiff, "floor displacement r.m.s. / stroke"),
+                                   ("travel", travel_soft, travel_stiff, "peak travel / stroke")):
+            lo_a, hi_a = np.asarray(lo, float), np.asarray(hi, float)
+            on = np.isfinite(lo_a)
+            if np.any(np.isnan(lo_a)) or np.any(lo_a < 0) or np.any(on & ~(hi_a > lo_a)) or np.any(np.isnan(hi_a)):
+                raise ValueError(f"need 0 <= {name}_soft < {name}_stiff ({unit}; soft = inf: off), got "
+                                 f"{lo!r}, {hi!r}")
+            with np.errstate(invalid="ignore"):
+                self.thresholds[name] = (lo_a, np.where(on, hi_a - lo_a, 1.0))
+        for name, v in (("hold_s", hold_s), ("travel_hold_s", travel_hold_s), ("highpass_hz", highpass_hz)):
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{name}={v!r} must be > 0")
+        lqg = dict(r_force=r_force, q_travel=q_travel, member=member, road_class=road_class, sensor_std=sensor_std,
+                   endstop_guard=endstop_guard, innovation_gate=innovation_gate)
+        if occupant_masses_kg is None:
+            self.masses = None
+            self.bank = [_BlendedLQG(core, **lqg)]
+        else:
+            self.masses = np.asarray(occupant_masses_kg, float)
+            if self.masses.ndim != 1 or self.masses.size == 0 or not np.all(np.isfinite(self.masses)) or \
+                    np.any(self.masses <= 0) or np.any(np.diff(self.masses) <= 0):
+                raise ValueError(f"occupant_masses_kg={occupant_masses_kg!r} must be increasing masses > 0 kg")
+            self.bank = [_BlendedLQG(core, human=member_human(core.nominal, {"body_mass": float(mk)}), **lqg)
+                         for mk in self.masses]
+        first = self.bank[0]
+        self.stroke, self.nx, self.model = first.stroke, first.nx, first.model
+        self.damping = float(damping)
         self.decay = math.exp(-self.dt / float(hold_s))
-        self._w, self._f_damper = np.zeros(1), np.zeros(1)
+        self.travel_decay = math.exp(-self.dt / float(travel_hold_s))
+        self.leak = math.exp(-2 * math.pi * float(highpass_hz) * self.dt)
+        self.rows: np.ndarray | None = None  # which members of the core the rows of a call are (None: all)
+
+    def supported_seats(self):
+        return ("active",)
+
+    def design_index(self, n: int) -> np.ndarray:
+        """For each of the ``n`` rows of a call, the bank design nearest its occupant's body mass."""
+        if self.masses is None:
+            return np.zeros(n, int)
+        if self.rows is not None and len(self.rows) == n:
+            mass = self.core.occupant_mass_kg[self.rows]
+        elif n == self.core.n:
+            mass = self.core.occupant_mass_kg
+        else:
+            raise ValueError(f"{n} observations for {self.core.n} environment copies: set the controller's "
+                             f"rows to say which copies they are")
+        return np.abs(mass[:, None] - self.masses[None, :]).argmin(axis=1)
+
+    N_SCHEDULE = 6  # floor mean square acceleration, velocity, displacement, its mean square, travel peak, fill
 
     def state_size(self) -> int:
-        return super().state_size() + 1  # the floor's mean square acceleration
+        return self.bank[0].state_size() + self.N_SCHEDULE
 
-    def _force(self, x, xf):
-        return (1.0 - self._w) * super()._force(x, xf) + self._w * self._f_damper
+    def _ramp(self, name: str, value: np.ndarray) -> np.ndarray:
+        lo, span = self.thresholds[name]
+        with np.errstate(invalid="ignore"):
+            return np.nan_to_num(np.clip((value - lo) / span, 0.0, 1.0), nan=0.0)
+
+    def schedule(self, obs: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """Advance the schedule's states ``s`` (N, 6) with the observations; the blend ``w`` (N,).
+
+        The exponential windows are bias-corrected (divided by their fill, ``1 - decay^n`` after ``n`` steps),
+        so the r.m.s. values are right from the first step of an episode, not ramping up from 0."""
+        a = obs[:, 1]
+        s[:, 5] = self.decay * s[:, 5] + (1.0 - self.decay)  # 1 - decay^n: the windows' fill
+        s[:, 0] = self.decay * s[:, 0] + (1.0 - self.decay) * a ** 2
+        s[:, 1] = self.leak * s[:, 1] + a * self.dt
+        s[:, 2] = self.leak * s[:, 2] + s[:, 1] * self.dt
+        s[:, 3] = self.decay * s[:, 3] + (1.0 - self.decay) * s[:, 2] ** 2
+        s[:, 4] = np.maximum(np.abs(obs[:, 2]) / self.stroke, self.travel_decay * s[:, 4])
+        fill = s[:, 5]
+        w = np.maximum(self._ramp("rms", np.sqrt(s[:, 0] / fill)),
+                       self._ramp("disp", np.sqrt(s[:, 3] / fill) / self.stroke))
+        return np.maximum(w, self._ramp("travel", s[:, 4]))
+
+    def act_with_residual(self, obs, state, residual):
+        return self.act(obs, state, residual=np.asarray(residual, float))
 
     def act(self, obs, state, residual=None):
-        ms = self.decay * state[:, -1] + (1.0 - self.decay) * obs[:, 1] ** 2
-        state[:, -1] = ms
-        self._w = np.clip((np.sqrt(ms) - self.rms_soft) / (self.rms_stiff - self.rms_soft), 0.0, 1.0)
-        self._f_damper = -self.damping * obs[:, 3]
-        inner = state[:, :-1]
-        action, inner = super().act(obs, inner, residual)
-        state[:, :-1] = inner
+        k = self.N_SCHEDULE
+        w = self.schedule(obs, state[:, -k:])
+        f_damper = -self.damping * obs[:, 3]
+        if residual is not None:
+            residual = residual * (1.0 - w)
+        action = np.zeros(obs.shape[0])
+        idx = self.design_index(obs.shape[0])
+        for j in np.unique(idx):
+            rows = np.flatnonzero(idx == j)
+            lqg = self.bank[j]
+            lqg.blend = (w[rows], f_damper[rows])
+            inner = state[rows, :-k]
+            a, inner = lqg.act(obs[rows], inner, None if residual is None else residual[rows])
+            state[rows, :-k] = inner
+            action[rows] = a
         return action, state
+
+
+class _BlendedLQG(LQG):
+    """The LQG whose force is blended with a damper's, ``(1 - w) F_lqg + w F_damper`` (``blend = (w, F_damper)``,
+    set by :class:`AdaptiveLQG` before each step)."""
+
+    blend: tuple = (0.0, 0.0)
+
+    def _force(self, x, xf):
+        w, f_damper = self.blend
+        return (1.0 - w) * super()._force(x, xf) + w * f_damper
 
 
 _TABLE = {"passive": Passive, "skyhook": Skyhook, "groundhook": Groundhook, "hybrid": Hybrid, "lqr": LQR,

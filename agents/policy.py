@@ -327,3 +327,13 @@ def policy_info(path: str) -> dict[str, Any]:
     """The configuration of a policy folder, without loading the model."""
     folder, _ = _locate(path, None)
     return TrainConfig.from_toml(os.path.join(folder, "config.toml")).to_dict()
+
+
+def policy_env_kwargs(path: str) -> dict[str, Any]:
+    """The plant settings a policy was trained with that its evaluation must reuse: ``{"seat_params":
+    SeatParams}`` when its training environment set the seat's hardware (e.g. the tuned passive damper
+    of a residual on the adaptive LQG), else ``{}``."""
+    from ridegym.seat import as_seat_params
+
+    env = policy_info(path).get("env", {})
+    return {"seat_params": as_seat_params(env["seat_params"])} if env.get("seat_params") else {}

@@ -37,7 +37,8 @@ from stable_baselines3.common.vec_env import VecNormalize
 
 from .config import TrainConfig, build_base, default_config
 from .policy import NORMALIZATION_FILE, algo_class, load_model, save_policy
-from .validation import ValidationCallback, plot_curve, read_curve, validate_policy, validation_members, write_curve
+from .validation import (ValidationCallback, passive_reference, plot_curve, read_curve, validate_policy,
+                         validation_members, write_curve)
 from .vec_env import make_training_env
 
 
@@ -184,6 +185,7 @@ def train(cfg: TrainConfig, out: str, resume: bool = False, progress: bool = Tru
         raise ValueError(f"{out!r} already holds a run; use --resume or another --out")
     cfg.write_toml(os.path.join(out, "config.toml"))
     members = validation_members(cfg)
+    reference = passive_reference(cfg, members) if cfg.eval_select.startswith("ratio") else None
     venv, _ = make_training_env(cfg)
     if start is not None:
         folder, done_steps = start
@@ -192,7 +194,7 @@ def train(cfg: TrainConfig, out: str, resume: bool = False, progress: bool = Tru
         done_steps = 0
         model = _new_model(cfg, out, venv, verbose)
     t0 = time.perf_counter()
-    cb = ValidationCallback(cfg, out, members, t0, t_offset)
+    cb = ValidationCallback(cfg, out, members, t0, t_offset, reference)
     remaining = cfg.timesteps - done_steps
     if remaining > 0:
         bar = progress and all(importlib.util.find_spec(m) for m in ("rich", "tqdm"))

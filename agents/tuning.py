@@ -8,7 +8,9 @@ tuning roads at once (the report's baselines).
 
 from __future__ import annotations
 
+import itertools
 import math
+import os
 from dataclasses import replace
 from typing import Sequence
 
@@ -19,6 +21,73 @@ from ridegym.simulation import simulate
 
 from .controllers import Controller, Skyhook, controller_class, env_requirements
 from .evaluation import make_env, rollout
+from .policy import policy_env_kwargs
+
+SHIPPED_GAINS_FILE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "configs", "classic_seats.toml")
+"""The classic seats' gains tuned over the operating range (``tools/tune_classic_seats.py`` writes it)."""
+
+
+def shipped_gains(path: str = SHIPPED_GAINS_FILE) -> dict:
+    """The shipped classic-seat gains (:func:`tune_seats`' layout: ``passive.damping`` N s/m, ``skyhook.c_sky``
+    N s/m, ``lqg`` / ``lqr`` ``r_force`` and ``q_travel``, ``adaptive_lqg``) and ``tuning`` (how they were
+    tuned: conditions, scores, command)."""
+    import tomllib
+
+    if not os.path.isfile(path):
+        raise ValueError(f"classic-seat gains file {path!r} does not exist (tools/tune_classic_seats.py writes it)")
+    with open(path, "rb") as f:
+        d = tomllib.load(f)
+    missing = [k for k in ("passive", "skyhook", "lqg", "lqr") if k not in d]
+    if missing:
+        raise ValueError(f"{path}: no gains for {missing}")
+    return d
+
+
+def write_gains(path: str, gains: dict, tuning: dict) -> None:
+    """Write classic-seat gains (and how they were tuned) as TOML, atomically (:func:`shipped_gains` reads it)."""
+    import json
+
+    import tomli_w
+
+    from ridegym.files import atomic_write_text
+
+    body = {k: {g: float(v) for g, v in gains[k].items()} for k in ("passive", "skyhook", "lqg", "lqr")}
+    body["adaptive_lqg"] = {k: float(v) for k, v in gains.get("adaptive_lqg", {}).items()}
+    body["tuning"] = json.loads(json.dumps(tuning))
+    atomic_write_text(path, "# classic-seat gains tuned over the operating range (SI: N s/m); written by "
+                            "tools/tune_classic_seats.py\n" + tomli_w.dumps(body))
+
+
+CLASSIC_SEATS = ("rigid", "passive", "skyhook", "lqg", "lqr", "adaptive_lqg")
+"""The classic seats that :func:`seat_setup` builds from tuned gains (the report's and the benchmark's)."""
+
+
+def seat_setup(seat: str, gains: dict, vehicle=None, trust: bool = False) -> dict:
+    """How to run one seat: ``{"controller", "controller_kwargs", "env_kwargs"}`` for :func:`agents.rollout`
+    and :func:`agents.score`.
+
+    ``seat``: a name of :data:`CLASSIC_SEATS`, ``"rl"`` (the shipped policy) or a policy folder / zip;
+    ``gains``: :func:`tune_seats`' result (``passive.damping`` N s/m, ``skyhook``, ``lqg``, ``lqr``,
+    optionally ``adaptive_lqg`` gains); ``vehicle``: a preset name. The passive seat and the adaptive LQG
+    run on the tuned passive seat's hardware (its damper); a policy on the seat it was trained with
+    (:func:`agents.policy.policy_env_kwargs`); ``trust``: a user policy may unpickle.
+    """
+    env = {} if vehicle is None else {"vehicle": vehicle}
+    tuned = SeatParams(damping=float(gains["passive"]["damping"]))
+    if seat == "rigid":
+        return {"controller": "rigid", "controller_kwargs": None, "env_kwargs": env}
+    if seat == "passive":
+        return {"controller": "passive", "controller_kwargs": None, "env_kwargs": {**env, "seat_params": tuned}}
+    if seat == "adaptive_lqg":
+        return {"controller": seat, "controller_kwargs": dict(gains.get(seat) or {}),
+                "env_kwargs": {**env, "seat_params": tuned}}
+    if seat in ("skyhook", "lqg", "lqr"):
+        return {"controller": seat, "controller_kwargs": dict(gains[seat]), "env_kwargs": env}
+    from .policy import default_policy_path
+
+    path = default_policy_path() if seat == "rl" else seat
+    return {"controller": seat, "controller_kwargs": {"trust": trust} if seat != "rl" else None,
+            "env_kwargs": {**env, **policy_env_kwargs(path)}}
 
 
 def tune_skyhook(env_id: str = "ridegym/ActiveSeat-v0", gains=None, duration_s: float = 20.0,
@@ -89,6 +158,8 @@ class _Stack(Controller):
     def act(self, obs, state):
         out = np.zeros(obs.shape[0])
         for i, c in enumerate(self.ctrls):
+            if hasattr(c, "rows"):
+                c.rows = np.array([i])  # which environment copy this controller drives
             a, s = c.act(obs[i:i + 1], state[i:i + 1])
             out[i] = a[0]
             state[i] = s[0]
@@ -144,42 +215,107 @@ def tune_seats(road: str = "C", speed_kmh: float = 60.0, duration_s: float = 50.
     return out
 
 
-def tune_over_roads(kind: str, grid: Sequence[dict], roads: str | Sequence[str] = "ABCDE", speed_kmh: float = 60.0,
-                    duration_s: float = 50.0, seed: int = 0, passive_damping: float | None = None,
-                    **env_kwargs) -> tuple[dict, dict]:
-    """The gains of ``kind`` (a controller name) over the whole range of roads, not one.
+def tune_over_roads(kind: str, grid: Sequence[dict], roads: str | Sequence[str] = "ABCDE",
+                    speed_kmh: float | Sequence[float] = 60.0, duration_s: float = 50.0,
+                    seed: int | Sequence[int] = 0, passive_damping: float | None = None,
+                    humans: Sequence[dict | None] = (None,), **env_kwargs) -> tuple[dict, dict]:
+    """The gains of ``kind`` (a controller name) over the whole operating range, not one road.
 
-    Every candidate of ``grid`` (a list of gain dicts) drives the nominal human on every road of
-    ``roads`` (road seed ``seed``, the environments' roads) in one batch per road, next to the
-    passive seat with ``passive_damping`` (N s/m; default the seat's own) on the same roads. A
-    candidate qualifies if it is no worse than that passive seat on any road and hits no end-stop
-    on roads A-C; of those, the one with the lowest mean of ride index / passive ride index over
-    the roads wins (if none qualifies, the lowest such mean). Returns (best gains, ``{"passive":
-    {road: ride index}, "candidates": [{"gains", "ride_index", "end_stop_hits", "score",
-    "qualifies"}, ...]}``).
+    Every candidate of ``grid`` (a list of gain dicts) drives the nominal human on every
+    condition: each road class of ``roads`` at each speed of ``speed_kmh`` (km/h; one or several)
+    on each road seed of ``seed`` (one or several), for each occupant of ``humans`` (reset options
+    ``human``, e.g. ``{"body_mass": 100.0}``; None: the nominal one), next to the passive seat with
+    ``passive_damping`` (N s/m; default the seat's own) on the same condition. Candidates that
+    differ only in array-capable gains (the adaptive LQG's thresholds) share one controller and
+    one batch. A candidate qualifies if it is no worse than that passive seat on any condition
+    (within :data:`RATIO_TOLERANCE`) and hits no end-stop on roads A-C; of those, the one with the lowest mean of ride index /
+    passive ride index over the conditions wins (if none qualifies, the lowest such mean).
+    Returns (best gains, ``{"passive": {condition: ride index}, "conditions": [...],
+    "candidates": [{"gains", "ride_index", "end_stop_hits", "score", "worst_ratio",
+    "qualifies"}, ...]}``), a condition named ``"C@60#0"`` (road, km/h, seed; ``"C@60#0,100kg"`` with
+    an occupant of 100 kg).
     """
     roads = [str(r).upper() for r in roads]
+    speeds = [float(v) for v in np.atleast_1d(speed_kmh)]
+    seeds = [int(s) for s in np.atleast_1d(seed)]
     cls = controller_class(kind)
     env_kwargs = {**env_kwargs, **env_requirements(kind)}
     seat = env_kwargs.pop("seat_params", None) or SeatParams()
     passive_seat = seat if passive_damping is None else replace(seat, damping=float(passive_damping))
     window = (min(5.0, duration_s / 4), None)
-    passive, rows = {}, [{"gains": dict(g), "ride_index": {}, "end_stop_hits": {}} for g in grid]
+    rows = [{"gains": dict(g), "ride_index": {}, "end_stop_hits": {}} for g in grid]
+    passive, conditions = {}, []
     for road in roads:
-        base = dict(duration_s=duration_s, randomize=False, road=road, speed_kmh=speed_kmh, **env_kwargs)
-        ref = rollout(make_env("ridegym/ActiveSeat-v0", 1, seat_params=passive_seat, **base), "passive", episodes=1,
-                      seed=seed, window_s=window, options={"road_seed": seed})
-        passive[road] = float(ref["ride_index"][0])
-        env = make_env("ridegym/ActiveSeat-v0", len(rows), seat_params=seat, **base)
-        ctrls = [cls(env.core, **row["gains"]) for row in rows]
-        res = rollout(env, _Stack(ctrls), episodes=len(rows), seed=seed, window_s=window,
-                      options={"road_seed": seed})
-        for row, ri, h in zip(rows, res["ride_index"], res["end_stop_hits"]):
-            row["ride_index"][road], row["end_stop_hits"][road] = float(ri), int(h)
+        for v in speeds:
+            base = dict(duration_s=duration_s, randomize=False, road=road, speed_kmh=v, **env_kwargs)
+            env = make_env("ridegym/ActiveSeat-v0", len(rows), seat_params=seat, **base)
+            ctrl = _grouped(cls, env.core, [row["gains"] for row in rows])
+            penv = make_env("ridegym/ActiveSeat-v0", 1, seat_params=passive_seat, **base)
+            for sd, human in itertools.product(seeds, humans):
+                name = f"{road}@{v:g}#{sd}" + ("" if not human else ",".join(
+                    f"{x:g}kg" if k == "body_mass" else f"{k}={x:g}" for k, x in human.items()).join([",", ""]))
+                conditions.append(name)
+                opts = {"road_seed": sd, **({"human": dict(human)} if human else {})}
+                ref = rollout(penv, "passive", episodes=1, seed=sd, window_s=window, options=opts)
+                passive[name] = float(ref["ride_index"][0])
+                res = rollout(env, ctrl, episodes=len(rows), seed=sd, window_s=window, options=opts)
+                for row, ri, h in zip(rows, res["ride_index"], res["end_stop_hits"]):
+                    row["ride_index"][name], row["end_stop_hits"][name] = float(ri), int(h)
     for row in rows:
-        row["score"] = float(np.mean([row["ride_index"][r] / passive[r] for r in roads]))
-        row["qualifies"] = all(row["ride_index"][r] <= passive[r] for r in roads) and all(
-            row["end_stop_hits"][r] == 0 for r in roads if r in "ABC")
+        ratios = [row["ride_index"][c] / passive[c] for c in conditions]
+        row["score"], row["worst_ratio"] = float(np.mean(ratios)), float(np.max(ratios))
+        row["qualifies"] = row["worst_ratio"] <= 1.0 + RATIO_TOLERANCE and all(
+            row["end_stop_hits"][c] == 0 for c in conditions if c[0] in "ABC")
     pool = [r for r in rows if r["qualifies"]] or rows
     best = min(pool, key=lambda r: r["score"])
-    return dict(best["gains"]), {"passive": passive, "candidates": rows}
+    return dict(best["gains"]), {"passive": passive, "conditions": conditions, "candidates": rows}
+
+
+RATIO_TOLERANCE = 1e-4
+"""How much worse than the passive seat a candidate may be and still count as "no worse" (relative):
+a schedule that has fallen back to the passive seat rides it to about 1e-6, not bit for bit."""
+
+_ARRAY_GAINS = ("rms_soft", "rms_stiff", "disp_soft", "disp_stiff", "travel_soft", "travel_stiff")
+
+
+def _grouped(cls, core, gains: list[dict]) -> Controller:
+    """One controller per group of candidates that differ only in array-capable gains (the members of
+    the batch in grid order); a :class:`_Stack` of single controllers for the other kinds."""
+    if cls.__name__ != "AdaptiveLQG":
+        return _Stack([cls(core, **g) for g in gains])
+    groups: dict = {}
+    for i, g in enumerate(gains):
+        key = tuple(sorted((k, v) for k, v in g.items() if k not in _ARRAY_GAINS))
+        groups.setdefault(key, []).append(i)
+    parts = []
+    for key, idx in groups.items():
+        arrays = {k: np.array([gains[i].get(k, _default(cls, k)) for i in idx], float) for k in _ARRAY_GAINS}
+        parts.append((np.array(idx), cls(core, **dict(key), **arrays)))
+    return _Groups(parts)
+
+
+def _default(cls, name):
+    import inspect
+
+    return inspect.signature(cls.__init__).parameters[name].default
+
+
+class _Groups(Controller):
+    """Controllers acting on given members of one batch (index arrays; same state size)."""
+
+    def __init__(self, parts):
+        super().__init__(parts[0][1].core)
+        self.parts = parts
+
+    def state_size(self) -> int:
+        return self.parts[0][1].state_size()
+
+    def act(self, obs, state):
+        out = np.zeros(obs.shape[0])
+        for idx, c in self.parts:
+            if hasattr(c, "rows"):
+                c.rows = idx  # which environment copies this controller drives
+            a, s = c.act(obs[idx], state[idx])
+            out[idx] = a
+            state[idx] = s
+        return out, state

@@ -20,8 +20,8 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
 from ridegym.files import atomic_write_text, save_figure
-from ridegym.human import STIFFNESS_DAMPING
-from ridegym.simulation import nominal_value
+from ridegym.human import STIFFNESS_DAMPING, HumanParams
+from ridegym.simulation import member_human, nominal_value
 from uq import Uncertain, nodes
 
 from .config import TRAINING_ONLY, TrainConfig, build_base, selection_score
@@ -29,26 +29,69 @@ from .evaluation import rollout
 from .policy import SeatPolicy, save_policy
 
 def validation_members(cfg: TrainConfig) -> list[dict]:
-    """Reset options of the validation episodes: humans at gPC nodes, fixed roads."""
+    """Reset options of the validation episodes: humans at gPC nodes, fixed roads, and (with
+    ``cfg.eval_roads`` / ``eval_speeds_kmh`` / ``eval_body_mass_kg``) conditions over the operating range:
+    road classes cycled over the humans, speeds cycled over the road cycles, body masses evenly spread
+    (in a fixed shuffled order, so that mass is not aligned with road or speed)."""
     unc = [Uncertain(n, nominal_value(n), 0.05) for n in STIFFNESS_DAMPING]
     xi = nodes(unc, 1, "regression", oversampling=cfg.eval_humans / (len(unc) + 1))[:, :cfg.eval_humans]
+    n = xi.shape[1]
     seeds = list(cfg.eval_road_seeds)
-    road = cfg.env.get("road", "C")
-    speed = cfg.env.get("speed_kmh", 60.0)
-    return [{"human": {u.name: float(u.to_physical(xi[d, i])) for d, u in enumerate(unc)},
-             "road_seed": seeds[i % len(seeds)], "road": road, "speed_kmh": speed} for i in range(xi.shape[1])]
+    roads = [str(r).upper() for r in cfg.eval_roads] or [cfg.env.get("road", "C")]
+    speeds = [float(v) for v in cfg.eval_speeds_kmh] or [cfg.env.get("speed_kmh", 60.0)]
+    members = []
+    masses = None
+    if cfg.eval_body_mass_kg:
+        lo, hi = cfg.eval_body_mass_kg
+        masses = np.random.default_rng(12345).permutation(np.linspace(lo, hi, n))
+    for i in range(n):
+        human = {u.name: float(u.to_physical(xi[d, i])) for d, u in enumerate(unc)}
+        if masses is not None:  # the occupant scaled to its mass, the 12 values relative to the scaled ones
+            scaled = member_human(HumanParams(), {"body_mass": float(masses[i])})
+            human = {"body_mass": float(masses[i]),
+                     **{k: v / nominal_value(k) * getattr(scaled, k) for k, v in human.items()}}
+        members.append({"human": human, "road_seed": seeds[i % len(seeds)], "road": roads[i % len(roads)],
+                        "speed_kmh": speeds[(i // len(roads)) % len(speeds)]})
+    return members
 
 
-def validate_policy(policy, cfg: TrainConfig, members: list[dict]) -> dict:
-    """Ride index (mean, max), end-stop hits and force of ``policy`` on the validation episodes."""
+def _validation_env(cfg: TrainConfig, members: list[dict]) -> dict:
     env_kw = {k: v for k, v in cfg.env.items() if k not in TRAINING_ONLY}
     env_kw.update(duration_s=cfg.eval_duration_s, randomize=False)
-    res = rollout(cfg.env_id, policy, episodes=len(members), seed=0, window_s=(2.0, None), env_kwargs=env_kw,
-                  member_options=members)
+    vmax = max(float(m["speed_kmh"]) for m in members)
+    env_kw["speed_kmh"] = max(vmax, float(env_kw.get("speed_kmh", 60.0)))  # the road is sized for the fastest
+    return env_kw
+
+
+def passive_reference(cfg: TrainConfig, members: list[dict]) -> dict:
+    """The passive seat (the policy's seat hardware, actuator idle) on the validation episodes:
+    ``{"ride_index": [...], "end_stop_hits": total}``, the reference of the ratio selections."""
+    res = rollout(cfg.env_id, "passive", episodes=len(members), seed=0, window_s=(2.0, None),
+                  env_kwargs=_validation_env(cfg, members), member_options=members)
+    return {"ride_index": [float(x) for x in res["ride_index"]], "end_stop_hits": int(sum(res["end_stop_hits"]))}
+
+
+def validate_policy(policy, cfg: TrainConfig, members: list[dict], reference: dict | None = None) -> dict:
+    """Ride index (mean, max), end-stop hits and force of ``policy`` on the validation episodes; with
+    ``reference`` (:func:`passive_reference`) also the ratios to the passive seat (``ratio_mean``,
+    ``ratio_max``) and the passive seat's hits (``passive_hits``)."""
+    res = rollout(cfg.env_id, policy, episodes=len(members), seed=0, window_s=(2.0, None),
+                  env_kwargs=_validation_env(cfg, members), member_options=members)
     r = np.asarray(res["ride_index"], float)
-    return {"ride_mean": float(np.mean(r)), "ride_max": float(np.max(r)),
-            "end_stop_hits": int(sum(res["end_stop_hits"])), "max_travel_m": float(max(res["max_travel_m"])),
-            "force_rms_n": float(np.mean(res["force_rms_n"]))}
+    out = {"ride_mean": float(np.mean(r)), "ride_max": float(np.max(r)),
+           "end_stop_hits": int(sum(res["end_stop_hits"])), "max_travel_m": float(max(res["max_travel_m"])),
+           "force_rms_n": float(np.mean(res["force_rms_n"]))}
+    if reference is not None:
+        q = r / np.asarray(reference["ride_index"], float)
+        out.update(ratio_mean=float(np.mean(q)), ratio_max=float(np.max(q)),
+                   passive_hits=int(reference["end_stop_hits"]))
+    return out
+
+
+def qualifies(row: dict) -> bool:
+    """A validation row may be the best checkpoint: no more end-stop hits than the passive seat had on the
+    same runs (no hit at all where no passive reference was measured)."""
+    return int(row["end_stop_hits"]) <= int(row.get("passive_hits") or 0)
 
 
 class ValidationCallback(BaseCallback):
@@ -59,9 +102,10 @@ class ValidationCallback(BaseCallback):
     time) and ``t_offset`` (s spent before a resume) time the run.
     """
 
-    def __init__(self, cfg: TrainConfig, out: str, members: list[dict], t_start: float, t_offset: float):
+    def __init__(self, cfg: TrainConfig, out: str, members: list[dict], t_start: float, t_offset: float,
+                 reference: dict | None = None):
         super().__init__()
-        self.cfg, self.out, self.members = cfg, out, members
+        self.cfg, self.out, self.members, self.reference = cfg, out, members, reference
         self.t_start, self.t_offset = t_start, t_offset
         self.last_eval = -1
         self.last_ckpt = 0
@@ -73,7 +117,7 @@ class ValidationCallback(BaseCallback):
                 self.best = selection_score(json.load(f), self.cfg.eval_select)
         elif os.path.isfile(curve):
             rows = read_curve(curve)
-            ok = [selection_score(r, self.cfg.eval_select) for r in rows if int(r["end_stop_hits"]) == 0]
+            ok = [selection_score(r, self.cfg.eval_select) for r in rows if qualifies(r)]
             self.best = min(ok) if ok else math.inf
 
     def _on_training_start(self):
@@ -96,13 +140,13 @@ class ValidationCallback(BaseCallback):
     def evaluate(self):
         vn = self.model.get_vec_normalize_env()
         pol = _policy_of(self.model, vn, self.cfg)
-        m = validate_policy(pol, self.cfg, self.members)
+        m = validate_policy(pol, self.cfg, self.members, self.reference)
         for k, v in m.items():
             self.logger.record(f"validation/{k}", v)
         wall = self.t_offset + time.perf_counter() - self.t_start
         m.update(timesteps=int(self.num_timesteps), wall_s=round(wall, 1))
         _append_curve(os.path.join(self.out, "validation.csv"), m)
-        if m["end_stop_hits"] == 0 and selection_score(m, self.cfg.eval_select) < self.best:
+        if qualifies(m) and selection_score(m, self.cfg.eval_select) < self.best:
             self.best = selection_score(m, self.cfg.eval_select)
             save_policy(self.model, os.path.join(self.out, "best"))
             self.cfg.write_toml(os.path.join(self.out, "best", "config.toml"))
@@ -112,7 +156,8 @@ class ValidationCallback(BaseCallback):
         self.evaluate()
 
 
-CURVE_FIELDS = ("timesteps", "wall_s", "ride_mean", "ride_max", "end_stop_hits", "max_travel_m", "force_rms_n")
+CURVE_FIELDS = ("timesteps", "wall_s", "ride_mean", "ride_max", "end_stop_hits", "max_travel_m", "force_rms_n",
+                "ratio_mean", "ratio_max", "passive_hits")
 
 
 def _append_curve(path: str, row: dict) -> None:
@@ -164,16 +209,22 @@ def plot_curve(out: str) -> None:
     import matplotlib.pyplot as plt
 
     t = np.array([float(r["timesteps"]) for r in rows])
-    m = np.array([float(r["ride_mean"]) for r in rows])
-    mx = np.array([float(r["ride_max"]) for r in rows])
+    rel = all(r.get("ratio_mean") not in (None, "") for r in rows)
+    key = "ratio" if rel else "ride"
+    m = np.array([float(r[f"{key}_mean"]) for r in rows])
+    mx = np.array([float(r[f"{key}_max"]) for r in rows])
     hits = np.array([int(r["end_stop_hits"]) for r in rows])
     fig, ax = plt.subplots(figsize=(6, 3.5))
     ax.plot(t / 1e6, m, "o-", label="mean over validation humans")
     ax.plot(t / 1e6, mx, "--", label="worst validation human")
-    if hits.any():
-        ax.plot(t[hits > 0] / 1e6, m[hits > 0], "rx", label="end-stop hits")
+    allowed = np.array([int(r.get("passive_hits") or 0) for r in rows])
+    if (hits > allowed).any():
+        bad = hits > allowed
+        ax.plot(t[bad] / 1e6, m[bad], "rx", label="more end-stop hits than passive" if rel else "end-stop hits")
     ax.set_xlabel("environment steps (millions)")
-    ax.set_ylabel("ride index (m/s$^2$)")
+    if rel:
+        ax.axhline(1.0, color="0.4", lw=0.8)
+    ax.set_ylabel("ride index / passive seat's (-)" if rel else "ride index (m/s$^2$)")
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()

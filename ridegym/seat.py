@@ -69,6 +69,20 @@ class SeatParams:
             raise ValueError(f"seat c_min={self.c_min} must not exceed c_max={self.c_max}")
 
 
+def as_seat_params(seat) -> SeatParams | None:
+    """``seat`` as :class:`SeatParams`: itself, None, or a mapping of its fields (SI; e.g. from a TOML
+    training configuration, ``{"damping": 1131.4}``); unknown field names are refused with the valid ones."""
+    if seat is None or isinstance(seat, SeatParams):
+        return seat
+    if isinstance(seat, dict) or hasattr(seat, "keys"):
+        known = set(SeatParams.__dataclass_fields__)
+        bad = sorted(set(seat) - known)
+        if bad:
+            raise ValueError(f"seat_params: unknown field(s) {bad}; valid: {sorted(known)}")
+        return SeatParams(**{k: float(v) for k, v in dict(seat).items()})
+    raise ValueError(f"seat_params={seat!r}: give SeatParams, a dict of its fields or None")
+
+
 def pack(seat: SeatParams, p: np.ndarray | None = None) -> np.ndarray:
     """Write the seat's part of the compiled parameter vector ``p`` (new if None) and return it.
 

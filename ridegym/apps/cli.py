@@ -348,9 +348,46 @@ def cmd_train(args) -> int:
     if args.json:
         print(json.dumps(res))
     else:
-        what = "ride index" if res["select"] == "mean" else "ride index mean + worst"
-        print(f"done: {res['timesteps']} steps in {res['wall_s']:.0f} s; best validation {what} "
-              f"{res['best_score']} m/s^2; policy folder {args.out}/best (final model in {args.out})")
+        what = {"mean": "ride index (m/s^2)", "mean+worst": "ride index mean + worst (m/s^2)",
+                "ratio": "ride index / passive seat's", "ratio+worst": "ride index / passive seat's, mean + worst"}
+        print(f"done: {res['timesteps']} steps in {res['wall_s']:.0f} s; best validation {what[res['select']]} "
+              f"{res['best_score']}; policy folder {args.out}/best (final model in {args.out})")
+    return 0
+
+
+def _float_list(text: str, what: str) -> list[float]:
+    try:
+        return [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise ValueError(f"{what} {text!r}: expected comma-separated numbers, e.g. 40,80,110") from None
+
+
+def cmd_benchmark(args) -> int:
+    from agents.benchmark import benchmark, format_table, held_out_conditions, plot_benchmark
+    from agents.config import TrainConfig, default_config
+    from uq import local_processes
+
+    recipe = None
+    if not args.no_train:
+        recipe = TrainConfig.from_toml(args.config) if args.config else default_config("ppo")
+        if args.timesteps is not None:
+            recipe.timesteps = args.timesteps
+        recipe.validate()
+    conds = held_out_conditions(args.roads, _float_list(args.speeds, "--speeds"), _float_list(args.masses, "--masses"))
+    workers = args.workers
+    if workers is not None and workers < 1:
+        raise ValueError(f"--workers {workers} must be >= 1")
+    pool = local_processes(workers) if workers and workers > 1 else None
+    try:
+        res = benchmark(args.out, recipe, _int_list(args.seeds), policies=args.policy or (), conditions=conds,
+                        duration_s=args.duration, executor=pool, train_executor=pool, reps=args.reps,
+                        progress=not args.json)
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
+    plot_benchmark(res, os.path.join(args.out, "benchmark.png"))
+    print(json.dumps({k: res[k] for k in ("best_classic", "verdict", "wall_s") if k in res}) if args.json
+          else format_table(res) + f"\n{args.out}/benchmark.json, {args.out}/benchmark.png")
     return 0
 
 
@@ -500,6 +537,25 @@ def _add_train(sub) -> None:
     t.set_defaults(func=cmd_train)
 
 
+def _add_benchmark(sub) -> None:
+    b = sub.add_parser("benchmark", help="train (or load) N seeds of a recipe and score them against the classic "
+                                         "seats on held-out conditions (IQM and bootstrap CI, rliable)")
+    b.add_argument("--out", required=True, metavar="DIR", help="benchmark folder (seed_K/ runs, benchmark.json)")
+    b.add_argument("--config", metavar="FILE.toml", help="training recipe (default agents/configs/ppo.toml)")
+    b.add_argument("--seeds", default="0,1,2", help="training seeds (default 0,1,2)")
+    b.add_argument("--timesteps", type=int, help="override the recipe's total environment steps")
+    b.add_argument("--no-train", action="store_true", help="score only the --policy folders")
+    b.add_argument("--policy", action="append", metavar="PATH", help="also score this policy folder")
+    b.add_argument("--roads", default="ABCDE", help="held-out road classes (default ABCDE)")
+    b.add_argument("--speeds", default="40,80,110", help="held-out speeds, km/h (default 40,80,110)")
+    b.add_argument("--masses", default="55,77.5,100", help="occupant body masses, kg (default 55,77.5,100)")
+    b.add_argument("--duration", type=float, default=30.0, help="s per run (default 30; scored from 5 s)")
+    b.add_argument("--reps", type=int, default=2000, help="bootstrap resamples (default 2000)")
+    b.add_argument("--workers", type=int, help="local worker processes (default: run here)")
+    b.add_argument("--json", action="store_true", help="print the verdict as one JSON object")
+    b.set_defaults(func=cmd_benchmark)
+
+
 def _add_report(sub) -> None:
     rep = sub.add_parser("report", help="robust-seat evaluation report: seats compared under human uncertainty")
     rep.add_argument("--out", default="seat-report", help="report folder (default seat-report)")
@@ -542,8 +598,8 @@ class _Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="ridegym", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for add in (_add_simulate, _add_human, _add_rollout, _add_uq, _add_train, _add_report, _add_reproduce,
-                _add_bound):
+    for add in (_add_simulate, _add_human, _add_rollout, _add_uq, _add_train, _add_benchmark, _add_report,
+                _add_reproduce, _add_bound):
         add(sub)
     return p
 

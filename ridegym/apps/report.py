@@ -39,8 +39,9 @@ from typing import Sequence
 import numpy as np
 
 from agents import load_policy, make_env, rollout, score, tune_seats
-from ridegym.clairvoyant import bound
 from agents.policy import default_policy_path, policy_info
+from agents.tuning import RATIO_TOLERANCE, seat_setup, shipped_gains
+from ridegym.clairvoyant import bound
 from ridegym import vehicle as vehicle_mod
 from ridegym.checks import integer, number
 from ridegym.comfort import COMFORT_BANDS, band_probabilities, comfort_label
@@ -51,23 +52,16 @@ from ridegym.seat import SeatParams
 
 from .document import Document
 
-DEFAULT_SEATS = ("rigid", "passive", "skyhook", "lqg", "lqr", "rl")
+DEFAULT_SEATS = ("rigid", "passive", "skyhook", "lqg", "lqr", "adaptive_lqg", "rl")
+CLASSIC_ACTIVE = ("skyhook", "lqg", "lqr", "adaptive_lqg")
+"""The classic active seats (the checks' "best classic active seat" is the best of those present)."""
 BAND_COLOURS = ("#edf8e9", "#c7e9c0", "#fff3b0", "#fdd0a2", "#fdae6b", "#fc9272")
 PDF_SAMPLES = 20000  # surrogate draws per seat for the band probabilities and the PDFs
 
 
 def _seat_setup(seat: str, gains: dict, trust: bool = False, vehicle: str = "sedan") -> dict:
-    """Arguments of :func:`agents.score` for one seat (``trust``: a user policy may unpickle) on ``vehicle``."""
-    env = {"vehicle": vehicle}
-    if seat == "rigid":
-        return {"controller": "rigid", "env_kwargs": env}
-    if seat == "passive":
-        return {"controller": "passive",
-                "env_kwargs": {**env, "seat_params": SeatParams(damping=gains["passive"]["damping"])}}
-    if seat in ("skyhook", "lqg", "lqr"):
-        return {"controller": seat, "controller_kwargs": gains[seat], "env_kwargs": env}
-    return {"controller": seat, "controller_kwargs": {"trust": trust} if seat != "rl" else None,  # a policy
-            "env_kwargs": env}
+    """Arguments of :func:`agents.score` for one seat (:func:`agents.tuning.seat_setup`) on ``vehicle``."""
+    return seat_setup(seat, gains, vehicle, trust)
 
 
 def seat_label(seat: str) -> str:
@@ -80,12 +74,10 @@ def _nominal_run(seat: str, gains: dict, road: str, speed_kmh: float, duration_s
                  trust: bool = False, vehicle: str = "sedan") -> dict:
     """One nominal-human run with time histories (for the PSD and time-history figures)."""
     setup = _seat_setup(seat, gains, trust, vehicle)
-    env_kwargs = dict(duration_s=duration_s, randomize=False, road=road, speed_kmh=speed_kmh, vehicle=vehicle)
+    env_kwargs = dict(setup["env_kwargs"], duration_s=duration_s, randomize=False, road=road, speed_kmh=speed_kmh)
     ctrl = setup["controller"]
     if seat in ("rigid", "passive"):
         env_kwargs["seat"] = seat
-        if seat == "passive":
-            env_kwargs["seat_params"] = setup["env_kwargs"]["seat_params"]
         ctrl = "passive"
     res = rollout("ridegym/ActiveSeat-v0", ctrl, episodes=1, seed=seed, env_kwargs=env_kwargs,
                   controller_kwargs=setup.get("controller_kwargs"), options={"road_seed": seed}, record=True)
@@ -104,9 +96,10 @@ def _check_arguments(seats, roads, focus_road: str, speed_kmh: float, cov: float
     number("duration_s", duration_s, 4.0, 3600.0, unit="s (the window starts at a quarter of it, at most 5 s)")
     number("robust_cov", robust_cov, 0.0, 0.5, low_open=True)
     integer("road_seed", road_seed, 0)
-    tuning_seeds = [integer("tuning seed", x, 0) for x in tuning_seeds]
-    if not tuning_seeds:
-        raise ValueError("tuning_seeds must name at least one road seed")
+    if tuning_seeds is not None:
+        tuning_seeds = [integer("tuning seed", x, 0) for x in tuning_seeds]
+        if not tuning_seeds:
+            raise ValueError("tuning_seeds must name at least one road seed")
     roads = [str(r).upper() for r in roads]
     bad = [r for r in roads if r not in ROAD_CLASSES]
     if bad or not roads:
@@ -172,7 +165,7 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
     ``checks``, ``warnings``; JSON-ready) and, under ``"data"``, what the figures
     need (surrogate samples on the focus road, nominal time histories).
     """
-    tuning_seeds = [road_seed] if tuning_seeds is None else list(tuning_seeds)
+    tuning_seeds = None if tuning_seeds is None else list(tuning_seeds)
     seats, roads, focus_road, tuning_seeds = _check_arguments(seats, roads, focus_road, speed_kmh, cov, tuning_seeds,
                                                               order, duration_s, robust_cov, road_seed, trust_policies)
     uncertain = list(uncertain or STIFFNESS_DAMPING)
@@ -180,7 +173,12 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
     robust_pair = "rl" in seats and "skyhook" in seats
     bar = _Progress(1 + len(seats) * len(roads) + len(seats) + 2 * robust_pair + len(roads), progress)
     vehicle_mod.preset(vehicle)  # a bad name fails before any compute
-    gains = tune_seats(focus_road, speed_kmh, duration_s, tuning_seeds, vehicle=vehicle)
+    if tuning_seeds is None:  # the shipped gains, tuned over the operating range (tools/tune_classic_seats.py)
+        gains = shipped_gains()
+        gains["tuning_road_seeds"] = None
+    else:
+        gains = tune_seats(focus_road, speed_kmh, duration_s, tuning_seeds, vehicle=vehicle)
+        gains["adaptive_lqg"] = dict(shipped_gains().get("adaptive_lqg") or {})
     bar.tick("tuning")
     common = dict(uncertain=uncertain, speed_kmh=speed_kmh, duration_s=duration_s, order=order,
                   road_seeds=(road_seed,), window_start_s=window0)
@@ -209,6 +207,7 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
     ceiling = {}
     for road in roads:
         ceiling[road] = _ceiling(road, speed_kmh, duration_s, road_seed, window0, vehicle)
+        rows.append(_bound_row(ceiling[road]))
         bar.tick(f"bound road {road}")
     bar.close()
     settings = {"roads": roads, "speed_kmh": speed_kmh, "uncertain": uncertain, "cov": cov, "dist": "normal",
@@ -218,7 +217,8 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
                 "units": "SI (ride index m/s^2, travel m, force N, power W)"}
     res = {"settings": settings, "gains": gains, "rows": rows, "robustness": robust,
            "bound": {"roads": ceiling, "scores": _scores(rows, ceiling)},
-           "fmax_n": float(SeatParams().force_max), "checks": _checks(rows, focus_road, robust),
+           "fmax_n": float(SeatParams().force_max),
+           "checks": _checks(rows, focus_road, robust, roads, [seat_label(x) for x in seats if x not in DEFAULT_SEATS]),
            "rl_policy": _policy_card() if "rl" in seats else None}
     res["warnings"] = _warnings(res)
     res["data"] = {"samples": samples, "nominal": nominal}
@@ -305,11 +305,22 @@ def _ceiling(road: str, speed_kmh: float, duration_s: float, seed: int, window0:
             "converged": b.converged, "human": "nominal (the seed's)"}
 
 
+def _bound_row(lim: dict) -> dict:
+    """The results row of the clairvoyant limit on one road (seat ``bound``): the nominal human only, so no
+    spread; ``mean`` is the optimum on the linear model, ``replayed`` its force in the nonlinear simulator."""
+    return {"seat": "bound", "road": lim["road"], "mean": lim["ride_index"], "std": 0.0,
+            "mean_plus_3std": lim["ride_index"], "replayed": lim["replayed"],
+            "end_stop_hits": lim["replayed_end_stop_hits"], "max_travel_m": lim["max_travel_m"], "n_runs": 1,
+            "human": lim["human"]}
+
+
 def _scores(rows: list[dict], ceiling: dict) -> dict:
     """Normalised score per seat and road: (passive - seat) / (passive - bound), from the rows' means;
     0 is the tuned passive seat, 1 the clairvoyant limit."""
     out: dict = {}
     for r in rows:
+        if r["seat"] == "bound":
+            continue
         pas = _row(rows, "passive", r["road"])
         lim = ceiling.get(r["road"])
         if pas is None or lim is None or not pas["mean"] > lim["ride_index"]:
@@ -325,43 +336,74 @@ def _row(rows, seat, road):
     return None
 
 
-def _checks(rows: list[dict], road: str, robust: dict | None) -> list[dict]:
-    """The acceptance checks of the RL policy on the focus road, measured from the rows."""
-    rl = _row(rows, "rl", road)
-    if rl is None:
-        return []
+def _checks(rows: list[dict], road: str, robust: dict | None, roads: Sequence[str] = (),
+            policies: Sequence[str] = ()) -> list[dict]:
+    """The acceptance checks, measured from the rows: the classic active seats and every policy (the shipped
+    ``rl`` and the user's ``policies``, by label) against the passive seat on every road, the policies against
+    every classic seat on the focus road ``road``."""
     out = []
+    roads = list(roads) or [road]
 
     def check(name, ok, detail):
         out.append({"check": name, "pass": bool(ok), "detail": detail})
 
-    pas = _row(rows, "passive", road)
-    if pas:
-        red = 1 - rl["mean"] / pas["mean"]
-        check("RL mean at least 30 % below the tuned passive seat", red >= 0.30,
-              f"{rl['mean']:.4f} vs {pas['mean']:.4f} m/s^2: {100 * red:.1f} % lower")
-    for other in ("skyhook", "lqg"):
-        o = _row(rows, other, road)
-        if o:
-            check(f"RL below {other} in mean and mean + 3 sigma",
-                  rl["mean"] < o["mean"] and rl["mean_plus_3std"] < o["mean_plus_3std"],
-                  f"mean {rl['mean']:.4f} vs {o['mean']:.4f}; mean + 3 sigma {rl['mean_plus_3std']:.4f} vs "
-                  f"{o['mean_plus_3std']:.4f} m/s^2")
-    check("RL: no end-stop hits", rl["end_stop_hits"] == 0, f"{rl['end_stop_hits']} hits over {rl['n_runs']} runs")
-    fmax = float(SeatParams().force_max)
-    check("RL: force within its limit", rl["force_max_n"] <= fmax + 1e-6,
-          f"peak {rl['force_max_n']:.0f} N of {fmax:.0f} N")
-    lqr = _row(rows, "lqr", road)
-    if lqr:
-        out.append({"check": "gap to full-state LQR (information only)", "pass": None,
-                    "detail": f"RL {rl['mean']:.4f} vs LQR {lqr['mean']:.4f} m/s^2 "
-                              f"({100 * (rl['mean'] / lqr['mean'] - 1):+.1f} %)"})
-    if robust:
+    def no_worse(seat_row, pas):
+        return seat_row["mean"] <= pas["mean"] * (1 + RATIO_TOLERANCE)
+
+    present = [c for c in CLASSIC_ACTIVE if _row(rows, c, road)]
+    if present and _row(rows, "passive", road):
+        cells, ok = [], True
+        for rd in roads:
+            pas = _row(rows, "passive", rd)
+            best = min((_row(rows, c, rd) for c in present if _row(rows, c, rd)), key=lambda r: r["mean"])
+            ok &= no_worse(best, pas)
+            cells.append(f"{rd}: {best['seat']} {best['mean']:.4f} vs {pas['mean']:.4f}")
+        check("the best classic active seat no worse than the tuned passive seat on every road", ok, "; ".join(cells))
+    for pol in [p for p in ("rl", *policies) if _row(rows, p, road)]:
+        out.extend(_policy_checks(rows, pol, road, roads, present, no_worse))
+    if robust and _row(rows, "rl", road):
         a, b = robust["rl"], robust["skyhook"]
-        check(f"RL better than skyhook for humans at sigma {100 * a['cov']:.0f} %",
+        check(f"rl better than skyhook for humans at sigma {100 * a['cov']:.0f} %",
               a["mean"] < b["mean"] and a["mean_plus_3std"] < b["mean_plus_3std"],
               f"mean {a['mean']:.4f} vs {b['mean']:.4f}; mean + 3 sigma {a['mean_plus_3std']:.4f} vs "
-              f"{b['mean_plus_3std']:.4f} m/s^2; RL hits {a['end_stop_hits']}")
+              f"{b['mean_plus_3std']:.4f} m/s^2; rl hits {a['end_stop_hits']}")
+    return out
+
+
+def _policy_checks(rows, pol: str, road: str, roads, classic, no_worse) -> list[dict]:
+    out = []
+
+    def check(name, ok, detail):
+        out.append({"check": f"{pol}: {name}", "pass": bool(ok), "detail": detail})
+
+    me = _row(rows, pol, road)
+    pas = _row(rows, "passive", road)
+    if pas:
+        cells = [(rd, _row(rows, pol, rd), _row(rows, "passive", rd)) for rd in roads if _row(rows, pol, rd)]
+        check("no worse than the tuned passive seat on every road", all(no_worse(a, b) for _, a, b in cells),
+              "; ".join(f"{rd}: {a['mean']:.4f} vs {b['mean']:.4f}" for rd, a, b in cells))
+        red = 1 - me["mean"] / pas["mean"]
+        check(f"mean at least 30 % below the tuned passive seat on road {road}", red >= 0.30,
+              f"{me['mean']:.4f} vs {pas['mean']:.4f} m/s^2: {100 * red:.1f} % lower")
+    smooth = [rd for rd in roads if rd in "ABC" and _row(rows, pol, rd)]
+    rough = [rd for rd in roads if rd not in "ABC" and _row(rows, pol, rd)]
+    if smooth:
+        check(f"no end-stop contact on roads {', '.join(smooth)}",
+              all(_row(rows, pol, rd)["end_stop_hits"] == 0 for rd in smooth),
+              "; ".join(f"{rd}: {_row(rows, pol, rd)['end_stop_hits']} hits" for rd in smooth)
+              + f" over {me['n_runs']} runs each")
+    if rough:
+        per = {rd: _row(rows, pol, rd)["end_stop_hits"] / _row(rows, pol, rd)["n_runs"] for rd in rough}
+        check(f"at most one end-stop contact per run on roads {', '.join(rough)}", all(v <= 1 for v in per.values()),
+              "; ".join(f"{rd}: {v:.2f} per run" for rd, v in per.items()))
+    for other in classic:
+        o = _row(rows, other, road)
+        check(f"below {other} on road {road} in mean and mean + 3 sigma",
+              me["mean"] < o["mean"] and me["mean_plus_3std"] < o["mean_plus_3std"],
+              f"mean {me['mean']:.4f} vs {o['mean']:.4f}; mean + 3 sigma {me['mean_plus_3std']:.4f} vs "
+              f"{o['mean_plus_3std']:.4f} m/s^2")
+    fmax = float(SeatParams().force_max)
+    check("force within its limit", me["force_max_n"] <= fmax + 1e-6, f"peak {me['force_max_n']:.0f} N of {fmax:.0f} N")
     return out
 
 
@@ -371,10 +413,11 @@ def _figures(out_dir: str, res: dict, data: dict) -> list[str]:
     import matplotlib
 
     matplotlib.use("Agg")
-    rows, roads = res["rows"], res["settings"]["roads"]
+    rows, roads = [r for r in res["rows"] if r["seat"] != "bound"], res["settings"]["roads"]
+    limits = {r["road"]: r["mean"] for r in res["rows"] if r["seat"] == "bound"}
     focus = res["settings"]["focus_road"]
     labels = list(dict.fromkeys(r["seat"] for r in rows))
-    figures = {"fig_ride_index.png": _fig_ride_index(rows, roads, labels),
+    figures = {"fig_ride_index.png": _fig_ride_index(rows, roads, labels, limits),
                "fig_pdfs.png": _fig_pdfs(data["samples"], labels, focus),
                "fig_psd.png": _fig_psd(data["nominal"], labels, focus),
                "fig_time.png": _fig_time(data["nominal"], labels, focus),
@@ -384,12 +427,12 @@ def _figures(out_dir: str, res: dict, data: dict) -> list[str]:
     return list(figures)
 
 
-def _fig_ride_index(rows, roads, labels):
-    """Ride index over roads, 3-sigma bars, comfort bands."""
+def _fig_ride_index(rows, roads, labels, limits=None):
+    """Ride index over roads, 3-sigma bars, comfort bands, the clairvoyant limit per road (``limits``)."""
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(9, 4.8))
-    lo_all = min(r["mean"] - 3 * r["std"] for r in rows)
+    lo_all = min([r["mean"] - 3 * r["std"] for r in rows] + list((limits or {}).values()))
     hi_all = max(r["mean"] + 3 * r["std"] for r in rows)
     ymin, ymax = max(0.02, 0.7 * lo_all), 1.4 * hi_all
     for (lo, hi, name), col in zip(COMFORT_BANDS, BAND_COLOURS):
@@ -403,11 +446,15 @@ def _fig_ride_index(rows, roads, labels):
         s = np.array([_row(rows, lab, rd)["std"] for rd in roads])
         x = np.arange(len(roads)) - 0.4 + w * (j + 0.5)
         ax.errorbar(x, m, yerr=3 * s, fmt="o", ms=4, capsize=3, label=lab, color=f"C{j}")
+    if limits:
+        xs = [i for i, rd in enumerate(roads) if rd in limits]
+        ax.hlines([limits[roads[i]] for i in xs], [i - 0.42 for i in xs], [i + 0.42 for i in xs], colors="k",
+                  linestyles="--", lw=1.2, label="bound (clairvoyant limit)")
     ax.set_yscale("log")
     ax.set_ylim(ymin, ymax)
     ax.set_xticks(range(len(roads)), [f"road {r}" for r in roads])
     ax.set_ylabel("BS 6841 ride index (m/s$^2$), mean +- 3 sigma")
-    ax.legend(ncol=len(labels), fontsize=8, loc="upper left")
+    ax.legend(ncol=min(len(labels) + 1, 5), fontsize=8, loc="upper left")
     ax.set_title("Ride index under human uncertainty, per road class and seat")
     fig.tight_layout()
     return fig
@@ -511,6 +558,10 @@ def _headline(res) -> tuple[list[str], list[list[str]]]:
         if r["road"] != focus:
             continue
         vs = f"{100 * (r['mean'] / pas['mean'] - 1):+.1f} %" if pas else ""
+        if r["seat"] == "bound":
+            body.append(["bound (clairvoyant, nominal human)", f"{r['mean']:.4f}", "-", "-", vs, comfort_label(r["mean"]),
+                         "-", f"{1e3 * r['max_travel_m']:.1f}", f"{r['end_stop_hits']} (replayed)", "-", "-", "-"])
+            continue
         body.append([r["seat"], f"{r['mean']:.4f}", f"{r['std']:.2e}", f"{r['mean_plus_3std']:.4f}", vs, r["comfort"],
                      f"{r['p_bands']['not uncomfortable']:.3f}", f"{1e3 * r['max_travel_m']:.1f}",
                      str(r["end_stop_hits"]), f"{r['force_rms_n']:.0f}", f"{r['force_max_n']:.0f}",
@@ -524,7 +575,11 @@ def _all_roads(res) -> tuple[list[str], list[list[str]]]:
     head = ["seat"] + [f"road {r}" for r in roads]
 
     def cell(row):
+        if row is None:
+            return ""
         hits = f" ({row['end_stop_hits']} hits)" if row["end_stop_hits"] else ""
+        if row["seat"] == "bound":
+            return f"{row['mean']:.3f} (replayed {row['replayed']:.3f}{hits})"
         return f"{row['mean']:.3f} +- {3 * row['std']:.3f}{hits}"
 
     body = [[s] + [cell(_row(res["rows"], s, r)) for r in roads] for s in seats]
@@ -535,7 +590,7 @@ def _warnings(res) -> list[str]:
     """Seats that reach the end-stops on some road (their gains were tuned on the focus road)."""
     out = []
     for r in res["rows"]:
-        if r["end_stop_hits"]:
+        if r["end_stop_hits"] and r["seat"] != "bound":
             out.append(f"{r['seat']} on road {r['road']}: {r['end_stop_hits']} end-stop hits over {r['n_runs']} "
                        f"runs, maximum travel {1e3 * r['max_travel_m']:.0f} mm, ride index {r['mean']:.3f} m/s^2")
     return out
@@ -549,13 +604,27 @@ def _intro(res) -> str:
             f"every seat; {s['duration_s']:g} s runs, ride index over {s['window_s'][0]:g}-{s['window_s'][1]:g} s "
             f"(BS 6841, root-sum-of-squares of the five weighted components). Human uncertainty: "
             f"{len(s['uncertain'])} parameters ({', '.join(s['uncertain'])}), Gaussian, sigma {100 * s['cov']:g} % "
-            f"of nominal; gPC of order {s['gpc_order']} by {s['gpc_grid']}. Seats tuned for comfort on the nominal "
-            f"human over road {s['focus_road']} seed(s) {', '.join(map(str, g['tuning_road_seeds']))} "
-            f"({'the evaluation road itself: the best hit-free gains in hindsight' if g['tuning_road_seeds'] == [s['road_seed']] else 'held out from the evaluation road'}; "
-            f"lowest mean ride index, no end-stop hit allowed): passive damping "
-            f"{g['passive']['damping']:.0f} N s/m, skyhook c_sky {g['skyhook']['c_sky']:.0f} N s/m, LQG q_travel "
-            f"{g['lqg']['q_travel']:.0f}, LQR q_travel {g['lqr']['q_travel']:.0f}."
+            f"of nominal; gPC of order {s['gpc_order']} by {s['gpc_grid']}. " + _tuning_text(res)
             + (" Quick mode." if s["quick"] else ""))
+
+
+def _tuning_text(res) -> str:
+    s, g = res["settings"], res["gains"]
+    values = (f"passive damping {g['passive']['damping']:.0f} N s/m, skyhook c_sky {g['skyhook']['c_sky']:.0f} N s/m, "
+              f"LQG q_travel {g['lqg']['q_travel']:.0f}, LQR q_travel {g['lqr']['q_travel']:.0f}; the adaptive LQG "
+              f"(occupant-aware, falls back to the passive seat where the stroke runs short) with its defaults, on the "
+              f"passive seat's damper")
+    seeds = g.get("tuning_road_seeds")
+    if seeds is None:
+        return ("The classic seats' gains are the shipped ones (agents/configs/classic_seats.toml, "
+                "tools/tune_classic_seats.py): the passive damper tuned for comfort on road C at 60 km/h, the active "
+                "seats tuned over the operating range (roads A-E, 30-120 km/h, occupants of 77 and 100 kg, on road "
+                "seed 1, not the report's road), each no worse than the passive seat anywhere if any candidate is, "
+                f"else the lowest mean ride index relative to it: {values}.")
+    hind = seeds == [s["road_seed"]]
+    return (f"Seats tuned for comfort on the nominal human over road {s['focus_road']} seed(s) "
+            f"{', '.join(map(str, seeds))} ({'the evaluation road itself: the best hit-free gains in hindsight' if hind else 'held out from the evaluation road'}; "
+            f"lowest mean ride index, no end-stop hit allowed): {values}.")
 
 
 def _document(res: dict) -> Document:
@@ -566,7 +635,7 @@ def _document(res: dict) -> Document:
     doc.heading(f"Headline: road {focus}")
     doc.table(*_headline(res))
     if res["checks"]:
-        doc.heading("Checks (RL policy, measured here)")
+        doc.heading("Checks (measured here, on every road)")
         doc.bullets([("info" if c["pass"] is None else ("PASS" if c["pass"] else "FAIL"),
                       f"{c['check']}: {c['detail']}") for c in res["checks"]])
     if res.get("rl_policy"):

@@ -21,7 +21,7 @@ from .. import comfort, human as human_mod, kernel, road as road_mod
 from ..checks import integer, is_number
 from ..human import STIFFNESS_DAMPING, HumanParams
 from ..plant import COUPLINGS
-from ..seat import SeatParams
+from ..seat import SeatParams, as_seat_params
 from ..simulation import HUMAN_MODELS, Simulator, member_human
 from ..vehicle import VehicleParams
 
@@ -176,6 +176,7 @@ class CoreConfig:
     vehicle: str | None = None
 
     def validate(self) -> None:
+        self.seat_params = as_seat_params(self.seat_params)
         if self.seat not in ("active", "semiactive", "passive", "rigid"):
             raise ValueError(f"seat={self.seat!r}: choose 'active', 'semiactive', 'passive' or 'rigid'")
         if self.human not in HUMAN_MODELS:
@@ -251,6 +252,8 @@ class SeatControlCore:
         self._terms = np.zeros((self.n, 13))  # columns: see _step_terms
         self._zeros = np.zeros((self.n, 13))
         self._speed_kmh = np.full(self.n, float(config.speed_kmh))
+        # each member's occupant body mass (kg), as a seat's weight adjustment knows it (controllers may use it)
+        self.occupant_mass_kg = np.full(self.n, human_mod.body_mass(self.nominal))
         self._live_step_views, self._zero_step_views = _step_views(self._terms), _step_views(self._zeros)
         self._info_keys = ("ride_index", "travel", "actuator_force", "damping", "human", "road", "speed_kmh",
                            "diverged", *_step_views(self._zeros))
@@ -312,6 +315,7 @@ class SeatControlCore:
             seed = int(rng.integers(2 ** 31))
         self.sim.set_member(b, human_params=hp, speed_kmh=speed,
                             seat_params=options.get("seat") or self.sim.seat_params[b])
+        self.occupant_mass_kg[b] = human_mod.body_mass(hp)
         if str(road).lower() == "flat":
             z = np.zeros(self.road_len)
         else:

@@ -1,9 +1,11 @@
 """Classic controllers on the environments: interface, physics, model-based designs."""
 
+import math
+
 import numpy as np
 import pytest
 
-from agents import LQG, LQR, Passive, Skyhook, rollout
+from agents import LQG, LQR, AdaptiveLQG, Passive, Skyhook, rollout
 from ridegym.envs import SeatVectorEnv
 from ridegym.seat import SeatParams
 
@@ -108,38 +110,75 @@ def test_innovation_gate_keeps_the_lqg_estimate_through_end_stop_contacts():
                 controller_kwargs={**kw, "innovation_gate": -1.0})
 
 
-def test_adaptive_lqg_is_the_lqg_on_smooth_roads_and_a_damper_on_rough_ones():
-    """Below its roughness threshold the adaptive LQG is the LQG exactly; above it, on a seat whose own damper
-    is the tuned passive one and no extra damping, it rides as that passive seat (the actuator idles)."""
+OFF = {"rms_soft": math.inf, "disp_soft": math.inf, "travel_soft": math.inf}
+
+
+def test_adaptive_lqg_is_the_lqg_on_smooth_roads_and_the_passive_seat_on_rough_ones():
+    """With its schedule off the adaptive LQG is the LQG exactly; fully engaged, on the tuned passive seat's
+    hardware, it is that passive seat (the actuator idles)."""
     kw = dict(duration_s=10.0, randomize=False, road="B")
     lqg = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=2, seed=0, env_kwargs=kw,
                   controller_kwargs={"q_travel": 200.0, "r_force": 0.001})
     never = rollout("ridegym/ActiveSeat-v0", "adaptive_lqg", episodes=2, seed=0, env_kwargs=kw,
-                    controller_kwargs={"q_travel": 200.0, "rms_soft": 50.0, "rms_stiff": 60.0})
+                    controller_kwargs={"q_travel": 200.0, "occupant_masses_kg": None, **OFF})
     np.testing.assert_allclose(never["ride_index"], lqg["ride_index"], rtol=1e-12)
     seat = SeatParams(damping=1131.0)
     rough = dict(duration_s=20.0, randomize=False, road="E", seat_params=seat)
     passive = rollout("ridegym/ActiveSeat-v0", "passive", episodes=1, seed=0, env_kwargs=rough,
                       options={"road_seed": 0})
     always = rollout("ridegym/ActiveSeat-v0", "adaptive_lqg", episodes=1, seed=0, env_kwargs=rough,
-                     options={"road_seed": 0}, controller_kwargs={"damping": 0.0, "rms_soft": 0.0, "rms_stiff": 1e-9})
-    assert always["ride_index"][0] == pytest.approx(passive["ride_index"][0], rel=1e-3)
+                     options={"road_seed": 0}, controller_kwargs={"rms_soft": 0.0, "rms_stiff": 1e-9})
+    assert always["ride_index"][0] == pytest.approx(passive["ride_index"][0], rel=1e-9)
+    assert always["force_max_n"][0] == 0.0
     plain = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=1, seed=0, env_kwargs=rough, options={"road_seed": 0},
                     controller_kwargs={"q_travel": 200.0, "r_force": 0.001})
     assert plain["ride_index"][0] > 1.5 * passive["ride_index"][0]  # what the schedule avoids
     with pytest.raises(ValueError, match="rms_soft"):
         rollout("ridegym/ActiveSeat-v0", "adaptive_lqg", episodes=1, env_kwargs=kw,
                 controller_kwargs={"rms_soft": 2.0, "rms_stiff": 1.0})
+    with pytest.raises(ValueError, match="occupant_masses_kg"):
+        rollout("ridegym/ActiveSeat-v0", "adaptive_lqg", episodes=1, env_kwargs=kw,
+                controller_kwargs={"occupant_masses_kg": (80.0, 60.0)})
+
+
+def test_adaptive_lqg_designs_for_the_occupant_it_carries():
+    """A 100 kg occupant on road C at 80 km/h: one LQG designed for the 77 kg seed occupant reaches the
+    end-stops and rides worse than the passive seat; the bank's design for the occupant's mass does not."""
+    from agents import make_env
+
+    env = make_env("ridegym/ActiveSeat-v0", 3, duration_s=2.0, randomize={"body_mass_kg": (50.0, 120.0)})
+    env.reset(seed=3)
+    ctrl = AdaptiveLQG.for_env(env)
+    idx = ctrl.design_index(3)
+    np.testing.assert_array_equal(ctrl.masses[idx], [min(ctrl.masses, key=lambda m: abs(m - x))
+                                                     for x in env.core.occupant_mass_kg])
+    kw = dict(duration_s=30.0, randomize=False, road="C", speed_kmh=80.0, seat_params=SeatParams(damping=1131.37))
+    opts = {"road_seed": 1, "human": {"body_mass": 100.0}}
+    runs = {name: rollout("ridegym/ActiveSeat-v0", c, episodes=1, seed=0, env_kwargs=kw, options=opts,
+                          controller_kwargs=ck)
+            for name, c, ck in (("passive", "passive", None), ("bank", "adaptive_lqg", None),
+                                ("one", "adaptive_lqg", {"occupant_masses_kg": None}))}
+    assert runs["bank"]["ride_index"][0] < 0.8 * runs["passive"]["ride_index"][0]
+    assert runs["bank"]["end_stop_hits"][0] == 0
+    assert runs["one"]["ride_index"][0] > runs["passive"]["ride_index"][0]
 
 
 def test_tune_over_roads_compares_every_candidate_with_the_passive_seat_on_the_same_roads():
     from agents.tuning import tune_over_roads
 
-    grid = [{"q_travel": 200.0}, {"q_travel": 200.0, "rms_soft": 50.0, "rms_stiff": 60.0}]
-    best, out = tune_over_roads("adaptive_lqg", grid, roads="BE", duration_s=12.0)
-    a, never = out["candidates"]
-    assert set(out["passive"]) == {"B", "E"} and a["qualifies"] in (True, False)
-    assert never["ride_index"]["E"] > out["passive"]["E"]  # the plain LQG on road E: worse than passive
-    assert a["ride_index"]["E"] < never["ride_index"]["E"]
+    grid = [{"q_travel": 200.0}, {"q_travel": 200.0, **OFF}, {"q_travel": 100.0}]
+    seat = SeatParams(damping=1131.37)
+    best, out = tune_over_roads("adaptive_lqg", grid, roads="BE", duration_s=12.0, seat_params=seat,
+                                speed_kmh=(60.0, 90.0), humans=(None, {"body_mass": 100.0}))
+    a, never, _ = out["candidates"]
+    assert set(out["passive"]) == set(out["conditions"]) == {f"{r}@{v}#0{h}" for r in "BE" for v in (60, 90)
+                                                             for h in ("", ",100kg")}
+    assert never["ride_index"]["E@60#0"] > out["passive"]["E@60#0"]  # the plain LQG on road E: worse than passive
+    assert a["ride_index"]["E@60#0"] < never["ride_index"]["E@60#0"]
+    # the same candidates one by one, outside the batch: the same numbers
+    one = rollout("ridegym/ActiveSeat-v0", "adaptive_lqg", episodes=1, seed=0, controller_kwargs=grid[2],
+                  env_kwargs=dict(duration_s=12.0, randomize=False, road="E", speed_kmh=90.0, seat_params=seat),
+                  options={"road_seed": 0, "human": {"body_mass": 100.0}}, window_s=(3.0, None))
+    assert one["ride_index"][0] == pytest.approx(out["candidates"][2]["ride_index"]["E@90#0,100kg"], rel=1e-9)
     pool = [c for c in out["candidates"] if c["qualifies"]] or out["candidates"]
     assert best == min(pool, key=lambda c: c["score"])["gains"]

@@ -1,0 +1,326 @@
+"""The benchmark protocol for seat controllers (``ridegym benchmark``): several training seeds, held-out
+conditions over the operating range, normalised scores against the passive seat and the clairvoyant
+limit, and the interquartile mean with a bootstrap confidence interval (rliable).
+
+The protocol, in order:
+
+1. **Conditions** (:func:`held_out_conditions`): every road class at several speeds, each with its own
+   occupant (body mass over the adult range, the 12 stiffness and damping values drawn at 5 %) and its
+   own road realisation, none of which any training or validation run saw (road seeds from 3001).
+2. **Limit**: the clairvoyant bound (:func:`ridegym.bound`) of each condition, on the same road and
+   occupant (its replay in the nonlinear simulator is recorded beside it).
+3. **Seats**: the classic seats (tuned gains, :func:`agents.tuning.seat_setup`) and each seed's policy
+   (``OUT/seed_K/best``, trained here with the recipe unless already there) drive every condition.
+4. **Scores**: ``(passive - seat) / (passive - bound)`` per condition: 0 is the tuned passive seat, 1 the
+   limit, below 0 worse than passive. Per seat the interquartile mean (IQM) over seeds and conditions,
+   with a 95 % stratified-bootstrap confidence interval (rliable's ``get_interval_estimates``: runs
+   resampled within each condition; a classic seat has one run, so its interval is its point).
+
+Everything runs through a ``concurrent.futures`` executor when one is given (the local process pool
+:func:`uq.local_processes`, or a Dask client's executor), one task per bound, per (seat, speed) batch
+and per training seed. ``benchmark.json`` in ``OUT`` keeps the settings, per-condition numbers, per-seed
+scores and the aggregates; it is written atomically, and the bounds are cached in ``OUT/bounds.json``
+(a rerun with the same conditions does not solve them again). Units: SI (ride index m/s^2), speeds
+km/h, body mass kg.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from concurrent.futures import Executor
+from typing import Sequence
+
+import numpy as np
+
+from ridegym.checks import integer
+from ridegym.files import atomic_write_text
+from ridegym.human import STIFFNESS_DAMPING, HumanParams
+from ridegym.road import ROAD_CLASSES
+from ridegym.simulation import member_human
+
+from .config import TrainConfig
+from .evaluation import rollout
+from .tuning import seat_setup
+
+DEFAULT_SPEEDS_KMH = (40.0, 80.0, 110.0)
+DEFAULT_BODY_MASS_KG = (55.0, 77.5, 100.0)
+WINDOW_START_S = 5.0
+
+
+def held_out_conditions(roads: str | Sequence[str] = "ABCDE", speeds_kmh: Sequence[float] = DEFAULT_SPEEDS_KMH,
+                        body_mass_kg: Sequence[float] = DEFAULT_BODY_MASS_KG, cov: float = 0.05,
+                        road_seed0: int = 3001, seed: int = 0) -> list[dict]:
+    """The benchmark's conditions: every road class at every speed (km/h), the body masses (kg) rotated
+    over them (condition i gets mass ``(i_road + i_speed) % len``, so every road meets every mass), the
+    occupant scaled to that mass (:func:`ridegym.human.scaled`: stiffness and damping with the mass, so the
+    resonances stay where the literature puts them) and its 12 stiffness and damping values then perturbed
+    by Gaussian factors ``1 + cov * xi`` from ``numpy.random.default_rng(seed)``,
+    road seeds ``road_seed0, road_seed0 + 1, ...``. Returns dicts ``{"road", "speed_kmh", "road_seed",
+    "human": {name: value}}`` (the human as the environments' reset option takes it)."""
+    roads = [str(r).upper() for r in roads]
+    bad = [r for r in roads if r not in ROAD_CLASSES]
+    if bad or not roads:
+        raise ValueError(f"roads {bad or roads}: choose ISO 8608 classes from {', '.join(ROAD_CLASSES)}")
+    speeds = [float(v) for v in speeds_kmh]
+    if not speeds or any(not (math.isfinite(v) and 0 < v <= 200) for v in speeds):
+        raise ValueError(f"speeds_kmh={list(speeds_kmh)} must be speeds in (0, 200] km/h")
+    masses = [float(m) for m in body_mass_kg]
+    if not masses or any(not (math.isfinite(m) and 30 <= m <= 200) for m in masses):
+        raise ValueError(f"body_mass_kg={list(body_mass_kg)} must be masses in [30, 200] kg")
+    if not (math.isfinite(cov) and 0 <= cov < 0.5):
+        raise ValueError(f"cov={cov!r} must be in [0, 0.5)")
+    rng = np.random.default_rng(seed)
+    out = []
+    for i, road in enumerate(roads):
+        for j, v in enumerate(speeds):
+            mass = masses[(i + j) % len(masses)]
+            scaled = member_human(HumanParams(), {"body_mass": mass})
+            human = {"body_mass": mass, **{n: float(getattr(scaled, n) * (1 + cov * rng.standard_normal()))
+                                           for n in STIFFNESS_DAMPING}}
+            out.append({"road": road, "speed_kmh": v, "road_seed": int(road_seed0 + len(out)), "human": human})
+    return out
+
+
+def condition_name(c: dict) -> str:
+    return f"{c['road']}@{c['speed_kmh']:g}km/h,{c['human']['body_mass']:g}kg#{c['road_seed']}"
+
+
+# ------------------------------------------------------------------ tasks (module level: picklable)
+def _bound_task(c: dict, duration_s: float, vehicle) -> dict:
+    from ridegym.clairvoyant import bound
+
+    b = bound(road=c["road"], seed=c["road_seed"], speed_kmh=c["speed_kmh"], duration_s=duration_s,
+              human=member_human(HumanParams(), c["human"]), vehicle=vehicle,
+              window_s=(WINDOW_START_S, duration_s))
+    rep = b.replay()
+    return {"ride_index": b.ride_index, "replayed": float(rep.ride_index[0]),
+            "replayed_end_stop_hits": int(rep.end_stop_hits[0]), "converged": bool(b.converged)}
+
+
+def _seat_task(setup: dict, conds: list[dict], duration_s: float) -> dict:
+    """One seat on conditions that share a speed (one batch: every member on its own road and occupant)."""
+    v = conds[0]["speed_kmh"]
+    env = dict(setup["env_kwargs"], duration_s=duration_s, randomize=False, road=conds[0]["road"], speed_kmh=v)
+    members = [{"road": c["road"], "road_seed": c["road_seed"], "speed_kmh": v, "human": c["human"]} for c in conds]
+    res = rollout("ridegym/ActiveSeat-v0", setup["controller"], episodes=len(conds), seed=0,
+                  window_s=(WINDOW_START_S, None), env_kwargs=env, controller_kwargs=setup["controller_kwargs"],
+                  member_options=members)
+    return {"ride_index": [float(x) for x in res["ride_index"]],
+            "end_stop_hits": [int(h) for h in res["end_stop_hits"]],
+            "max_travel_m": [float(x) for x in res["max_travel_m"]]}
+
+
+def _train_task(cfg_dict: dict, out: str) -> str:
+    from .training import train
+
+    cfg = TrainConfig.from_dict(cfg_dict)
+    if not os.path.isfile(os.path.join(out, "best", "model.zip")):
+        resume = os.path.isfile(os.path.join(out, "config.toml")) and os.path.isdir(os.path.join(out, "checkpoints"))
+        train(cfg, out, resume=resume, progress=False)
+    return os.path.join(out, "best")
+
+
+def _run(executor: Executor | None, fn, jobs: list[tuple]) -> list:
+    if executor is None:
+        return [fn(*j) for j in jobs]
+    futures = [executor.submit(fn, *j) for j in jobs]
+    return [f.result() for f in futures]
+
+
+# ------------------------------------------------------------------ scores
+def normalised_scores(seat: np.ndarray, passive: np.ndarray, limit: np.ndarray) -> np.ndarray:
+    """``(passive - seat) / (passive - limit)`` elementwise (0: the passive seat, 1: the limit). Conditions
+    where the limit is not below the passive seat have no score (NaN)."""
+    seat, passive, limit = (np.asarray(a, float) for a in (seat, passive, limit))
+    gap = passive - limit
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(gap > 0, (passive - seat) / gap, np.nan)
+
+
+def iqm_with_ci(scores: dict[str, np.ndarray], reps: int = 2000, seed: int = 0) -> dict[str, dict]:
+    """Interquartile mean and its 95 % stratified-bootstrap confidence interval (rliable) per seat.
+
+    ``scores``: seat -> (runs, conditions) normalised scores. Returns seat -> ``{"iqm", "ci": [lo, hi]}``.
+    Needs the ``benchmark`` extra (``pip install "ridegym[benchmark]"``)."""
+    try:
+        from rliable import library as rly
+        from rliable import metrics
+    except ImportError as e:
+        raise ImportError("the benchmark's statistics need rliable: pip install \"ridegym[benchmark]\"") from e
+    clean = {k: np.asarray(v, float) for k, v in scores.items()}
+    for k, v in clean.items():
+        if v.ndim != 2 or not np.all(np.isfinite(v)):
+            raise ValueError(f"scores of {k!r} must be a finite (runs, conditions) array")
+    point, interval = rly.get_interval_estimates(
+        clean, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=reps,
+        random_state=np.random.RandomState(seed))
+    return {k: {"iqm": float(point[k][0]), "ci": [float(interval[k][0, 0]), float(interval[k][1, 0])]}
+            for k in clean}
+
+
+# ------------------------------------------------------------------ the protocol
+def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] = (0, 1, 2),
+              policies: Sequence[str] = (), classic: Sequence[str] = ("skyhook", "lqg", "lqr", "adaptive_lqg"),
+              gains: dict | None = None, conditions: list[dict] | None = None, duration_s: float = 30.0,
+              vehicle: str | None = None, executor: Executor | None = None, train_executor: Executor | None = None,
+              reps: int = 2000, progress: bool = True) -> dict:
+    """Run the benchmark protocol (module docstring) into the folder ``out``; returns ``benchmark.json``'s content.
+
+    ``recipe``: the training configuration whose ``seeds`` are trained (``out/seed_K``; a finished seed is
+    reused, an interrupted one resumed); ``policies``: policy folders scored as given instead (or as
+    well); ``classic``: classic seats to compare (:data:`agents.tuning.CLASSIC_SEATS`); ``gains``: their
+    tuned gains (default :func:`agents.tune_seats` on road C at 60 km/h, the report's); ``conditions``:
+    default :func:`held_out_conditions`; ``executor``: runs the bounds and the seat batches;
+    ``train_executor``: runs the training seeds (default: one after the other here).
+    """
+    from .tuning import tune_seats
+
+    t0 = time.perf_counter()
+    if recipe is None and not policies:
+        raise ValueError("give a training recipe (with seeds) or policy folders to benchmark")
+    seeds = [integer("seed", s, 0) for s in seeds] if recipe is not None else []
+    conditions = conditions if conditions is not None else held_out_conditions()
+    if not conditions:
+        raise ValueError("no conditions to benchmark on")
+    os.makedirs(out, exist_ok=True)
+    say = (lambda m: print(f"benchmark: {m} ({time.perf_counter() - t0:.0f} s)", flush=True)) if progress else \
+        (lambda m: None)
+
+    # 1. the limit (cached)
+    names = [condition_name(c) for c in conditions]
+    cache_file = os.path.join(out, "bounds.json")
+    cache = {}
+    if os.path.isfile(cache_file):
+        with open(cache_file) as f:
+            cache = json.load(f)
+    key = f"{duration_s:g}s,{vehicle or 'sedan'}"
+    todo = [c for c, n in zip(conditions, names) if f"{key}:{n}" not in cache]
+    if todo:
+        say(f"solving {len(todo)} clairvoyant bounds")
+        for c, b in zip(todo, _run(executor, _bound_task, [(c, duration_s, vehicle) for c in todo])):
+            cache[f"{key}:{condition_name(c)}"] = b
+        atomic_write_text(cache_file, json.dumps(cache, indent=1))
+    limits = [cache[f"{key}:{n}"] for n in names]
+
+    # 2. the policies: train the recipe's seeds (or reuse them)
+    runs: dict[str, list[str]] = {}
+    if recipe is not None:
+        folders = [os.path.join(out, f"seed_{s}") for s in seeds]
+        jobs = [({**recipe.to_dict(), "seed": s}, d) for s, d in zip(seeds, folders)]
+        say(f"training {len(seeds)} seeds (reused where finished)")
+        runs["rl"] = _run(train_executor, _train_task, jobs)
+    for p in policies:
+        runs.setdefault(os.path.basename(os.path.normpath(p)), []).append(p)
+
+    # 3. every seat on every condition, one batch per (seat, speed)
+    gains = gains or tune_seats("C", 60.0, 50.0, (0,), vehicle=vehicle)
+    setups = {"passive": [seat_setup("passive", gains, vehicle)]}
+    setups.update({name: [seat_setup(name, gains, vehicle)] for name in classic})
+    setups.update({name: [seat_setup(p, gains, vehicle) for p in paths] for name, paths in runs.items()})
+    speeds = sorted({c["speed_kmh"] for c in conditions})
+    groups = [[i for i, c in enumerate(conditions) if c["speed_kmh"] == v] for v in speeds]
+    jobs, where = [], []
+    for name, runs_of in setups.items():
+        for k, setup in enumerate(runs_of):
+            for g in groups:
+                jobs.append((setup, [conditions[i] for i in g], duration_s))
+                where.append((name, k, g))
+    say(f"{len(jobs)} evaluation batches ({len(setups)} seats, {len(conditions)} conditions)")
+    ride = {name: np.full((len(r), len(conditions)), np.nan) for name, r in setups.items()}
+    hits = {name: np.zeros((len(r), len(conditions)), int) for name, r in setups.items()}
+    for (name, k, g), res in zip(where, _run(executor, _seat_task, jobs)):
+        ride[name][k, g] = res["ride_index"]
+        hits[name][k, g] = res["end_stop_hits"]
+
+    # 4. scores and statistics
+    passive = ride["passive"][0]
+    limit = np.array([b["ride_index"] for b in limits])
+    scores = {name: normalised_scores(r, passive, limit) for name, r in ride.items() if name != "passive"}
+    valid = np.all(np.isfinite(np.vstack(list(scores.values()))), axis=0)
+    agg = iqm_with_ci({k: v[:, valid] for k, v in scores.items()}, reps=reps)
+    per_seat = {}
+    for name, s in scores.items():
+        per_seat[name] = {
+            **agg[name], "mean": float(np.nanmean(s)),
+            "per_run": [{"policy": (runs[name][k] if name in runs else None),
+                         "iqm": float(_iqm(s[k, valid])), "mean": float(np.nanmean(s[k]))}
+                        for k in range(s.shape[0])],
+            "ride_index": ride[name].tolist(), "end_stop_hits": hits[name].tolist(),
+            "scores": s.tolist()}
+    best_classic = max((c for c in classic), key=lambda c: per_seat[c]["iqm"], default=None)
+    result = {
+        "protocol": "agents.benchmark (normalised score (passive - seat) / (passive - bound); IQM over runs x "
+                    "conditions, 95 % stratified bootstrap CI, rliable)",
+        "settings": {"duration_s": duration_s, "window_s": [WINDOW_START_S, duration_s], "vehicle": vehicle or "sedan",
+                     "seeds": seeds, "policies": list(policies), "classic": list(classic), "reps": reps,
+                     "recipe": recipe.to_dict() if recipe is not None else None},
+        "gains": gains, "conditions": [dict(c, name=n) for c, n in zip(conditions, names)],
+        "passive": {"ride_index": passive.tolist(), "end_stop_hits": hits["passive"][0].tolist()},
+        "bound": limits, "seats": per_seat, "best_classic": best_classic,
+        "scored_conditions": int(valid.sum()), "wall_s": round(time.perf_counter() - t0, 1)}
+    if best_classic is not None:
+        result["verdict"] = {name: {
+            "every_run_beats_best_classic": all(r["iqm"] > per_seat[best_classic]["iqm"] for r in per_seat[name]["per_run"]),
+            "ci_above_best_classic": per_seat[name]["ci"][0] > per_seat[best_classic]["iqm"]}
+            for name in runs}
+    atomic_write_text(os.path.join(out, "benchmark.json"), json.dumps(result, indent=1))
+    say("done")
+    return result
+
+
+def _iqm(x: np.ndarray) -> float:
+    from scipy.stats import trim_mean
+
+    return float(trim_mean(np.asarray(x, float).ravel(), 0.25))
+
+
+def format_table(result: dict) -> str:
+    """The benchmark's summary as a text table: per seat the IQM [95 % CI], mean, per-run IQMs, hits."""
+    lines = [f"{'seat':<16} {'IQM':>7} {'95 % CI':>17} {'mean':>7}  per run (IQM)   end-stop hits / run"]
+    for name, s in sorted(result["seats"].items(), key=lambda kv: -kv[1]["iqm"]):
+        runs = " ".join(f"{r['iqm']:.3f}" for r in s["per_run"])
+        h = np.asarray(s["end_stop_hits"]).sum(axis=1).mean()
+        lines.append(f"{name:<16} {s['iqm']:7.3f} [{s['ci'][0]:7.3f}, {s['ci'][1]:7.3f}] {s['mean']:7.3f}  "
+                     f"{runs:<15} {h:.1f}")
+    lines.append(f"passive = 0, clairvoyant bound = 1; {result['scored_conditions']} conditions; best classic "
+                 f"seat: {result.get('best_classic')}")
+    for name, v in (result.get("verdict") or {}).items():
+        lines.append(f"{name}: every run beats the best classic seat: {v['every_run_beats_best_classic']}; "
+                     f"CI above it: {v['ci_above_best_classic']}")
+    return "\n".join(lines)
+
+
+def plot_benchmark(result: dict, path: str) -> None:
+    """A figure of the scores: per seat its IQM with the 95 % CI (bar) and each run's IQM (dots), with the
+    passive seat (0) and the clairvoyant limit (1) marked. Written atomically to ``path`` (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ridegym.files import save_figure
+
+    seats = sorted(result["seats"], key=lambda k: result["seats"][k]["iqm"])
+    fig, ax = plt.subplots(figsize=(6.5, 0.5 * len(seats) + 1.6))
+    for i, name in enumerate(seats):
+        s = result["seats"][name]
+        lo, hi = s["ci"]
+        ax.plot([lo, hi], [i, i], color="C0", lw=6, alpha=0.35, solid_capstyle="butt")
+        ax.plot([s["iqm"]], [i], "o", color="C0")
+        ax.plot([r["iqm"] for r in s["per_run"]], [i] * len(s["per_run"]), "k|", ms=12)
+    ax.axvline(0.0, color="0.3", lw=1)
+    ax.axvline(1.0, color="C3", lw=1, ls="--")
+    ax.set_yticks(range(len(seats)), seats)
+    ax.set_xlabel("normalised score: 0 = tuned passive seat, 1 = clairvoyant bound (-)")
+    ax.set_title(f"IQM over runs x {result['scored_conditions']} held-out conditions, 95 % bootstrap CI "
+                 "(bar), each run (|)", fontsize=9)
+    ax.grid(axis="x", alpha=0.3)
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+__all__ = ["plot_benchmark", "held_out_conditions", "condition_name", "normalised_scores", "iqm_with_ci", "benchmark",
+           "format_table", "DEFAULT_SPEEDS_KMH", "DEFAULT_BODY_MASS_KG"]
