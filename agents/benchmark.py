@@ -154,9 +154,13 @@ def iqm_with_ci(scores: dict[str, np.ndarray], reps: int = 2000, seed: int = 0) 
     for k, v in clean.items():
         if v.ndim != 2 or not np.all(np.isfinite(v)):
             raise ValueError(f"scores of {k!r} must be a finite (runs, conditions) array")
-    point, interval = rly.get_interval_estimates(
-        clean, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=reps,
-        random_state=np.random.RandomState(seed))
+    import warnings
+
+    with warnings.catch_warnings():  # rliable passes a RandomState on to arch, which warns about it
+        warnings.simplefilter("ignore", FutureWarning)
+        point, interval = rly.get_interval_estimates(
+            clean, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=reps,
+            random_state=np.random.RandomState(seed))
     return {k: {"iqm": float(point[k][0]), "ci": [float(interval[k][0, 0]), float(interval[k][1, 0])]}
             for k in clean}
 
@@ -172,11 +176,12 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
     ``recipe``: the training configuration whose ``seeds`` are trained (``out/seed_K``; a finished seed is
     reused, an interrupted one resumed); ``policies``: policy folders scored as given instead (or as
     well); ``classic``: classic seats to compare (:data:`agents.tuning.CLASSIC_SEATS`); ``gains``: their
-    tuned gains (default :func:`agents.tune_seats` on road C at 60 km/h, the report's); ``conditions``:
+    tuned gains (default :func:`agents.tuning.shipped_gains`, tuned over the operating range: the report's);
+    ``conditions``:
     default :func:`held_out_conditions`; ``executor``: runs the bounds and the seat batches;
     ``train_executor``: runs the training seeds (default: one after the other here).
     """
-    from .tuning import tune_seats
+    from .tuning import shipped_gains
 
     t0 = time.perf_counter()
     if recipe is None and not policies:
@@ -216,7 +221,7 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
         runs.setdefault(os.path.basename(os.path.normpath(p)), []).append(p)
 
     # 3. every seat on every condition, one batch per (seat, speed)
-    gains = gains or tune_seats("C", 60.0, 50.0, (0,), vehicle=vehicle)
+    gains = gains or shipped_gains()
     setups = {"passive": [seat_setup("passive", gains, vehicle)]}
     setups.update({name: [seat_setup(name, gains, vehicle)] for name in classic})
     setups.update({name: [seat_setup(p, gains, vehicle) for p in paths] for name, paths in runs.items()})
@@ -242,30 +247,45 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
     valid = np.all(np.isfinite(np.vstack(list(scores.values()))), axis=0)
     agg = iqm_with_ci({k: v[:, valid] for k, v in scores.items()}, reps=reps)
     per_seat = {}
+    p_hits = hits["passive"][0]
     for name, s in scores.items():
+        extra = hits[name] - p_hits[None, :]  # end-stop contacts beyond the passive seat's, per run and condition
         per_seat[name] = {
-            **agg[name], "mean": float(np.nanmean(s)),
+            **agg[name], "mean": float(np.nanmean(s)), "worst": float(np.nanmin(s)),
+            "admissible": bool(np.all(extra <= 0)),
             "per_run": [{"policy": (runs[name][k] if name in runs else None),
-                         "iqm": float(_iqm(s[k, valid])), "mean": float(np.nanmean(s[k]))}
+                         "iqm": float(_iqm(s[k, valid])), "mean": float(np.nanmean(s[k])),
+                         "worst": float(np.nanmin(s[k])), "admissible": bool(np.all(extra[k] <= 0)),
+                         "extra_end_stop_hits": int(np.clip(extra[k], 0, None).sum())}
                         for k in range(s.shape[0])],
             "ride_index": ride[name].tolist(), "end_stop_hits": hits[name].tolist(),
             "scores": s.tolist()}
     best_classic = max((c for c in classic), key=lambda c: per_seat[c]["iqm"], default=None)
+    safe = [c for c in classic if per_seat[c]["admissible"]]
+    best_safe = max(safe, key=lambda c: per_seat[c]["iqm"], default=None)
     result = {
         "protocol": "agents.benchmark (normalised score (passive - seat) / (passive - bound); IQM over runs x "
-                    "conditions, 95 % stratified bootstrap CI, rliable)",
+                    "conditions, 95 % stratified bootstrap CI, rliable; admissible: no more end-stop contacts "
+                    "than the passive seat on any condition)",
         "settings": {"duration_s": duration_s, "window_s": [WINDOW_START_S, duration_s], "vehicle": vehicle or "sedan",
                      "seeds": seeds, "policies": list(policies), "classic": list(classic), "reps": reps,
                      "recipe": recipe.to_dict() if recipe is not None else None},
         "gains": gains, "conditions": [dict(c, name=n) for c, n in zip(conditions, names)],
-        "passive": {"ride_index": passive.tolist(), "end_stop_hits": hits["passive"][0].tolist()},
-        "bound": limits, "seats": per_seat, "best_classic": best_classic,
+        "passive": {"ride_index": passive.tolist(), "end_stop_hits": p_hits.tolist()},
+        "bound": limits, "seats": per_seat, "best_classic": best_classic, "best_admissible_classic": best_safe,
         "scored_conditions": int(valid.sum()), "wall_s": round(time.perf_counter() - t0, 1)}
-    if best_classic is not None:
-        result["verdict"] = {name: {
-            "every_run_beats_best_classic": all(r["iqm"] > per_seat[best_classic]["iqm"] for r in per_seat[name]["per_run"]),
-            "ci_above_best_classic": per_seat[name]["ci"][0] > per_seat[best_classic]["iqm"]}
-            for name in runs}
+    verdict = {}
+    for name in runs:
+        v = {}
+        for key, ref in (("best_classic", best_classic), ("best_admissible_classic", best_safe)):
+            if ref is None:
+                continue
+            v[key] = {"seat": ref, "every_run_beats_it": all(r["iqm"] > per_seat[ref]["iqm"]
+                                                             for r in per_seat[name]["per_run"]),
+                      "ci_above_it": per_seat[name]["ci"][0] > per_seat[ref]["iqm"]}
+        v["admissible_runs"] = sum(r["admissible"] for r in per_seat[name]["per_run"])
+        verdict[name] = v
+    result["verdict"] = verdict
     atomic_write_text(os.path.join(out, "benchmark.json"), json.dumps(result, indent=1))
     say("done")
     return result
@@ -278,18 +298,25 @@ def _iqm(x: np.ndarray) -> float:
 
 
 def format_table(result: dict) -> str:
-    """The benchmark's summary as a text table: per seat the IQM [95 % CI], mean, per-run IQMs, hits."""
-    lines = [f"{'seat':<16} {'IQM':>7} {'95 % CI':>17} {'mean':>7}  per run (IQM)   end-stop hits / run"]
+    """The benchmark's summary as a text table: per seat the IQM [95 % CI], mean, worst condition, per-run IQMs,
+    end-stop contacts per run and whether it is admissible (never more contacts than the passive seat)."""
+    lines = [f"{'seat':<14} {'IQM':>6} {'95 % CI':>16} {'mean':>6} {'worst':>6}  {'per run (IQM)':<20} hits/run  "
+             "admissible"]
     for name, s in sorted(result["seats"].items(), key=lambda kv: -kv[1]["iqm"]):
         runs = " ".join(f"{r['iqm']:.3f}" for r in s["per_run"])
         h = np.asarray(s["end_stop_hits"]).sum(axis=1).mean()
-        lines.append(f"{name:<16} {s['iqm']:7.3f} [{s['ci'][0]:7.3f}, {s['ci'][1]:7.3f}] {s['mean']:7.3f}  "
-                     f"{runs:<15} {h:.1f}")
-    lines.append(f"passive = 0, clairvoyant bound = 1; {result['scored_conditions']} conditions; best classic "
-                 f"seat: {result.get('best_classic')}")
+        adm = f"{sum(r['admissible'] for r in s['per_run'])}/{len(s['per_run'])}"
+        lines.append(f"{name:<14} {s['iqm']:6.3f} [{s['ci'][0]:6.3f}, {s['ci'][1]:6.3f}] {s['mean']:6.3f} "
+                     f"{s['worst']:6.2f}  {runs:<20} {h:8.1f}  {adm}")
+    ph = sum(result["passive"]["end_stop_hits"])
+    lines.append(f"passive = 0 ({ph} end-stop contacts in all), clairvoyant bound = 1; {result['scored_conditions']} "
+                 f"conditions; best classic seat: {result.get('best_classic')}; best admissible classic seat: "
+                 f"{result.get('best_admissible_classic')}")
     for name, v in (result.get("verdict") or {}).items():
-        lines.append(f"{name}: every run beats the best classic seat: {v['every_run_beats_best_classic']}; "
-                     f"CI above it: {v['ci_above_best_classic']}")
+        for key in ("best_classic", "best_admissible_classic"):
+            if key in v:
+                lines.append(f"{name} against {v[key]['seat']}: every run beats it: {v[key]['every_run_beats_it']}; "
+                             f"CI above it: {v[key]['ci_above_it']}")
     return "\n".join(lines)
 
 
@@ -313,8 +340,9 @@ def plot_benchmark(result: dict, path: str) -> None:
         ax.plot([r["iqm"] for r in s["per_run"]], [i] * len(s["per_run"]), "k|", ms=12)
     ax.axvline(0.0, color="0.3", lw=1)
     ax.axvline(1.0, color="C3", lw=1, ls="--")
-    ax.set_yticks(range(len(seats)), seats)
-    ax.set_xlabel("normalised score: 0 = tuned passive seat, 1 = clairvoyant bound (-)")
+    ax.set_yticks(range(len(seats)), [n if result["seats"][n]["admissible"] else f"{n} *" for n in seats])
+    ax.set_xlabel("normalised score: 0 = tuned passive seat, 1 = clairvoyant bound (-)\n"
+                  "* more end-stop contacts than the passive seat on some condition (some run)", fontsize=9)
     ax.set_title(f"IQM over runs x {result['scored_conditions']} held-out conditions, 95 % bootstrap CI "
                  "(bar), each run (|)", fontsize=9)
     ax.grid(axis="x", alpha=0.3)

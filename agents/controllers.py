@@ -78,6 +78,7 @@ class Controller:
 
     seat = "active"
     needs_full_obs = False
+    may_be_infinite: tuple[str, ...] = ()  # gains for which +inf means "off"
 
     def __init__(self, core: SeatControlCore):
         self.core = core
@@ -105,9 +106,9 @@ class Controller:
             raise ValueError(f"{cls.__name__} has no gain {', '.join(map(repr, bad))}; its gains: "
                              f"{', '.join(names) or 'none'}")
         for k, v in kwargs.items():
-            if not (v is None or is_number(v) or isinstance(v, (str, tuple, list, np.ndarray))):
+            if not (v is None or isinstance(v, bool) or is_number(v) or isinstance(v, (str, tuple, list, np.ndarray))):
                 raise ValueError(f"{cls.__name__} gain {k}={v!r} must be a number")
-            if is_number(v) and not math.isfinite(v):
+            if is_number(v) and not math.isfinite(v) and not (k in cls.may_be_infinite and v == math.inf):
                 raise ValueError(f"{cls.__name__} gain {k}={v!r} must be finite")
         return cls(_core_of(env), **kwargs)
 
@@ -394,10 +395,15 @@ class AdaptiveLQG(Controller):
       ``travel_hold_s`` (``travel_soft``, ``travel_stiff``): the safety net when a rough stretch
       arrives faster than the windows see it.
 
+    With ``q_travel_stiff``, the LQG's gain is also scheduled, before any fallback: interpolated from the
+    soft design's (``q_travel``) to a stiffer one's (``q_travel_stiff``) as the stroke-demand indicator
+    rises from ``stiffen_soft`` to ``stiffen_stiff`` (fractions of the stroke), so that a moderately
+    rough road meets a stiffer LQG rather than the passive seat.
+
     ``math.inf`` as a soft threshold switches that indicator off. Thresholds may be arrays with
     one value per environment copy (batched tuning, :func:`agents.tune_over_roads`). A residual
-    policy's action fades with ``1 - w`` (``act_with_residual``): where the schedule has fallen
-    back to the passive seat, so has the residual. The Kalman estimate sees the blended force;
+    policy's action fades with ``1 - w`` (``act_with_residual``; ``fade_residual=False``: it does not):
+    where the schedule has fallen back to the passive seat, so has the residual. The Kalman estimate sees the blended force;
     the end-stop guard and the innovation gate stay on.
 
     **Occupant-aware**: the LQG is designed for the occupant's body mass, as a seat's weight adjustment
@@ -416,6 +422,8 @@ class AdaptiveLQG(Controller):
     example for the figures).
     """
 
+    may_be_infinite = ("rms_soft", "rms_stiff", "disp_soft", "disp_stiff", "travel_soft", "travel_stiff")
+    _stiff = np.zeros(1)
     OCCUPANT_MASSES_KG = (45.0, 55.0, 65.0, 75.0, 85.0, 95.0, 105.0, 115.0, 125.0)
 
     def __init__(self, core, r_force: float = 0.001, q_travel: float = 50.0, damping: float = 0.0,
@@ -423,7 +431,8 @@ class AdaptiveLQG(Controller):
                  highpass_hz: float = 0.3, travel_soft=0.7, travel_stiff=0.95, travel_hold_s: float = 3.0,
                  member: int = 0, road_class: str | None = "C", sensor_std=None,
                  endstop_guard: float | None = 0.85, innovation_gate: float | None = 3.0,
-                 occupant_masses_kg=OCCUPANT_MASSES_KG):
+                 occupant_masses_kg=OCCUPANT_MASSES_KG, fade_residual: bool = True,
+                 q_travel_stiff: float | None = None, stiffen_soft=0.1, stiffen_stiff=0.3):
         super().__init__(core)
         if not (math.isfinite(damping) and damping >= 0):
             raise ValueError(f"damping={damping!r} must be >= 0 N s/m")
@@ -441,8 +450,15 @@ class AdaptiveLQG(Controller):
         for name, v in (("hold_s", hold_s), ("travel_hold_s", travel_hold_s), ("highpass_hz", highpass_hz)):
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"{name}={v!r} must be > 0")
+        if q_travel_stiff is not None and not (math.isfinite(q_travel_stiff) and q_travel_stiff >= q_travel):
+            raise ValueError(f"q_travel_stiff={q_travel_stiff!r} must be >= q_travel={q_travel!r} (or None)")
+        lo_a, hi_a = np.asarray(stiffen_soft, float), np.asarray(stiffen_stiff, float)
+        if np.any(~np.isfinite(lo_a)) or np.any(lo_a < 0) or np.any(~(hi_a > lo_a)):
+            raise ValueError(f"need 0 <= stiffen_soft < stiffen_stiff (floor displacement r.m.s. / stroke), got "
+                             f"{stiffen_soft!r}, {stiffen_stiff!r}")
+        self.thresholds["stiffen"] = (lo_a, hi_a - lo_a)
         lqg = dict(r_force=r_force, q_travel=q_travel, member=member, road_class=road_class, sensor_std=sensor_std,
-                   endstop_guard=endstop_guard, innovation_gate=innovation_gate)
+                   endstop_guard=endstop_guard, innovation_gate=innovation_gate, q_travel_stiff=q_travel_stiff)
         if occupant_masses_kg is None:
             self.masses = None
             self.bank = [_BlendedLQG(core, **lqg)]
@@ -459,6 +475,7 @@ class AdaptiveLQG(Controller):
         self.decay = math.exp(-self.dt / float(hold_s))
         self.travel_decay = math.exp(-self.dt / float(travel_hold_s))
         self.leak = math.exp(-2 * math.pi * float(highpass_hz) * self.dt)
+        self.fade_residual = bool(fade_residual)
         self.rows: np.ndarray | None = None  # which members of the core the rows of a call are (None: all)
 
     def supported_seats(self):
@@ -500,8 +517,9 @@ class AdaptiveLQG(Controller):
         s[:, 3] = self.decay * s[:, 3] + (1.0 - self.decay) * s[:, 2] ** 2
         s[:, 4] = np.maximum(np.abs(obs[:, 2]) / self.stroke, self.travel_decay * s[:, 4])
         fill = s[:, 5]
-        w = np.maximum(self._ramp("rms", np.sqrt(s[:, 0] / fill)),
-                       self._ramp("disp", np.sqrt(s[:, 3] / fill) / self.stroke))
+        disp = np.sqrt(s[:, 3] / fill) / self.stroke
+        self._stiff = self._ramp("stiffen", disp)
+        w = np.maximum(self._ramp("rms", np.sqrt(s[:, 0] / fill)), self._ramp("disp", disp))
         return np.maximum(w, self._ramp("travel", s[:, 4]))
 
     def act_with_residual(self, obs, state, residual):
@@ -511,14 +529,14 @@ class AdaptiveLQG(Controller):
         k = self.N_SCHEDULE
         w = self.schedule(obs, state[:, -k:])
         f_damper = -self.damping * obs[:, 3]
-        if residual is not None:
+        if residual is not None and self.fade_residual:
             residual = residual * (1.0 - w)
         action = np.zeros(obs.shape[0])
         idx = self.design_index(obs.shape[0])
         for j in np.unique(idx):
             rows = np.flatnonzero(idx == j)
             lqg = self.bank[j]
-            lqg.blend = (w[rows], f_damper[rows])
+            lqg.blend = (w[rows], f_damper[rows], self._stiff[rows])
             inner = state[rows, :-k]
             a, inner = lqg.act(obs[rows], inner, None if residual is None else residual[rows])
             state[rows, :-k] = inner
@@ -527,14 +545,22 @@ class AdaptiveLQG(Controller):
 
 
 class _BlendedLQG(LQG):
-    """The LQG whose force is blended with a damper's, ``(1 - w) F_lqg + w F_damper`` (``blend = (w, F_damper)``,
-    set by :class:`AdaptiveLQG` before each step)."""
+    """The LQG whose force is blended with a damper's, ``(1 - w) F_lqg + w F_damper`` (``blend = (w, F_damper,
+    s)``, set by :class:`AdaptiveLQG` before each step), its gain interpolated from the soft design's to the
+    stiff one's (``q_travel_stiff``) by ``s`` in [0, 1]."""
 
-    blend: tuple = (0.0, 0.0)
+    blend: tuple = (0.0, 0.0, 0.0)
+
+    def __init__(self, core, q_travel_stiff: float | None = None, **kwargs):
+        super().__init__(core, **kwargs)
+        self.K_stiff = None if q_travel_stiff is None else self._gain(float(q_travel_stiff))
 
     def _force(self, x, xf):
-        w, f_damper = self.blend
-        return (1.0 - w) * super()._force(x, xf) + w * f_damper
+        w, f_damper, stiff = self.blend
+        f = super()._force(x, xf)
+        if self.K_stiff is not None:
+            f = f + stiff * (-(np.hstack([x, xf]) @ self.K_stiff.T)[:, 0] - f)
+        return (1.0 - w) * f + w * f_damper
 
 
 _TABLE = {"passive": Passive, "skyhook": Skyhook, "groundhook": Groundhook, "hybrid": Hybrid, "lqr": LQR,

@@ -51,7 +51,8 @@ def rollout(env_id_or_env, controller, episodes: int = 5, seed: int = 0, *, wind
     """Run ``episodes`` episodes in one batch and return per-episode metrics.
 
     ``controller``: a name (passive, skyhook, groundhook, hybrid, lqr, lqg),
-    ``"rl"`` (the shipped policy), a policy folder or SB3 zip, an object with ``predict``, or a callable
+    ``"rl"`` (the shipped policy), a policy folder or SB3 zip (run on the seat hardware it was trained
+    with unless ``env_kwargs`` sets ``seat_params``), an object with ``predict``, or a callable
     ``f(env) -> controller``. Episodes i = 0..episodes-1 run in parallel, seeded
     ``seed + i`` (human, road). A named controller's environment needs (the LQR's
     ``obs="full"``) are added to ``env_kwargs``. ``window_s``: every metric (ride
@@ -73,7 +74,8 @@ def rollout(env_id_or_env, controller, episodes: int = 5, seed: int = 0, *, wind
         if env.num_envs != episodes:
             raise ValueError(f"the environment has {env.num_envs} copies for {episodes} episodes")
     else:
-        env = make_env(env_id_or_env, episodes, **{**env_requirements(controller), **dict(env_kwargs or {})})
+        env = make_env(env_id_or_env, episodes, **{**env_requirements(controller), **_policy_seat(controller),
+                                                   **dict(env_kwargs or {})})
     ctrl = _resolve(controller, env, controller_kwargs or {})
     core = env.core
     w0 = 0.0 if window_s is None else float(window_s[0])
@@ -140,6 +142,20 @@ def _episode_metrics(core, controller, ctrl, episodes: int, seed: int, w0: float
         "ride_index_mean": float(np.mean(finite)) if finite.size else math.nan,
         "ride_index_std": float(np.std(finite, ddof=1)) if finite.size > 1 else 0.0,
     }
+
+
+def _policy_seat(controller) -> dict:
+    """A policy named by ``"rl"`` or its folder runs on the seat hardware it was trained with unless the
+    caller sets ``seat_params`` (:func:`agents.policy.policy_env_kwargs`)."""
+    if isinstance(controller, str) and controller not in CONTROLLERS and (
+            controller == "rl" or os.path.isdir(controller)):
+        from .policy import default_policy_path, policy_env_kwargs
+
+        try:
+            return policy_env_kwargs(default_policy_path() if controller == "rl" else controller)
+        except (ValueError, OSError):
+            return {}  # not a policy folder: load_policy says what is wrong
+    return {}
 
 
 def _resolve(controller, env, kwargs) -> Any:

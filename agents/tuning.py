@@ -275,7 +275,8 @@ RATIO_TOLERANCE = 1e-4
 """How much worse than the passive seat a candidate may be and still count as "no worse" (relative):
 a schedule that has fallen back to the passive seat rides it to about 1e-6, not bit for bit."""
 
-_ARRAY_GAINS = ("rms_soft", "rms_stiff", "disp_soft", "disp_stiff", "travel_soft", "travel_stiff")
+_ARRAY_GAINS = ("rms_soft", "rms_stiff", "disp_soft", "disp_stiff", "travel_soft", "travel_stiff", "stiffen_soft",
+                "stiffen_stiff")
 
 
 def _grouped(cls, core, gains: list[dict]) -> Controller:

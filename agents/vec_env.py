@@ -85,7 +85,11 @@ class BaseControllerVecEnv(VecEnvWrapper):
                 # the final observation with the residual's state at the episode's end (SB3 bootstraps
                 # the value of truncated episodes from it)
                 t = infos[i]["terminal_observation"][None].astype(float)
+                if hasattr(self.base, "rows"):  # an occupant-aware base: this row is environment copy i
+                    self.base.rows = np.array([i])
                 infos[i]["terminal_observation"] = residual_observation(self.base, t, self._state[i:i + 1])[0]
+                if hasattr(self.base, "rows"):
+                    self.base.rows = None
             self._state[i] = 0.0
         return self._augment(obs), rew, done, infos
 

@@ -32,7 +32,7 @@ import numpy as np
 from numba import njit
 from scipy.linalg import expm
 
-from . import kernel
+from . import comfort, kernel
 from .checks import integer, number
 from .human import HumanParams
 from .plant import linear_model, weighted_model
@@ -47,8 +47,9 @@ class BoundResult:
     ride_index: its ride index on the linear model, m/s^2 (BS 6841 rss of the five components,
     over ``window_s``); force (K,): the actuator command, N, one value per control period
     ``dt_s`` (K = duration / dt_s); travel (K,): the predicted suspension travel at the start of
-    each period, m; converged: whether ADMM met its tolerance; iterations; primal_residual (the
-    largest constraint violation, in units of the limits); ``run``: the arguments to replay it.
+    each period, m; converged: whether ADMM met its tolerance; iterations (all ADMM iterations);
+    primal_residual (the largest constraint violation, in units of the limits); ``run``: the
+    arguments to replay it; refinements: the defect corrections made (see :func:`bound`).
     """
 
     ride_index: float
@@ -60,6 +61,7 @@ class BoundResult:
     iterations: int
     primal_residual: float
     run: dict = field(default_factory=dict)
+    refinements: int = 0
 
     def replay(self) -> SimResult:
         """The force history replayed in the nonlinear simulator, on the same road, human and seat."""
@@ -70,7 +72,7 @@ def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: f
           human: HumanParams | None = None, seat: SeatParams | None = None, vehicle=None,
           window_s: tuple[float, float] = (5.0, 50.0), control_hz: float = 100.0, stroke_fraction: float = 0.95,
           coupling: str = "full", max_iterations: int = 3000, tolerance: float = 1e-3,
-          rho0: float = 1e-3) -> BoundResult:
+          rho0: float = 1e-3, refine: int = 3, refine_tolerance: float = 0.005) -> BoundResult:
     """The non-causal optimal actuator force of one run (see the module docstring).
 
     ``road``, ``seed``, ``speed_kmh``, ``duration_s``, ``window_s``: the run, as in
@@ -81,12 +83,24 @@ def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: f
     stopping test on the constraint violation (units of the limits) and on the change of the
     constrained values; ``rho0``: ADMM's first penalty weight (balanced against the residuals every
     25 iterations).
+
+    ``refine``: at most this many defect corrections with the nonlinear simulator. Where the
+    optimum replayed in the nonlinear simulator misses its own ride index by more than
+    ``refine_tolerance`` (relative) or touches an end-stop (the rough roads: the nonlinear human and
+    the stroke's edge), the difference between the nonlinear and the linear responses to that force
+    (weighted accelerations and travel, sample by sample) is added to the linear model as a known
+    offset and the problem is solved again, warm-started (iterative learning control's fixed point);
+    a replay that touches a stop between the control instants also takes 3 % off the travel limit.
+    The ride index is then that of the corrected model, which the replay reproduces; ``refine=0``
+    gives the plain linear-model optimum.
     """
     human = human or HumanParams()
     seat = seat or SeatParams()
     control_hz = number("control_hz", control_hz, 0, 1000.0, low_open=True, unit="Hz")
     stroke_fraction = number("stroke_fraction", stroke_fraction, 0, 1.0, low_open=True)
     max_iterations = integer("max_iterations", max_iterations, 1)
+    refine = integer("refine", refine, 0, 20)
+    refine_tolerance = number("refine_tolerance", refine_tolerance, 0, 1.0, low_open=True)
     run = dict(road=road, seed=seed, speed_kmh=speed_kmh, duration_s=duration_s, window_s=tuple(window_s),
                human_params=human, seat_params=seat, vehicle=vehicle, coupling=coupling)
     sim = Simulator.build(seat="active", **run)
@@ -100,7 +114,7 @@ def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: f
     k0, k1 = int(math.ceil(window_s[0] * control_hz - 1e-9)), int(math.ceil(window_s[1] * control_hz - 1e-9))
     v = sim.vehicle_params[0]
     m = linear_model(human, seat, v, "active", coupling)
-    wm = weighted_model(m)  # X = (plant, filters); inputs u and the road heights front/rear and their rates
+    wm = weighted_model(m, band_limit=True)  # X = (plant, filters); inputs u, road heights front/rear, their rates
     if np.any(wm.Dz != 0):
         raise ValueError("bound() needs a force that reaches the accelerations through the actuator's lag only "
                          "(seat actuator_tau > 0)")
@@ -108,7 +122,7 @@ def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: f
     sub = int(round(per))
     fine = _fine(wm.A, wm.B, wm.E, sim.dt)
     road = _road_inputs(sim, v.wheelbase, sim.dt, N * sub)
-    Ad, Bd, Qxx, Qxu, Quu, e_end, qr, rr = _blocked_model(fine, wm.Cz, sim.dt, sub, road)
+    Ad, Bd, Qxx, Qxu, Quu, e_end, qr0, rr0 = _blocked_model(fine, wm.Cz, sim.dt, sub, road)
     w = np.zeros(N)
     w[k0:min(k1, N)] = 1.0
     lim = stroke_fraction * seat.stroke
@@ -118,15 +132,50 @@ def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: f
     reg = 1e-6 * h / fmax ** 2
     Ct = np.zeros(n)
     Ct[:nx] = m.Cy[2]  # travel
-    qr, rr = qr * w[:, None], rr * w
-    s = np.zeros((N, 2))
-    lam = np.zeros((N, 2))
-    rho = rho0
-    ric = _riccati(Ad, Bd, Qxx, Qxu, Quu, Ct, w, rho, lim, fmax, reg)
+    zoff, toff = np.zeros((N * sub, wm.Cz.shape[0])), np.zeros(N)  # defects of the linear model (refinement)
+    admm = {"s": np.zeros((N, 2)), "lam": np.zeros((N, 2)), "rho": rho0}
+    ric = {"rho": None}
+    iterations, refinements = 0, 0
+    while True:
+        qo, ro = _offset_terms(fine, wm.Cz, sim.dt, sub, zoff)
+        qr, rr = (qr0 + qo) * w[:, None], (rr0 + ro) * w
+        X, U, it, prim, converged = _admm(Ad, Bd, Qxx, Qxu, Quu, e_end, qr, rr, Ct, w, lim, fmax, reg, toff,
+                                          admm, ric, max_iterations, tolerance)
+        iterations += it
+        U = np.clip(U, -fmax, fmax)
+        z_lin = _outputs(fine, wm.Cz, sub, road, U)
+        cost = float(np.mean(np.sum((z_lin + zoff)[k0 * sub:min(k1, N) * sub] ** 2, axis=1)))
+        ride = math.sqrt(max(cost, 0.0))
+        if refinements >= refine:
+            break
+        rep = simulate(seat="active", actuator_force=U[None], record=True, **run)
+        hits = int(rep.end_stop_hits[0])
+        if abs(float(rep.ride_index[0]) / ride - 1.0) <= refine_tolerance and hits == 0:
+            break
+        if hits:  # a contact between the control instants: a little more margin, as well as the correction
+            lim *= 0.97
+        z_nl = rep.channels["weighted"][0].T * comfort.FACTORS  # (N sub, 5), factored as Cz is
+        zoff = z_nl[:N * sub] - z_lin
+        toff = rep.channels["travel"][0][:N * sub:sub] - X[:N] @ Ct
+        refinements += 1
+    return BoundResult(ride_index=ride, force=U.copy(), travel=X[:N] @ Ct + toff,
+                       window_s=(k0 * h, min(k1, N) * h), dt_s=h, converged=converged, iterations=iterations,
+                       primal_residual=prim, run=run, refinements=refinements)
+
+
+def _admm(Ad, Bd, Qxx, Qxu, Quu, e_end, qr, rr, Ct, w, lim, fmax, reg, toff, st, ric, max_iterations, tolerance):
+    """ADMM on the blocked model from the warm start ``st`` (``s``, ``lam``, ``rho``; updated in place), the
+    travel constraint ``|Ct X + toff| <= lim`` and the force box. ``ric`` caches the Riccati recursion of
+    the current penalty. Returns (X, U, iterations, primal residual, converged)."""
+    s, lam, rho = st["s"], st["lam"], st["rho"]
+    N = w.size
+    if ric.get("rho") != rho or ric.get("lim") != lim:
+        ric.update(rho=rho, lim=lim, value=_riccati(Ad, Bd, Qxx, Qxu, Quu, Ct, w, rho, lim, fmax, reg))
     converged = False
+    off = np.stack([toff / lim, np.zeros(N)], axis=1)
     for it in range(1, max_iterations + 1):
-        X, U = _lq_solve(Ad, Bd, e_end, ric, qr, rr, Ct, s - lam, rho, lim, fmax)
-        c = np.stack([X[:N] @ Ct / lim, U / fmax], axis=1)
+        X, U = _lq_solve(Ad, Bd, e_end, ric["value"], qr, rr, Ct, s - lam - off, rho, lim, fmax)
+        c = np.stack([X[:N] @ Ct / lim, U / fmax], axis=1) + off
         s_old = s
         s = np.clip(c + lam, -1.0, 1.0)
         lam = lam + c - s
@@ -139,13 +188,48 @@ def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: f
             f = 4.0 if prim > dual else 0.25
             rho *= f
             lam /= f
-            ric = _riccati(Ad, Bd, Qxx, Qxu, Quu, Ct, w, rho, lim, fmax, reg)
-    U = np.clip(U, -fmax, fmax)
-    # the ride index of that force on the linear model: the 1 ms samples of ||z||^2 over the window
-    cost = _windowed_cost(fine, wm.Cz, sub, road, U, k0 * sub, min(k1, N) * sub)
-    return BoundResult(ride_index=math.sqrt(max(cost, 0.0)), force=U.copy(), travel=X[:N] @ Ct,
-                       window_s=(k0 * h, min(k1, N) * h), dt_s=h, converged=converged, iterations=it,
-                       primal_residual=prim, run=run)
+            ric.update(rho=rho, lim=lim, value=_riccati(Ad, Bd, Qxx, Qxu, Quu, Ct, w, rho, lim, fmax, reg))
+    st.update(s=s, lam=lam, rho=rho)
+    return X, U, it, prim, converged
+
+
+def _offset_terms(fine, Cz, dt, sub, zoff):
+    """The linear cost terms (qr (N, n), rr (N,)) of an output offset ``zoff`` (N sub, p) added to ``Cz x`` at
+    every output sample (the 1/2-quadratic convention of :func:`_blocked_model`)."""
+    A1, B1, _ = fine
+    n = A1.shape[0]
+    N = zoff.shape[0] // sub
+    if not np.any(zoff):
+        return np.zeros((N, n)), np.zeros(N)
+    zo = zoff.reshape(N, sub, -1)
+    Aj, Bj = np.eye(n), np.zeros((n, 1))
+    qr, rr = np.zeros((N, n)), np.zeros(N)
+    for j in range(sub):
+        c = zo[:, j] @ Cz * dt  # (N, n)
+        qr += 2.0 * c @ Aj
+        rr += 2.0 * (c @ Bj)[:, 0]
+        Aj, Bj = A1 @ Aj, A1 @ Bj + B1
+    return qr, rr
+
+
+def _outputs(fine, Cz, sub, road, U):
+    """The weighted outputs ``Cz x`` (N sub, p) of the linear model driven by ``U`` held ``sub`` steps, sampled
+    before each output step as the cost sums them."""
+    A1, B1, E1 = fine
+    u = np.repeat(U, sub)
+    return _simulate_linear(np.ascontiguousarray(A1), np.ascontiguousarray(B1[:, 0]), np.ascontiguousarray(E1),
+                            np.ascontiguousarray(Cz), u, np.ascontiguousarray(road))
+
+
+@njit(cache=True)
+def _simulate_linear(A1, b1, E1, Cz, u, road):
+    n = A1.shape[0]
+    out = np.zeros((u.size, Cz.shape[0]))
+    x = np.zeros(n)
+    for i in range(u.size):
+        out[i] = Cz @ x
+        x = A1 @ x + b1 * u[i] + E1 @ road[i]
+    return out
 
 
 def _fine(Ac, Bc, Ec, dt):
@@ -186,20 +270,6 @@ def _blocked_model(fine, Cz, dt, sub, road):
         e = e @ A1.T + rj[:, j] @ E1.T
         Aj, Bj = A1 @ Aj, A1 @ Bj + B1
     return Aj, Bj, 2.0 * Qxx, 2.0 * Qxu, 2.0 * Quu, e, qr, rr
-
-
-def _windowed_cost(fine, Cz, sub, road, U, n0, n1):
-    """Mean of ||z||^2 over output steps [n0, n1) of the linear model driven by ``U`` held ``sub`` steps."""
-    A1, B1, E1 = fine
-    u = np.repeat(U, sub)
-    x = np.zeros(A1.shape[0])
-    total = 0.0
-    for i in range(n1):
-        if i >= n0:
-            zi = Cz @ x
-            total += float(zi @ zi)
-        x = A1 @ x + B1[:, 0] * u[i] + E1 @ road[i]
-    return total / max(n1 - n0, 1)
 
 
 def _road_inputs(sim: Simulator, wheelbase: float, h: float, N: int) -> np.ndarray:

@@ -235,9 +235,11 @@ class WeightedModel:
     nx: int
 
 
-def weighted_model(m: LinearModel) -> WeightedModel:
-    """``m`` with the weightings of :func:`ridegym.comfort.weighting_state_space` (100 Hz band limit left out)."""
-    Af, Bf, Cf, Df = comfort.weighting_state_space()
+def weighted_model(m: LinearModel, band_limit: bool = False) -> WeightedModel:
+    """``m`` with the weightings of :func:`ridegym.comfort.weighting_state_space` (the 100 Hz band limit left out
+    unless ``band_limit``: controller designs leave it out, the clairvoyant bound keeps it to match the
+    simulator's weighted outputs sample by sample)."""
+    Af, Bf, Cf, Df = comfort.weighting_state_space(exclude_lowpass=not band_limit)
     nx, nf = m.A.shape[0], Af.shape[0]
     A = np.block([[m.A, np.zeros((nx, nf))], [Bf @ m.Ca, Af]])  # plant, then filters driven by Ca x + Da u
     B = np.vstack([m.Bu, Bf @ m.Da])

@@ -11,7 +11,8 @@ the road it scores, nor spends its run tuning. What is tuned, and on what:
 * skyhook c_sky, LQG and LQR q_travel: agents.tune_over_roads over roads A-E x 30, 60, 120 km/h x
   occupants of 77 kg (the seed's) and 100 kg, road seed 1, 30 s, against that passive seat: the
   hit-free-on-A-C candidate no worse than passive anywhere, else the lowest mean ratio to passive;
-* adaptive_lqg: its defaults (examples/tune_adaptive_lqg.py), recorded here for the record.
+* adaptive_lqg: its defaults (examples/tune_adaptive_lqg.py); the file's [adaptive_lqg] table would
+  override them (empty: the defaults).
 
 About 6 minutes on 2 cores (--quick: roads B and D at 60 km/h, two candidates each; for the test).
 """

@@ -28,6 +28,10 @@ def _init_worker(threads: int) -> None:
     import numba
 
     numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    # the same share for OpenMP / MKL users imported later in the worker (torch reads these at import):
+    # without it every worker of a training pool runs one torch thread per core and they thrash
+    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, str(max(1, threads)))
 
 
 def _picklable(obj) -> bool:

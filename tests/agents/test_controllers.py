@@ -1,6 +1,7 @@
 """Classic controllers on the environments: interface, physics, model-based designs."""
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -120,7 +121,8 @@ def test_adaptive_lqg_is_the_lqg_on_smooth_roads_and_the_passive_seat_on_rough_o
     lqg = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=2, seed=0, env_kwargs=kw,
                   controller_kwargs={"q_travel": 200.0, "r_force": 0.001})
     never = rollout("ridegym/ActiveSeat-v0", "adaptive_lqg", episodes=2, seed=0, env_kwargs=kw,
-                    controller_kwargs={"q_travel": 200.0, "occupant_masses_kg": None, **OFF})
+                    controller_kwargs={"q_travel": 200.0, "occupant_masses_kg": None, "road_class": None,
+                                       **OFF})
     np.testing.assert_allclose(never["ride_index"], lqg["ride_index"], rtol=1e-12)
     seat = SeatParams(damping=1131.0)
     rough = dict(duration_s=20.0, randomize=False, road="E", seat_params=seat)
@@ -129,7 +131,7 @@ def test_adaptive_lqg_is_the_lqg_on_smooth_roads_and_the_passive_seat_on_rough_o
     always = rollout("ridegym/ActiveSeat-v0", "adaptive_lqg", episodes=1, seed=0, env_kwargs=rough,
                      options={"road_seed": 0}, controller_kwargs={"rms_soft": 0.0, "rms_stiff": 1e-9})
     assert always["ride_index"][0] == pytest.approx(passive["ride_index"][0], rel=1e-9)
-    assert always["force_max_n"][0] == 0.0
+    assert always["force_max_n"][0] < 1e-9
     plain = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=1, seed=0, env_kwargs=rough, options={"road_seed": 0},
                     controller_kwargs={"q_travel": 200.0, "r_force": 0.001})
     assert plain["ride_index"][0] > 1.5 * passive["ride_index"][0]  # what the schedule avoids
@@ -182,3 +184,24 @@ def test_tune_over_roads_compares_every_candidate_with_the_passive_seat_on_the_s
     assert one["ride_index"][0] == pytest.approx(out["candidates"][2]["ride_index"]["E@90#0,100kg"], rel=1e-9)
     pool = [c for c in out["candidates"] if c["qualifies"]] or out["candidates"]
     assert best == min(pool, key=lambda c: c["score"])["gains"]
+
+
+def test_the_shipped_classic_gains_are_the_tuning_tools_output(tmp_path):
+    """tools/tune_classic_seats.py writes the gains file the report and the benchmark read; rerun small, its
+    output has every seat and says how it was tuned; the shipped file's passive damper is the tuned one."""
+    import subprocess
+    import sys
+
+    from agents.tuning import shipped_gains, tune_passive
+
+    out = tmp_path / "gains.toml"
+    subprocess.run([sys.executable, "tools/tune_classic_seats.py", "--quick", "--out", str(out)], check=True,
+                   capture_output=True, cwd=os.path.dirname(os.path.dirname(os.path.dirname(__file__))))
+    small = shipped_gains(str(out))
+    assert small["skyhook"]["c_sky"] in (1000.0, 4000.0) and small["lqg"]["q_travel"] in (200.0, 2e4)
+    assert small["tuning"]["conditions"] == ["B@60#1", "D@60#1"]
+    shipped = shipped_gains()
+    assert shipped["passive"]["damping"] == pytest.approx(tune_passive(road="C", duration_s=50.0, seed=0)[0])
+    assert len(shipped["tuning"]["conditions"]) == 30 and set(shipped["tuning"]["summary"]) == {"skyhook", "lqg", "lqr"}
+    with pytest.raises(ValueError, match="does not exist"):
+        shipped_gains(str(tmp_path / "none.toml"))

@@ -287,30 +287,39 @@ def test_shipped_policy_is_complete_and_drives_the_seat():
     with open(os.path.join(folder, "TRAINED.json")) as f:
         info = json.load(f)
     assert info["wall_s"] <= 3600
-    res = rollout("ridegym/ActiveSeat-v0", "rl", episodes=2, seed=0, window_s=(2.0, None),
-                  env_kwargs=dict(duration_s=8.0, randomize=False))
-    lqg = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=2, seed=0, window_s=(2.0, None),
-                  env_kwargs=dict(duration_s=8.0, randomize=False), controller_kwargs={"q_travel": 502.0,
-                                                                                     "r_force": 0.001})
+    assert len(info["benchmark"]["per_seed_iqm"]) >= 3  # several seeds, published with the policy
+    assert os.path.isfile(os.path.join(folder, "benchmark.json"))
+    seat = {"seat_params": SeatParams(damping=1131.3708498984765)}
+    kw = dict(duration_s=8.0, randomize=False)
+    res = rollout("ridegym/ActiveSeat-v0", "rl", episodes=2, seed=0, window_s=(2.0, None), env_kwargs=kw)
+    base = rollout("ridegym/ActiveSeat-v0", "adaptive_lqg", episodes=2, seed=0, window_s=(2.0, None),
+                   env_kwargs={**kw, **seat})
     passive = rollout("ridegym/ActiveSeat-v0", "passive", episodes=2, seed=0, window_s=(2.0, None),
-                      env_kwargs=dict(duration_s=8.0, randomize=False))
+                      env_kwargs={**kw, **seat})
     assert max(res["end_stop_hits"]) == 0
     assert np.mean(res["ride_index"]) < 0.75 * np.mean(passive["ride_index"])
-    # a residual on the LQG: close to it, not something else
-    assert abs(np.mean(res["ride_index"]) / np.mean(lqg["ride_index"]) - 1) < 0.2
+    # a residual on the adaptive LQG: close to it, not something else
+    assert abs(np.mean(res["ride_index"]) / np.mean(base["ride_index"]) - 1) < 0.2
 
 
 def test_shipped_policy_keeps_its_numbers_on_the_reports_road():
-    """Regression: on the report's road (C, seed 0, 60 km/h, 50 s, window 5-50 s), nominal human, sedan:
-    the shipped RL seat scores 0.1212 against 0.1210 for the comfort-tuned LQG (q_travel 317) and
-    0.1405 for its own base (q_travel 502), with no end-stop hit (README and TRAINING.md quote these)."""
-    kw = dict(duration_s=50.0, randomize=False, road="C")
-    rl = rollout("ridegym/ActiveSeat-v0", "rl", episodes=1, seed=0, env_kwargs=kw, options={"road_seed": 0})
-    lqg = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=1, seed=0, env_kwargs=kw, options={"road_seed": 0},
-                  controller_kwargs={"q_travel": 316.98, "r_force": 0.001})
-    assert rl["ride_index"][0] == pytest.approx(0.1212, abs=3e-4)
-    assert lqg["ride_index"][0] == pytest.approx(0.1210, abs=3e-4)
+    """Regression: on the report's road (seed 0, 60 km/h, 50 s, window 5-50 s), nominal human, sedan, on the
+    seat it was trained with (the passive seat's damper, applied by rollout itself): the shipped RL seat
+    scores 0.1788 on road C against 0.2006 for its base, the adaptive LQG, and rides road E exactly as the
+    passive seat does (its schedule has fallen back; README and TRAINING.md quote these)."""
+    seat = {"seat_params": SeatParams(damping=1131.3708498984765)}
+    out = {}
+    for road in "CE":
+        kw = dict(duration_s=50.0, randomize=False, road=road)
+        out[road] = [rollout("ridegym/ActiveSeat-v0", c, episodes=1, seed=0, env_kwargs=k,
+                             options={"road_seed": 0})
+                     for c, k in (("rl", kw), ("adaptive_lqg", {**kw, **seat}), ("passive", {**kw, **seat}))]
+    rl, base, _ = out["C"]
+    assert rl["ride_index"][0] == pytest.approx(0.1788, abs=3e-4)
+    assert base["ride_index"][0] == pytest.approx(0.2006, abs=3e-4)
     assert rl["end_stop_hits"] == [0] and rl["force_max_n"][0] < SeatParams().force_max
+    rl, _, passive = out["E"]
+    assert rl["ride_index"][0] == pytest.approx(passive["ride_index"][0], rel=1e-4)
 
 
 def test_textbook_vehicle_reproduces_ridegym_0_2():

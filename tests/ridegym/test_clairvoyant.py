@@ -43,3 +43,20 @@ def test_a_tighter_stroke_costs_comfort():
         ridegym.bound(**kw, control_hz=300.0)
     with pytest.raises(ValueError, match="stroke_fraction"):
         ridegym.bound(**kw, stroke_fraction=1.5)
+
+
+def test_defect_correction_makes_the_rough_road_bound_replay_exactly():
+    """On road E the linear-model optimum rides the stroke's edge; in the nonlinear simulator it misses its
+    own ride index and may touch a stop. One defect correction (the nonlinear minus the linear response
+    as a known offset, solved again) makes the replay reproduce the bound within the refine tolerance."""
+    kw = dict(road="E", seed=0, duration_s=10.0, window_s=(2.0, 10.0))
+    plain = ridegym.bound(**kw, refine=0)
+    rp = plain.replay()
+    assert plain.refinements == 0
+    refined = ridegym.bound(**kw)
+    rr = refined.replay()
+    assert refined.refinements >= 1
+    assert abs(rp.ride_index[0] / plain.ride_index - 1) > 0.005 or rp.end_stop_hits[0] > 0  # what it corrects
+    assert rr.ride_index[0] == pytest.approx(refined.ride_index, rel=0.005)
+    assert rr.end_stop_hits[0] == 0
+    assert np.max(np.abs(refined.travel)) <= 0.95 * 0.040 * (1 + 1e-3)

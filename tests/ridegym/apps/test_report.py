@@ -24,7 +24,8 @@ def test_report_rows_are_the_scores_of_independent_calls(small_report):
     out, res = small_report
     with open(os.path.join(out, "results.json")) as f:
         data = json.load(f)
-    assert [(r["seat"], r["road"]) for r in data["rows"]] == [(s, r) for r in "BC" for s in ("rigid", "passive", "rl")]
+    assert [(r["seat"], r["road"]) for r in data["rows"]] == \
+        [(s, r) for r in "BC" for s in ("rigid", "passive", "rl")] + [("bound", "B"), ("bound", "C")]
     common = dict(uncertain=["k1", "c1"], cov=0.05, speed_kmh=60.0, duration_s=6.0, order=1, road_seeds=(0,),
                   window_start_s=1.5)
     for road in "BC":
@@ -39,6 +40,9 @@ def test_report_rows_are_the_scores_of_independent_calls(small_report):
     rb, rc = [r for r in data["rows"] if r["seat"] == "rigid"]
     assert rc["mean"] == pytest.approx(2 * rb["mean"], rel=0.15)  # class C is twice class B's roughness
     for r in data["rows"]:
+        if r["seat"] == "bound":
+            assert r["std"] == 0.0 and r["replayed"] == pytest.approx(r["mean"], rel=0.03)
+            continue
         assert sum(r["p_bands"].values()) == pytest.approx(1.0)
         assert r["mean_plus_3std"] == pytest.approx(r["mean"] + 3 * r["std"])
 
@@ -47,11 +51,14 @@ def test_report_checks_follow_from_its_rows(small_report):
     _, res = small_report
     rows = {(r["seat"], r["road"]): r for r in res["rows"]}
     rl, pas = rows[("rl", "C")], rows[("passive", "C")]
-    first = res["checks"][0]
-    assert first["check"].startswith("RL mean at least 30 % below")
-    assert first["pass"] == (1 - rl["mean"] / pas["mean"] >= 0.30)
-    hits = next(c for c in res["checks"] if c["check"] == "RL: no end-stop hits")
-    assert hits["pass"] == (rl["end_stop_hits"] == 0)
+    checks = {c["check"]: c for c in res["checks"]}
+    red = checks["rl: mean at least 30 % below the tuned passive seat on road C"]
+    assert red["pass"] == (1 - rl["mean"] / pas["mean"] >= 0.30)
+    hits = checks["rl: no end-stop contact on roads B, C"]
+    assert hits["pass"] == (rl["end_stop_hits"] == 0 and rows[("rl", "B")]["end_stop_hits"] == 0)
+    worse = checks["rl: no worse than the tuned passive seat on every road"]
+    assert worse["pass"] == all(rows[("rl", r)]["mean"] <= rows[("passive", r)]["mean"] * (1 + 1e-4) for r in "BC")
+    assert not any("classic active seat" in c for c in checks)  # no classic active seat in this report
 
 
 def _text_of_html(page: str) -> str:
@@ -109,8 +116,10 @@ def test_report_shows_the_ceiling(small_report):
     for road in "BC":
         assert lim[road]["converged"] and lim[road]["replayed_end_stop_hits"] == 0
         assert lim[road]["replayed"] == pytest.approx(lim[road]["ride_index"], rel=0.03)
-        means = {r["seat"]: r["mean"] for r in res["rows"] if r["road"] == road}
+        means = {r["seat"]: r["mean"] for r in res["rows"] if r["road"] == road and r["seat"] != "bound"}
         assert lim[road]["ride_index"] < min(means.values())
+        assert next(r for r in res["rows"] if r["seat"] == "bound" and r["road"] == road)["mean"] == \
+            lim[road]["ride_index"]
         sc = res["bound"]["scores"]
         assert sc["passive"][road] == 0.0
         assert sc["rl"][road] == pytest.approx((means["passive"] - means["rl"]) /

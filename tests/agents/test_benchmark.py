@@ -1,0 +1,71 @@
+"""The benchmark protocol: held-out conditions, normalised scores, IQM with a bootstrap interval, one small run."""
+
+import json
+import os
+
+import numpy as np
+import pytest
+
+from agents.benchmark import benchmark, format_table, held_out_conditions, iqm_with_ci, normalised_scores
+from agents.policy import default_policy_path
+from ridegym.human import STIFFNESS_DAMPING, HumanParams
+from ridegym.simulation import member_human
+
+
+def test_conditions_cover_every_road_speed_and_mass_with_scaled_occupants():
+    conds = held_out_conditions("ABC", (40.0, 80.0), (55.0, 100.0), cov=0.05, seed=3)
+    assert [(c["road"], c["speed_kmh"]) for c in conds] == [(r, v) for r in "ABC" for v in (40.0, 80.0)]
+    assert len({c["road_seed"] for c in conds}) == len(conds) and min(c["road_seed"] for c in conds) == 3001
+    assert {c["human"]["body_mass"] for c in conds if c["road"] == "A"} == {55.0, 100.0}
+    for c in conds:  # stiffness and damping perturbed around the occupant scaled to its mass, not the seed's
+        scaled = member_human(HumanParams(), {"body_mass": c["human"]["body_mass"]})
+        ratio = np.array([c["human"][n] / getattr(scaled, n) for n in STIFFNESS_DAMPING])
+        assert np.all(np.abs(ratio - 1) < 0.25) and np.std(ratio) > 0.005
+    assert held_out_conditions("ABC", (40.0, 80.0), (55.0, 100.0), seed=3) == conds  # reproducible
+    with pytest.raises(ValueError, match="roads"):
+        held_out_conditions("AX")
+    with pytest.raises(ValueError, match="speeds_kmh"):
+        held_out_conditions("A", (0.0,))
+    with pytest.raises(ValueError, match="body_mass_kg"):
+        held_out_conditions("A", (60.0,), (10.0,))
+
+
+def test_normalised_score_is_zero_at_passive_and_one_at_the_limit():
+    s = normalised_scores([2.0, 1.0, 1.5, 3.0], [2.0, 2.0, 2.0, 2.0], [1.0, 1.0, 1.0, 2.5])
+    np.testing.assert_allclose(s[:3], [0.0, 1.0, 0.5])
+    assert np.isnan(s[3])  # no gap between the limit and the passive seat: no score
+
+
+def test_iqm_interval_contains_the_point_and_shrinks_with_more_runs():
+    rng = np.random.default_rng(0)
+    few = {"a": 0.5 + 0.1 * rng.standard_normal((3, 10))}
+    many = {"a": 0.5 + 0.1 * rng.standard_normal((30, 10))}
+    f, m = iqm_with_ci(few, reps=500), iqm_with_ci(many, reps=500)
+    for r in (f["a"], m["a"]):
+        assert r["ci"][0] <= r["iqm"] <= r["ci"][1]
+    assert m["a"]["ci"][1] - m["a"]["ci"][0] < f["a"]["ci"][1] - f["a"]["ci"][0]
+    assert abs(m["a"]["iqm"] - 0.5) < 0.03
+    with pytest.raises(ValueError, match="finite"):
+        iqm_with_ci({"a": np.array([[np.nan, 1.0]])})
+
+
+def test_a_small_benchmark_scores_seats_between_passive_and_the_limit(tmp_path):
+    conds = held_out_conditions("BD", (60.0,), (77.5,))
+    out = str(tmp_path / "bench")
+    res = benchmark(out, policies=[default_policy_path()], classic=("adaptive_lqg",), conditions=conds,
+                    duration_s=8.0, reps=200, progress=False)
+    assert os.path.isfile(os.path.join(out, "benchmark.json")) and os.path.isfile(os.path.join(out, "bounds.json"))
+    saved = json.load(open(os.path.join(out, "benchmark.json")))
+    assert saved["best_classic"] == "adaptive_lqg" and set(saved["seats"]) == {"adaptive_lqg", "rl"}
+    assert saved["seats"]["adaptive_lqg"]["admissible"] in (True, False) and "admissible_runs" in saved["verdict"]["rl"]
+    lim = np.array([b["ride_index"] for b in res["bound"]])
+    pas = np.array(res["passive"]["ride_index"])
+    assert np.all(lim < pas)  # the limit is below the passive seat on every condition
+    for seat in res["seats"].values():
+        ride = np.array(seat["ride_index"])
+        assert np.all(ride > lim)  # and no seat beats it
+        assert seat["ci"][0] <= seat["iqm"] <= seat["ci"][1]
+    assert "passive = 0" in format_table(res)
+    again = benchmark(out, policies=[default_policy_path()], classic=("adaptive_lqg",), conditions=conds,
+                      duration_s=8.0, reps=200, progress=False)  # the bounds come from the cache
+    assert again["bound"] == res["bound"] and again["seats"]["rl"]["ride_index"] == res["seats"]["rl"]["ride_index"]
