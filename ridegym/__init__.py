@@ -24,4 +24,4 @@ __all__ = [
     "VehicleParams", "SimResult", "Simulator", "simulate", "parameter_names", "nominal_value", "CHANNELS",
     "register_envs", "bound", "BoundResult",
 ]
-__version__ = "0.3.0"
+__version__ = "0.4.0"

@@ -28,7 +28,7 @@ from ..files import save_figure
 from ..plant import COUPLINGS
 from ..simulation import HUMAN_MODELS, nominal_value, simulate
 from ..seat import SEAT_KINDS
-from .report import report
+from .report import DEFAULT_SEATS, report
 from .reproduce import reproduce
 
 
@@ -559,8 +559,8 @@ def _add_benchmark(sub) -> None:
 def _add_report(sub) -> None:
     rep = sub.add_parser("report", help="robust-seat evaluation report: seats compared under human uncertainty")
     rep.add_argument("--out", default="seat-report", help="report folder (default seat-report)")
-    rep.add_argument("--seats", default="rigid,passive,skyhook,lqg,lqr,rl",
-                     help="comma-separated: rigid, passive, skyhook, lqg, lqr, rl (the shipped policy)")
+    rep.add_argument("--seats", default=",".join(DEFAULT_SEATS),
+                     help=f"comma-separated: {', '.join(DEFAULT_SEATS)} (rl: the shipped policy)")
     rep.add_argument("--policy", action="append", metavar="PATH",
                      help="also a trained policy (run folder or model.zip)")
     rep.add_argument("--trust-policy", action="store_true",

@@ -671,7 +671,7 @@ def _document(res: dict) -> Document:
     doc.heading(f"Comfort-band probabilities (road {focus})")
     names = [b[2] for b in COMFORT_BANDS]
     doc.table(["seat"] + names, [[r["seat"]] + [f"{r['p_bands'][n]:.3f}" for n in names]
-                                 for r in res["rows"] if r["road"] == focus])
+                                 for r in res["rows"] if r["road"] == focus and r["seat"] != "bound"])
     doc.para("Bands of BS 6841 / ISO 2631-1 Annex C; they overlap in the standard, so each band here runs from "
              "its lower edge to the next band's lower edge.")
     doc.heading("Spectra and time histories (nominal human)")

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import agents
-from agents.config import TrainConfig, default_config, selection_score
+from agents.config import TrainConfig, build_base, default_config, selection_score
 from agents.controllers import LQG
 from agents.evaluation import load_policy, rollout
 from agents.policy import SeatPolicy, default_policy_path
@@ -72,10 +72,10 @@ def test_training_wrapper_with_zero_action_matches_the_base_rewards():
         obs, r, done, infos = venv.step(np.zeros((2, 1)))
         rewards.append(r)
     assert np.all(np.isfinite(rewards)) and np.mean(rewards) < 0
-    # the same episodes driven by the LQG alone, stepped by hand
+    # the same episodes driven by the base controller alone (the recipe's: the adaptive LQG), stepped by hand
     env = SB3SeatVecEnv(num_envs=2, seat="active", **cfg.env)
     env.seed(5)
-    ctrl = LQG.for_env(env, **cfg.base_kwargs)  # designed on the nominal human, as the wrapper's base
+    ctrl = build_base(cfg, env)
     o = env.reset()
     state = None
     ref = []
@@ -92,7 +92,9 @@ def test_paired_baseline_cancels_the_road_and_keeps_the_residuals_effect():
     A constant residual's paired return is its plain return minus the base's."""
     cfg = default_config("ppo")
     cfg.n_envs = 3
-    cfg.env = dict(cfg.env, duration_s=2.0)
+    # road C at 120 km/h for all three (the recipe's other randomisation would put a copy on a rough road,
+    # where the residual fades with the base's schedule and a push may even help)
+    cfg.env = dict(cfg.env, duration_s=2.0, randomize={"human": "gaussian", "sigma": 0.05})
     cfg.paired_baseline = True
     returns = {}
     for paired in (True, False):
@@ -139,9 +141,11 @@ def test_washout_keeps_the_static_seat_position_the_bases():
     assert applied[-1] < 0.06
     offsets, dims = {}, {}
     for tau in (0.0, 1.0):
-        cfg = default_config("ppo")
+        cfg = default_config("ppo")  # on the plain LQG (q_travel 502): the washout's mechanics, not the base's
         cfg.n_envs, cfg.residual_washout_s = 2, tau
-        cfg.env = dict(cfg.env, duration_s=12.0, road="flat")
+        cfg.base, cfg.base_kwargs = "lqg", {"r_force": 0.001, "q_travel": 502.0}
+        cfg.env = dict(cfg.env, duration_s=12.0, road="flat", randomize={"human": "gaussian", "sigma": 0.05})
+        cfg.env.pop("seat_params")
         venv, raw = make_training_env(cfg, seed=3)
         venv.reset()
         travel = []
@@ -227,17 +231,26 @@ def test_train_writes_model_statistics_config_curve_and_checkpoints(tiny_run):
 
 
 def test_best_checkpoint_minimises_the_selection_score(tiny_run):
-    """best/ holds the hit-free validation row with the lowest score; mean + worst weighs the rough roads."""
+    """best/ holds the qualifying validation row (no more end-stop hits than the passive seat on the same runs)
+    with the lowest score (the recipe's: mean + worst ratio to the passive seat); mean + worst weighs the rough
+    roads."""
+    from agents.validation import qualifies
+
     cfg, out, _ = tiny_run
     with open(os.path.join(out, "validation.csv")) as f:
-        rows = [r for r in csv.DictReader(f) if int(r["end_stop_hits"]) == 0]
+        rows = [r for r in csv.DictReader(f) if qualifies(r)]
     with open(os.path.join(out, "best", "validation.json")) as f:
         best = json.load(f)
-    assert selection_score(best, cfg.eval_select) == pytest.approx(min(selection_score(r) for r in rows))
-    a = {"ride_mean": 0.21, "ride_max": 0.30}  # better mean, worse rough road
-    b = {"ride_mean": 0.22, "ride_max": 0.27}
+    assert cfg.eval_select == "ratio+worst" and rows and all(r["ratio_mean"] not in ("", None) for r in rows)
+    assert selection_score(best, cfg.eval_select) == pytest.approx(min(selection_score(r, cfg.eval_select)
+                                                                       for r in rows))
+    a = {"ride_mean": 0.21, "ride_max": 0.30, "ratio_mean": 0.5, "ratio_max": 1.2}  # better mean, worse rough road
+    b = {"ride_mean": 0.22, "ride_max": 0.27, "ratio_mean": 0.6, "ratio_max": 1.0}
     assert selection_score(a) < selection_score(b)
     assert selection_score(a, "mean+worst") > selection_score(b, "mean+worst")
+    assert selection_score(a, "ratio") < selection_score(b, "ratio")
+    assert selection_score(a, "ratio+worst") > selection_score(b, "ratio+worst")
+    assert qualifies({"end_stop_hits": "3", "passive_hits": "3"}) and not qualifies({"end_stop_hits": 1})
     with pytest.raises(ValueError, match="eval_select"):
         TrainConfig.from_dict({"eval_select": "median"})
 
