@@ -117,10 +117,14 @@ def _train_task(cfg_dict: dict, out: str) -> str:
     from .training import train
 
     cfg = TrainConfig.from_dict(cfg_dict)
-    if not os.path.isfile(os.path.join(out, "best", "model.zip")):
+    best = os.path.join(out, "best")
+    if not os.path.isfile(os.path.join(best, "model.zip")):
         resume = os.path.isfile(os.path.join(out, "config.toml")) and os.path.isdir(os.path.join(out, "checkpoints"))
         train(cfg, out, resume=resume, progress=False)
-    return os.path.join(out, "best")
+    if not os.path.isfile(os.path.join(best, "model.zip")):
+        raise ValueError(f"seed {cfg.seed}: no validation checkpoint qualified (each had more end-stop hits than "
+                         f"the passive seat, or none was taken); see {out}/validation.csv")
+    return best
 
 
 def _run(executor: Executor | None, fn, jobs: list[tuple]) -> list:
@@ -131,6 +135,36 @@ def _run(executor: Executor | None, fn, jobs: list[tuple]) -> list:
 
 
 # ------------------------------------------------------------------ scores
+BOUND_VERSION = "bound-refine-1"
+"""Part of every cached bound's key: a change of the bound's method makes old caches miss, not mislead."""
+
+
+def _bound_key(c: dict, duration_s: float, vehicle) -> str:
+    import hashlib
+
+    blob = json.dumps({"condition": c, "duration_s": duration_s, "vehicle": vehicle or "sedan",
+                       "version": BOUND_VERSION}, sort_keys=True)
+    return f"{condition_name(c)}:{hashlib.sha1(blob.encode()).hexdigest()[:12]}"
+
+
+def _rliable_available() -> None:
+    import importlib.util
+
+    if importlib.util.find_spec("rliable") is None:
+        raise ImportError("the benchmark's statistics need rliable: pip install \"ridegym[benchmark]\"")
+
+
+def _json_safe(o):
+    """NaN and inf as None (valid JSON), recursively."""
+    if isinstance(o, float):
+        return o if math.isfinite(o) else None
+    if isinstance(o, dict):
+        return {k: _json_safe(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_json_safe(v) for v in o]
+    return o
+
+
 def normalised_scores(seat: np.ndarray, passive: np.ndarray, limit: np.ndarray) -> np.ndarray:
     """``(passive - seat) / (passive - limit)`` elementwise (0: the passive seat, 1: the limit). Conditions
     where the limit is not below the passive seat have no score (NaN)."""
@@ -186,6 +220,11 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
     t0 = time.perf_counter()
     if recipe is None and not policies:
         raise ValueError("give a training recipe (with seeds) or policy folders to benchmark")
+    _rliable_available()  # before hours of training, not after
+    allowed = ("skyhook", "lqg", "lqr", "adaptive_lqg")
+    bad = [c for c in classic if c not in allowed]
+    if bad:
+        raise ValueError(f"classic seats {bad}: choose from {', '.join(allowed)} (the passive seat is always there)")
     seeds = [integer("seed", s, 0) for s in seeds] if recipe is not None else []
     conditions = conditions if conditions is not None else held_out_conditions()
     if not conditions:
@@ -201,14 +240,14 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
     if os.path.isfile(cache_file):
         with open(cache_file) as f:
             cache = json.load(f)
-    key = f"{duration_s:g}s,{vehicle or 'sedan'}"
-    todo = [c for c, n in zip(conditions, names) if f"{key}:{n}" not in cache]
+    keys = [_bound_key(c, duration_s, vehicle) for c in conditions]  # the whole condition, the method's version
+    todo = [(c, k) for c, k in zip(conditions, keys) if k not in cache]
     if todo:
         say(f"solving {len(todo)} clairvoyant bounds")
-        for c, b in zip(todo, _run(executor, _bound_task, [(c, duration_s, vehicle) for c in todo])):
-            cache[f"{key}:{condition_name(c)}"] = b
+        for (c, k), b in zip(todo, _run(executor, _bound_task, [(c, duration_s, vehicle) for c, _ in todo])):
+            cache[k] = b
         atomic_write_text(cache_file, json.dumps(cache, indent=1))
-    limits = [cache[f"{key}:{n}"] for n in names]
+    limits = [cache[k] for k in keys]
 
     # 2. the policies: train the recipe's seeds (or reuse them)
     runs: dict[str, list[str]] = {}
@@ -245,6 +284,8 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
     limit = np.array([b["ride_index"] for b in limits])
     scores = {name: normalised_scores(r, passive, limit) for name, r in ride.items() if name != "passive"}
     valid = np.all(np.isfinite(np.vstack(list(scores.values()))), axis=0)
+    if not valid.any():
+        raise ValueError("no condition has its clairvoyant bound below the passive seat: nothing to score")
     agg = iqm_with_ci({k: v[:, valid] for k, v in scores.items()}, reps=reps)
     per_seat = {}
     p_hits = hits["passive"][0]
@@ -284,9 +325,12 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
                                                              for r in per_seat[name]["per_run"]),
                       "ci_above_it": per_seat[name]["ci"][0] > per_seat[ref]["iqm"]}
         v["admissible_runs"] = sum(r["admissible"] for r in per_seat[name]["per_run"])
+        v["passes"] = bool(best_classic is not None and v["best_classic"]["every_run_beats_it"]
+                           and v["best_classic"]["ci_above_it"] and v["admissible_runs"] == len(per_seat[name]["per_run"]))
         verdict[name] = v
     result["verdict"] = verdict
-    atomic_write_text(os.path.join(out, "benchmark.json"), json.dumps(result, indent=1))
+    result = _json_safe(result)
+    atomic_write_text(os.path.join(out, "benchmark.json"), json.dumps(result, indent=1, allow_nan=False))
     say("done")
     return result
 
@@ -317,6 +361,8 @@ def format_table(result: dict) -> str:
             if key in v:
                 lines.append(f"{name} against {v[key]['seat']}: every run beats it: {v[key]['every_run_beats_it']}; "
                              f"CI above it: {v[key]['ci_above_it']}")
+        lines.append(f"{name}: admissible runs {v['admissible_runs']}; passes (beats the best classic seat on every "
+                     f"run, CI above it, every run admissible): {v['passes']}")
     return "\n".join(lines)
 
 

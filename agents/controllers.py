@@ -418,8 +418,8 @@ class AdaptiveLQG(Controller):
     through the actuator, ``damping > 0`` on a softer seat, acts with the 10 ms zero-order hold
     plus the 8 ms actuator lag, 55 degrees of phase at the 12 Hz wheel hop, and loses 2.6 % to
     the real damper on roads D-E.) The defaults are tuned over the whole operating range
-    (``examples/adaptive_lqg.py``; roads A-E, 30-120 km/h, held-out road seeds; docstring of the
-    example for the figures).
+    (``examples/tune_adaptive_lqg.py``: roads A-E x 30-120 km/h x occupants of 55-100 kg on road seed 1;
+    docs/TRAINING.md, session 6, for the figures).
     """
 
     may_be_infinite = ("rms_soft", "rms_stiff", "disp_soft", "disp_stiff", "travel_soft", "travel_stiff")
@@ -477,6 +477,7 @@ class AdaptiveLQG(Controller):
         self.leak = math.exp(-2 * math.pi * float(highpass_hz) * self.dt)
         self.fade_residual = bool(fade_residual)
         self.rows: np.ndarray | None = None  # which members of the core the rows of a call are (None: all)
+        self.occupant_mass: np.ndarray | None = None  # the rows' occupants (kg), overriding the core's and rows
 
     def supported_seats(self):
         return ("active",)
@@ -485,7 +486,9 @@ class AdaptiveLQG(Controller):
         """For each of the ``n`` rows of a call, the bank design nearest its occupant's body mass."""
         if self.masses is None:
             return np.zeros(n, int)
-        if self.rows is not None and len(self.rows) == n:
+        if self.occupant_mass is not None and len(self.occupant_mass) == n:
+            mass = np.asarray(self.occupant_mass, float)
+        elif self.rows is not None and len(self.rows) == n:
             mass = self.core.occupant_mass_kg[self.rows]
         elif n == self.core.n:
             mass = self.core.occupant_mass_kg

@@ -51,8 +51,8 @@ def rollout(env_id_or_env, controller, episodes: int = 5, seed: int = 0, *, wind
     """Run ``episodes`` episodes in one batch and return per-episode metrics.
 
     ``controller``: a name (passive, skyhook, groundhook, hybrid, lqr, lqg),
-    ``"rl"`` (the shipped policy), a policy folder or SB3 zip (run on the seat hardware it was trained
-    with unless ``env_kwargs`` sets ``seat_params``), an object with ``predict``, or a callable
+    ``"rl"`` (the shipped policy) or a policy folder (run on the seat hardware it was trained with unless
+    ``env_kwargs`` sets ``seat_params``), an SB3 zip, an object with ``predict``, or a callable
     ``f(env) -> controller``. Episodes i = 0..episodes-1 run in parallel, seeded
     ``seed + i`` (human, road). A named controller's environment needs (the LQR's
     ``obs="full"``) are added to ``env_kwargs``. ``window_s``: every metric (ride

@@ -51,8 +51,17 @@ def write_gains(path: str, gains: dict, tuning: dict) -> None:
 
     from ridegym.files import atomic_write_text
 
-    body = {k: {g: float(v) for g, v in gains[k].items()} for k in ("passive", "skyhook", "lqg", "lqr")}
-    body["adaptive_lqg"] = {k: float(v) for k, v in gains.get("adaptive_lqg", {}).items()}
+    def value(seat, name, v):
+        if v is None:
+            raise ValueError(f"{seat} gain {name}=None cannot be written to TOML: leave it out for the default")
+        if isinstance(v, (bool, str)):
+            return v
+        if isinstance(v, (list, tuple, np.ndarray)):
+            return [float(x) for x in v]
+        return float(v)
+
+    body = {k: {g: value(k, g, v) for g, v in gains.get(k, {}).items()}
+            for k in ("passive", "skyhook", "lqg", "lqr", "adaptive_lqg")}
     body["tuning"] = json.loads(json.dumps(tuning))
     atomic_write_text(path, "# classic-seat gains tuned over the operating range (SI: N s/m); written by "
                             "tools/tune_classic_seats.py\n" + tomli_w.dumps(body))

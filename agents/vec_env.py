@@ -66,6 +66,8 @@ class BaseControllerVecEnv(VecEnvWrapper):
         return self._augment(obs)
 
     def step_async(self, actions):
+        # the occupants of the episodes now running: a copy that ends resets before its terminal observation
+        self._masses = getattr(self.base.core, "occupant_mass_kg", np.zeros(self.num_envs)).copy()
         total, self._state = residual_step(self.base, self._obs, self._state, actions, self.scale, self.fade,
                                            self.stroke, self.washout_s)
         self.venv.step_async(total.reshape(self.num_envs, 1))
@@ -85,11 +87,12 @@ class BaseControllerVecEnv(VecEnvWrapper):
                 # the final observation with the residual's state at the episode's end (SB3 bootstraps
                 # the value of truncated episodes from it)
                 t = infos[i]["terminal_observation"][None].astype(float)
-                if hasattr(self.base, "rows"):  # an occupant-aware base: this row is environment copy i
-                    self.base.rows = np.array([i])
+                aware = hasattr(self.base, "occupant_mass")  # an occupant-aware base: the ended episode's
+                if aware:
+                    self.base.occupant_mass = self._masses[[i]]
                 infos[i]["terminal_observation"] = residual_observation(self.base, t, self._state[i:i + 1])[0]
-                if hasattr(self.base, "rows"):
-                    self.base.rows = None
+                if aware:
+                    self.base.occupant_mass = None
             self._state[i] = 0.0
         return self._augment(obs), rew, done, infos
 

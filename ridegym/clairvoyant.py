@@ -2,7 +2,8 @@
 
 :func:`bound` knows the whole road in advance and solves, on the linearised coupled model
 (:func:`ridegym.plant.linear_model`, the linear human, no end-stops) with the BS 6841 weighting
-filters in it (:func:`ridegym.comfort.weighting_state_space`, the 100 Hz band limit left out),
+filters in it (:func:`ridegym.comfort.weighting_state_space`, band limit included, as the simulator
+weights),
 
     minimise    integral over the analysis window of ||z(t)||^2 dt   (z: the five weighted,
                 factored accelerations, so that the ride index is sqrt(mean ||z||^2), rss)
@@ -20,7 +21,11 @@ the road held at its mid-period value.
 No causal controller can beat the optimum on the linear model; replayed in the nonlinear
 simulator (``simulate(seat="active", actuator_force=result.force, ...)``,
 :meth:`BoundResult.replay`) it reproduces its ride index closely as long as the travel stays
-off the end-stops (the margin ``stroke_fraction``).
+off the end-stops (the margin ``stroke_fraction``). Where it does not (rough roads), the
+defect corrections of :func:`bound` (``refine``) make the model the nonlinear plant's along
+the optimum's own trajectory, so the result is then the optimum of that corrected model, with a
+slightly tighter stroke if a contact had to be removed: a limit in the same sense, not a
+certified one (a seat could in principle score a little above 1 there).
 """
 
 from __future__ import annotations
@@ -44,7 +49,7 @@ from .simulation import SimResult, Simulator, simulate
 class BoundResult:
     """The clairvoyant optimum of one run.
 
-    ride_index: its ride index on the linear model, m/s^2 (BS 6841 rss of the five components,
+    ride_index: its ride index on the (defect-corrected) linear model, m/s^2 (BS 6841 rss of the five components,
     over ``window_s``); force (K,): the actuator command, N, one value per control period
     ``dt_s`` (K = duration / dt_s); travel (K,): the predicted suspension travel at the start of
     each period, m; converged: whether ADMM met its tolerance; iterations (all ADMM iterations);
@@ -150,7 +155,8 @@ def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: f
             break
         rep = simulate(seat="active", actuator_force=U[None], record=True, **run)
         hits = int(rep.end_stop_hits[0])
-        if abs(float(rep.ride_index[0]) / ride - 1.0) <= refine_tolerance and hits == 0:
+        miss = abs(float(rep.ride_index[0]) - ride) / ride if ride > 0 else float(rep.ride_index[0] > 0)
+        if miss <= refine_tolerance and hits == 0:
             break
         if hits:  # a contact between the control instants: a little more margin, as well as the correction
             lim *= 0.97

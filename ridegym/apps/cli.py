@@ -576,7 +576,8 @@ def _add_report(sub) -> None:
     rep.add_argument("--duration", type=float, help="s per run (default 50; 20 with --quick)")
     rep.add_argument("--seed", type=int, default=0, help="road seed shared by all seats")
     rep.add_argument("--tuning-seeds", metavar="S1,S2,...",
-                     help="tune the classic seats on these road seeds (default: the evaluation road itself)")
+                     help="tune the classic seats on these road seeds of the focus road (default: the shipped "
+                          "gains, tuned over the operating range on the sedan; --seed's road for other vehicles)")
     rep.add_argument("--quick", action="store_true", help="order 1, 20 s runs: a few minutes")
     rep.set_defaults(func=cmd_report)
 

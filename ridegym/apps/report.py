@@ -173,10 +173,12 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
     robust_pair = "rl" in seats and "skyhook" in seats
     bar = _Progress(1 + len(seats) * len(roads) + len(seats) + 2 * robust_pair + len(roads), progress)
     vehicle_mod.preset(vehicle)  # a bad name fails before any compute
-    if tuning_seeds is None:  # the shipped gains, tuned over the operating range (tools/tune_classic_seats.py)
-        gains = shipped_gains()
+    if tuning_seeds is None and vehicle == "sedan":  # the shipped gains, tuned over the operating range
+        gains = shipped_gains()                        # (tools/tune_classic_seats.py, on the sedan)
         gains["tuning_road_seeds"] = None
-    else:
+    elif tuning_seeds is None:  # another vehicle: the shipped gains are the sedan's, so tune on this road
+        tuning_seeds = [road_seed]
+    if tuning_seeds is not None:
         gains = tune_seats(focus_road, speed_kmh, duration_s, tuning_seeds, vehicle=vehicle)
         gains["adaptive_lqg"] = dict(shipped_gains().get("adaptive_lqg") or {})
     bar.tick("tuning")
@@ -236,10 +238,10 @@ def report(out_dir: str, seats: Sequence[str] = DEFAULT_SEATS, policies: Sequenc
     ``quick``: gPC of order 1 (26 runs per seat and road for the 12 parameters)
     over 20 s instead of order 2 (182 runs) over 50 s. ``robust_cov``: the
     sigma of the robustness check (RL against skyhook beyond the training spread).
-    The classic seats are tuned on the nominal human over the roads
-    ``tuning_seeds``: by default the evaluation road itself (``road_seed``), the
-    strongest baselines (each gain is the best hit-free one in hindsight); give
-    other seeds to tune on held-out roads instead. ``trust_policies``: user policies may unpickle
+    The classic seats' gains: by default the shipped ones, tuned over the operating range on the sedan
+    (:func:`agents.tuning.shipped_gains`; on another vehicle they are tuned on the evaluation road
+    instead); with ``tuning_seeds``, tuned on the nominal human over those road seeds of the focus road
+    (``[road_seed]``: the evaluation road itself, the best hit-free gains in hindsight). ``trust_policies``: user policies may unpickle
     (legacy folders; see :mod:`agents.policy`). The folder is written as a whole: into a new folder
     beside it, then swapped in (:func:`write_report`).
     """
@@ -307,7 +309,8 @@ def _ceiling(road: str, speed_kmh: float, duration_s: float, seed: int, window0:
 
 def _bound_row(lim: dict) -> dict:
     """The results row of the clairvoyant limit on one road (seat ``bound``): the nominal human only, so no
-    spread; ``mean`` is the optimum on the linear model, ``replayed`` its force in the nonlinear simulator."""
+    spread; ``mean`` is the optimum on the (defect-corrected) linear model, ``replayed`` its force in the
+    nonlinear simulator."""
     return {"seat": "bound", "road": lim["road"], "mean": lim["ride_index"], "std": 0.0,
             "mean_plus_3std": lim["ride_index"], "replayed": lim["replayed"],
             "end_stop_hits": lim["replayed_end_stop_hits"], "max_travel_m": lim["max_travel_m"], "n_runs": 1,
@@ -616,11 +619,13 @@ def _tuning_text(res) -> str:
               f"passive seat's damper")
     seeds = g.get("tuning_road_seeds")
     if seeds is None:
+        n = len((g.get("tuning") or {}).get("conditions") or [])
+        own = ", with the gains of the file's [adaptive_lqg] table" if g.get("adaptive_lqg") else ""
         return ("The classic seats' gains are the shipped ones (agents/configs/classic_seats.toml, "
                 "tools/tune_classic_seats.py): the passive damper tuned for comfort on road C at 60 km/h, the active "
-                "seats tuned over the operating range (roads A-E, 30-120 km/h, occupants of 77 and 100 kg, on road "
-                "seed 1, not the report's road), each no worse than the passive seat anywhere if any candidate is, "
-                f"else the lowest mean ride index relative to it: {values}.")
+                f"seats tuned over the operating range ({n} conditions of road class, speed and occupant on a road "
+                "seed that is not the report's), each no worse than the passive seat anywhere if any candidate is, "
+                f"else the lowest mean ride index relative to it: {values}{own}.")
     hind = seeds == [s["road_seed"]]
     return (f"Seats tuned for comfort on the nominal human over road {s['focus_road']} seed(s) "
             f"{', '.join(map(str, seeds))} ({'the evaluation road itself: the best hit-free gains in hindsight' if hind else 'held out from the evaluation road'}; "
