@@ -2,14 +2,16 @@
 
     python examples/adaptive_lqg.py
 
-16 humans at 5 % (rollout seed 1001, each on its own road), 30 s, window from 5 s, roads C-E.
+16 humans at 5 % (rollout seed 1001, each on its own road), 30 s, window from 5 s, roads C-E. The
+adaptive LQG runs on the tuned passive seat's hardware, as the report and the benchmark run it
+(its fallback is that seat); its thresholds come from examples/tune_adaptive_lqg.py.
 """
 import numpy as np
 from agents import rollout
 from ridegym import SeatParams
 seats = [("passive 1131", "passive", {}, {"seat_params": SeatParams(damping=1131.37)}),
          ("lqg 199", "lqg", {"q_travel": 199.27, "r_force": 1e-3}, {}),
-         ("adaptive", "adaptive_lqg", {}, {})]
+         ("adaptive", "adaptive_lqg", {}, {"seat_params": SeatParams(damping=1131.37)})]
 for speed in (30.0, 60.0, 120.0):
     for road in "CDE":
         cells = []
