@@ -336,9 +336,9 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
 
 
 def _iqm(x: np.ndarray) -> float:
-    from scipy.stats import trim_mean
+    from rliable import metrics
 
-    return float(trim_mean(np.asarray(x, float).ravel(), 0.25))
+    return float(metrics.aggregate_iqm(np.asarray(x, float).ravel()))
 
 
 def format_table(result: dict) -> str:

@@ -386,7 +386,8 @@ class AdaptiveLQG(Controller):
     each 0 below its ``*_soft`` and 1 above its ``*_stiff`` threshold, linear in between:
 
     * **road roughness**: the r.m.s. of the floor's vertical acceleration over the last ``hold_s``
-      (an exponential window; ``rms_soft``, ``rms_stiff`` in m/s^2);
+      (an exponential window; ``rms_soft``, ``rms_stiff`` in m/s^2; off by default: the range tuning
+      found it adds nothing to the other two);
     * **stroke demand**: the r.m.s. of the floor's vertical displacement above ``highpass_hz``
       (twice leaky-integrated floor accelerometer, same window) as a fraction of the stroke
       (``disp_soft``, ``disp_stiff``): an isolating seat needs about that much travel, and at low
@@ -423,7 +424,6 @@ class AdaptiveLQG(Controller):
     """
 
     may_be_infinite = ("rms_soft", "rms_stiff", "disp_soft", "disp_stiff", "travel_soft", "travel_stiff")
-    _stiff = np.zeros(1)
     OCCUPANT_MASSES_KG = (45.0, 55.0, 65.0, 75.0, 85.0, 95.0, 105.0, 115.0, 125.0)
 
     def __init__(self, core, r_force: float = 0.001, q_travel: float = 50.0, damping: float = 0.0,
@@ -507,8 +507,9 @@ class AdaptiveLQG(Controller):
         with np.errstate(invalid="ignore"):
             return np.nan_to_num(np.clip((value - lo) / span, 0.0, 1.0), nan=0.0)
 
-    def schedule(self, obs: np.ndarray, s: np.ndarray) -> np.ndarray:
-        """Advance the schedule's states ``s`` (N, 6) with the observations; the blend ``w`` (N,).
+    def schedule(self, obs: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Advance the schedule's states ``s`` (N, 6) with the observations; the fallback blend ``w`` (N,) and
+        the gain schedule's stiffening ``stiff`` (N,), both in [0, 1].
 
         The exponential windows are bias-corrected (divided by their fill, ``1 - decay^n`` after ``n`` steps),
         so the r.m.s. values are right from the first step of an episode, not ramping up from 0."""
@@ -521,16 +522,15 @@ class AdaptiveLQG(Controller):
         s[:, 4] = np.maximum(np.abs(obs[:, 2]) / self.stroke, self.travel_decay * s[:, 4])
         fill = s[:, 5]
         disp = np.sqrt(s[:, 3] / fill) / self.stroke
-        self._stiff = self._ramp("stiffen", disp)
         w = np.maximum(self._ramp("rms", np.sqrt(s[:, 0] / fill)), self._ramp("disp", disp))
-        return np.maximum(w, self._ramp("travel", s[:, 4]))
+        return np.maximum(w, self._ramp("travel", s[:, 4])), self._ramp("stiffen", disp)
 
     def act_with_residual(self, obs, state, residual):
         return self.act(obs, state, residual=np.asarray(residual, float))
 
     def act(self, obs, state, residual=None):
         k = self.N_SCHEDULE
-        w = self.schedule(obs, state[:, -k:])
+        w, stiff = self.schedule(obs, state[:, -k:])
         f_damper = -self.damping * obs[:, 3]
         if residual is not None and self.fade_residual:
             residual = residual * (1.0 - w)
@@ -539,7 +539,7 @@ class AdaptiveLQG(Controller):
         for j in np.unique(idx):
             rows = np.flatnonzero(idx == j)
             lqg = self.bank[j]
-            lqg.blend = (w[rows], f_damper[rows], self._stiff[rows])
+            lqg.blend = (w[rows], f_damper[rows], stiff[rows])
             inner = state[rows, :-k]
             a, inner = lqg.act(obs[rows], inner, None if residual is None else residual[rows])
             state[rows, :-k] = inner

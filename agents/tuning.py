@@ -19,7 +19,7 @@ import numpy as np
 from ridegym.seat import SeatParams
 from ridegym.simulation import simulate
 
-from .controllers import Controller, Skyhook, controller_class, env_requirements
+from .controllers import AdaptiveLQG, Controller, Skyhook, controller_class, env_requirements
 from .evaluation import make_env, rollout
 from .policy import policy_env_kwargs
 
@@ -131,7 +131,7 @@ def tune_lq(env_id: str = "ridegym/ActiveSeat-v0", r_force=(0.001,),
     env = make_env(env_id, len(grid), duration_s=duration_s, randomize=False, **env_kwargs)
     cls = controller_class(kind)
     ctrls = [cls(env.core, r_force=r, q_travel=q) for r, q in grid]
-    res = rollout(env, _Stack(ctrls), episodes=len(grid), seed=seed, window_s=(min(5.0, duration_s / 4), None),
+    res = rollout(env, _stack(ctrls), episodes=len(grid), seed=seed, window_s=(min(5.0, duration_s / 4), None),
                   options={"road_seed": seed})
     scores = {g: (r if h == 0 else math.inf) for g, r, h in zip(grid, res["ride_index"], res["end_stop_hits"])}
     best = min(scores, key=scores.get)
@@ -154,25 +154,9 @@ class _PerMemberSkyhook(Controller):
         return self._sky.force_to_action(-self.gains * vs, obs), state
 
 
-class _Stack(Controller):
-    """Different controllers for the members of one batch (same state size)."""
-
-    def __init__(self, ctrls):
-        super().__init__(ctrls[0].core)
-        self.ctrls = ctrls
-
-    def state_size(self) -> int:
-        return self.ctrls[0].state_size()
-
-    def act(self, obs, state):
-        out = np.zeros(obs.shape[0])
-        for i, c in enumerate(self.ctrls):
-            if hasattr(c, "rows"):
-                c.rows = np.array([i])  # which environment copy this controller drives
-            a, s = c.act(obs[i:i + 1], state[i:i + 1])
-            out[i] = a[0]
-            state[i] = s[0]
-        return out, state
+def _stack(ctrls) -> "Controller":
+    """Different controllers for the members of one batch, one each (same state size)."""
+    return _Groups([(np.array([i]), c) for i, c in enumerate(ctrls)])
 
 
 def tune_passive(dampings=None, road: str = "C", speed_kmh: float = 60.0, duration_s: float = 50.0,
@@ -290,9 +274,9 @@ _ARRAY_GAINS = ("rms_soft", "rms_stiff", "disp_soft", "disp_stiff", "travel_soft
 
 def _grouped(cls, core, gains: list[dict]) -> Controller:
     """One controller per group of candidates that differ only in array-capable gains (the members of
-    the batch in grid order); a :class:`_Stack` of single controllers for the other kinds."""
-    if cls.__name__ != "AdaptiveLQG":
-        return _Stack([cls(core, **g) for g in gains])
+    the batch in grid order); one controller per candidate (:func:`_stack`) for the other kinds."""
+    if not issubclass(cls, AdaptiveLQG):
+        return _stack([cls(core, **g) for g in gains])
     groups: dict = {}
     for i, g in enumerate(gains):
         key = tuple(sorted((k, v) for k, v in g.items() if k not in _ARRAY_GAINS))

@@ -185,7 +185,7 @@ def cmd_bound(args) -> int:
     out = {"ride_index": b.ride_index, "replayed_ride_index": float(rep.ride_index[0]),
            "replayed_end_stop_hits": int(rep.end_stop_hits[0]), "replayed_max_travel_m": float(rep.max_travel_m[0]),
            "window_s": list(b.window_s), "force_dt_s": b.dt_s, "force_rms_n": float(np.sqrt(np.mean(b.force ** 2))),
-           "converged": b.converged, "iterations": b.iterations, "wall_time_s": wall,
+           "converged": b.converged, "iterations": b.iterations, "refinements": b.refinements, "wall_time_s": wall,
            "units": {"ride_index": "m/s^2", "force": "N", "travel": "m"}}
     if args.out:
         t = b.dt_s * np.arange(b.force.size)
@@ -196,7 +196,8 @@ def cmd_bound(args) -> int:
         return 0
     print(f"clairvoyant limit: road {args.road} seed {args.seed}, {args.speed:g} km/h, {args.vehicle}, "
           f"window {b.window_s[0]:g}-{b.window_s[1]:g} s, travel within {100 * args.stroke_fraction:g} % of the stroke")
-    print(f"  ride index {b.ride_index:.4f} m/s^2 on the linear model; replayed in the nonlinear simulator "
+    model = f"the linear model, {b.refinements} defect correction(s)" if b.refinements else "the linear model"
+    print(f"  ride index {b.ride_index:.4f} m/s^2 on {model}; replayed in the nonlinear simulator "
           f"{out['replayed_ride_index']:.4f} m/s^2 ({out['replayed_end_stop_hits']} end-stop hits, max travel "
           f"{1e3 * out['replayed_max_travel_m']:.1f} mm)")
     print(f"  force r.m.s. {out['force_rms_n']:.0f} N at {1 / b.dt_s:g} Hz; "
