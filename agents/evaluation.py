@@ -63,7 +63,8 @@ def rollout(env_id_or_env, controller, episodes: int = 5, seed: int = 0, *, wind
     (``t`` (n,) s and channels (episodes, ..., n): ``weighted``, ``accelerations``,
     ``travel``, ``actuator_force``; SI units).
     Returns lists (one entry per episode) of ``ride_index`` (m/s^2),
-    ``components``, ``max_travel_m``, ``end_stop_hits``, ``force_rms_n``,
+    ``components``, ``vdv`` (overall VDV, m/s^1.75), ``crest_factor`` (the largest component's),
+    ``seat_value_pct`` (SEAT, %), ``floor_wrms``, ``max_travel_m``, ``end_stop_hits``, ``force_rms_n``,
     ``force_max_n``, ``power_mean_w``, ``diverged``, the human parameters, and
     their means.
     """
@@ -82,7 +83,10 @@ def rollout(env_id_or_env, controller, episodes: int = 5, seed: int = 0, *, wind
     k0 = int(round(w0 * core.cfg.control_hz))
     if not 0 <= k0 < core.max_steps:
         raise ValueError(f"window start {w0} s must lie inside the episode (0, {core.cfg.duration_s}) s")
-    obs, _ = env.reset(seed=seed, options=dict(options) if options else None)
+    first = dict(options) if options else None
+    if member_options is not None and first is None:
+        first = {"road": "flat"}  # every member gets its own road next: do not synthesise one twice
+    obs, _ = env.reset(seed=seed, options=first)
     if member_options is not None:
         if len(member_options) != env.num_envs:
             raise ValueError(f"{len(member_options)} member options for {env.num_envs} episodes")
@@ -104,6 +108,20 @@ def _run_episodes(env, ctrl, obs, k0: int, record: bool) -> np.ndarray | None:
 
     Returns the physics-rate record (episodes, NREC, steps x substeps) with ``record``.
     """
+    with single_blas_thread():
+        return _step_episodes(env, ctrl, obs, k0, record)
+
+
+def single_blas_thread():
+    """A context with BLAS on one thread: the controllers' small matrix products in the control loop gain
+    nothing from threads, and OpenBLAS's spinning threads slowed the simulator's own (numba) threads
+    3-fold at 400 members (44.8 s against 15.2 s for the same runs)."""
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(1, user_api="blas")
+
+
+def _step_episodes(env, ctrl, obs, k0: int, record: bool) -> np.ndarray | None:
     core = env.core
     m = core.substeps_per_action
     rec = np.zeros((env.num_envs, kernel.NREC, m)) if record else None
@@ -135,6 +153,8 @@ def _episode_metrics(core, controller, ctrl, episodes: int, seed: int, w0: float
         "episodes": episodes, "seed": seed,
         "ride_index": ride.tolist(),
         "components": {nm: rv.components[nm].tolist() for nm in comfort.COMPONENT_NAMES},
+        "vdv": rv.vdv_overall.tolist(),
+        "crest_factor": np.max(np.stack([rv.crest[nm] for nm in rv.crest]), axis=0).tolist(),
         **{k: v.tolist() for k, v in stats.items() if k != "end_stop_time_s"},
         "diverged": core.sim.diverged.tolist(),
         "human": {k: v.tolist() for k, v in core.human_values.items()},

@@ -79,15 +79,31 @@ def _gd0(road_class: str) -> float:
     return ROAD_CLASSES[key]
 
 
+def class_bounds(road_class: str) -> tuple[float, float]:
+    """The class's Gd(n0) bounds (m^3): half and twice its geometric mean (ISO 8608 Table 1; class A has
+    no lower bound in the standard, here the same factor is used)."""
+    g = _gd0(road_class)
+    return 0.5 * g, 2.0 * g
+
+
 def iso8608(road_class: str, length_m: float, dx_m: float = 0.02, seed=None,
-            omega_min: float = OMEGA_MIN, omega_max: float = OMEGA_MAX) -> tuple[np.ndarray, np.ndarray]:
+            omega_min: float = OMEGA_MIN, omega_max: float = OMEGA_MAX,
+            gd0: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """A random ISO 8608 road of class A-H: ``(x, z)`` in metres.
 
-    ``seed``: int, None or a numpy Generator (the random phases). The band
+    ``seed``: int, None or a numpy Generator (the random phases). ``gd0``: the road's Gd(n0), m^3
+    (None: the class's geometric mean, :data:`ROAD_CLASSES`; a road anywhere inside the class lies
+    between half and twice it, :func:`class_bounds`); the same seed gives the same phases, so only the
+    amplitude changes, as ``sqrt(gd0)``. The band
     [omega_min, omega_max] (rad/m) is the seed paper's by default; ``dx_m``
     must resolve omega_max (dx < pi / omega_max).
     """
-    gd0 = _gd0(road_class)
+    if gd0 is None:
+        gd0 = _gd0(road_class)
+    else:
+        _gd0(road_class)
+        if not (math.isfinite(gd0) and gd0 > 0):
+            raise ValueError(f"gd0={gd0!r} must be > 0 m^3")
     if not (math.isfinite(length_m) and length_m > 0):
         raise ValueError(f"road length {length_m!r} must be > 0 m")
     if not (math.isfinite(dx_m) and 0 < dx_m < math.pi / omega_max):

@@ -15,10 +15,10 @@ this package::
     g.mean, g.std, m.ci_mean, m.ci_std, g.sobol_total()
 """
 
-from .gpc import (DISTRIBUTIONS, GPCResult, Uncertain, design_matrix, fit, gpc, multi_indices, n_terms,
-                  nodes)
+from .gpc import (DISTRIBUTIONS, GPCResult, Uncertain, design_matrix, fit, gpc, index_set, multi_indices,
+                  n_terms, nodes)
 from .montecarlo import MCResult, draw_standard, mcs
 from .study import evaluate, local_processes
 
-__all__ = ["Uncertain", "GPCResult", "MCResult", "gpc", "mcs", "fit", "nodes", "multi_indices", "n_terms",
+__all__ = ["Uncertain", "GPCResult", "MCResult", "gpc", "mcs", "fit", "nodes", "multi_indices", "index_set", "n_terms",
            "design_matrix", "draw_standard", "evaluate", "local_processes", "DISTRIBUTIONS"]

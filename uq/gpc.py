@@ -54,6 +54,7 @@ class Uncertain:
     cov: float = 0.05
     dist: str = "normal"
     shape: tuple[float, ...] = ()  # gamma: (k,); beta: (a, b)
+    scale: str = "linear"  # "log": physical = nominal exp(cov z), cov the spread of the logarithm
 
     def __post_init__(self) -> None:
         if self.dist not in DISTRIBUTIONS:
@@ -63,6 +64,8 @@ class Uncertain:
             raise ValueError(f"{self.name}: cov={self.cov!r} must be > 0")
         if not math.isfinite(self.nominal):
             raise ValueError(f"{self.name}: nominal={self.nominal!r} must be finite")
+        if self.scale not in ("linear", "log"):
+            raise ValueError(f"{self.name}: scale={self.scale!r}: choose 'linear' or 'log'")
         if self.dist == "gamma" and not (len(self.shape) == 1 and self.shape[0] > 0):
             raise ValueError(f"{self.name}: gamma needs shape=(k,) with k > 0")
         if self.dist == "beta" and not (len(self.shape) == 2 and min(self.shape) > 0):
@@ -86,6 +89,8 @@ class Uncertain:
             m = a / (a + b)
             s = math.sqrt(a * b / ((a + b) ** 2 * (a + b + 1)))
             z = (xi - m) / s
+        if self.scale == "log":
+            return self.nominal * np.exp(self.cov * z)
         return self.nominal * (1.0 + self.cov * z)
 
 
@@ -127,6 +132,21 @@ def multi_indices(n_dim: int, order: int) -> np.ndarray:
         rec([], deg, 0)
         out.extend(np.array(v) for v in level)
     return np.array(out)
+
+
+def index_set(n_dim: int, order: int, linear: Sequence[int] = ()) -> np.ndarray:
+    """Total-degree multi-indices (graded) in which the variables ``linear`` (their positions) appear only
+    alone and to the first degree: an anisotropic set for inputs known to act weakly and additively (the 12
+    human stiffness and damping values at 5 %), which keeps the run count of a study with many of them near
+    the count of its few strong inputs (``linear=()``: :func:`multi_indices`)."""
+    alphas = multi_indices(n_dim, order)
+    lin = np.zeros(n_dim, bool)
+    lin[list(linear)] = True
+    if not lin.any():
+        return alphas
+    weak = alphas[:, lin].sum(axis=1)
+    keep = (weak == 0) | ((weak == 1) & (alphas.sum(axis=1) == 1))
+    return alphas[keep]
 
 
 def n_terms(n_dim: int, order: int) -> int:
@@ -184,8 +204,9 @@ def design_matrix(unc: Sequence[Uncertain], order: int, xi: np.ndarray, alphas: 
 
 
 def nodes(unc: Sequence[Uncertain], order: int, method: str = "collocation", oversampling: float = 2.0,
-          seed: int = 0) -> np.ndarray:
-    """Standard-variable nodes (n, M) for the chosen method."""
+          seed: int = 0, n_terms_: int | None = None) -> np.ndarray:
+    """Standard-variable nodes (n, M) for the chosen method (``n_terms_``: the size of the expansion's index
+    set when it is not the total-degree one, for the regression's count)."""
     import chaospy
 
     if method not in ("collocation", "sparse", "regression"):
@@ -198,7 +219,7 @@ def nodes(unc: Sequence[Uncertain], order: int, method: str = "collocation", ove
     elif method == "sparse":
         x, _ = chaospy.generate_quadrature(order + 1, joint, rule="gaussian", sparse=True)
     else:  # regression
-        m = int(math.ceil(oversampling * n_terms(len(unc), order)))
+        m = int(math.ceil(oversampling * (n_terms_ or n_terms(len(unc), order))))
         x = joint.sample(m, rule="sobol")  # deterministic low-discrepancy points
     return np.atleast_2d(np.asarray(x, float))
 
@@ -242,6 +263,46 @@ class GPCResult:
         return {name: float(np.sum(self.coefficients[self.alphas[:, d] > 0] ** 2) / var) if var > 0 else 0.0
                 for d, name in enumerate(self.names)}
 
+    def group_variance(self, groups: dict[str, Sequence[str]]) -> dict[str, float]:
+        """The variance of the terms that involve only the variables of each group (its closed Sobol
+        variance: its inputs' effects alone and their interactions among themselves), and under
+        ``"interaction"`` what is left: the terms that mix groups. The values add up to the variance.
+        ``groups``: name -> variable names (each variable in at most one group)."""
+        out, used = {}, np.zeros(len(self.alphas), bool)
+        active = self.alphas > 0
+        for g, names in groups.items():
+            cols = [self.names.index(n) for n in names]
+            others = np.ones(len(self.names), bool)
+            others[cols] = False
+            mine = active[:, cols].any(axis=1) & ~active[:, others].any(axis=1)
+            out[g] = float(np.sum(self.coefficients[mine] ** 2))
+            used |= mine
+        used[0] = True
+        out["interaction"] = float(np.sum(self.coefficients[~used] ** 2))
+        return out
+
+    def moments_given(self, fixed: Sequence[str], xi_fixed) -> tuple[np.ndarray, np.ndarray]:
+        """Mean and variance (M,) over the other inputs with the inputs ``fixed`` (names) held at the standard
+        values ``xi_fixed`` (len(fixed), M): exact for the expansion (the basis is orthonormal), e.g. a
+        design's robustness from a surrogate over design and uncertain inputs together."""
+        cols = [self.names.index(n) for n in fixed]
+        xi_fixed = np.atleast_2d(np.asarray(xi_fixed, float))
+        unc = [self.uncertain[c] for c in cols]
+        T = design_matrix(unc, self.order, xi_fixed, self.alphas[:, cols])  # (M, S+1): the fixed factors
+        free = np.delete(self.alphas, cols, axis=1)
+        keys = {}
+        for j, row in enumerate(map(tuple, free)):
+            keys.setdefault(row, []).append(j)
+        mean = np.zeros(xi_fixed.shape[1])
+        var = np.zeros(xi_fixed.shape[1])
+        for key, js in keys.items():
+            c = T[:, js] @ self.coefficients[js]
+            if any(key):
+                var += c ** 2
+            else:
+                mean += c
+        return mean, var
+
     def __call__(self, xi) -> np.ndarray:
         """Evaluate the surrogate at standard nodes (n, M)."""
         return design_matrix(self.uncertain, self.order, np.atleast_2d(xi), self.alphas) @ self.coefficients
@@ -256,9 +317,13 @@ class GPCResult:
         return self(xi)
 
 
-def fit(values: np.ndarray, xi: np.ndarray, unc: Sequence[Uncertain], order: int, method: str) -> GPCResult:
-    """Least-squares coefficients (seed Eq. 12) and the leave-one-out error (hat matrix)."""
-    alphas = multi_indices(len(unc), order)
+def fit(values: np.ndarray, xi: np.ndarray, unc: Sequence[Uncertain], order: int, method: str,
+        alphas: np.ndarray | None = None) -> GPCResult:
+    """Least-squares coefficients (seed Eq. 12) and the leave-one-out error (hat matrix).
+
+    ``alphas``: the multi-index set (default: total degree ``order``; :func:`index_set` for an
+    anisotropic one)."""
+    alphas = multi_indices(len(unc), order) if alphas is None else np.asarray(alphas, int)
     T = design_matrix(unc, order, xi, alphas)
     if T.shape[0] < T.shape[1]:
         raise ValueError(f"{T.shape[0]} runs are too few for {T.shape[1]} terms at order {order}")

@@ -399,25 +399,100 @@ def _int_list(text: str) -> list[int]:
         raise ValueError(f"{text!r}: expected comma-separated integers, e.g. 101,102,103") from None
 
 
+def _range_arg(text: str, name: str) -> tuple[float, float]:
+    try:
+        lo, hi = (float(x) for x in text.split(","))
+    except ValueError:
+        raise ValueError(f"--{name} {text!r}: expected LOW,HIGH, e.g. 55,100") from None
+    return lo, hi
+
+
+def _service(args):
+    """The report's and design's :class:`agents.service.Service` from the command line (None: the default)."""
+    from agents.service import Service
+
+    from .report import FULL, QUICK
+
+    base = (QUICK if getattr(args, "quick", False) else FULL)["service"]
+    kw = {}
+    if args.mass_range:
+        kw["body_mass_kg"] = _range_arg(args.mass_range, "mass-range")
+    if args.speed_range:
+        kw["speed_kmh"] = _range_arg(args.speed_range, "speed-range")
+    if args.road_seeds:
+        kw["road_seeds"] = tuple(_int_list(args.road_seeds))
+    if args.cov is not None:
+        kw["human_cov"] = args.cov
+    if args.order is not None:
+        kw["order"] = args.order
+    if not kw:
+        return base
+    from dataclasses import replace
+
+    return replace(base, **kw)
+
+
+def _labels(args) -> dict:
+    labels = list(args.label or [])
+    pols = list(args.policy or [])
+    if len(labels) > len(pols):
+        raise ValueError(f"--label given {len(labels)} times for {len(pols)} --policy: one label per policy, "
+                         f"in the same order")
+    return dict(zip(pols, labels))
+
+
 def cmd_report(args) -> int:
     seats = [x.strip() for x in args.seats.split(",") if x.strip()]
     res = report(args.out, seats=seats, policies=args.policy or (), roads=args.roads, speed_kmh=args.speed,
-                 cov=args.cov, order=args.order, duration_s=args.duration, focus_road=args.focus_road,
-                 robust_cov=args.robust_cov, road_seed=args.seed, quick=args.quick, progress=_progress(),
+                 service=_service(args), duration_s=args.duration, focus_road=args.focus_road,
+                 road_seed=args.seed, quick=args.quick, progress=True,
                  tuning_seeds=_int_list(args.tuning_seeds) if args.tuning_seeds else None,
-                 trust_policies=args.trust_policy, vehicle=args.vehicle)
+                 trust_policies=args.trust_policy, vehicle=args.vehicle, labels=_labels(args),
+                 argv=["report", *(args.argv or [])], calibrate=args.calibrate, design=not args.no_design)
     focus = res["settings"]["focus_road"]
-    print(f"report written to {args.out}/report.md and report.html ({res['wall_time_s']:.0f} s); road {focus}:")
-    print(f"  {'seat':<12} {'mean':>8} {'sigma':>9} {'mean+3sd':>9} {'hits':>5}  (ride index, m/s^2)")
+    cal = res["provenance"].get("simulate_500x50s_s")
+    print(f"report written to {args.out}/report.md and report.html ({res['wall_time_s']:.0f} s"
+          + (f"; a 500 x 50 s simulate batch: {cal:.1f} s, ratio {res['wall_time_s'] / cal:.1f}" if cal else "")
+          + f"); road {focus} under the uncertainty of service:")
+    print(f"  {'seat':<14} {'mean':>8} {'sigma':>8} {'mean+3sd':>9} {'P(stop)':>8} {'occupant':>9}  (ride index, m/s^2;"
+          f" occupant: its share of the variance)")
     for r in res["rows"]:
-        if r["road"] == focus:
-            print(f"  {r['seat']:<12} {r['mean']:8.4f} {r['std']:9.2e} {r['mean_plus_3std']:9.4f} "
-                  f"{r['end_stop_hits']:5d}")
+        if r["road"] == focus and r["seat"] != "bound":
+            print(f"  {r['seat']:<14} {r['mean']:8.4f} {r['std']:8.4f} {r['mean_plus_3std']:9.4f} "
+                  f"{r['p_endstop']:8.3f} {100 * r['variance_share']['occupant']:8.1f}%")
+        elif r["road"] == focus:
+            print(f"  {'bound':<14} {r['mean']:8.4f}  (nominal condition)")
+    d = res.get("design")
+    if d:
+        nom, rob = d["designs"]["nominal"], d["designs"]["robust"]
+        print(f"  passive design: nominal k {nom['stiffness']:.0f} N/m c {nom['damping']:.0f} N s/m mean+3sd "
+              f"{nom['mean_plus_3std']:.4f}; robust k {rob['stiffness']:.0f} c {rob['damping']:.0f} mean+3sd "
+              f"{rob['mean_plus_3std']:.4f} (nominal condition {100 * d['price_nominal']:+.1f} %)")
     for c in res["checks"]:
         mark = "info" if c["pass"] is None else ("PASS" if c["pass"] else "FAIL")
         print(f"  {mark}: {c['check']}: {c['detail']}")
     for w in res["warnings"]:
         print(f"  end-stop warning: {w}")
+    return 0
+
+
+def cmd_design(args) -> int:
+    from agents.design import DESIGN_FILE, robust_passive_design, write_design
+
+    res = robust_passive_design(args.road, _service(args), p_endstop_max=args.p_endstop,
+                                duration_s=args.duration or 30.0, max_evaluations=args.evaluations,
+                                grid=args.grid)
+    out = args.out or DESIGN_FILE
+    write_design(res, out, command=" ".join(["ridegym design", *(args.argv or [])]))
+    print(f"designs written to {out} ({res['search']['wall_s']:.0f} s, {res['search']['runs']} runs), road {args.road}:")
+    for name in ("nominal", "robust"):
+        d = res[name]
+        print(f"  {name:<8} k {d['stiffness']:7.0f} N/m  c {d['damping']:6.0f} N s/m  nominal condition "
+              f"{d['nominal']:.4f}  mean {d['mean']:.4f}  sigma {d['std']:.4f}  mean+3sd {d['mean_plus_3std']:.4f}  "
+              f"P(end-stop) {d['p_endstop']:.3f}" + (f"  (on the box edge: {', '.join(d['on_box_edge'])})"
+                                                     if d["on_box_edge"] else ""))
+    print(f"  price of robustness in the nominal condition {100 * res['price_nominal']:+.1f} %; mean + 3 sigma "
+          f"{-100 * res['gain_mean_plus_3std']:+.1f} %")
     return 0
 
 
@@ -557,30 +632,56 @@ def _add_benchmark(sub) -> None:
     b.set_defaults(func=cmd_benchmark)
 
 
+def _add_service_arguments(p) -> None:
+    p.add_argument("--mass-range", metavar="LO,HI", help="occupant body mass, kg, uniform (default 55,100)")
+    p.add_argument("--speed-range", metavar="LO,HI", help="speed, km/h, uniform (default 40,80)")
+    p.add_argument("--road-seeds", metavar="S1,S2,...", help="road realisations, the outer sample (default 0,1,2)")
+    p.add_argument("--cov", type=float, help="sigma / mean of the 12 stiffness and damping values (default 0.05)")
+    p.add_argument("--order", type=int, help="gPC order (default 2; 1 with --quick)")
+
+
 def _add_report(sub) -> None:
-    rep = sub.add_parser("report", help="robust-seat evaluation report: seats compared under human uncertainty")
+    rep = sub.add_parser("report", help="robust-seat evaluation report: seats compared under the uncertainty of "
+                                        "service")
     rep.add_argument("--out", default="seat-report", help="report folder (default seat-report)")
     rep.add_argument("--seats", default=",".join(DEFAULT_SEATS),
                      help=f"comma-separated: {', '.join(DEFAULT_SEATS)} (rl: the shipped policy)")
     rep.add_argument("--policy", action="append", metavar="PATH",
-                     help="also a trained policy (run folder or model.zip)")
+                     help="also a trained policy (run folder or model.zip), scored and checked like the shipped one")
+    rep.add_argument("--label", action="append", metavar="NAME",
+                     help="the name of each --policy in the report, in order (default: the name in its "
+                          "TRAINED.json, else its folder's)")
     rep.add_argument("--trust-policy", action="store_true",
                      help="allow user policies that need unpickling (legacy vecnormalize.pkl): only for files you trust")
     rep.add_argument("--roads", default="ABCDE", help="ISO 8608 classes (default ABCDE)")
-    rep.add_argument("--focus-road", default="C", help="road of the headline table, tuning and checks")
-    rep.add_argument("--speed", type=float, default=60.0, help="km/h")
+    rep.add_argument("--focus-road", default="C", help="road of the headline table, the design and the checks")
+    rep.add_argument("--speed", type=float, default=60.0, help="km/h, the nominal condition (bound, figures)")
     rep.add_argument("--vehicle", default="sedan", choices=tuple(vehicle_mod.PRESETS),
                      help="vehicle preset (the RL policy was trained on the sedan)")
-    rep.add_argument("--cov", type=float, default=0.05, help="sigma / mean of the human parameters")
-    rep.add_argument("--robust-cov", type=float, default=0.15, help="sigma of the robustness check")
-    rep.add_argument("--order", type=int, help="gPC order (default 2; 1 with --quick)")
-    rep.add_argument("--duration", type=float, help="s per run (default 50; 20 with --quick)")
-    rep.add_argument("--seed", type=int, default=0, help="road seed shared by all seats")
+    _add_service_arguments(rep)
+    rep.add_argument("--duration", type=float, help="s per run (default 30; 10 with --quick)")
+    rep.add_argument("--seed", type=int, default=0, help="road seed of the nominal condition")
     rep.add_argument("--tuning-seeds", metavar="S1,S2,...",
                      help="tune the classic seats on these road seeds of the focus road (default: the shipped "
                           "gains, tuned over the operating range on the sedan; --seed's road for other vehicles)")
-    rep.add_argument("--quick", action="store_true", help="order 1, 20 s runs: a few minutes")
+    rep.add_argument("--no-design", action="store_true", help="leave out the passive seat's robust design")
+    rep.add_argument("--calibrate", action="store_true",
+                     help="also time a 500 x 50 s simulate batch (outside the report's wall time): the machine's speed")
+    rep.add_argument("--quick", action="store_true", help="order 1, 2 road seeds, 10 s runs: a smoke test in seconds")
     rep.set_defaults(func=cmd_report)
+
+
+def _add_design(sub) -> None:
+    d = sub.add_parser("design", help="robust passive seat design: spring and damper minimising mean + 3 sigma "
+                                      "under the uncertainty of service")
+    d.add_argument("--road", default="C", help="ISO 8608 class (default C)")
+    d.add_argument("--out", help="design file (default: the shipped agents/configs/robust_passive.json)")
+    d.add_argument("--p-endstop", type=float, default=0.01, help="bound on the probability of an end-stop contact")
+    d.add_argument("--duration", type=float, help="s per run (default 30)")
+    d.add_argument("--grid", type=int, default=4, help="starting grid, designs a side (default 4)")
+    d.add_argument("--evaluations", type=int, default=20, help="optimiser evaluations after the grid (default 20)")
+    _add_service_arguments(d)
+    d.set_defaults(func=cmd_design)
 
 
 def _add_reproduce(sub) -> None:
@@ -601,7 +702,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="ridegym", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for add in (_add_simulate, _add_human, _add_rollout, _add_uq, _add_train, _add_benchmark, _add_report,
-                _add_reproduce, _add_bound):
+                _add_design, _add_reproduce, _add_bound):
         add(sub)
     return p
 
@@ -626,6 +727,7 @@ def main(argv: list[str] | None = None) -> int:
     """
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.argv = list(sys.argv[2:] if argv is None else argv[1:])  # the command's own arguments (provenance)
     old = signal.signal(signal.SIGTERM, _on_sigterm) if threading.current_thread() is threading.main_thread() \
         else None
     show = warnings.formatwarning

@@ -19,7 +19,7 @@ _MARK_CLASS = {"PASS": "pass", "FAIL": "fail"}
 @dataclass
 class Document:
     """Blocks in reading order: ("h", level, text), ("p", text), ("table", head, body),
-    ("list", items), ("img", file name). A list item is a text, or (mark, text) with a
+    ("list", items), ("img", file name), ("a", text before, link text, href). A list item is a text, or (mark, text) with a
     mark such as PASS, FAIL or info shown in bold."""
 
     title: str
@@ -40,6 +40,10 @@ class Document:
     def image(self, name: str) -> None:
         self.blocks.append(("img", name))
 
+    def link(self, text: str, href: str, before: str = "") -> None:
+        """A paragraph ``before`` followed by a link (to a file beside the report)."""
+        self.blocks.append(("a", before, text, href))
+
     # ------------------------------------------------------------ rendering
     def to_markdown(self) -> str:
         out = [f"# {self.title}", ""]
@@ -57,6 +61,8 @@ class Document:
                 out += [f"* **{it[0]}** {it[1]}" if isinstance(it, tuple) else f"* {it}" for it in b[1]] + [""]
             elif kind == "img":
                 out += [f"![{b[1]}]({b[1]})", ""]
+            elif kind == "a":
+                out += [f"{b[1]}[{b[2]}]({b[3]})", ""]
         return "\n".join(out).rstrip() + "\n"
 
     def to_html(self, folder: str) -> str:
@@ -87,6 +93,8 @@ class Document:
                     else:
                         items.append(f"<li>{esc(it)}</li>")
                 out.append("<ul>" + "".join(items) + "</ul>")
+            elif kind == "a":
+                out.append(f'<p>{esc(b[1])}<a href="{esc(b[3])}">{esc(b[2])}</a></p>')
             elif kind == "img":
                 with open(os.path.join(folder, b[1]), "rb") as f:
                     data = base64.b64encode(f.read()).decode()

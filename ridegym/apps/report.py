@@ -1,78 +1,101 @@
-"""The robust-seat evaluation report (``ridegym report``): seats compared under human uncertainty.
+"""The robust-seat evaluation report (``ridegym report``): seats compared under the uncertainty of service.
 
-For every seat (rigid; passive suspension with its damping tuned for comfort on
-the nominal human; skyhook, LQG and full-state LQR tuned the same way; the
-shipped RL policy; any policy the user names) and every road class, the gPC
-module (:func:`agents.score`) computes the mean and sigma of the BS 6841 ride index
-under uncertainty about the occupant (default: the 12 stiffness and damping
-values, Gaussian, sigma 5 %), mean + 3 sigma, the probability of each comfort
-band (from the surrogate), Sobol indices, seat travel, end-stop hits, r.m.s.
-and peak force and mean power. All seats see the same road realisation (road
-seed) and the same humans (gPC nodes).
+For every seat (rigid; passive suspension with its damping tuned for comfort; skyhook, LQG, full-state
+LQR and the adaptive LQG, their gains tuned over the operating range; the shipped RL policy; any policy the
+user names) and every road class, :func:`agents.service.service_study` runs the seat under the uncertainty
+it meets in service (:class:`agents.service.Service`: occupant body mass and stature over the adult design
+range, the 12 stiffness and damping values at 5 %, speed 40-80 km/h, the road's roughness within its ISO
+8608 class through a regression gPC; the road realisation as an outer sample of seeds) and reports the
+mean (with its interval over the road realisations), sigma, mean + 3 sigma, sigma split by group
+(occupant, road, speed), the probability of any end-stop contact, VDV, crest factor, SEAT value, travel,
+force and power. All seats see the same nodes and roads. Beside them: the clairvoyant limit per road
+(nominal condition, :mod:`ridegym.apps.bounds`), and the passive seat's nominal and robust designs
+(``ridegym design``, :mod:`agents.design`).
 
 The report folder::
 
-    report.md, report.html   the report (HTML self-contained: figures inlined)
-    results.json             settings, tuned gains, one row per seat and road, checks
+    report.md, report.html   the report (HTML self-contained: figures inlined, results.json linked)
+    results.json             provenance (version, date, command), settings, gains, one row per seat and road,
+                             checks
     fig_ride_index.png       ride index with 3-sigma bars over the comfort bands, per road and seat
     fig_pdfs.png             ride-index PDFs on the focus road (surrogate samples, KDE)
-    fig_psd.png              PSD of the Wb-weighted hip vertical acceleration, nominal human
+    fig_sigma.png            sigma split by group (occupant, road, speed) per seat on the focus road
+    fig_psd.png              PSD of the Wb-weighted hip vertical acceleration, nominal condition
     fig_time.png             time-history excerpt: weighted acceleration, travel, force
-    fig_sobol.png            total Sobol indices per seat on the focus road
 
 :func:`evaluate_seats` runs the study and returns its data; :func:`write_report`
 renders the data into the folder (figures, one :class:`~ridegym.apps.document.Document`
 rendered to report.md and report.html, results.json); :func:`report` does both.
 
-Units: SI throughout (ride index m/s^2, travel mm in tables, force N, power W);
-speed in km/h at this edge. Every file is written atomically.
+Units: SI throughout (ride index m/s^2, VDV m/s^1.75, travel mm in tables, force N, power W);
+speed in km/h and body mass in kg at this edge. Every file is written atomically.
 """
 
 from __future__ import annotations
 
+import datetime
 import json
 import math
 import os
+import sys
 import time
 from typing import Sequence
 
 import numpy as np
 
-from agents import load_policy, make_env, rollout, score, tune_seats
+from agents import load_policy, make_env, rollout, tune_seats
+from agents.design import load_design
 from agents.policy import default_policy_path, policy_info
+from agents.service import Service, service_study
 from agents.tuning import RATIO_TOLERANCE, seat_setup, shipped_gains
-from ridegym.clairvoyant import bound
 from ridegym import vehicle as vehicle_mod
 from ridegym.checks import integer, number
 from ridegym.comfort import COMFORT_BANDS, band_probabilities, comfort_label
 from ridegym.files import atomic_write_text, replace_folder, save_figure
-from ridegym.human import STIFFNESS_DAMPING
 from ridegym.road import ROAD_CLASSES
 from ridegym.seat import SeatParams
 
+from . import bounds as bounds_mod
 from .document import Document
 
 DEFAULT_SEATS = ("rigid", "passive", "skyhook", "lqg", "lqr", "adaptive_lqg", "rl")
 CLASSIC_ACTIVE = ("skyhook", "lqg", "lqr", "adaptive_lqg")
 """The classic active seats (the checks' "best classic active seat" is the best of those present)."""
 BAND_COLOURS = ("#edf8e9", "#c7e9c0", "#fff3b0", "#fdd0a2", "#fdae6b", "#fc9272")
-PDF_SAMPLES = 20000  # surrogate draws per seat for the band probabilities and the PDFs
+PDF_SAMPLES = 6000  # surrogate draws per seat and road for the band probabilities and the PDFs (+-0.7 %)
+FULL = {"duration_s": 30.0, "service": Service()}
+"""The full report: 30 s runs (window 5-30 s), gPC of order 2, road seeds 0-2."""
+QUICK = {"duration_s": 10.0, "service": Service(order=1, road_seeds=(0, 1), oversampling=1.25)}
+"""``--quick``: 10 s runs (window 2.5-10 s), gPC of order 1, road seeds 0-1: a smoke test, not a result."""
 
 
 def _seat_setup(seat: str, gains: dict, trust: bool = False, vehicle: str = "sedan") -> dict:
-    """Arguments of :func:`agents.score` for one seat (:func:`agents.tuning.seat_setup`) on ``vehicle``."""
+    """Arguments of :func:`agents.service.service_study` for one seat (:func:`agents.tuning.seat_setup`)."""
     return seat_setup(seat, gains, vehicle, trust)
 
 
-def seat_label(seat: str) -> str:
+def seat_label(seat: str, labels: dict | None = None) -> str:
+    """A seat's name in the report: a default seat's own; a policy's ``labels[seat]``, else the ``name`` in
+    its TRAINED.json, else its folder's name."""
     if seat in DEFAULT_SEATS:
         return seat
+    if labels and seat in labels:
+        return labels[seat]
+    trained = os.path.join(seat, "TRAINED.json")
+    if os.path.isfile(trained):
+        try:
+            with open(trained) as f:
+                name = json.load(f).get("name")
+            if isinstance(name, str) and name.strip():
+                return name.strip()
+        except (OSError, ValueError):
+            pass
     return os.path.basename(os.path.normpath(seat))
 
 
 def _nominal_run(seat: str, gains: dict, road: str, speed_kmh: float, duration_s: float, seed: int,
                  trust: bool = False, vehicle: str = "sedan") -> dict:
-    """One nominal-human run with time histories (for the PSD and time-history figures)."""
+    """One nominal-condition run with time histories (for the PSD and time-history figures)."""
     setup = _seat_setup(seat, gains, trust, vehicle)
     env_kwargs = dict(setup["env_kwargs"], duration_s=duration_s, randomize=False, road=road, speed_kmh=speed_kmh)
     ctrl = setup["controller"]
@@ -86,15 +109,13 @@ def _nominal_run(seat: str, gains: dict, road: str, speed_kmh: float, duration_s
             "force": rec["actuator_force"][0], "ride_index": res["ride_index"][0]}
 
 
-def _check_arguments(seats, roads, focus_road: str, speed_kmh: float, cov: float, tuning_seeds, order, duration_s,
-                     robust_cov, road_seed, trust: bool = False) -> tuple:
+def _check_arguments(seats, roads, focus_road: str, speed_kmh: float, duration_s, road_seed, tuning_seeds,
+                     trust: bool = False, labels: dict | None = None) -> tuple:
     """Validated (seats, roads, focus road, tuning seeds), before any compute; ValueError naming the bad value.
 
     Every policy is loaded once (into a small environment) so that a damaged or mismatched one fails now,
     not after minutes of simulation."""
-    integer("order", order, 1, 6)
-    number("duration_s", duration_s, 4.0, 3600.0, unit="s (the window starts at a quarter of it, at most 5 s)")
-    number("robust_cov", robust_cov, 0.0, 0.5, low_open=True)
+    number("duration_s", duration_s, 8.0, 3600.0, unit="s (the window starts at a quarter of it, at most 5 s)")
     integer("road_seed", road_seed, 0)
     if tuning_seeds is not None:
         tuning_seeds = [integer("tuning seed", x, 0) for x in tuning_seeds]
@@ -108,70 +129,72 @@ def _check_arguments(seats, roads, focus_road: str, speed_kmh: float, cov: float
         raise ValueError(f"focus road {focus_road!r} must be one of the report's roads {roads}")
     if not (math.isfinite(speed_kmh) and 0 < speed_kmh <= 200):
         raise ValueError(f"speed {speed_kmh!r} km/h must be in (0, 200]")
-    if not (math.isfinite(cov) and 0 < cov < 0.5):
-        raise ValueError(f"cov={cov!r} must be in (0, 0.5)")
     for s in seats:
         if s not in DEFAULT_SEATS and not os.path.exists(s):
             raise ValueError(f"seat {s!r}: choose from {', '.join(DEFAULT_SEATS)} or give a policy folder/zip")
-    if len({seat_label(s) for s in seats}) != len(seats):
-        raise ValueError(f"seats {seats}: two seats have the same name")
+    names = [seat_label(s, labels) for s in seats]
+    clash = sorted({n for n in names if names.count(n) > 1} | {n for s, n in zip(seats, names)
+                                                               if s not in DEFAULT_SEATS and n in DEFAULT_SEATS})
+    if clash:
+        raise ValueError(f"seats {seats}: the name(s) {clash} are taken twice (give the policy a label)")
     for s in seats:
-        if s not in DEFAULT_SEATS or s == "rl":
+        if s not in DEFAULT_SEATS:  # the shipped policy is checked by the tests
             load_policy(s, make_env("ridegym/ActiveSeat-v0", 1, duration_s=1.0, randomize=False), trust=trust)
     return list(seats), roads, focus_road.upper(), tuning_seeds
 
 
 class _Progress:
-    """A tqdm bar over the study's stages (or nothing)."""
+    """The study's stages: a tqdm bar on a terminal, else one line per stage on stderr (a log shows them)."""
 
     def __init__(self, total: int, enabled: bool):
-        self.bar = None
-        if enabled:
+        self.bar, self.total, self.done, self.t0 = None, total, 0, time.perf_counter()
+        self.lines = enabled and not sys.stderr.isatty()
+        if enabled and not self.lines:
             from tqdm.auto import tqdm
 
             self.bar = tqdm(total=total, desc="report", leave=False)
 
     def tick(self, what: str) -> None:
+        self.done += 1
         if self.bar is not None:
             self.bar.set_postfix_str(what)
             self.bar.update(1)
+        elif self.lines:
+            print(f"report: [{self.done}/{self.total}] {what} done ({time.perf_counter() - self.t0:.0f} s)",
+                  file=sys.stderr, flush=True)
 
     def close(self) -> None:
         if self.bar is not None:
             self.bar.close()
 
 
-def _score_row(seat: str, road: str, r: dict, samples: np.ndarray) -> dict:
-    """One results row from :func:`agents.score`'s output and the surrogate's samples."""
-    pr = r["per_road"][0]
-    return {"seat": seat_label(seat), "road": road, "mean": r["mean"], "std": r["std"],
-            "mean_plus_3std": r["mean_plus_3std"], "comfort": comfort_label(r["mean"]),
-            "p_bands": band_probabilities(samples), "sobol_total": pr["sobol_total"],
-            "loo_error": pr["loo_error"], "n_runs": r["n_runs"],
-            "max_travel_m": r["max_travel_worst_m"], "mean_max_travel_m": r["max_travel_m"],
-            "end_stop_hits": r["end_stop_hits"], "force_rms_n": r["force_rms_n"],
-            "force_max_n": r["force_max_n"], "power_mean_w": r["power_mean_w"]}
+def _service_row(label: str, road: str, r) -> dict:
+    """One results row from a :class:`agents.service.ServiceResult`."""
+    s = r.sample(PDF_SAMPLES, seed=1)
+    return {"seat": label, "road": road, **r.row, "comfort": comfort_label(r.row["mean"]),
+            "p_bands": band_probabilities(s)}, s
 
 
 def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[str] = "ABCDE",
-                   speed_kmh: float = 60.0, cov: float = 0.05, uncertain: Sequence[str] | None = None,
-                   order: int = 2, duration_s: float = 50.0, focus_road: str = "C", robust_cov: float = 0.15,
-                   road_seed: int = 0, tuning_seeds: Sequence[int] | None = None,
-                   progress: bool = False, trust_policies: bool = False, vehicle: str = "sedan") -> dict:
-    """The report's study: tune the classic seats, score every seat on every road, nominal runs, on
-    ``vehicle`` (a preset name, :data:`ridegym.vehicle.PRESETS`).
+                   speed_kmh: float = 60.0, service: Service | None = None, duration_s: float = 30.0,
+                   focus_road: str = "C", road_seed: int = 0, tuning_seeds: Sequence[int] | None = None,
+                   progress: bool = False, trust_policies: bool = False, vehicle: str = "sedan",
+                   labels: dict | None = None, design: bool = True) -> dict:
+    """The report's study on ``vehicle`` (a preset name, :data:`ridegym.vehicle.PRESETS`): every seat on every
+    road under ``service`` (default :class:`agents.service.Service`), the bounds, the nominal runs, the
+    passive seat's nominal and robust designs (``design``; from the shipped table of ``ridegym design``).
 
-    Returns the results (``settings``, ``gains``, ``rows``, ``robustness``,
-    ``checks``, ``warnings``; JSON-ready) and, under ``"data"``, what the figures
-    need (surrogate samples on the focus road, nominal time histories).
+    ``speed_kmh``, ``road_seed``: the nominal condition (the bound's, the figures'). ``labels``: policy path
+    -> name. Returns the results (``settings``, ``gains``, ``rows``, ``bound``, ``design``, ``checks``,
+    ``warnings``; JSON-ready) and, under ``"data"``, what the figures need.
     """
+    service = service or Service()
     tuning_seeds = None if tuning_seeds is None else list(tuning_seeds)
-    seats, roads, focus_road, tuning_seeds = _check_arguments(seats, roads, focus_road, speed_kmh, cov, tuning_seeds,
-                                                              order, duration_s, robust_cov, road_seed, trust_policies)
-    uncertain = list(uncertain or STIFFNESS_DAMPING)
+    seats, roads, focus_road, tuning_seeds = _check_arguments(seats, roads, focus_road, speed_kmh, duration_s,
+                                                              road_seed, tuning_seeds, trust_policies, labels)
     window0 = min(5.0, duration_s / 4)
-    robust_pair = "rl" in seats and "skyhook" in seats
-    bar = _Progress(1 + len(seats) * len(roads) + len(seats) + 2 * robust_pair + len(roads), progress)
+    designs = load_design() if design and vehicle == "sedan" else None
+    bar = _Progress(1 + 2 * len(seats) + len(roads) + (2 if designs else 0), progress)
     vehicle_mod.preset(vehicle)  # a bad name fails before any compute
     if tuning_seeds is None and vehicle == "sedan":  # the shipped gains, tuned over the operating range
         gains = shipped_gains()                        # (tools/tune_classic_seats.py, on the sedan)
@@ -182,77 +205,128 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
         gains = tune_seats(focus_road, speed_kmh, duration_s, tuning_seeds, vehicle=vehicle)
         gains["adaptive_lqg"] = dict(shipped_gains().get("adaptive_lqg") or {})
     bar.tick("tuning")
-    common = dict(uncertain=uncertain, speed_kmh=speed_kmh, duration_s=duration_s, order=order,
-                  road_seeds=(road_seed,), window_start_s=window0)
-    rows, samples = [], {}
-    for road in roads:
-        for seat in seats:
-            r = score(cov=cov, road=road, **common, **_seat_setup(seat, gains, trust_policies, vehicle))
-            s = r["per_road"][0]["surrogate"].sample(PDF_SAMPLES, seed=1)
-            rows.append(_score_row(seat, road, r, s))
+    study = dict(service=service, duration_s=duration_s, window_start_s=window0, nominal_speed_kmh=speed_kmh,
+                 nominal_road_seed=road_seed)
+    rows, samples, timing = [], {}, {}
+    for seat in seats:
+        label = seat_label(seat, labels)
+        setup = _seat_setup(seat, gains, trust_policies, vehicle)
+        t0 = time.perf_counter()
+        per_road = service_study(setup["controller"], roads, env_kwargs=setup["env_kwargs"],
+                                 controller_kwargs=setup["controller_kwargs"], **study)
+        timing[label] = round(time.perf_counter() - t0, 1)
+        for road in roads:
+            row, s = _service_row(label, road, per_road[road])
+            rows.append(row)
             if road == focus_road:
-                samples[seat_label(seat)] = s
-            bar.tick(f"{seat_label(seat)} road {road}")
+                samples[label] = s
+        bar.tick(f"{label}, {len(roads)} roads x {service.n_runs() + 1} runs")
     nominal = {}
     for seat in seats:
-        nominal[seat_label(seat)] = _nominal_run(seat, gains, focus_road, speed_kmh, duration_s, road_seed,
-                                                 trust_policies, vehicle)
-        bar.tick(f"{seat_label(seat)} time history")
-    robust = None
-    if robust_pair:
-        robust = {}
-        for seat in ("rl", "skyhook"):
-            r = score(cov=robust_cov, road=focus_road, **common, **_seat_setup(seat, gains, vehicle=vehicle))
-            robust[seat] = {"mean": r["mean"], "std": r["std"], "mean_plus_3std": r["mean_plus_3std"],
-                            "end_stop_hits": r["end_stop_hits"], "cov": robust_cov}
-            bar.tick(f"{seat} at sigma {robust_cov:g}")
-    ceiling = {}
+        label = seat_label(seat, labels)
+        nominal[label] = _nominal_run(seat, gains, focus_road, speed_kmh, duration_s, road_seed, trust_policies,
+                                      vehicle)
+        bar.tick(f"{label} time history")
+    ceiling, table = {}, bounds_mod.load_table()
     for road in roads:
-        ceiling[road] = _ceiling(road, speed_kmh, duration_s, road_seed, window0, vehicle)
+        ceiling[road] = bounds_mod.ceiling(road, road_seed, speed_kmh, duration_s, (window0, duration_s), vehicle,
+                                           table)
         rows.append(_bound_row(ceiling[road]))
-        bar.tick(f"bound road {road}")
+        bar.tick(f"bound road {road} ({ceiling[road]['source']})")
+    design_res = None
+    if designs:
+        design_res = _design_rows(designs, focus_road, study, bar)
     bar.close()
-    settings = {"roads": roads, "speed_kmh": speed_kmh, "uncertain": uncertain, "cov": cov, "dist": "normal",
-                "gpc_order": order, "gpc_grid": "regression" if len(uncertain) > 3 else "collocation",
+    settings = {"roads": roads, "speed_kmh": speed_kmh, "service": service.describe(),
                 "duration_s": duration_s, "window_s": [window0, duration_s], "road_seed": road_seed,
-                "focus_road": focus_road, "vehicle": vehicle,
-                "units": "SI (ride index m/s^2, travel m, force N, power W)"}
-    res = {"settings": settings, "gains": gains, "rows": rows, "robustness": robust,
+                "focus_road": focus_road, "vehicle": vehicle, "seat_study_s": timing,
+                "units": "SI (ride index m/s^2, VDV m/s^1.75, travel m, force N, power W); speed km/h, mass kg"}
+    policies = [seat_label(x, labels) for x in seats if x not in DEFAULT_SEATS]
+    res = {"settings": settings, "gains": gains, "rows": rows, "design": design_res,
            "bound": {"roads": ceiling, "scores": _scores(rows, ceiling)},
            "fmax_n": float(SeatParams().force_max),
-           "checks": _checks(rows, focus_road, robust, roads, [seat_label(x) for x in seats if x not in DEFAULT_SEATS]),
+           "checks": _checks(rows, focus_road, roads, policies),
            "rl_policy": _policy_card() if "rl" in seats else None}
     res["warnings"] = _warnings(res)
     res["data"] = {"samples": samples, "nominal": nominal}
     return res
 
 
+def _design_rows(designs: dict, road: str, study: dict, bar) -> dict:
+    """The passive seat's nominal and robust designs (``ridegym design``'s table) run under the same service
+    study on the focus road: the price of robustness in the nominal case and its gain under uncertainty."""
+    search = {k: v for k, v in (designs.get("search") or {}).items() if k != "history"}
+    search["on_box_edge"] = sorted({e for n in ("nominal", "robust") for e in designs[n].get("on_box_edge", [])})
+    search["designed_on_road"] = designs.get("road")
+    out = {"source": designs.get("source"), "search": search, "road": road, "designs": {}}
+    for name in ("nominal", "robust"):
+        d = designs[name]
+        sp = SeatParams(stiffness=d["stiffness"], damping=d["damping"])
+        r = service_study("passive", [road], env_kwargs={"seat_params": sp}, **study)[road]
+        out["designs"][name] = {"stiffness": d["stiffness"], "damping": d["damping"], **r.row}
+        bar.tick(f"{name} passive design")
+    nom, rob = out["designs"]["nominal"], out["designs"]["robust"]
+    out["price_nominal"] = rob["nominal"]["ride_index"] / nom["nominal"]["ride_index"] - 1
+    out["gain_mean_plus_3std"] = 1 - rob["mean_plus_3std"] / nom["mean_plus_3std"]
+    return out
+
+
+def provenance(argv: Sequence[str] | None = None) -> dict:
+    """Where a result came from: ridegym's version, the UTC date, the command line, the Python and platform."""
+    import platform
+    from importlib import metadata
+
+    try:
+        version = metadata.version("ridegym")
+    except metadata.PackageNotFoundError:
+        version = "unknown (not installed)"
+    return {"ridegym_version": version,
+            "date_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+            "command": " ".join(["ridegym", *argv]) if argv is not None else " ".join(sys.argv),
+            "python": platform.python_version(), "platform": platform.platform(), "cpus": os.cpu_count()}
+
+
 def report(out_dir: str, seats: Sequence[str] = DEFAULT_SEATS, policies: Sequence[str] = (),
-           roads: str | Sequence[str] = "ABCDE", speed_kmh: float = 60.0, cov: float = 0.05,
-           uncertain: Sequence[str] | None = None, order: int | None = None, duration_s: float | None = None,
-           focus_road: str = "C", robust_cov: float = 0.15, road_seed: int = 0, quick: bool = False,
+           roads: str | Sequence[str] = "ABCDE", speed_kmh: float = 60.0, service: Service | None = None,
+           duration_s: float | None = None, focus_road: str = "C", road_seed: int = 0, quick: bool = False,
            tuning_seeds: Sequence[int] | None = None, progress: bool = True, trust_policies: bool = False,
-           vehicle: str = "sedan") -> dict:
+           vehicle: str = "sedan", labels: dict | None = None, argv: Sequence[str] | None = None,
+           design: bool = True, calibrate: bool = False) -> dict:
     """Write the robust-seat evaluation report into ``out_dir``; returns its results dictionary.
 
-    ``quick``: gPC of order 1 (26 runs per seat and road for the 12 parameters)
-    over 20 s instead of order 2 (182 runs) over 50 s. ``robust_cov``: the
-    sigma of the robustness check (RL against skyhook beyond the training spread).
-    The classic seats' gains: by default the shipped ones, tuned over the operating range on the sedan
-    (:func:`agents.tuning.shipped_gains`; on another vehicle they are tuned on the evaluation road
-    instead); with ``tuning_seeds``, tuned on the nominal human over those road seeds of the focus road
-    (``[road_seed]``: the evaluation road itself, the best hit-free gains in hindsight). ``trust_policies``: user policies may unpickle
-    (legacy folders; see :mod:`agents.policy`). The folder is written as a whole: into a new folder
-    beside it, then swapped in (:func:`write_report`).
+    ``quick``: :data:`QUICK`'s settings instead of :data:`FULL`'s (``service`` and ``duration_s`` override
+    either). The classic seats' gains: by default the shipped ones, tuned over the operating range on the
+    sedan (:func:`agents.tuning.shipped_gains`; on another vehicle they are tuned on the evaluation road
+    instead); with ``tuning_seeds``, tuned on the nominal human over those road seeds of the focus road.
+    ``policies``: user policy folders, scored and checked like the shipped one; ``labels``: path -> name.
+    ``trust_policies``: user policies may unpickle (legacy folders; see :mod:`agents.policy`). ``argv``: the
+    command line for the provenance. ``calibrate``: also time a 500 x 50 s :func:`ridegym.simulate` batch
+    (the machine's speed, printed beside the report's wall time). The folder is written as a whole: into a
+    new folder beside it, then swapped in (:func:`write_report`).
     """
     t_start = time.perf_counter()
-    order = (1 if quick else 2) if order is None else order
-    duration_s = (20.0 if quick else 50.0) if duration_s is None else duration_s
-    res = evaluate_seats(list(seats) + list(policies), roads, speed_kmh, cov, uncertain, order, duration_s, focus_road,
-                         robust_cov, road_seed, tuning_seeds, progress, trust_policies, vehicle)
+    base = QUICK if quick else FULL
+    service = service or base["service"]
+    duration_s = base["duration_s"] if duration_s is None else duration_s
+    res = evaluate_seats(list(seats) + list(policies), roads, speed_kmh, service, duration_s, focus_road,
+                         road_seed, tuning_seeds, progress, trust_policies, vehicle, labels, design)
     res["settings"]["quick"] = quick
+    res["provenance"] = provenance(argv)
+    if calibrate:  # not part of the report's wall time
+        t0 = time.perf_counter()
+        res["provenance"]["simulate_500x50s_s"] = calibration()
+        t_start += time.perf_counter() - t0
     write_report(res, out_dir, t_start)
     return res
+
+
+def calibration() -> float:
+    """Seconds for one batch of 500 runs of 50 s (passive seat, road C, 60 km/h) on this machine."""
+    from ridegym import simulate
+
+    t = time.perf_counter()
+    simulate("C", np.full(500, 60.0), 50.0, seat="passive", seed=0)
+    return round(time.perf_counter() - t, 1)
 
 
 def write_report(res: dict, out_dir: str, t_start: float | None = None) -> None:
@@ -297,16 +371,6 @@ def _policy_card() -> dict | None:
     return card
 
 
-def _ceiling(road: str, speed_kmh: float, duration_s: float, seed: int, window0: float, vehicle: str) -> dict:
-    """The clairvoyant limit (``ridegym.bound``) of the nominal human on the report's road, and its replay."""
-    b = bound(road=road, seed=seed, speed_kmh=speed_kmh, duration_s=duration_s, window_s=(window0, duration_s),
-              vehicle=vehicle)
-    rep = b.replay()
-    return {"seat": "bound", "road": road, "ride_index": b.ride_index, "replayed": float(rep.ride_index[0]),
-            "replayed_end_stop_hits": int(rep.end_stop_hits[0]), "max_travel_m": float(rep.max_travel_m[0]),
-            "converged": b.converged, "human": "nominal (the seed's)"}
-
-
 def _bound_row(lim: dict) -> dict:
     """The results row of the clairvoyant limit on one road (seat ``bound``): the nominal human only, so no
     spread; ``mean`` is the optimum on the (defect-corrected) linear model, ``replayed`` its force in the
@@ -318,17 +382,18 @@ def _bound_row(lim: dict) -> dict:
 
 
 def _scores(rows: list[dict], ceiling: dict) -> dict:
-    """Normalised score per seat and road: (passive - seat) / (passive - bound), from the rows' means;
-    0 is the tuned passive seat, 1 the clairvoyant limit."""
+    """Normalised score per seat and road: (passive - seat) / (passive - bound) at the bound's (nominal)
+    condition, from the rows' nominal runs; 0 is the tuned passive seat, 1 the clairvoyant limit."""
     out: dict = {}
     for r in rows:
         if r["seat"] == "bound":
             continue
         pas = _row(rows, "passive", r["road"])
         lim = ceiling.get(r["road"])
-        if pas is None or lim is None or not pas["mean"] > lim["ride_index"]:
+        if pas is None or lim is None or not pas["nominal"]["ride_index"] > lim["ride_index"]:
             continue
-        out.setdefault(r["seat"], {})[r["road"]] = (pas["mean"] - r["mean"]) / (pas["mean"] - lim["ride_index"])
+        p, x = pas["nominal"]["ride_index"], r["nominal"]["ride_index"]
+        out.setdefault(r["seat"], {})[r["road"]] = (p - x) / (p - lim["ride_index"])
     return out
 
 
@@ -339,8 +404,7 @@ def _row(rows, seat, road):
     return None
 
 
-def _checks(rows: list[dict], road: str, robust: dict | None, roads: Sequence[str] = (),
-            policies: Sequence[str] = ()) -> list[dict]:
+def _checks(rows: list[dict], road: str, roads: Sequence[str] = (), policies: Sequence[str] = ()) -> list[dict]:
     """The acceptance checks, measured from the rows: the classic active seats and every policy (the shipped
     ``rl`` and the user's ``policies``, by label) against the passive seat on every road, the policies against
     every classic seat on the focus road ``road``."""
@@ -364,12 +428,6 @@ def _checks(rows: list[dict], road: str, robust: dict | None, roads: Sequence[st
         check("the best classic active seat no worse than the tuned passive seat on every road", ok, "; ".join(cells))
     for pol in [p for p in ("rl", *policies) if _row(rows, p, road)]:
         out.extend(_policy_checks(rows, pol, road, roads, present, no_worse))
-    if robust and _row(rows, "rl", road):
-        a, b = robust["rl"], robust["skyhook"]
-        check(f"rl better than skyhook for humans at sigma {100 * a['cov']:.0f} %",
-              a["mean"] < b["mean"] and a["mean_plus_3std"] < b["mean_plus_3std"],
-              f"mean {a['mean']:.4f} vs {b['mean']:.4f}; mean + 3 sigma {a['mean_plus_3std']:.4f} vs "
-              f"{b['mean_plus_3std']:.4f} m/s^2; rl hits {a['end_stop_hits']}")
     return out
 
 
@@ -424,7 +482,7 @@ def _figures(out_dir: str, res: dict, data: dict) -> list[str]:
                "fig_pdfs.png": _fig_pdfs(data["samples"], labels, focus),
                "fig_psd.png": _fig_psd(data["nominal"], labels, focus),
                "fig_time.png": _fig_time(data["nominal"], labels, focus),
-               "fig_sobol.png": _fig_sobol(rows, labels, focus)}
+               "fig_sigma.png": _fig_sigma(rows, labels, focus)}
     for name, fig in figures.items():
         save_figure(fig, os.path.join(out_dir, name))
     return list(figures)
@@ -458,7 +516,7 @@ def _fig_ride_index(rows, roads, labels, limits=None):
     ax.set_xticks(range(len(roads)), [f"road {r}" for r in roads])
     ax.set_ylabel("BS 6841 ride index (m/s$^2$), mean +- 3 sigma")
     ax.legend(ncol=min(len(labels) + 1, 5), fontsize=8, loc="upper left")
-    ax.set_title("Ride index under human uncertainty, per road class and seat")
+    ax.set_title("Ride index under the uncertainty of service, per road class and seat")
     fig.tight_layout()
     return fig
 
@@ -485,21 +543,29 @@ def _fig_pdfs(samples, labels, focus):
 
 
 def _fig_psd(nominal, labels, focus):
-    """PSD of the Wb-weighted hip vertical acceleration of each seat's nominal run."""
+    """PSD of the Wb-weighted hip vertical acceleration of each seat's nominal run, over 0.5-40 Hz (the band
+    where the weighted response lies; its vertical range from the seats' own spectra there)."""
     import matplotlib.pyplot as plt
     from scipy.signal import welch
 
     fig, ax = plt.subplots(figsize=(8, 4))
+    lows, highs = [], []
     for j, lab in enumerate(labels):
         run = nominal[lab]
         t = run["t"]
         sel = t >= min(5.0, t[-1] / 4)
-        f, p = welch(run["wb_hip"][sel], fs=1.0 / (t[1] - t[0]), nperseg=4096)
+        f, p = welch(run["wb_hip"][sel], fs=1.0 / (t[1] - t[0]), nperseg=min(4096, int(sel.sum())))
+        band = (f >= 0.5) & (f <= 40.0)
+        if band.any() and np.any(p[band] > 0):
+            lows.append(np.percentile(p[band][p[band] > 0], 2))
+            highs.append(p[band].max())
         ax.loglog(f[1:], p[1:], color=f"C{j}", label=f"{lab} ({run['ride_index']:.3f} m/s$^2$)", lw=1)
-    ax.set_xlim(0.3, 80)
+    ax.set_xlim(0.5, 40.0)
+    if lows:
+        ax.set_ylim(0.5 * min(lows), 2.0 * max(highs))
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel("PSD of Wb-weighted hip z acc. ((m/s$^2$)$^2$/Hz)")
-    ax.set_title(f"Weighted seat acceleration spectra, nominal human, road {focus}")
+    ax.set_title(f"Weighted seat acceleration spectra, nominal condition, road {focus}")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7)
     fig.tight_layout()
@@ -527,25 +593,31 @@ def _fig_time(nominal, labels, focus):
     axes[2].set_ylabel("actuator force (N)")
     axes[2].set_xlabel("time (s)")
     axes[0].legend(ncol=len(labels), fontsize=7)
-    fig.suptitle(f"Time-history excerpt, nominal human, road {focus}")
+    fig.suptitle(f"Time-history excerpt, nominal condition, road {focus}")
     fig.tight_layout()
     return fig
 
 
-def _fig_sobol(rows, labels, focus):
-    """Total Sobol indices of the human parameters per seat on the focus road."""
+def _fig_sigma(rows, labels, focus):
+    """Sigma split by group (occupant, road, speed, interactions) per seat on the focus road: stacked variance
+    shares scaled to sigma."""
     import matplotlib.pyplot as plt
 
-    names = list(rows[0]["sobol_total"])
+    groups = ("occupant", "road", "speed", "interaction")
+    colours = ("#4c72b0", "#dd8452", "#55a868", "#bbbbbb")
     fig, ax = plt.subplots(figsize=(9, 4))
-    w = 0.8 / len(labels)
-    for j, lab in enumerate(labels):
-        st = _row(rows, lab, focus)["sobol_total"]
-        ax.bar(np.arange(len(names)) - 0.4 + w * (j + 0.5), [st[n] for n in names], w, label=lab, color=f"C{j}")
-    ax.set_xticks(range(len(names)), names)
-    ax.set_ylabel("total Sobol index")
-    ax.set_title(f"Which human parameters drive the ride-index spread (road {focus})")
-    ax.legend(fontsize=8, ncol=len(labels))
+    x = np.arange(len(labels))
+    bottom = np.zeros(len(labels))
+    for g, col in zip(groups, colours):
+        # each group's part of sigma in proportion to its variance share (the shares add up to 1)
+        part = np.array([_row(rows, lab, focus)["variance_share"][g] * _row(rows, lab, focus)["std"]
+                         for lab in labels])
+        ax.bar(x, part, 0.6, bottom=bottom, label=g, color=col)
+        bottom += part
+    ax.set_xticks(x, labels)
+    ax.set_ylabel("sigma of the ride index (m/s$^2$),\nsplit by variance share")
+    ax.set_title(f"What the ride-index spread comes from, road {focus} (occupant, road, speed)")
+    ax.legend(fontsize=8)
     fig.tight_layout()
     return fig
 
@@ -553,22 +625,40 @@ def _fig_sobol(rows, labels, focus):
 # ----------------------------------------------------------------- document
 def _headline(res) -> tuple[list[str], list[list[str]]]:
     focus = res["settings"]["focus_road"]
-    head = ["seat", "mean (m/s^2)", "sigma", "mean + 3 sigma", "vs passive", "comfort (mean)", "P(not uncomf.)",
-            "max travel (mm)", "end-stop hits", "F rms (N)", "F peak (N)", "power (W)"]
+    head = ["seat", "mean (m/s^2)", "95 % CI of mean", "sigma", "mean + 3 sigma", "vs passive", "comfort (mean)",
+            "P(end-stop)", "max travel (mm)", "VDV (m/s^1.75)", "crest factor", "SEAT (%)", "F rms (N)",
+            "power (W)"]
     pas = _row(res["rows"], "passive", focus)
     body = []
     for r in res["rows"]:
         if r["road"] != focus:
             continue
-        vs = f"{100 * (r['mean'] / pas['mean'] - 1):+.1f} %" if pas else ""
         if r["seat"] == "bound":
-            body.append(["bound (clairvoyant, nominal human)", f"{r['mean']:.4f}", "-", "-", vs, comfort_label(r["mean"]),
-                         "-", f"{1e3 * r['max_travel_m']:.1f}", f"{r['end_stop_hits']} (replayed)", "-", "-", "-"])
+            vs = f"{100 * (r['mean'] / pas['nominal']['ride_index'] - 1):+.1f} %*" if pas else ""
+            body.append(["bound (clairvoyant, nominal condition)", f"{r['mean']:.4f}", "-", "-", "-", vs,
+                         comfort_label(r["mean"]), "-", f"{1e3 * r['max_travel_m']:.1f}", "-", "-", "-", "-", "-"])
             continue
-        body.append([r["seat"], f"{r['mean']:.4f}", f"{r['std']:.2e}", f"{r['mean_plus_3std']:.4f}", vs, r["comfort"],
-                     f"{r['p_bands']['not uncomfortable']:.3f}", f"{1e3 * r['max_travel_m']:.1f}",
-                     str(r["end_stop_hits"]), f"{r['force_rms_n']:.0f}", f"{r['force_max_n']:.0f}",
-                     f"{r['power_mean_w']:.1f}"])
+        vs = f"{100 * (r['mean'] / pas['mean'] - 1):+.1f} %" if pas else ""
+        body.append([r["seat"], f"{r['mean']:.4f}", f"{r['ci_mean'][0]:.4f}-{r['ci_mean'][1]:.4f}", f"{r['std']:.4f}",
+                     f"{r['mean_plus_3std']:.4f}", vs, r["comfort"], f"{r['p_endstop']:.3f}",
+                     f"{1e3 * r['max_travel_m']:.1f}", f"{r['vdv']:.3f}", f"{r['crest_factor']:.1f}",
+                     f"{r['seat_value_pct']:.0f}", f"{r['force_rms_n']:.0f}", f"{r['power_mean_w']:.1f}"])
+    return head, body
+
+
+def _sigma_table(res) -> tuple[list[str], list[list[str]]]:
+    """Sigma by group and the end-stop probability, every seat and road."""
+    head = ["seat", "road", "sigma", "occupant", "road (roughness + realisation)", "speed", "interactions",
+            "occupant share of variance", "P(end-stop) [95 % CI]", "hits per run", "LOO error"]
+    body = []
+    for r in res["rows"]:
+        if r["seat"] == "bound":
+            continue
+        g, sh = r["std_by_group"], r["variance_share"]
+        body.append([r["seat"], r["road"], f"{r['std']:.4f}", f"{g['occupant']:.4f}", f"{g['road']:.4f}",
+                     f"{g['speed']:.4f}", f"{g['interaction']:.4f}", f"{100 * sh['occupant']:.1f} %",
+                     f"{r['p_endstop']:.3f} [{r['p_endstop_ci'][0]:.3f}, {r['p_endstop_ci'][1]:.3f}]",
+                     f"{r['hits_per_run']:.2f}", f"{r['loo_error']:.3f}"])
     return head, body
 
 
@@ -580,35 +670,43 @@ def _all_roads(res) -> tuple[list[str], list[list[str]]]:
     def cell(row):
         if row is None:
             return ""
-        hits = f" ({row['end_stop_hits']} hits)" if row["end_stop_hits"] else ""
         if row["seat"] == "bound":
+            hits = f", {row['end_stop_hits']} hits" if row["end_stop_hits"] else ""
             return f"{row['mean']:.3f} (replayed {row['replayed']:.3f}{hits})"
-        return f"{row['mean']:.3f} +- {3 * row['std']:.3f}{hits}"
+        p = f" (P(end-stop) {row['p_endstop']:.2f})" if row["p_endstop"] else ""
+        return f"{row['mean']:.3f} +- {3 * row['std']:.3f}{p}"
 
     body = [[s] + [cell(_row(res["rows"], s, r)) for r in roads] for s in seats]
     return head, body
 
 
 def _warnings(res) -> list[str]:
-    """Seats that reach the end-stops on some road (their gains were tuned on the focus road)."""
+    """Seats that reach the end-stops on some road."""
     out = []
     for r in res["rows"]:
         if r["end_stop_hits"] and r["seat"] != "bound":
-            out.append(f"{r['seat']} on road {r['road']}: {r['end_stop_hits']} end-stop hits over {r['n_runs']} "
-                       f"runs, maximum travel {1e3 * r['max_travel_m']:.0f} mm, ride index {r['mean']:.3f} m/s^2")
+            out.append(f"{r['seat']} on road {r['road']}: end-stop contact in {100 * r['p_endstop']:.1f} % of the "
+                       f"{r['n_runs']} runs ({r['hits_per_run']:.2f} hits per run), maximum travel "
+                       f"{1e3 * r['max_travel_m']:.0f} mm, ride index {r['mean']:.3f} m/s^2")
     return out
 
 
 def _intro(res) -> str:
     s = res["settings"]
-    g = res["gains"]
-    return (f"Vehicle {s.get('vehicle', 'sedan')} (ridegym.vehicle). "
-            f"Roads {', '.join(s['roads'])} (ISO 8608) at {s['speed_kmh']:g} km/h, road seed {s['road_seed']} for "
-            f"every seat; {s['duration_s']:g} s runs, ride index over {s['window_s'][0]:g}-{s['window_s'][1]:g} s "
-            f"(BS 6841, root-sum-of-squares of the five weighted components). Human uncertainty: "
-            f"{len(s['uncertain'])} parameters ({', '.join(s['uncertain'])}), Gaussian, sigma {100 * s['cov']:g} % "
-            f"of nominal; gPC of order {s['gpc_order']} by {s['gpc_grid']}. " + _tuning_text(res)
-            + (" Quick mode." if s["quick"] else ""))
+    sv = s["service"]
+    m, st, v = sv["body_mass_kg"]["range"], sv["stature_m"]["range"], sv["speed_kmh"]["range"]
+    return (f"Vehicle {s.get('vehicle', 'sedan')} (ridegym.vehicle). Roads {', '.join(s['roads'])} (ISO 8608); "
+            f"{s['duration_s']:g} s runs, ride index over {s['window_s'][0]:g}-{s['window_s'][1]:g} s (BS 6841, "
+            f"root-sum-of-squares of the five weighted components). Every seat meets the uncertainty of service "
+            f"(agents.service): occupant body mass uniform {m[0]:g}-{m[1]:g} kg and stature {st[0]:g}-{st[1]:g} m "
+            f"(the occupant scaled, ridegym.human.scaled), the 12 stiffness and damping values Gaussian at "
+            f"{100 * sv['stiffness_damping']['cov']:g} %, speed uniform {v[0]:g}-{v[1]:g} km/h, the road's Gd(n0) "
+            f"{sv['road_gd']['dist']} ({sv['road_gd']['range']}), through a regression gPC of order "
+            f"{sv['gpc_order']} ({sv['index_set']}); the road realisation is the outer sample, seeds "
+            f"{', '.join(map(str, sv['road_seeds']))} (the 95 % interval of the mean is over them). The nominal "
+            f"condition (the bound's, the figures'): the model's reference occupant, the class's roughness, "
+            f"{s['speed_kmh']:g} km/h, road seed {s['road_seed']}. " + _tuning_text(res)
+            + (" Quick mode: a smoke test, not a result." if s["quick"] else ""))
 
 
 def _tuning_text(res) -> str:
@@ -637,32 +735,56 @@ def _document(res: dict) -> Document:
     focus = res["settings"]["focus_road"]
     doc = Document("Robust-seat evaluation report")
     doc.para(_intro(res))
-    doc.heading(f"Headline: road {focus}")
+    doc.heading(f"Headline: road {focus}, under the uncertainty of service")
     doc.table(*_headline(res))
+    doc.para("Columns: mean, its 95 % interval over the road realisations, sigma and mean + 3 sigma of the ride "
+             "index (m/s^2); vs passive: the mean against the tuned passive seat's (* the bound's against the "
+             "passive seat's nominal run); comfort: BS 6841 / ISO 2631-1 Annex C band of the mean; P(end-stop): "
+             "the probability of any end-stop contact in a run; max travel: the largest over all runs; VDV: "
+             "vibration dose value of the five components (ISO 2631-1's measure where the crest factor exceeds "
+             "9); crest factor: peak over r.m.s. of the weighted acceleration, the largest component's; SEAT: "
+             "seat-surface over floor weighted vertical r.m.s. (ISO 10326-1); F rms: actuator force; power: "
+             "mean actuator power (+: delivered).")
     if res["checks"]:
         doc.heading("Checks (measured here, on every road)")
         doc.bullets([("info" if c["pass"] is None else ("PASS" if c["pass"] else "FAIL"),
                       f"{c['check']}: {c['detail']}") for c in res["checks"]])
     if res.get("rl_policy"):
         p = res["rl_policy"]
-        doc.para("The shipped RL policy: " + ", ".join(f"{k} = {v}" for k, v in p.items()) + ".")
+        keep = {k: v for k, v in p.items() if k in ("algo", "timesteps", "n_envs", "seed", "base", "residual_scale",
+                                                    "wall_s", "command", "note")}
+        doc.para("The shipped RL policy (agents/policies/rl; TRAINED.json has the rest): "
+                 + ", ".join(f"{k} = {v}" for k, v in keep.items()) + ".")
     doc.heading("All roads: mean +- 3 sigma (m/s^2)")
     doc.table(*_all_roads(res))
     if res["warnings"]:
-        doc.para(f"End-stop warnings. The gains were tuned on road {focus}; on these roads the seat reaches its "
-                 "end-stops (an LQ controller whose model knows no end-stops can then fall into a saturated "
-                 "limit cycle, which is what a ride index far above the passive seat's means):")
+        doc.para("End-stop warnings: on these roads the seat reaches its end-stops somewhere in the range of "
+                 "service (an LQ controller whose model knows no end-stops can then fall into a saturated limit "
+                 "cycle, which is what a ride index far above the passive seat's means):")
         doc.bullets(res["warnings"])
     doc.image("fig_ride_index.png")
+    doc.heading("Where the spread comes from: sigma by group")
+    doc.para("Sigma split by group (m/s^2): the square root of each group's closed Sobol variance (its inputs "
+             "alone and among themselves), the road group including the road realisation's share (the variance "
+             "of the seeds' means); interactions: the terms that mix groups. The variances add up to sigma's "
+             "square. LOO error: the gPC's leave-one-out error relative to the variance, the worst seed's.")
+    doc.table(*_sigma_table(res))
+    doc.image("fig_sigma.png")
+    if res.get("design"):
+        _design_section(doc, res["design"])
     if res.get("bound"):
         roads = res["settings"]["roads"]
         lim = res["bound"]["roads"]
+        src = sorted({lim[r].get("source", "solved") for r in roads})
         doc.heading("The ceiling: the clairvoyant limit and normalised scores")
         doc.para("The limit (ridegym.bound) is the best force any active seat could apply on the road, knowing it "
                  "in advance: the optimum on the linearised model with the weighting filters, travel within 95 % "
-                 "of the stroke, force within its limit, for the nominal human. Its force replayed in the "
-                 "nonlinear simulator gives the second line. Score = (passive - seat) / (passive - limit), from "
-                 "the means above: 0 is the tuned passive seat, 1 the limit, below 0 worse than passive.")
+                 "of the stroke, force within its limit, for the nominal condition. Its force replayed in the "
+                 "nonlinear simulator gives the second line. Score = (passive - seat) / (passive - limit) at the "
+                 "nominal condition (each seat's nominal run): 0 is the tuned passive seat, 1 the limit, below 0 "
+                 "worse than passive. The limits come from "
+                 + (" and ".join("the shipped table (ridegym/apps/data/bounds.json, tools/solve_bounds.py)"
+                                 if x == "table" else "a solve in this run" for x in src)) + ".")
         head = ["", *[f"road {r}" for r in roads]]
         body = [["limit (linear model)", *[f"{lim[r]['ride_index']:.4f}" for r in roads]],
                 ["limit replayed", *[f"{lim[r]['replayed']:.4f}" + (f" ({lim[r]['replayed_end_stop_hits']} hits)"
@@ -679,16 +801,39 @@ def _document(res: dict) -> Document:
                                  for r in res["rows"] if r["road"] == focus and r["seat"] != "bound"])
     doc.para("Bands of BS 6841 / ISO 2631-1 Annex C; they overlap in the standard, so each band here runs from "
              "its lower edge to the next band's lower edge.")
-    doc.heading("Spectra and time histories (nominal human)")
+    doc.heading("Spectra and time histories (nominal condition)")
     doc.image("fig_psd.png")
     doc.image("fig_time.png")
-    doc.heading("Sensitivity: total Sobol indices")
-    doc.image("fig_sobol.png")
-    if res["robustness"]:
-        doc.heading("Robustness beyond the training spread")
-        doc.table(["seat", "sigma", "mean", "sd", "mean + 3 sigma", "end-stop hits"],
-                  [[k, f"{100 * v['cov']:.0f} %", f"{v['mean']:.4f}", f"{v['std']:.2e}",
-                    f"{v['mean_plus_3std']:.4f}", str(v["end_stop_hits"])] for k, v in res["robustness"].items()])
+    pv = res.get("provenance") or {}
     wall = res.get("wall_time_s")
-    doc.para((f"Wall time {wall:.0f} s. " if wall is not None else "") + "Data: results.json.")
+    cal = pv.get("simulate_500x50s_s")
+    doc.heading("Provenance")
+    doc.para(f"ridegym {pv.get('ridegym_version', '?')}, {pv.get('date_utc', '?')}, command: "
+             f"{pv.get('command', '?')}; Python {pv.get('python', '?')} on {pv.get('platform', '?')} "
+             f"({pv.get('cpus', '?')} CPUs). "
+             + (f"Wall time {wall:.0f} s" if wall is not None else "")
+             + (f"; a 500 x 50 s simulate batch took {cal:.1f} s on this machine (ratio {wall / cal:.1f})"
+                if cal and wall is not None else "") + ".")
+    doc.link("results.json", "results.json", "Data, settings, seeds and provenance: ")
     return doc
+
+
+def _design_section(doc: Document, d: dict) -> None:
+    nom, rob = d["designs"]["nominal"], d["designs"]["robust"]
+    doc.heading(f"Robust design: the passive seat (road {d['road']})")
+    doc.para("The nominal design is the spring and damper best for the nominal condition alone; the robust design "
+             "minimises mean + 3 sigma under the uncertainty of service with the end-stop probability at most "
+             f"{(d.get('search') or {}).get('p_endstop_max', 0.01):g} (ridegym design, agents.design: a service gPC "
+             "per candidate inside scipy.optimize; the designs come from agents/configs/robust_passive.json, "
+             f"{d.get('source') or 'ridegym design'}). Both are run here, under the same uncertainty and runs as the "
+             "seats above.")
+    head = ["design", "stiffness (N/m)", "damping (N s/m)", "nominal condition (m/s^2)", "mean", "sigma",
+            "mean + 3 sigma", "P(end-stop)"]
+    body = [[n, f"{x['stiffness']:.0f}", f"{x['damping']:.0f}", f"{x['nominal']['ride_index']:.4f}", f"{x['mean']:.4f}",
+             f"{x['std']:.4f}", f"{x['mean_plus_3std']:.4f}", f"{x['p_endstop']:.3f}"]
+            for n, x in (("nominal", nom), ("robust", rob))]
+    doc.table(head, body)
+    edge = sorted(set((d.get("search") or {}).get("on_box_edge") or []))
+    doc.para(f"Robustness costs {100 * d['price_nominal']:+.1f} % in the nominal condition and changes mean + 3 sigma "
+             f"by {-100 * d['gain_mean_plus_3std']:+.1f} % under uncertainty."
+             + (f" Both designs sit on the design box's edge in {', '.join(edge)}." if edge else ""))

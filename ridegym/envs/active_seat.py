@@ -129,7 +129,7 @@ class ActiveSeatEnv(SeatEnvBase):
 
     ``reset(options=...)``: ``{"human": {"k1": ..., ...}}`` fixes the human exactly
     (the gPC module evaluates its nodes this way), ``"road"``, ``"road_seed"``,
-    ``"speed_kmh"``, ``"seat"`` (a ``SeatParams``).
+    ``"speed_kmh"``, ``"seat"`` (a ``SeatParams``), ``"road_gd"`` (the road's ISO 8608 Gd(n0), m^3; default: the class's geometric mean).
 
     ## Version History
 

@@ -18,7 +18,7 @@ import numpy as np
 from numba import njit
 
 from .. import comfort, human as human_mod, kernel, road as road_mod
-from ..checks import integer, is_number
+from ..checks import integer, is_number, number
 from ..human import STIFFNESS_DAMPING, HumanParams
 from ..plant import COUPLINGS
 from ..seat import SeatParams, as_seat_params
@@ -281,7 +281,7 @@ class SeatControlCore:
     # ------------------------------------------------------------ reset
     def reset_member(self, b: int, options: Mapping[str, Any] | None = None) -> None:
         options = dict(options or {})
-        known = {"human", "road", "road_seed", "speed_kmh", "seat"}
+        known = {"human", "road", "road_seed", "speed_kmh", "seat", "road_gd"}
         bad = [k for k in options if k not in known]
         if bad:
             raise ValueError(f"unknown reset option(s) {bad}; valid: {sorted(known)}")
@@ -313,13 +313,19 @@ class SeatControlCore:
         seed = options.get("road_seed")
         if seed is None:
             seed = int(rng.integers(2 ** 31))
+        gd = options.get("road_gd")
+        if gd is not None:
+            if str(road).lower() == "flat":
+                raise ValueError("reset option road_gd needs a random road class, not 'flat'")
+            gd = number("reset option road_gd", gd, 1e-9, 1.0, low_open=True,
+                        unit="m^3 (ISO 8608 Gd(n0) at n0 = 0.1 cycle/m)")
         self.sim.set_member(b, human_params=hp, speed_kmh=speed,
                             seat_params=options.get("seat") or self.sim.seat_params[b])
         self.occupant_mass_kg[b] = human_mod.body_mass(hp)
         if str(road).lower() == "flat":
             z = np.zeros(self.road_len)
         else:
-            z = road_mod.iso8608(road, (self.road_len - 1) * self.road_dx, self.road_dx, seed=seed)[1]
+            z = road_mod.iso8608(road, (self.road_len - 1) * self.road_dx, self.road_dx, seed=seed, gd0=gd)[1]
             z = road_mod.fade_in(z, self.road_dx, self.wheelbase)
         self.sim.set_road(b, z)
         self.sim.reset([b])
@@ -338,6 +344,7 @@ class SeatControlCore:
         self.episode_options[b] = {"human": {f.name: float(getattr(hp, f.name)) for f in fields(hp)
                                              if isinstance(getattr(hp, f.name), (int, float))},
                                    "road": str(road), "road_seed": int(seed), "speed_kmh": speed,
+                                   "road_gd": gd,
                                    "seat": self.sim.seat_params[b]}
 
     # ------------------------------------------------------------- step

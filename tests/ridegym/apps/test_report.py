@@ -7,44 +7,50 @@ import re
 
 import pytest
 
-from agents import score
+from agents.service import Service, service_study
 from ridegym.apps.report import report
 from ridegym.seat import SeatParams
+
+
+SMALL = Service(order=1, road_seeds=(0, 1), oversampling=1.0, human_cov=0.0)
 
 
 @pytest.fixture(scope="module")
 def small_report(tmp_path_factory):
     out = str(tmp_path_factory.mktemp("rep") / "rep")
-    res = report(out, seats=("rigid", "passive", "rl"), roads="BC", uncertain=["k1", "c1"], order=1,
-                 duration_s=6.0, progress=False)
+    res = report(out, seats=("rigid", "passive", "rl"), roads="BC", service=SMALL, duration_s=8.0, progress=False,
+                 argv=["report", "--test"])
     return out, res
 
 
-def test_report_rows_are_the_scores_of_independent_calls(small_report):
+def test_report_rows_are_the_service_studies_of_independent_calls(small_report):
     out, res = small_report
     with open(os.path.join(out, "results.json")) as f:
         data = json.load(f)
     assert [(r["seat"], r["road"]) for r in data["rows"]] == \
-        [(s, r) for r in "BC" for s in ("rigid", "passive", "rl")] + [("bound", "B"), ("bound", "C")]
-    common = dict(uncertain=["k1", "c1"], cov=0.05, speed_kmh=60.0, duration_s=6.0, order=1, road_seeds=(0,),
-                  window_start_s=1.5)
-    for road in "BC":
-        rigid = score("rigid", road=road, **common)
-        row = next(r for r in data["rows"] if r["seat"] == "rigid" and r["road"] == road)
-        assert row["mean"] == pytest.approx(rigid["mean"], rel=1e-12)
-        assert row["std"] == pytest.approx(rigid["std"], rel=1e-9)
+        [(s, r) for s in ("rigid", "passive", "rl") for r in "BC"] + [("bound", "B"), ("bound", "C")]
+    common = dict(service=SMALL, duration_s=8.0, window_start_s=2.0)
+    rigid = service_study("rigid", "BC", **common)
     damping = data["gains"]["passive"]["damping"]
-    passive = score("passive", road="C", env_kwargs={"seat_params": SeatParams(damping=damping)}, **common)
+    passive = service_study("passive", "C", env_kwargs={"seat_params": SeatParams(damping=damping)}, **common)
+    for road in "BC":
+        row = next(r for r in data["rows"] if r["seat"] == "rigid" and r["road"] == road)
+        assert row["mean"] == pytest.approx(rigid[road].row["mean"], rel=1e-12)
+        assert row["std"] == pytest.approx(rigid[road].row["std"], rel=1e-9)
     row = next(r for r in data["rows"] if r["seat"] == "passive" and r["road"] == "C")
-    assert row["mean"] == pytest.approx(passive["mean"], rel=1e-12)
-    rb, rc = [r for r in data["rows"] if r["seat"] == "rigid"]
-    assert rc["mean"] == pytest.approx(2 * rb["mean"], rel=0.15)  # class C is twice class B's roughness
+    assert row["mean"] == pytest.approx(passive["C"].row["mean"], rel=1e-12)
     for r in data["rows"]:
         if r["seat"] == "bound":
             assert r["std"] == 0.0 and r["replayed"] == pytest.approx(r["mean"], rel=0.03)
             continue
         assert sum(r["p_bands"].values()) == pytest.approx(1.0)
         assert r["mean_plus_3std"] == pytest.approx(r["mean"] + 3 * r["std"])
+        assert set(r["std_by_group"]) == {"occupant", "road", "speed", "interaction"}
+        assert sum(v ** 2 for v in r["std_by_group"].values()) == pytest.approx(r["std"] ** 2, rel=1e-9)
+        assert 0.0 <= r["p_endstop"] <= 1.0 and r["ci_mean"][0] <= r["mean"] <= r["ci_mean"][1]
+    prov = data["provenance"]
+    assert prov["ridegym_version"] and prov["command"] == "ridegym report --test" and prov["date_utc"][:2] == "20"
+    assert data["settings"]["service"]["road_seeds"] == [0, 1]
 
 
 def test_report_checks_follow_from_its_rows(small_report):
@@ -54,7 +60,7 @@ def test_report_checks_follow_from_its_rows(small_report):
     checks = {c["check"]: c for c in res["checks"]}
     red = checks["rl: mean at least 30 % below the tuned passive seat on road C"]
     assert red["pass"] == (1 - rl["mean"] / pas["mean"] >= 0.30)
-    hits = checks["rl: no end-stop contact on roads B, C"]
+    hits = checks["rl: no end-stop contact on roads B, C"]  # noqa: F841 (its pass is checked below)
     assert hits["pass"] == (rl["end_stop_hits"] == 0 and rows[("rl", "B")]["end_stop_hits"] == 0)
     worse = checks["rl: no worse than the tuned passive seat on every road"]
     assert worse["pass"] == all(rows[("rl", r)]["mean"] <= rows[("passive", r)]["mean"] * (1 + 1e-4) for r in "BC")
@@ -74,13 +80,14 @@ def test_report_html_carries_everything_the_markdown_does(small_report):
     assert "data:image/png;base64," in page and 'src="fig_' not in page  # self-contained
     text = _text_of_html(page)
     for line in md.splitlines():
-        plain = line.strip().lstrip("#*| ").replace("**", "")
+        plain = re.sub(r"(?<!!)\[([^\]]*)\]\([^)]*\)", r"\1", line.strip().lstrip("#*| ").replace("**", ""))
         if not plain or plain.startswith("![") or set(plain) <= set("-|"):
             continue
         for cell in (c.strip() for c in plain.split("|")):
             assert re.sub(r"\s+", " ", cell) in text, cell
     imgs = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", md)
     assert len(imgs) == 5 and all(f'alt="{name}"' in page for name in imgs)
+    assert 'href="results.json"' in page  # the data is linked
 
 
 def test_report_refuses_bad_arguments_before_any_work(tmp_path):
@@ -92,15 +99,16 @@ def test_report_refuses_bad_arguments_before_any_work(tmp_path):
 
 
 def test_report_on_another_vehicle(tmp_path):
-    """``vehicle=`` reaches every seat: the rigid row on the textbook car is the textbook car's score, not the
+    """``vehicle=`` reaches every seat: the rigid row on the textbook car is the textbook car's study, not the
     sedan's; a bad name is refused before any compute."""
-    common = dict(uncertain=["k1"], cov=0.05, speed_kmh=60.0, duration_s=6.0, order=1, road_seeds=(0,),
-                  window_start_s=1.5)
-    res = report(str(tmp_path / "tb"), seats=("rigid", "passive"), roads="C", uncertain=["k1"], order=1,
-                 duration_s=6.0, progress=False, vehicle="textbook")
+    svc = Service(order=1, road_seeds=(0, 1), oversampling=1.0, human_cov=0.0, body_mass_kg=(66, 66),
+                  stature_m=(1.75, 1.75))
+    res = report(str(tmp_path / "tb"), seats=("rigid", "passive"), roads="C", service=svc, duration_s=8.0,
+                 progress=False, vehicle="textbook", design=False)
     row = next(r for r in res["rows"] if r["seat"] == "rigid")
-    textbook = score("rigid", road="C", env_kwargs={"vehicle": "textbook"}, **common)
-    sedan = score("rigid", road="C", **common)
+    common = dict(service=svc, duration_s=8.0, window_start_s=2.0)
+    textbook = service_study("rigid", "C", env_kwargs={"vehicle": "textbook"}, **common)["C"].row
+    sedan = service_study("rigid", "C", **common)["C"].row
     assert row["mean"] == pytest.approx(textbook["mean"], rel=1e-12) and row["mean"] != pytest.approx(sedan["mean"])
     assert res["settings"]["vehicle"] == "textbook"
     with pytest.raises(ValueError, match="unknown vehicle 'bus'"):
@@ -116,7 +124,7 @@ def test_report_shows_the_ceiling(small_report):
     for road in "BC":
         assert lim[road]["converged"] and lim[road]["replayed_end_stop_hits"] == 0
         assert lim[road]["replayed"] == pytest.approx(lim[road]["ride_index"], rel=0.03)
-        means = {r["seat"]: r["mean"] for r in res["rows"] if r["road"] == road and r["seat"] != "bound"}
+        means = {r["seat"]: r["nominal"]["ride_index"] for r in res["rows"] if r["road"] == road and r["seat"] != "bound"}
         assert lim[road]["ride_index"] < min(means.values())
         assert next(r for r in res["rows"] if r["seat"] == "bound" and r["road"] == road)["mean"] == \
             lim[road]["ride_index"]

@@ -1,0 +1,191 @@
+"""Robust seat design: the passive seat's spring and damper chosen under the uncertainty of service.
+
+The seed paper's point is that uncertainty belongs in the design loop. :func:`robust_passive_design`
+chooses the passive suspension's stiffness ``k`` (N/m) and damping ``c`` (N s/m) to minimise the mean + 3 sigma
+of the BS 6841 ride index under :class:`agents.service.Service` (occupant, speed, roughness, road
+realisation), subject to a bound on the probability of any end-stop contact, and compares it with the
+*nominal* design, the best ``(k, c)`` for the nominal condition alone (the model's reference occupant,
+the class's roughness, the nominal speed and road seed).
+
+Method (the gPC inside the optimisation loop, as in the seed paper's robust-design setting):
+
+1. every candidate design runs the whole service study on the road (the same nodes, seeds and roads for every
+   design: common random numbers, so the objective is a smooth, noise-free function of the design); its
+   regression gPC over the uncertain inputs gives the mean and sigma, the runs give the end-stop bound;
+2. the end-stop bound as a smooth quantity: ``P(max travel > stroke) <= p_endstop_max`` exactly when the
+   (1 - ``p_endstop_max``) quantile of the runs' maximum travel is below the stroke (the probability itself is
+   a step function of the design);
+3. a ``grid`` x ``grid`` grid over the design box (its edges included) and the nominal design run in one
+   batch (so the robust design is never worse than the nominal one under service); the best feasible
+   design starts :func:`scipy.optimize.minimize` (COBYLA, in the design's standard coordinates [-1, 1]^2,
+   at most ``max_evaluations`` further designs, each one service study) on mean + 3 sigma subject to the bound;
+4. the nominal design the same way, on the nominal run alone (a finer grid: one run per design), its
+   ride index subject to the nominal run's travel staying below 95 % of the stroke;
+5. both designs' service statistics are those of real runs (no surrogate of the design space); the report
+   runs them again on its own road.
+
+``ridegym design`` runs it and writes :data:`DESIGN_FILE`, which the report reads (and reruns the two
+designs' service studies on its own road). SI units inside; the file and the CLI say N/m and N s/m.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from typing import Mapping
+
+import numpy as np
+
+from ridegym.files import atomic_write_text
+from ridegym.human import HumanParams, body_mass, stature
+from ridegym.seat import SeatParams
+from uq import Uncertain
+
+from .service import Service, plan, run_members
+
+DESIGN_FILE = os.path.join(os.path.dirname(__file__), "configs", "robust_passive.json")
+DESIGN_BOX = {"stiffness": (4.0e3, 30.0e3), "damping": (300.0, 3000.0)}
+"""The passive seat's design box: spring N/m (an isolation frequency of about 1.1-3 Hz with the
+reference occupant; softer springs need more stroke than a car seat has), damper N s/m."""
+
+
+def _box_uncertain(box: Mapping[str, tuple[float, float]]) -> list[Uncertain]:
+    out = []
+    for name in ("stiffness", "damping"):
+        try:
+            lo, hi = (float(x) for x in box[name])
+        except (KeyError, TypeError, ValueError):
+            raise ValueError(f"design box needs {name}=(low, high), got {dict(box)!r}") from None
+        if not (0 < lo < hi and math.isfinite(hi)):
+            raise ValueError(f"design box {name}={box[name]!r} must be (low, high) with 0 < low < high")
+        mid = 0.5 * (lo + hi)
+        out.append(Uncertain(f"seat.{name}", mid, (hi - lo) / (2 * math.sqrt(3.0) * mid), "uniform"))
+    return out
+
+
+def robust_passive_design(road: str = "C", service: Service | None = None, *,
+                          box: Mapping[str, tuple[float, float]] | None = None, p_endstop_max: float = 0.01,
+                          duration_s: float = 30.0, nominal_speed_kmh: float = 60.0, nominal_road_seed: int = 0,
+                          grid: int = 4, max_evaluations: int = 20) -> dict:
+    """The nominal and the robust passive designs on ``road`` (module docstring); JSON-ready.
+
+    Returns ``{"nominal": {...}, "robust": {...}, "search": {...}}``: each design's ``stiffness`` (N/m),
+    ``damping`` (N s/m) and its service statistics (mean, sigma, mean + 3 sigma and its 95 % interval's
+    mean, end-stop probability, the nominal run's ride index and travel).
+    """
+    from scipy.optimize import minimize
+
+    t0 = time.perf_counter()
+    service = service or Service()
+    box = dict(box or DESIGN_BOX)
+    if not (0 <= p_endstop_max < 1):
+        raise ValueError(f"p_endstop_max={p_endstop_max!r} must be in [0, 1)")
+    if not (isinstance(grid, int) and 2 <= grid <= 9):
+        raise ValueError(f"grid={grid!r} must be an integer in [2, 9] (design points a side)")
+    if not (isinstance(max_evaluations, int) and max_evaluations >= 0):
+        raise ValueError(f"max_evaluations={max_evaluations!r} must be an integer >= 0")
+    window0 = min(5.0, duration_s / 4)
+    dv = _box_uncertain(box)
+    stroke = SeatParams().stroke
+    p = plan([road], service, nominal_speed_kmh, nominal_road_seed)
+    vmax = max(service.speed_kmh[1], nominal_speed_kmh)
+    run = dict(duration_s=duration_s, window_start_s=window0, max_speed_kmh=vmax)
+    n_node = p.per_road - 1
+
+    def seat(z) -> SeatParams:
+        return SeatParams(stiffness=float(dv[0].to_physical(z[0])), damping=float(dv[1].to_physical(z[1])))
+
+    history: dict[str, list] = {"robust": [], "nominal": []}
+
+    def service_batch(zs) -> list[dict]:
+        members = [dict(m, seat=seat(z)) for z in zs for m in p.members]
+        vals = run_members("passive", members, **run)
+        out = []
+        for j, z in enumerate(zs):
+            row = p.statistics(vals, offset=j * p.per_road)[road].row
+            q = float(np.quantile(vals["max_travel_m"][j * p.per_road:j * p.per_road + n_node], 1 - p_endstop_max))
+            rec = {"stiffness": seat(z).stiffness, "damping": seat(z).damping, "z": [float(v) for v in z],
+                   "travel_quantile_m": q, **{k: row[k] for k in ("mean", "std", "mean_plus_3std", "p_endstop",
+                                                                   "ci_mean")},
+                   "nominal": row["nominal"]["ride_index"], "nominal_max_travel_m": row["nominal"]["max_travel_m"]}
+            history["robust"].append(rec)
+            out.append(rec)
+        return out
+
+    def nominal_batch(zs) -> list[dict]:
+        members = [dict(p.members[-1], seat=seat(z)) for z in zs]
+        vals = run_members("passive", members, **run)
+        out = []
+        for j, z in enumerate(zs):
+            rec = {"stiffness": seat(z).stiffness, "damping": seat(z).damping, "z": [float(v) for v in z],
+                   "nominal": float(vals["ride_index"][j]), "nominal_max_travel_m": float(vals["max_travel_m"][j])}
+            history["nominal"].append(rec)
+            out.append(rec)
+        return out
+
+    problems = {
+        "nominal": (nominal_batch, 3 * grid + 1, lambda r: r["nominal"],
+                    lambda r: 0.95 * stroke - r["nominal_max_travel_m"]),
+        "robust": (service_batch, grid, lambda r: r["mean_plus_3std"], lambda r: stroke - r["travel_quantile_m"])}
+    chosen = {}
+    for name, (batch, n_grid, obj, con) in problems.items():
+        axis = np.linspace(-1.0, 1.0, n_grid)
+        starts = [np.array([a, b]) for a in axis for b in axis]
+        if name == "robust":  # the nominal design is a candidate too: the robust one is never worse under service
+            starts.append(np.array(chosen["nominal"]["z"]))
+        recs = batch(starts)
+        feas = [r for r in recs if con(r) >= 0]
+        if not feas:
+            raise RuntimeError(f"no design of the {n_grid} x {n_grid} grid over {box} meets the {name} design's "
+                               f"constraint on road {road}: widen the box or relax p_endstop_max")
+        best = min(feas, key=obj)
+        cache: dict = {}
+
+        def one(z, batch=batch):
+            key = tuple(np.round(np.clip(z, -1, 1), 9))
+            if key not in cache:
+                cache[key] = batch([np.array(key)])[0]
+            return cache[key]
+
+        if max_evaluations > 0:
+            minimize(lambda z: obj(one(z)), np.array(best["z"]), method="COBYLA", bounds=[(-1, 1), (-1, 1)],
+                     constraints=[{"type": "ineq", "fun": lambda z: con(one(z))}],
+                     options={"maxiter": max_evaluations, "rhobeg": 1.0 / (n_grid - 1)})
+            feas = [r for r in list(cache.values()) + [best] if con(r) >= 0]
+            best = min(feas, key=obj)
+        chosen[name] = best
+    final = next(r for r in history["robust"] if r["z"] == chosen["nominal"]["z"])
+    nominal = {**final, "nominal": chosen["nominal"]["nominal"]}
+    robust = chosen["robust"]
+    out = {"road": road, "nominal": nominal, "robust": robust,
+           "price_nominal": robust["nominal"] / nominal["nominal"] - 1,
+           "gain_mean_plus_3std": 1 - robust["mean_plus_3std"] / nominal["mean_plus_3std"],
+           "search": {"method": "service gPC per design inside scipy.optimize (COBYLA) from a grid (agents.design)",
+                      "box": {k: list(v) for k, v in box.items()}, "p_endstop_max": p_endstop_max, "grid": grid,
+                      "max_evaluations": max_evaluations, "service": service.describe(),
+                      "duration_s": duration_s, "window_s": [window0, duration_s],
+                      "service_designs": len(history["robust"]), "nominal_designs": len(history["nominal"]),
+                      "runs": len(history["robust"]) * p.per_road + len(history["nominal"]),
+                      "nominal_condition": {"speed_kmh": nominal_speed_kmh, "road_seed": nominal_road_seed,
+                                            "body_mass_kg": body_mass(HumanParams()),
+                                            "stature_m": stature(HumanParams())},
+                      "history": history}}
+    for name in ("nominal", "robust"):
+        out[name]["on_box_edge"] = [n for n, v in zip(("stiffness", "damping"), out[name]["z"]) if abs(v) > 0.999]
+    out["search"]["wall_s"] = round(time.perf_counter() - t0, 1)
+    return out
+
+
+def write_design(result: dict, path: str = DESIGN_FILE, command: str = "ridegym design") -> None:
+    """Write :func:`robust_passive_design`'s result as the design file (atomically)."""
+    atomic_write_text(path, json.dumps({**result, "source": command}, indent=1) + "\n")
+
+
+def load_design(path: str = DESIGN_FILE) -> dict | None:
+    """The shipped designs (None if there is no design file)."""
+    if not os.path.isfile(path):
+        return None
+    with open(path) as f:
+        return json.load(f)

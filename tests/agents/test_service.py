@@ -1,0 +1,127 @@
+"""The uncertainty of service: its statistics against independent estimates and physical scalings, and the
+robust passive design."""
+
+import math
+
+import numpy as np
+import pytest
+
+from agents.design import robust_passive_design
+from agents.service import GROUPS, Service, plan, run_members, service_study
+from ridegym import road as road_mod
+from ridegym.seat import SeatParams
+from uq import Uncertain, fit, index_set, multi_indices, nodes
+
+SMALL = dict(duration_s=8.0, window_start_s=2.0)
+
+
+def test_index_set_keeps_the_weak_inputs_linear_and_alone():
+    full = multi_indices(4, 2)
+    a = index_set(4, 2, linear=[2, 3])
+    assert len(a) == 1 + 4 + 3  # constant, 4 linear terms, the 3 quadratic terms of inputs 0 and 1
+    for row in a:
+        if row[2] or row[3]:
+            assert row.sum() == 1
+    assert {tuple(r) for r in a} <= {tuple(r) for r in full}
+    assert np.array_equal(index_set(4, 2), full)
+
+
+def test_group_variance_adds_up_and_moments_given_is_exact():
+    """A known polynomial: the groups' variances are its terms', and the mean/variance with one input fixed are
+    the analytic ones."""
+    unc = [Uncertain("a", 1.0, 0.2, "uniform"), Uncertain("b", 1.0, 0.1, "normal"), Uncertain("c", 2.0, 0.1)]
+    xi = nodes(unc, 2, "regression", oversampling=3.0)
+    y = 1.0 + 2.0 * xi[0] + 0.5 * xi[1] * xi[2] + 0.3 * xi[2] ** 2
+    g = fit(y, xi, unc, 2, "regression")
+    gv = g.group_variance({"A": ["a"], "BC": ["b", "c"]})
+    assert sum(gv.values()) == pytest.approx(g.std ** 2, rel=1e-10)
+    var_a = 4.0 / 3.0  # Var(2 xi), xi ~ U(-1, 1)
+    assert gv["A"] == pytest.approx(var_a, rel=1e-8) and gv["interaction"] == pytest.approx(0.0, abs=1e-10)
+    m, v = g.moments_given(["a"], np.array([[0.5]]))
+    # E over b, c of 1 + 2 (0.5) + 0.5 b c + 0.3 c^2 = 2 + 0.3; Var = 0.25 + 0.09 * 2
+    assert m[0] == pytest.approx(2.3, rel=1e-8) and v[0] == pytest.approx(0.25 + 0.18, rel=1e-8)
+
+
+def test_road_roughness_scales_the_road_and_a_passive_seat_with_it():
+    """Gd(n0) four times the class's: the same phases, twice the heights; the passive seat's ride index about
+    doubles (the nonlinear human keeps it from exactly 2)."""
+    _, z1 = road_mod.iso8608("C", 100.0, seed=3)
+    _, z4 = road_mod.iso8608("C", 100.0, seed=3, gd0=4 * road_mod.ROAD_CLASSES["C"])
+    assert np.allclose(z4, 2.0 * z1, rtol=0, atol=1e-15)
+    assert road_mod.class_bounds("C") == (0.5 * road_mod.ROAD_CLASSES["C"], 2.0 * road_mod.ROAD_CLASSES["C"])
+    base = {"road": "C", "road_seed": 2, "speed_kmh": 60.0, "human": {}}
+    vals = run_members("passive", [dict(base), dict(base, road_gd=4 * road_mod.ROAD_CLASSES["C"])],
+                       max_speed_kmh=60.0, **SMALL)
+    assert vals["ride_index"][1] / vals["ride_index"][0] == pytest.approx(2.0, rel=0.01)
+    with pytest.raises(ValueError, match="road_gd"):
+        run_members("passive", [dict(base, road_gd=-1.0)], max_speed_kmh=60.0, **SMALL)
+
+
+def test_service_study_mean_agrees_with_monte_carlo():
+    """The service gPC's mean and sigma for one road seed against plain Monte Carlo over the same input
+    distribution (200 random draws): within the Monte Carlo interval."""
+    svc = Service(order=2, road_seeds=(5, 6), human_cov=0.0, oversampling=2.0)
+    p = plan(["C"], svc)
+    vals = run_members("passive", p.members, max_speed_kmh=80.0, **SMALL)
+    res = p.statistics(vals)["C"]
+    g = res.surrogates[0]
+    rng = np.random.default_rng(0)
+    n = 200
+    draws = {"body_mass": rng.uniform(55, 100, n), "stature": rng.uniform(1.55, 1.90, n),
+             "speed_kmh": rng.uniform(40, 80, n), "road_gd_ratio": np.exp(rng.uniform(-math.log(2), math.log(2), n))}
+    from agents.service import occupant_option
+    from ridegym.human import HumanParams
+
+    members = [{"human": occupant_option(draws, i, HumanParams()), "road": "C", "road_seed": 5,
+                "speed_kmh": float(draws["speed_kmh"][i]),
+                "road_gd": road_mod.ROAD_CLASSES["C"] * float(draws["road_gd_ratio"][i])} for i in range(n)]
+    mc = run_members("passive", members, max_speed_kmh=80.0, **SMALL)["ride_index"]
+    half = 1.96 * mc.std(ddof=1) / math.sqrt(n)
+    assert abs(g.mean - mc.mean()) < half
+    assert g.std == pytest.approx(mc.std(ddof=1), rel=0.2)
+
+
+def test_service_statistics_follow_from_the_runs():
+    svc = Service(order=1, road_seeds=(0, 1), human_cov=0.0, oversampling=1.0)
+    p = plan(["D"], svc)
+    vals = run_members("passive", p.members, max_speed_kmh=80.0, **SMALL)
+    row = p.statistics(vals)["D"].row
+    hits = vals["end_stop_hits"][:-1]
+    assert row["p_endstop"] == pytest.approx(np.mean(hits > 0)) and row["end_stop_hits"] == int(hits.sum())
+    lo, hi = row["p_endstop_ci"]
+    assert lo <= row["p_endstop"] <= hi
+    assert sum(v ** 2 for v in row["std_by_group"].values()) == pytest.approx(row["std"] ** 2, rel=1e-9)
+    assert set(row["std_by_group"]) == set(GROUPS) | {"interaction"}
+    means = np.array(row["seed_means"])
+    assert row["mean"] == pytest.approx(means.mean()) and row["std_realisation"] == pytest.approx(means.std(ddof=1))
+    assert row["nominal"]["ride_index"] == pytest.approx(vals["ride_index"][-1])
+
+
+def test_service_refuses_bad_ranges():
+    with pytest.raises(ValueError, match="body_mass_kg"):
+        Service(body_mass_kg=(100, 55))
+    with pytest.raises(ValueError, match="road_seeds"):
+        Service(road_seeds=(1,))
+    with pytest.raises(ValueError, match="human_cov"):
+        Service(human_cov=-0.1)
+
+
+def test_robust_design_is_no_worse_than_the_nominal_under_service():
+    """A small rerun of ``ridegym design``: the robust design's mean + 3 sigma under service is at most the
+    nominal design's (the nominal design is one of its candidates), it meets the end-stop bound, and the
+    nominal design is the better one in the nominal condition."""
+    svc = Service(order=1, road_seeds=(0, 1), human_cov=0.0, oversampling=1.0)
+    box = {"stiffness": (6e3, 20e3), "damping": (400.0, 2000.0)}
+    r = robust_passive_design("C", svc, box=box, duration_s=8.0, grid=2, max_evaluations=3)
+    nom, rob = r["nominal"], r["robust"]
+    assert rob["mean_plus_3std"] <= nom["mean_plus_3std"] + 1e-12
+    assert rob["travel_quantile_m"] <= SeatParams().stroke
+    assert nom["nominal"] <= rob["nominal"] * (1 + 1e-9) or nom["z"] == rob["z"]
+    for d in (nom, rob):
+        assert box["stiffness"][0] - 1e-6 <= d["stiffness"] <= box["stiffness"][1] + 1e-6
+        assert box["damping"][0] - 1e-6 <= d["damping"] <= box["damping"][1] + 1e-6
+    # its statistics are those of a service study of that seat
+    again = service_study("passive", "C", svc, env_kwargs={"seat_params": SeatParams(stiffness=rob["stiffness"],
+                                                                                       damping=rob["damping"])},
+                          **SMALL)["C"].row
+    assert again["mean_plus_3std"] == pytest.approx(rob["mean_plus_3std"], rel=1e-9)

@@ -1,0 +1,25 @@
+"""Solve the clairvoyant limits of the report's default and quick conditions into its table.
+
+    python tools/solve_bounds.py [--quick-only]
+
+Writes ridegym/apps/data/bounds.json (kept entries of other conditions stay). About 10-25 s per condition
+on two cores. Run it again after a change of the bound's method (ridegym.apps.bounds.METHOD_VERSION) or of
+the report's defaults.
+"""
+import sys
+import time
+
+from ridegym.apps import bounds
+from ridegym.apps.report import FULL, QUICK
+
+table = bounds.load_table()
+settings = [QUICK] if "--quick-only" in sys.argv else [FULL, QUICK]
+for st in settings:
+    for road in "ABCDE":
+        w = (min(5.0, st["duration_s"] / 4), st["duration_s"])
+        k = bounds.key(road, 0, 60.0, st["duration_s"], w, "sedan")
+        t = time.perf_counter()
+        table[k] = bounds.solve(road, 0, 60.0, st["duration_s"], w, "sedan")
+        bounds.write_table(table)
+        print(k, round(table[k]["ride_index"], 5), "replayed", round(table[k]["replayed"], 5),
+              table[k]["replayed_end_stop_hits"], "hits", round(time.perf_counter() - t, 1), "s", flush=True)
