@@ -1,6 +1,8 @@
 """Robust seat design: the passive seat's spring and damper chosen under the uncertainty of service.
 
-The seed paper's point is that uncertainty belongs in the design loop. :func:`robust_passive_design`
+The seed paper's point is that uncertainty belongs in the design loop. The default road is D, where the stroke
+binds a passive seat in service (on road C the nominal design is already nearly robust: -0.2 % in mean +
+3 sigma, measured). :func:`robust_passive_design`
 chooses the passive suspension's stiffness ``k`` (N/m) and damping ``c`` (N s/m) to minimise the mean + 3 sigma
 of the BS 6841 ride index under :class:`agents.service.Service` (occupant, speed, roughness, road
 realisation), subject to a bound on the probability of any end-stop contact, and compares it with the
@@ -14,7 +16,7 @@ Method (the gPC inside the optimisation loop, as in the seed paper's robust-desi
    regression gPC over the uncertain inputs gives the mean and sigma, the runs give the end-stop bound;
 2. the end-stop bound as a smooth quantity: ``P(max travel > stroke) <= p_endstop_max`` exactly when the
    (1 - ``p_endstop_max``) quantile of the runs' maximum travel is below the stroke (the probability itself is
-   a step function of the design);
+   a step function of the design); it is held below :data:`TRAVEL_MARGIN` of the stroke;
 3. a ``grid`` x ``grid`` grid over the design box (its edges included) and the nominal design run in one
    batch (so the robust design is never worse than the nominal one under service); the best feasible
    design starts :func:`scipy.optimize.minimize` (COBYLA, in the design's standard coordinates [-1, 1]^2,
@@ -46,6 +48,9 @@ from uq import Uncertain
 from .service import Service, plan, run_members
 
 DESIGN_FILE = os.path.join(os.path.dirname(__file__), "configs", "robust_passive.json")
+TRAVEL_MARGIN = 0.98
+"""The end-stop bound's quantile is held below 98 % of the stroke: a run's maximum travel is sampled at the
+output rate, its end-stop contacts at the integrator's steps, so a quantile just below the stroke can hide one."""
 DESIGN_BOX = {"stiffness": (4.0e3, 30.0e3), "damping": (300.0, 3000.0)}
 """The passive seat's design box: spring N/m (an isolation frequency of about 1.1-3 Hz with the
 reference occupant; softer springs need more stroke than a car seat has), damper N s/m."""
@@ -65,7 +70,7 @@ def _box_uncertain(box: Mapping[str, tuple[float, float]]) -> list[Uncertain]:
     return out
 
 
-def robust_passive_design(road: str = "C", service: Service | None = None, *,
+def robust_passive_design(road: str = "D", service: Service | None = None, *,
                           box: Mapping[str, tuple[float, float]] | None = None, p_endstop_max: float = 0.01,
                           duration_s: float = 30.0, nominal_speed_kmh: float = 60.0, nominal_road_seed: int = 0,
                           grid: int = 4, max_evaluations: int = 20) -> dict:
@@ -128,7 +133,8 @@ def robust_passive_design(road: str = "C", service: Service | None = None, *,
     problems = {
         "nominal": (nominal_batch, 3 * grid + 1, lambda r: r["nominal"],
                     lambda r: 0.95 * stroke - r["nominal_max_travel_m"]),
-        "robust": (service_batch, grid, lambda r: r["mean_plus_3std"], lambda r: stroke - r["travel_quantile_m"])}
+        "robust": (service_batch, grid, lambda r: r["mean_plus_3std"],
+                   lambda r: TRAVEL_MARGIN * stroke - r["travel_quantile_m"])}
     chosen = {}
     for name, (batch, n_grid, obj, con) in problems.items():
         axis = np.linspace(-1.0, 1.0, n_grid)

@@ -485,7 +485,7 @@ class Simulator:
             raise ValueError("call allocate_roads() before set_road()")
         n = self.roads.z.shape[1]
         z = np.asarray(z, float)
-        self.roads.z[b, :] = z[n - 1] if z.size < n else 0.0
+        self.roads.z[b, :] = z[-1] if z.size < n else 0.0  # a shorter road holds its last height
         self.roads.z[b, : min(n, z.size)] = z[:n]
         self.P[b, kernel.P_XSTART] = self.roads.x0 + x_start
         self.P[b, kernel.P_N0] = self.n

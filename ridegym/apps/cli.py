@@ -654,7 +654,7 @@ def _add_report(sub) -> None:
     rep.add_argument("--trust-policy", action="store_true",
                      help="allow user policies that need unpickling (legacy vecnormalize.pkl): only for files you trust")
     rep.add_argument("--roads", default="ABCDE", help="ISO 8608 classes (default ABCDE)")
-    rep.add_argument("--focus-road", default="C", help="road of the headline table, the design and the checks")
+    rep.add_argument("--focus-road", default="C", help="road of the headline table and the checks (the robust design runs on its own road, D)")
     rep.add_argument("--speed", type=float, default=60.0, help="km/h, the nominal condition (bound, figures)")
     rep.add_argument("--vehicle", default="sedan", choices=tuple(vehicle_mod.PRESETS),
                      help="vehicle preset (the RL policy was trained on the sedan)")
@@ -674,7 +674,7 @@ def _add_report(sub) -> None:
 def _add_design(sub) -> None:
     d = sub.add_parser("design", help="robust passive seat design: spring and damper minimising mean + 3 sigma "
                                       "under the uncertainty of service")
-    d.add_argument("--road", default="C", help="ISO 8608 class (default C)")
+    d.add_argument("--road", default="D", help="ISO 8608 class (default D, where the stroke binds a passive seat)")
     d.add_argument("--out", help="design file (default: the shipped agents/configs/robust_passive.json)")
     d.add_argument("--p-endstop", type=float, default=0.01, help="bound on the probability of an end-stop contact")
     d.add_argument("--duration", type=float, help="s per run (default 30)")

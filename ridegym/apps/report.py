@@ -235,7 +235,8 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
         bar.tick(f"bound road {road} ({ceiling[road]['source']})")
     design_res = None
     if designs:
-        design_res = _design_rows(designs, focus_road, study, bar)
+        design_res = _design_rows(designs, designs.get("road") if designs.get("road") in roads else focus_road,
+                                  study, bar)
     bar.close()
     settings = {"roads": roads, "speed_kmh": speed_kmh, "service": service.describe(),
                 "duration_s": duration_s, "window_s": [window0, duration_s], "road_seed": road_seed,
@@ -254,7 +255,8 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
 
 def _design_rows(designs: dict, road: str, study: dict, bar) -> dict:
     """The passive seat's nominal and robust designs (``ridegym design``'s table) run under the same service
-    study on the focus road: the price of robustness in the nominal case and its gain under uncertainty."""
+    study on ``road`` (the designs' own road when the report has it): the price of robustness in the nominal
+    case and its gain under uncertainty."""
     search = {k: v for k, v in (designs.get("search") or {}).items() if k != "history"}
     search["on_box_edge"] = sorted({e for n in ("nominal", "robust") for e in designs[n].get("on_box_edge", [])})
     search["designed_on_road"] = designs.get("road")

@@ -325,7 +325,12 @@ class SeatControlCore:
         if str(road).lower() == "flat":
             z = np.zeros(self.road_len)
         else:
-            z = road_mod.iso8608(road, (self.road_len - 1) * self.road_dx, self.road_dx, seed=seed, gd0=gd)[1]
+            # the member's own length (its speed's): a road of that class and seed is then the one
+            # ridegym.simulate drives at that speed, whatever the other members' speeds (the synthesis
+            # period, and so the realisation, depends on the length)
+            own = speed / 3.6 * self.cfg.duration_s + self.wheelbase + (self.preview.max() if self.preview.size else 0) + 5
+            z = road_mod.iso8608(road, min(own, (self.road_len - 1) * self.road_dx), self.road_dx, seed=seed,
+                                 gd0=gd)[1]
             z = road_mod.fade_in(z, self.road_dx, self.wheelbase)
         self.sim.set_road(b, z)
         self.sim.reset([b])

@@ -115,7 +115,7 @@ def test_robust_design_is_no_worse_than_the_nominal_under_service():
     r = robust_passive_design("C", svc, box=box, duration_s=8.0, grid=2, max_evaluations=3)
     nom, rob = r["nominal"], r["robust"]
     assert rob["mean_plus_3std"] <= nom["mean_plus_3std"] + 1e-12
-    assert rob["travel_quantile_m"] <= SeatParams().stroke
+    assert rob["travel_quantile_m"] <= 0.98 * SeatParams().stroke
     assert nom["nominal"] <= rob["nominal"] * (1 + 1e-9) or nom["z"] == rob["z"]
     for d in (nom, rob):
         assert box["stiffness"][0] - 1e-6 <= d["stiffness"] <= box["stiffness"][1] + 1e-6
@@ -125,3 +125,18 @@ def test_robust_design_is_no_worse_than_the_nominal_under_service():
                                                                                        damping=rob["damping"])},
                           **SMALL)["C"].row
     assert again["mean_plus_3std"] == pytest.approx(rob["mean_plus_3std"], rel=1e-9)
+
+
+def test_a_member_drives_the_road_simulate_drives_at_its_speed():
+    """A road of one class and seed is one realisation at a given speed, whatever the other members' speeds (the
+    environment sizes each member's road by its own speed, as ``simulate`` does): the nominal member of a study
+    and the clairvoyant bound see the same road."""
+    from ridegym import simulate
+
+    sp = SeatParams(damping=1131.37)
+    m = {"road": "C", "road_seed": 0, "speed_kmh": 60.0, "human": {}}
+    v = run_members("passive", [m, dict(m, speed_kmh=80.0)], duration_s=8.0, window_start_s=2.0, max_speed_kmh=80.0,
+                    env_kwargs={"seat_params": sp})["ride_index"]
+    for speed, got in zip((60.0, 80.0), v):
+        ref = simulate("C", speed, 8.0, seat="passive", seed=0, seat_params=sp, window_s=(2.0, 8.0)).ride_index[0]
+        assert got == pytest.approx(ref, rel=1e-9)
