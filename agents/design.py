@@ -40,14 +40,14 @@ from typing import Mapping
 
 import numpy as np
 
-from ridegym.files import atomic_write_text
+from ridegym.files import atomic_write_text, finite_json
 from ridegym.human import HumanParams, body_mass, stature
 from ridegym.seat import SeatParams
 from uq import Uncertain
 
-from .service import Service, plan, run_members
+from .service import Service, check_roads, plan, run_members
 
-DESIGN_FILE = os.path.join(os.path.dirname(__file__), "configs", "robust_passive.json")
+DESIGN_FILE = os.path.join(os.path.dirname(__file__), "configs", "robust_designs.json")
 TRAVEL_MARGIN = 0.98
 """The end-stop bound's quantile is held below 98 % of the stroke: a run's maximum travel is sampled at the
 output rate, its end-stop contacts at the integrator's steps, so a quantile just below the stroke can hide one."""
@@ -77,13 +77,15 @@ def robust_passive_design(road: str = "D", service: Service | None = None, *,
     """The nominal and the robust passive designs on ``road`` (module docstring); JSON-ready.
 
     Returns ``{"nominal": {...}, "robust": {...}, "search": {...}}``: each design's ``stiffness`` (N/m),
-    ``damping`` (N s/m) and its service statistics (mean, sigma, mean + 3 sigma and its 95 % interval's
+    ``damping`` (N s/m), ``feasible`` (False: no design in the box meets its constraint, this one comes closest)
+    and its service statistics (mean, sigma, mean + 3 sigma and its 95 % interval's
     mean, end-stop probability, the nominal run's ride index and travel).
     """
     from scipy.optimize import minimize
 
     t0 = time.perf_counter()
     service = service or Service()
+    road = check_roads([road])[0]
     box = dict(box or DESIGN_BOX)
     if not (0 <= p_endstop_max < 1):
         raise ValueError(f"p_endstop_max={p_endstop_max!r} must be in [0, 1)")
@@ -143,9 +145,9 @@ def robust_passive_design(road: str = "D", service: Service | None = None, *,
             starts.append(np.array(chosen["nominal"]["z"]))
         recs = batch(starts)
         feas = [r for r in recs if con(r) >= 0]
-        if not feas:
-            raise RuntimeError(f"no design of the {n_grid} x {n_grid} grid over {box} meets the {name} design's "
-                               f"constraint on road {road}: widen the box or relax p_endstop_max")
+        if not feas:  # the bound cannot be met in the box: the design that comes closest, marked so
+            chosen[name] = dict(max(recs, key=con), feasible=False)
+            continue
         best = min(feas, key=obj)
         cache: dict = {}
 
@@ -161,9 +163,9 @@ def robust_passive_design(road: str = "D", service: Service | None = None, *,
                      options={"maxiter": max_evaluations, "rhobeg": 1.0 / (n_grid - 1)})
             feas = [r for r in list(cache.values()) + [best] if con(r) >= 0]
             best = min(feas, key=obj)
-        chosen[name] = best
+        chosen[name] = dict(best, feasible=True)
     final = next(r for r in history["robust"] if r["z"] == chosen["nominal"]["z"])
-    nominal = {**final, "nominal": chosen["nominal"]["nominal"]}
+    nominal = {**final, "nominal": chosen["nominal"]["nominal"], "feasible": chosen["nominal"]["feasible"]}
     robust = chosen["robust"]
     out = {"road": road, "nominal": nominal, "robust": robust,
            "price_nominal": robust["nominal"] / nominal["nominal"] - 1,
@@ -184,14 +186,140 @@ def robust_passive_design(road: str = "D", service: Service | None = None, *,
     return out
 
 
+GAIN_BOX = {"skyhook": ("c_sky", (200.0, 8000.0)), "lqg": ("q_travel", (10.0, 1.0e5))}
+DESIGN_ROADS = {"passive": "D", "skyhook": "C", "lqg": "C"}
+"""Each seat's default design road: where its end-stop bound binds but can be met (the passive seat's on D; the
+skyhook and the LQG, on their default hardware, cannot keep the stroke on D in service at any gain)."""
+"""The active seats' design variable and its range (searched on a log scale): the skyhook's sky damping
+(N s/m) and the LQG's travel weight (-)."""
+
+
+def robust_gain_design(seat: str = "skyhook", road: str = "D", service: Service | None = None, *,
+                       bounds: tuple[float, float] | None = None, p_endstop_max: float = 0.01,
+                       duration_s: float = 30.0, nominal_speed_kmh: float = 60.0, nominal_road_seed: int = 0,
+                       grid: int = 5, max_evaluations: int = 8) -> dict:
+    """The nominal and the robust gain of an active seat (``"skyhook"``: ``c_sky``; ``"lqg"``: ``q_travel``,
+    its other gains the shipped ones) on ``road``, the same way as :func:`robust_passive_design`: a grid of
+    ``grid`` gains (log-spaced over ``bounds``, default :data:`GAIN_BOX`) then :func:`scipy.optimize.minimize_scalar`
+    (bounded, at most ``max_evaluations`` more), each candidate one service study. JSON-ready."""
+    from scipy.optimize import minimize_scalar
+
+    from .tuning import shipped_gains
+
+    if seat not in GAIN_BOX:
+        raise ValueError(f"seat={seat!r}: choose one of {', '.join(GAIN_BOX)} (or robust_passive_design)")
+    t0 = time.perf_counter()
+    service = service or Service()
+    road = check_roads([road])[0]
+    if not (0 <= p_endstop_max < 1):
+        raise ValueError(f"p_endstop_max={p_endstop_max!r} must be in [0, 1)")
+    if not (isinstance(max_evaluations, int) and max_evaluations >= 0):
+        raise ValueError(f"max_evaluations={max_evaluations!r} must be an integer >= 0")
+    gain, box = GAIN_BOX[seat]
+    lo, hi = (float(x) for x in (bounds or box))
+    if not (0 < lo < hi and math.isfinite(hi)):
+        raise ValueError(f"bounds={bounds!r} must be (low, high) with 0 < low < high")
+    if not (isinstance(grid, int) and 2 <= grid <= 15):
+        raise ValueError(f"grid={grid!r} must be an integer in [2, 15]")
+    window0 = min(5.0, duration_s / 4)
+    stroke = SeatParams().stroke
+    base = dict(shipped_gains().get(seat) or {})
+    p = plan([road], service, nominal_speed_kmh, nominal_road_seed)
+    run = dict(duration_s=duration_s, window_start_s=window0,
+               max_speed_kmh=max(service.speed_kmh[1], nominal_speed_kmh))
+    n_node = p.per_road - 1
+    history: dict[str, list] = {"robust": [], "nominal": []}
+    cache: dict = {"robust": {}, "nominal": {}}
+
+    def service_eval(u: float) -> dict:
+        u = float(np.clip(u, math.log(lo), math.log(hi)))
+        if u not in cache["robust"]:
+            kw = {**base, gain: math.exp(u)}
+            vals = run_members(seat, p.members, controller_kwargs=kw, **run)
+            row = p.statistics(vals)[road].row
+            q = float(np.quantile(vals["max_travel_m"][:n_node], 1 - p_endstop_max))
+            rec = {gain: math.exp(u), "u": u, "travel_quantile_m": q,
+                   **{k: row[k] for k in ("mean", "std", "mean_plus_3std", "p_endstop", "ci_mean")},
+                   "nominal": row["nominal"]["ride_index"], "nominal_max_travel_m": row["nominal"]["max_travel_m"]}
+            cache["robust"][u] = rec
+            history["robust"].append(rec)
+        return cache["robust"][u]
+
+    def nominal_eval(u: float) -> dict:
+        u = float(np.clip(u, math.log(lo), math.log(hi)))
+        if u not in cache["nominal"]:
+            vals = run_members(seat, [p.members[-1]], controller_kwargs={**base, gain: math.exp(u)}, **run)
+            rec = {gain: math.exp(u), "u": u, "nominal": float(vals["ride_index"][0]),
+                   "nominal_max_travel_m": float(vals["max_travel_m"][0])}
+            cache["nominal"][u] = rec
+            history["nominal"].append(rec)
+        return cache["nominal"][u]
+
+    problems = {"nominal": (nominal_eval, 2 * grid + 1, lambda r: r["nominal"],
+                            lambda r: 0.95 * stroke - r["nominal_max_travel_m"]),
+                "robust": (service_eval, grid, lambda r: r["mean_plus_3std"],
+                           lambda r: TRAVEL_MARGIN * stroke - r["travel_quantile_m"])}
+    chosen = {}
+    for name, (ev, n, obj, con) in problems.items():
+        us = list(np.linspace(math.log(lo), math.log(hi), n))
+        if name == "robust":
+            us.append(chosen["nominal"]["u"])
+        recs = [ev(u) for u in us]
+        feas = [r for r in recs if con(r) >= 0]
+        if not feas:  # the bound cannot be met in the range: the gain that comes closest, marked so
+            chosen[name] = dict(max(recs, key=con), feasible=False)
+            continue
+        best = min(feas, key=obj)
+        step = (math.log(hi) - math.log(lo)) / (n - 1)
+        if max_evaluations > 0:
+            worst = max(obj(r) for r in recs)
+            minimize_scalar(lambda u: obj(ev(u)) if con(ev(u)) >= 0 else 2 * worst + 1.0, method="bounded",
+                            bounds=(max(math.log(lo), best["u"] - step), min(math.log(hi), best["u"] + step)),
+                            options={"maxiter": max_evaluations, "xatol": 0.01})
+            feas = [r for r in cache[name].values() if con(r) >= 0]
+            best = min(feas, key=obj)
+        chosen[name] = dict(best, feasible=True)
+    nominal = {**service_eval(chosen["nominal"]["u"]), "nominal": chosen["nominal"]["nominal"],
+               "feasible": chosen["nominal"]["feasible"]}
+    robust = chosen["robust"]
+    for d in (nominal, robust):
+        d["on_box_edge"] = [gain] if min(abs(d["u"] - math.log(lo)), abs(d["u"] - math.log(hi))) < 1e-6 else []
+    return {"road": road, "seat": seat, "gain": gain, "fixed_gains": {k: v for k, v in base.items() if k != gain},
+            "nominal": nominal, "robust": robust,
+            "price_nominal": robust["nominal"] / nominal["nominal"] - 1,
+            "gain_mean_plus_3std": 1 - robust["mean_plus_3std"] / nominal["mean_plus_3std"],
+            "search": {"method": "service gPC per gain inside scipy.optimize.minimize_scalar from a log grid "
+                                 "(agents.design)", "bounds": [lo, hi], "p_endstop_max": p_endstop_max,
+                       "grid": grid, "max_evaluations": max_evaluations, "service": service.describe(),
+                       "duration_s": duration_s, "window_s": [window0, duration_s],
+                       "runs": len(history["robust"]) * p.per_road + len(history["nominal"]),
+                       "history": history, "wall_s": round(time.perf_counter() - t0, 1)}}
+
+
 def write_design(result: dict, path: str = DESIGN_FILE, command: str = "ridegym design") -> None:
-    """Write :func:`robust_passive_design`'s result as the design file (atomically)."""
-    atomic_write_text(path, json.dumps({**result, "source": command}, indent=1) + "\n")
+    """Write the designs (seat -> :func:`robust_passive_design` / :func:`robust_gain_design` result) as the
+    design file (atomically)."""
+    atomic_write_text(path, json.dumps(finite_json({"source": command, "designs": result}), indent=1,
+                                       allow_nan=False) + "\n")
 
 
 def load_design(path: str = DESIGN_FILE) -> dict | None:
-    """The shipped designs (None if there is no design file)."""
+    """The shipped designs, ``{"source", "designs": {seat: result}}`` (None if there is no design file or it holds
+    no design); ValueError for a file that is not a design file."""
     if not os.path.isfile(path):
         return None
     with open(path) as f:
-        return json.load(f)
+        data = json.load(f)
+    if not isinstance(data, dict) or not isinstance(data.get("designs"), dict):
+        raise ValueError(f"{path} is not a design file of this ridegym (no 'designs' table): rerun ridegym design")
+    return data if data["designs"] else None
+
+
+def merge_design(result: dict, path: str = DESIGN_FILE) -> dict:
+    """The designs of the file at ``path`` (if any) with ``result``'s seats replaced: designing one seat keeps
+    the others'."""
+    try:
+        old = load_design(path)
+    except ValueError:
+        old = None
+    return {**((old or {}).get("designs") or {}), **result}

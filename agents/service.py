@@ -39,7 +39,8 @@ below 1e-3 on every road). One gPC per road seed; the seeds are the outer sample
 * ``std_by_group``: the square root of each group's closed Sobol variance (:meth:`uq.GPCResult.group_variance`),
   ``"interaction"`` for the terms that mix groups; the group variances add up to the variance;
 * ``p_endstop``: the probability of any end-stop contact in the window, the fraction of runs with one
-  (the runs are a quasi-random sample of the inputs), with a Wilson 95 % interval;
+  (the runs are a quasi-random sample of the inputs), with a Wilson 95 % interval counted over the distinct
+  nodes (the seeds reuse them: conservative);
 * the standard metrics beside the ride index: VDV (m/s^1.75, ISO 2631-1's measure where the crest factor
   exceeds 9), the crest factor (the largest of the five components'), the SEAT value (% , seat surface
   over floor, ISO 10326-1), maximum travel, force and power.
@@ -113,7 +114,16 @@ class Service:
                              f"sample's interval needs two)")
         object.__setattr__(self, "road_seeds", seeds)
         integer("order", self.order, 1, 4)
-        number("oversampling", self.oversampling, 1.0, 10.0)
+        number("oversampling", self.oversampling, 1.0, 10.0, low_open=True,
+               unit="(runs per expansion term; above 1, so that the leave-one-out error exists)")
+        if not self.uncertain():
+            raise ValueError("Service: nothing varies (every range fixed, human_cov=0, roughness=False); give at "
+                             "least one uncertain source")
+
+    def fixed_size(self) -> dict[str, float]:
+        """The occupant's body mass (kg) and stature (m) where their range is a single value."""
+        return {name: r[0] for name, r in (("body_mass", self.body_mass_kg), ("stature", self.stature_m))
+                if r[0] == r[1]}
 
     def uncertain(self) -> list[Uncertain]:
         """The continuous inputs as standard variables (only those that vary)."""
@@ -142,7 +152,9 @@ class Service:
                             "range": "Gd(n0) from half to twice the class's geometric mean" if self.roughness
                             else "the class's geometric mean"},
                 "road_seeds": list(self.road_seeds), "gpc_order": self.order, "oversampling": self.oversampling,
-                "index_set": "total degree in body mass, stature, speed, roughness; the 12 values linear"}
+                "index_set": "total degree in " + (", ".join(u.name for u in self.uncertain() if u.name in STRONG)
+                                                   or "none") + (
+                    "; the 12 values linear" if self.human_cov > 0 else "")}
 
     def n_runs(self) -> int:
         """Runs per seat and road (all seeds)."""
@@ -150,21 +162,25 @@ class Service:
         return len(self.road_seeds) * int(math.ceil(self.oversampling * len(self.alphas(unc))))
 
 
-def occupant_option(phys: Mapping[str, np.ndarray], i: int, nominal: HumanParams) -> dict:
+def occupant_option(phys: Mapping[str, np.ndarray], i: int, nominal: HumanParams,
+                    fixed: Mapping[str, float] | None = None) -> dict:
     """The environment's reset option ``human`` for node ``i`` of ``phys`` (parameter arrays: ``body_mass``
     kg, ``stature`` m, and factors on the 12 stiffness and damping values): ``nominal`` scaled to that size
-    (:func:`ridegym.human.scaled`) with its 12 values multiplied by the factors."""
-    size = {k: float(phys[k][i]) for k in ("body_mass", "stature") if k in phys}
+    (:func:`ridegym.human.scaled`) with its 12 values multiplied by the factors; ``fixed``: a size that does not
+    vary (:meth:`Service.fixed_size`)."""
+    size = {**dict(fixed or {}), **{k: float(phys[k][i]) for k in ("body_mass", "stature") if k in phys}}
     base = human_mod.scaled(size.get("body_mass"), size.get("stature"), base=nominal) if size else nominal
     out = {k: getattr(base, k) * float(phys[k][i]) if k in phys else getattr(base, k) for k in STIFFNESS_DAMPING}
     out.update(size)
     return out
 
 
-def _wilson(k: int, n: int, z: float = 1.959964) -> tuple[float, float]:
+def _wilson_at(p: float, n: int, z: float = 1.959964) -> tuple[float, float]:
+    """Wilson's 95 % interval for a proportion ``p`` seen in ``n`` trials. The end-stop probability's ``n`` is the
+    number of distinct input nodes, not of runs: every road seed reuses the same nodes, so the R x M runs are not
+    R x M independent trials (conservative)."""
     if n == 0:
         return (0.0, 1.0)
-    p = k / n
     d = 1 + z * z / n
     c = (p + z * z / (2 * n)) / d
     h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
@@ -218,18 +234,27 @@ class ServicePlan:
         return out
 
 
+def check_roads(roads) -> list[str]:
+    """ISO 8608 random-road classes, upper case; ValueError naming a bad one (``"flat"`` has no roughness)."""
+    out = [str(r).upper() for r in roads]
+    bad = [r for r in out if r not in road_mod.ROAD_CLASSES]
+    if bad or not out:
+        raise ValueError(f"roads {bad or list(roads)!r}: choose ISO 8608 classes from {', '.join(road_mod.ROAD_CLASSES)}")
+    return out
+
+
 def plan(roads: Sequence[str], service: Service | None = None, nominal_speed_kmh: float = 60.0,
          nominal_road_seed: int = 0) -> ServicePlan:
     """The runs of a service study on ``roads`` (:class:`ServicePlan`)."""
     service = service or Service()
-    roads = [str(r).upper() for r in roads]
+    roads = check_roads(roads)
     unc = service.uncertain()
     alphas = service.alphas(unc)
     xi = nodes(unc, service.order, "regression", service.oversampling, n_terms_=len(alphas))
     phys = {u.name: u.to_physical(xi[d]) for d, u in enumerate(unc)}
     M = xi.shape[1]
     nominal = HumanParams()
-    humans = [occupant_option(phys, i, nominal) for i in range(M)]
+    humans = [occupant_option(phys, i, nominal, service.fixed_size()) for i in range(M)]
     members = []
     for road in roads:
         gd = road_mod.ROAD_CLASSES[road]
@@ -303,7 +328,7 @@ def _statistics(values, base, R, M, xi, unc, service, alphas) -> ServiceResult:
            "std_by_group": {g: math.sqrt(v) for g, v in by_group.items()},
            "variance_share": {g: (v / var if var > 0 else 0.0) for g, v in by_group.items()},
            "std_realisation": math.sqrt(between), "seed_means": means.tolist(),
-           "p_endstop": k / y.size, "p_endstop_ci": list(_wilson(k, y.size)),
+           "p_endstop": k / y.size, "p_endstop_ci": list(_wilson_at(k / y.size, M)),
            "sobol_total": sob, "loo_error": float(np.max([g.loo_error for g in fits])), "n_runs": int(y.size),
            "end_stop_hits": int(hits.sum()), "hits_per_run": float(hits.mean()),
            "max_travel_m": float(values["max_travel_m"][sl].max()),

@@ -119,3 +119,23 @@ def replace_folder(out_dir: str, build: Callable[[str], None]) -> None:
         raise
     if old is not None:
         shutil.rmtree(old, ignore_errors=True)
+
+
+def finite_json(o):
+    """``o`` with every non-finite float replaced by None (JSON has no NaN or infinity: a browser's
+    ``JSON.parse`` refuses them), numpy scalars and arrays made plain; for ``json.dumps(..., allow_nan=False)``."""
+    import math
+
+    import numpy as np
+
+    if isinstance(o, dict):
+        return {k: finite_json(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [finite_json(v) for v in o]
+    if isinstance(o, np.ndarray):
+        return finite_json(o.tolist())
+    if isinstance(o, (np.floating, np.integer, np.bool_)):
+        o = o.item()
+    if isinstance(o, float) and not math.isfinite(o):
+        return None
+    return o

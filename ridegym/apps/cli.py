@@ -463,11 +463,11 @@ def cmd_report(args) -> int:
         elif r["road"] == focus:
             print(f"  {'bound':<14} {r['mean']:8.4f}  (nominal condition)")
     d = res.get("design")
-    if d:
-        nom, rob = d["designs"]["nominal"], d["designs"]["robust"]
-        print(f"  passive design: nominal k {nom['stiffness']:.0f} N/m c {nom['damping']:.0f} N s/m mean+3sd "
-              f"{nom['mean_plus_3std']:.4f}; robust k {rob['stiffness']:.0f} c {rob['damping']:.0f} mean+3sd "
-              f"{rob['mean_plus_3std']:.4f} (nominal condition {100 * d['price_nominal']:+.1f} %)")
+    for seat, e in ((d or {}).get("seats") or {}).items():
+        nom, rob = e["designs"]["nominal"], e["designs"]["robust"]
+        print(f"  {seat} design on road {e['road']}: mean+3sd nominal {nom['mean_plus_3std']:.4f} (P(stop) "
+              f"{nom['p_endstop']:.3f}), robust {rob['mean_plus_3std']:.4f} (P(stop) {rob['p_endstop']:.3f}); "
+              f"nominal condition {100 * e['price_nominal']:+.1f} %")
     for c in res["checks"]:
         mark = "info" if c["pass"] is None else ("PASS" if c["pass"] else "FAIL")
         print(f"  {mark}: {c['check']}: {c['detail']}")
@@ -477,22 +477,43 @@ def cmd_report(args) -> int:
 
 
 def cmd_design(args) -> int:
-    from agents.design import DESIGN_FILE, robust_passive_design, write_design
+    from agents.design import (DESIGN_FILE, DESIGN_ROADS, GAIN_BOX, merge_design, robust_gain_design,
+                               robust_passive_design, write_design)
 
-    res = robust_passive_design(args.road, _service(args), p_endstop_max=args.p_endstop,
-                                duration_s=args.duration or 30.0, max_evaluations=args.evaluations,
-                                grid=args.grid)
+    seats = [x.strip() for x in args.seats.split(",") if x.strip()]
+    bad = [x for x in seats if x != "passive" and x not in GAIN_BOX]
+    if bad or not seats:
+        raise ValueError(f"--seats {args.seats!r}: choose from passive, {', '.join(GAIN_BOX)}")
+    svc = _service(args)
+    if not 0 <= args.p_endstop < 1:
+        raise ValueError(f"--p-endstop {args.p_endstop!r} must be in [0, 1)")
+    common = dict(p_endstop_max=args.p_endstop, duration_s=args.duration or 30.0, max_evaluations=args.evaluations)
     out = args.out or DESIGN_FILE
-    write_design(res, out, command=" ".join(["ridegym design", *(args.argv or [])]))
-    print(f"designs written to {out} ({res['search']['wall_s']:.0f} s, {res['search']['runs']} runs), road {args.road}:")
-    for name in ("nominal", "robust"):
-        d = res[name]
-        print(f"  {name:<8} k {d['stiffness']:7.0f} N/m  c {d['damping']:6.0f} N s/m  nominal condition "
-              f"{d['nominal']:.4f}  mean {d['mean']:.4f}  sigma {d['std']:.4f}  mean+3sd {d['mean_plus_3std']:.4f}  "
-              f"P(end-stop) {d['p_endstop']:.3f}" + (f"  (on the box edge: {', '.join(d['on_box_edge'])})"
-                                                     if d["on_box_edge"] else ""))
-    print(f"  price of robustness in the nominal condition {100 * res['price_nominal']:+.1f} %; mean + 3 sigma "
-          f"{-100 * res['gain_mean_plus_3std']:+.1f} %")
+    results = {}
+    for seat in seats:
+        road = args.road or DESIGN_ROADS[seat]
+        if seat == "passive":
+            results[seat] = robust_passive_design(road, svc, grid=args.grid, **common)
+        else:
+            results[seat] = robust_gain_design(seat, road, svc, **{**common, "max_evaluations":
+                                                                   min(args.evaluations, 8)})
+        command = " ".join(["ridegym design", *(args.argv or [])])
+        results[seat]["command"] = command
+        # kept as it goes; the file's other seats stay
+        write_design(merge_design(results, out), out, command="ridegym design (each seat's command is in its design)")
+        r = results[seat]
+        print(f"{seat} on road {road} ({r['search']['wall_s']:.0f} s, {r['search']['runs']} runs):", flush=True)
+        for name in ("nominal", "robust"):
+            d = r[name]
+            what = (f"k {d['stiffness']:7.0f} N/m  c {d['damping']:6.0f} N s/m" if seat == "passive"
+                    else f"{r['gain']} {d[r['gain']]:9.1f}")
+            print(f"  {name:<8} {what}  nominal condition {d['nominal']:.4f}  mean {d['mean']:.4f}  sigma "
+                  f"{d['std']:.4f}  mean+3sd {d['mean_plus_3std']:.4f}  P(end-stop) {d['p_endstop']:.3f}"
+                  + (f"  (on the box edge: {', '.join(d['on_box_edge'])})" if d["on_box_edge"] else "")
+                  + ("  (its end-stop bound cannot be met: the closest design)" if not d.get("feasible", True) else ""))
+        print(f"  price of robustness in the nominal condition {100 * r['price_nominal']:+.1f} %; mean + 3 sigma "
+              f"{-100 * r['gain_mean_plus_3std']:+.1f} %")
+    print(f"designs written to {out}")
     return 0
 
 
@@ -672,14 +693,17 @@ def _add_report(sub) -> None:
 
 
 def _add_design(sub) -> None:
-    d = sub.add_parser("design", help="robust passive seat design: spring and damper minimising mean + 3 sigma "
-                                      "under the uncertainty of service")
-    d.add_argument("--road", default="D", help="ISO 8608 class (default D, where the stroke binds a passive seat)")
-    d.add_argument("--out", help="design file (default: the shipped agents/configs/robust_passive.json)")
+    d = sub.add_parser("design", help="robust seat design: the passive seat's spring and damper, the skyhook's and "
+                                      "the LQG's gain, minimising mean + 3 sigma under the uncertainty of service")
+    d.add_argument("--seats", default="passive,skyhook,lqg", help="comma-separated: passive, skyhook, lqg")
+    d.add_argument("--road", help="ISO 8608 class (default: each seat's, agents.design.DESIGN_ROADS: D for the "
+                                  "passive seat, where its stroke binds; C for the skyhook and the LQG)")
+    d.add_argument("--out", help="design file (default: the shipped agents/configs/robust_designs.json)")
     d.add_argument("--p-endstop", type=float, default=0.01, help="bound on the probability of an end-stop contact")
     d.add_argument("--duration", type=float, help="s per run (default 30)")
-    d.add_argument("--grid", type=int, default=4, help="starting grid, designs a side (default 4)")
-    d.add_argument("--evaluations", type=int, default=20, help="optimiser evaluations after the grid (default 20)")
+    d.add_argument("--grid", type=int, default=4, help="the passive seat's starting grid, designs a side (default 4)")
+    d.add_argument("--evaluations", type=int, default=20,
+                   help="optimiser evaluations after the grid (default 20; the gains' search takes at most 8)")
     _add_service_arguments(d)
     d.set_defaults(func=cmd_design)
 

@@ -51,7 +51,7 @@ from agents.tuning import RATIO_TOLERANCE, seat_setup, shipped_gains
 from ridegym import vehicle as vehicle_mod
 from ridegym.checks import integer, number
 from ridegym.comfort import COMFORT_BANDS, band_probabilities, comfort_label
-from ridegym.files import atomic_write_text, replace_folder, save_figure
+from ridegym.files import atomic_write_text, finite_json, replace_folder, save_figure
 from ridegym.road import ROAD_CLASSES
 from ridegym.seat import SeatParams
 
@@ -194,7 +194,7 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
                                                               road_seed, tuning_seeds, trust_policies, labels)
     window0 = min(5.0, duration_s / 4)
     designs = load_design() if design and vehicle == "sedan" else None
-    bar = _Progress(1 + 2 * len(seats) + len(roads) + (2 if designs else 0), progress)
+    bar = _Progress(1 + 2 * len(seats) + len(roads) + 2 * len((designs or {}).get("designs") or {}), progress)
     vehicle_mod.preset(vehicle)  # a bad name fails before any compute
     if tuning_seeds is None and vehicle == "sedan":  # the shipped gains, tuned over the operating range
         gains = shipped_gains()                        # (tools/tune_classic_seats.py, on the sedan)
@@ -235,8 +235,7 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
         bar.tick(f"bound road {road} ({ceiling[road]['source']})")
     design_res = None
     if designs:
-        design_res = _design_rows(designs, designs.get("road") if designs.get("road") in roads else focus_road,
-                                  study, bar)
+        design_res = _design_rows(designs, roads, focus_road, study, gains, bar)
     bar.close()
     settings = {"roads": roads, "speed_kmh": speed_kmh, "service": service.describe(),
                 "duration_s": duration_s, "window_s": [window0, duration_s], "road_seed": road_seed,
@@ -253,23 +252,33 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
     return res
 
 
-def _design_rows(designs: dict, road: str, study: dict, bar) -> dict:
-    """The passive seat's nominal and robust designs (``ridegym design``'s table) run under the same service
-    study on ``road`` (the designs' own road when the report has it): the price of robustness in the nominal
-    case and its gain under uncertainty."""
-    search = {k: v for k, v in (designs.get("search") or {}).items() if k != "history"}
-    search["on_box_edge"] = sorted({e for n in ("nominal", "robust") for e in designs[n].get("on_box_edge", [])})
-    search["designed_on_road"] = designs.get("road")
-    out = {"source": designs.get("source"), "search": search, "road": road, "designs": {}}
-    for name in ("nominal", "robust"):
-        d = designs[name]
-        sp = SeatParams(stiffness=d["stiffness"], damping=d["damping"])
-        r = service_study("passive", [road], env_kwargs={"seat_params": sp}, **study)[road]
-        out["designs"][name] = {"stiffness": d["stiffness"], "damping": d["damping"], **r.row}
-        bar.tick(f"{name} passive design")
-    nom, rob = out["designs"]["nominal"], out["designs"]["robust"]
-    out["price_nominal"] = rob["nominal"]["ride_index"] / nom["nominal"]["ride_index"] - 1
-    out["gain_mean_plus_3std"] = 1 - rob["mean_plus_3std"] / nom["mean_plus_3std"]
+def _design_rows(file: dict, roads: Sequence[str], focus_road: str, study: dict, gains: dict, bar) -> dict:
+    """Every design of ``ridegym design``'s file (the passive seat's spring and damper, the skyhook's and the LQG's
+    gain; nominal and robust) run again under this report's service study on its own road (the focus road if the
+    report has not that road): the price of robustness in the nominal condition and its gain under uncertainty."""
+    out = {"source": file.get("source"), "seats": {},
+           "commands": {k: v.get("command", "ridegym design") for k, v in (file.get("designs") or {}).items()}}
+    for seat, d in (file.get("designs") or {}).items():
+        road = d.get("road") if d.get("road") in roads else focus_road
+        search = {k: v for k, v in (d.get("search") or {}).items() if k not in ("history", "grid_designs")}
+        search["on_box_edge"] = sorted({e for n in ("nominal", "robust") for e in d[n].get("on_box_edge", [])})
+        entry = {"road": road, "designed_on_road": d.get("road"), "search": search, "gain": d.get("gain"),
+                 "designs": {}, "feasible": {n: bool(d[n].get("feasible", True)) for n in ("nominal", "robust")}}
+        for name in ("nominal", "robust"):
+            x = d[name]
+            if seat == "passive":
+                sp = SeatParams(stiffness=x["stiffness"], damping=x["damping"])
+                r = service_study("passive", [road], env_kwargs={"seat_params": sp}, **study)[road]
+                entry["designs"][name] = {"stiffness": x["stiffness"], "damping": x["damping"], **r.row}
+            else:
+                kw = {**dict(gains.get(seat) or {}), **(d.get("fixed_gains") or {}), d["gain"]: x[d["gain"]]}
+                r = service_study(seat, [road], controller_kwargs=kw, **study)[road]
+                entry["designs"][name] = {d["gain"]: x[d["gain"]], **r.row}
+            bar.tick(f"{name} {seat} design")
+        nom, rob = entry["designs"]["nominal"], entry["designs"]["robust"]
+        entry["price_nominal"] = rob["nominal"]["ride_index"] / nom["nominal"]["ride_index"] - 1
+        entry["gain_mean_plus_3std"] = 1 - rob["mean_plus_3std"] / nom["mean_plus_3std"]
+        out["seats"][seat] = entry
     return out
 
 
@@ -344,7 +353,8 @@ def write_report(res: dict, out_dir: str, t_start: float | None = None) -> None:
     def build(folder: str) -> None:
         res["figures"] = _figures(folder, res, data)
         res["wall_time_s"] = round(time.perf_counter() - t_start, 1) if t_start is not None else None
-        atomic_write_text(os.path.join(folder, "results.json"), json.dumps(res, indent=1, default=_json))
+        atomic_write_text(os.path.join(folder, "results.json"),
+                          json.dumps(finite_json(res), indent=1, default=_json, allow_nan=False))
         doc = _document(res)
         atomic_write_text(os.path.join(folder, "report.md"), doc.to_markdown())
         atomic_write_text(os.path.join(folder, "report.html"), doc.to_html(folder))
@@ -701,8 +711,10 @@ def _intro(res) -> str:
             f"{s['duration_s']:g} s runs, ride index over {s['window_s'][0]:g}-{s['window_s'][1]:g} s (BS 6841, "
             f"root-sum-of-squares of the five weighted components). Every seat meets the uncertainty of service "
             f"(agents.service): occupant body mass uniform {m[0]:g}-{m[1]:g} kg and stature {st[0]:g}-{st[1]:g} m "
-            f"(the occupant scaled, ridegym.human.scaled), the 12 stiffness and damping values Gaussian at "
-            f"{100 * sv['stiffness_damping']['cov']:g} %, speed uniform {v[0]:g}-{v[1]:g} km/h, the road's Gd(n0) "
+            f"(the occupant scaled, ridegym.human.scaled; a range of one value is that occupant), the 12 "
+            f"stiffness and damping values " + (f"Gaussian at {100 * sv['stiffness_damping']['cov']:g} %"
+                                                if sv['stiffness_damping']['cov'] > 0 else "fixed")
+            + f", speed uniform {v[0]:g}-{v[1]:g} km/h, the road's Gd(n0) "
             f"{sv['road_gd']['dist']} ({sv['road_gd']['range']}), through a regression gPC of order "
             f"{sv['gpc_order']} ({sv['index_set']}); the road realisation is the outer sample, seeds "
             f"{', '.join(map(str, sv['road_seeds']))} (the 95 % interval of the mean is over them). The nominal "
@@ -772,7 +784,7 @@ def _document(res: dict) -> Document:
              "square. LOO error: the gPC's leave-one-out error relative to the variance, the worst seed's.")
     doc.table(*_sigma_table(res))
     doc.image("fig_sigma.png")
-    if res.get("design"):
+    if res.get("design") and res["design"].get("seats"):
         _design_section(doc, res["design"])
     if res.get("bound"):
         roads = res["settings"]["roads"]
@@ -821,21 +833,34 @@ def _document(res: dict) -> Document:
 
 
 def _design_section(doc: Document, d: dict) -> None:
-    nom, rob = d["designs"]["nominal"], d["designs"]["robust"]
-    doc.heading(f"Robust design: the passive seat (road {d['road']})")
-    doc.para("The nominal design is the spring and damper best for the nominal condition alone; the robust design "
-             "minimises mean + 3 sigma under the uncertainty of service with the end-stop probability at most "
-             f"{(d.get('search') or {}).get('p_endstop_max', 0.01):g} (ridegym design, agents.design: a service gPC "
-             "per candidate inside scipy.optimize; the designs come from agents/configs/robust_passive.json, "
-             f"{d.get('source') or 'ridegym design'}). Both are run here, under the same uncertainty and runs as the "
-             "seats above.")
-    head = ["design", "stiffness (N/m)", "damping (N s/m)", "nominal condition (m/s^2)", "mean", "sigma",
+    doc.heading("Robust design: nominal against robust, under the uncertainty of service")
+    p_max = next(iter(d["seats"].values()))["search"].get("p_endstop_max", 0.01) if d["seats"] else 0.01
+    doc.para("For each seat, the nominal design is the best for the nominal condition alone (its travel within 95 % "
+             "of the stroke there); the robust design minimises mean + 3 sigma under the uncertainty of service "
+             f"with the end-stop probability at most {p_max:g} (the {100 * (1 - p_max):g}th percentile of the runs' "
+             "travel within 98 % of the stroke): a service gPC per candidate inside scipy.optimize (ridegym design, "
+             "agents.design; the designs "
+             "come from agents/configs/robust_designs.json, written by ridegym design: "
+             + "; ".join(f"{k}: {v.get('command', '?')}" for k, v in d.get("commands", {}).items()) + "). "
+             "Both are run here, under the same uncertainty and runs as the seats above, on the road they were "
+             "designed for (the focus road if this report has not that road). A nominal design that breaks the "
+             "end-stop bound can show a lower mean + 3 sigma than the robust one: it buys it with end-stop "
+             "contacts (its P(end-stop) says how often). Design variables: the passive seat's spring k (N/m) and damper c (N s/m); the skyhook's "
+             "sky damping c_sky (N s/m); the LQG's travel weight q_travel (its other gains the shipped ones).")
+    head = ["seat (road)", "design", "design variables", "nominal condition (m/s^2)", "mean", "sigma",
             "mean + 3 sigma", "P(end-stop)"]
-    body = [[n, f"{x['stiffness']:.0f}", f"{x['damping']:.0f}", f"{x['nominal']['ride_index']:.4f}", f"{x['mean']:.4f}",
-             f"{x['std']:.4f}", f"{x['mean_plus_3std']:.4f}", f"{x['p_endstop']:.3f}"]
-            for n, x in (("nominal", nom), ("robust", rob))]
+    body, notes = [], []
+    for seat, e in d["seats"].items():
+        for name in ("nominal", "robust"):
+            x = e["designs"][name]
+            var = (f"k {x['stiffness']:.0f}, c {x['damping']:.0f}" if seat == "passive"
+                   else f"{e['gain']} {x[e['gain']]:.4g}")
+            label = name if e["feasible"].get(name, True) else f"{name} (end-stop bound not met: the closest)"
+            body.append([f"{seat} ({e['road']})", label, var, f"{x['nominal']['ride_index']:.4f}", f"{x['mean']:.4f}",
+                         f"{x['std']:.4f}", f"{x['mean_plus_3std']:.4f}", f"{x['p_endstop']:.3f}"])
+        edge = e["search"].get("on_box_edge") or []
+        notes.append(f"{seat}: robustness costs {100 * e['price_nominal']:+.1f} % in the nominal condition and changes "
+                     f"mean + 3 sigma by {-100 * e['gain_mean_plus_3std']:+.1f} %"
+                     + (f" (on the design box's edge in {', '.join(edge)})" if edge else ""))
     doc.table(head, body)
-    edge = sorted(set((d.get("search") or {}).get("on_box_edge") or []))
-    doc.para(f"Robustness costs {100 * d['price_nominal']:+.1f} % in the nominal condition and changes mean + 3 sigma "
-             f"by {-100 * d['gain_mean_plus_3std']:+.1f} % under uncertainty."
-             + (f" Both designs sit on the design box's edge in {', '.join(edge)}." if edge else ""))
+    doc.bullets(notes)

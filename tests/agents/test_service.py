@@ -82,7 +82,7 @@ def test_service_study_mean_agrees_with_monte_carlo():
 
 
 def test_service_statistics_follow_from_the_runs():
-    svc = Service(order=1, road_seeds=(0, 1), human_cov=0.0, oversampling=1.0)
+    svc = Service(order=1, road_seeds=(0, 1), human_cov=0.0, oversampling=1.2)
     p = plan(["D"], svc)
     vals = run_members("passive", p.members, max_speed_kmh=80.0, **SMALL)
     row = p.statistics(vals)["D"].row
@@ -100,6 +100,23 @@ def test_service_statistics_follow_from_the_runs():
 def test_service_refuses_bad_ranges():
     with pytest.raises(ValueError, match="body_mass_kg"):
         Service(body_mass_kg=(100, 55))
+    with pytest.raises(ValueError, match="nothing varies"):
+        Service(body_mass_kg=(70, 70), stature_m=(1.7, 1.7), speed_kmh=(60, 60), human_cov=0.0, roughness=False)
+    with pytest.raises(ValueError, match="oversampling"):
+        Service(oversampling=1.0)
+    with pytest.raises(ValueError, match="roads \\['Z'\\]"):
+        plan(["Z"])
+
+
+def test_a_fixed_occupant_size_is_the_occupant_of_every_run():
+    """A range of one value is that occupant, not the reference one: every run's human is scaled to it."""
+    from ridegym.human import HumanParams, scaled
+
+    p = plan(["c"], Service(body_mass_kg=(90, 90), order=1, road_seeds=(0, 1), human_cov=0.0))
+    assert p.roads == ["C"]
+    want = scaled(90.0, None, base=HumanParams())
+    node = p.members[0]["human"]
+    assert node["body_mass"] == 90.0 and node["k1"] == pytest.approx(want.k1)
     with pytest.raises(ValueError, match="road_seeds"):
         Service(road_seeds=(1,))
     with pytest.raises(ValueError, match="human_cov"):
@@ -110,7 +127,7 @@ def test_robust_design_is_no_worse_than_the_nominal_under_service():
     """A small rerun of ``ridegym design``: the robust design's mean + 3 sigma under service is at most the
     nominal design's (the nominal design is one of its candidates), it meets the end-stop bound, and the
     nominal design is the better one in the nominal condition."""
-    svc = Service(order=1, road_seeds=(0, 1), human_cov=0.0, oversampling=1.0)
+    svc = Service(order=1, road_seeds=(0, 1), human_cov=0.0, oversampling=1.2)
     box = {"stiffness": (6e3, 20e3), "damping": (400.0, 2000.0)}
     r = robust_passive_design("C", svc, box=box, duration_s=8.0, grid=2, max_evaluations=3)
     nom, rob = r["nominal"], r["robust"]
@@ -140,3 +157,39 @@ def test_a_member_drives_the_road_simulate_drives_at_its_speed():
     for speed, got in zip((60.0, 80.0), v):
         ref = simulate("C", speed, 8.0, seat="passive", seed=0, seat_params=sp, window_s=(2.0, 8.0)).ride_index[0]
         assert got == pytest.approx(ref, rel=1e-9)
+
+
+def test_robust_skyhook_gain_is_no_worse_than_the_nominal_gain_under_service():
+    """A small rerun of ``ridegym design --seats skyhook``: the robust gain's mean + 3 sigma is at most the nominal
+    gain's (a candidate of its search), both gains lie in the range, and the robust one meets the end-stop bound."""
+    from agents.design import robust_gain_design
+
+    svc = Service(order=1, road_seeds=(0, 1), human_cov=0.0, oversampling=1.2)
+    r = robust_gain_design("skyhook", "C", svc, bounds=(300.0, 3000.0), duration_s=8.0, grid=3, max_evaluations=2)
+    nom, rob = r["nominal"], r["robust"]
+    assert rob["mean_plus_3std"] <= nom["mean_plus_3std"] + 1e-12
+    assert rob["travel_quantile_m"] <= 0.98 * SeatParams().stroke
+    assert all(300.0 - 1e-6 <= d["c_sky"] <= 3000.0 + 1e-6 for d in (nom, rob))
+    with pytest.raises(ValueError, match="seat='magic'"):
+        robust_gain_design("magic")
+
+
+def test_the_shipped_designs_are_robust():
+    """agents/configs/robust_designs.json (``ridegym design``): for every seat the robust design's mean + 3 sigma
+    under service is at most the nominal design's unless the nominal one breaks the end-stop bound, and for the
+    passive seat on its road (D, where the stroke binds) strictly below it, with fewer end-stop contacts."""
+    from agents.design import load_design
+
+    d = load_design()
+    assert d is not None and set(d["designs"]) >= {"passive", "skyhook", "lqg"}, "rerun ridegym design"
+    for seat, r in d["designs"].items():
+        p_max = r["search"]["p_endstop_max"]
+        # the robust design is the best of the designs that keep the end-stop bound: no worse than the nominal
+        # one unless the nominal one breaks the bound (it then buys its lower spread with end-stop contacts)
+        assert r["robust"]["mean_plus_3std"] <= r["nominal"]["mean_plus_3std"] + 1e-12 or \
+            r["nominal"]["p_endstop"] > p_max, seat
+        if r["robust"]["feasible"]:
+            assert r["robust"]["p_endstop"] <= p_max + 0.02, seat
+    pas = d["designs"]["passive"]
+    assert pas["road"] == "D" and pas["robust"]["mean_plus_3std"] < pas["nominal"]["mean_plus_3std"]
+    assert pas["robust"]["p_endstop"] < pas["nominal"]["p_endstop"]

@@ -36,10 +36,10 @@ def _driver():
 
 
 def test_report_html_renders_with_every_figure(tmp_path):
-    driver = _driver()
     out = tmp_path / "rep"
     report(str(out), seats=("rigid", "passive"), roads="BC", duration_s=8.0, progress=False, design=False,
-           service=Service(order=1, road_seeds=(0, 1), oversampling=1.0, human_cov=0.0))
+           service=Service(order=1, road_seeds=(0, 1), oversampling=1.2, human_cov=0.0))
+    driver = _driver()
     try:
         driver.get((out / "report.html").as_uri())
         images = driver.execute_script(

@@ -12,7 +12,7 @@ from ridegym.apps.report import report
 from ridegym.seat import SeatParams
 
 
-SMALL = Service(order=1, road_seeds=(0, 1), oversampling=1.0, human_cov=0.0)
+SMALL = Service(order=1, road_seeds=(0, 1), oversampling=1.2, human_cov=0.0)
 
 
 @pytest.fixture(scope="module")
@@ -101,7 +101,7 @@ def test_report_refuses_bad_arguments_before_any_work(tmp_path):
 def test_report_on_another_vehicle(tmp_path):
     """``vehicle=`` reaches every seat: the rigid row on the textbook car is the textbook car's study, not the
     sedan's; a bad name is refused before any compute."""
-    svc = Service(order=1, road_seeds=(0, 1), oversampling=1.0, human_cov=0.0, body_mass_kg=(66, 66),
+    svc = Service(order=1, road_seeds=(0, 1), oversampling=1.2, human_cov=0.0, body_mass_kg=(66, 66),
                   stature_m=(1.75, 1.75))
     res = report(str(tmp_path / "tb"), seats=("rigid", "passive"), roads="C", service=svc, duration_s=8.0,
                  progress=False, vehicle="textbook", design=False)
@@ -134,3 +134,21 @@ def test_report_shows_the_ceiling(small_report):
                                                (means["passive"] - lim[road]["ride_index"]), rel=1e-12)
     with open(os.path.join(out, "report.html")) as f:
         assert "The ceiling: the clairvoyant limit" in f.read()
+
+
+def test_the_shipped_bound_table_is_what_the_bound_solves_today():
+    """One entry of ridegym/apps/data/bounds.json (the quick report's road C) solved again: the same limit and
+    replay (the table is keyed by everything the bound depends on, so a stale method misses, not misleads)."""
+    from ridegym.apps import bounds
+    from ridegym.apps.report import QUICK
+
+    d = QUICK["duration_s"]
+    w = (min(5.0, d / 4), d)
+    table = bounds.load_table()
+    k = bounds.key("C", 0, 60.0, d, w, "sedan")
+    assert k in table, "rerun tools/solve_bounds.py"
+    fresh = bounds.solve("C", 0, 60.0, d, w, "sedan")
+    assert fresh["ride_index"] == pytest.approx(table[k]["ride_index"], rel=1e-6)
+    assert fresh["replayed"] == pytest.approx(table[k]["replayed"], rel=1e-6)
+    assert bounds.ceiling("C", 0, 60.0, d, w, "sedan")["source"] == "table"
+    assert bounds.ceiling("C", 0, 60.0, d, w, "sedan", table={})["source"] == "solved"
