@@ -841,7 +841,7 @@ def _design_section(doc: Document, d: dict) -> None:
              "travel within 98 % of the stroke): a service gPC per candidate inside scipy.optimize (ridegym design, "
              "agents.design; the designs "
              "come from agents/configs/robust_designs.json, written by ridegym design: "
-             + "; ".join(f"{k}: {v.get('command', '?')}" for k, v in d.get("commands", {}).items()) + "). "
+             + "; ".join(f"{k}: {v}" for k, v in d.get("commands", {}).items()) + "). "
              "Both are run here, under the same uncertainty and runs as the seats above, on the road they were "
              "designed for (the focus road if this report has not that road). A nominal design that breaks the "
              "end-stop bound can show a lower mean + 3 sigma than the robust one: it buys it with end-stop "

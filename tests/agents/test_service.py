@@ -159,16 +159,21 @@ def test_a_member_drives_the_road_simulate_drives_at_its_speed():
         assert got == pytest.approx(ref, rel=1e-9)
 
 
-def test_robust_skyhook_gain_is_no_worse_than_the_nominal_gain_under_service():
-    """A small rerun of ``ridegym design --seats skyhook``: the robust gain's mean + 3 sigma is at most the nominal
-    gain's (a candidate of its search), both gains lie in the range, and the robust one meets the end-stop bound."""
+def test_robust_skyhook_gain_is_the_best_that_keeps_the_end_stop_bound():
+    """A small rerun of ``ridegym design --seats skyhook``: the robust gain is the lowest mean + 3 sigma of the
+    evaluated gains that meet the end-stop bound (the nominal gain among them), both lie in the range."""
     from agents.design import robust_gain_design
 
     svc = Service(order=1, road_seeds=(0, 1), human_cov=0.0, oversampling=1.2)
     r = robust_gain_design("skyhook", "C", svc, bounds=(300.0, 3000.0), duration_s=8.0, grid=3, max_evaluations=2)
     nom, rob = r["nominal"], r["robust"]
-    assert rob["mean_plus_3std"] <= nom["mean_plus_3std"] + 1e-12
-    assert rob["travel_quantile_m"] <= 0.98 * SeatParams().stroke
+    limit = 0.98 * SeatParams().stroke
+    assert rob["feasible"] and rob["travel_quantile_m"] <= limit
+    # the best mean + 3 sigma of every evaluated gain that keeps the bound; the nominal gain was among them
+    feasible = [h for h in r["search"]["history"]["robust"] if h["travel_quantile_m"] <= limit]
+    assert rob["mean_plus_3std"] == min(h["mean_plus_3std"] for h in feasible)
+    assert any(h["c_sky"] == nom["c_sky"] for h in r["search"]["history"]["robust"])
+    assert rob["mean_plus_3std"] <= nom["mean_plus_3std"] + 1e-12 or nom["travel_quantile_m"] > limit
     assert all(300.0 - 1e-6 <= d["c_sky"] <= 3000.0 + 1e-6 for d in (nom, rob))
     with pytest.raises(ValueError, match="seat='magic'"):
         robust_gain_design("magic")
@@ -188,7 +193,7 @@ def test_the_shipped_designs_are_robust():
         # one unless the nominal one breaks the bound (it then buys its lower spread with end-stop contacts)
         assert r["robust"]["mean_plus_3std"] <= r["nominal"]["mean_plus_3std"] + 1e-12 or \
             r["nominal"]["p_endstop"] > p_max, seat
-        if r["robust"]["feasible"]:
+        if r["robust"].get("feasible", True):
             assert r["robust"]["p_endstop"] <= p_max + 0.02, seat
     pas = d["designs"]["passive"]
     assert pas["road"] == "D" and pas["robust"]["mean_plus_3std"] < pas["nominal"]["mean_plus_3std"]
