@@ -152,3 +152,21 @@ def test_the_shipped_bound_table_is_what_the_bound_solves_today():
     assert fresh["replayed"] == pytest.approx(table[k]["replayed"], rel=1e-6)
     assert bounds.ceiling("C", 0, 60.0, d, w, "sedan")["source"] == "table"
     assert bounds.ceiling("C", 0, 60.0, d, w, "sedan", table={})["source"] == "solved"
+
+
+def test_a_user_policy_gets_its_label_and_the_shipped_policys_checks(tmp_path, capsys):
+    """``--policy DIR --label NAME``: the policy is scored and checked under that name, like the shipped one; with
+    its output going to a log (pytest's stderr is no terminal) the report prints one line per stage."""
+    from agents.policy import default_policy_path
+
+    res = report(str(tmp_path / "r"), seats=("passive",), policies=(default_policy_path(),), roads="C",
+                 service=SMALL, duration_s=8.0, design=False, labels={default_policy_path(): "mine"})
+    assert {r["seat"] for r in res["rows"]} == {"passive", "mine", "bound"}
+    names = [c["check"] for c in res["checks"]]
+    assert "mine: no worse than the tuned passive seat on every road" in names
+    assert "mine: mean at least 30 % below the tuned passive seat on road C" in names
+    err = capsys.readouterr().err
+    assert "report: [1/" in err and "mine, 1 roads" in err
+    with pytest.raises(ValueError, match="taken twice"):
+        report(str(tmp_path / "bad"), seats=("passive",), policies=(default_policy_path(),), roads="C",
+               labels={default_policy_path(): "passive"}, progress=False)
