@@ -407,6 +407,13 @@ class AdaptiveLQG(Controller):
     where the schedule has fallen back to the passive seat, so has the residual. The Kalman estimate sees the blended force;
     the end-stop guard and the innovation gate stay on.
 
+    **Stop assist** (``stop_assist``, a fraction of the stroke; off by default): beyond it the actuator pushes
+    back, ramping to its full force at the stop, plus ``assist_damping`` (N s/m) on outward travel: a virtual
+    bump stop. Measured under the uncertainty of service (agents.service, 123 runs a road): with 0.7 and
+    2000 N s/m end-stop contacts fall from 3.2 per run to none on road E and from 0.07 to none on D, but the
+    ride index rises 5 % on E (1.968 against 1.874, above the passive seat's 1.875) and 27 % on C: the r.m.s.
+    ride index counts an elastomer impact for less than the push that avoids it.
+
     **Occupant-aware**: the LQG is designed for the occupant's body mass, as a seat's weight adjustment
     measures it (``core.occupant_mass_kg``): one design per mass of ``occupant_masses_kg`` (kg, the
     occupant scaled from the environment's nominal one, :func:`ridegym.simulation.member_human`), each
@@ -432,8 +439,13 @@ class AdaptiveLQG(Controller):
                  member: int = 0, road_class: str | None = "C", sensor_std=None,
                  endstop_guard: float | None = 0.85, innovation_gate: float | None = 3.0,
                  occupant_masses_kg=OCCUPANT_MASSES_KG, fade_residual: bool = True,
-                 q_travel_stiff: float | None = None, stiffen_soft=0.1, stiffen_stiff=0.3):
+                 q_travel_stiff: float | None = None, stiffen_soft=0.1, stiffen_stiff=0.3,
+                 stop_assist: float | None = None, assist_damping: float = 0.0):
         super().__init__(core)
+        if stop_assist is not None and not (0.0 <= stop_assist < 1.0):
+            raise ValueError(f"stop_assist={stop_assist!r} must be a fraction of the stroke in [0, 1) or None")
+        if not (math.isfinite(assist_damping) and assist_damping >= 0):
+            raise ValueError(f"assist_damping={assist_damping!r} must be >= 0 N s/m")
         if not (math.isfinite(damping) and damping >= 0):
             raise ValueError(f"damping={damping!r} must be >= 0 N s/m")
         self.thresholds = {}
@@ -469,6 +481,8 @@ class AdaptiveLQG(Controller):
                 raise ValueError(f"occupant_masses_kg={occupant_masses_kg!r} must be increasing masses > 0 kg")
             self.bank = [_BlendedLQG(core, human=member_human(core.nominal, {"body_mass": float(mk)}), **lqg)
                          for mk in self.masses]
+        for lqg in self.bank:
+            lqg.assist = None if stop_assist is None else (float(stop_assist), float(assist_damping))
         first = self.bank[0]
         self.stroke, self.nx, self.model = first.stroke, first.nx, first.model
         self.damping = float(damping)
@@ -553,10 +567,25 @@ class _BlendedLQG(LQG):
     stiff one's (``q_travel_stiff``) by ``s`` in [0, 1]."""
 
     blend: tuple = (0.0, 0.0, 0.0)
+    assist: tuple | None = None  # (start, damping): the stop assist, set by AdaptiveLQG
 
     def __init__(self, core, q_travel_stiff: float | None = None, **kwargs):
         super().__init__(core, **kwargs)
         self.K_stiff = None if q_travel_stiff is None else self._gain(float(q_travel_stiff))
+
+    def _apply(self, x, xf, obs, residual):
+        f, xf_next = super()._apply(x, xf, obs, residual)
+        if self.assist is None:
+            return f, xf_next
+        start, c = self.assist
+        u = obs[:, 2] / self.stroke
+        v = obs[:, 3]
+        over = np.clip((np.abs(u) - start) / (1.0 - start), 0.0, 1.0)
+        outward = (u * v) > 0
+        push = -np.sign(u) * over * self.fmax - np.where(outward & (over > 0), c * v, 0.0)
+        f2 = np.clip(f + push, -self.fmax, self.fmax)
+        xf_next = (np.hstack([x, xf]) @ self.Ad.T + f2[:, None] @ self.Bd.T)[:, self.nx:]
+        return f2, xf_next
 
     def _force(self, x, xf):
         w, f_damper, stiff = self.blend

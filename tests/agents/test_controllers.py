@@ -205,3 +205,21 @@ def test_the_shipped_classic_gains_are_the_tuning_tools_output(tmp_path):
     assert len(shipped["tuning"]["conditions"]) == 30 and set(shipped["tuning"]["summary"]) == {"skyhook", "lqg", "lqr"}
     with pytest.raises(ValueError, match="does not exist"):
         shipped_gains(str(tmp_path / "none.toml"))
+
+
+def test_the_adaptive_lqgs_stop_assist_keeps_the_stroke_on_a_rough_road():
+    """The virtual bump stop: on road E at 80 km/h the adaptive LQG with the stop assist reaches the end-stops less
+    often than without it (the fallback alone is the passive seat, which does), and it refuses a start at or
+    beyond the stop."""
+    from agents import rollout
+    from ridegym import SeatParams
+
+    env = dict(duration_s=10.0, randomize=False, road="E", speed_kmh=80.0, seat_params=SeatParams(damping=1131.37))
+    plain = rollout("ridegym/ActiveSeat-v0", "adaptive_lqg", episodes=4, seed=3, env_kwargs=env)
+    assisted = rollout("ridegym/ActiveSeat-v0", "adaptive_lqg", episodes=4, seed=3, env_kwargs=env,
+                       controller_kwargs={"stop_assist": 0.7, "assist_damping": 2000.0})
+    assert sum(plain["end_stop_hits"]) > 0
+    assert sum(assisted["end_stop_hits"]) < sum(plain["end_stop_hits"])
+    assert max(assisted["force_max_n"]) <= SeatParams().force_max + 1e-6
+    with pytest.raises(ValueError, match="stop_assist"):
+        rollout("ridegym/ActiveSeat-v0", "adaptive_lqg", episodes=1, env_kwargs=env, controller_kwargs={"stop_assist": 1.0})
