@@ -36,6 +36,7 @@ from typing import Sequence
 import numpy as np
 
 from ridegym.checks import integer
+from ridegym.clairvoyant import METHOD_VERSION as BOUND_VERSION  # the bound method's version keys the cache
 from ridegym.files import atomic_write_text
 from ridegym.human import STIFFNESS_DAMPING, HumanParams
 from ridegym.road import ROAD_CLASSES
@@ -92,12 +93,9 @@ def condition_name(c: dict) -> str:
 def _bound_task(c: dict, duration_s: float, vehicle) -> dict:
     from ridegym.clairvoyant import bound
 
-    b = bound(road=c["road"], seed=c["road_seed"], speed_kmh=c["speed_kmh"], duration_s=duration_s,
-              human=member_human(HumanParams(), c["human"]), vehicle=vehicle,
-              window_s=(WINDOW_START_S, duration_s))
-    rep = b.replay()
-    return {"ride_index": b.ride_index, "replayed": float(rep.ride_index[0]),
-            "replayed_end_stop_hits": int(rep.end_stop_hits[0]), "converged": bool(b.converged)}
+    return bound(road=c["road"], seed=c["road_seed"], speed_kmh=c["speed_kmh"], duration_s=duration_s,
+                 human=member_human(HumanParams(), c["human"]), vehicle=vehicle,
+                 window_s=(WINDOW_START_S, duration_s)).summary()
 
 
 def _seat_task(setup: dict, conds: list[dict], duration_s: float) -> dict:
@@ -135,8 +133,6 @@ def _run(executor: Executor | None, fn, jobs: list[tuple]) -> list:
 
 
 # ------------------------------------------------------------------ scores
-BOUND_VERSION = "bound-refine-1"
-"""Part of every cached bound's key: a change of the bound's method makes old caches miss, not mislead."""
 
 
 def _bound_key(c: dict, duration_s: float, vehicle) -> str:

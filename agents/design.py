@@ -45,7 +45,7 @@ from ridegym.human import HumanParams, body_mass, stature
 from ridegym.seat import SeatParams
 from uq import Uncertain
 
-from .service import Service, check_roads, plan, run_members
+from .service import Service, check_roads, plan, run_members, uniform_between
 
 DESIGN_FILE = os.path.join(os.path.dirname(__file__), "configs", "robust_designs.json")
 TRAVEL_MARGIN = 0.98
@@ -65,9 +65,23 @@ def _box_uncertain(box: Mapping[str, tuple[float, float]]) -> list[Uncertain]:
             raise ValueError(f"design box needs {name}=(low, high), got {dict(box)!r}") from None
         if not (0 < lo < hi and math.isfinite(hi)):
             raise ValueError(f"design box {name}={box[name]!r} must be (low, high) with 0 < low < high")
-        mid = 0.5 * (lo + hi)
-        out.append(Uncertain(f"seat.{name}", mid, (hi - lo) / (2 * math.sqrt(3.0) * mid), "uniform"))
+        out.append(uniform_between(f"seat.{name}", lo, hi))
     return out
+
+
+def _check_search(p_endstop_max, max_evaluations) -> None:
+    if not (0 <= p_endstop_max < 1):
+        raise ValueError(f"p_endstop_max={p_endstop_max!r} must be in [0, 1)")
+    if not (isinstance(max_evaluations, int) and max_evaluations >= 0):
+        raise ValueError(f"max_evaluations={max_evaluations!r} must be an integer >= 0")
+
+
+def _service_record(row: dict, travels: np.ndarray, p_endstop_max: float) -> dict:
+    """What a search keeps of one candidate's service study: its statistics, its nominal run, and the
+    (1 - ``p_endstop_max``) quantile of the runs' maximum travel (the end-stop bound's smooth stand-in)."""
+    return {"travel_quantile_m": float(np.quantile(travels, 1 - p_endstop_max)),
+            **{k: row[k] for k in ("mean", "std", "mean_plus_3std", "p_endstop", "ci_mean")},
+            "nominal": row["nominal"]["ride_index"], "nominal_max_travel_m": row["nominal"]["max_travel_m"]}
 
 
 def robust_passive_design(road: str = "D", service: Service | None = None, *,
@@ -87,12 +101,9 @@ def robust_passive_design(road: str = "D", service: Service | None = None, *,
     service = service or Service()
     road = check_roads([road])[0]
     box = dict(box or DESIGN_BOX)
-    if not (0 <= p_endstop_max < 1):
-        raise ValueError(f"p_endstop_max={p_endstop_max!r} must be in [0, 1)")
+    _check_search(p_endstop_max, max_evaluations)
     if not (isinstance(grid, int) and 2 <= grid <= 9):
         raise ValueError(f"grid={grid!r} must be an integer in [2, 9] (design points a side)")
-    if not (isinstance(max_evaluations, int) and max_evaluations >= 0):
-        raise ValueError(f"max_evaluations={max_evaluations!r} must be an integer >= 0")
     window0 = min(5.0, duration_s / 4)
     dv = _box_uncertain(box)
     stroke = SeatParams().stroke
@@ -112,11 +123,9 @@ def robust_passive_design(road: str = "D", service: Service | None = None, *,
         out = []
         for j, z in enumerate(zs):
             row = p.statistics(vals, offset=j * p.per_road)[road].row
-            q = float(np.quantile(vals["max_travel_m"][j * p.per_road:j * p.per_road + n_node], 1 - p_endstop_max))
+            travels = vals["max_travel_m"][j * p.per_road:j * p.per_road + n_node]
             rec = {"stiffness": seat(z).stiffness, "damping": seat(z).damping, "z": [float(v) for v in z],
-                   "travel_quantile_m": q, **{k: row[k] for k in ("mean", "std", "mean_plus_3std", "p_endstop",
-                                                                   "ci_mean")},
-                   "nominal": row["nominal"]["ride_index"], "nominal_max_travel_m": row["nominal"]["max_travel_m"]}
+                   **_service_record(row, travels, p_endstop_max)}
             history["robust"].append(rec)
             out.append(rec)
         return out
@@ -187,11 +196,11 @@ def robust_passive_design(road: str = "D", service: Service | None = None, *,
 
 
 GAIN_BOX = {"skyhook": ("c_sky", (200.0, 8000.0)), "lqg": ("q_travel", (10.0, 1.0e5))}
-DESIGN_ROADS = {"passive": "D", "skyhook": "C", "lqg": "C"}
-"""Each seat's default design road: where its end-stop bound binds but can be met (the passive seat's on D; the
-skyhook and the LQG, on their default hardware, cannot keep the stroke on D in service at any gain)."""
 """The active seats' design variable and its range (searched on a log scale): the skyhook's sky damping
 (N s/m) and the LQG's travel weight (-)."""
+DESIGN_ROADS = {"passive": "D", "skyhook": "C", "lqg": "C"}
+"""Each seat's default design road: where its end-stop bound binds (the passive seat's on D; the skyhook and
+the LQG, on their default hardware, cannot keep the stroke on D in service at any gain)."""
 
 
 def robust_gain_design(seat: str = "skyhook", road: str = "D", service: Service | None = None, *,
@@ -211,10 +220,7 @@ def robust_gain_design(seat: str = "skyhook", road: str = "D", service: Service 
     t0 = time.perf_counter()
     service = service or Service()
     road = check_roads([road])[0]
-    if not (0 <= p_endstop_max < 1):
-        raise ValueError(f"p_endstop_max={p_endstop_max!r} must be in [0, 1)")
-    if not (isinstance(max_evaluations, int) and max_evaluations >= 0):
-        raise ValueError(f"max_evaluations={max_evaluations!r} must be an integer >= 0")
+    _check_search(p_endstop_max, max_evaluations)
     gain, box = GAIN_BOX[seat]
     lo, hi = (float(x) for x in (bounds or box))
     if not (0 < lo < hi and math.isfinite(hi)):
@@ -237,10 +243,7 @@ def robust_gain_design(seat: str = "skyhook", road: str = "D", service: Service 
             kw = {**base, gain: math.exp(u)}
             vals = run_members(seat, p.members, controller_kwargs=kw, **run)
             row = p.statistics(vals)[road].row
-            q = float(np.quantile(vals["max_travel_m"][:n_node], 1 - p_endstop_max))
-            rec = {gain: math.exp(u), "u": u, "travel_quantile_m": q,
-                   **{k: row[k] for k in ("mean", "std", "mean_plus_3std", "p_endstop", "ci_mean")},
-                   "nominal": row["nominal"]["ride_index"], "nominal_max_travel_m": row["nominal"]["max_travel_m"]}
+            rec = {gain: math.exp(u), "u": u, **_service_record(row, vals["max_travel_m"][:n_node], p_endstop_max)}
             cache["robust"][u] = rec
             history["robust"].append(rec)
         return cache["robust"][u]

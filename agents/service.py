@@ -89,6 +89,12 @@ def _range(name: str, r, lo: float, hi: float, unit: str) -> tuple[float, float]
     return a, b
 
 
+def uniform_between(name: str, lo: float, hi: float) -> Uncertain:
+    """``name`` uniform on [lo, hi] (physical units, 0 < lo < hi) as a standard variable."""
+    mid = 0.5 * (lo + hi)
+    return Uncertain(name, mid, (hi - lo) / (2 * math.sqrt(3.0) * mid), "uniform")
+
+
 @dataclass(frozen=True)
 class Service:
     """The uncertainty of service use (module table). A range with low = high, ``human_cov=0`` or
@@ -127,12 +133,9 @@ class Service:
 
     def uncertain(self) -> list[Uncertain]:
         """The continuous inputs as standard variables (only those that vary)."""
-        out = []
-        for name, (lo, hi) in (("body_mass", self.body_mass_kg), ("stature", self.stature_m),
-                               ("speed_kmh", self.speed_kmh)):
-            if hi > lo:
-                mid = 0.5 * (lo + hi)
-                out.append(Uncertain(name, mid, (hi - lo) / (2 * math.sqrt(3.0) * mid), "uniform"))
+        out = [uniform_between(name, lo, hi) for name, (lo, hi) in
+               (("body_mass", self.body_mass_kg), ("stature", self.stature_m), ("speed_kmh", self.speed_kmh))
+               if hi > lo]
         if self.roughness:
             out.append(Uncertain("road_gd_ratio", 1.0, math.log(2.0) / math.sqrt(3.0), "uniform", scale="log"))
         if self.human_cov > 0:

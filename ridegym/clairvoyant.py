@@ -72,6 +72,19 @@ class BoundResult:
         """The force history replayed in the nonlinear simulator, on the same road, human and seat."""
         return simulate(seat="active", actuator_force=self.force[None], record=False, **self.run)
 
+    def summary(self) -> dict:
+        """JSON-ready: the limit and its replay (ride index, end-stop hits, maximum travel), converged,
+        refinements; what a cache of bounds keeps (:data:`METHOD_VERSION` keys it)."""
+        rep = self.replay()
+        return {"ride_index": self.ride_index, "replayed": float(rep.ride_index[0]),
+                "replayed_end_stop_hits": int(rep.end_stop_hits[0]), "max_travel_m": float(rep.max_travel_m[0]),
+                "converged": bool(self.converged), "refinements": int(self.refinements)}
+
+
+METHOD_VERSION = "bound-refine-1"
+"""Part of every cached bound's key (the benchmark's, the report's table): a change of the bound's method makes
+old caches miss, not mislead."""
+
 
 def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: float = 50.0, *,
           human: HumanParams | None = None, seat: SeatParams | None = None, vehicle=None,

@@ -14,11 +14,8 @@ import hashlib
 import json
 import os
 
-from ridegym.clairvoyant import bound
+from ridegym.clairvoyant import METHOD_VERSION, bound
 from ridegym.files import atomic_write_text
-
-METHOD_VERSION = "bound-refine-1"
-"""Part of every key: a change of the bound's method makes the table miss, not mislead."""
 TABLE = os.path.join(os.path.dirname(__file__), "data", "bounds.json")
 
 
@@ -40,11 +37,7 @@ def solve(road: str, seed: int, speed_kmh: float, duration_s: float, window_s, v
     """Solve one condition's bound and replay it: the table's entry."""
     b = bound(road=road, seed=seed, speed_kmh=speed_kmh, duration_s=duration_s, window_s=tuple(window_s),
               vehicle=vehicle)
-    rep = b.replay()
-    return {"seat": "bound", "road": road, "ride_index": b.ride_index, "replayed": float(rep.ride_index[0]),
-            "replayed_end_stop_hits": int(rep.end_stop_hits[0]), "max_travel_m": float(rep.max_travel_m[0]),
-            "converged": b.converged, "refinements": int(getattr(b, "refinements", 0)),
-            "human": "nominal (the seed's)"}
+    return {"seat": "bound", "road": road, **b.summary(), "human": "nominal (the seed's)"}
 
 
 def ceiling(road: str, seed: int, speed_kmh: float, duration_s: float, window_s, vehicle: str,

@@ -226,7 +226,7 @@ class SeatControlCore:
                                    vehicle=config.vehicle, batch_size=self.n, open_ended=True)
         self.wheelbase = self.sim.vehicle_params[0].wheelbase
         self.preview = np.asarray(config.preview_m, float)
-        length = vmax * config.duration_s + self.wheelbase + (self.preview.max() if self.preview.size else 0) + 5
+        length = self.road_length(vmax)
         self.road_dx = 0.02
         self.road_len = int(math.ceil(length / self.road_dx)) + 1
         self.sim.allocate_roads(self.road_len, self.road_dx)
@@ -278,6 +278,11 @@ class SeatControlCore:
         hi = np.array(hi, dtype=np.float32)
         return -hi, hi
 
+    def road_length(self, speed_ms: float) -> float:
+        """Road (m) an episode at ``speed_ms`` drives over, with the wheelbase, the preview and 5 m to spare:
+        ``ridegym.simulate``'s rule, so that a class and seed is the same road in both."""
+        return speed_ms * self.cfg.duration_s + self.wheelbase + (self.preview.max() if self.preview.size else 0) + 5
+
     # ------------------------------------------------------------ reset
     def reset_member(self, b: int, options: Mapping[str, Any] | None = None) -> None:
         options = dict(options or {})
@@ -328,7 +333,7 @@ class SeatControlCore:
             # the member's own length (its speed's): a road of that class and seed is then the one
             # ridegym.simulate drives at that speed, whatever the other members' speeds (the synthesis
             # period, and so the realisation, depends on the length)
-            own = speed / 3.6 * self.cfg.duration_s + self.wheelbase + (self.preview.max() if self.preview.size else 0) + 5
+            own = self.road_length(speed / 3.6)
             z = road_mod.iso8608(road, min(own, (self.road_len - 1) * self.road_dx), self.road_dx, seed=seed,
                                  gd0=gd)[1]
             z = road_mod.fade_in(z, self.road_dx, self.wheelbase)
