@@ -10,7 +10,9 @@ The protocol, in order:
 2. **Limit**: the clairvoyant bound (:func:`ridegym.bound`) of each condition, on the same road and
    occupant (its replay in the nonlinear simulator is recorded beside it).
 3. **Seats**: the classic seats (tuned gains, :func:`agents.tuning.seat_setup`) and each seed's policy
-   (``OUT/seed_K/best``, trained here with the recipe unless already there) drive every condition.
+   (``OUT/seed_K/best``, trained here with the recipe unless already there) drive every condition. A seed
+   with no qualifying validation checkpoint is scored at its least-contact checkpoint
+   (:func:`fallback_checkpoint`) and marked ``qualified_checkpoint: false``: it still counts.
 4. **Scores**: ``(passive - seat) / (passive - bound)`` per condition: 0 is the tuned passive seat, 1 the
    limit, below 0 worse than passive. Per seat the interquartile mean (IQM) over seeds and conditions,
    with a 95 % stratified-bootstrap confidence interval (rliable's ``get_interval_estimates``: runs
@@ -116,13 +118,49 @@ def _train_task(cfg_dict: dict, out: str) -> str:
 
     cfg = TrainConfig.from_dict(cfg_dict)
     best = os.path.join(out, "best")
-    if not os.path.isfile(os.path.join(best, "model.zip")):
+    finished = os.path.isfile(os.path.join(out, "model.zip"))  # the final model: written when a run ends
+    if not os.path.isfile(os.path.join(best, "model.zip")) and not finished:
         resume = os.path.isfile(os.path.join(out, "config.toml")) and os.path.isdir(os.path.join(out, "checkpoints"))
         train(cfg, out, resume=resume, progress=False)
     if not os.path.isfile(os.path.join(best, "model.zip")):
-        raise ValueError(f"seed {cfg.seed}: no validation checkpoint qualified (each had more end-stop hits than "
-                         f"the passive seat, or none was taken); see {out}/validation.csv")
+        return fallback_checkpoint(out, cfg.eval_select, cfg.n_envs)
     return best
+
+
+def fallback_checkpoint(out: str, select: str, n_envs: int = 1) -> str:
+    """The checkpoint of a run in which no validation checkpoint qualified (each had more end-stop contacts
+    than the passive seat): the one with the fewest contacts beyond the passive seat's, then the best
+    validation score (``select``, :func:`agents.config.selection_score`). A checkpoint
+    (``checkpoints/step_N``) takes the validation row taken within one step of the ``n_envs`` batched
+    environments of it (the same parameters: the policy changes only at its updates). A seed that failed so
+    still counts in the statistics (leaving it out would flatter the recipe); its benchmark row says it did not
+    qualify. ValueError when no saved checkpoint was validated."""
+    from .config import selection_score
+    from .validation import read_curve
+
+    rows = read_curve(os.path.join(out, "validation.csv"))
+    found = []
+    folder = os.path.join(out, "checkpoints")
+    for name in sorted(os.listdir(folder)) if os.path.isdir(folder) else []:
+        if not (name.startswith("step_") and name[5:].isdigit()
+                and os.path.isfile(os.path.join(folder, name, "model.zip"))):
+            continue
+        steps = int(name[5:])
+        near = [r for r in rows if abs(int(r["timesteps"]) - steps) <= n_envs]
+        if near:
+            r = near[0]
+            extra = int(r["end_stop_hits"]) - int(r.get("passive_hits") or 0)
+            found.append((extra, selection_score(r, select), os.path.join(folder, name)))
+    if not found:
+        raise ValueError(f"{out}: no validation checkpoint qualified and no saved checkpoint was validated; see "
+                         f"{out}/validation.csv")
+    return min(found)[2]
+
+
+def _qualified(path: str) -> bool:
+    """Whether a seed trained here is scored at its qualifying best validation checkpoint (``best/``) rather
+    than at :func:`fallback_checkpoint`'s."""
+    return os.path.basename(os.path.normpath(path)) == "best"
 
 
 def _run(executor: Executor | None, fn, jobs: list[tuple]) -> list:
@@ -291,6 +329,8 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
             **agg[name], "mean": float(np.nanmean(s)), "worst": float(np.nanmin(s)),
             "admissible": bool(np.all(extra <= 0)),
             "per_run": [{"policy": (runs[name][k] if name in runs else None),
+                         "qualified_checkpoint": (_qualified(runs[name][k]) if name == "rl" and recipe is not None
+                                                  and k < len(seeds) else None),
                          "iqm": float(_iqm(s[k, valid])), "mean": float(np.nanmean(s[k])),
                          "worst": float(np.nanmin(s[k])), "admissible": bool(np.all(extra[k] <= 0)),
                          "extra_end_stop_hits": int(np.clip(extra[k], 0, None).sum())}
@@ -343,7 +383,8 @@ def format_table(result: dict) -> str:
     lines = [f"{'seat':<14} {'IQM':>6} {'95 % CI':>16} {'mean':>6} {'worst':>6}  {'per run (IQM)':<20} hits/run  "
              "admissible"]
     for name, s in sorted(result["seats"].items(), key=lambda kv: -kv[1]["iqm"]):
-        runs = " ".join(f"{r['iqm']:.3f}" for r in s["per_run"])
+        runs = " ".join(f"{r['iqm']:.3f}" + ("*" if r.get("qualified_checkpoint") is False else "")
+                        for r in s["per_run"])
         h = np.asarray(s["end_stop_hits"]).sum(axis=1).mean()
         adm = f"{sum(r['admissible'] for r in s['per_run'])}/{len(s['per_run'])}"
         lines.append(f"{name:<14} {s['iqm']:6.3f} [{s['ci'][0]:6.3f}, {s['ci'][1]:6.3f}] {s['mean']:6.3f} "
@@ -352,6 +393,8 @@ def format_table(result: dict) -> str:
     lines.append(f"passive = 0 ({ph} end-stop contacts in all), clairvoyant bound = 1; {result['scored_conditions']} "
                  f"conditions; best classic seat: {result.get('best_classic')}; best admissible classic seat: "
                  f"{result.get('best_admissible_classic')}")
+    if any(r.get("qualified_checkpoint") is False for s in result["seats"].values() for r in s["per_run"]):
+        lines.append("* no validation checkpoint of this run qualified: scored at its least-contact checkpoint")
     for name, v in (result.get("verdict") or {}).items():
         for key in ("best_classic", "best_admissible_classic"):
             if key in v:

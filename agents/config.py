@@ -25,6 +25,8 @@ ALGOS = ("ppo", "sac", "td3")
 """The stable-baselines3 algorithms a run can use (see :mod:`agents.algorithms`)."""
 EVAL_SELECT = ("mean", "mean+worst", "ratio", "ratio+worst")
 """What the best checkpoint minimises (see :func:`selection_score`)."""
+PAIRED_REWARDS = ("difference", "relative")
+"""What a paired baseline's reward is (see :class:`TrainConfig`, ``paired_reward``)."""
 TRAINING_ONLY = ("randomize", "terminate_on_endstop")
 """Environment options of the training environment that the validation environment leaves out."""
 
@@ -54,6 +56,12 @@ class TrainConfig:
     own contribution to the reward cancels, so the return measures what the
     residual changed; the shadow's reward does not depend on the policy's
     actions, so the policy gradient's expectation is unchanged);
+    ``paired_reward``: with the paired baseline, ``"difference"`` (the policy's reward minus the
+    shadow's) or ``"relative"`` (that difference over the shadow's mean cost so far in the episode, 0 in its
+    first 2 s, :data:`agents.vec_env.RELATIVE_WARMUP_S`, so
+    that the return is the relative improvement on the base: a 1 % gain on road A counts as much as one on
+    road E, as in the ratio selections and the benchmark's normalised scores, where the difference lets
+    the rough roads' squared accelerations, a thousand times road A's, drown the smooth ones);
     ``init_log_std``: SAC's initial log spread;
     ``action_noise_std``: Gaussian exploration noise of TD3 (and SAC), in
     units of the action;
@@ -87,6 +95,7 @@ class TrainConfig:
     residual_washout_s: float = 0.0
     zero_init: bool = True
     paired_baseline: bool = False
+    paired_reward: str = "difference"
     init_log_std: float = -2.0
     action_noise_std: float = 0.0
     algo_kwargs: dict = field(default_factory=dict)
@@ -125,6 +134,10 @@ class TrainConfig:
         w = self.residual_washout_s
         if not (is_number(w) and math.isfinite(w) and w >= 0):
             raise ValueError(f"residual_washout_s={w!r} must be a time constant >= 0 s (0: no washout)")
+        if self.paired_reward not in PAIRED_REWARDS:
+            raise ValueError(f"paired_reward={self.paired_reward!r}: choose one of {', '.join(PAIRED_REWARDS)}")
+        if self.paired_reward != "difference" and not self.paired_baseline:
+            raise ValueError(f"paired_reward={self.paired_reward!r} needs paired_baseline = true")
         if self.paired_baseline and self.base is None:
             raise ValueError("paired_baseline needs a base controller (base = 'lqg', 'skyhook' or 'passive')")
         if "critic_lr_scale" in self.algo_kwargs and self.algo != "ppo":

@@ -330,10 +330,21 @@ def policy_info(path: str) -> dict[str, Any]:
 
 
 def policy_env_kwargs(path: str) -> dict[str, Any]:
-    """The plant settings a policy was trained with that its evaluation must reuse: ``{"seat_params":
-    SeatParams}`` when its training environment set the seat's hardware (e.g. the tuned passive damper
-    of a residual on the adaptive LQG), else ``{}``."""
+    """The plant and observation settings a policy was trained with that its evaluation must reuse:
+    ``seat_params`` (:class:`ridegym.seat.SeatParams`) when its training environment set the seat's hardware
+    (e.g. the tuned passive damper of a residual on the adaptive LQG), and ``preview_m`` (m), ``obs`` and
+    ``sensor_noise`` when it changed what the policy observes (a road-preview variant sees the road ahead:
+    evaluated without it, its observation would not fit its network)."""
     from ridegym.seat import as_seat_params
 
     env = policy_info(path).get("env", {})
-    return {"seat_params": as_seat_params(env["seat_params"])} if env.get("seat_params") else {}
+    out: dict[str, Any] = {}
+    if env.get("seat_params"):
+        out["seat_params"] = as_seat_params(env["seat_params"])
+    if env.get("preview_m"):
+        out["preview_m"] = tuple(float(d) for d in env["preview_m"])
+    if env.get("obs", "sensors") != "sensors":
+        out["obs"] = env["obs"]
+    if env.get("sensor_noise"):
+        out["sensor_noise"] = float(env["sensor_noise"])
+    return out

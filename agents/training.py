@@ -117,7 +117,13 @@ def _resume_point(cfg: TrainConfig, out: str) -> tuple[tuple[str, int], float]:
     if start is None:
         raise ValueError(f"nothing to resume in {out!r}: no checkpoint yet")
     curve = os.path.join(out, "validation.csv")
-    rows = [r for r in read_curve(curve) if int(r["timesteps"]) <= start[1]]
+    rows = read_curve(curve)
+    end = int(rows[-1]["timesteps"]) if rows else 0  # the final validation: taken when a run ends
+    if end >= cfg.timesteps and os.path.isfile(os.path.join(out, "model.zip")):
+        # a finished run: resuming would only cut its last validation rows and overwrite its final model
+        raise ValueError(f"the run in {out!r} is finished ({end} of timesteps={cfg.timesteps}); give more "
+                         f"timesteps to continue it")
+    rows = [r for r in rows if int(r["timesteps"]) <= start[1]]
     if os.path.isfile(curve):
         write_curve(curve, rows)
     t_offset = float(rows[-1]["wall_s"]) if rows else 0.0  # time spent up to the checkpoint's validation

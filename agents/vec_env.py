@@ -19,6 +19,14 @@ from .config import TrainConfig, build_base
 from .residual import augmented_obs_dim, residual_observation, residual_step
 
 
+RELATIVE_FLOOR = 1e-6
+"""(m/s^2)^2: the smallest mean cost a relative paired reward divides by (weighted r.m.s. 1 mm/s^2)."""
+RELATIVE_WARMUP_S = 2.0
+"""s: a relative paired reward is 0 for the first seconds of an episode (the road fades in, the shadow's cost
+is near 0 and its mean so far no measure of the road; the validation's ride index starts at 2 s too). The
+early actions still earn the later rewards through the return."""
+
+
 class BaseControllerVecEnv(VecEnvWrapper):
     """Residual learning on a classic controller: total action = base + scale x policy action.
 
@@ -28,7 +36,8 @@ class BaseControllerVecEnv(VecEnvWrapper):
     with the total force actually applied.
     """
 
-    def __init__(self, venv, base, residual_scale: float, fade=(), shadow=None, washout_s: float = 0.0):
+    def __init__(self, venv, base, residual_scale: float, fade=(), shadow=None, washout_s: float = 0.0,
+                 relative: bool = False):
         self.base = base
         self.scale = float(residual_scale)
         self.fade = tuple(fade)
@@ -45,6 +54,12 @@ class BaseControllerVecEnv(VecEnvWrapper):
         if shadow is not None:
             self._sstate = np.zeros((venv.num_envs, shadow[1].state_size()))
             self._sobs = None
+        # relative paired reward: the shadow's summed cost and steps in the episode so far
+        self.relative = bool(relative)
+        if self.relative and shadow is None:
+            raise ValueError("a relative paired reward needs the shadow (paired baseline)")
+        self._cost_sum = np.zeros(venv.num_envs)
+        self._steps = np.zeros(venv.num_envs)
 
     def _augment(self, obs):
         self._obs = np.asarray(obs, float)
@@ -56,6 +71,8 @@ class BaseControllerVecEnv(VecEnvWrapper):
         for i in members:
             core.reset_member(int(i), self.venv.core.episode_options[i])
             self._sstate[i] = 0.0
+            self._cost_sum[i] = 0.0
+            self._steps[i] = 0.0
         self._sobs = core.observations()
 
     def reset(self):
@@ -78,7 +95,13 @@ class BaseControllerVecEnv(VecEnvWrapper):
             core, ctrl = self.shadow
             a, self._sstate = ctrl.predict(self._sobs, state=self._sstate)
             base_rew = core.step(np.asarray(a, float).reshape(self.num_envs))["reward"]
-            rew = (rew - base_rew).astype(np.float32)
+            rew = rew - base_rew
+            if self.relative:  # over the shadow's mean cost (m/s^2)^2 so far: a relative improvement per step
+                self._cost_sum += np.maximum(-base_rew, 0.0)
+                self._steps += 1
+                warm = self._steps * self.base.dt >= RELATIVE_WARMUP_S
+                rew = np.where(warm, rew / np.maximum(self._cost_sum / self._steps, RELATIVE_FLOOR), 0.0)
+            rew = rew.astype(np.float32)
             self._sobs = core.observations()
             if done.any():
                 self._replay(np.flatnonzero(done))
@@ -111,5 +134,5 @@ def make_training_env(cfg: TrainConfig, seed: int | None = None):
             twin.core.rngs = [np.random.default_rng([s0, 1, i]) for i in range(cfg.n_envs)]  # sensor noise
             shadow = (twin.core, build_base(cfg, twin))
         venv = BaseControllerVecEnv(raw, base, cfg.residual_scale, cfg.residual_fade, shadow,
-                                    cfg.residual_washout_s)
+                                    cfg.residual_washout_s, relative=cfg.paired_reward == "relative")
     return VecMonitor(venv), raw

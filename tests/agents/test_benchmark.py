@@ -69,3 +69,27 @@ def test_a_small_benchmark_scores_seats_between_passive_and_the_limit(tmp_path):
     again = benchmark(out, policies=[default_policy_path()], classic=("adaptive_lqg",), conditions=conds,
                       duration_s=8.0, reps=200, progress=False)  # the bounds come from the cache
     assert again["bound"] == res["bound"] and again["seats"]["rl"]["ride_index"] == res["seats"]["rl"]["ride_index"]
+
+
+def test_a_seed_without_a_qualifying_checkpoint_is_scored_at_its_least_contact_one(tmp_path):
+    from agents.benchmark import fallback_checkpoint
+    from agents.validation import write_curve
+
+    run = tmp_path / "seed_0"
+    rows = [  # (steps, contacts, passive's, ratio mean, ratio max): none qualifies (contacts > 44)
+        (100016, 47, 44, 0.570, 1.00), (200016, 45, 44, 0.590, 1.01), (300016, 45, 44, 0.580, 1.00),
+        (400016, 46, 44, 0.500, 0.90)]
+    write_curve(str(run / "validation.csv"), [
+        {"timesteps": t, "wall_s": 1.0, "ride_mean": 0.5, "ride_max": 1.0, "end_stop_hits": h, "max_travel_m": 0.04,
+         "force_rms_n": 10.0, "ratio_mean": m, "ratio_max": x, "passive_hits": p} for t, h, p, m, x in rows])
+    for t, *_ in rows[:3]:  # the 400k row has no saved checkpoint
+        folder = run / "checkpoints" / f"step_{t - 16:09d}"  # saved 16 steps (one batch step) before validation
+        folder.mkdir(parents=True)
+        (folder / "model.zip").write_bytes(b"")
+    # fewest contacts beyond the passive seat's (200k and 300k: 1), then the best mean + worst ratio (300k)
+    assert fallback_checkpoint(str(run), "ratio+worst", n_envs=16).endswith("step_000300000")
+    assert fallback_checkpoint(str(run), "ratio", n_envs=16).endswith("step_000300000")
+    empty = tmp_path / "seed_1"
+    empty.mkdir()
+    with pytest.raises(ValueError, match="no saved checkpoint was validated"):
+        fallback_checkpoint(str(empty), "ratio")

@@ -93,3 +93,22 @@ def test_shipped_policy_loads_from_json_statistics_alone():
     res = rollout("ridegym/ActiveSeat-v0", "rl", episodes=1, seed=0, window_s=(1.0, None),
                   env_kwargs=dict(duration_s=3.0, randomize=False))
     assert res["end_stop_hits"] == [0]
+
+
+def test_a_policy_is_evaluated_with_what_it_was_trained_to_observe(tmp_path):
+    """A road-preview policy's evaluation (report, benchmark, service study) gets its preview, else its
+    observation would not fit its network; the seat hardware travels the same way."""
+    from agents.policy import policy_env_kwargs
+
+    shipped = policy_env_kwargs(default_policy_path())
+    assert shipped["seat_params"].damping == pytest.approx(1131.37)
+    assert "preview_m" not in shipped and "obs" not in shipped
+    folder = tmp_path / "preview"
+    shutil.copytree(default_policy_path(), folder)
+    cfg = (folder / "config.toml").read_text()
+    assert "\n[env]\n" in cfg
+    (folder / "config.toml").write_text(cfg.replace("\n[env]\n", "\n[env]\npreview_m = [0.0, 4.0, 8.0]\n"
+                                                    "sensor_noise = 0.5\n", 1))
+    kw = policy_env_kwargs(str(folder))
+    assert kw["preview_m"] == (0.0, 4.0, 8.0) and kw["sensor_noise"] == 0.5
+    assert kw["seat_params"].damping == pytest.approx(1131.37)

@@ -128,6 +128,32 @@ def test_paired_baseline_cancels_the_road_and_keeps_the_residuals_effect():
         TrainConfig.from_dict({"paired_baseline": True, "base": "none"})
 
 
+def test_relative_paired_reward_is_the_difference_over_the_shadows_mean_cost():
+    """paired_reward = "relative": each step's paired reward divided by the shadow's mean cost so far in the
+    episode, so that a residual's return is its relative effect whatever the road's roughness."""
+    cfg = default_config("ppo")
+    cfg.n_envs = 2
+    cfg.env = dict(cfg.env, duration_s=3.0, randomize={"human": "gaussian", "sigma": 0.05})
+    runs = {}
+    for paired, mode, push in ((False, "difference", 0.0), (True, "difference", 0.5), (True, "relative", 0.5)):
+        cfg.paired_baseline, cfg.paired_reward = paired, mode
+        venv, _ = make_training_env(cfg, seed=5)
+        venv.reset()
+        runs[paired, mode] = np.array([venv.step(np.full((2, 1), push))[1] for _ in range(250)])
+    base_cost = -runs[False, "difference"]  # the base alone: its plain reward is minus its cost
+    assert np.all(base_cost > 0)
+    mean_so_far = np.cumsum(base_cost, axis=0) / np.arange(1, 251)[:, None]
+    diff = runs[True, "difference"]
+    assert np.all(diff.sum(axis=0) < 0)  # a constant push costs comfort
+    k0 = int(round(2.0 / 0.01)) - 1  # the first 2 s (199 steps at 100 Hz) earn 0: the road is fading in
+    assert np.all(runs[True, "relative"][:k0] == 0)
+    np.testing.assert_allclose(runs[True, "relative"][k0:], diff[k0:] / mean_so_far[k0:], rtol=1e-3, atol=1e-9)
+    with pytest.raises(ValueError, match="paired_reward"):
+        TrainConfig.from_dict({"paired_reward": "ratio"})
+    with pytest.raises(ValueError, match="needs paired_baseline"):
+        TrainConfig.from_dict({"paired_reward": "relative", "base": "adaptive_lqg", "paired_baseline": False})
+
+
 def test_washout_keeps_the_static_seat_position_the_bases():
     """A constant residual moves the seat off centre; through the washout filter (time constant
     1 s) it decays as exp(-t / 1 s), so 10 s later the seat is back where the base holds it."""
@@ -278,6 +304,13 @@ def test_resume_continues_from_the_last_checkpoint(tiny_run):
     other.seed = 99
     with pytest.raises(ValueError, match="differs"):
         train(other, out, resume=True, progress=False)
+    # a finished run is not resumed: that would cut its last validation rows and overwrite its final model
+    with open(os.path.join(out, "validation.csv")) as f:
+        before = f.read()
+    with pytest.raises(ValueError, match="finished"):
+        train(more, out, resume=True, progress=False)
+    with open(os.path.join(out, "validation.csv")) as f:
+        assert f.read() == before
 
 
 def test_trained_policy_loads_and_mismatched_spaces_are_refused(tiny_run):
