@@ -24,4 +24,10 @@ __all__ = [
     "VehicleParams", "SimResult", "Simulator", "simulate", "parameter_names", "nominal_value", "CHANNELS",
     "register_envs", "bound", "BoundResult",
 ]
-__version__ = "0.4.0"
+
+try:  # one source: pyproject.toml's version, as the install recorded it
+    from importlib.metadata import PackageNotFoundError as _NotInstalled, version as _version
+
+    __version__ = _version("ridegym")
+except _NotInstalled:  # run from a source tree that was never installed
+    __version__ = "unknown (not installed)"

@@ -26,3 +26,13 @@ def test_import_graph_has_no_cycle():
     from import_graph import cycles
 
     assert cycles(grimp) == []
+
+
+def test_the_version_has_one_source():
+    """ridegym.__version__ (and so every report's provenance) is pyproject.toml's version, as installed."""
+    import tomllib
+
+    import ridegym
+
+    with open(Path(__file__).resolve().parent.parent / "pyproject.toml", "rb") as f:
+        assert ridegym.__version__ == tomllib.load(f)["project"]["version"]

@@ -45,7 +45,7 @@ import numpy as np
 
 from agents import load_policy, make_env, rollout, tune_seats
 from agents.design import load_design
-from agents.policy import default_policy_path, policy_info
+from agents.policy import default_policy_path, policy_env_kwargs, policy_info
 from agents.service import Service, service_study
 from agents.tuning import RATIO_TOLERANCE, seat_setup, shipped_gains
 from ridegym import vehicle as vehicle_mod
@@ -139,7 +139,11 @@ def _check_arguments(seats, roads, focus_road: str, speed_kmh: float, duration_s
         raise ValueError(f"seats {seats}: the name(s) {clash} are taken twice (give the policy a label)")
     for s in seats:
         if s not in DEFAULT_SEATS:  # the shipped policy is checked by the tests
-            load_policy(s, make_env("ridegym/ActiveSeat-v0", 1, duration_s=1.0, randomize=False), trust=trust)
+            try:  # in the environment it is evaluated in: its seat hardware and what it observes (preview)
+                own = policy_env_kwargs(s)
+            except (ValueError, OSError):
+                own = {}  # not a policy folder: load_policy says what is wrong
+            load_policy(s, make_env("ridegym/ActiveSeat-v0", 1, duration_s=1.0, randomize=False, **own), trust=trust)
     return list(seats), roads, focus_road.upper(), tuning_seeds
 
 
@@ -285,13 +289,10 @@ def _design_rows(file: dict, roads: Sequence[str], focus_road: str, study: dict,
 def provenance(argv: Sequence[str] | None = None) -> dict:
     """Where a result came from: ridegym's version, the UTC date, the command line, the Python and platform."""
     import platform
-    from importlib import metadata
 
-    try:
-        version = metadata.version("ridegym")
-    except metadata.PackageNotFoundError:
-        version = "unknown (not installed)"
-    return {"ridegym_version": version,
+    import ridegym
+
+    return {"ridegym_version": ridegym.__version__,
             "date_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
             "command": " ".join(["ridegym", *argv]) if argv is not None else " ".join(sys.argv),
             "python": platform.python_version(), "platform": platform.platform(), "cpus": os.cpu_count()}

@@ -170,3 +170,16 @@ def test_a_user_policy_gets_its_label_and_the_shipped_policys_checks(tmp_path, c
     with pytest.raises(ValueError, match="taken twice"):
         report(str(tmp_path / "bad"), seats=("passive",), policies=(default_policy_path(),), roads="C",
                labels={default_policy_path(): "passive"}, progress=False)
+
+
+def test_a_road_preview_policy_is_scored_with_its_preview(tmp_path):
+    """The shipped preview variant observes the road ahead: the report loads and runs it in an environment with
+    its preview (its network would not fit the plain observation), under its TRAINED.json name."""
+    import agents
+
+    preview = os.path.join(os.path.dirname(agents.__file__), "policies", "rl-preview")
+    res = report(str(tmp_path / "r"), seats=("passive",), policies=(preview,), roads="C", service=SMALL,
+                 duration_s=8.0, design=False, progress=False)
+    row = next(r for r in res["rows"] if r["seat"] == "rl-preview")
+    passive = next(r for r in res["rows"] if r["seat"] == "passive")
+    assert 0 < row["mean"] < passive["mean"] and row["p_endstop"] == 0
