@@ -113,32 +113,60 @@ def _seat_task(setup: dict, conds: list[dict], duration_s: float) -> dict:
             "max_travel_m": [float(x) for x in res["max_travel_m"]]}
 
 
+def run_finished(out: str, timesteps: int) -> bool:
+    """Whether the training run in ``out`` ended: its final model is there and its last validation row
+    (taken when a run ends) reached ``timesteps``."""
+    from .validation import read_curve
+
+    rows = read_curve(os.path.join(out, "validation.csv"))
+    return os.path.isfile(os.path.join(out, "model.zip")) and bool(rows) and int(rows[-1]["timesteps"]) >= timesteps
+
+
 def _train_task(cfg_dict: dict, out: str) -> str:
+    """Train one seed into ``out`` (resume it if interrupted, reuse it if finished); the policy to score."""
     from .training import train
 
     cfg = TrainConfig.from_dict(cfg_dict)
+    own = os.path.join(out, "config.toml")
+    if os.path.isfile(own):  # a run to reuse or resume must be of this recipe
+        old = TrainConfig.from_toml(own).to_dict()
+        if {k: v for k, v in old.items() if k != "timesteps"} != \
+                {k: v for k, v in cfg.to_dict().items() if k != "timesteps"}:
+            raise ValueError(f"{own} is another recipe's run: benchmark it into another --out")
+    if not run_finished(out, cfg.timesteps):
+        train(cfg, out, resume=os.path.isfile(own) and os.path.isdir(os.path.join(out, "checkpoints")),
+              progress=False)
     best = os.path.join(out, "best")
-    finished = os.path.isfile(os.path.join(out, "model.zip"))  # the final model: written when a run ends
-    if not os.path.isfile(os.path.join(best, "model.zip")) and not finished:
-        resume = os.path.isfile(os.path.join(out, "config.toml")) and os.path.isdir(os.path.join(out, "checkpoints"))
-        train(cfg, out, resume=resume, progress=False)
     if not os.path.isfile(os.path.join(best, "model.zip")):
         return fallback_checkpoint(out, cfg.eval_select, cfg.n_envs)
     return best
 
 
 def fallback_checkpoint(out: str, select: str, n_envs: int = 1) -> str:
-    """The checkpoint of a run in which no validation checkpoint qualified (each had more end-stop contacts
-    than the passive seat): the one with the fewest contacts beyond the passive seat's, then the best
-    validation score (``select``, :func:`agents.config.selection_score`). A checkpoint
-    (``checkpoints/step_N``) takes the validation row taken within one step of the ``n_envs`` batched
-    environments of it (the same parameters: the policy changes only at its updates). A seed that failed so
-    still counts in the statistics (leaving it out would flatter the recipe); its benchmark row says it did not
-    qualify. ValueError when no saved checkpoint was validated."""
+    """The policy of a run in which no validation checkpoint qualified (each had more end-stop contacts than
+    the passive seat): of its saved checkpoints and its final model, the one with the fewest contacts beyond
+    the passive seat's, then the best validation score (``select``, :func:`agents.config.selection_score`).
+
+    A checkpoint ``checkpoints/step_N`` takes the validation row taken within ``n_envs`` steps after it (one
+    step of the batched environments): for PPO, whose policy changes only at its updates, the same
+    parameters unless an update fell in between; for SAC and TD3, which update every few steps, nearly the
+    same. The final model (``out/model.zip``) takes the last row, taken when the run ended. A seed that failed
+    so still counts in the statistics (leaving it out would flatter the recipe); its benchmark row says it did
+    not qualify. ValueError when no saved policy was validated."""
     from .config import selection_score
     from .validation import read_curve
 
     rows = read_curve(os.path.join(out, "validation.csv"))
+
+    def candidate(row, folder):
+        try:
+            score = selection_score(row, select)
+        except (KeyError, TypeError, ValueError):  # a row without the selection's numbers
+            return None
+        if not math.isfinite(score):
+            return None
+        return (int(row["end_stop_hits"]) - int(row.get("passive_hits") or 0), score, folder)
+
     found = []
     folder = os.path.join(out, "checkpoints")
     for name in sorted(os.listdir(folder)) if os.path.isdir(folder) else []:
@@ -146,15 +174,33 @@ def fallback_checkpoint(out: str, select: str, n_envs: int = 1) -> str:
                 and os.path.isfile(os.path.join(folder, name, "model.zip"))):
             continue
         steps = int(name[5:])
-        near = [r for r in rows if abs(int(r["timesteps"]) - steps) <= n_envs]
+        near = [r for r in rows if 0 <= int(r["timesteps"]) - steps <= n_envs]
         if near:
-            r = near[0]
-            extra = int(r["end_stop_hits"]) - int(r.get("passive_hits") or 0)
-            found.append((extra, selection_score(r, select), os.path.join(folder, name)))
+            found.append(candidate(near[0], os.path.join(folder, name)))
+    if rows and os.path.isfile(os.path.join(out, "model.zip")):
+        found.append(candidate(rows[-1], out))
+    found = [f for f in found if f is not None]
     if not found:
-        raise ValueError(f"{out}: no validation checkpoint qualified and no saved checkpoint was validated; see "
+        raise ValueError(f"{out}: no validation checkpoint qualified and no saved policy was validated; see "
                          f"{out}/validation.csv")
     return min(found)[2]
+
+
+def _policy_names(policies: Sequence[str], classic: Sequence[str], trained: bool) -> list[str]:
+    """Each policy folder's seat name: its folder's name, or its last two path parts where that is taken (by
+    a classic seat, the recipe's ``"rl"`` or another policy: their runs would be pooled or replaced).
+    ValueError where both are taken."""
+    taken = {"passive", "bound", *classic, *(("rl",) if trained else ())}
+    names = []
+    for p in policies:
+        parts = os.path.normpath(p).split(os.sep)
+        name = next((n for n in (parts[-1], "/".join(parts[-2:])) if n not in taken), None)
+        if name is None:
+            raise ValueError(f"policy {p!r}: its name {parts[-1]!r} is taken (a classic seat, the recipe's \"rl\" "
+                             f"or another policy); copy or link it under another folder name")
+        taken.add(name)
+        names.append(name)
+    return names
 
 
 def _qualified(path: str) -> bool:
@@ -263,6 +309,7 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
     conditions = conditions if conditions is not None else held_out_conditions()
     if not conditions:
         raise ValueError("no conditions to benchmark on")
+    policy_names = _policy_names(policies, classic, recipe is not None)
     os.makedirs(out, exist_ok=True)
     say = (lambda m: print(f"benchmark: {m} ({time.perf_counter() - t0:.0f} s)", flush=True)) if progress else \
         (lambda m: None)
@@ -290,8 +337,8 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
         jobs = [({**recipe.to_dict(), "seed": s}, d) for s, d in zip(seeds, folders)]
         say(f"training {len(seeds)} seeds (reused where finished)")
         runs["rl"] = _run(train_executor, _train_task, jobs)
-    for p in policies:
-        runs.setdefault(os.path.basename(os.path.normpath(p)), []).append(p)
+    for name, p in zip(policy_names, policies):
+        runs[name] = [p]
 
     # 3. every seat on every condition, one batch per (seat, speed)
     gains = gains or shipped_gains()

@@ -165,10 +165,10 @@ def _episode_metrics(core, controller, ctrl, episodes: int, seed: int, w0: float
 
 
 def _policy_seat(controller) -> dict:
-    """A policy named by ``"rl"`` or its folder runs on the seat hardware it was trained with unless the
-    caller sets ``seat_params`` (:func:`agents.policy.policy_env_kwargs`)."""
+    """A policy named by ``"rl"``, its folder or its model.zip runs on the seat hardware it was trained with and
+    observes what it was trained to observe, unless the caller sets those (:func:`agents.policy.policy_env_kwargs`)."""
     if isinstance(controller, str) and controller not in CONTROLLERS and (
-            controller == "rl" or os.path.isdir(controller)):
+            controller == "rl" or os.path.isdir(controller) or controller.endswith(".zip")):
         from .policy import default_policy_path, policy_env_kwargs
 
         try:

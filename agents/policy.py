@@ -330,7 +330,8 @@ def policy_info(path: str) -> dict[str, Any]:
 
 
 def policy_env_kwargs(path: str) -> dict[str, Any]:
-    """The plant and observation settings a policy was trained with that its evaluation must reuse:
+    """The settings of a policy's training environment that its evaluation must reuse (the rest, road, speed,
+    occupant, duration, are the evaluation's to choose):
     ``seat_params`` (:class:`ridegym.seat.SeatParams`) when its training environment set the seat's hardware
     (e.g. the tuned passive damper of a residual on the adaptive LQG), and ``preview_m`` (m), ``obs`` and
     ``sensor_noise`` when it changed what the policy observes (a road-preview variant sees the road ahead:

@@ -72,13 +72,13 @@ def test_a_small_benchmark_scores_seats_between_passive_and_the_limit(tmp_path):
 
 
 def test_a_seed_without_a_qualifying_checkpoint_is_scored_at_its_least_contact_one(tmp_path):
-    from agents.benchmark import fallback_checkpoint
+    from agents.benchmark import fallback_checkpoint, run_finished
     from agents.validation import write_curve
 
     run = tmp_path / "seed_0"
     rows = [  # (steps, contacts, passive's, ratio mean, ratio max): none qualifies (contacts > 44)
-        (100016, 47, 44, 0.570, 1.00), (200016, 45, 44, 0.590, 1.01), (300016, 45, 44, 0.580, 1.00),
-        (400016, 46, 44, 0.500, 0.90)]
+        (100016, 47, 44, 0.570, 1.00), (200016, 45, 44, 0.590, 0.99), (300016, 45, 44, 0.580, 1.02),
+        (400016, 46, 44, 0.500, 0.90), (402112, 48, 44, 0.400, 0.80)]
     write_curve(str(run / "validation.csv"), [
         {"timesteps": t, "wall_s": 1.0, "ride_mean": 0.5, "ride_max": 1.0, "end_stop_hits": h, "max_travel_m": 0.04,
          "force_rms_n": 10.0, "ratio_mean": m, "ratio_max": x, "passive_hits": p} for t, h, p, m, x in rows])
@@ -86,10 +86,29 @@ def test_a_seed_without_a_qualifying_checkpoint_is_scored_at_its_least_contact_o
         folder = run / "checkpoints" / f"step_{t - 16:09d}"  # saved 16 steps (one batch step) before validation
         folder.mkdir(parents=True)
         (folder / "model.zip").write_bytes(b"")
-    # fewest contacts beyond the passive seat's (200k and 300k: 1), then the best mean + worst ratio (300k)
-    assert fallback_checkpoint(str(run), "ratio+worst", n_envs=16).endswith("step_000300000")
+    # fewest contacts beyond the passive seat's (200k and 300k: 1 each), then the selection's score:
+    # mean + worst ratio picks 200k (1.580 against 1.600), the mean alone 300k (0.580 against 0.590)
+    assert fallback_checkpoint(str(run), "ratio+worst", n_envs=16).endswith("step_000200000")
     assert fallback_checkpoint(str(run), "ratio", n_envs=16).endswith("step_000300000")
+    assert not run_finished(str(run), 400000)
+    # the final model takes the last row (402112: 4 contacts too many, so still 200k)
+    (run / "model.zip").write_bytes(b"")
+    assert run_finished(str(run), 400000) and not run_finished(str(run), 600000)
+    assert fallback_checkpoint(str(run), "ratio+worst", n_envs=16).endswith("step_000200000")
     empty = tmp_path / "seed_1"
     empty.mkdir()
-    with pytest.raises(ValueError, match="no saved checkpoint was validated"):
+    with pytest.raises(ValueError, match="no saved policy was validated"):
         fallback_checkpoint(str(empty), "ratio")
+
+
+def test_benchmarked_policies_never_share_or_take_a_seats_name():
+    """A policy folder named like a classic seat, or like the recipe's "rl", would be pooled into that seat's
+    runs (its IQM, interval and verdict) or replace it: it gets its last two path parts, else it is refused."""
+    from agents.benchmark import _policy_names
+
+    assert _policy_names(["a/mine", "b/other"], ("skyhook",), trained=True) == ["mine", "other"]
+    assert _policy_names(["agents/policies/rl"], ("skyhook",), trained=True) == ["policies/rl"]
+    assert _policy_names(["agents/policies/rl"], ("skyhook",), trained=False) == ["rl"]
+    assert _policy_names(["x/best", "y/best"], (), trained=False) == ["best", "y/best"]
+    with pytest.raises(ValueError, match="taken"):
+        _policy_names(["skyhook", "x/skyhook", "skyhook"], ("skyhook",), trained=False)

@@ -112,3 +112,16 @@ def test_a_policy_is_evaluated_with_what_it_was_trained_to_observe(tmp_path):
     kw = policy_env_kwargs(str(folder))
     assert kw["preview_m"] == (0.0, 4.0, 8.0) and kw["sensor_noise"] == 0.5
     assert kw["seat_params"].damping == pytest.approx(1131.37)
+
+
+def test_a_preview_policy_named_by_its_model_zip_runs_with_its_preview():
+    """rollout of ``.../rl-preview/model.zip`` builds the environment the policy was trained for (its preview and
+    seat hardware) as its folder does; a plain environment would not fit its network."""
+    zip_path = os.path.join(os.path.dirname(default_policy_path()), "rl-preview", "model.zip")
+    kw = dict(duration_s=3.0, randomize=False)
+    a = rollout("ridegym/ActiveSeat-v0", zip_path, episodes=1, seed=0, window_s=(1.0, None), env_kwargs=kw)
+    b = rollout("ridegym/ActiveSeat-v0", os.path.dirname(zip_path), episodes=1, seed=0, window_s=(1.0, None),
+                env_kwargs=kw)
+    assert a["ride_index"] == b["ride_index"] and a["end_stop_hits"] == [0]
+    with pytest.raises(ValueError, match="expects observations"):
+        load_policy(zip_path, SeatVectorEnv(num_envs=1, duration_s=1.0, randomize=False))
