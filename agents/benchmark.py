@@ -113,26 +113,14 @@ def _seat_task(setup: dict, conds: list[dict], duration_s: float) -> dict:
             "max_travel_m": [float(x) for x in res["max_travel_m"]]}
 
 
-def run_finished(out: str, timesteps: int) -> bool:
-    """Whether the training run in ``out`` ended: its final model is there and its last validation row
-    (taken when a run ends) reached ``timesteps``."""
-    from .validation import read_curve
-
-    rows = read_curve(os.path.join(out, "validation.csv"))
-    return os.path.isfile(os.path.join(out, "model.zip")) and bool(rows) and int(rows[-1]["timesteps"]) >= timesteps
-
-
 def _train_task(cfg_dict: dict, out: str) -> str:
     """Train one seed into ``out`` (resume it if interrupted, reuse it if finished); the policy to score."""
-    from .training import train
+    from .training import check_same_recipe, run_finished, train
 
     cfg = TrainConfig.from_dict(cfg_dict)
     own = os.path.join(out, "config.toml")
     if os.path.isfile(own):  # a run to reuse or resume must be of this recipe
-        old = TrainConfig.from_toml(own).to_dict()
-        if {k: v for k, v in old.items() if k != "timesteps"} != \
-                {k: v for k, v in cfg.to_dict().items() if k != "timesteps"}:
-            raise ValueError(f"{own} is another recipe's run: benchmark it into another --out")
+        check_same_recipe(cfg, out)
     if not run_finished(out, cfg.timesteps):
         train(cfg, out, resume=os.path.isfile(own) and os.path.isdir(os.path.join(out, "checkpoints")),
               progress=False)
@@ -154,6 +142,7 @@ def fallback_checkpoint(out: str, select: str, n_envs: int = 1) -> str:
     so still counts in the statistics (leaving it out would flatter the recipe); its benchmark row says it did
     not qualify. ValueError when no saved policy was validated."""
     from .config import selection_score
+    from .training import checkpoints
     from .validation import read_curve
 
     rows = read_curve(os.path.join(out, "validation.csv"))
@@ -168,15 +157,10 @@ def fallback_checkpoint(out: str, select: str, n_envs: int = 1) -> str:
         return (int(row["end_stop_hits"]) - int(row.get("passive_hits") or 0), score, folder)
 
     found = []
-    folder = os.path.join(out, "checkpoints")
-    for name in sorted(os.listdir(folder)) if os.path.isdir(folder) else []:
-        if not (name.startswith("step_") and name[5:].isdigit()
-                and os.path.isfile(os.path.join(folder, name, "model.zip"))):
-            continue
-        steps = int(name[5:])
+    for steps, folder in checkpoints(out):
         near = [r for r in rows if 0 <= int(r["timesteps"]) - steps <= n_envs]
         if near:
-            found.append(candidate(near[0], os.path.join(folder, name)))
+            found.append(candidate(near[0], folder))
     if rows and os.path.isfile(os.path.join(out, "model.zip")):
         found.append(candidate(rows[-1], out))
     found = [f for f in found if f is not None]

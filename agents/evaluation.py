@@ -169,12 +169,9 @@ def _policy_seat(controller) -> dict:
     observes what it was trained to observe, unless the caller sets those (:func:`agents.policy.policy_env_kwargs`)."""
     if isinstance(controller, str) and controller not in CONTROLLERS and (
             controller == "rl" or os.path.isdir(controller) or controller.endswith(".zip")):
-        from .policy import default_policy_path, policy_env_kwargs
+        from .policy import default_policy_path, policy_env_kwargs_or_none
 
-        try:
-            return policy_env_kwargs(default_policy_path() if controller == "rl" else controller)
-        except (ValueError, OSError):
-            return {}  # not a policy folder: load_policy says what is wrong
+        return policy_env_kwargs_or_none(default_policy_path() if controller == "rl" else controller)
     return {}
 
 

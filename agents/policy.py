@@ -349,3 +349,12 @@ def policy_env_kwargs(path: str) -> dict[str, Any]:
     if env.get("sensor_noise"):
         out["sensor_noise"] = float(env["sensor_noise"])
     return out
+
+
+def policy_env_kwargs_or_none(path: str) -> dict[str, Any]:
+    """:func:`policy_env_kwargs`, or ``{}`` where ``path`` is no readable policy folder or model (a bare SB3
+    zip, a damaged folder): :func:`load_policy` then says what is wrong, or runs it as it is."""
+    try:
+        return policy_env_kwargs(path)
+    except (ValueError, OSError):
+        return {}

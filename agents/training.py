@@ -42,13 +42,35 @@ from .validation import (ValidationCallback, passive_reference, plot_curve, read
 from .vec_env import make_training_env
 
 
-def _latest_checkpoint(out: str) -> tuple[str, int] | None:
+def checkpoints(out: str) -> list[tuple[int, str]]:
+    """The saved checkpoints of the run in ``out``: (timesteps, folder), oldest first."""
     found = []
     for d in glob.glob(os.path.join(out, "checkpoints", "step_*")):
         m = re.search(r"step_(\d+)$", d)
         if m and os.path.isfile(os.path.join(d, "model.zip")):
             found.append((int(m.group(1)), d))
-    return (max(found)[1], max(found)[0]) if found else None
+    return sorted(found)
+
+
+def _latest_checkpoint(out: str) -> tuple[str, int] | None:
+    found = checkpoints(out)
+    return (found[-1][1], found[-1][0]) if found else None
+
+
+def run_finished(out: str, timesteps: int) -> bool:
+    """Whether the training run in ``out`` ended: its final model is there and its last validation row
+    (taken when a run ends) reached ``timesteps``."""
+    rows = read_curve(os.path.join(out, "validation.csv"))
+    return os.path.isfile(os.path.join(out, "model.zip")) and bool(rows) and int(rows[-1]["timesteps"]) >= timesteps
+
+
+def check_same_recipe(cfg: TrainConfig, out: str) -> None:
+    """ValueError unless the run in ``out`` (its config.toml) has ``cfg``'s configuration, timesteps aside."""
+    old = TrainConfig.from_toml(os.path.join(out, "config.toml"))
+    if {k: v for k, v in old.to_dict().items() if k != "timesteps"} != \
+            {k: v for k, v in cfg.to_dict().items() if k != "timesteps"}:
+        raise ValueError(f"{out}/config.toml differs from the configuration given; use the same one, or "
+                         f"another folder")
 
 
 def _schedules(kwargs: dict) -> dict:
@@ -106,24 +128,18 @@ def _resume_point(cfg: TrainConfig, out: str) -> tuple[tuple[str, int], float]:
 
     The validation curve beyond the checkpoint is cut off: it is measured again.
     """
-    cfg_path = os.path.join(out, "config.toml")
-    if not os.path.isfile(cfg_path):
+    if not os.path.isfile(os.path.join(out, "config.toml")):
         raise ValueError(f"nothing to resume in {out!r}: no config.toml")
-    old = TrainConfig.from_toml(cfg_path)
-    if {k: v for k, v in old.to_dict().items() if k != "timesteps"} != \
-            {k: v for k, v in cfg.to_dict().items() if k != "timesteps"}:
-        raise ValueError(f"{out}/config.toml differs from the configuration given; resume with the same one")
+    check_same_recipe(cfg, out)
     start = _latest_checkpoint(out)
     if start is None:
         raise ValueError(f"nothing to resume in {out!r}: no checkpoint yet")
-    curve = os.path.join(out, "validation.csv")
-    rows = read_curve(curve)
-    end = int(rows[-1]["timesteps"]) if rows else 0  # the final validation: taken when a run ends
-    if end >= cfg.timesteps and os.path.isfile(os.path.join(out, "model.zip")):
-        # a finished run: resuming would only cut its last validation rows and overwrite its final model
-        raise ValueError(f"the run in {out!r} is finished ({end} of timesteps={cfg.timesteps}); give more "
+    if run_finished(out, cfg.timesteps):
+        # resuming would only cut its last validation rows and overwrite its final model
+        raise ValueError(f"the run in {out!r} is finished (timesteps={cfg.timesteps} reached); give more "
                          f"timesteps to continue it")
-    rows = [r for r in rows if int(r["timesteps"]) <= start[1]]
+    curve = os.path.join(out, "validation.csv")
+    rows = [r for r in read_curve(curve) if int(r["timesteps"]) <= start[1]]
     if os.path.isfile(curve):
         write_curve(curve, rows)
     t_offset = float(rows[-1]["wall_s"]) if rows else 0.0  # time spent up to the checkpoint's validation

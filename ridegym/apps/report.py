@@ -45,9 +45,10 @@ import numpy as np
 
 from agents import load_policy, make_env, rollout, tune_seats
 from agents.design import load_design
-from agents.policy import default_policy_path, policy_env_kwargs, policy_info
+from agents.policy import default_policy_path, policy_env_kwargs_or_none, policy_info
 from agents.service import Service, service_study
 from agents.tuning import RATIO_TOLERANCE, seat_setup, shipped_gains
+import ridegym
 from ridegym import vehicle as vehicle_mod
 from ridegym.checks import integer, number
 from ridegym.comfort import COMFORT_BANDS, band_probabilities, comfort_label
@@ -139,10 +140,7 @@ def _check_arguments(seats, roads, focus_road: str, speed_kmh: float, duration_s
         raise ValueError(f"seats {seats}: the name(s) {clash} are taken twice (give the policy a label)")
     for s in seats:
         if s not in DEFAULT_SEATS:  # the shipped policy is checked by the tests
-            try:  # in the environment it is evaluated in: its seat hardware and what it observes (preview)
-                own = policy_env_kwargs(s)
-            except (ValueError, OSError):
-                own = {}  # not a policy folder: load_policy says what is wrong
+            own = policy_env_kwargs_or_none(s)  # its seat hardware and what it observes (preview)
             load_policy(s, make_env("ridegym/ActiveSeat-v0", 1, duration_s=1.0, randomize=False, **own), trust=trust)
     return list(seats), roads, focus_road.upper(), tuning_seeds
 
@@ -289,8 +287,6 @@ def _design_rows(file: dict, roads: Sequence[str], focus_road: str, study: dict,
 def provenance(argv: Sequence[str] | None = None) -> dict:
     """Where a result came from: ridegym's version, the UTC date, the command line, the Python and platform."""
     import platform
-
-    import ridegym
 
     return {"ridegym_version": ridegym.__version__,
             "date_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),

@@ -72,7 +72,8 @@ def test_a_small_benchmark_scores_seats_between_passive_and_the_limit(tmp_path):
 
 
 def test_a_seed_without_a_qualifying_checkpoint_is_scored_at_its_least_contact_one(tmp_path):
-    from agents.benchmark import fallback_checkpoint, run_finished
+    from agents.benchmark import fallback_checkpoint
+    from agents.training import run_finished
     from agents.validation import write_curve
 
     run = tmp_path / "seed_0"
