@@ -203,11 +203,48 @@ def test_fit_apparent_mass_recovers_known_parameters():
         human.fit_apparent_mass(f, data, names=("m1",))
 
 
-def test_fairley_griffin_fit_reruns_to_its_stored_values():
-    """The stored preset is what the fit gives (tools/fit_human.py): same residual, same parameters."""
+def _fit_residual_jacobian(h, f, target, names, step=1e-4):
+    """Jacobian (2n, k) of the fit's residual (modulus error, phase error in rad) in log-parameters at ``h``."""
+    from dataclasses import replace
+
+    def resid(hh):
+        m = human.normalised_apparent_mass(f, hh)
+        return np.concatenate([np.abs(m) - np.abs(target), np.angle(m / target)])
+
+    cols = []
+    for n in names:
+        v = getattr(h, n)
+        cols.append((resid(replace(h, **{n: v * np.exp(step)})) - resid(replace(h, **{n: v * np.exp(-step)})))
+                    / (2 * step))
+    return np.column_stack(cols)
+
+
+def test_fairley_griffin_fit_reruns_to_its_stored_response():
+    """The stored preset is what the fit gives (tools/fit_human.py), judged by what the fit is for.
+
+    The 12 values are not all determined by one vertical apparent mass: the residual's Jacobian has
+    singular values down to 1e-5 of its largest, so where the optimiser stops along those flat directions
+    depends on scipy's version and the floating-point path (kT2 moved 1.3 % between scipy releases while
+    the response moved by 1e-5). So the rerun is compared on (1) the fitted response, modulus and phase on
+    the fit's frequencies, (2) its residuals, and (3) the parameters only along the well-determined
+    directions: the right singular vectors whose singular value is at least 1 % of the largest.
+    """
     f = human.FIT_FREQUENCIES_HZ
-    res = human.fit_apparent_mass(f, human.fairley_griffin_1989(f))
+    target = human.fairley_griffin_1989(f)
+    res = human.fit_apparent_mass(f, target)
     stored = human.preset("fairley-griffin")
-    for k, v in res.values.items():
-        assert getattr(stored, k) == pytest.approx(v, rel=1e-3), k
-    assert res.residual_modulus < 0.008 and res.residual_phase_deg < 0.2
+    # (1) the response the fit is for: within 1e-3 in normalised modulus and 0.05 deg in phase everywhere
+    m_stored, m_refit = human.normalised_apparent_mass(f, stored), human.normalised_apparent_mass(f, res.params)
+    assert np.max(np.abs(np.abs(m_refit) - np.abs(m_stored))) < 1e-3
+    assert np.degrees(np.max(np.abs(np.angle(m_refit / m_stored)))) < 0.05
+    # (2) the residuals (the stored preset's: 0.0075 modulus, 0.177 deg phase) within 2 %
+    assert res.residual_modulus < 0.0075 * 1.02 and res.residual_phase_deg < 0.177 * 1.02
+    # (3) the parameters along the well-determined directions: within 0.5 % (log scale)
+    names = human.STIFFNESS_DAMPING
+    _, s, vt = np.linalg.svd(_fit_residual_jacobian(stored, f, target, names), full_matrices=False)
+    dz = np.log([res.values[n] / getattr(stored, n) for n in names])
+    determined = s >= 1e-2 * s[0]
+    assert determined.sum() >= 6, s / s[0]
+    assert np.max(np.abs(vt[determined] @ dz)) < 5e-3, vt[determined] @ dz
+    # the stiffest mode, the one the fit is about (the apparent-mass peak near 4-5 Hz), within 0.5 %
+    assert res.modes.frequencies_hz[0] == pytest.approx(human.modes(stored).frequencies_hz[0], rel=5e-3)
