@@ -8,7 +8,10 @@ from __future__ import annotations
 
 import math
 import numbers
+import reprlib
 from dataclasses import fields
+
+import numpy as np
 
 
 def is_number(v) -> bool:
@@ -29,6 +32,38 @@ def number(name: str, v, low: float = -math.inf, high: float = math.inf, *, low_
             rng = "> 0" if low_open else ">= 0"
         raise ValueError(f"{name}={v!r} must be a number {rng}{' ' + unit if unit else ''}")
     return x
+
+
+def short_repr(v) -> str:
+    """``repr(v)`` cut to a line (large arrays in error messages)."""
+    if isinstance(v, np.ndarray):
+        return f"array of shape {v.shape}, dtype {v.dtype}" if v.size > 8 else repr(v.tolist())
+    return reprlib.repr(v)
+
+
+def numeric_array(name: str, v, shape: tuple | None = None, *, finite: bool = True) -> np.ndarray:
+    """``v`` as a float64 array if it holds real numbers (Python or numpy numbers, or arrays of them; not
+    bool, bytes, str or None) of ``shape`` (None: any; a -1 entry: any length there); otherwise ValueError
+    naming ``name``, the value and what is expected. ``finite``: NaN and inf refused too.
+
+    The one check between a user's numbers and the compiled code: a wrong shape or dtype stops here,
+    before it can reach a kernel that indexes without bounds checks."""
+    what = "a number or an array of numbers"
+    if isinstance(v, (bool, np.bool_, bytes, str, np.str_, np.bytes_)) or v is None:
+        raise ValueError(f"{name}={short_repr(v)} must be {what}")
+    try:
+        a = np.asarray(v)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}={short_repr(v)} must be {what}") from None
+    if a.dtype.kind not in "iuf":
+        raise ValueError(f"{name}={short_repr(v)} must be {what}, not {a.dtype.name} values")
+    a = a.astype(np.float64, copy=False)
+    if shape is not None and (a.ndim != len(shape) or any(s != -1 and s != n for s, n in zip(shape, a.shape))):
+        want = "(" + ", ".join("any" if s == -1 else str(s) for s in shape) + ("," if len(shape) == 1 else "") + ")"
+        raise ValueError(f"{name} must have shape {want}, got {a.shape}")
+    if finite and not np.all(np.isfinite(a)):
+        raise ValueError(f"{name}={short_repr(v)} must be finite")
+    return a
 
 
 def integer(name: str, v, low: int | None = None, high: int | None = None) -> int:

@@ -31,6 +31,7 @@ from numba import njit
 from scipy import signal
 
 from . import kernel
+from .checks import integer, numeric_array
 
 _Q = 1.0 / math.sqrt(2.0)
 
@@ -222,7 +223,7 @@ class StreamingWeighting:
 
     def __init__(self, fs: float, n: int = 1, weightings: Sequence[str] | None = None):
         self.sos = sos_bank(fs, weightings)
-        self.state = np.zeros((n,) + self.sos.shape[:2] + (2,))
+        self.state = np.zeros((integer("n", n, 1),) + self.sos.shape[:2] + (2,))
 
     def reset(self, mask=None) -> None:
         if mask is None:
@@ -231,7 +232,8 @@ class StreamingWeighting:
             self.state[np.asarray(mask)] = 0.0
 
     def step(self, x) -> np.ndarray:
-        x = np.asarray(x, dtype=float)
+        n, c = self.state.shape[0], self.sos.shape[0]
+        x = np.ascontiguousarray(numeric_array("x", x, (n, c), finite=False))
         out = np.empty_like(x)
         _stream_step(self.sos, self.state, x, out)
         return out

@@ -115,7 +115,22 @@ A_N, A_TRAVEL_MAX, A_HITS, A_CONTACT, A_F2, A_POWER, A_FMAX, A_INCONTACT, A_ABSP
     3 * NCH + i for i in range(9))
 NACC = 3 * NCH + 9
 
-STATUS_OK, STATUS_DIVERGED = 0, 1
+STATUS_OK, STATUS_DIVERGED, STATUS_NONPHYSICAL = 0, 1, 2
+"""A member's status: integrating, stopped because its state turned non-finite, or stopped because its state
+left the physical envelope below (a bounded numerical instability: finite, but nonsense)."""
+
+# ------------------------------------------------- the physical envelope of a state
+# Checked at every output step; a member outside it is stopped with STATUS_NONPHYSICAL. Each bound is far
+# beyond anything a vehicle, a seat or a seated person survives, so that no physical run is ever stopped.
+NONPHYSICAL_TRAVEL_M = 0.25
+"""Seat travel beyond the stroke (m): 0.25 m of end-stop compression is 25 kN on the default elastomer,
+an impact at about 7 m/s."""
+NONPHYSICAL_ACCELERATION = 1000.0
+"""Acceleration at any of the five measurement points (m/s^2 or rad/s^2): about 100 g."""
+NONPHYSICAL_ANGLE_RAD = 1.5
+"""Thigh, trunk or head angle away from its reference posture (rad): about 86 deg."""
+NONPHYSICAL_HIP_M = 0.5
+"""Hip displacement from its reference position relative to the seat pan (m), fore-aft or vertical."""
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FM)
@@ -498,6 +513,25 @@ def _all_finite(y):
     return True
 
 
+@njit(cache=True)  # no fastmath: NaN must fail these comparisons
+def _physical(y, acc, aux, p, seat_kind, stroke):
+    """Whether the state at an output step (its accelerations ``acc`` and rhs outputs ``aux``) lies inside
+    the physical envelope (the ``NONPHYSICAL_*`` bounds)."""
+    if seat_kind == SEAT_SUSPENDED and not abs(aux[AUX_TRAVEL]) <= stroke + NONPHYSICAL_TRAVEL_M:
+        return False
+    for c in range(NCOMP):
+        if not abs(acc[c]) <= NONPHYSICAL_ACCELERATION:
+            return False
+    for i in range(2, 5):
+        if not abs(y[5 + i] - p[P_Q0 + i]) <= NONPHYSICAL_ANGLE_RAD:
+            return False
+    if not abs(y[5] - p[P_Q0] - aux[AUX_XF]) <= NONPHYSICAL_HIP_M:
+        return False
+    if not abs(y[6] - p[P_Q0 + 1] - aux[AUX_ZB]) <= NONPHYSICAL_HIP_M:
+        return False
+    return True
+
+
 @njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
 def _output(n, step0, y, k1, p, linear, aux, acc, SOS, zi, ac, win0, win1, seat_kind, stroke,
             REC, bi, rec_every, nrec):
@@ -643,15 +677,23 @@ def _advance(Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, road_dx, fl
                 STATUS[bi] = STATUS_DIVERGED
                 FAIL_T[bi] = t + dt
                 break
+            if not _physical(y, acc, aux, p, seat_kind, stroke):
+                STATUS[bi] = STATUS_NONPHYSICAL
+                FAIL_T[bi] = t
+                break
         for i in range(NY):
             Y[bi, i] = y[i]
 
 
 advance = njit(cache=True, error_model="numpy", fastmath=_FM, parallel=True)(_advance)
+"""``_advance`` over the members in a parallel region (numba ``prange``)."""
+advance_serial = njit(cache=True, error_model="numpy", fastmath=_FM)(_advance)
+"""The same loop on the calling thread: the choice of :func:`ridegym.threads.use_parallel` for small calls
+(a parallel region waits for every thread to be scheduled, an OS time slice on a busy machine). Each member
+runs the same code alone in either, so their results are bit-identical."""
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FM, parallel=True)
-def observe(Y, P, road, road_idx, road_x0, road_dx, floor, floor_idx, U, CS, seat_kind, human_kind,
+def _observe(Y, P, road, road_idx, road_x0, road_dx, floor, floor_idx, U, CS, seat_kind, human_kind,
             coupling, excitation, n, dt, hidx, OUT):
     """Sensor quantities at batch step ``n`` (member b's time ``(n - P_N0) dt``) into OUT (B, 6).
 
@@ -676,3 +718,36 @@ def observe(Y, P, road, road_idx, road_x0, road_dx, floor, floor_idx, U, CS, sea
         OUT[bi, 3] = aux[AUX_TRAVEL_RATE]
         OUT[bi, 4] = aux[AUX_ZBD]
         OUT[bi, 5] = aux[AUX_ZFD]
+
+
+observe = njit(cache=True, error_model="numpy", fastmath=_FM, parallel=True)(_observe)
+"""``_observe`` over the members in a parallel region (large batches)."""
+observe_serial = njit(cache=True, error_model="numpy", fastmath=_FM)(_observe)
+"""The same on the calling thread (every batch below :data:`ridegym.threads.PARALLEL_MIN_WORK` members)."""
+
+
+@njit(cache=True)
+def state_jacobian(p, cs, seat_kind, coupling, A):
+    """``A`` (NY, NY) <- d(dy/dt)/dy about the static equilibrium of parameter row ``p`` (linear human, flat road,
+    no actuator command, seat damping ``cs``): central differences of :func:`rhs`, exact for the linear
+    model away from the end-stops. The step-size rule takes its eigenvalues (``plant.fastest_rate``)."""
+    y0 = np.zeros(NY)
+    for i in range(5):
+        y0[5 + i] = p[P_Q0 + i]
+    y = y0.copy()
+    road = np.zeros((1, 4))
+    floor = np.zeros((1, 4, 3))
+    aux = np.empty(NAUX)
+    d1 = np.empty(NY)
+    d0 = np.empty(NY)
+    eps = 1e-6
+    for j in range(NY):
+        y[j] = y0[j] + eps
+        rhs(0.0, 0, y, d1, p, road, 0, -1e3, 1.0, floor, 0, 0.0, cs, seat_kind, HUMAN_LINEAR, coupling,
+            EXCITE_VEHICLE, aux)
+        y[j] = y0[j] - eps
+        rhs(0.0, 0, y, d0, p, road, 0, -1e3, 1.0, floor, 0, 0.0, cs, seat_kind, HUMAN_LINEAR, coupling,
+            EXCITE_VEHICLE, aux)
+        y[j] = y0[j]
+        for i in range(NY):
+            A[i, j] = (d1[i] - d0[i]) / (2.0 * eps)

@@ -51,28 +51,67 @@ def pack_member(human: HumanParams, seat: SeatParams, vehicle: VehicleParams, se
 
 
 def fastest_rate(human: HumanParams, seat: SeatParams, seat_kind: str,
-                 vehicle: VehicleParams | None = None) -> float:
+                 vehicle: VehicleParams | None = None, coupling: str = "full", row: np.ndarray | None = None) -> float:
     """Largest |eigenvalue| (1/s) that the fixed-step integrator must keep stable.
 
-    The human's linearised spectrum holds a stiff, overdamped head-neck mode
-    (about -2.8e3 1/s for the nominal human: classic RK4 at exactly 1 ms sits on
-    its stability limit). A suspended seat adds its frame's rates (springs,
-    end-stops, dampers, actuator lag); the vehicle its wheel-hop rates (tyre and
-    suspension on the unsprung masses; ``vehicle=None``: the default vehicle).
+    The coupled model's own modes, with the seat's end-stops engaged and free (the eigenvalues of
+    :func:`coupled_jacobians`): the coupled seat-thigh mode of a stiff thigh damper and the body of a
+    feather-weight vehicle are modes of the whole plant, not of any one part, and a rule built from the
+    parts alone missed them (a c2 of 2.2e4 N s/m then ran, unstable, to a finite ride index of 7e4 m/s^2).
+    The parts' own bounds are kept beside it as a floor: the human's linearised spectrum holds a stiff,
+    overdamped head-neck mode (about -2.8e3 1/s for the nominal human: classic RK4 at exactly 1 ms sits on
+    its stability limit); a suspended seat adds its frame's rates (springs, end-stops, dampers, actuator
+    lag); the vehicle its wheel-hop rates. ``row``: the member's packed row if the caller has it
+    (:func:`pack_member`); ``vehicle=None``: the default vehicle.
     """
-    return max(_rates(human, seat, seat_kind, vehicle or VehicleParams()).values())
+    v = vehicle or VehicleParams()
+    parts = _rates(human, seat, seat_kind, v, include_human=False)
+    if row is None:
+        row = pack_member(human, seat, v, seat_kind, coupling)
+    lam = 0.0
+    for A in coupled_jacobians(row, seat, seat_kind, coupling):
+        if not np.all(np.isfinite(A)):
+            return math.inf
+        try:
+            lam = max(lam, float(np.max(np.abs(np.linalg.eigvals(A)))))
+        except np.linalg.LinAlgError:
+            return math.inf
+    lam = lam if math.isfinite(lam) else math.inf
+    return max(lam, *parts.values())
 
 
-def _rates(human: HumanParams, seat: SeatParams, seat_kind: str, vehicle: VehicleParams) -> dict[str, float]:
-    """The fastest rates (1/s) of the plant's parts: ``human``, ``seat``, ``actuator``, ``vehicle``."""
-    try:
-        lin = human_mod.linearise(human)
-        A = np.block([[np.zeros((5, 5)), np.eye(5)],
-                      [-np.linalg.solve(lin.M, lin.K), -np.linalg.solve(lin.M, lin.C)]])
-        lam = float(np.max(np.abs(np.linalg.eigvals(A))))
-    except np.linalg.LinAlgError:
-        lam = math.inf
-    out = {"human": lam if math.isfinite(lam) else math.inf}
+def coupled_jacobians(row: np.ndarray, seat: SeatParams, seat_kind: str, coupling: str = "full") -> list[np.ndarray]:
+    """The coupled model's state matrices (NY, NY) about its equilibrium (``kernel.state_jacobian``): with the
+    seat's end-stops free and, for a suspended seat, engaged (their spring and damper added to the seat's),
+    each at the seat's highest damping (``c_max`` for a semi-active seat)."""
+    full = int(coupling == "full")
+    if seat_kind == "rigid":
+        A = np.zeros((kernel.NY, kernel.NY))
+        kernel.state_jacobian(row, 0.0, kernel.SEAT_RIGID, full, A)
+        return [A]
+    c = max(seat.damping, seat.c_max) if seat_kind == "semiactive" else seat.damping
+    free, contact = np.zeros((kernel.NY, kernel.NY)), np.zeros((kernel.NY, kernel.NY))
+    kernel.state_jacobian(row, c, kernel.SEAT_SUSPENDED, full, free)
+    engaged = row.copy()
+    engaged[kernel.P_KS] += engaged[kernel.P_KES]
+    kernel.state_jacobian(engaged, c + row[kernel.P_CES], kernel.SEAT_SUSPENDED, full, contact)
+    return [free, contact]
+
+
+def _rates(human: HumanParams, seat: SeatParams, seat_kind: str, vehicle: VehicleParams,
+           include_human: bool = True) -> dict[str, float]:
+    """The fastest rates (1/s) of the plant's parts: ``human`` (unless not ``include_human``), ``seat``,
+    ``actuator``, ``vehicle``."""
+    out = {}
+    if include_human:
+        try:
+            lin = human_mod.linearise(human)
+            A = np.block([[np.zeros((5, 5)), np.eye(5)],
+                          [-np.linalg.solve(lin.M, lin.K), -np.linalg.solve(lin.M, lin.C)]])
+            lam = float(np.max(np.abs(np.linalg.eigvals(A))))
+        except np.linalg.LinAlgError:
+            lam = math.inf
+        out["human"] = lam if math.isfinite(lam) else math.inf
     if seat_kind != "rigid":
         k = seat.stiffness + seat.endstop_k + human.k1 + human.k2
         c = max(seat.damping, seat.c_max) + seat.endstop_c + human.c1 + human.c2

@@ -23,8 +23,8 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from . import comfort, human as human_mod, kernel, road as road_mod, seat as seat_mod, vehicle as vehicle_mod
-from .checks import integer, number
+from . import comfort, human as human_mod, kernel, road as road_mod, seat as seat_mod, threads, vehicle as vehicle_mod
+from .checks import integer, number, numeric_array, short_repr
 from .human import HumanParams
 from .plant import COUPLINGS, fastest_rate, pack_member, stiffness_culprit
 from .rig import FloorMotion
@@ -99,16 +99,13 @@ def _split_params(params: Mapping[str, Any] | None) -> tuple[dict, dict, dict, i
     if params is not None and not isinstance(params, Mapping):
         raise ValueError(f"params={params!r} must be a mapping of parameter names to values or arrays")
     for name, value in (params or {}).items():
-        try:
-            arr = np.asarray(value, dtype=float)
-        except (TypeError, ValueError):
-            raise ValueError(f"parameter {name}={value!r} must be a number or a 1-D array of numbers") from None
+        if not isinstance(name, str):
+            raise ValueError(f"parameter name {name!r} must be a string; valid names: {', '.join(parameter_names())}")
+        arr = numeric_array(f"parameter {name}", value)
         if arr.ndim == 1 and arr.size == 0:
             raise ValueError(f"parameter {name} is an empty array: give a value or one per batch member")
         if arr.ndim > 1:
             raise ValueError(f"parameter {name} must be a scalar or a 1-D array, got shape {arr.shape}")
-        if not np.all(np.isfinite(arr)):
-            raise ValueError(f"parameter {name}={value!r} must be finite")
         if arr.ndim == 1:
             sizes[name] = arr.size
         key = name[6:] if name.startswith("human.") else name
@@ -280,7 +277,8 @@ def _members(B: int, split: tuple, h0: HumanParams, s0: SeatParams, v0: VehicleP
         except ValueError as e:
             raise ValueError(f"batch member {b}: {e}") from None
         if key not in cache:
-            cache[key] = (pack_member(*key, seat, coupling), member_substeps(*key, seat, dt_s, f"batch member {b}"))
+            row = pack_member(*key, seat, coupling)
+            cache[key] = (row, member_substeps(*key, seat, dt_s, f"batch member {b}", coupling, row))
         out.P[b], out.substeps[b] = cache[key]
         out.human.append(key[0])
         out.seat.append(key[1])
@@ -309,13 +307,14 @@ def substeps_for(rate: float, dt_s: float) -> int:
 
 
 def member_substeps(human: HumanParams, seat: SeatParams, vehicle: VehicleParams, seat_kind: str, dt_s: float,
-                    who: str = "the member") -> int:
-    """The RK4 steps per output step of one member (the step-size rule over the whole plant).
+                    who: str = "the member", coupling: str = "full", row: np.ndarray | None = None) -> int:
+    """The RK4 steps per output step of one member (the step-size rule over the whole coupled plant,
+    :func:`ridegym.plant.fastest_rate`; ``row``: its packed parameters if the caller has them).
 
     Raises ValueError naming the parameter that makes the member too stiff to
     integrate within :data:`MAX_SUBSTEPS`.
     """
-    rate = fastest_rate(human, seat, seat_kind, vehicle)
+    rate = fastest_rate(human, seat, seat_kind, vehicle, coupling, row)
     n = substeps_for(rate, dt_s)
     if n > MAX_SUBSTEPS:
         raise ValueError(f"{who} is too stiff to integrate: its fastest mode ({rate:.3g} 1/s) needs "
@@ -345,7 +344,7 @@ class Simulator:
                  roads: Roads | None, floor: np.ndarray | None, dt: float, window: tuple[int, int | None],
                  human_params: list[HumanParams], seat_params: list[SeatParams],
                  vehicle_params: list[VehicleParams], speed: np.ndarray, combine: str = "rss",
-                 substeps=1, n_steps: int = 0, ride_components: str = "paper"):
+                 substeps=1, n_steps: int = 0, ride_components: str = "paper", open_ended: bool = False):
         self.P = P
         self.B = P.shape[0]
         self.seat = seat_kind
@@ -355,7 +354,8 @@ class Simulator:
         self.substeps = np.broadcast_to(np.asarray(substeps, np.int64), (self.B,)).copy()  # per member
         self.fs = 1.0 / dt
         self.window = (int(window[0]), None if window[1] is None else int(window[1]))
-        self.n_steps = int(n_steps)  # the run's length in steps (simulate); 0: open-ended (environments)
+        self.n_steps = int(n_steps)  # the run's length in steps (simulate); 0: open-ended
+        self.open_ended = bool(open_ended) or self.n_steps == 0  # environments step on past n_steps
         self.combine = comfort.check_combine(combine)
         comfort.check_ride_components(ride_components)
         self.ride_components = ride_components
@@ -438,7 +438,7 @@ class Simulator:
             roads = _build_roads(road, seed, B, length, wheelbase)
             m.P[:, kernel.P_XSTART] = roads.x0
         return cls(m.P, seat, human, coupling, roads, floor, dt_s, window, m.human, m.seat, m.vehicle, speed,
-                   combine, m.substeps, nsteps, ride_components)
+                   combine, m.substeps, nsteps, ride_components, open_ended)
 
     # ------------------------------------------------------- per member
     def set_member(self, b: int, human_params: HumanParams | None = None,
@@ -452,11 +452,11 @@ class Simulator:
         hp = human_params or self.human_params[b]
         sp = seat_params or self.seat_params[b]
         vp = vehicle_params or self.vehicle_params[b]
-        substeps = member_substeps(hp, sp, vp, self.seat, self.dt)
+        p = pack_member(hp, sp, vp, self.seat, self.coupling)
+        substeps = member_substeps(hp, sp, vp, self.seat, self.dt, coupling=self.coupling, row=p)
         if self.floor_motion is not None and substeps > self._floor_sub:
             raise ValueError(f"a rig-driven batch cannot take a member stiffer than the rig was sampled for "
                              f"({substeps} > {self._floor_sub} RK4 steps per output step)")
-        p = pack_member(hp, sp, vp, self.seat, self.coupling)
         p[kernel.P_XSTART] = self.P[b, kernel.P_XSTART]
         p[kernel.P_N0] = self.P[b, kernel.P_N0]
         p[kernel.P_SPEED] = self.P[b, kernel.P_SPEED] if speed_kmh is None else speed_kmh / 3.6
@@ -539,14 +539,19 @@ class Simulator:
         if force is None:
             u = self._zeros
         elif isinstance(force, np.ndarray) and force.shape == (self.B,) and force.dtype == np.float64:
-            u = force
+            u = force  # the environments' hot path: checked where they made it
         else:
-            u = np.ascontiguousarray(np.broadcast_to(np.asarray(force, float), (self.B,)))
+            u = np.ascontiguousarray(np.broadcast_to(self._command("force", force), (self.B,)))
         if damping is None:
             cs = self.c_nominal
         else:
-            cs = np.clip(np.broadcast_to(np.asarray(damping, float), (self.B,)), self.c_min, self.c_max)
+            cs = np.clip(np.broadcast_to(self._command("damping", damping), (self.B,)), self.c_min, self.c_max)
         nsteps = integer("nsteps", nsteps, 0)
+        if not self.open_ended and self.n + nsteps > self.n_steps and self.floor_motion is None:
+            raise ValueError(f"nsteps={nsteps} would step to {self.n + nsteps}, beyond the run's {self.n_steps} steps "
+                             f"({self.n_steps * self.dt:g} s at dt {self.dt:g} s)")
+        if nsteps * self.dt > MAX_DURATION_S:  # open-ended batches (environments): one call at most a day
+            raise ValueError(f"nsteps={nsteps} is {nsteps * self.dt:g} s in one call; at most {MAX_DURATION_S:g} s")
         rec_every = integer("rec_every", rec_every, 1)
         if record is not None and (record.shape[:2] != (self.B, kernel.NREC) or record.dtype != np.float64
                                    or not record.flags.c_contiguous or record.ndim != 3):
@@ -563,13 +568,23 @@ class Simulator:
         sub_max = self._floor_sub if self.floor_motion is not None else int(self.substeps.max())
         chunk = max(1, WORK_PER_CALL // max(int(self.substeps.sum()), 1))  # output steps per kernel call
         done, rec_step0 = 0, self.n if record_from is None else integer("record_from", record_from, 0)
+        per_step = int(self.substeps.sum())  # member-RK4-steps per output step
         while done < nsteps:
             k = min(chunk, nsteps - done)
-            kernel.advance(self.Y, self.FZ, self.ACC, self.status, self.fail_t, self.P, *road, self._floor,
+            run = kernel.advance if threads.use_parallel(self.B, per_step * k) else kernel.advance_serial
+            run(self.Y, self.FZ, self.ACC, self.status, self.fail_t, self.P, *road, self._floor,
                            self._floor_idx, u, cs, self.sos, *self._flags, self.n, k, self.dt, self.substeps,
                            sub_max, w0, w1, rec, int(rec_every), rec_step0)
             self.n += k
             done += k
+
+    def _command(self, name: str, value) -> np.ndarray:
+        """A held command (N or N s/m): a number or one per member (B,), real and not NaN (inf: the limit)."""
+        a = numeric_array(name, value, finite=False)
+        if a.ndim > 1 or (a.ndim == 1 and a.shape[0] != self.B) or np.isnan(a).any():
+            raise ValueError(f"{name} must be a number or one non-NaN number per member, shape ({self.B},); got "
+                             f"{short_repr(value)}")
+        return a
 
     def rhs_function(self, b: int, force: float = 0.0, damping: float | None = None):
         """``f(t, y) -> dy/dt`` (NY,) of member ``b``'s equations, with the actuator command ``force``
@@ -595,10 +610,22 @@ class Simulator:
     def observe(self, force: np.ndarray, damping: np.ndarray, out: np.ndarray) -> np.ndarray:
         """Sensor quantities of every member now into ``out`` (B, 6) (see ``kernel.observe``): seat and
         floor vertical acceleration (m/s^2), travel (m), travel rate, seat and floor velocity (m/s)."""
-        kernel.observe(self.Y, self.P, *self._road_args(), self._floor, self._floor_idx,
-                       np.ascontiguousarray(force, dtype=float), np.ascontiguousarray(damping, dtype=float),
-                       *self._flags, self.n, self.dt, min(2 * self._floor_sub * self.n, self._floor.shape[2] - 1), out)
+        force, damping = self._vector("force", force, False), self._vector("damping", damping, True)
+        if not (isinstance(out, np.ndarray) and out.shape == (self.B, 6) and out.dtype == np.float64
+                and out.flags.c_contiguous and out.flags.writeable):
+            raise ValueError(f"out must be a writeable C-contiguous float64 array of shape ({self.B}, 6), got "
+                             f"{short_repr(out)}")
+        # one rhs per member, a quarter of an RK4 step: parallel only for tens of thousands of members
+        run = kernel.observe if threads.use_parallel(self.B, self.B // 4) else kernel.observe_serial
+        run(self.Y, self.P, *self._road_args(), self._floor, self._floor_idx, force, damping,
+            *self._flags, self.n, self.dt, min(2 * self._floor_sub * self.n, self._floor.shape[2] - 1), out)
         return out
+
+    def _vector(self, name: str, v, finite: bool) -> np.ndarray:
+        """``v`` as a C-contiguous float64 (B,) array (the environments' arrays pass as they are)."""
+        if isinstance(v, np.ndarray) and v.shape == (self.B,) and v.dtype == np.float64 and v.flags.c_contiguous:
+            return v
+        return np.ascontiguousarray(numeric_array(name, v, (self.B,), finite=finite))
 
     def road_ahead(self, distances_m: np.ndarray) -> np.ndarray:
         """Road heights (B, k), m, at ``distances_m`` (k,) ahead of each member's front wheel now."""
@@ -617,7 +644,16 @@ class Simulator:
 
     @property
     def diverged(self) -> np.ndarray:
+        """(B,) members stopped: their state turned non-finite or left the physical envelope."""
         return self.status != kernel.STATUS_OK
+
+    def failure_messages(self) -> list[str]:
+        """One line per stopped member: when and why (``kernel.STATUS_*``)."""
+        why = {kernel.STATUS_DIVERGED: "state became non-finite",
+               kernel.STATUS_NONPHYSICAL: "state left the physical envelope (a numerical instability: travel, "
+                                          "acceleration or posture beyond kernel.NONPHYSICAL_*)"}
+        return [f"member {b}: {why.get(int(self.status[b]), 'stopped')} at t = {self.fail_t[b]:.4f} s; stopped there"
+                for b in np.flatnonzero(self.diverged)]
 
     def ride(self) -> comfort.RideValues:
         """Ride values of the accumulated analysis window (NaN for diverged members)."""
@@ -878,8 +914,7 @@ def simulate(road: str | RoadProfile | Sequence = "C", speed_kmh=60.0, duration_
         for k in range(series.shape[1]):
             sim.step(per, force=np.ascontiguousarray(series[:, k]), damping=seat_damping, record=rec,
                      rec_every=record_every, record_from=0)
-    messages = [f"member {b}: state became non-finite at t = {sim.fail_t[b]:.4f} s; stopped there"
-                for b in np.flatnonzero(sim.diverged)]
+    messages = sim.failure_messages()
     w0, w1 = sim.window
     config = {
         "road": sim.roads.names if sim.roads is not None else None,

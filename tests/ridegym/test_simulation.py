@@ -8,6 +8,7 @@ import pytest
 import ridegym
 from ridegym import kernel
 from ridegym import comfort, human, rig
+from ridegym import HumanParams, SeatParams, VehicleParams
 from ridegym.simulation import Simulator, simulate
 
 UNDAMPED = {n: 0.0 for n in ("c1", "c2", "c3", "c4", "cT1", "cT2")}
@@ -249,9 +250,10 @@ def test_long_runs_return_to_python_between_chunks(monkeypatch):
     from ridegym import simulation
 
     calls = []
-    real = kernel.advance
     monkeypatch.setattr(simulation, "WORK_PER_CALL", 2_000)
-    monkeypatch.setattr(kernel, "advance", lambda *a: (calls.append(a[20]), real(*a))[1])
+    for name in ("advance", "advance_serial"):  # serial or parallel, by the thread policy
+        real = getattr(kernel, name)
+        monkeypatch.setattr(kernel, name, lambda *a, real=real: (calls.append(a[20]), real(*a))[1])
     sim = Simulator.build(road="C", duration_s=2.0, window_s=(0.5, 2.0), params={"k1": [66.6e3] * 4})
     sim.step(sim.n_steps)
     assert len(calls) > 1 and sum(calls) == sim.n_steps
@@ -316,3 +318,62 @@ def test_actuator_force_time_series_is_replayed_sample_by_sample():
         simulate(**kw, actuator_force=np.zeros(300))
     with pytest.raises(ValueError, match=r"shape \(2, K\)"):
         simulate(**kw, seed=[0, 1], actuator_force=np.zeros((3, 10)))
+
+
+def test_results_are_bit_identical_whatever_the_number_of_threads():
+    """The thread policy (ridegym.threads): serial and parallel kernels, any number of threads, the same numbers
+    to the last bit, for a batch large enough to run in parallel and for one member alone."""
+    from ridegym import threads
+
+    before = threads.get_num_threads()
+    kw = dict(road="D", duration_s=3.0, window_s=(0.5, 3.0), seat="active", actuator_force=200.0,
+              params={"k1": np.linspace(50e3, 90e3, 64), "c3": np.linspace(700.0, 1200.0, 64)})
+    try:
+        out = []
+        import numba
+
+        for n in (1, min(2, numba.config.NUMBA_NUM_THREADS)):
+            threads.set_num_threads(n)
+            assert threads.use_parallel(64, 64 * 2 * 3000) == (n > 1)
+            r = simulate(**kw)
+            out.append((r.ride_index, r.max_travel_m))
+        np.testing.assert_array_equal(out[0][0], out[1][0])
+        np.testing.assert_array_equal(out[0][1], out[1][1])
+        alone = simulate(**dict(kw, params={"k1": 50e3, "c3": 700.0}))
+        assert alone.ride_index[0] == out[0][0][0]
+    finally:
+        threads.set_num_threads(before)
+
+
+def test_a_physical_thigh_or_backrest_damper_never_gives_silent_nonsense():
+    """The step-size rule follows the coupled plant's fastest mode (seat-thigh, end-stops engaged): every thigh
+    (c2) and lower-backrest (c4) damper accepted, 56 values a decade over the bands where the parts' rule
+    failed (2e4-1e6 N s/m), on every seat, gives a physical result on a flat road or a flagged divergence."""
+    from ridegym.simulation import member_substeps
+
+    values = np.logspace(4.3, 6.0, int(1.7 * 56) + 1)
+    for kind in ("rigid", "passive", "active", "semiactive"):
+        for name in ("c2", "c4"):
+            ok = []
+            for v in values:
+                try:
+                    member_substeps(HumanParams(**{name: float(v)}), SeatParams(), VehicleParams(), kind, 1e-3)
+                    ok.append(v)
+                except ValueError as e:  # too stiff to integrate: a clear error, naming the damper
+                    assert name in str(e)
+            r = simulate(road="flat", duration_s=0.5, window_s=None, seat=kind, params={name: np.array(ok)},
+                         record=False)
+            silent = ~r.diverged & ~(r.ride_index < 1e-3)
+            assert not silent.any(), (kind, name, np.array(ok)[silent])
+
+
+def test_a_state_outside_the_physical_envelope_is_flagged():
+    """A bounded numerical instability stays finite; the envelope check stops it and says so (here forced by an
+    step the coupled rule refuses: the parts' rule's two RK4 steps per 1 ms for a stiff thigh damper)."""
+    r = simulate(road="flat", duration_s=1.0, window_s=None, seat="passive", params={"c2": 22283.0})
+    assert not r.diverged[0] and r.ride_index[0] < 1e-3
+    sim = Simulator.build(road="flat", duration_s=1.0, window_s=None, seat="passive", params={"c2": 22283.0})
+    assert sim.substeps[0] == 4
+    sim.substeps[:] = 2  # what the parts' rule chose before: unstable for the coupled seat-thigh mode
+    sim.step(sim.n_steps)
+    assert sim.diverged[0] and sim.status[0] == kernel.STATUS_NONPHYSICAL and sim.fail_t[0] < 1.0

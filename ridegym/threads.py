@@ -1,0 +1,103 @@
+"""The thread policy of the compiled kernels (and of BLAS beside them).
+
+A parallel region costs little on a quiet machine, but on a busy one (a hyper-parameter sweep, one
+training process per core, ``SubprocVecEnv``, CI beside other jobs) it has to wait until every one of its
+threads has been scheduled, so a step that should take microseconds takes an OS time slice. The rules:
+
+* **Serial below a work threshold.** :func:`use_parallel` says whether a kernel call is worth a
+  parallel region: only with at least two threads, at least :data:`PARALLEL_MIN_MEMBERS` members per
+  thread, and at least :data:`PARALLEL_MIN_WORK` member-RK4-steps in the call (about 1.5 ms of work).
+  A single environment, a small vector environment and every observation call run serial.
+* **One knob.** :func:`set_num_threads` (or the environment variable ``RIDEGYM_NUM_THREADS``, read when
+  ridegym is imported) sets the number of threads of the compiled kernels (numba) and of BLAS
+  (threadpoolctl) together; :func:`get_num_threads` reads it back.
+* **One thread per worker process.** A process started by :mod:`multiprocessing` (process pools,
+  gymnasium's ``AsyncVectorEnv``, SB3's ``SubprocVecEnv``, Dask's worker processes) defaults to one
+  thread unless ``RIDEGYM_NUM_THREADS`` says otherwise: the pool already uses the cores.
+
+The results do not depend on the number of threads: every member is integrated by the same compiled
+code, alone, whichever thread runs it (``tests/ridegym/test_simulation.py`` checks this bit for bit).
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+
+ENV_VAR = "RIDEGYM_NUM_THREADS"
+"""The environment variable that sets the number of threads (a whole number >= 1) when ridegym is imported."""
+
+PARALLEL_MIN_WORK = 4_000
+"""Member-RK4-steps a kernel call must hold to run in parallel (about 1.5 ms of work on one core: a parallel
+region's start and end cost microseconds on a quiet machine, an OS time slice on a busy one)."""
+
+PARALLEL_MIN_MEMBERS = 8
+"""Members per thread a kernel call must have to run in parallel (fewer cannot share the work out evenly)."""
+
+_state = {"threads": None}  # None until set: the default is decided on first use
+
+
+def _default_threads() -> int:
+    """``RIDEGYM_NUM_THREADS`` if set; 1 in a process started by multiprocessing; else numba's default (the cores)."""
+    raw = os.environ.get(ENV_VAR)
+    if raw is not None and raw.strip():
+        try:
+            n = int(raw)
+        except ValueError:
+            raise ValueError(f"{ENV_VAR}={raw!r} must be a whole number >= 1") from None
+        if n < 1:
+            raise ValueError(f"{ENV_VAR}={raw!r} must be a whole number >= 1")
+        return n
+    if multiprocessing.parent_process() is not None:
+        return 1
+    import numba
+
+    return int(numba.config.NUMBA_NUM_THREADS)
+
+
+def set_num_threads(n: int | None = None) -> int:
+    """Threads of the compiled kernels and of BLAS in this process: ``n`` (a whole number >= 1, at most the
+    cores numba was started with), or None for the default (``RIDEGYM_NUM_THREADS``, 1 in a worker process,
+    else one per core). Returns the number set."""
+    import numba
+
+    if n is None:
+        n = _default_threads()
+    if isinstance(n, bool) or not isinstance(n, int) and not hasattr(n, "__index__"):
+        raise ValueError(f"n={n!r} must be a whole number of threads >= 1")
+    n = int(n)
+    top = int(numba.config.NUMBA_NUM_THREADS)
+    if not 1 <= n:
+        raise ValueError(f"n={n!r} must be a whole number of threads >= 1 (at most {top} here)")
+    n = min(n, top)
+    numba.set_num_threads(n)
+    try:
+        from threadpoolctl import threadpool_limits
+
+        threadpool_limits(n, user_api="blas")
+    except ImportError:  # pragma: no cover - threadpoolctl is a dependency
+        pass
+    _state["threads"] = n
+    return n
+
+
+def get_num_threads() -> int:
+    """The number of threads the compiled kernels use in this process (the default applied on first call)."""
+    if _state["threads"] is None:
+        set_num_threads(None)
+    return int(_state["threads"])
+
+
+def use_parallel(members: int, member_steps: int) -> bool:
+    """Whether a kernel call over ``members`` members and ``member_steps`` member-RK4-steps in all should run in
+    a parallel region (see the module's rules)."""
+    t = get_num_threads()
+    return t > 1 and members >= PARALLEL_MIN_MEMBERS * t and member_steps >= PARALLEL_MIN_WORK
+
+
+def worker_init(threads: int = 1) -> None:
+    """Initializer for worker processes: ``threads`` threads for the compiled kernels and BLAS, and the same
+    share for OpenMP/MKL users imported later in the worker (torch reads these at import)."""
+    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", ENV_VAR):
+        os.environ.setdefault(var, str(max(1, int(threads))))
+    set_num_threads(max(1, int(threads)))
