@@ -34,6 +34,7 @@ T, V and D (Eq. 1) written out by hand; ``tools/derive_human.py`` and
 from __future__ import annotations
 
 import math
+import types
 
 import numpy as np
 from numba import njit, prange
@@ -596,6 +597,78 @@ def _output(n, step0, y, k1, p, linear, aux, acc, SOS, zi, ac, win0, win1, seat_
             REC[bi, REC_FACC + c, j] = acc[NCOMP + c]
 
 
+@njit(cache=True, error_model="numpy", fastmath=_FM)
+def _advance_member(bi, Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, inv_dx, floor, floor_idx,
+                    U, CS, SOS, seat_kind, linear, human_kind, coupling, excitation,
+                    step0, nsteps, dt, SUB, sub_max, win0, win1, REC, rec_every, rec_step0, nrec):
+    """Member ``bi``'s part of :func:`_advance`: one compiled function (not inlined into either driver), so that
+    the serial and the parallel driver run the same machine code on each member and agree to the last bit."""
+    if STATUS[bi] != STATUS_OK:
+        return
+    p = P[bi]
+    y = Y[bi].copy()
+    kb = np.empty((4, NY))
+    yt = np.empty(NY)
+    aux = np.empty(NAUX)
+    acc = np.empty(NCH)
+    zi = FZ[bi]
+    ac = ACC[bi]
+    rrow = road_idx[bi]
+    frow = floor_idx[bi]
+    u = U[bi]
+    cs = CS[bi]
+    stroke = p[P_STROKE]
+    substeps = SUB[bi]
+    ratio = sub_max // substeps  # half-step grid of the floor samples, per RK4 half step
+    h = dt / substeps
+    hh = 0.5 * h
+    h6 = h / 6.0
+    n0 = p[P_N0]
+    for n in range(step0, step0 + nsteps):
+        t = (n - n0) * dt
+        ok = True
+        for s in range(substeps):
+            ts = t + s * h
+            hs = 2 * ratio * (n * substeps + s)
+            # classic RK4 stages through one call site of rhs
+            for st in range(4):
+                if st == 0:
+                    for i in range(NY):
+                        yt[i] = y[i]
+                    tt = ts
+                    hi = hs
+                elif st == 3:
+                    for i in range(NY):
+                        yt[i] = y[i] + h * kb[2, i]
+                    tt = ts + h
+                    hi = hs + 2 * ratio
+                else:
+                    for i in range(NY):
+                        yt[i] = y[i] + hh * kb[st - 1, i]
+                    tt = ts + hh
+                    hi = hs + ratio
+                rhs(tt, hi, yt, kb[st], p, road, rrow, road_x0, inv_dx, floor, frow, u, cs,
+                    seat_kind, human_kind, coupling, excitation, aux)
+                if st == 0 and s == 0:
+                    _output(n, rec_step0, y, kb[0], p, linear, aux, acc, SOS, zi, ac, win0, win1,
+                            seat_kind, stroke, REC, bi, rec_every, nrec)
+            for i in range(NY):
+                y[i] += h6 * (kb[0, i] + 2.0 * kb[1, i] + 2.0 * kb[2, i] + kb[3, i])
+            if not _all_finite(y):
+                ok = False
+                break
+        if not ok:
+            STATUS[bi] = STATUS_DIVERGED
+            FAIL_T[bi] = t + dt
+            break
+        if not _physical(y, acc, aux, p, seat_kind, stroke):
+            STATUS[bi] = STATUS_NONPHYSICAL
+            FAIL_T[bi] = t
+            break
+    for i in range(NY):
+        Y[bi, i] = y[i]
+
+
 def _advance(Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, road_dx, floor, floor_idx,
             U, CS, SOS, seat_kind, human_kind, coupling, excitation,
             step0, nsteps, dt, SUB, sub_max, win0, win1, REC, rec_every, rec_step0):
@@ -619,110 +692,64 @@ def _advance(Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, road_dx, fl
     inv_dx = 1.0 / road_dx
     nrec = REC.shape[2]
     for bi in prange(B):
-        if STATUS[bi] != STATUS_OK:
-            continue
-        p = P[bi]
-        y = Y[bi].copy()
-        kb = np.empty((4, NY))
-        yt = np.empty(NY)
-        aux = np.empty(NAUX)
-        acc = np.empty(NCH)
-        zi = FZ[bi]
-        ac = ACC[bi]
-        rrow = road_idx[bi]
-        frow = floor_idx[bi]
-        u = U[bi]
-        cs = CS[bi]
-        stroke = p[P_STROKE]
-        substeps = SUB[bi]
-        ratio = sub_max // substeps  # half-step grid of the floor samples, per RK4 half step
-        h = dt / substeps
-        hh = 0.5 * h
-        h6 = h / 6.0
-        n0 = p[P_N0]
-        for n in range(step0, step0 + nsteps):
-            t = (n - n0) * dt
-            ok = True
-            for s in range(substeps):
-                ts = t + s * h
-                hs = 2 * ratio * (n * substeps + s)
-                # classic RK4 stages through one call site of rhs
-                for st in range(4):
-                    if st == 0:
-                        for i in range(NY):
-                            yt[i] = y[i]
-                        tt = ts
-                        hi = hs
-                    elif st == 3:
-                        for i in range(NY):
-                            yt[i] = y[i] + h * kb[2, i]
-                        tt = ts + h
-                        hi = hs + 2 * ratio
-                    else:
-                        for i in range(NY):
-                            yt[i] = y[i] + hh * kb[st - 1, i]
-                        tt = ts + hh
-                        hi = hs + ratio
-                    rhs(tt, hi, yt, kb[st], p, road, rrow, road_x0, inv_dx, floor, frow, u, cs,
-                        seat_kind, human_kind, coupling, excitation, aux)
-                    if st == 0 and s == 0:
-                        _output(n, rec_step0, y, kb[0], p, linear, aux, acc, SOS, zi, ac, win0, win1,
-                                seat_kind, stroke, REC, bi, rec_every, nrec)
-                for i in range(NY):
-                    y[i] += h6 * (kb[0, i] + 2.0 * kb[1, i] + 2.0 * kb[2, i] + kb[3, i])
-                if not _all_finite(y):
-                    ok = False
-                    break
-            if not ok:
-                STATUS[bi] = STATUS_DIVERGED
-                FAIL_T[bi] = t + dt
-                break
-            if not _physical(y, acc, aux, p, seat_kind, stroke):
-                STATUS[bi] = STATUS_NONPHYSICAL
-                FAIL_T[bi] = t
-                break
-        for i in range(NY):
-            Y[bi, i] = y[i]
+        _advance_member(bi, Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, inv_dx, floor, floor_idx,
+                        U, CS, SOS, seat_kind, linear, human_kind, coupling, excitation,
+                        step0, nsteps, dt, SUB, sub_max, win0, win1, REC, rec_every, rec_step0, nrec)
+
+
+def _named(f, name: str):
+    """``f`` under another name: numba keys its on-disk cache by the function's name and line, not by
+    ``parallel=``, so a serial and a parallel compilation of one function would load each other's code."""
+    g = types.FunctionType(f.__code__, f.__globals__, name, f.__defaults__, f.__closure__)
+    g.__qualname__ = name
+    g.__doc__ = f.__doc__
+    return g
 
 
 advance = njit(cache=True, error_model="numpy", fastmath=_FM, parallel=True)(_advance)
 """``_advance`` over the members in a parallel region (numba ``prange``)."""
-advance_serial = njit(cache=True, error_model="numpy", fastmath=_FM)(_advance)
+advance_serial = njit(cache=True, error_model="numpy", fastmath=_FM)(_named(_advance, "_advance_serial"))
 """The same loop on the calling thread: the choice of :func:`ridegym.threads.use_parallel` for small calls
 (a parallel region waits for every thread to be scheduled, an OS time slice on a busy machine). Each member
 runs the same code alone in either, so their results are bit-identical."""
 
 
+@njit(cache=True, error_model="numpy", fastmath=_FM)
+def _observe_member(bi, Y, P, road, road_idx, road_x0, inv_dx, floor, floor_idx, U, CS, seat_kind, human_kind,
+                    coupling, excitation, n, dt, hidx, OUT):
+    """Member ``bi``'s part of :func:`_observe` (one compiled function for both drivers, as ``_advance_member``)."""
+    dy = np.empty(NY)
+    aux = np.empty(NAUX)
+    p = P[bi]
+    y = Y[bi]
+    rhs((n - p[P_N0]) * dt, hidx, y, dy, p, road, road_idx[bi], road_x0, inv_dx, floor, floor_idx[bi],
+        U[bi], CS[bi], seat_kind, human_kind, coupling, excitation, aux)
+    zfdd = aux[AUX_ZFDD]  # 0 on a rig: it prescribes displacement; its acceleration is not tracked
+    OUT[bi, 0] = dy[14] if seat_kind == SEAT_SUSPENDED else zfdd
+    OUT[bi, 1] = zfdd
+    OUT[bi, 2] = aux[AUX_TRAVEL]
+    OUT[bi, 3] = aux[AUX_TRAVEL_RATE]
+    OUT[bi, 4] = aux[AUX_ZBD]
+    OUT[bi, 5] = aux[AUX_ZFD]
+
+
 def _observe(Y, P, road, road_idx, road_x0, road_dx, floor, floor_idx, U, CS, seat_kind, human_kind,
-            coupling, excitation, n, dt, hidx, OUT):
+             coupling, excitation, n, dt, hidx, OUT):
     """Sensor quantities at batch step ``n`` (member b's time ``(n - P_N0) dt``) into OUT (B, 6).
 
     0 seat-frame (pan) vertical acceleration, 1 floor vertical acceleration (m/s^2),
     2 suspension travel (m), 3 travel rate (m/s), 4 seat-frame vertical velocity (m/s),
     5 floor vertical velocity (m/s).
     """
-    B = Y.shape[0]
     inv_dx = 1.0 / road_dx
-    for bi in prange(B):
-        dy = np.empty(NY)
-        aux = np.empty(NAUX)
-        p = P[bi]
-        y = Y[bi]
-        rhs((n - p[P_N0]) * dt, hidx, y, dy, p, road, road_idx[bi], road_x0, inv_dx, floor, floor_idx[bi],
-            U[bi], CS[bi],
-            seat_kind, human_kind, coupling, excitation, aux)
-        zfdd = aux[AUX_ZFDD]  # 0 on a rig: it prescribes displacement; its acceleration is not tracked
-        OUT[bi, 0] = dy[14] if seat_kind == SEAT_SUSPENDED else zfdd
-        OUT[bi, 1] = zfdd
-        OUT[bi, 2] = aux[AUX_TRAVEL]
-        OUT[bi, 3] = aux[AUX_TRAVEL_RATE]
-        OUT[bi, 4] = aux[AUX_ZBD]
-        OUT[bi, 5] = aux[AUX_ZFD]
+    for bi in prange(Y.shape[0]):
+        _observe_member(bi, Y, P, road, road_idx, road_x0, inv_dx, floor, floor_idx, U, CS, seat_kind, human_kind,
+                        coupling, excitation, n, dt, hidx, OUT)
 
 
 observe = njit(cache=True, error_model="numpy", fastmath=_FM, parallel=True)(_observe)
 """``_observe`` over the members in a parallel region (large batches)."""
-observe_serial = njit(cache=True, error_model="numpy", fastmath=_FM)(_observe)
+observe_serial = njit(cache=True, error_model="numpy", fastmath=_FM)(_named(_observe, "_observe_serial"))
 """The same on the calling thread (every batch below :data:`ridegym.threads.PARALLEL_MIN_WORK` members)."""
 
 
