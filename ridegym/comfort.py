@@ -223,7 +223,7 @@ class StreamingWeighting:
 
     def __init__(self, fs: float, n: int = 1, weightings: Sequence[str] | None = None):
         self.sos = sos_bank(fs, weightings)
-        self.state = np.zeros((integer("n", n, 1),) + self.sos.shape[:2] + (2,))
+        self.state = np.zeros((integer("n", n, 1, 10_000_000),) + self.sos.shape[:2] + (2,))
 
     def reset(self, mask=None) -> None:
         if mask is None:
@@ -299,7 +299,10 @@ def _overall_rows(comp, use_sum, out):
 def overall_value(components, combine: str = "rss") -> np.ndarray:
     """Overall ride value (...,), m/s^2, of component ride values (..., 5) by ``combine``."""
     check_combine(combine)
-    comp = np.asarray(components, float)
+    comp = numeric_array("components", components, finite=False)
+    if comp.ndim == 0 or comp.shape[-1] != len(COMPONENTS):
+        raise ValueError(f"components must have shape (..., {len(COMPONENTS)}) (one value per component), "
+                         f"got {comp.shape}")
     if comp.ndim == 2 and comp.flags.c_contiguous:  # the common case, without copies
         out = np.empty(comp.shape[0])
         _overall_rows(comp, combine == "sum", out)
@@ -324,7 +327,11 @@ def ride_from_moments(sum2, sum4, peak, n, fs: float, combine: str = "rss",
     """
     check_combine(combine)
     idx = list(check_ride_components(components))
-    sum2, sum4, peak = (np.asarray(a, float) for a in (sum2, sum4, peak))
+    sum2, sum4, peak = (numeric_array(nm, a, finite=False) for nm, a in (("sum2", sum2), ("sum4", sum4),
+                                                                         ("peak", peak)))
+    if sum2.ndim == 0 or sum4.shape != sum2.shape or peak.shape != sum2.shape:
+        raise ValueError(f"sum2, sum4 and peak must share one shape (..., channels), got {sum2.shape}, "
+                         f"{sum4.shape}, {peak.shape}")
     if sum2.shape[-1] == len(COMPONENTS) and max(idx) < len(COMPONENTS):
         chans = COMPONENTS
     elif sum2.shape[-1] == len(WEIGHTED_CHANNELS):
@@ -333,7 +340,9 @@ def ride_from_moments(sum2, sum4, peak, n, fs: float, combine: str = "rss",
         raise ValueError(f"ride_components={components!r} needs the moments of all {len(WEIGHTED_CHANNELS)} "
                          f"weighted channels, got {sum2.shape[-1]}")
     sum2, sum4, peak = sum2[..., idx], sum4[..., idx], peak[..., idx]
-    n = np.asarray(n, float)
+    n = numeric_array("n", n, finite=False)
+    if n.shape != sum2.shape[:-1] and n.ndim != 0:
+        raise ValueError(f"n must be a count per row of sum2, shape {sum2.shape[:-1]}, got {n.shape}")
     if np.any(n <= 0):
         raise ValueError("no samples in the analysis window")
     factors = np.array([chans[i].factor for i in idx])

@@ -484,7 +484,11 @@ class Simulator:
         if self.roads is None or self.roads.z.shape[0] != self.B:
             raise ValueError("call allocate_roads() before set_road()")
         n = self.roads.z.shape[1]
-        z = np.asarray(z, float)
+        b = integer("b", b, 0, self.B - 1)
+        z = numeric_array("z", z, (-1,))
+        if z.size == 0:
+            raise ValueError("z must hold at least one road height (m)")
+        x_start = number("x_start", x_start, 0.0, (n - 1) * self.roads.dx, unit="m")
         self.roads.z[b, :] = z[-1] if z.size < n else 0.0  # a shorter road holds its last height
         self.roads.z[b, : min(n, z.size)] = z[:n]
         self.P[b, kernel.P_XSTART] = self.roads.x0 + x_start
@@ -630,6 +634,9 @@ class Simulator:
     def road_ahead(self, distances_m: np.ndarray) -> np.ndarray:
         """Road heights (B, k), m, at ``distances_m`` (k,) ahead of each member's front wheel now."""
         r = self.roads
+        if r is None:
+            raise ValueError("a rig-driven simulator has no road ahead")
+        distances_m = numeric_array("distances_m", distances_m, (-1,))
         x_front = self.P[:, kernel.P_XSTART] + self.speed * self.member_time() + np.array(
             [v.wheelbase for v in self.vehicle_params])
         out = np.empty((self.B, len(distances_m)))

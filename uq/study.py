@@ -21,17 +21,12 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from ridegym.files import atomic_write  # the one project import: the shared file utilities
+from ridegym.files import atomic_write  # the project imports: the shared file utilities and the thread policy
+from ridegym.threads import worker_init
 
 
 def _init_worker(threads: int) -> None:
-    import numba
-
-    numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
-    # the same share for OpenMP / MKL users imported later in the worker (torch reads these at import):
-    # without it every worker of a training pool runs one torch thread per core and they thrash
-    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ.setdefault(var, str(max(1, threads)))
+    worker_init(threads)  # numba, BLAS and the OpenMP/MKL users imported later (torch) share the cores out
 
 
 def _picklable(obj) -> bool:

@@ -49,6 +49,7 @@ def test_iqm_interval_contains_the_point_and_shrinks_with_more_runs():
         iqm_with_ci({"a": np.array([[np.nan, 1.0]])})
 
 
+@pytest.mark.slow  # about a minute: CI runs it (pytest -m slow)
 def test_a_small_benchmark_scores_seats_between_passive_and_the_limit(tmp_path):
     conds = held_out_conditions("BD", (60.0,), (77.5,))
     out = str(tmp_path / "bench")

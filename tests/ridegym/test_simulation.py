@@ -81,6 +81,7 @@ def test_linear_and_nonlinear_differ_at_large_amplitude():
     np.testing.assert_allclose(large / small, 15.0, rtol=0.2)
 
 
+@pytest.mark.slow  # about a minute: CI runs it (pytest -m slow)
 def test_ride_index_matches_tight_solve_ivp():
     from scipy.integrate import solve_ivp
 

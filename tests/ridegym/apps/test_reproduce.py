@@ -8,6 +8,7 @@ import pytest
 from ridegym.apps.reproduce import reproduce
 
 
+@pytest.mark.slow  # about a minute: CI runs it (pytest -m slow)
 def test_reproduce_quick_report(tmp_path):
     res = reproduce(str(tmp_path), quick=True, progress=False)
     for f in ("report.md", "report.html", "results.json", "fig08_time_resolved.png", "fig09_pdf.png", "fig11_road_classes.png",
