@@ -12,7 +12,8 @@ first on a quiet machine, then with ``--busy`` background processes spinning on 
 stopped by this script: the situation of a user running one training process per core). It prints a table
 of the numbers, the busy/quiet ratio of each, and, with a baseline, the ratio to it. ``--baseline PATH`` is a
 checkout of the previous release; ``--baseline-ref REF`` makes one with ``git worktree`` (removed after).
-Run it on an otherwise idle machine: the "quiet" numbers are only as quiet as the machine is.
+Each number is the best of ``--repeat`` runs in one process. Run it on an otherwise idle machine: the
+"quiet" numbers are only as quiet as the machine is.
 """
 
 from __future__ import annotations
@@ -37,10 +38,13 @@ WORKLOADS = {
         acts = np.random.default_rng(0).uniform(-1, 1, (STEPS + 200, 1)).astype(np.float32)
         for a in acts[:200]:
             env.step(a)
-        t0 = time.perf_counter()
-        for a in acts[200:]:
-            env.step(a)
-        out["value"] = STEPS / (time.perf_counter() - t0)
+        best = 0.0
+        for rep in range(REPEAT):
+            t0 = time.perf_counter()
+            for a in acts[200:]:
+                env.step(a)
+            best = max(best, STEPS / (time.perf_counter() - t0))
+        out["value"] = best
     """,
     "vector": """
         import gymnasium as gym, numpy as np, ridegym
@@ -49,10 +53,13 @@ WORKLOADS = {
         a = np.random.default_rng(0).uniform(-1, 1, (256, 1)).astype(np.float32)
         for _ in range(10):
             venv.step(a)
-        t0 = time.perf_counter()
-        for _ in range(STEPS // 10):
-            venv.step(a)
-        out["value"] = (STEPS // 10) * 256 / (time.perf_counter() - t0)
+        best = 0.0
+        for rep in range(REPEAT):
+            t0 = time.perf_counter()
+            for _ in range(STEPS // 10):
+                venv.step(a)
+            best = max(best, (STEPS // 10) * 256 / (time.perf_counter() - t0))
+        out["value"] = best
     """,
     "batch": """
         import numpy as np, ridegym
@@ -61,9 +68,12 @@ WORKLOADS = {
         h = HumanParams()
         params = {n: getattr(h, n) * (1 + 0.05 * rng.standard_normal(BATCH)) for n in STIFFNESS_DAMPING}
         ridegym.simulate(params={k: v[:4] for k, v in params.items()}, duration_s=1.0, window_s=None, record=False)
-        t0 = time.perf_counter()
-        ridegym.simulate(road="C", speed_kmh=60.0, duration_s=50.0, params=params, record=False)
-        out["value"] = time.perf_counter() - t0
+        best = float("inf")
+        for rep in range(REPEAT):
+            t0 = time.perf_counter()
+            ridegym.simulate(road="C", speed_kmh=60.0, duration_s=50.0, params=params, record=False)
+            best = min(best, time.perf_counter() - t0)
+        out["value"] = best
     """,
 }
 UNITS = {"single": "steps/s", "vector": "env-steps/s", "batch": "s (500 x 50 s)"}
@@ -71,11 +81,12 @@ HIGHER_IS_BETTER = {"single": True, "vector": True, "batch": False}
 TARGETS = {"single": 30_000.0, "vector": 500_000.0, "batch": 5.0}
 
 
-def measure(tree: str, workload: str, steps: int, batch: int, env_extra: dict | None = None) -> float:
-    """One workload in a fresh process on ``tree`` (its ridegym first on the path)."""
+def measure(tree: str, workload: str, steps: int, batch: int, repeat: int = 1, env_extra: dict | None = None) -> float:
+    """One workload in a fresh process on ``tree`` (its ridegym first on the path): the best of ``repeat``."""
     env = dict(os.environ, PYTHONPATH=tree + os.pathsep + os.environ.get("PYTHONPATH", ""))
     env.update(env_extra or {})
-    code = textwrap.dedent(WORKLOADS[workload]).replace("STEPS", str(steps)).replace("BATCH", str(batch))
+    code = (textwrap.dedent(WORKLOADS[workload]).replace("STEPS", str(steps)).replace("BATCH", str(batch))
+            .replace("REPEAT", str(repeat)))
     wrapper = "import json, time\nout = {}\n" + code + "\nprint('BENCH' + json.dumps(out))\n"
     p = subprocess.run([sys.executable, "-c", wrapper], capture_output=True, text=True, env=env, cwd=tree)
     if p.returncode != 0:
@@ -108,6 +119,7 @@ def main(argv=None) -> int:
     ap.add_argument("--baseline-ref", help="a git ref of this repository to check out as the baseline")
     ap.add_argument("--quick", action="store_true", help="shorter runs (100-member batch, fewer steps)")
     ap.add_argument("--workloads", default="single,vector,batch", help="comma-separated subset")
+    ap.add_argument("--repeat", type=int, default=3, help="repetitions per measurement, the best kept (default 3)")
     ap.add_argument("--json", help="also write the numbers to this file")
     args = ap.parse_args(argv)
     steps, batch = (1000, 100) if args.quick else (4000, 500)
@@ -117,6 +129,8 @@ def main(argv=None) -> int:
         ap.error(f"unknown workloads {bad}; choose from {', '.join(WORKLOADS)}")
     if args.busy < 0:
         ap.error(f"--busy {args.busy} must be >= 0")
+    if args.repeat < 1:
+        ap.error(f"--repeat {args.repeat} must be >= 1")
     trees = {"this": ROOT}
     tmp = None
     if args.baseline_ref:
@@ -135,10 +149,10 @@ def main(argv=None) -> int:
             for name, tree in trees.items():
                 for w in workloads:
                     if cond == "quiet":
-                        v = measure(tree, w, steps, batch)
+                        v = measure(tree, w, steps, batch, args.repeat)
                     else:
                         with Busy(args.busy):
-                            v = measure(tree, w, steps, batch)
+                            v = measure(tree, w, steps, batch, args.repeat)
                     results.setdefault(name, {}).setdefault(w, {})[cond] = v
                     print(f"  {name:8s} {w:6s} {cond:8s} {v:12,.1f} {UNITS[w]}", flush=True)
     finally:
@@ -164,8 +178,10 @@ def main(argv=None) -> int:
     print("(busy / quiet: the share of its quiet speed a workload keeps; ratios: this tree's speed over the "
           "baseline's, > 1 is faster)")
     if args.json:
-        with open(args.json, "w") as fh:
-            json.dump({"busy": args.busy, "batch": batch, "results": results}, fh, indent=2)
+        sys.path.insert(0, ROOT)
+        from ridegym.files import atomic_write_text
+
+        atomic_write_text(args.json, json.dumps({"busy": args.busy, "batch": batch, "results": results}, indent=2))
     return 0
 
 

@@ -15,6 +15,7 @@ from .envs import register_envs
 from .human import HumanParams
 from .seat import SeatParams
 from .simulation import CHANNELS, SimResult, Simulator, nominal_value, parameter_names, simulate
+from .threads import get_num_threads, set_num_threads
 from .vehicle import VehicleParams
 
 register_envs()
@@ -22,7 +23,7 @@ register_envs()
 __all__ = [
     "comfort", "human", "rig", "road", "seat", "vehicle", "HumanParams", "SeatParams",
     "VehicleParams", "SimResult", "Simulator", "simulate", "parameter_names", "nominal_value", "CHANNELS",
-    "register_envs", "bound", "BoundResult",
+    "register_envs", "bound", "BoundResult", "set_num_threads", "get_num_threads",
 ]
 
 try:  # one source: pyproject.toml's version, as the install recorded it

@@ -575,10 +575,10 @@ class Simulator:
         per_step = int(self.substeps.sum())  # member-RK4-steps per output step
         while done < nsteps:
             k = min(chunk, nsteps - done)
-            run = kernel.advance if threads.use_parallel(self.B, per_step * k) else kernel.advance_serial
-            run(self.Y, self.FZ, self.ACC, self.status, self.fail_t, self.P, *road, self._floor,
-                           self._floor_idx, u, cs, self.sos, *self._flags, self.n, k, self.dt, self.substeps,
-                           sub_max, w0, w1, rec, int(rec_every), rec_step0)
+            threads.run(kernel.advance, kernel.advance_serial, self.B, per_step * k,
+                        self.Y, self.FZ, self.ACC, self.status, self.fail_t, self.P, *road, self._floor,
+                        self._floor_idx, u, cs, self.sos, *self._flags, self.n, k, self.dt, self.substeps,
+                        sub_max, w0, w1, rec, int(rec_every), rec_step0)
             self.n += k
             done += k
 
@@ -620,9 +620,9 @@ class Simulator:
             raise ValueError(f"out must be a writeable C-contiguous float64 array of shape ({self.B}, 6), got "
                              f"{short_repr(out)}")
         # one rhs per member, a quarter of an RK4 step: parallel only for tens of thousands of members
-        run = kernel.observe if threads.use_parallel(self.B, self.B // 4) else kernel.observe_serial
-        run(self.Y, self.P, *self._road_args(), self._floor, self._floor_idx, force, damping,
-            *self._flags, self.n, self.dt, min(2 * self._floor_sub * self.n, self._floor.shape[2] - 1), out)
+        threads.run(kernel.observe, kernel.observe_serial, self.B, self.B // 4,
+                    self.Y, self.P, *self._road_args(), self._floor, self._floor_idx, force, damping,
+                    *self._flags, self.n, self.dt, min(2 * self._floor_sub * self.n, self._floor.shape[2] - 1), out)
         return out
 
     def _vector(self, name: str, v, finite: bool) -> np.ndarray:

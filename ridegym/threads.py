@@ -23,6 +23,17 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import threading
+
+import numba
+
+if "NUMBA_THREADING_LAYER" not in os.environ:
+    # numba's own work queue, not GNU OpenMP: its idle threads sleep instead of spinning (under 4 busy
+    # processes a 256-member vector environment kept 0.45 of its quiet speed against 0.3 with OpenMP's
+    # spinning threads), and a process that forks after a parallel region (gymnasium's AsyncVectorEnv,
+    # SB3's SubprocVecEnv with fork) keeps working (GNU OpenMP aborts the child). It is not thread-safe:
+    # :func:`run` gives the parallel kernel to one calling thread at a time, the others run serial.
+    numba.config.THREADING_LAYER = "workqueue"
 
 ENV_VAR = "RIDEGYM_NUM_THREADS"
 """The environment variable that sets the number of threads (a whole number >= 1) when ridegym is imported."""
@@ -50,8 +61,6 @@ def _default_threads() -> int:
         return n
     if multiprocessing.parent_process() is not None:
         return 1
-    import numba
-
     return int(numba.config.NUMBA_NUM_THREADS)
 
 
@@ -59,8 +68,6 @@ def set_num_threads(n: int | None = None) -> int:
     """Threads of the compiled kernels and of BLAS in this process: ``n`` (a whole number >= 1, at most the
     cores numba was started with), or None for the default (``RIDEGYM_NUM_THREADS``, 1 in a worker process,
     else one per core). Returns the number set."""
-    import numba
-
     if n is None:
         n = _default_threads()
     if isinstance(n, bool) or not isinstance(n, int) and not hasattr(n, "__index__"):
@@ -101,3 +108,19 @@ def worker_init(threads: int = 1) -> None:
     for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", ENV_VAR):
         os.environ.setdefault(var, str(max(1, int(threads))))
     set_num_threads(max(1, int(threads)))
+
+
+_parallel_region = threading.Lock()  # one calling thread at a time in a parallel kernel (the work queue's rule)
+
+
+def run(parallel, serial, members: int, member_steps: int, *args) -> None:
+    """Call the compiled ``parallel`` kernel or its ``serial`` twin with ``args``: parallel where
+    :func:`use_parallel` says the call pays for it and no other thread of this process is in a parallel
+    kernel now (then serial: never a wait, never two parallel regions at once). Both give the same numbers."""
+    if use_parallel(members, member_steps) and _parallel_region.acquire(blocking=False):
+        try:
+            parallel(*args)
+        finally:
+            _parallel_region.release()
+    else:
+        serial(*args)
