@@ -300,9 +300,8 @@ def overall_value(components, combine: str = "rss") -> np.ndarray:
     """Overall ride value (...,), m/s^2, of component ride values (..., 5) by ``combine``."""
     check_combine(combine)
     comp = numeric_array("components", components, finite=False)
-    if comp.ndim == 0 or comp.shape[-1] != len(COMPONENTS):
-        raise ValueError(f"components must have shape (..., {len(COMPONENTS)}) (one value per component), "
-                         f"got {comp.shape}")
+    if comp.ndim == 0 or comp.shape[-1] == 0:
+        raise ValueError(f"components must have shape (..., k): k >= 1 component ride values, got {comp.shape}")
     if comp.ndim == 2 and comp.flags.c_contiguous:  # the common case, without copies
         out = np.empty(comp.shape[0])
         _overall_rows(comp, combine == "sum", out)
