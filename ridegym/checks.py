@@ -77,19 +77,25 @@ def integer(name: str, v, low: int | None = None, high: int | None = None) -> in
     return v
 
 
-def check_fields(obj, label: str, positive=(), signed=(), upper: dict | None = None) -> None:
-    """Every float field finite; those in ``positive`` > 0, those in ``signed`` any sign, others >= 0;
-    ``upper``: field -> the largest physically meaningful value.
+def check_fields(obj, label: str, positive=(), signed=(), upper: dict | None = None,
+                 lower: dict | None = None) -> None:
+    """Every number field finite (Python or numpy numbers; not bool, bytes or str); those in ``positive`` > 0,
+    those in ``signed`` any sign, others >= 0; ``upper``: field -> the largest physically meaningful magnitude,
+    ``lower``: field -> the smallest. Integer values are stored as floats (one compiled specialisation).
 
-    Raises ValueError naming the field, its value and the allowed range.
+    Fields whose default is a bool or None are switches or options: their owners check them. Raises
+    ValueError naming the field, its value and the allowed range.
     """
-    upper = upper or {}
+    upper, lower = upper or {}, lower or {}
     for f in fields(obj):
         v = getattr(obj, f.name)
-        if v is None or isinstance(v, bool):  # switches: their owners check them
+        if isinstance(f.default, bool) or (v is None and f.default is None):
             continue
         if not is_number(v) or not math.isfinite(v):
             raise ValueError(f"{label} parameter {f.name}={v!r} must be a finite number")
+        if type(v) is not float:
+            object.__setattr__(obj, f.name, float(v))
+            v = float(v)
         if f.name in positive and v <= 0:
             raise ValueError(f"{label} parameter {f.name}={v!r} must be > 0")
         if f.name not in positive and f.name not in signed and v < 0:
@@ -97,3 +103,6 @@ def check_fields(obj, label: str, positive=(), signed=(), upper: dict | None = N
         if f.name in upper and abs(v) > upper[f.name]:
             raise ValueError(f"{label} parameter {f.name}={v!r} is outside its physical range "
                              f"(|{f.name}| <= {upper[f.name]:g})")
+        if f.name in lower and abs(v) < lower[f.name]:
+            raise ValueError(f"{label} parameter {f.name}={v!r} is outside its physical range "
+                             f"(|{f.name}| >= {lower[f.name]:g})")

@@ -86,6 +86,11 @@ METHOD_VERSION = "bound-refine-1"
 old caches miss, not mislead."""
 
 
+BOUND_MEMORY_LIMIT_BYTES = 4 * 1024 ** 3
+"""The most memory one :func:`bound` may plan to use (its Riccati pass keeps one state-size matrix per control
+step: about 0.4 GiB for 50 s at 100 Hz); a longer run is refused before any work, naming the estimate."""
+
+
 def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: float = 50.0, *,
           human: HumanParams | None = None, seat: SeatParams | None = None, vehicle=None,
           window_s: tuple[float, float] = (5.0, 50.0), control_hz: float = 100.0, stroke_fraction: float = 0.95,
@@ -138,6 +143,12 @@ def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: f
                          "(seat actuator_tau > 0)")
     nx, n = wm.nx, wm.A.shape[0]
     sub = int(round(per))
+    need = 8.0 * N * (n * n + 6 * n + sub * wm.Cz.shape[0] + 8)  # the Riccati pass's P and K, the defects
+    if need > BOUND_MEMORY_LIMIT_BYTES:
+        raise ValueError(f"bound() over duration_s={duration_s:g} s at control_hz={control_hz:g} needs about "
+                         f"{need / 2**30:.1f} GiB (its Riccati pass stores a {n}x{n} matrix per control step); "
+                         f"the limit is {BOUND_MEMORY_LIMIT_BYTES / 2**30:g} GiB: solve shorter runs (the bound of a "
+                         f"long run is that of its pieces to within the edges)")
     fine = _fine(wm.A, wm.B, wm.E, sim.dt)
     road = _road_inputs(sim, v.wheelbase, sim.dt, N * sub)
     Ad, Bd, Qxx, Qxu, Quu, e_end, qr0, rr0 = _blocked_model(fine, wm.Cz, sim.dt, sub, road)

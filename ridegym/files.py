@@ -22,6 +22,33 @@ _UMASK = os.umask(0o022)  # the process's umask, read once (reading it means set
 os.umask(_UMASK)
 
 
+def check_output(path, what: str = "output", folder: bool = False) -> str:
+    """``path`` as a writable output target, checked before any work (the command line calls it for every
+    ``--out``, ``--plot`` and ``--checkpoint``): not empty, no file in the way of a folder on its path, and
+    a file can be created in the nearest folder that exists (a probe file, removed at once). ``folder``: the
+    target is a folder (a report), else a file. Returns the path; ValueError naming it and why not."""
+    if not isinstance(path, (str, os.PathLike)) or not str(path).strip():
+        raise ValueError(f"{what} {path!r} must be a path ({'a folder' if folder else 'a file'}), not empty")
+    path = os.fspath(path)
+    full = os.path.abspath(path)
+    if os.path.isdir(full) and not folder:
+        raise ValueError(f"{what} {path!r} is a folder; give a file name")
+    if os.path.exists(full) and folder and not os.path.isdir(full):
+        raise ValueError(f"{what} {path!r} is a file; give a folder")
+    parent = os.path.dirname(full) if not folder else full
+    while not os.path.exists(parent):
+        parent = os.path.dirname(parent)
+    if not os.path.isdir(parent):
+        raise ValueError(f"{what} {path!r}: {parent!r} is not a folder, so nothing can be written below it")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".ridegym-probe-", dir=parent)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as e:
+        raise ValueError(f"{what} {path!r}: cannot write in {parent!r} ({e.strerror or e})") from None
+    return path
+
+
 def atomic_write(path: str, write: Callable[[str], None]) -> None:
     """Create ``path`` atomically: ``write(tmp_path)`` fills a fresh temporary file, which then replaces ``path``.
 

@@ -16,6 +16,7 @@ exactly on the grid by one inverse FFT instead of N sines per point.
 
 from __future__ import annotations
 
+import io
 import math
 import os
 import warnings
@@ -23,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .checks import is_number
+from .checks import is_number, number, numeric_array
 
 ROAD_CLASSES: dict[str, float] = {
     "A": 16e-6, "B": 64e-6, "C": 256e-6, "D": 1024e-6,
@@ -34,7 +35,38 @@ ROAD_CLASSES: dict[str, float] = {
 N0 = 0.1  # cycle/m
 OMEGA_MIN = 0.02 * math.pi  # rad/m, seed section 2.2
 OMEGA_MAX = 10.0 * math.pi
-BUMP_MAX_M = 0.3  # documented range of bump and pothole heights
+BUMP_MAX_M = 0.3  # documented range of bump and pothole heights (and of any user profile's relief)
+MAX_CSV_BYTES = 256 * 1024 ** 2  # a road CSV larger than this is refused before it is parsed
+MAX_ROAD_POINTS = 50_000_000
+"""The most heights one profile may hold (400 MB; 1,000 km at 0.02 m): a longer or finer one is refused
+before it is allocated, with the count it would need."""
+
+
+def _points(what: str, length_m: float, dx_m: float) -> int:
+    """The number of grid heights of ``length_m`` at ``dx_m`` (both checked), at most :data:`MAX_ROAD_POINTS`."""
+    for name, v in (("length_m", length_m), ("dx_m", dx_m)):
+        if not (is_number(v) and math.isfinite(v) and v > 0):
+            raise ValueError(f"{what} {name}={v!r} must be a finite number > 0 (m)")
+    n = math.ceil(length_m / dx_m) + 1
+    if n > MAX_ROAD_POINTS:
+        raise ValueError(f"{what}: {length_m:g} m at dx_m={dx_m:g} m is {n:.3g} heights, more than the limit of "
+                         f"{MAX_ROAD_POINTS:.0e}: use a coarser dx_m (0.02-0.05 m resolves the ISO 8608 band) or "
+                         f"a shorter road")
+    return int(n)
+
+
+def _relief_warning(name: str, z: np.ndarray, dx_m: float, window_m: float = 2.0) -> None:
+    """Warn where a profile rises or drops by more than the documented bump range within ``window_m`` (a step,
+    a spike or a bump the half-car, which has no bump stops, is not valid for); grades and hills pass."""
+    from scipy.ndimage import maximum_filter1d, minimum_filter1d
+
+    w = max(2, int(round(window_m / dx_m)) + 1)
+    relief = float(np.max(maximum_filter1d(z, w) - minimum_filter1d(z, w))) if z.size > 1 else 0.0
+    if relief > BUMP_MAX_M:
+        warnings.warn(f"road {name!r} rises or drops {relief:g} m within {window_m:g} m, beyond the documented "
+                      f"range of {BUMP_MAX_M} m for steps and bumps: results there are not physical", stacklevel=3)
+
+
 LEAD_IN_M = 10.0  # random roads fade in over this distance, from 1 m past the front wheel's start
 
 
@@ -111,8 +143,8 @@ def iso8608(road_class: str, length_m: float, dx_m: float = 0.02, seed=None,
                          f"omega_max={omega_max:.4g} rad/m")
     if not 0 < omega_min < omega_max:
         raise ValueError(f"need 0 < omega_min < omega_max, got {omega_min}, {omega_max}")
+    n_pts = _points(f"road class {road_class}", length_m, dx_m)
     rng = np.random.default_rng(seed)
-    n_pts = int(math.ceil(length_m / dx_m)) + 1
     # the synthesis period must exceed the road so that the sum does not repeat
     nfft = 1 << int(math.ceil(math.log2(max(n_pts, 2.0 * math.pi / (omega_min * dx_m)))))
     k = np.arange(nfft // 2 + 1)
@@ -131,7 +163,7 @@ def iso8608(road_class: str, length_m: float, dx_m: float = 0.02, seed=None,
 
 def flat(length_m: float, dx_m: float = 0.05) -> RoadProfile:
     """A perfectly flat road."""
-    return RoadProfile(np.zeros(int(math.ceil(length_m / dx_m)) + 1), dx_m, name="flat")
+    return RoadProfile(np.zeros(_points("flat road", length_m, dx_m)), dx_m, name="flat")
 
 
 def bump(height_m: float = 0.05, width_m: float = 0.5, position_m: float = 20.0,
@@ -146,12 +178,12 @@ def bump(height_m: float = 0.05, width_m: float = 0.5, position_m: float = 20.0,
     if abs(height_m) > BUMP_MAX_M:
         warnings.warn(f"bump height_m={height_m:g} m is beyond the documented range |height| <= {BUMP_MAX_M} m: "
                       f"the half-car has no bump stops, so results there are not physical", stacklevel=2)
-    for name, v in (("width_m", width_m), ("length_m", length_m), ("dx_m", dx_m)):
-        if not (math.isfinite(v) and v > 0):
-            raise ValueError(f"bump {name}={v!r} must be > 0")
-    if not 0 <= position_m <= length_m - width_m:
-        raise ValueError(f"bump position_m={position_m} must lie in [0, {length_m - width_m}] m")
-    x = dx_m * np.arange(int(math.ceil(length_m / dx_m)) + 1)
+    if not (is_number(width_m) and math.isfinite(width_m) and width_m > 0):
+        raise ValueError(f"bump width_m={width_m!r} must be a finite number > 0 (m)")
+    n = _points("bump", length_m, dx_m)
+    if not (is_number(position_m) and 0 <= position_m <= length_m - width_m):
+        raise ValueError(f"bump position_m={position_m!r} must lie in [0, {length_m - width_m:g}] m")
+    x = dx_m * np.arange(n)
     u = (x - position_m) / width_m
     z = np.where((u >= 0) & (u <= 1), 0.5 * height_m * (1 - np.cos(2 * np.pi * u)), 0.0)
     return RoadProfile(z, dx_m, name="bump" if height_m >= 0 else "pothole")
@@ -164,26 +196,39 @@ def pothole(depth_m: float = 0.05, **kw) -> RoadProfile:
 
 def from_arrays(x, z, dx_m: float | None = None, name: str = "user") -> RoadProfile:
     """A user profile from increasing ``x`` (m) and heights ``z`` (m), resampled to a uniform grid."""
-    x = np.asarray(x, float)
-    z = np.asarray(z, float)
+    x = numeric_array("road x", x)
+    z = numeric_array("road z", z)
     if x.shape != z.shape or x.ndim != 1 or x.size < 2:
         raise ValueError(f"x and z must be 1-D arrays of equal length >= 2, got {x.shape}, {z.shape}")
-    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(z))):
-        raise ValueError("road x and z must be finite")
     if np.any(np.diff(x) <= 0):
         raise ValueError("road x must be strictly increasing")
-    dx = float(np.min(np.diff(x))) if dx_m is None else float(dx_m)
-    dx = min(dx, 0.05)
-    xs = x[0] + dx * np.arange(int(math.floor((x[-1] - x[0]) / dx)) + 1)
-    return RoadProfile(np.interp(xs, x, z), dx, x0=float(x[0]), name=name)
+    if dx_m is None:  # the data's own finest spacing, at most 5 cm and at least 1 mm (the tyre's footprint)
+        dx = min(max(float(np.min(np.diff(x))), 1e-3), 0.05)
+    else:
+        dx = number("dx_m", dx_m, 0, 0.05, low_open=True, unit="m (the grid step; 0.05 m at most)")
+    n = _points(f"road {name!r}", float(x[-1] - x[0]), dx)
+    xs = x[0] + dx * np.arange(n)
+    xs = xs[xs <= x[-1] + 1e-12 * max(1.0, abs(x[-1]))]
+    zs = np.interp(xs, x, z)
+    _relief_warning(name, zs, dx)
+    return RoadProfile(zs, dx, x0=float(x[0]), name=name)
 
 
 def from_csv(path: str | os.PathLike, name: str | None = None) -> RoadProfile:
     """A user profile from a CSV file of two columns, x and z in metres (a header line is allowed)."""
     try:
-        data = np.genfromtxt(path, delimiter=",", comments="#")
+        with open(path, "rb") as fh:
+            raw = fh.read(MAX_CSV_BYTES + 1)
+        if len(raw) > MAX_CSV_BYTES:
+            raise ValueError(f"road CSV {path} is larger than {MAX_CSV_BYTES / 2**20:g} MiB")
+        text = raw.decode("utf-8")
+        if "\x00" in text:
+            raise UnicodeDecodeError("utf-8", raw, 0, 1, "a NUL byte: a binary file")
+        data = np.genfromtxt(io.StringIO(text), delimiter=",", comments="#")
     except OSError as e:
         raise ValueError(f"cannot read road CSV {path}: {e}") from None
+    except UnicodeDecodeError as e:
+        raise ValueError(f"road CSV {path} is not a UTF-8 text file of two columns x,z (m): {e.reason}") from None
     if data.ndim == 2 and np.all(np.isnan(data[0])):
         data = data[1:]
     if data.ndim != 2 or data.shape[1] < 2:

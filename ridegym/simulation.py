@@ -38,6 +38,9 @@ MAX_SUBSTEPS = 256
 """The most RK4 steps per output step a member may take (a power of two). A member whose fastest
 mode needs more (|lambda| dt > 640 at dt = 1 ms, e.g. a thigh damper c1 of 1e7 N s/m, or an actuator
 lag of 1 ns) is refused with an error naming the parameter: it would take minutes per simulated second."""
+MAX_WORK_STEPS = 2e10
+"""The most member-RK4-steps one run may take (about 2-3 hours on 2 cores); more is refused before any compute,
+e.g. ``dt_s=1e-9`` (5e10 steps for 50 s): the same rule for ``simulate``, the bound's replays and the CLI."""
 WORK_PER_CALL = 1_000_000
 """Member-RK4-steps per call of the compiled kernel (about 0.2-0.5 s on one core): longer runs are
 integrated in chunks, so that Ctrl-C and SIGTERM reach Python within a second."""
@@ -437,6 +440,11 @@ class Simulator:
             length = float(np.max(speed)) * duration_s + wheelbase + 5.0
             roads = _build_roads(road, seed, B, length, wheelbase)
             m.P[:, kernel.P_XSTART] = roads.x0
+        work = float(nsteps) * float(m.substeps.sum())
+        if not open_ended and work > MAX_WORK_STEPS:
+            raise ValueError(f"{B} members x {duration_s:g} s at dt_s={dt_s:g} s is {work:.3g} RK4 steps, more than the "
+                             f"limit of {MAX_WORK_STEPS:.0e} (hours of compute): use a shorter run, a larger dt_s "
+                             f"(1e-3 s resolves the model) or several calls")
         return cls(m.P, seat, human, coupling, roads, floor, dt_s, window, m.human, m.seat, m.vehicle, speed,
                    combine, m.substeps, nsteps, ride_components, open_ended)
 
@@ -895,6 +903,11 @@ def simulate(road: str | RoadProfile | Sequence = "C", speed_kmh=60.0, duration_
     """
     comfort.check_combine(combine)
     record_every = integer("record_every", record_every, 1)
+    for name, v, kind in (("seat_damping", seat_damping, "semiactive"), ("actuator_force", actuator_force, "active")):
+        if v is not None and seat != kind:  # a command drives only the seat that has its actuator
+            raise ValueError(f"{name} commands a {kind} seat; seat={seat!r} has no "
+                             f"{'controllable damper' if kind == 'semiactive' else 'actuator'} (use seat={kind!r}, or "
+                             f"seat_params=SeatParams(damping=...) for a passive seat's fixed damper)")
     for name, v in (("seat_damping", seat_damping), ("actuator_force", actuator_force)):
         if v is not None and not np.all(np.isfinite(np.asarray(v, float))):
             raise ValueError(f"{name} must be finite, got {np.asarray(v, float).ravel()[:5]}...")

@@ -87,6 +87,18 @@ from . import kernel
 from .checks import check_fields
 
 
+VEHICLE_RANGE: dict[str, float] = {
+    "body_mass": 60e3, "pitch_inertia": 5e5, "cg_to_front": 6.0, "cg_to_rear": 6.0,
+    "unsprung_front": 3000.0, "unsprung_rear": 3000.0, "seat_x": 6.0, "seat_height": 3.0,
+}
+"""The largest physically meaningful magnitude of the vehicle's mass and geometry fields (SI): up to a
+loaded three-axle lorry's body (60 t) and a 12 m wheelbase; the seat within 3 m of the CG's height."""
+
+VEHICLE_MINIMUM: dict[str, float] = {"body_mass": 100.0, "unsprung_front": 5.0, "unsprung_rear": 5.0,
+                                     "cg_to_front": 0.2, "cg_to_rear": 0.2, "pitch_inertia": 10.0}
+"""The smallest: a body that carries its occupant (100 kg), wheels of at least 5 kg, axles 0.2 m from the CG."""
+
+
 @dataclass(frozen=True)
 class VehicleParams:
     """Half-car parameters, SI units, per axle (see the module table for the presets' sources).
@@ -120,7 +132,7 @@ class VehicleParams:
                      positive=tuple(f.name for f in fields(self) if f.name not in (
                          "seat_x", "seat_height", "rigid_axles", "tyre_damping_front", "tyre_damping_rear")
                          and not (self.rigid_axles and f.name in springs)),
-                     signed=("seat_x", "seat_height"))
+                     signed=("seat_x", "seat_height"), upper=VEHICLE_RANGE, lower=VEHICLE_MINIMUM)
         if not -self.cg_to_rear < self.seat_x < self.cg_to_front:
             raise ValueError(f"vehicle seat_x={self.seat_x} must lie between the axles "
                              f"({-self.cg_to_rear}, {self.cg_to_front}) m")

@@ -24,7 +24,7 @@ from uq import Uncertain, gpc, mcs, n_terms
 
 from .. import comfort, human, road, vehicle as vehicle_mod
 from ..envs import ENV_IDS
-from ..files import save_figure
+from ..files import check_output, save_figure
 from ..plant import COUPLINGS
 from ..simulation import HUMAN_MODELS, nominal_value, simulate
 from ..seat import SEAT_KINDS
@@ -743,6 +743,14 @@ def _one_line(e: BaseException) -> str:
     return " ".join(str(e).split()) or type(e).__name__
 
 
+OUTPUTS: dict[str, dict[str, bool]] = {
+    "simulate": {"plot": False}, "bound": {"out": False}, "uq": {"checkpoint": False}, "train": {"out": True},
+    "benchmark": {"out": True}, "report": {"out": True}, "design": {"out": False}, "reproduce": {"out": True},
+}
+"""Each command's output arguments (dest -> is a folder), checked by :func:`ridegym.files.check_output` before
+the command starts: a target that cannot be written fails in the first second, not after the compute."""
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run one command; every error is one line on stderr and a non-zero exit status.
 
@@ -751,6 +759,7 @@ def main(argv: list[str] | None = None) -> int:
     """
     parser = build_parser()
     args = parser.parse_args(argv)
+    outputs = OUTPUTS.get(args.command, {})
     args.argv = list(sys.argv[2:] if argv is None else argv[1:])  # the command's own arguments (provenance)
     old = signal.signal(signal.SIGTERM, _on_sigterm) if threading.current_thread() is threading.main_thread() \
         else None
@@ -759,6 +768,9 @@ def main(argv: list[str] | None = None) -> int:
         with warnings.catch_warnings():
             warnings.simplefilter("default")
             warnings.formatwarning = lambda m, c, *a, **k: f"ridegym: warning: {_one_line(m)}\n"
+            for dest, is_folder in outputs.items():  # every output target checked before any work
+                if getattr(args, dest, None) is not None:
+                    check_output(getattr(args, dest), f"--{dest}", folder=is_folder)
             return args.func(args)
     except (ValueError, OSError) as e:
         print(f"ridegym: error: {_one_line(e)}", file=sys.stderr)

@@ -22,7 +22,7 @@ from ..checks import integer, is_number, number
 from ..human import STIFFNESS_DAMPING, HumanParams
 from ..plant import COUPLINGS
 from ..seat import SeatParams, as_seat_params
-from ..simulation import HUMAN_MODELS, Simulator, member_human
+from ..simulation import HUMAN_MODELS, MAX_DURATION_S, MAX_SPEED_KMH, Simulator, member_human
 from ..vehicle import VehicleParams
 
 _HUMAN_FIELDS = {f.name for f in fields(HumanParams)}
@@ -84,9 +84,12 @@ class DomainRandomization:
             if p.shape != (len(self.road_classes),) or np.any(p < 0) or not math.isclose(p.sum(), 1.0):
                 raise ValueError(f"road_probs={self.road_probs} must be {len(self.road_classes)} "
                                  f"non-negative numbers summing to 1")
-        lo, hi = self.speed_kmh
-        if not (0 < lo <= hi and math.isfinite(hi)):
-            raise ValueError(f"randomize speed_kmh={self.speed_kmh} must be (low, high) with 0 < low <= high")
+        ok = isinstance(self.speed_kmh, (tuple, list)) and len(self.speed_kmh) == 2 and all(
+            is_number(v) for v in self.speed_kmh)
+        lo, hi = self.speed_kmh if ok else (math.nan, math.nan)
+        if not (0 < lo <= hi <= MAX_SPEED_KMH):
+            raise ValueError(f"randomize speed_kmh={self.speed_kmh} must be (low, high) km/h with "
+                             f"0 < low <= high <= {MAX_SPEED_KMH:g} (the simulator's limit)")
         if self.body_mass_kg is not None:
             ok = isinstance(self.body_mass_kg, (tuple, list)) and len(self.body_mass_kg) == 2
             lo, hi = self.body_mass_kg if ok else (math.nan, math.nan)
@@ -190,6 +193,10 @@ class CoreConfig:
             v = getattr(self, name)
             if not (is_number(v) and math.isfinite(v) and v > 0):
                 raise ValueError(f"{name}={v!r} must be a positive number")
+        if self.speed_kmh > MAX_SPEED_KMH:
+            raise ValueError(f"speed_kmh={self.speed_kmh!r} must be in (0, {MAX_SPEED_KMH:g}] km/h")
+        if self.duration_s > MAX_DURATION_S:
+            raise ValueError(f"duration_s={self.duration_s!r} must be at most {MAX_DURATION_S:g} s (an episode)")
         ratio = 1.0 / (self.control_hz * self.dt_s)
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise ValueError(f"control_hz={self.control_hz} must divide the physics rate {1 / self.dt_s:g} Hz")
@@ -205,6 +212,11 @@ class CoreConfig:
         if str(self.road).lower() != "flat" and str(self.road).upper() not in road_mod.ROAD_CLASSES:
             raise ValueError(f"road={self.road!r} does not exist; choose an ISO 8608 class "
                              f"{', '.join(road_mod.ROAD_CLASSES)} or 'flat'")
+
+
+ROAD_MEMORY_LIMIT_BYTES = 2 * 1024 ** 3
+"""The most memory the roads of one batch of environments may take (one row of heights per member, for its
+whole episode); a larger batch is refused when it is made, with the estimate."""
 
 
 class SeatControlCore:
@@ -229,6 +241,11 @@ class SeatControlCore:
         length = self.road_length(vmax)
         self.road_dx = 0.02
         self.road_len = int(math.ceil(length / self.road_dx)) + 1
+        need = 8.0 * self.n * self.road_len
+        if need > ROAD_MEMORY_LIMIT_BYTES:
+            raise ValueError(f"{self.n} environments of {config.duration_s:g} s at up to {vmax * 3.6:g} km/h need "
+                             f"{need / 2**30:.1f} GiB of road ({self.road_len} heights each at {self.road_dx} m); the "
+                             f"limit is {ROAD_MEMORY_LIMIT_BYTES / 2**30:g} GiB: shorter episodes or fewer environments")
         self.sim.allocate_roads(self.road_len, self.road_dx)
         self.substeps_per_action = int(round(1.0 / (config.control_hz * config.dt_s)))
         self.max_steps = int(round(config.duration_s * config.control_hz))
