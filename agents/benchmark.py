@@ -37,7 +37,7 @@ from typing import Sequence
 
 import numpy as np
 
-from ridegym.checks import integer
+from ridegym.checks import integer, number
 from ridegym.clairvoyant import METHOD_VERSION as BOUND_VERSION  # the bound method's version keys the cache
 from ridegym.files import atomic_write_text
 from ridegym.human import STIFFNESS_DAMPING, HumanParams
@@ -290,6 +290,8 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
     if bad:
         raise ValueError(f"classic seats {bad}: choose from {', '.join(allowed)} (the passive seat is always there)")
     seeds = [integer("seed", s, 0) for s in seeds] if recipe is not None else []
+    reps = integer("reps", reps, 100)  # bootstrap resamples: fewer give no confidence interval worth the name
+    duration_s = number("duration_s", duration_s, 6.0, 3600.0, unit="s (scored from 5 s)")
     conditions = conditions if conditions is not None else held_out_conditions()
     if not conditions:
         raise ValueError("no conditions to benchmark on")

@@ -15,6 +15,8 @@ import os
 import tomllib
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from ridegym.checks import integer, is_number
 from ridegym.envs import ENV_SEATS
 from ridegym.files import atomic_write_text
@@ -112,6 +114,7 @@ class TrainConfig:
     torch_threads: int = 0
 
     def validate(self) -> None:
+        self._check_types()
         if self.algo not in ALGOS:
             raise ValueError(f"algo={self.algo!r}: choose one of {', '.join(ALGOS)}")
         if self.env_id not in ENV_SEATS:
@@ -156,6 +159,70 @@ class TrainConfig:
             raise ValueError(f"eval_body_mass_kg={list(m)} must be (low, high) kg with 0 < low <= high")
         if not self.eval_duration_s > 2.0:
             raise ValueError(f"eval_duration_s={self.eval_duration_s!r} must be > 2 s")
+
+    def _check_types(self) -> None:
+        """Every field of the type its default has (ints not bools, numbers not strings), the algorithm's
+        numeric options in range: a bad TOML value is a clear error here, not an exception inside SB3."""
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+            if f.name == "base":
+                if v is not None and not isinstance(v, str):
+                    raise ValueError(f"base={v!r} must be a name (none, passive, skyhook or lqg)")
+                continue
+            if isinstance(default, bool):
+                ok = isinstance(v, bool)
+                want = "true or false"
+            elif isinstance(default, int):
+                ok = isinstance(v, int) and not isinstance(v, bool) or isinstance(v, np.integer)
+                want = "a whole number"
+            elif isinstance(default, float):
+                ok = is_number(v) and math.isfinite(float(v))
+                want = "a finite number"
+            elif isinstance(default, str):
+                ok = isinstance(v, str)
+                want = "a string"
+            elif isinstance(default, dict):
+                ok = isinstance(v, dict)
+                want = "a table (mapping)"
+            else:  # tuples: lists in TOML
+                ok = isinstance(v, (tuple, list))
+                want = "a list"
+            if not ok:
+                raise ValueError(f"{f.name}={v!r} must be {want}")
+        if self.torch_threads < 0:
+            raise ValueError(f"torch_threads={self.torch_threads!r} must be >= 0 (0: torch's default)")
+        limits = {"n_steps": (1, None), "batch_size": (1, None), "n_epochs": (1, None), "buffer_size": (1, None),
+                  "learning_starts": (0, None), "gradient_steps": (1, None)}
+        for key, (lo, _) in limits.items():
+            if key in self.algo_kwargs:
+                v = self.algo_kwargs[key]
+                if not (isinstance(v, int) and not isinstance(v, bool) and v >= lo):
+                    raise ValueError(f"algo_kwargs {key}={v!r} must be a whole number >= {lo}")
+        fractions = {"gamma": (0.0, 1.0), "gae_lambda": (0.0, 1.0), "tau": (0.0, 1.0)}
+        for key in ("learning_rate", "ent_coef", "vf_coef", "max_grad_norm", "clip_range", "critic_lr_scale",
+                    "gamma", "gae_lambda", "tau", "target_kl"):
+            if key in self.algo_kwargs:
+                v = self.algo_kwargs[key]
+                lo, hi = fractions.get(key, (0.0, math.inf))
+                if key == "ent_coef" and v == "auto":
+                    continue
+                if not (is_number(v) and math.isfinite(v) and (lo < v <= hi if key in fractions else v >= 0)):
+                    raise ValueError(f"algo_kwargs {key}={v!r} must be a number "
+                                     + (f"in ({lo:g}, {hi:g}]" if key in fractions else ">= 0"))
+        pk = self.algo_kwargs.get("policy_kwargs", {})
+        if not isinstance(pk, dict):
+            raise ValueError(f"algo_kwargs policy_kwargs={pk!r} must be a table")
+        arch = pk.get("net_arch")
+        if arch is not None:
+            layers = list(arch.values()) if isinstance(arch, dict) else [arch]
+            if not all(isinstance(a, (list, tuple)) and all(isinstance(n, int) and not isinstance(n, bool)
+                                                              and n >= 1 for n in a) for a in layers):
+                raise ValueError(f"policy_kwargs net_arch={arch!r} must be a list of layer widths (whole numbers "
+                                 f">= 1), or a table of such lists (pi, vf / qf)")
+        if not isinstance(self.normalize, dict) or any(not isinstance(self.normalize.get(k, True), bool)
+                                                       for k in ("norm_obs", "norm_reward")):
+            raise ValueError(f"normalize={self.normalize!r}: norm_obs and norm_reward must be true or false")
 
     # ---------------------------------------------------------- TOML
     def to_dict(self) -> dict:

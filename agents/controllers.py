@@ -73,6 +73,15 @@ def _core_of(env) -> SeatControlCore:
     raise ValueError(f"{env!r} is not a ridegym seat environment")
 
 
+
+def rows_times(X: np.ndarray, M: np.ndarray) -> np.ndarray:
+    """``X @ M`` for a batch of rows ``X`` (B, n), each row on its own: a stacked product, one (1, n) x (n, m)
+    product per member, so that a member's numbers do not depend on the size of its batch (a plain (B, n)
+    matrix product lets BLAS block the rows together, and a member of a batched rollout then drifted 1e-8
+    from the same episode alone)."""
+    return np.matmul(X[:, None, :], M)[:, 0]
+
+
 class Controller:
     """Base class: batched ``predict`` with per-environment state."""
 
@@ -275,7 +284,7 @@ class _LQBase(Controller):
         return ("active",)
 
     def _force(self, x, xf):
-        return -(np.hstack([x, xf]) @ self.K.T)[:, 0]
+        return -rows_times(np.hstack([x, xf]), self.K.T)[:, 0]
 
     def act_with_residual(self, obs, state, residual):
         return self.act(obs, state, residual=np.asarray(residual, float))
@@ -289,7 +298,7 @@ class _LQBase(Controller):
         f = np.clip(f, -self.fmax, self.fmax)
         if self.guard is not None:
             f = self._guarded(f, obs)
-        xf_next = (np.hstack([x, xf]) @ self.Ad.T + f[:, None] @ self.Bd.T)[:, self.nx:]
+        xf_next = (rows_times(np.hstack([x, xf]), self.Ad.T) + f[:, None] * self.Bd[:, 0])[:, self.nx:]
         return f, xf_next
 
     def _guarded(self, f, obs):
@@ -365,13 +374,13 @@ class LQG(_LQBase):
         u_prev = state[:, ne + nf]
         y = obs[:, :4]
         # measurement update with the sensors taken after the last step
-        innov = y - xe @ self.Ce.T - u_prev[:, None] * self.De[:, 0]
+        innov = y - rows_times(xe, self.Ce.T) - u_prev[:, None] * self.De[:, 0]
         if self.gate_sigmas is not None:  # an end-stop contact is an outlier of the linear model
             lim = self.gate_sigmas * self.innovation_sd
             innov = np.clip(innov, -lim, lim)
-        xe = xe + innov @ self.L.T
+        xe = xe + rows_times(innov, self.L.T)
         f, state[:, ne:ne + nf] = self._apply(xe[:, :self.nx], xf, obs, residual)
-        state[:, :ne] = xe @ self.Ae.T + f[:, None] @ self.Be.T  # time update
+        state[:, :ne] = rows_times(xe, self.Ae.T) + f[:, None] * self.Be[:, 0]  # time update
         state[:, ne + nf] = f
         return f / self.fmax, state
 
@@ -584,14 +593,14 @@ class _BlendedLQG(LQG):
         outward = (u * v) > 0
         push = -np.sign(u) * over * self.fmax - np.where(outward & (over > 0), c * v, 0.0)
         f2 = np.clip(f + push, -self.fmax, self.fmax)
-        xf_next = (np.hstack([x, xf]) @ self.Ad.T + f2[:, None] @ self.Bd.T)[:, self.nx:]
+        xf_next = (rows_times(np.hstack([x, xf]), self.Ad.T) + f2[:, None] * self.Bd[:, 0])[:, self.nx:]
         return f2, xf_next
 
     def _force(self, x, xf):
         w, f_damper, stiff = self.blend
         f = super()._force(x, xf)
         if self.K_stiff is not None:
-            f = f + stiff * (-(np.hstack([x, xf]) @ self.K_stiff.T)[:, 0] - f)
+            f = f + stiff * (-rows_times(np.hstack([x, xf]), self.K_stiff.T)[:, 0] - f)
         return (1.0 - w) * f + w * f_damper
 
 

@@ -25,6 +25,7 @@ statistics are JSON. Legacy folders with SB3's ``vecnormalize.pkl`` only load wi
 from __future__ import annotations
 
 import json
+import math
 import os
 import pickle
 import zipfile
@@ -32,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from ridegym.files import atomic_write, atomic_write_text
+from ridegym.files import atomic_write, atomic_write_text, read_json
 from ridegym.seat import SeatParams
 
 from .config import ALGOS, TrainConfig, build_base
@@ -125,14 +126,16 @@ class SeatPolicy:
                            trust=trust, hint=f"this environment (with base {cfg.base!r}) gives ({want},); make the "
                                              f"environment as in its config.toml (obs, preview_m) or retrain")
         norm = _read_normalization([os.path.dirname(zip_path), folder], trust)
+        wants_norm = bool(cfg.normalize.get("norm_obs", False))
+        if norm is None and wants_norm:
+            raise ValueError(f"{folder}: its config.toml trains on normalised observations (normalize.norm_obs = true) "
+                             f"but the folder has no {NORMALIZATION_FILE}: the policy would act on raw observations")
         obs_rms, clip_obs, eps = None, 10.0, 1e-8
         if norm is not None:
-            if norm["norm_obs"]:
-                obs_rms = (np.asarray(norm["obs_mean"], float), np.asarray(norm["obs_var"], float))
-                if obs_rms[0].shape != (want,) or obs_rms[1].shape != (want,):
-                    raise ValueError(f"{folder}: normalisation statistics for {obs_rms[0].shape} observations, "
-                                     f"need ({want},)")
-            clip_obs, eps = float(norm["clip_obs"]), float(norm["epsilon"])
+            if bool(norm["norm_obs"]) != wants_norm:
+                raise ValueError(f"{folder}: {NORMALIZATION_FILE} says norm_obs = {bool(norm['norm_obs'])}, its "
+                                 f"config.toml says {wants_norm}")
+            obs_rms, clip_obs, eps = _checked_statistics(norm, want, folder)
         return cls(model, obs_rms, clip_obs, eps, base, cfg.residual_scale, name=os.path.basename(folder.rstrip("/")),
                    config=cfg.to_dict(), fade=cfg.residual_fade, washout_s=cfg.residual_washout_s)
 
@@ -152,17 +155,39 @@ def normalization_dict(vn) -> dict[str, Any]:
             "epsilon": float(vn.epsilon)}
 
 
+def _checked_statistics(norm: dict, want: int, folder: str):
+    """(obs_rms or None, clip_obs, epsilon) of a normalisation file, each value checked: means finite, variances
+    finite and >= 0, one per observation, the clip limit and epsilon finite and > 0."""
+    def positive(key):
+        v = norm[key]
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+            raise ValueError(f"{folder}: {NORMALIZATION_FILE} {key}={v!r} must be a finite number > 0")
+        return float(v)
+
+    clip_obs, eps = positive("clip_obs"), positive("epsilon")
+    if not norm["norm_obs"]:
+        return None, clip_obs, eps
+    try:
+        mean, var = (np.asarray(norm[k], float) for k in ("obs_mean", "obs_var"))
+    except (TypeError, ValueError):
+        raise ValueError(f"{folder}: {NORMALIZATION_FILE} obs_mean and obs_var must be lists of numbers") from None
+    if mean.shape != (want,) or var.shape != (want,):
+        raise ValueError(f"{folder}: normalisation statistics for {mean.shape} observations, need ({want},)")
+    if not (np.all(np.isfinite(mean)) and np.all(np.isfinite(var)) and np.all(var >= 0)):
+        raise ValueError(f"{folder}: {NORMALIZATION_FILE} obs_mean must be finite and obs_var finite and >= 0")
+    return (mean, var), clip_obs, eps
+
+
 def _read_normalization(folders, trust: bool) -> dict | None:
     for folder in folders:
         path = os.path.join(folder, NORMALIZATION_FILE)
-        if os.path.isfile(path):
-            try:
-                with open(path) as f:
-                    d = json.load(f)
-                for k in ("norm_obs", "obs_mean", "obs_var", "clip_obs", "epsilon"):
-                    d[k]  # noqa: B018 (present)
-            except (OSError, ValueError, KeyError, TypeError) as e:
-                raise ValueError(f"{path}: not a valid normalisation file ({type(e).__name__}: {e})") from None
+        if os.path.lexists(path):  # a link to /dev/zero or a folder is an error, not "no statistics"
+            d = read_json(path, "normalisation file", max_bytes=4 * 1024 ** 2)
+            missing = [k for k in ("norm_obs", "obs_mean", "obs_var", "clip_obs", "epsilon") if k not in d]
+            if missing:
+                raise ValueError(f"{path}: not a valid normalisation file (missing {missing})")
+            if not isinstance(d["norm_obs"], bool):
+                raise ValueError(f"{path}: norm_obs={d['norm_obs']!r} must be true or false")
             return d
     for folder in folders:
         legacy = os.path.join(folder, "vecnormalize.pkl")
@@ -193,7 +218,10 @@ def convert_normalization(folder: str) -> str:
 
 def load_model(path: str, algo: str | None = None, obs_shape=None, act_shape=None, trust: bool = False,
                hint: str = "", custom_objects: dict | None = None):
-    """An SB3 model from its zip without unpickling anything (unless ``trust``).
+    """An SB3 model from its zip without unpickling anything (``trust`` is accepted for the callers' sake and
+    changes nothing here: it covers only a legacy folder's ``vecnormalize.pkl``, see :class:`SeatPolicy`).
+
+    The zip is checked before it is read (:data:`MODEL_ZIP_LIMITS`: entries, inflated size, no encryption).
 
     SB3 keeps a model's spaces, policy class, schedules and buffers as pickles inside the zip's
     ``data`` JSON; they are replaced here by ``custom_objects`` (the spaces rebuilt from the JSON's
@@ -203,8 +231,12 @@ def load_model(path: str, algo: str | None = None, obs_shape=None, act_shape=Non
     """
     try:
         with zipfile.ZipFile(path) as z:
+            _check_archive(z, path)
             data = json.loads(z.read("data").decode("utf-8"))
-    except (OSError, zipfile.BadZipFile, KeyError, ValueError, UnicodeDecodeError, EOFError) as e:
+    except (OSError, zipfile.BadZipFile, KeyError, ValueError, UnicodeDecodeError, EOFError,
+            NotImplementedError, RuntimeError) as e:
+        if isinstance(e, ValueError) and str(e).startswith(path):
+            raise
         raise ValueError(f"{path}: not a stable-baselines3 model file ({type(e).__name__}: {e})") from None
     if not isinstance(data, dict):
         raise ValueError(f"{path}: not a stable-baselines3 model file (its data is not a mapping)")
@@ -216,23 +248,45 @@ def load_model(path: str, algo: str | None = None, obs_shape=None, act_shape=Non
         if shape is not None and box[key].shape != tuple(shape):
             raise ValueError(f"policy {path!r} {what} {box[key].shape}, the environment gives {tuple(shape)}"
                              + (f"; {hint}" if hint and key == "observation_space" else ""))
-    if trust:
-        custom = dict(custom_objects or {})
-    else:
-        custom = {k: None for k, v in data.items() if isinstance(v, dict) and ":serialized:" in v}
-        custom.update(policy_class=cls.policy_aliases["MlpPolicy"], **box)
-        for key in ("learning_rate", "lr_schedule", "clip_range"):
-            if key in custom:
-                custom[key] = _constant_of(data[key])
-        if "train_freq" in custom:  # kept only as a pickle; SB3's default (training passes its config's)
-            custom["train_freq"] = (1, "step")
-        custom.update(custom_objects or {})
+    # every pickled entry replaced, whatever ``trust`` says: --trust-policy is documented for one file, a legacy
+    # folder's vecnormalize.pkl, and a model zip never needs it (its spaces and schedules have JSON twins)
+    custom = {k: None for k, v in data.items() if isinstance(v, dict) and ":serialized:" in v}
+    custom.update(policy_class=cls.policy_aliases["MlpPolicy"], **box)
+    for key in ("learning_rate", "lr_schedule", "clip_range"):
+        if key in custom:
+            custom[key] = _constant_of(data[key])
+    if "train_freq" in custom:  # kept only as a pickle; SB3's default (training passes its config's)
+        custom["train_freq"] = (1, "step")
+    custom.update(custom_objects or {})
     try:
         model = cls.load(path, device="cpu", custom_objects=custom)
     except Exception as e:  # a damaged or foreign zip: one clear error
         raise ValueError(f"{path}: cannot load it as a stable-baselines3 {algo.upper()} model "
                          f"({type(e).__name__}: {' '.join(str(e).split())[:300]})") from None
     return model
+
+
+MODEL_ZIP_LIMITS = {"entries": 64, "bytes": 512 * 1024 ** 2, "ratio": 200.0}
+"""What a model zip may hold before it is opened: entries, uncompressed bytes in all, and the largest
+uncompressed-to-compressed ratio of an entry (a crafted zip that inflates to gigabytes is refused, not read)."""
+
+
+def _check_archive(z: zipfile.ZipFile, path: str) -> None:
+    """Refuse a model zip that is encrypted, has too many entries or inflates beyond :data:`MODEL_ZIP_LIMITS`."""
+    infos = z.infolist()
+    lim = MODEL_ZIP_LIMITS
+    if len(infos) > lim["entries"]:
+        raise ValueError(f"{path}: {len(infos)} entries in the model zip, more than {lim['entries']}")
+    if any(i.flag_bits & 0x1 for i in infos):
+        raise ValueError(f"{path}: the model zip is encrypted; a stable-baselines3 model is not")
+    total = sum(i.file_size for i in infos)
+    if total > lim["bytes"]:
+        raise ValueError(f"{path}: the model zip inflates to {total / 2**20:.0f} MiB, more than "
+                         f"{lim['bytes'] / 2**20:.0f} MiB")
+    for i in infos:
+        if i.file_size > 1024 ** 2 and i.file_size > lim["ratio"] * max(i.compress_size, 1):
+            raise ValueError(f"{path}: entry {i.filename!r} inflates {i.file_size / max(i.compress_size, 1):.0f}-fold "
+                             f"(to {i.file_size / 2**20:.0f} MiB): refused as a zip bomb")
 
 
 def _algo_of(data: dict, path: str) -> str:
@@ -265,7 +319,7 @@ def _box(entry, path: str, key: str):
         return spaces.Box(low.reshape(shape), high.reshape(shape), shape, dtype)
     except (TypeError, KeyError, ValueError) as e:
         raise ValueError(f"{path}: cannot read its {key} without unpickling ({type(e).__name__}: {e}); "
-                         f"load it with trust=True if you trust it") from None
+                         f"a model zip is never unpickled: save it again with a current stable-baselines3") from None
 
 
 def _constant_of(entry) -> float:

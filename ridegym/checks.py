@@ -106,3 +106,10 @@ def check_fields(obj, label: str, positive=(), signed=(), upper: dict | None = N
         if f.name in lower and abs(v) < lower[f.name]:
             raise ValueError(f"{label} parameter {f.name}={v!r} is outside its physical range "
                              f"(|{f.name}| >= {lower[f.name]:g})")
+
+
+def seed_value(v, name: str = "seed") -> int | None:
+    """A random seed: None, or a whole number >= 0 (Python or numpy integer, not bool) as a Python int."""
+    if v is None:
+        return None
+    return integer(name, v, 0)

@@ -31,7 +31,7 @@ from numba import njit
 from scipy import signal
 
 from . import kernel
-from .checks import integer, numeric_array
+from .checks import integer, is_number, numeric_array
 
 _Q = 1.0 / math.sqrt(2.0)
 
@@ -126,8 +126,13 @@ edge (0-0.315-0.5-0.8-1.25-2 m/s^2), so that every ride value falls in exactly o
 
 
 def band_probabilities(samples) -> dict[str, float]:
-    """Fraction of ride-value samples (m/s^2) in each of :data:`COMFORT_BANDS`."""
-    s = np.asarray(samples, float)
+    """Fraction of ride-value samples (m/s^2) in each of :data:`COMFORT_BANDS` (finite, >= 0, at least one)."""
+    s = numeric_array("samples", samples, finite=False).ravel()
+    if s.size == 0:
+        raise ValueError("band_probabilities needs at least one ride value")
+    if not np.all(np.isfinite(s)) or np.any(s < 0):
+        raise ValueError(f"band_probabilities: {int(np.sum(~np.isfinite(s) | (s < 0)))} of {s.size} ride values are "
+                         f"non-finite or negative (a diverged run?): drop or flag them first")
     return {name: float(np.mean((s >= lo) & (s < hi))) for lo, hi, name in COMFORT_BANDS}
 
 
@@ -175,7 +180,7 @@ def frequency_response(weighting: str, f_hz) -> np.ndarray:
 
 def digital_sos(weighting: str, fs: float) -> np.ndarray:
     """Second-order sections (n, 6) realising the weighting at sampling rate ``fs`` (Hz)."""
-    if not (math.isfinite(fs) and fs > 0):
+    if not (is_number(fs) and math.isfinite(fs) and fs > 0):
         raise ValueError(f"sampling rate fs={fs!r} must be a positive number of Hz")
     if fs < 250.0:
         raise ValueError(f"sampling rate fs={fs} Hz is too low for the 100 Hz band limit; use >= 250 Hz")
@@ -209,8 +214,16 @@ def _sos_bank(fs: float, names: tuple) -> np.ndarray:
 
 
 def weight(sig, fs: float, weighting: str, axis: int = -1) -> np.ndarray:
-    """Frequency-weighted signal (causal filter from rest), same shape as ``sig``."""
-    return signal.sosfilt(digital_sos(weighting, fs), np.asarray(sig, dtype=float), axis=axis)
+    """Frequency-weighted signal (causal filter from rest), same shape as ``sig`` (finite samples: a NaN would
+    spread through the filter's state to every later sample)."""
+    x = numeric_array("sig", sig, finite=False)
+    if x.ndim == 0 or x.size == 0:
+        raise ValueError(f"sig must be an array of samples, got shape {x.shape}")
+    bad = ~np.isfinite(x)
+    if bad.any():
+        raise ValueError(f"sig holds {int(bad.sum())} non-finite samples (the first at index "
+                         f"{tuple(int(i) for i in np.argwhere(bad)[0])}); weighting needs finite signals")
+    return signal.sosfilt(digital_sos(weighting, fs), x, axis=axis)
 
 
 class StreamingWeighting:
@@ -385,6 +398,8 @@ def ride_index(accelerations, fs: float, window_s: tuple[float, float] | None = 
         first = np.argwhere(bad)[0]
         raise ValueError(f"accelerations hold {int(bad.sum())} non-finite values (the first: component "
                          f"{COMPONENT_NAMES[first[-2]]}, sample {first[-1]}); the ride index needs finite signals")
+    if not (isinstance(t0, (int, float, np.number)) and not isinstance(t0, bool) and math.isfinite(t0)):
+        raise ValueError(f"t0={t0!r} must be a finite time (s)")
     aw = np.stack([weight(a[..., i, :], fs, c.weighting) for i, c in enumerate(COMPONENTS)], axis=-2)
     N = a.shape[-1]
     t = t0 + np.arange(N) / fs

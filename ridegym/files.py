@@ -49,6 +49,28 @@ def check_output(path, what: str = "output", folder: bool = False) -> str:
     return path
 
 
+def read_json(path: str, what: str = "file", max_bytes: int = 16 * 1024 ** 2, kind: type | None = dict):
+    """The JSON content of ``path``: a regular file (not a link to a device, a FIFO or a folder) of at most
+    ``max_bytes``, parsed, and of type ``kind`` (None: any). ValueError naming the file and what is wrong."""
+    real = os.path.realpath(path)
+    if not os.path.isfile(real):
+        raise ValueError(f"{what} {path} is not a regular file" + (f" (it points to {real})" if real != os.path.abspath(path)
+                                                                   else ""))
+    size = os.path.getsize(real)
+    if size > max_bytes:
+        raise ValueError(f"{what} {path} is {size / 2**20:.1f} MiB, more than the {max_bytes / 2**20:g} MiB a "
+                         f"{what} may be")
+    try:
+        with open(real, "rb") as fh:
+            data = json.loads(fh.read(max_bytes + 1).decode("utf-8"))
+    except (OSError, ValueError, UnicodeDecodeError) as e:
+        raise ValueError(f"{what} {path} is not valid JSON ({type(e).__name__}: {e})") from None
+    if kind is not None and not isinstance(data, kind):
+        raise ValueError(f"{what} {path} must hold a JSON {'object' if kind is dict else kind.__name__}, "
+                         f"not {type(data).__name__}")
+    return data
+
+
 def atomic_write(path: str, write: Callable[[str], None]) -> None:
     """Create ``path`` atomically: ``write(tmp_path)`` fills a fresh temporary file, which then replaces ``path``.
 

@@ -222,10 +222,7 @@ MAX_DURATION_S = 24 * 3600.0
 
 def _speeds(speed_kmh) -> np.ndarray:
     """Speeds (km/h) as a 1-D array in (0, MAX_SPEED_KMH]; warns above 250 km/h."""
-    try:
-        speeds = np.atleast_1d(np.asarray(speed_kmh, float))
-    except (TypeError, ValueError):
-        raise ValueError(f"speed_kmh={speed_kmh!r} must be a number or a 1-D array of numbers (km/h)") from None
+    speeds = np.atleast_1d(numeric_array("speed_kmh", speed_kmh, finite=False))
     if speeds.ndim != 1 or speeds.size == 0 or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0) \
             or np.any(speeds > MAX_SPEED_KMH):
         raise ValueError(f"speed_kmh={speed_kmh!r} must be in (0, {MAX_SPEED_KMH:g}] km/h")

@@ -105,3 +105,70 @@ def test_the_command_line_answers_every_input_with_a_status_and_at_most_one_line
     if code not in (0, None):
         assert len(lines) == 1 and lines[0].startswith("ridegym: "), lines
     assert not any("internal error" in ln for ln in lines), lines
+
+
+# ---------------------------------------------------------------- issue 22: every input checked at the edge
+def _cases():
+    from agents.benchmark import benchmark
+    from agents.config import TrainConfig, default_config
+    from ridegym import comfort, road
+
+    cfg = default_config().to_dict()
+    yield "seat kind: a passive seat with a force", lambda: ridegym.simulate(seat="passive", actuator_force=1500.0)
+    yield "seat kind: an active seat with a damping command", lambda: ridegym.simulate(seat="active",
+                                                                                       seat_damping=3000.0)
+    yield "seat kind: a rigid seat with a force", lambda: ridegym.simulate(seat="rigid", actuator_force=10.0)
+    yield "work: dt 1 ns", lambda: ridegym.simulate(dt_s=1e-9, record=False)
+    yield "memory: an hour's bound", lambda: ridegym.bound(duration_s=3600, window_s=(5, 3600))
+    yield "speed: environments beyond the simulator's limit", lambda: gym.make(
+        "ridegym/ActiveSeat-v0", randomize={"speed_kmh": (400, 5000)})
+    yield "memory: a 40,000 s episode at 400 km/h", lambda: gym.make("ridegym/ActiveSeat-v0", duration_s=40_000.0,
+                                                                      speed_kmh=400.0, randomize=False)
+    yield "road: 1e-12 m spacing", lambda: road.from_arrays([0, 1e-12, 100], [0, 0, 0], dx_m=1e-12)
+    yield "road: dx 0", lambda: road.from_arrays([0, 1, 100], [0, 0, 0], dx_m=0)
+    yield "road: dx NaN", lambda: road.from_arrays([0, 1, 100], [0, 0, 0], dx_m=float("nan"))
+    yield "road: flat with dx 0", lambda: road.flat(100, 0)
+    yield "road: a 1e9 m bump", lambda: road.bump(length_m=1e9)
+    for key, value in (("env", "x"), ("algo_kwargs", {"n_steps": -1}), ("torch_threads", -1), ("zero_init", "yes"),
+                       ("algo_kwargs", {"policy_kwargs": {"net_arch": "x"}})):
+        yield f"config: {key} = {value!r}", lambda key=key, value=value: TrainConfig.from_dict({**cfg, key: value})
+    yield "type: a string speed", lambda: ridegym.simulate(speed_kmh="60")
+    yield "type: a bool stiffness", lambda: ridegym.HumanParams(k1=True)
+    yield "type: a bool parameter", lambda: ridegym.simulate(params={"kT2": True})
+    yield "type: a bytes parameter", lambda: ridegym.simulate(params={"k3": b"1"})
+    yield "vehicle: a seat 1 km above the CG", lambda: ridegym.VehicleParams(seat_height=1000.0)
+    yield "vehicle: a 1.5 kg body", lambda: ridegym.VehicleParams(body_mass=1.5)
+    yield "comfort: NaN in weight", lambda: comfort.weight(np.array([0.0, np.nan, 1.0]), 1000.0, "Wb")
+    yield "comfort: t0 NaN", lambda: comfort.ride_index(np.zeros((5, 100)), 1000.0, window_s=None, t0=float("nan"))
+    yield "comfort: no ride values", lambda: comfort.band_probabilities([])
+    yield "comfort: NaN ride values", lambda: comfort.band_probabilities([0.3, float("nan")])
+    yield "benchmark: 0 bootstrap resamples", lambda: benchmark("/tmp/never", policies=["rl"], reps=0)
+
+
+@pytest.mark.parametrize("label, call", list(_cases()), ids=[c[0] for c in _cases()])
+def test_bad_input_is_refused_at_the_edge_with_a_clear_error(label, call):
+    """The input classes of issue 22's fuzz run: each a ValueError that names what is wrong, before any compute
+    (each call returns within seconds)."""
+    import time
+
+    t0 = time.perf_counter()
+    with pytest.raises(ValueError) as e:
+        call()
+    assert str(e.value) and time.perf_counter() - t0 < 10.0, label
+
+
+@pytest.mark.parametrize("argv", [
+    ["reproduce", "--out", "/proc/x"], ["design", "--out", "/proc/x.json"], ["report", "--out", "/proc/r"],
+    ["simulate", "--plot", "", "--duration", "1", "--window", "0", "1"], ["bound", "--out", ""],
+    ["uq", "--checkpoint", ""], ["simulate", "--duration", "1", "--window", "0", "1", "--plot", "/dev/null/x.png"],
+    ["benchmark", "--out", "/dev/null/b", "--no-train", "--policy", "rl"], ["train", "--out", "/proc/t"],
+])
+def test_an_output_target_that_cannot_be_written_fails_in_the_first_seconds(argv):
+    import time
+
+    err = io.StringIO()
+    t0 = time.perf_counter()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        code = cli.main(argv)
+    assert code == 2 and time.perf_counter() - t0 < 2.0, err.getvalue()
+    assert err.getvalue().startswith("ridegym: error: --")

@@ -487,7 +487,10 @@ def cmd_design(args) -> int:
     svc = _service(args)
     if not 0 <= args.p_endstop < 1:
         raise ValueError(f"--p-endstop {args.p_endstop!r} must be in [0, 1)")
-    common = dict(p_endstop_max=args.p_endstop, duration_s=args.duration or 30.0, max_evaluations=args.evaluations)
+    if args.duration is not None and not 6.0 <= args.duration <= 3600.0:
+        raise ValueError(f"--duration {args.duration:g} must be in [6, 3600] s (each run is scored from 5 s)")
+    common = dict(p_endstop_max=args.p_endstop, duration_s=30.0 if args.duration is None else args.duration,
+                  max_evaluations=args.evaluations)
     out = args.out or DESIGN_FILE
     results = {}
     for seat in seats:

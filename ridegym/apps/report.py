@@ -52,7 +52,7 @@ import ridegym
 from ridegym import vehicle as vehicle_mod
 from ridegym.checks import integer, number
 from ridegym.comfort import COMFORT_BANDS, band_probabilities, comfort_label
-from ridegym.files import atomic_write_text, finite_json, replace_folder, save_figure
+from ridegym.files import atomic_write_text, finite_json, read_json, replace_folder, save_figure
 from ridegym.road import ROAD_CLASSES
 from ridegym.seat import SeatParams
 
@@ -83,14 +83,10 @@ def seat_label(seat: str, labels: dict | None = None) -> str:
     if labels and seat in labels:
         return labels[seat]
     trained = os.path.join(seat, "TRAINED.json")
-    if os.path.isfile(trained):
-        try:
-            with open(trained) as f:
-                name = json.load(f).get("name")
-            if isinstance(name, str) and name.strip():
-                return name.strip()
-        except (OSError, ValueError):
-            pass
+    if os.path.lexists(trained):
+        name = read_json(trained, "a policy's TRAINED.json").get("name")  # a damaged card is a clear error
+        if isinstance(name, str) and name.strip():
+            return name.strip()
     return os.path.basename(os.path.normpath(seat))
 
 
@@ -375,8 +371,7 @@ def _policy_card() -> dict | None:
     card = {k: info[k] for k in ("algo", "timesteps", "n_envs", "seed", "base", "base_kwargs", "residual_scale")}
     trained = os.path.join(default_policy_path(), "TRAINED.json")
     if os.path.isfile(trained):
-        with open(trained) as f:
-            card.update(json.load(f))
+        card.update(read_json(trained, "the shipped policy's TRAINED.json"))
     return card
 
 

@@ -8,6 +8,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from ..checks import seed_value
 from .core import CoreConfig, SeatControlCore
 from .render import RendersFirstMember
 
@@ -33,7 +34,7 @@ class SeatEnvBase(RendersFirstMember, gym.Env):
         self._needs_reset = True
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        super().reset(seed=seed)
+        super().reset(seed=seed_value(seed))
         self.core.rngs[0] = self.np_random
         self.core.reset_member(0, options)
         self._needs_reset = False

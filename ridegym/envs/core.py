@@ -200,7 +200,7 @@ class CoreConfig:
         ratio = 1.0 / (self.control_hz * self.dt_s)
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise ValueError(f"control_hz={self.control_hz} must divide the physics rate {1 / self.dt_s:g} Hz")
-        if not (isinstance(self.travel_margin, (int, float)) and 0 <= self.travel_margin < 1):
+        if not (is_number(self.travel_margin) and 0 <= self.travel_margin < 1):
             raise ValueError(f"travel_margin={self.travel_margin!r} must be a fraction of the stroke in [0, 1)")
         for name in ("sensor_noise", "endstop_penalty", "travel_penalty", "force_penalty", "power_penalty",
                      "divergence_penalty", "endstop_terminal_penalty"):

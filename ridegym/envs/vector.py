@@ -22,6 +22,7 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from ..checks import seed_value
 from .core import CoreConfig, SeatControlCore
 from .render import RendersFirstMember
 
@@ -59,8 +60,8 @@ class SeatVectorEnv(RendersFirstMember, VectorEnv):
         self._renderer = None
 
     def reset(self, *, seed: int | Sequence[int] | None = None, options: dict | None = None):
-        super().reset(seed=seed if isinstance(seed, int) or seed is None else None)
         seeds = _seed_list(seed, self.num_envs)
+        super().reset(seed=seeds[0] if seed is None or isinstance(seed, (int, np.integer)) else None)
         for i in range(self.num_envs):
             if seeds[i] is not None or self.core.rngs[i] is None:
                 self.core.rngs[i] = np.random.default_rng(seeds[i])
@@ -108,9 +109,11 @@ def _with_masks(info: dict, ones: np.ndarray) -> dict:
 def _seed_list(seed, n) -> list:
     if seed is None:
         return [None] * n
-    if isinstance(seed, (int, np.integer)):
-        return [int(seed) + i for i in range(n)]
-    seeds = list(seed)
+    if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+        return [seed_value(seed) + i for i in range(n)]
+    if isinstance(seed, (str, bytes, bool)) or not hasattr(seed, "__len__"):
+        raise ValueError(f"seed={seed!r} must be a whole number >= 0, None, or one seed per environment")
+    seeds = [seed_value(s, f"seed[{i}]") for i, s in enumerate(seed)]
     if len(seeds) != n:
         raise ValueError(f"{len(seeds)} seeds for {n} environments")
     return seeds

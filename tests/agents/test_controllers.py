@@ -223,3 +223,17 @@ def test_the_adaptive_lqgs_stop_assist_keeps_the_stroke_on_a_rough_road():
     assert max(assisted["force_max_n"]) <= SeatParams().force_max + 1e-6
     with pytest.raises(ValueError, match="stop_assist"):
         rollout("ridegym/ActiveSeat-v0", "adaptive_lqg", episodes=1, env_kwargs=env, controller_kwargs={"stop_assist": 1.0})
+
+
+@pytest.mark.parametrize("seat", ["passive", "skyhook", "groundhook", "hybrid", "lqr", "lqg", "adaptive_lqg"])
+def test_a_batched_rollout_member_is_the_episode_alone_bit_for_bit(seat):
+    """Episode i of a batched rollout (seeded seed + i) equals a rollout of that episode alone, to the last bit:
+    the simulator integrates each member alone, and the controllers' matrix products are taken row by row
+    (agents.controllers.rows_times), so a member's numbers do not depend on its batch."""
+    from agents import rollout
+
+    env = dict(duration_s=3.0, randomize=True, road="D", speed_kmh=70.0)
+    batch = rollout("ridegym/ActiveSeat-v0", seat, episodes=3, seed=11, env_kwargs=env, window_s=(0.5, 3.0))
+    alone = rollout("ridegym/ActiveSeat-v0", seat, episodes=1, seed=13, env_kwargs=env, window_s=(0.5, 3.0))
+    assert batch["ride_index"][2] == alone["ride_index"][0]
+    assert batch["max_travel_m"][2] == alone["max_travel_m"][0]

@@ -125,3 +125,62 @@ def test_a_preview_policy_named_by_its_model_zip_runs_with_its_preview():
     assert a["ride_index"] == b["ride_index"] and a["end_stop_hits"] == [0]
     with pytest.raises(ValueError, match="expects observations"):
         load_policy(zip_path, SeatVectorEnv(num_envs=1, duration_s=1.0, randomize=False))
+
+
+def _copy_policy(tmp_path, name="p"):
+    folder = tmp_path / name
+    shutil.copytree(default_policy_path(), folder)
+    return folder
+
+
+@pytest.mark.parametrize("damage, match", [
+    ("missing", "no normalization.json"), ("dev_zero", "not a regular file"), ("inf_var", "finite"),
+    ("neg_clip", "clip_obs"), ("nan_mean", "finite"), ("not_object", "JSON object"), ("short", "need"),
+])
+def test_a_policy_folder_is_validated_as_a_whole(tmp_path, env, damage, match):
+    """Statistics missing while the config normalises, linked to a device, non-finite or inconsistent: each
+    a clear error naming the file, before the policy ever acts (issue 22)."""
+    folder = _copy_policy(tmp_path)
+    path = folder / NORMALIZATION_FILE
+    d = json.loads(path.read_text())
+    if damage == "missing":
+        os.remove(path)
+    elif damage == "dev_zero":
+        os.remove(path)
+        os.symlink("/dev/zero", path)
+    else:
+        if damage == "inf_var":
+            d["obs_var"][0] = float("inf")
+        elif damage == "neg_clip":
+            d["clip_obs"] = -5.0
+        elif damage == "nan_mean":
+            d["obs_mean"][1] = float("nan")
+        elif damage == "short":
+            d["obs_mean"] = d["obs_mean"][:-1]
+        path.write_text("[1]" if damage == "not_object" else json.dumps(d))
+    with pytest.raises(ValueError, match=match):
+        load_policy(str(folder), env)
+
+
+def test_model_zips_that_inflate_or_are_encrypted_are_refused_before_reading(tmp_path, env):
+    folder = _copy_policy(tmp_path)
+    bomb = folder / "model.zip"
+    with zipfile.ZipFile(default_policy_path() + "/model.zip") as zin, zipfile.ZipFile(bomb, "w",
+                                                                                      zipfile.ZIP_DEFLATED) as zout:
+        for item in zin.namelist():
+            zout.writestr(item, zin.read(item))
+        zout.writestr("padding", b"\0" * (64 * 1024 ** 2))  # 64 MiB of zeros in a few kB
+    with pytest.raises(ValueError, match="zip bomb"):
+        load_policy(str(folder), env)
+    enc = folder / "model.zip"
+    raw = bytearray(open(default_policy_path() + "/model.zip", "rb").read())
+    # set the 'encrypted' flag bit of every local and central header
+    for sig in (b"PK\x03\x04", b"PK\x01\x02"):
+        i = raw.find(sig)
+        while i >= 0:
+            off = i + (6 if sig == b"PK\x03\x04" else 8)
+            raw[off] |= 0x01
+            i = raw.find(sig, i + 4)
+    enc.write_bytes(bytes(raw))
+    with pytest.raises(ValueError, match="encrypted"):
+        load_policy(str(folder), env)
