@@ -61,7 +61,7 @@ from ridegym.envs.core import SENSOR_NOISE_STD, SeatControlCore
 from ridegym.plant import linear_model, weighted_model, zoh
 from ridegym.simulation import member_human
 
-CONTROLLERS = ("passive", "skyhook", "groundhook", "hybrid", "lqr", "lqg", "adaptive_lqg")
+CONTROLLERS = ("passive", "skyhook", "groundhook", "hybrid", "lqr", "lqg", "adaptive_lqg", "mpc")
 
 
 def _core_of(env) -> SeatControlCore:
@@ -344,6 +344,7 @@ class LQG(_LQBase):
         # road heights: leaky integrated white noise with the ISO 8608 velocity intensity
         S_w = 2 * math.pi ** 2 * road_mod.ROAD_CLASSES[cls] * road_mod.N0 ** 2 * v
         leak = 2 * math.pi * 0.05
+        self.leak = leak
         # w' = -leak w + noise; the road rate reaches the plant through the tyre damping (Bwd) and,
         # with rigid axles, the floor sensor (Dwd; its noise part is left out of the sensor model)
         A = np.block([[m.A, m.Bw - leak * m.Bwd], [np.zeros((2, nx)), -leak * np.eye(2)]])
@@ -367,6 +368,11 @@ class LQG(_LQBase):
     def state_size(self) -> int:
         return self.ne + self.nf + 1  # estimate, design-filter states, last force
 
+    def _control(self, xe: np.ndarray, xf: np.ndarray, obs: np.ndarray, residual):
+        """The force of the estimate ``xe`` (plant, road heights) and the design filters' state ``xf``, and the
+        filters' next state: the LQ gain on the plant's part (the MPC plans instead)."""
+        return self._apply(xe[:, :self.nx], xf, obs, residual)
+
     def act(self, obs, state, residual=None):
         ne, nf = self.ne, self.nf
         xe = state[:, :ne]
@@ -379,10 +385,177 @@ class LQG(_LQBase):
             lim = self.gate_sigmas * self.innovation_sd
             innov = np.clip(innov, -lim, lim)
         xe = xe + rows_times(innov, self.L.T)
-        f, state[:, ne:ne + nf] = self._apply(xe[:, :self.nx], xf, obs, residual)
+        f, state[:, ne:ne + nf] = self._control(xe, xf, obs, residual)
         state[:, :ne] = rows_times(xe, self.Ae.T) + f[:, None] * self.Be[:, 0]  # time update
         state[:, ne + nf] = f
         return f / self.fmax, state
+
+
+class MPC(LQG):
+    """Model-predictive seat: a receding-horizon QP on the weighted linear model, on the LQG's sensors.
+
+    Every control period it plans the actuator force over ``horizon_s`` (piecewise constant on
+    ``blocks``: the first period alone, then longer blocks, so the QP stays small) to minimise the LQ
+    seats' cost (the BS 6841 weighted accelerations squared, ``q_travel`` times the travel squared and
+    ``r_force`` times the force squared, in units of ``force_max``) plus the LQ terminal cost, subject to
+    the force limit (hard) and the travel within ``travel_limit`` of the stroke at every period of the
+    horizon (soft: one slack variable, penalised ``slack_weight`` times its square), and applies the
+    first period's force.
+
+    **Its state** comes from the LQG's steady-state Kalman filter on the environment's four sensors,
+    which also estimates the road heights under the wheels (leaky integrated white noise of the road
+    class's ISO 8608 intensity). The prediction carries those road heights, so a uniform shift of the
+    road level is an equilibrium of the model it plans on and the seat does not push to follow the long
+    waves (the absolute-coordinate LQG's 5.8 kN/m gain on the road level). **Road knowledge:** none: the
+    road is expected to stay where the filter puts it (the ``leak`` pulls it back to zero).
+
+    **The occupant**: the nominal one of the environment's member ``member`` (``human=`` to design for
+    another); the occupant actually seated is not known to it.
+
+    **The QP** (:func:`daqp.solve`, a dual active-set solver for small dense QPs; ``len(blocks)`` + 1
+    variables, 2 x (periods of the horizon) travel rows): condensed once at construction; a member whose
+    unconstrained plan respects both limits takes it without a solve (the common case), the others are
+    solved one by one. No end-stop clamp after the plan (``endstop_guard`` is None): the constraint is
+    in the plan.
+
+    **Gains**: ``q_travel`` 30 (a light travel weight: the stroke is the constraint's job) was chosen over
+    30 / 100 / 300 on tuning conditions apart from the acceptance's (roads C and E at 40 and 80 km/h, road
+    seeds 100-102, the nominal occupant: mean ratio to the 1131 N s/m passive seat 0.511 / 0.522 / 0.559, no
+    end-stop contact); ``r_force`` 0.05 and the 0.9-stroke soft limit as the LQ seats and the bound.
+    """
+
+    def __init__(self, core, r_force: float = 0.05, q_travel: float = 30.0, horizon_s: float = 0.5,
+                 blocks: tuple[int, ...] | None = None, travel_limit: float = 0.9, slack_weight: float = 1e3,
+                 member: int = 0, road_class: str | None = None, sensor_std=None,
+                 innovation_gate: float | None = None, human=None):
+        super().__init__(core, r_force, q_travel, member, road_class, sensor_std, endstop_guard=None,
+                         innovation_gate=innovation_gate, human=human)
+        from scipy.linalg import solve_discrete_are
+
+        n_periods = int(round(float(horizon_s) / self.dt))
+        if not (is_number(horizon_s) and 1 <= n_periods <= 500):
+            raise ValueError(f"horizon_s={horizon_s!r} must hold 1-500 control periods of {self.dt:g} s")
+        blocks = tuple(int(b) for b in (blocks or _default_blocks(n_periods)))
+        if any(b < 1 for b in blocks) or sum(blocks) != n_periods:
+            raise ValueError(f"blocks={blocks} must be whole numbers >= 1 summing to the horizon's {n_periods} periods")
+        if not (is_number(travel_limit) and 0 < travel_limit <= 1):
+            raise ValueError(f"travel_limit={travel_limit!r} must be a fraction of the stroke in (0, 1]")
+        if not (is_number(slack_weight) and slack_weight > 0):
+            raise ValueError(f"slack_weight={slack_weight!r} must be > 0")
+        self.horizon_s, self.blocks = n_periods * self.dt, blocks
+        self.travel_limit, self.slack_weight = float(travel_limit), float(slack_weight)
+        m, nx, nf = self.model, self.nx, self.nf
+        wm = weighted_model(m)
+        leak = self.leak
+        # the planning model: X = (plant, weighting filters, road heights front/rear), the road decaying
+        n = nx + nf + 2
+        A = np.zeros((n, n))
+        A[:nx + nf, :nx + nf] = wm.A
+        A[:nx + nf, nx + nf:] = wm.E[:, :2] - leak * wm.E[:, 2:]
+        A[nx + nf:, nx + nf:] = -leak * np.eye(2)
+        B = np.vstack([wm.B, np.zeros((2, 1))])
+        Ad, Bd = zoh(A, B, self.dt)
+        Cz, Dz, Ct = self._design
+        Cz = np.hstack([Cz, np.zeros((Cz.shape[0], 2))])
+        Ct = np.hstack([Ct, np.zeros((1, 2))])
+        Q = (Cz.T @ Cz + self.q_travel * Ct.T @ Ct) * self.dt
+        S = (Cz.T @ Dz) * self.dt
+        R = (Dz.T @ Dz + self.r_force / self.fmax ** 2) * self.dt
+        P = solve_discrete_are(Ad, Bd, Q + 1e-12 * np.eye(n), R, s=S)
+        self.plan_model = {"Ad": Ad, "Bd": Bd, "Q": Q, "S": S, "R": R, "P": P}  # stage cost X'QX + 2X'Su + u'Ru
+        # condensing: X_k = Phi_k X_0 + sum_j Gam_kj u_j, u = T v (v: one force per block)
+        N = n_periods
+        T = np.zeros((N, len(blocks)))
+        k = 0
+        for j, b in enumerate(blocks):
+            T[k:k + b, j] = 1.0
+            k += b
+        Phi = np.zeros((N + 1, n, n))
+        Phi[0] = np.eye(n)
+        for k in range(N):
+            Phi[k + 1] = Ad @ Phi[k]
+        Gam = np.zeros((N + 1, n, N))
+        for k in range(1, N + 1):
+            Gam[k, :, :k] = np.concatenate([Phi[k - 1 - j] @ Bd for j in range(k)], axis=1)
+        H = np.zeros((N, N))
+        F = np.zeros((N, n))
+        for k in range(N):  # stage k: X_k' Q X_k + 2 X_k' S u_k + u_k' R u_k
+            G, Ph = Gam[k], Phi[k]
+            H += G.T @ Q @ G
+            H[:, k] += G.T @ S[:, 0]
+            H[k, :] += S[:, 0] @ G
+            H[k, k] += R[0, 0]
+            F += G.T @ Q @ Ph
+            F[k, :] += S[:, 0] @ Ph
+        H += Gam[N].T @ P @ Gam[N]
+        F += Gam[N].T @ P @ Phi[N]
+        Hv, Fv = T.T @ H @ T, T.T @ F
+        self._H = 0.5 * (Hv + Hv.T)
+        self._F = Fv  # the plan's linear term is Fv X_0
+        self._Hinv_F = np.linalg.solve(self._H, Fv)  # the unconstrained plan: v = -Hinv_F X_0
+        # predicted travel at the ends of periods 1..N: Ct X_k = (Ct Phi_k) X_0 + (Ct Gam_k T) v
+        self._trv_x = np.stack([(Ct @ Phi[k])[0] for k in range(1, N + 1)])
+        self._trv_v = np.stack([(Ct @ Gam[k] @ T)[0] for k in range(1, N + 1)])
+        self.limit_m = self.travel_limit * self.stroke
+        nv = len(blocks)
+        # the QP with the slack s >= 0 (variables (v, s)): 1/2 z' Hq z + fq' z, bounds on v and s,
+        # travel rows  trv_v v - s <= limit - trv_x X0  and  trv_v v + s >= -limit - trv_x X0
+        # scaled for the solver: forces in units of force_max, the slack and the travel rows in units of the limit
+        fm, lm = self.fmax, self.limit_m
+        self._Hq = np.zeros((nv + 1, nv + 1))
+        self._Hq[:nv, :nv] = self._H * fm * fm
+        self._Hq[nv, nv] = self.slack_weight
+        rows = self._trv_v * (fm / lm)
+        self._Aq = np.vstack([np.hstack([rows, -np.ones((N, 1))]), np.hstack([rows, np.ones((N, 1))])])
+        self.nv = nv
+        self.solves = 0  # QPs solved (members whose unconstrained plan broke a limit)
+        self.failures = 0  # QPs the solver could not solve (the clipped unconstrained plan was applied)
+
+    def _control(self, xe: np.ndarray, xf: np.ndarray, obs: np.ndarray, residual):
+        nx = self.nx
+        X0 = np.hstack([xe[:, :nx], xf, xe[:, nx:]])
+        v = -rows_times(X0, self._Hinv_F.T)
+        trv0 = rows_times(X0, self._trv_x.T)
+        travel = trv0 + rows_times(v, self._trv_v.T)
+        bad = (np.max(np.abs(v), axis=1) > self.fmax) | (np.max(np.abs(travel), axis=1) > self.limit_m)
+        for b in np.flatnonzero(bad):
+            v[b] = self._solve(rows_times(X0[b:b + 1], self._F.T)[0], trv0[b])
+        f = v[:, 0]
+        if residual is not None:
+            f = np.clip(f + residual * self.fmax, -self.fmax, self.fmax)
+        xf_next = (rows_times(np.hstack([xe[:, :nx], xf]), self.Ad.T) + f[:, None] * self.Bd[:, 0])[:, nx:]
+        return f, xf_next
+
+    def _solve(self, fv: np.ndarray, trv0: np.ndarray) -> np.ndarray:
+        """One member's constrained plan (v, one force per block) by DAQP; the unconstrained plan clipped to the
+        force limit if the solver fails (it reports why in ``self.failures``)."""
+        import daqp
+
+        nv, N, lim, fmax = self.nv, len(trv0), self.limit_m, self.fmax
+        f = np.concatenate([fv * fmax, [0.0]])
+        r = trv0 / lim
+        upper = np.concatenate([np.ones(nv), [1e30], 1.0 - r, np.full(N, 1e30)])
+        lower = np.concatenate([-np.ones(nv), [0.0], np.full(N, -1e30), -1.0 - r])
+        x, _, flag, _ = daqp.solve(self._Hq, f, self._Aq, upper, lower, np.zeros(nv + 1 + 2 * N, dtype=np.intc))
+        self.solves += 1
+        if flag < 1:
+            self.failures += 1
+            return np.clip(-np.linalg.solve(self._H, fv), -fmax, fmax)
+        return np.asarray(x[:nv]) * fmax
+
+
+def _default_blocks(n: int) -> tuple[int, ...]:
+    """Move blocking for a horizon of ``n`` periods: 1, 1, 2, 2, 4, 4, 8, ... periods, the last block what is left."""
+    out, size, k = [], 1, 0
+    while k < n:
+        for _ in range(2):
+            if k >= n:
+                break
+            b = min(size, n - k)
+            out.append(b)
+            k += b
+        size *= 2
+    return tuple(out)
 
 
 class AdaptiveLQG(Controller):
@@ -605,7 +778,7 @@ class _BlendedLQG(LQG):
 
 
 _TABLE = {"passive": Passive, "skyhook": Skyhook, "groundhook": Groundhook, "hybrid": Hybrid, "lqr": LQR,
-          "lqg": LQG, "adaptive_lqg": AdaptiveLQG}
+          "lqg": LQG, "adaptive_lqg": AdaptiveLQG, "mpc": MPC}
 
 
 def controller_class(name: str) -> type[Controller]:

@@ -237,3 +237,27 @@ def test_a_batched_rollout_member_is_the_episode_alone_bit_for_bit(seat):
     alone = rollout("ridegym/ActiveSeat-v0", seat, episodes=1, seed=13, env_kwargs=env, window_s=(0.5, 3.0))
     assert batch["ride_index"][2] == alone["ride_index"][0]
     assert batch["max_travel_m"][2] == alone["max_travel_m"][0]
+
+
+def test_the_mpcs_unconstrained_plan_is_the_lq_optimum_and_its_constraint_keeps_the_stroke():
+    """Condensing checked against Riccati: with one period per block and the LQ terminal cost, the plan's first
+    force is the infinite-horizon LQ gain on the planning model (its constraints inactive). And on a rough road
+    the MPC keeps off the end-stops where the same cost without a travel limit in the plan would not."""
+    from agents import rollout
+    from agents.controllers import make_controller
+    from ridegym.envs import SeatVectorEnv
+
+    env = SeatVectorEnv(num_envs=1, duration_s=2.0, randomize=False)
+    mpc = make_controller("mpc", env, horizon_s=0.3, blocks=(1,) * 30)
+    pm = mpc.plan_model
+    A, B, P, R, S = pm["Ad"], pm["Bd"], pm["P"], pm["R"], pm["S"]
+    K = np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A + S.T)
+    np.testing.assert_allclose(mpc._Hinv_F[0], K[0], rtol=1e-4, atol=1e-9 * np.abs(K).max())  # DARE accuracy
+    kw = dict(episodes=2, seed=0, env_kwargs=dict(duration_s=12.0, randomize=False, road="E", speed_kmh=60.0),
+              window_s=(2.0, 12.0))
+    constrained = rollout("ridegym/ActiveSeat-v0", "mpc", **kw)
+    loose = rollout("ridegym/ActiveSeat-v0", "mpc", controller_kwargs={"travel_limit": 1.0, "slack_weight": 1e-6}, **kw)
+    passive = rollout("ridegym/ActiveSeat-v0", "passive", **{**kw, "env_kwargs": {**kw["env_kwargs"],
+                                                                                    "seat_params": SeatParams(damping=1131.37)}})
+    assert sum(constrained["end_stop_hits"]) == 0 < sum(loose["end_stop_hits"])
+    assert max(constrained["ride_index"]) < 0.9 * min(passive["ride_index"])
