@@ -61,7 +61,7 @@ from ridegym.envs.core import SENSOR_NOISE_STD, SeatControlCore
 from ridegym.plant import linear_model, weighted_model, zoh
 from ridegym.simulation import member_human
 
-CONTROLLERS = ("passive", "skyhook", "groundhook", "hybrid", "lqr", "lqg", "adaptive_lqg", "mpc")
+CONTROLLERS = ("passive", "skyhook", "groundhook", "hybrid", "lqr", "lqg", "adaptive_lqg", "mpc", "mpc_preview")
 
 
 def _core_of(env) -> SeatControlCore:
@@ -404,19 +404,26 @@ class MPC(LQG):
 
     **Its state** comes from the LQG's steady-state Kalman filter on the environment's four sensors,
     which also estimates the road heights under the wheels (leaky integrated white noise of the road
-    class's ISO 8608 intensity). The prediction carries those road heights, so a uniform shift of the
-    road level is an equilibrium of the model it plans on and the seat does not push to follow the long
-    waves (the absolute-coordinate LQG's 5.8 kN/m gain on the road level). **Road knowledge:** none: the
-    road is expected to stay where the filter puts it (the ``leak`` pulls it back to zero).
+    class's ISO 8608 intensity). **Road knowledge**, ``preview_s``:
+
+    * 0 (``"mpc"``): none. The prediction carries the filter's road heights, expected to stay where they
+      are (the ``leak`` pulls them back to zero), so a uniform shift of the road level is an equilibrium of
+      the model it plans on: the seat does not push to follow the long waves, as the absolute-coordinate
+      LQG does (its 5.8 kN/m gain on the road level).
+    * > 0 (``"mpc_preview"``, 0.5 s): the road heights under the front wheel over the next ``preview_s``
+      (a preview sensor: noise-free, read from the environment's road, ``core.sim.road_ahead``) and under
+      the rear wheel, which the front wheel has already passed; the prediction takes them as a known input
+      (linear between the periods), and the terminal cost is taken about the equilibrium on the road at the
+      horizon's end. The horizon is the preview.
 
     **The occupant**: the nominal one of the environment's member ``member`` (``human=`` to design for
     another); the occupant actually seated is not known to it.
 
     **The QP** (:func:`daqp.solve`, a dual active-set solver for small dense QPs; ``len(blocks)`` + 1
-    variables, 2 x (periods of the horizon) travel rows): condensed once at construction; a member whose
-    unconstrained plan respects both limits takes it without a solve (the common case), the others are
-    solved one by one. No end-stop clamp after the plan (``endstop_guard`` is None): the constraint is
-    in the plan.
+    variables, 2 x (periods of the horizon) travel rows, scaled to units of the limits): condensed once at
+    construction; a member whose unconstrained plan respects both limits takes it without a solve (the
+    common case), the others are solved one by one. No end-stop clamp after the plan (``endstop_guard`` is
+    None): the constraint is in the plan.
 
     **Gains**: ``q_travel`` 30 (a light travel weight: the stroke is the constraint's job) was chosen over
     30 / 100 / 300 on tuning conditions apart from the acceptance's (roads C and E at 40 and 80 km/h, road
@@ -426,14 +433,19 @@ class MPC(LQG):
 
     def __init__(self, core, r_force: float = 0.05, q_travel: float = 30.0, horizon_s: float = 0.5,
                  blocks: tuple[int, ...] | None = None, travel_limit: float = 0.9, slack_weight: float = 1e3,
-                 member: int = 0, road_class: str | None = None, sensor_std=None,
+                 preview_s: float = 0.0, member: int = 0, road_class: str | None = None, sensor_std=None,
                  innovation_gate: float | None = None, human=None):
         super().__init__(core, r_force, q_travel, member, road_class, sensor_std, endstop_guard=None,
                          innovation_gate=innovation_gate, human=human)
         from scipy.linalg import solve_discrete_are
 
-        n_periods = int(round(float(horizon_s) / self.dt))
-        if not (is_number(horizon_s) and 1 <= n_periods <= 500):
+        if not (is_number(preview_s) and 0 <= preview_s <= 5.0):
+            raise ValueError(f"preview_s={preview_s!r} must be in [0, 5] s (0: no road knowledge)")
+        self.preview_s = float(preview_s)
+        if self.preview_s > 0:
+            horizon_s = self.preview_s
+        n_periods = int(round(float(horizon_s) / self.dt)) if is_number(horizon_s) else 0
+        if not 1 <= n_periods <= 500:
             raise ValueError(f"horizon_s={horizon_s!r} must hold 1-500 control periods of {self.dt:g} s")
         blocks = tuple(int(b) for b in (blocks or _default_blocks(n_periods)))
         if any(b < 1 for b in blocks) or sum(blocks) != n_periods:
@@ -444,63 +456,40 @@ class MPC(LQG):
             raise ValueError(f"slack_weight={slack_weight!r} must be > 0")
         self.horizon_s, self.blocks = n_periods * self.dt, blocks
         self.travel_limit, self.slack_weight = float(travel_limit), float(slack_weight)
-        m, nx, nf = self.model, self.nx, self.nf
+        m, nx, nf, dt = self.model, self.nx, self.nf, self.dt
         wm = weighted_model(m)
-        leak = self.leak
-        # the planning model: X = (plant, weighting filters, road heights front/rear), the road decaying
-        n = nx + nf + 2
-        A = np.zeros((n, n))
-        A[:nx + nf, :nx + nf] = wm.A
-        A[:nx + nf, nx + nf:] = wm.E[:, :2] - leak * wm.E[:, 2:]
-        A[nx + nf:, nx + nf:] = -leak * np.eye(2)
-        B = np.vstack([wm.B, np.zeros((2, 1))])
-        Ad, Bd = zoh(A, B, self.dt)
         Cz, Dz, Ct = self._design
-        Cz = np.hstack([Cz, np.zeros((Cz.shape[0], 2))])
-        Ct = np.hstack([Ct, np.zeros((1, 2))])
-        Q = (Cz.T @ Cz + self.q_travel * Ct.T @ Ct) * self.dt
-        S = (Cz.T @ Dz) * self.dt
-        R = (Dz.T @ Dz + self.r_force / self.fmax ** 2) * self.dt
+        if self.preview_s > 0:  # X = (plant, filters); the road heights a known input, linear over a period
+            n = nx + nf
+            Ad, Bd = zoh(wm.A, wm.B, dt)
+            E1, E2 = wm.E[:, :2], wm.E[:, 2:]  # heights, rates
+            G1, G2 = _hold_integrals(wm.A, E1, dt)
+            G1r, _ = _hold_integrals(wm.A, E2, dt)
+            Ew0, Ew1 = G1 - G2 - G1r / dt, G2 + G1r / dt  # X_{k+1} = Ad X_k + Bd u_k + Ew0 w_k + Ew1 w_{k+1}
+            Meq = -np.linalg.pinv(wm.A) @ E1  # the equilibrium on a constant road w: X = Meq w
+        else:  # X = (plant, filters, road heights front/rear), the road decaying
+            n = nx + nf + 2
+            A = np.zeros((n, n))
+            A[:nx + nf, :nx + nf] = wm.A
+            A[:nx + nf, nx + nf:] = wm.E[:, :2] - self.leak * wm.E[:, 2:]
+            A[nx + nf:, nx + nf:] = -self.leak * np.eye(2)
+            Ad, Bd = zoh(A, np.vstack([wm.B, np.zeros((2, 1))]), dt)
+            Cz, Ct = np.hstack([Cz, np.zeros((Cz.shape[0], 2))]), np.hstack([Ct, np.zeros((1, 2))])
+            Ew0 = Ew1 = Meq = None
+        Q = (Cz.T @ Cz + self.q_travel * Ct.T @ Ct) * dt
+        S = (Cz.T @ Dz) * dt
+        R = (Dz.T @ Dz + self.r_force / self.fmax ** 2) * dt
         P = solve_discrete_are(Ad, Bd, Q + 1e-12 * np.eye(n), R, s=S)
         self.plan_model = {"Ad": Ad, "Bd": Bd, "Q": Q, "S": S, "R": R, "P": P}  # stage cost X'QX + 2X'Su + u'Ru
-        # condensing: X_k = Phi_k X_0 + sum_j Gam_kj u_j, u = T v (v: one force per block)
-        N = n_periods
-        T = np.zeros((N, len(blocks)))
-        k = 0
-        for j, b in enumerate(blocks):
-            T[k:k + b, j] = 1.0
-            k += b
-        Phi = np.zeros((N + 1, n, n))
-        Phi[0] = np.eye(n)
-        for k in range(N):
-            Phi[k + 1] = Ad @ Phi[k]
-        Gam = np.zeros((N + 1, n, N))
-        for k in range(1, N + 1):
-            Gam[k, :, :k] = np.concatenate([Phi[k - 1 - j] @ Bd for j in range(k)], axis=1)
-        H = np.zeros((N, N))
-        F = np.zeros((N, n))
-        for k in range(N):  # stage k: X_k' Q X_k + 2 X_k' S u_k + u_k' R u_k
-            G, Ph = Gam[k], Phi[k]
-            H += G.T @ Q @ G
-            H[:, k] += G.T @ S[:, 0]
-            H[k, :] += S[:, 0] @ G
-            H[k, k] += R[0, 0]
-            F += G.T @ Q @ Ph
-            F[k, :] += S[:, 0] @ Ph
-        H += Gam[N].T @ P @ Gam[N]
-        F += Gam[N].T @ P @ Phi[N]
-        Hv, Fv = T.T @ H @ T, T.T @ F
-        self._H = 0.5 * (Hv + Hv.T)
-        self._F = Fv  # the plan's linear term is Fv X_0
-        self._Hinv_F = np.linalg.solve(self._H, Fv)  # the unconstrained plan: v = -Hinv_F X_0
-        # predicted travel at the ends of periods 1..N: Ct X_k = (Ct Phi_k) X_0 + (Ct Gam_k T) v
-        self._trv_x = np.stack([(Ct @ Phi[k])[0] for k in range(1, N + 1)])
-        self._trv_v = np.stack([(Ct @ Gam[k] @ T)[0] for k in range(1, N + 1)])
+        c = _condense(Ad, Bd, Q, S, R, P, Ct, blocks, Ew0, Ew1, Meq)
+        self._H, self._F, self._Fw = c["H"], c["F"], c["Fw"]  # plan's linear term: F X0 + Fw W
+        self._Hinv_F = np.linalg.solve(self._H, self._F)  # the unconstrained plan: v = -(Hinv_F X0 + Hinv_Fw W)
+        self._Hinv_Fw = None if self._Fw is None else np.linalg.solve(self._H, self._Fw)
+        self._trv_x, self._trv_v, self._trv_w = c["trv_x"], c["trv_v"], c["trv_w"]  # travel at periods 1..N
         self.limit_m = self.travel_limit * self.stroke
-        nv = len(blocks)
-        # the QP with the slack s >= 0 (variables (v, s)): 1/2 z' Hq z + fq' z, bounds on v and s,
-        # travel rows  trv_v v - s <= limit - trv_x X0  and  trv_v v + s >= -limit - trv_x X0
-        # scaled for the solver: forces in units of force_max, the slack and the travel rows in units of the limit
+        nv, N = len(blocks), n_periods
+        # the QP with the slack s >= 0, scaled: forces in units of force_max, the slack and travel in units of the
+        # limit; rows  trv_v v - s <= 1 - trv0  and  trv_v v + s >= -1 - trv0
         fm, lm = self.fmax, self.limit_m
         self._Hq = np.zeros((nv + 1, nv + 1))
         self._Hq[:nv, :nv] = self._H * fm * fm
@@ -508,18 +497,78 @@ class MPC(LQG):
         rows = self._trv_v * (fm / lm)
         self._Aq = np.vstack([np.hstack([rows, -np.ones((N, 1))]), np.hstack([rows, np.ones((N, 1))])])
         self.nv = nv
+        self._t_k = dt * np.arange(N + 1)  # the road's sample times over the horizon (preview)
+        self.wheelbase = float(core.sim.vehicle_params[member].wheelbase)
         self.solves = 0  # QPs solved (members whose unconstrained plan broke a limit)
         self.failures = 0  # QPs the solver could not solve (the clipped unconstrained plan was applied)
+        if self.preview_s > 0:
+            cls = road_class or core.rand.road_classes[0]
+            cls = "C" if str(cls).lower() == "flat" else str(cls).upper()
+            self._preview_estimator(2 * math.pi ** 2 * road_mod.ROAD_CLASSES[cls] * road_mod.N0 ** 2
+                                    * float(np.max(core.sim.speed)))
+
+    def road_preview(self) -> np.ndarray:
+        """(B, 2 (N + 1)) the road heights under the front and rear wheels at the horizon's periods (m), front and
+        rear alternating: the preview sensor's reading (the rear wheel's from the front wheel's past)."""
+        sim = self.core.sim
+        ahead = sim.speed[:, None] * self._t_k[None, :]
+        W = np.empty((sim.B, 2 * self._t_k.size))
+        W[:, 0::2] = sim.road_ahead(ahead)
+        W[:, 1::2] = sim.road_ahead(ahead - self.wheelbase)
+        return W
+
+    def _preview_estimator(self, S_w: float) -> None:
+        """The Kalman filter of a preview seat: the plant alone, the road heights under the wheels a known input
+        (as in the plan, linear over a period), the road-rate noise of the class kept as the model's error."""
+        from scipy.linalg import solve_discrete_are
+
+        m, dt = self.model, self.dt
+        self.Ap, self.Bp = zoh(m.A, m.Bu, dt)
+        G1, G2 = _hold_integrals(m.A, m.Bw, dt)
+        G1r, _ = _hold_integrals(m.A, m.Bwd, dt)
+        self.Ep0, self.Ep1 = G1 - G2 - G1r / dt, G2 + G1r / dt
+        Qw = m.Bwd @ (S_w * dt * np.eye(2)) @ m.Bwd.T + 1e-12 * np.eye(self.nx)
+        std = SENSOR_NOISE_STD * max(self.core.cfg.sensor_noise, 0.2)
+        Rv = np.diag(np.asarray(std, float) ** 2)
+        Pk = solve_discrete_are(self.Ap.T, m.Cy.T, Qw, Rv)
+        self.Lp = Pk @ m.Cy.T @ np.linalg.inv(m.Cy @ Pk @ m.Cy.T + Rv)
+
+    def act(self, obs, state, residual=None):
+        if self.preview_s == 0:
+            return super().act(obs, state, residual)
+        m, nx, ne, nf = self.model, self.nx, self.ne, self.nf
+        xe = state[:, :nx]
+        xf = state[:, ne:ne + nf]
+        u_prev = state[:, ne + nf]
+        self._W = W = self.road_preview()  # the road from now over the horizon
+        innov = obs[:, :4] - rows_times(xe, m.Cy.T) - u_prev[:, None] * m.Dy[:, 0] - rows_times(W[:, :2], m.Dw.T)
+        xe = xe + rows_times(innov, self.Lp.T)
+        f, state[:, ne:ne + nf] = self._control(np.hstack([xe, W[:, :2]]), xf, obs, residual)
+        state[:, :nx] = (rows_times(xe, self.Ap.T) + f[:, None] * self.Bp[:, 0] + rows_times(W[:, :2], self.Ep0.T)
+                         + rows_times(W[:, 2:4], self.Ep1.T))
+        state[:, nx:ne] = W[:, :2]
+        state[:, ne + nf] = f
+        return f / self.fmax, state
 
     def _control(self, xe: np.ndarray, xf: np.ndarray, obs: np.ndarray, residual):
         nx = self.nx
-        X0 = np.hstack([xe[:, :nx], xf, xe[:, nx:]])
-        v = -rows_times(X0, self._Hinv_F.T)
-        trv0 = rows_times(X0, self._trv_x.T)
+        if self._Fw is None:
+            X0 = np.hstack([xe[:, :nx], xf, xe[:, nx:]])
+            v = -rows_times(X0, self._Hinv_F.T)
+            trv0 = rows_times(X0, self._trv_x.T)
+            W = None
+        else:
+            X0 = np.hstack([xe[:, :nx], xf])
+            W = self._W
+            v = -(rows_times(X0, self._Hinv_F.T) + rows_times(W, self._Hinv_Fw.T))
+            trv0 = rows_times(X0, self._trv_x.T) + rows_times(W, self._trv_w.T)
         travel = trv0 + rows_times(v, self._trv_v.T)
         bad = (np.max(np.abs(v), axis=1) > self.fmax) | (np.max(np.abs(travel), axis=1) > self.limit_m)
         for b in np.flatnonzero(bad):
-            v[b] = self._solve(rows_times(X0[b:b + 1], self._F.T)[0], trv0[b])
+            fv = rows_times(X0[b:b + 1], self._F.T)[0]
+            if W is not None:
+                fv = fv + rows_times(W[b:b + 1], self._Fw.T)[0]
+            v[b] = self._solve(fv, trv0[b])
         f = v[:, 0]
         if residual is not None:
             f = np.clip(f + residual * self.fmax, -self.fmax, self.fmax)
@@ -527,8 +576,8 @@ class MPC(LQG):
         return f, xf_next
 
     def _solve(self, fv: np.ndarray, trv0: np.ndarray) -> np.ndarray:
-        """One member's constrained plan (v, one force per block) by DAQP; the unconstrained plan clipped to the
-        force limit if the solver fails (it reports why in ``self.failures``)."""
+        """One member's constrained plan (v, one force per block, N) by DAQP; the unconstrained plan clipped to
+        the force limit if the solver fails (counted in ``self.failures``)."""
         import daqp
 
         nv, N, lim, fmax = self.nv, len(trv0), self.limit_m, self.fmax
@@ -542,6 +591,104 @@ class MPC(LQG):
             self.failures += 1
             return np.clip(-np.linalg.solve(self._H, fv), -fmax, fmax)
         return np.asarray(x[:nv]) * fmax
+
+
+class MPCPreview(MPC):
+    """:class:`MPC` with 0.5 s of road preview (``preview_s``; the horizon is the preview).
+
+    Its Kalman filter is the plant's alone, the road under the wheels a known input (the LQG's filter guesses
+    the road as leaky integrated noise; overwritten by the known road, that filter diverged). ``q_travel`` 30
+    was chosen over 3 / 10 / 30 on the MPC's tuning conditions (mean ratio to passive 0.292 / 0.281 / 0.280;
+    5 end-stop contacts on E at 80 km/h where the passive seat has 6, none elsewhere; a 0.8-stroke limit
+    gives 2 contacts there at 0.289), its blocks by :func:`_preview_blocks`."""
+
+    def __init__(self, core, r_force: float = 0.05, q_travel: float = 30.0, blocks: tuple[int, ...] | None = None,
+                 travel_limit: float = 0.9, slack_weight: float = 1e3, preview_s: float = 0.5, member: int = 0,
+                 road_class: str | None = None, sensor_std=None, human=None):
+        if not (is_number(preview_s) and preview_s > 0):
+            raise ValueError(f"preview_s={preview_s!r} must be > 0 s (the no-preview seat is 'mpc')")
+        if blocks is None:
+            blocks = _preview_blocks(int(round(preview_s * core.cfg.control_hz)))
+        super().__init__(core, r_force=r_force, q_travel=q_travel, blocks=blocks, travel_limit=travel_limit,
+                         slack_weight=slack_weight, preview_s=preview_s, member=member, road_class=road_class,
+                         sensor_std=sensor_std, human=human)
+
+
+def _hold_integrals(A: np.ndarray, E: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """For ``x' = A x + E w(t)`` over one period: ``G1 = int_0^dt e^{A(dt - s)} ds E`` (a held input) and
+    ``G2 = int_0^dt e^{A(dt - s)} (s / dt) ds E`` (a ramp from 0 to 1): one matrix exponential."""
+    from scipy.linalg import expm
+
+    n, m = A.shape[0], E.shape[1]
+    M = np.zeros((n + 2 * m, n + 2 * m))
+    M[:n, :n] = A * dt
+    M[:n, n:n + m] = E * dt
+    M[n:n + m, n + m:] = np.eye(m)
+    X = expm(M)
+    return X[:n, n:n + m], X[:n, n + m:]
+
+
+def _condense(Ad, Bd, Q, S, R, P, Ct, blocks, Ew0=None, Ew1=None, Meq=None) -> dict:
+    """The receding-horizon problem over ``sum(blocks)`` periods in the forces of the blocks ``v``:
+    cost ``1/2 v' H v + (F X0 + Fw W)' v`` (+ constant) and the travel at the ends of periods 1..N,
+    ``trv_x X0 + trv_v v + trv_w W``. ``W`` (2 (N + 1),): known road heights, front and rear at each period's
+    start, entering as ``Ew0 w_k + Ew1 w_{k+1}``; the terminal cost about the equilibrium ``Meq w_N`` (None:
+    no known road)."""
+    N, n = sum(blocks), Ad.shape[0]
+    T = np.zeros((N, len(blocks)))
+    k = 0
+    for j, b in enumerate(blocks):
+        T[k:k + b, j] = 1.0
+        k += b
+    known = Ew0 is not None
+    nw = 2 * (N + 1) if known else 0
+    Phi, Gam, Lam = np.eye(n), np.zeros((n, N)), np.zeros((n, nw))
+    H, F, Fw = np.zeros((N, N)), np.zeros((N, n)), np.zeros((N, nw))
+    trv_x, trv_u, trv_w = [], [], []
+    s = S[:, 0]
+    for k in range(N + 1):
+        if k == N:  # terminal cost about the road's equilibrium at the horizon's end
+            Dev = Lam.copy()
+            if known:
+                Dev[:, 2 * N:2 * N + 2] -= Meq
+            H += Gam.T @ P @ Gam
+            F += Gam.T @ P @ Phi
+            Fw += Gam.T @ P @ Dev
+            break
+        H += Gam.T @ Q @ Gam
+        H[:, k] += Gam.T @ s
+        H[k, :] += s @ Gam
+        H[k, k] += R[0, 0]
+        F += Gam.T @ Q @ Phi
+        F[k, :] += s @ Phi
+        Fw += Gam.T @ Q @ Lam
+        Fw[k, :] += s @ Lam
+        # one period on: X_{k+1} = Ad X_k + Bd u_k (+ Ew0 w_k + Ew1 w_{k+1})
+        Phi, Gam, Lam = Ad @ Phi, Ad @ Gam, Ad @ Lam
+        Gam[:, k] += Bd[:, 0]
+        if known:
+            Lam[:, 2 * k:2 * k + 2] += Ew0
+            Lam[:, 2 * k + 2:2 * k + 4] += Ew1
+        trv_x.append((Ct @ Phi)[0])
+        trv_u.append((Ct @ Gam)[0])
+        trv_w.append((Ct @ Lam)[0])
+    Hv = T.T @ H @ T
+    return {"H": 0.5 * (Hv + Hv.T), "F": T.T @ F, "Fw": T.T @ Fw if known else None,
+            "trv_x": np.array(trv_x), "trv_v": np.array(trv_u) @ T, "trv_w": np.array(trv_w) if known else None}
+
+
+def _preview_blocks(n: int) -> tuple[int, ...]:
+    """Move blocking of a preview seat over ``n`` periods: 10 single periods, 5 of two, then blocks of five (the last
+    what is left): finer than :func:`_default_blocks` where the known road makes the plan's shape worth it (on
+    the tuning conditions 0.266 against 0.280 of passive; no finer blocking did better: all 50 periods 0.266)."""
+    out, k = [], 0
+    for size, count in ((1, 10), (2, 5), (5, n)):
+        for _ in range(count):
+            if k >= n:
+                return tuple(out)
+            out.append(min(size, n - k))
+            k += out[-1]
+    return tuple(out)
 
 
 def _default_blocks(n: int) -> tuple[int, ...]:
@@ -778,7 +925,7 @@ class _BlendedLQG(LQG):
 
 
 _TABLE = {"passive": Passive, "skyhook": Skyhook, "groundhook": Groundhook, "hybrid": Hybrid, "lqr": LQR,
-          "lqg": LQG, "adaptive_lqg": AdaptiveLQG, "mpc": MPC}
+          "lqg": LQG, "adaptive_lqg": AdaptiveLQG, "mpc": MPC, "mpc_preview": MPCPreview}
 
 
 def controller_class(name: str) -> type[Controller]:

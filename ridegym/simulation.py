@@ -637,22 +637,24 @@ class Simulator:
         return np.ascontiguousarray(numeric_array(name, v, (self.B,), finite=finite))
 
     def road_ahead(self, distances_m: np.ndarray) -> np.ndarray:
-        """Road heights (B, k), m, at ``distances_m`` (k,) ahead of each member's front wheel now."""
+        """Road heights (B, k), m, at ``distances_m`` ahead of each member's front wheel now: (k,) the same for
+        every member, or (B, k) one row per member (negative: behind the front wheel, e.g. -wheelbase is the
+        rear wheel)."""
         r = self.roads
         if r is None:
             raise ValueError("a rig-driven simulator has no road ahead")
-        distances_m = numeric_array("distances_m", distances_m, (-1,))
+        d = numeric_array("distances_m", distances_m)
+        if not (d.ndim == 1 or (d.ndim == 2 and d.shape[0] == self.B)):
+            raise ValueError(f"distances_m must have shape (k,) or ({self.B}, k), got {d.shape}")
+        d = np.broadcast_to(d, (self.B, d.shape[-1]))
         x_front = self.P[:, kernel.P_XSTART] + self.speed * self.member_time() + np.array(
             [v.wheelbase for v in self.vehicle_params])
-        out = np.empty((self.B, len(distances_m)))
-        rows = r.index
         last = r.z.shape[1] - 1.000001
-        for j, dist in enumerate(distances_m):
-            idx = np.clip((x_front + dist - r.x0) / r.dx, 0, last)
-            i0 = idx.astype(np.int64)
-            w = idx - i0
-            out[:, j] = (1 - w) * r.z[rows, i0] + w * r.z[rows, i0 + 1]
-        return out
+        idx = np.clip((x_front[:, None] + d - r.x0) / r.dx, 0, last)
+        i0 = idx.astype(np.int64)
+        w = idx - i0
+        rows = r.index[:, None]
+        return (1 - w) * r.z[rows, i0] + w * r.z[rows, i0 + 1]
 
     @property
     def diverged(self) -> np.ndarray:

@@ -261,3 +261,26 @@ def test_the_mpcs_unconstrained_plan_is_the_lq_optimum_and_its_constraint_keeps_
                                                                                     "seat_params": SeatParams(damping=1131.37)}})
     assert sum(constrained["end_stop_hits"]) == 0 < sum(loose["end_stop_hits"])
     assert max(constrained["ride_index"]) < 0.9 * min(passive["ride_index"])
+
+
+def test_road_preview_takes_the_mpc_most_of_the_way_to_the_limit():
+    """With 0.5 s of road preview (and the road a known input of its filter) the MPC on road D rides at well under
+    half of the no-preview MPC's ride index, without end-stop contact; the preview reading is the road the
+    simulator drives: under the front wheel now, and the rear wheel's where the front wheel was a wheelbase ago."""
+    from agents import rollout
+    from agents.controllers import make_controller
+    from ridegym.envs import SeatVectorEnv
+
+    kw = dict(episodes=2, seed=0, env_kwargs=dict(duration_s=10.0, randomize=False, road="D", speed_kmh=60.0),
+              window_s=(2.0, 10.0))
+    plain = rollout("ridegym/ActiveSeat-v0", "mpc", **kw)
+    preview = rollout("ridegym/ActiveSeat-v0", "mpc_preview", **kw)
+    assert sum(preview["end_stop_hits"]) == 0
+    assert max(preview["ride_index"]) < 0.5 * min(plain["ride_index"])
+    env = SeatVectorEnv(num_envs=1, duration_s=4.0, randomize=False, road="C")
+    env.reset(seed=1)
+    mpc = make_controller("mpc_preview", env)
+    W0 = mpc.road_preview()[0]
+    for _ in range(int(round(mpc.wheelbase / (60 / 3.6) / 0.01))):  # one wheelbase on (to the period)
+        env.step(np.zeros((1, 1), np.float32))
+    assert mpc.road_preview()[0, 1] == pytest.approx(W0[0], abs=2e-3)  # the rear wheel is where the front was
