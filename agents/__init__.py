@@ -20,13 +20,13 @@ Training (``agents.training``) loads stable-baselines3 and torch; import it expl
 """
 
 from .controllers import (CONTROLLERS, LQG, LQR, MPC, AdaptiveLQG, Controller, Groundhook, Hybrid, MPCPreview, Passive,
-                          Skyhook, env_requirements, make_controller)
+                          RoadRelativeLQG, Skyhook, env_requirements, make_controller)
 from .evaluation import load_policy, make_env, rollout
 from .scoring import ClosedLoop, OpenLoop, closed_loop, convergence, open_loop, score, tied, time_resolved
 from .tuning import tune_lq, tune_over_roads, tune_passive, tune_seats, tune_skyhook
 
 __all__ = ["CONTROLLERS", "Controller", "Passive", "Skyhook", "Groundhook", "Hybrid", "LQR", "LQG", "AdaptiveLQG",
-           "MPC", "MPCPreview",
+           "MPC", "MPCPreview", "RoadRelativeLQG",
            "env_requirements", "make_controller", "rollout", "load_policy", "make_env", "tune_passive",
            "tune_skyhook", "tune_lq", "tune_seats", "tune_over_roads", "score", "open_loop", "closed_loop", "OpenLoop",
            "ClosedLoop", "convergence", "time_resolved", "tied"]

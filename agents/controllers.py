@@ -61,7 +61,8 @@ from ridegym.envs.core import SENSOR_NOISE_STD, SeatControlCore
 from ridegym.plant import linear_model, weighted_model, zoh
 from ridegym.simulation import member_human
 
-CONTROLLERS = ("passive", "skyhook", "groundhook", "hybrid", "lqr", "lqg", "adaptive_lqg", "mpc", "mpc_preview")
+CONTROLLERS = ("passive", "skyhook", "groundhook", "hybrid", "lqr", "lqg", "adaptive_lqg", "mpc", "mpc_preview",
+               "lqg_road")
 
 
 def _core_of(env) -> SeatControlCore:
@@ -391,6 +392,11 @@ class LQG(_LQBase):
         return f / self.fmax, state
 
 
+PLAN_LEAK = 1e-3
+"""The decay (1/s) of the road heights in the no-road planning model: so slow that the road level is, for the plan,
+where the Kalman filter puts it (a tiny leak keeps the Riccati equation's unit-circle modes off the circle)."""
+
+
 class MPC(LQG):
     """Model-predictive seat: a receding-horizon QP on the weighted linear model, on the LQG's sensors.
 
@@ -427,7 +433,7 @@ class MPC(LQG):
 
     **Gains**: ``q_travel`` 30 (a light travel weight: the stroke is the constraint's job) was chosen over
     30 / 100 / 300 on tuning conditions apart from the acceptance's (roads C and E at 40 and 80 km/h, road
-    seeds 100-102, the nominal occupant: mean ratio to the 1131 N s/m passive seat 0.511 / 0.522 / 0.559, no
+    seeds 100-102, the nominal occupant: mean ratio to the 1131 N s/m passive seat 0.511 / 0.523 / 0.560, no
     end-stop contact); ``r_force`` 0.05 and the 0.9-stroke soft limit as the LQ seats and the bound.
     """
 
@@ -471,8 +477,11 @@ class MPC(LQG):
             n = nx + nf + 2
             A = np.zeros((n, n))
             A[:nx + nf, :nx + nf] = wm.A
-            A[:nx + nf, nx + nf:] = wm.E[:, :2] - self.leak * wm.E[:, 2:]
-            A[nx + nf:, nx + nf:] = -self.leak * np.eye(2)
+            # the plan expects the road to stay where the filter puts it (the filter's leak, which keeps its road
+            # estimate observable, is not a property of the road ahead): a uniform shift of the road level
+            # with the whole vehicle is then an equilibrium of the planning model, and draws no force
+            A[:nx + nf, nx + nf:] = wm.E[:, :2] - PLAN_LEAK * wm.E[:, 2:]
+            A[nx + nf:, nx + nf:] = -PLAN_LEAK * np.eye(2)
             Ad, Bd = zoh(A, np.vstack([wm.B, np.zeros((2, 1))]), dt)
             Cz, Ct = np.hstack([Cz, np.zeros((Cz.shape[0], 2))]), np.hstack([Ct, np.zeros((1, 2))])
             Ew0 = Ew1 = Meq = None
@@ -612,6 +621,39 @@ class MPCPreview(MPC):
         super().__init__(core, r_force=r_force, q_travel=q_travel, blocks=blocks, travel_limit=travel_limit,
                          slack_weight=slack_weight, preview_s=preview_s, member=member, road_class=road_class,
                          sensor_std=sensor_std, human=human)
+
+
+class RoadRelativeLQG(MPC):
+    """The LQG in road-relative coordinates: the LQ gain of the no-road MPC's planning model, whose state carries
+    the Kalman filter's road heights, so a uniform shift of the road level (an equilibrium of the model) draws no
+    force, unlike the absolute-coordinate :class:`LQG` (5.8 kN/m on the road level). No innovation gate (it made
+    a no-road filter diverge on road E) and no end-stop clamp after the gain: the travel weight ``q_travel``
+    keeps the stroke. ``q_travel`` 1e4 is the smallest of 1e3 / 3e3 / 1e4 with no more end-stop contacts than the
+    passive seat on any of the MPC's tuning conditions (roads C and E at 40 and 80 km/h, road seeds 100-102;
+    contacts on E at 80 km/h 392 / 185 / 0 against the passive seat's 6; mean ratio to passive 0.834 at 1e4):
+    without a constraint in the plan, a light travel weight drives a saturated limit cycle on rough roads."""
+
+    def __init__(self, core, r_force: float = 0.05, q_travel: float = 1e4, member: int = 0,
+                 road_class: str | None = None, sensor_std=None, human=None):
+        super().__init__(core, r_force=r_force, q_travel=q_travel, horizon_s=_period(core), blocks=(1,),
+                         member=member, road_class=road_class, sensor_std=sensor_std, human=human)
+        pm = self.plan_model
+        A, B, P, R, S = pm["Ad"], pm["Bd"], pm["P"], pm["R"], pm["S"]
+        self.K_road = np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A + S.T)  # (1, plant + filters + road)
+
+    def _control(self, xe: np.ndarray, xf: np.ndarray, obs: np.ndarray, residual):
+        nx = self.nx
+        f = -rows_times(np.hstack([xe[:, :nx], xf, xe[:, nx:]]), self.K_road.T)[:, 0]
+        if residual is not None:
+            f = f + residual * self.fmax
+        f = np.clip(f, -self.fmax, self.fmax)
+        xf_next = (rows_times(np.hstack([xe[:, :nx], xf]), self.Ad.T) + f[:, None] * self.Bd[:, 0])[:, nx:]
+        return f, xf_next
+
+
+def _period(core) -> float:
+    """One control period of ``core`` (s)."""
+    return 1.0 / core.cfg.control_hz
 
 
 def _hold_integrals(A: np.ndarray, E: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -925,7 +967,8 @@ class _BlendedLQG(LQG):
 
 
 _TABLE = {"passive": Passive, "skyhook": Skyhook, "groundhook": Groundhook, "hybrid": Hybrid, "lqr": LQR,
-          "lqg": LQG, "adaptive_lqg": AdaptiveLQG, "mpc": MPC, "mpc_preview": MPCPreview}
+          "lqg": LQG, "adaptive_lqg": AdaptiveLQG, "mpc": MPC, "mpc_preview": MPCPreview,
+          "lqg_road": RoadRelativeLQG}
 
 
 def controller_class(name: str) -> type[Controller]:

@@ -4,7 +4,7 @@
 
 The condition of issue 23's acceptance: 60 km/h, road seeds 0-2, the nominal occupant, 50 s runs scored over
 5-50 s, each road at its class's geometric-mean roughness. Seats: the passive seat (1131 N s/m, the tuned
-damper), the shipped LQG and adaptive LQG, the MPC on the sensors with no road knowledge (``mpc``) and with
+damper), the shipped LQG and adaptive LQG, the road-relative LQG (``lqg_road``), the MPC on the sensors with no road knowledge (``mpc``) and with
 0.5 s of road preview (``mpc_preview``), both on the default active-seat hardware (500 N s/m, as the bound).
 Per seat and road: the mean ride index (m/s^2), the normalised score (passive - seat) / (passive - bound)
 averaged over the seeds, end-stop contacts summed over the seeds; and each MPC's compute time per control
@@ -71,6 +71,7 @@ def main() -> None:
     for name in ("lqg", "adaptive_lqg"):
         s = seat_setup(name, gains, "sedan")
         seats[name] = (s["controller"], s["controller_kwargs"] or {}, s["env_kwargs"])
+    seats["lqg_road"] = ("lqg_road", {}, {})
     seats["mpc"] = ("mpc", {}, {})
     seats["mpc_preview"] = ("mpc_preview", {}, {})
     out = {"condition": {"speed_kmh": 60.0, "seeds": seeds, "duration_s": args.duration, "window_s": [5.0, args.duration]},

@@ -284,3 +284,24 @@ def test_road_preview_takes_the_mpc_most_of_the_way_to_the_limit():
     for _ in range(int(round(mpc.wheelbase / (60 / 3.6) / 0.01))):  # one wheelbase on (to the period)
         env.step(np.zeros((1, 1), np.float32))
     assert mpc.road_preview()[0, 1] == pytest.approx(W0[0], abs=2e-3)  # the rear wheel is where the front was
+
+
+def test_the_road_relative_lqg_does_not_push_against_a_uniform_shift_of_the_road_level():
+    """Body, wheels, seat and occupant raised with the road by the same height is an equilibrium of the linear
+    model: the road-relative LQG's gain on it is nil, where the absolute-coordinate LQG pushes kilonewtons per
+    metre (issue 23: 5.8 kN/m); and it keeps off the end-stops on road E where the absolute LQG slams into them."""
+    from agents import rollout
+    from agents.controllers import make_controller
+    from ridegym.envs import SeatVectorEnv
+
+    env = SeatVectorEnv(num_envs=1, duration_s=2.0, randomize=False)
+    rel, lqg = make_controller("lqg_road", env), make_controller("lqg", env, q_travel=501.0)
+    shift = np.zeros(rel.nx)
+    shift[[0, 2, 3, 4, 6]] = 1.0  # body heave, both wheels, seat frame, hip vertical: 1 m up
+    f_rel = float((rel.K_road @ np.concatenate([shift, np.zeros(rel.nf), [1.0, 1.0]]))[0])
+    f_abs = float((lqg.K @ np.concatenate([shift, np.zeros(lqg.nf)]))[0])
+    assert abs(f_abs) > 1000.0 and abs(f_rel) < 1e-3 * abs(f_abs)
+    kw = dict(episodes=2, seed=0, env_kwargs=dict(duration_s=12.0, randomize=False, road="E", speed_kmh=60.0),
+              window_s=(2.0, 12.0))
+    assert sum(rollout("ridegym/ActiveSeat-v0", "lqg_road", **kw)["end_stop_hits"]) == 0
+    assert sum(rollout("ridegym/ActiveSeat-v0", "lqg", controller_kwargs={"q_travel": 501.0}, **kw)["end_stop_hits"]) > 0
