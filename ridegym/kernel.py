@@ -121,7 +121,8 @@ STATUS_OK, STATUS_DIVERGED, STATUS_NONPHYSICAL = 0, 1, 2
 left the physical envelope below (a bounded numerical instability: finite, but nonsense)."""
 
 # ------------------------------------------------- the physical envelope of a state
-# Checked at every output step; a member outside it is stopped with STATUS_NONPHYSICAL. Each bound is far
+# Checked every 16th output step (a call per step cost a quarter of the kernel's time); a member outside it
+# is stopped with STATUS_NONPHYSICAL. Each bound is far
 # beyond anything a vehicle, a seat or a seated person survives, so that no physical run is ever stopped.
 NONPHYSICAL_TRAVEL_M = 0.25
 """Seat travel beyond the stroke (m): 0.25 m of end-stop compression is 25 kN on the default elastomer,
@@ -661,7 +662,7 @@ def _advance_member(bi, Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, 
             STATUS[bi] = STATUS_DIVERGED
             FAIL_T[bi] = t + dt
             break
-        if not _physical(y, acc, aux, p, seat_kind, stroke):
+        if (n & 15) == 15 and not _physical(y, acc, aux, p, seat_kind, stroke):  # every 16th step: cheap enough
             STATUS[bi] = STATUS_NONPHYSICAL
             FAIL_T[bi] = t
             break

@@ -323,25 +323,29 @@ def test_actuator_force_time_series_is_replayed_sample_by_sample():
 
 def test_results_are_bit_identical_whatever_the_number_of_threads():
     """The thread policy (ridegym.threads): serial and parallel kernels, any number of threads, the same numbers
-    to the last bit, for a batch large enough to run in parallel and for one member alone."""
+    to the last bit, for a batch large enough to run in parallel and for one member alone, on every seat kind
+    with both human models (an inlined loop body compiled twice did differ, for the nonlinear human)."""
+    import numba
+
     from ridegym import threads
 
     before = threads.get_num_threads()
-    kw = dict(road="D", duration_s=3.0, window_s=(0.5, 3.0), seat="active", actuator_force=200.0,
-              params={"k1": np.linspace(50e3, 90e3, 64), "c3": np.linspace(700.0, 1200.0, 64)})
     try:
-        out = []
-        import numba
-
-        for n in (1, min(2, numba.config.NUMBA_NUM_THREADS)):
-            threads.set_num_threads(n)
-            assert threads.use_parallel(64, 64 * 2 * 3000) == (n > 1)
-            r = simulate(**kw)
-            out.append((r.ride_index, r.max_travel_m))
-        np.testing.assert_array_equal(out[0][0], out[1][0])
-        np.testing.assert_array_equal(out[0][1], out[1][1])
-        alone = simulate(**dict(kw, params={"k1": 50e3, "c3": 700.0}))
-        assert alone.ride_index[0] == out[0][0][0]
+        for seat in ("rigid", "passive", "active", "semiactive"):
+            for model in ("nonlinear", "linear"):
+                kw = dict(road="E", duration_s=1.5, window_s=(0.25, 1.5), seat=seat, human=model,
+                          actuator_force=300.0 if seat == "active" else None,
+                          params={"k1": np.linspace(50e3, 90e3, 64), "c3": np.linspace(600.0, 1300.0, 64)})
+                out = []
+                for n in (1, min(2, numba.config.NUMBA_NUM_THREADS)):
+                    threads.set_num_threads(n)
+                    assert threads.use_parallel(64, 64 * 2 * 1500) == (n > 1)
+                    r = simulate(**kw)
+                    out.append((r.ride_index, r.max_travel_m))
+                np.testing.assert_array_equal(out[0][0], out[1][0])
+                np.testing.assert_array_equal(out[0][1], out[1][1])
+                alone = simulate(**dict(kw, params={"k1": 50e3, "c3": 600.0}))
+                assert alone.ride_index[0] == out[1][0][0], (seat, model)
     finally:
         threads.set_num_threads(before)
 
