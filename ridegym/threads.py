@@ -8,8 +8,8 @@ threads has been scheduled, so a step that should take microseconds takes an OS 
   parallel region: only with at least two threads, at least :data:`PARALLEL_MIN_MEMBERS` members per
   thread, and at least :data:`PARALLEL_MIN_WORK` member-RK4-steps in the call (about 1.5 ms of work).
   A single environment, a small vector environment and every observation call run serial.
-* **One knob.** :func:`set_num_threads` (or the environment variable ``RIDEGYM_NUM_THREADS``, read when
-  ridegym is imported) sets the number of threads of the compiled kernels (numba) and of BLAS
+* **One knob.** :func:`set_num_threads` (or the environment variable ``RIDEGYM_NUM_THREADS``, read at
+  the first kernel call) sets the number of threads of the compiled kernels (numba) and of BLAS
   (threadpoolctl) together; :func:`get_num_threads` reads it back.
 * **One thread per worker process.** A process started by :mod:`multiprocessing` (process pools,
   gymnasium's ``AsyncVectorEnv``, SB3's ``SubprocVecEnv``, Dask's worker processes) defaults to one
@@ -36,7 +36,7 @@ if "NUMBA_THREADING_LAYER" not in os.environ:
     numba.config.THREADING_LAYER = "workqueue"
 
 ENV_VAR = "RIDEGYM_NUM_THREADS"
-"""The environment variable that sets the number of threads (a whole number >= 1) when ridegym is imported."""
+"""The environment variable that sets the number of threads (a whole number >= 1), read at the first kernel call."""
 
 PARALLEL_MIN_WORK = 4_000
 """Member-RK4-steps a kernel call must hold to run in parallel (about 1.5 ms of work on one core: a parallel
