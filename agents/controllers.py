@@ -635,7 +635,7 @@ class RoadRelativeLQG(MPC):
 
     def __init__(self, core, r_force: float = 0.05, q_travel: float = 1e4, member: int = 0,
                  road_class: str | None = None, sensor_std=None, human=None):
-        super().__init__(core, r_force=r_force, q_travel=q_travel, horizon_s=_period(core), blocks=(1,),
+        super().__init__(core, r_force=r_force, q_travel=q_travel, horizon_s=1.0 / core.cfg.control_hz, blocks=(1,),
                          member=member, road_class=road_class, sensor_std=sensor_std, human=human)
         pm = self.plan_model
         A, B, P, R, S = pm["Ad"], pm["Bd"], pm["P"], pm["R"], pm["S"]
@@ -649,11 +649,6 @@ class RoadRelativeLQG(MPC):
         f = np.clip(f, -self.fmax, self.fmax)
         xf_next = (rows_times(np.hstack([xe[:, :nx], xf]), self.Ad.T) + f[:, None] * self.Bd[:, 0])[:, nx:]
         return f, xf_next
-
-
-def _period(core) -> float:
-    """One control period of ``core`` (s)."""
-    return 1.0 / core.cfg.control_hz
 
 
 def _hold_integrals(A: np.ndarray, E: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:

@@ -545,16 +545,9 @@ class Simulator:
         """Integrate ``nsteps`` steps with held commands; ``record`` (B, NREC, m) receives samples, its
         index 0 being batch step ``record_from`` (default: now; give the same value over several calls
         to fill one record)."""
-        if force is None:
-            u = self._zeros
-        elif isinstance(force, np.ndarray) and force.shape == (self.B,) and force.dtype == np.float64:
-            u = force  # the environments' hot path: checked where they made it
-        else:
-            u = np.ascontiguousarray(np.broadcast_to(self._command("force", force), (self.B,)))
-        if damping is None:
-            cs = self.c_nominal
-        else:
-            cs = np.clip(np.broadcast_to(self._command("damping", damping), (self.B,)), self.c_min, self.c_max)
+        u = self._zeros if force is None else self._per_member("force", force, finite=False)
+        cs = self.c_nominal if damping is None else np.clip(self._per_member("damping", damping, finite=False),
+                                                            self.c_min, self.c_max)
         nsteps = integer("nsteps", nsteps, 0)
         if not self.open_ended and self.n + nsteps > self.n_steps and self.floor_motion is None:
             raise ValueError(f"nsteps={nsteps} would step to {self.n + nsteps}, beyond the run's {self.n_steps} steps "
@@ -575,9 +568,9 @@ class Simulator:
         cs = np.ascontiguousarray(cs)
         road = self._road_args()
         sub_max = self._floor_sub if self.floor_motion is not None else int(self.substeps.max())
-        chunk = max(1, WORK_PER_CALL // max(int(self.substeps.sum()), 1))  # output steps per kernel call
-        done, rec_step0 = 0, self.n if record_from is None else integer("record_from", record_from, 0)
         per_step = int(self.substeps.sum())  # member-RK4-steps per output step
+        chunk = max(1, WORK_PER_CALL // max(per_step, 1))  # output steps per kernel call
+        done, rec_step0 = 0, self.n if record_from is None else integer("record_from", record_from, 0)
         while done < nsteps:
             k = min(chunk, nsteps - done)
             threads.run(kernel.advance, kernel.advance_serial, self.B, per_step * k,
@@ -587,13 +580,18 @@ class Simulator:
             self.n += k
             done += k
 
-    def _command(self, name: str, value) -> np.ndarray:
-        """A held command (N or N s/m): a number or one per member (B,), real and not NaN (inf: the limit)."""
-        a = numeric_array(name, value, finite=False)
+    def _per_member(self, name: str, value, finite: bool) -> np.ndarray:
+        """A command or input for every member as a C-contiguous float64 (B,) array: one number for all, or one
+        per member; never NaN, and infinite only where not ``finite`` (a force beyond the limit saturates).
+        A float64 (B,) array passes as it is: the environments' hot path, checked where they made it."""
+        if isinstance(value, np.ndarray) and value.shape == (self.B,) and value.dtype == np.float64 \
+                and value.flags.c_contiguous:
+            return value
+        a = numeric_array(name, value, finite=finite)
         if a.ndim > 1 or (a.ndim == 1 and a.shape[0] != self.B) or np.isnan(a).any():
             raise ValueError(f"{name} must be a number or one non-NaN number per member, shape ({self.B},); got "
                              f"{short_repr(value)}")
-        return a
+        return np.ascontiguousarray(np.broadcast_to(a, (self.B,)))
 
     def rhs_function(self, b: int, force: float = 0.0, damping: float | None = None):
         """``f(t, y) -> dy/dt`` (NY,) of member ``b``'s equations, with the actuator command ``force``
@@ -619,7 +617,7 @@ class Simulator:
     def observe(self, force: np.ndarray, damping: np.ndarray, out: np.ndarray) -> np.ndarray:
         """Sensor quantities of every member now into ``out`` (B, 6) (see ``kernel.observe``): seat and
         floor vertical acceleration (m/s^2), travel (m), travel rate, seat and floor velocity (m/s)."""
-        force, damping = self._vector("force", force, False), self._vector("damping", damping, True)
+        force, damping = self._per_member("force", force, False), self._per_member("damping", damping, True)
         if not (isinstance(out, np.ndarray) and out.shape == (self.B, 6) and out.dtype == np.float64
                 and out.flags.c_contiguous and out.flags.writeable):
             raise ValueError(f"out must be a writeable C-contiguous float64 array of shape ({self.B}, 6), got "
@@ -629,12 +627,6 @@ class Simulator:
                     self.Y, self.P, *self._road_args(), self._floor, self._floor_idx, force, damping,
                     *self._flags, self.n, self.dt, min(2 * self._floor_sub * self.n, self._floor.shape[2] - 1), out)
         return out
-
-    def _vector(self, name: str, v, finite: bool) -> np.ndarray:
-        """``v`` as a C-contiguous float64 (B,) array (the environments' arrays pass as they are)."""
-        if isinstance(v, np.ndarray) and v.shape == (self.B,) and v.dtype == np.float64 and v.flags.c_contiguous:
-            return v
-        return np.ascontiguousarray(numeric_array(name, v, (self.B,), finite=finite))
 
     def road_ahead(self, distances_m: np.ndarray) -> np.ndarray:
         """Road heights (B, k), m, at ``distances_m`` ahead of each member's front wheel now: (k,) the same for
