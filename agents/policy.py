@@ -49,6 +49,92 @@ def algo_class(name: str):
     return sb3_class(name)
 
 
+def _actor_program(model) -> list | None:
+    """The deterministic actor of an SB3 model as a list of numpy steps, or None where it is not a plain MLP.
+
+    Steps: ``("linear", W (in, out) float32, b (out,) float32)``, ``("tanh",)``, ``("relu",)``,
+    ``("hardtanh", lo, hi)``, then the output map: ``("clip", low, high)`` (PPO's Gaussian mean, clipped as
+    SB3's ``predict`` clips it) or ``("unscale", low, high)`` (SAC's tanh-squashed mean, TD3's tanh output,
+    mapped to the action space as SB3's ``unscale_action``). The weights are copied when the policy is
+    built: a :class:`SeatPolicy` is a frozen controller, like its observation statistics.
+    """
+    import torch.nn as nn
+    from stable_baselines3.common.torch_layers import FlattenExtractor
+    pol = getattr(model, "policy", None)
+    algo = type(model).__name__.lower()
+
+    def layers(seq) -> list | None:
+        out = []
+        for m in (seq if isinstance(seq, nn.Sequential) else [seq]):
+            if isinstance(m, nn.Sequential):
+                inner = layers(m)
+                if inner is None:
+                    return None
+                out += inner
+            elif isinstance(m, nn.Linear):
+                out.append(("linear", m.weight.detach().cpu().numpy().astype(np.float32).T.copy(),
+                            m.bias.detach().cpu().numpy().astype(np.float32).copy()))
+            elif isinstance(m, nn.Tanh):
+                out.append(("tanh",))
+            elif isinstance(m, nn.ReLU):
+                out.append(("relu",))
+            elif isinstance(m, nn.Hardtanh):
+                out.append(("hardtanh", np.float32(m.min_val), np.float32(m.max_val)))
+            elif isinstance(m, (nn.Identity, nn.Flatten, FlattenExtractor)):
+                continue
+            else:
+                return None
+        return out
+
+    space = getattr(pol, "action_space", None)
+    if pol is None or space is None or getattr(pol, "use_sde", False):
+        return None
+    low, high = np.asarray(space.low, np.float32), np.asarray(space.high, np.float32)
+    try:
+        if "ppo" in algo:
+            if getattr(pol, "squash_output", False):
+                return None
+            feats = layers(getattr(pol, "pi_features_extractor", pol.features_extractor))
+            body, head = layers(pol.mlp_extractor.policy_net), layers(pol.action_net)
+            tail = [("clip", low, high)]
+        elif "sac" in algo:
+            actor = pol.actor
+            feats, body, head = layers(actor.features_extractor), layers(actor.latent_pi), layers(actor.mu)
+            tail = [("tanh",), ("unscale", low, high)]
+        elif "td3" in algo:
+            actor = pol.actor
+            feats, body, head = layers(actor.features_extractor), layers(actor.mu), []
+            tail = [("unscale", low, high)]
+        else:
+            return None
+    except AttributeError:
+        return None
+    if feats is None or body is None or head is None:
+        return None
+    return feats + body + head + tail
+
+
+def _run_actor(program: list, x: np.ndarray) -> np.ndarray:
+    """The actor's deterministic action for each row of ``x`` (B, obs) float32, each row on its own (a
+    stacked product: a member's action does not depend on its batch, see agents.controllers.rows_times)."""
+    for step in program:
+        op = step[0]
+        if op == "linear":
+            x = np.matmul(x[:, None, :], step[1])[:, 0] + step[2]
+        elif op == "tanh":
+            x = np.tanh(x)
+        elif op == "relu":
+            x = np.maximum(x, np.float32(0.0))
+        elif op == "hardtanh":
+            x = np.clip(x, step[1], step[2])
+        elif op == "clip":
+            x = np.clip(x, step[1], step[2])
+        else:  # unscale, as SB3's BasePolicy.unscale_action
+            low, high = step[1], step[2]
+            x = low + (np.float32(0.5) * (x + np.float32(1.0)) * (high - low))
+    return x
+
+
 class SeatPolicy:
     """A trained policy as a batched controller (``predict`` like SB3 and the classic controllers).
 
@@ -75,6 +161,20 @@ class SeatPolicy:
         self.washout_s = float(washout_s) if base is not None else 0.0
         self.name = name
         self.config = dict(config or {})
+        self._actor = _actor_program(model)
+
+    def _act(self, x: np.ndarray, deterministic: bool) -> np.ndarray:
+        """The model's action for each row of the (normalised) observations ``x`` (B, obs): deterministic
+        actions row by row in numpy, so that a member's action does not depend on its batch (torch's batched
+        product blocks the rows together: a member of a batched rollout drifted 1e-6 from the episode alone);
+        a model that is not a plain MLP runs through SB3 one row at a time, for the same reason."""
+        x = np.asarray(x, np.float32)
+        if not deterministic:
+            return np.asarray(self.model.predict(x, deterministic=False)[0], float).reshape(len(x), -1)
+        if self._actor is not None:
+            return _run_actor(self._actor, x).astype(float)
+        return np.concatenate([np.asarray(self.model.predict(row[None], deterministic=True)[0], float)
+                               .reshape(1, -1) for row in x])
 
     def state_size(self) -> int:
         return 0 if self.base is None else self.base.state_size() + int(bool(self.washout_s))
@@ -95,11 +195,11 @@ class SeatPolicy:
         if episode_start is not None:
             state[np.asarray(episode_start, bool).reshape(n)] = 0.0
         if self.base is None:
-            a, _ = self.model.predict(self.normalize(o.astype(np.float32)), deterministic=deterministic)
-            action = np.clip(np.asarray(a, float).reshape(n), -1.0, 1.0)
+            a = self._act(self.normalize(o.astype(np.float32)), deterministic)
+            action = np.clip(a.reshape(n), -1.0, 1.0)
         else:
             x = residual_observation(self.base, o, state)
-            r, _ = self.model.predict(self.normalize(x), deterministic=deterministic)
+            r = self._act(self.normalize(x), deterministic)
             action, state = residual_step(self.base, o, state, r, self.residual_scale, self.fade, self.stroke,
                                           self.washout_s)
         action = action.astype(np.float32).reshape(n, 1)
@@ -263,6 +363,10 @@ def load_model(path: str, algo: str | None = None, obs_shape=None, act_shape=Non
     except Exception as e:  # a damaged or foreign zip: one clear error
         raise ValueError(f"{path}: cannot load it as a stable-baselines3 {algo.upper()} model "
                          f"({type(e).__name__}: {' '.join(str(e).split())[:300]})") from None
+    for name, tensor in model.policy.state_dict().items():  # a NaN weight would act as NaN forces later
+        if tensor.is_floating_point() and not bool(tensor.isfinite().all()):
+            raise ValueError(f"{path}: the policy's weights {name!r} hold "
+                             f"{int((~tensor.isfinite()).sum())} non-finite values; a trained model's are finite")
     return model
 
 

@@ -1,12 +1,19 @@
 """The long fuzz run: targeted reproductions of known defects, random API, environment and CLI inputs, faults.
 
-    python benchmarks/fuzz.py [--api 2000] [--env 400] [--cli 150] [--seed 0]
+    python benchmarks/fuzz.py [--api 2000] [--env 400] [--cli 150] [--edge 300] [--seed 0]
 
 Every case ends in one of: ``ok`` (a finite result, or a non-finite one flagged with a reason),
 ``clear error`` (a ValueError, or for the CLI a non-zero exit with one ``ridegym:`` line on
 stderr), ``crash`` (any other exception), ``hang`` (past the time limit), ``silent NaN`` (a
-non-finite number nobody flagged) or ``traceback`` (a CLI run that printed one). The summary
-counts them per category; all but the first two should be 0.
+non-finite number nobody flagged), ``traceback`` (a CLI run that printed one), ``nonsense`` (an input
+that should have been refused and was accepted: a bool or bytes as a number, a force on a passive seat, a
+damaged policy folder that loads, a batched member that differs from the same episode alone) or ``late``
+(an output target refused only after more than 2 s). The summary counts them per category; all but the
+first two should be 0.
+
+The ``--edge`` classes are those of issue 22 (inputs checked at the edge): damaged policy folders, output
+targets, seat kinds, number types, road profiles, comfort helpers given NaN, and batch independence of
+every seat kind.
 """
 
 from __future__ import annotations
@@ -246,6 +253,269 @@ def random_cli_case(rng: np.random.Generator) -> list[str]:
     return argv
 
 
+# ------------------------------------------------------- edge classes (issue 22)
+def _refused(fn) -> tuple[str, str]:
+    """A case whose input must be refused: a ValueError is right, acceptance is nonsense."""
+    try:
+        fn()
+    except ValueError as e:
+        return ("clear error", str(e)[:150]) if str(e) else ("crash", "empty ValueError")
+    return "nonsense", "accepted"
+
+
+def edge_policy_case(rng: np.random.Generator, work: str):
+    """A copy of the shipped policy with one random damage: it must load and run, or be one clear error."""
+    import json
+    import zipfile
+
+    from agents.policy import default_policy_path
+
+    damages = ["missing stats", "inf var", "nan mean", "negative var", "neg clip", "short mean", "stats list",
+               "trained list", "zip bomb", "encrypted", "nan weight", "config garbage", "none"]
+    damage = damages[int(rng.integers(len(damages)))]
+
+    def f():
+        folder = tempfile.mkdtemp(prefix="pol-", dir=work)
+        shutil.rmtree(folder)
+        shutil.copytree(default_policy_path(), folder)
+        stats = os.path.join(folder, "normalization.json")
+        d = json.load(open(stats))
+        i = int(rng.integers(len(d["obs_mean"])))
+        if damage == "missing stats":
+            os.remove(stats)
+        elif damage in ("inf var", "nan mean", "negative var", "neg clip", "short mean"):
+            key, value = {"inf var": ("obs_var", math.inf), "nan mean": ("obs_mean", math.nan),
+                          "negative var": ("obs_var", -1.0), "neg clip": ("clip_obs", -5.0),
+                          "short mean": ("obs_mean", None)}[damage]
+            if value is None:
+                d[key] = d[key][:-1]
+            elif key == "clip_obs":
+                d[key] = value
+            else:
+                d[key][i] = value
+            open(stats, "w").write(json.dumps(d))
+        elif damage == "stats list":
+            open(stats, "w").write("[1]")
+        elif damage == "trained list":
+            open(os.path.join(folder, "TRAINED.json"), "w").write("[1]")
+        elif damage == "config garbage":
+            text = open(os.path.join(folder, "config.toml")).read()
+            key = ["n_envs = 16", "residual_scale = 0.3", "algo = \"ppo\""][int(rng.integers(3))]
+            text = text.replace(key, key.split(" = ")[0] + " = " + ["'many'", "-1", "[1, 2]"][int(rng.integers(3))])
+            open(os.path.join(folder, "config.toml"), "w").write(text)
+        elif damage in ("zip bomb", "nan weight", "encrypted"):
+            path = os.path.join(folder, "model.zip")
+            raw = open(path, "rb").read()
+            if damage == "encrypted":
+                raw = bytearray(raw)
+                for sig, off in ((b"PK\x03\x04", 6), (b"PK\x01\x02", 8)):
+                    j = raw.find(sig)
+                    while j >= 0:
+                        raw[j + off] |= 0x01
+                        j = raw.find(sig, j + 4)
+                open(path, "wb").write(bytes(raw))
+            else:
+                import io as _io
+
+                import torch
+                with zipfile.ZipFile(_io.BytesIO(raw)) as zin, zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as zo:
+                    for item in zin.namelist():
+                        data = zin.read(item)
+                        if damage == "nan weight" and item == "policy.pth":
+                            sd = torch.load(_io.BytesIO(data), weights_only=True)
+                            k = sorted(sd)[int(rng.integers(len(sd)))]
+                            sd[k].view(-1)[0] = math.nan
+                            buf = _io.BytesIO()
+                            torch.save(sd, buf)
+                            data = buf.getvalue()
+                        zo.writestr(item, data)
+                    if damage == "zip bomb":
+                        zo.writestr("padding", b"\0" * (64 * 1024 ** 2))
+        from agents import rollout
+
+        def run():
+            r = rollout("ridegym/ActiveSeat-v0", folder, episodes=1, seed=0, env_kwargs={"duration_s": 1.0},
+                        window_s=(0.2, 1.0))
+            if not all(math.isfinite(x) for x in r["ride_index"]):
+                raise RuntimeError("non-finite ride index")
+
+        if damage in ("none", "trained list"):  # TRAINED.json is for the report's record, not for running
+            run()
+            return "ok", damage
+        outcome, detail = _refused(run)
+        return outcome, f"{damage}: {detail}"
+
+    return f, f"policy folder: {damage}"
+
+
+def edge_type_case(rng: np.random.Generator):
+    """A number given as a bool, bytes or string is refused; a numpy number works like a Python one."""
+    import gymnasium as gym
+
+    import ridegym
+
+    kinds = [("bool", True), ("bytes", b"1"), ("str", "60"), ("np.float32", np.float32(0.5)),
+             ("np.int64", np.int64(3)), ("np.float64", np.float64(2.0))]
+    kind, value = kinds[int(rng.integers(len(kinds)))]
+    where = ["simulate speed", "simulate param", "HumanParams", "SeatParams", "VehicleParams", "env travel_margin",
+             "env reset seed"][int(rng.integers(7))]
+    bad = kind in ("bool", "bytes", "str")
+
+    def f():
+        if where == "simulate speed":
+            call = lambda: ridegym.simulate(speed_kmh=value * 20 if not bad else value, duration_s=0.5,  # noqa: E731
+                                            window_s=None)
+        elif where == "simulate param":
+            call = lambda: ridegym.simulate(params={"k1": value if bad else ridegym.HumanParams().k1 * float(value)},  # noqa: E731
+                                            duration_s=0.5, window_s=None)
+        elif where == "HumanParams":
+            call = lambda: ridegym.HumanParams(k1=value if bad else ridegym.HumanParams().k1 * float(value))  # noqa: E731
+        elif where == "SeatParams":
+            call = lambda: ridegym.SeatParams(damping=value if bad else 400.0 * value)  # noqa: E731
+        elif where == "VehicleParams":
+            call = lambda: ridegym.VehicleParams(seat_height=value if bad else 0.1 * float(value))  # noqa: E731
+        elif where == "env travel_margin":
+            call = lambda: gym.make("ridegym/ActiveSeat-v0", duration_s=0.5,  # noqa: E731
+                                    travel_margin=value if bad else float(value) / 4.0).reset(seed=0)
+        else:
+            call = lambda: gym.make("ridegym/ActiveSeat-v0", duration_s=0.5).reset(  # noqa: E731
+                seed=value if bad or kind == "np.int64" else int(value))
+        if bad:
+            return _refused(call)
+        call()
+        return "ok", ""
+
+    return f, f"type: {kind} in {where}"
+
+
+def edge_road_case(rng: np.random.Generator):
+    """A user road with random spacing, step and amplitude: a road, a warning for a big relief, or a clear error."""
+    from ridegym import road
+
+    n = int(rng.integers(2, 6))
+    x = np.sort(rng.uniform(0, 200, n)) * (10 ** rng.uniform(-12, 0) if rng.random() < 0.15 else 1.0)
+    x[0] = 0.0 if rng.random() < 0.8 else x[0]
+    z = rng.normal(0, 10 ** rng.uniform(-3, 3.5), n)
+    dx = [0.0, math.nan, -0.1, 1e-9, 1e6][int(rng.integers(5))] if rng.random() < 0.3 else [None, 0.05, 0.01][
+        int(rng.integers(3))]
+
+    def f():
+        with warnings.catch_warnings(record=True) as w:
+            warnings.simplefilter("always")
+            r = road.from_arrays(list(x), list(z), **({} if dx is None else {"dx_m": dx}))
+        # a step or spike beyond the bump range within 2 m passes only with a warning (grades and hills pass)
+        xs = r.x0 + r.dx * np.arange(len(r.z))
+        steep = max((float(np.ptp(r.z[(xs >= a) & (xs <= a + 2.0)])) for a in x), default=0.0)
+        if steep > road.BUMP_MAX_M * 1.01 and not w:
+            return "nonsense", f"{steep:.3g} m within 2 m without a warning"
+        return "ok", type(r).__name__
+
+    return f, f"road: x={np.round(x, 3).tolist()} relief≈{float(np.max(np.abs(z))):.3g} dx={dx}"
+
+
+def edge_seat_kind_case(rng: np.random.Generator):
+    """A seat command that the seat kind does not take (a force on a passive or rigid seat, a damping
+    command on an active or rigid one) is refused."""
+    import ridegym
+
+    seat = ["rigid", "passive", "active", "semiactive"][int(rng.integers(4))]
+    command = ["actuator_force", "seat_damping"][int(rng.integers(2))]
+    value = float(rng.uniform(10, 3000))
+    takes = (seat == "active" and command == "actuator_force") or (seat == "semiactive" and command == "seat_damping")
+
+    def f():
+        call = lambda: ridegym.simulate(seat=seat, duration_s=0.5, window_s=None, **{command: value})  # noqa: E731
+        if takes:
+            return _outcome_of_result(call())
+        return _refused(call)
+
+    return f, f"seat kind: {seat} with {command}={value:.0f}"
+
+
+def edge_comfort_case(rng: np.random.Generator):
+    """A comfort helper given a NaN or an infinity: a clear error, never a silent NaN."""
+    from ridegym import comfort
+
+    bad = [math.nan, math.inf, -math.inf][int(rng.integers(3))]
+    sig = rng.normal(size=(5, 400))
+    sig[0 if rng.random() < 0.5 else int(rng.integers(5)), int(rng.integers(400))] = bad
+    which = ["weight", "ride_index", "ride_index t0", "band_probabilities"][int(rng.integers(4))]
+
+    def f():
+        if which == "weight":
+            row = int(np.argmax(~np.isfinite(sig).all(axis=1)))
+            return _refused(lambda: comfort.weight(sig[row], 1000.0, "Wb"))
+        if which == "ride_index":
+            return _refused(lambda: comfort.ride_index(sig, 1000.0, window_s=None))
+        if which == "ride_index t0":
+            return _refused(lambda: comfort.ride_index(np.abs(sig) * 0 + 1, 1000.0, window_s=None, t0=bad))
+        return _refused(lambda: comfort.band_probabilities([0.3, bad, 0.5]))
+
+    return f, f"comfort: {which} with {bad}"
+
+
+def edge_batch_case(rng: np.random.Generator):
+    """Member i of a batched rollout equals the same episode alone, to the last bit, for every seat kind."""
+    from agents import rollout
+    from agents.policy import default_policy_path
+
+    seats = ["passive", "skyhook", "groundhook", "hybrid", "lqr", "lqg", "adaptive_lqg", "lqg_road", "mpc",
+             "mpc_preview", "rl"]
+    seat = seats[int(rng.integers(len(seats)))]
+    n = int(rng.integers(2, 6))
+    seed = int(rng.integers(1000))
+    env = dict(duration_s=2.0, randomize=True, road=["B", "C", "D", "E"][int(rng.integers(4))],
+               speed_kmh=float(rng.uniform(30, 120)))
+
+    def f():
+        who = default_policy_path() if seat == "rl" else seat
+        batch = rollout("ridegym/ActiveSeat-v0", who, episodes=n, seed=seed, env_kwargs=env, window_s=(0.2, 2.0))
+        alone = rollout("ridegym/ActiveSeat-v0", who, episodes=1, seed=seed + n - 1, env_kwargs=env,
+                        window_s=(0.2, 2.0))
+        a, b = batch["ride_index"][-1], alone["ride_index"][0]
+        return ("ok", "") if a == b else ("nonsense", f"member {a!r} vs alone {b!r} ({a / b - 1:.1e})")
+
+    return f, f"batch: {seat} {n} members seed {seed} {env}"
+
+
+OUTPUT_TARGETS = [["reproduce", "--out", "{bad}"], ["design", "--out", "{bad}.json"], ["report", "--out", "{bad}"],
+                  ["simulate", "--duration", "1", "--window", "0", "1", "--plot", "{bad}.png"], ["bound", "--out", "{bad}"],
+                  ["uq", "--checkpoint", "{bad}"], ["train", "--out", "{bad}"],
+                  ["benchmark", "--out", "{bad}", "--no-train", "--policy", "rl"]]
+BAD_TARGETS = ["/proc/x", "", "/dev/null/x", "/etc/hostname/x", "/proc/self/x/y"]  # unwritable even for root
+
+
+def edge_output_case(rng: np.random.Generator) -> tuple[list[str], str]:
+    argv = OUTPUT_TARGETS[int(rng.integers(len(OUTPUT_TARGETS)))]
+    bad = BAD_TARGETS[int(rng.integers(len(BAD_TARGETS)))]
+    return [a.replace("{bad}", bad) if "{bad}" in a and bad else (a if "{bad}" not in a else "")
+            for a in argv], bad
+
+
+def run_output_case(argv: list[str]) -> tuple[str, str]:
+    """An unwritable output target must be refused, by the CLI's own error, within 2 s of the start."""
+    t0 = time.perf_counter()
+    outcome, detail = run_cli(argv, timeout=30.0)
+    took = time.perf_counter() - t0
+    if outcome == "clear error" and took > 2.0 + _startup_s():
+        return "late", f"{detail} after {took:.1f} s"
+    if outcome == "ok":
+        return "nonsense", "an unwritable target accepted"
+    return outcome, detail
+
+
+_STARTUP: list[float] = []
+
+
+def _startup_s() -> float:
+    """The interpreter's own start and ridegym's import (measured once), which the 2 s do not count."""
+    if not _STARTUP:
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "import ridegym.apps.cli"], capture_output=True)
+        _STARTUP.append(time.perf_counter() - t0)
+    return _STARTUP[0]
+
+
 # ------------------------------------------------------------------ faults
 def fault_sigterm_uq() -> tuple[str, str]:
     """SIGTERM during a multi-batch `ridegym uq`: the workers and the resource tracker must go too."""
@@ -304,6 +574,8 @@ def main(argv=None) -> int:
     ap.add_argument("--api", type=int, default=2000, help="random simulate() cases")
     ap.add_argument("--env", type=int, default=400, help="random environment configurations (60 steps each)")
     ap.add_argument("--cli", type=int, default=150, help="random command lines (subprocesses)")
+    ap.add_argument("--edge", type=int, default=300, help="cases of the edge classes of issue 22 (a seventh each "
+                    "policy folders and batch members, the rest spread over the other classes)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--no-faults", action="store_true", help="skip the SIGTERM and SIGKILL fault cases")
     args = ap.parse_args(argv)
@@ -341,12 +613,28 @@ def main(argv=None) -> int:
         a = random_cli_case(rng)
         record("random CLI", *run_cli(a), " ".join(a))
     print(f"random CLI cases: {args.cli} in {time.perf_counter() - t0:.0f} s")
+    t0 = time.perf_counter()
+    work = tempfile.mkdtemp(prefix="ridegym-fuzz-edge-")
+    try:
+        makers = [lambda: edge_policy_case(rng, work), lambda: edge_type_case(rng), lambda: edge_road_case(rng),
+                  lambda: edge_seat_kind_case(rng), lambda: edge_comfort_case(rng), lambda: edge_batch_case(rng)]
+        for k in range(args.edge):
+            which = k % (len(makers) + 1)
+            if which == len(makers):
+                argv, _ = edge_output_case(rng)
+                record("edge CLI", *run_output_case(argv), " ".join(argv))
+                continue
+            fn, what = makers[which]()
+            record(f"edge {what.split(':')[0]}", *run_case(fn), what)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    print(f"edge cases (issue 22): {args.edge} in {time.perf_counter() - t0:.0f} s")
     if not args.no_faults:
         for name, fn in (("SIGTERM during uq", fault_sigterm_uq), ("SIGKILL during report rerun", fault_kill_report)):
             outcome, detail = fn()
             record("faults", outcome, detail, name)
             print(f"  {name}: {outcome}: {detail}")
-    kinds = ("ok", "clear error", "crash", "hang", "silent NaN", "traceback")
+    kinds = ("ok", "clear error", "crash", "hang", "silent NaN", "traceback", "nonsense", "late")
     print(f"\n{'category':14s} {'cases':>6s} " + " ".join(f"{k:>11s}" for k in kinds))
     total = Counter()
     for cat, c in counts.items():

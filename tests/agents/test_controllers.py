@@ -3,6 +3,8 @@
 import math
 import os
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -225,12 +227,20 @@ def test_the_adaptive_lqgs_stop_assist_keeps_the_stroke_on_a_rough_road():
         rollout("ridegym/ActiveSeat-v0", "adaptive_lqg", episodes=1, env_kwargs=env, controller_kwargs={"stop_assist": 1.0})
 
 
-@pytest.mark.parametrize("seat", ["passive", "skyhook", "groundhook", "hybrid", "lqr", "lqg", "adaptive_lqg"])
+_POLICIES = Path(__file__).resolve().parents[2] / "agents" / "policies"
+
+
+@pytest.mark.parametrize("seat", ["passive", "skyhook", "groundhook", "hybrid", "lqr", "lqg", "adaptive_lqg",
+                                  "lqg_road", "mpc", "mpc_preview", "policy:rl", "policy:rl-preview"])
 def test_a_batched_rollout_member_is_the_episode_alone_bit_for_bit(seat):
     """Episode i of a batched rollout (seeded seed + i) equals a rollout of that episode alone, to the last bit:
-    the simulator integrates each member alone, and the controllers' matrix products are taken row by row
-    (agents.controllers.rows_times), so a member's numbers do not depend on its batch."""
+    the simulator integrates each member alone, the controllers' matrix products are taken row by row
+    (agents.controllers.rows_times), the MPC solves each member's plan on its own, and a trained policy's actor
+    runs row by row in numpy (agents.policy), so a member's numbers do not depend on its batch."""
     from agents import rollout
+
+    if seat.startswith("policy:"):
+        seat = str(_POLICIES / seat.split(":", 1)[1])
 
     env = dict(duration_s=3.0, randomize=True, road="D", speed_kmh=70.0)
     batch = rollout("ridegym/ActiveSeat-v0", seat, episodes=3, seed=11, env_kwargs=env, window_s=(0.5, 3.0))

@@ -162,6 +162,30 @@ def test_a_policy_folder_is_validated_as_a_whole(tmp_path, env, damage, match):
         load_policy(str(folder), env)
 
 
+def test_a_model_with_a_non_finite_weight_is_refused_at_load(tmp_path, env):
+    """A NaN in any weight would act as NaN forces (or NaN values in training) later: refused when the zip loads,
+    naming the tensor."""
+    import io
+
+    import torch
+
+    folder = _copy_policy(tmp_path)
+    path = folder / "model.zip"
+    raw = path.read_bytes()
+    with zipfile.ZipFile(io.BytesIO(raw)) as zin, zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as zout:
+        for item in zin.namelist():
+            data = zin.read(item)
+            if item == "policy.pth":
+                sd = torch.load(io.BytesIO(data), weights_only=True)
+                sd["action_net.weight"].view(-1)[0] = float("nan")
+                buf = io.BytesIO()
+                torch.save(sd, buf)
+                data = buf.getvalue()
+            zout.writestr(item, data)
+    with pytest.raises(ValueError, match="action_net.weight.*non-finite"):
+        load_policy(str(folder), env)
+
+
 def test_model_zips_that_inflate_or_are_encrypted_are_refused_before_reading(tmp_path, env):
     folder = _copy_policy(tmp_path)
     bomb = folder / "model.zip"
