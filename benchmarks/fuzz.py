@@ -405,7 +405,8 @@ def edge_road_case(rng: np.random.Generator):
             r = road.from_arrays(list(x), list(z), **({} if dx is None else {"dx_m": dx}))
         # a step or spike beyond the bump range within 2 m passes only with a warning (grades and hills pass)
         xs = r.x0 + r.dx * np.arange(len(r.z))
-        steep = max((float(np.ptp(r.z[(xs >= a) & (xs <= a + 2.0)])) for a in x), default=0.0)
+        spans = [r.z[(xs >= a) & (xs <= a + 2.0)] for a in x]
+        steep = max((float(np.ptp(v)) for v in spans if v.size), default=0.0)
         if steep > road.BUMP_MAX_M * 1.01 and not w:
             return "nonsense", f"{steep:.3g} m within 2 m without a warning"
         return "ok", type(r).__name__

@@ -60,7 +60,7 @@ def _relief_warning(name: str, z: np.ndarray, dx_m: float, window_m: float = 2.0
     a spike or a bump the half-car, which has no bump stops, is not valid for); grades and hills pass."""
     from scipy.ndimage import maximum_filter1d, minimum_filter1d
 
-    w = max(2, int(round(window_m / dx_m)) + 1)
+    w = max(2, min(int(round(window_m / dx_m)) + 1, 2 * z.size + 1))  # scipy's filter overflows on a huge window
     relief = float(np.max(maximum_filter1d(z, w) - minimum_filter1d(z, w))) if z.size > 1 else 0.0
     if relief > BUMP_MAX_M:
         warnings.warn(f"road {name!r} rises or drops {relief:g} m within {window_m:g} m, beyond the documented "

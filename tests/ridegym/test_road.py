@@ -57,3 +57,18 @@ def test_bad_road_input():
         road.iso8608("Z", 100.0)
     with pytest.raises(ValueError, match="dx_m"):
         road.iso8608("C", 100.0, dx_m=0.2)
+
+
+def test_a_user_profile_warns_of_a_step_beyond_the_bump_range_but_not_of_a_hill():
+    """A spike or step of more than 0.3 m within 2 m warns (the half-car has no bump stops); a 4 m rise over
+    160 m (a 2.5 % grade) does not. The fuzz run's case: a profile on a grid finer than the 2 m window's
+    length in points (a 1 nm grid) still warns (scipy's running maximum overflowed on such a window)."""
+    import warnings
+
+    for x, z, dx, warns in (([0, 100, 100.5, 101, 200], [0, 0, 1000.0, 0, 0], None, True),
+                            ([0, 160], [0, 4.0], None, False),
+                            ([0, 1e-7, 2e-7], [0, 3000.0, -100.0], 1e-9, True)):
+        with warnings.catch_warnings(record=True) as w:
+            warnings.simplefilter("always")
+            road.from_arrays(x, z, dx_m=dx)
+        assert bool([m for m in w if "rises or drops" in str(m.message)]) == warns, (x, z)
