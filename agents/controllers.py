@@ -319,7 +319,7 @@ class LQR(_LQBase):
         return self.nf  # the design filters' states
 
     def act(self, obs, state, residual=None):
-        k = 5 + self.core.preview.size
+        k = 5 + self.core.extra_obs_size
         x = obs[:, k:k + kernel.NY] - self.model.x0
         f, state[:] = self._apply(x, state, obs, residual)
         return f / self.fmax, state
@@ -397,6 +397,17 @@ PLAN_LEAK = 1e-3
 where the Kalman filter puts it (a tiny leak keeps the Riccati equation's unit-circle modes off the circle)."""
 
 
+OCCUPANT_MASSES_KG = (45.0, 55.0, 65.0, 75.0, 85.0, 95.0, 105.0, 115.0, 125.0)
+"""Body masses (kg) of the occupant-design banks (the MPCs, the adaptive LQG): 10 kg apart over the adult range."""
+
+
+def _occupant_masses(masses) -> np.ndarray:
+    m = np.asarray(masses, float)
+    if m.ndim != 1 or m.size == 0 or not np.all(np.isfinite(m)) or np.any(m <= 0) or np.any(np.diff(m) <= 0):
+        raise ValueError(f"occupant_masses_kg={masses!r} must be increasing masses > 0 kg")
+    return m
+
+
 class MPC(LQG):
     """Model-predictive seat: a receding-horizon QP on the weighted linear model, on the LQG's sensors.
 
@@ -417,13 +428,17 @@ class MPC(LQG):
       the model it plans on: the seat does not push to follow the long waves, as the absolute-coordinate
       LQG does (its 5.8 kN/m gain on the road level).
     * > 0 (``"mpc_preview"``, 0.5 s): the road heights under the front wheel over the next ``preview_s``
-      (a preview sensor: noise-free, read from the environment's road, ``core.sim.road_ahead``) and under
-      the rear wheel, which the front wheel has already passed; the prediction takes them as a known input
+      (read through the environment's preview sensor, ``core.preview_reading``: ideal by default,
+      ``preview_sensor=PreviewSensor.production()`` for a production camera's noise, latency and range) and
+      under the rear wheel, which the front wheel has already passed; the prediction takes them as a known input
       (linear between the periods), and the terminal cost is taken about the equilibrium on the road at the
       horizon's end. The horizon is the preview.
 
-    **The occupant**: the nominal one of the environment's member ``member`` (``human=`` to design for
-    another); the occupant actually seated is not known to it.
+    **The occupant**: a design bank over body mass, as the adaptive LQG's: one design per mass of
+    ``occupant_masses_kg`` (:data:`OCCUPANT_MASSES_KG`, 45-125 kg, the environment's nominal occupant scaled to
+    each mass), each member driven by the design nearest its occupant's mass as the seat's weight adjustment
+    measures it (``core.occupant_mass_kg``); the occupant's stiffness and damping are not known to it.
+    ``occupant_masses_kg=None``: one design, for member ``member``'s occupant (``human=`` for another).
 
     **The QP** (:func:`daqp.solve`, a dual active-set solver for small dense QPs; ``len(blocks)`` + 1
     variables, 2 x (periods of the horizon) travel rows, scaled to units of the limits): condensed once at
@@ -439,11 +454,22 @@ class MPC(LQG):
 
     def __init__(self, core, r_force: float = 0.05, q_travel: float = 30.0, horizon_s: float = 0.5,
                  blocks: tuple[int, ...] | None = None, travel_limit: float = 0.9, slack_weight: float = 1e3,
-                 preview_s: float = 0.0, member: int = 0, road_class: str | None = None, sensor_std=None,
-                 innovation_gate: float | None = None, human=None):
+                 preview_s: float = 0.0, member: int = 0, road_class: str | None = "C", sensor_std=None,
+                 innovation_gate: float | None = None, human=None, occupant_masses_kg=OCCUPANT_MASSES_KG):
         super().__init__(core, r_force, q_travel, member, road_class, sensor_std, endstop_guard=None,
                          innovation_gate=innovation_gate, human=human)
         from scipy.linalg import solve_discrete_are
+
+        self.rows: np.ndarray | None = None  # which members of the core the rows of a call are (None: all)
+        self.bank: list | None = None
+        self.masses: np.ndarray | None = None
+        if occupant_masses_kg is not None and human is None:
+            self.masses = _occupant_masses(occupant_masses_kg)
+            design = dict(r_force=r_force, q_travel=q_travel, horizon_s=horizon_s, blocks=blocks,
+                          travel_limit=travel_limit, slack_weight=slack_weight, preview_s=preview_s, member=member,
+                          road_class=road_class, sensor_std=sensor_std, innovation_gate=innovation_gate)
+            self.bank = [self._design_for(member_human(core.nominal, {"body_mass": float(mk)}), design)
+                         for mk in self.masses]
 
         if not (is_number(preview_s) and 0 <= preview_s <= 5.0):
             raise ValueError(f"preview_s={preview_s!r} must be in [0, 5] s (0: no road knowledge)")
@@ -519,11 +545,13 @@ class MPC(LQG):
     def road_preview(self) -> np.ndarray:
         """(B, 2 (N + 1)) the road heights under the front and rear wheels at the horizon's periods (m), front and
         rear alternating: the preview sensor's reading (the rear wheel's from the front wheel's past)."""
-        sim = self.core.sim
-        ahead = sim.speed[:, None] * self._t_k[None, :]
-        W = np.empty((sim.B, 2 * self._t_k.size))
-        W[:, 0::2] = sim.road_ahead(ahead)
-        W[:, 1::2] = sim.road_ahead(ahead - self.wheelbase)
+        core = self.core
+        rows = self.rows if self.rows is not None else np.arange(core.n)
+        ahead = core.sim.speed[rows, None] * self._t_k[None, :]
+        W = np.empty((rows.size, 2 * self._t_k.size))
+        # through the environment's preview sensor (its noise and reach)
+        W[:, 0::2] = core.preview_reading(ahead, rows)
+        W[:, 1::2] = core.preview_reading(ahead - self.wheelbase, rows)
         return W
 
     def _preview_estimator(self, S_w: float) -> None:
@@ -542,7 +570,32 @@ class MPC(LQG):
         Pk = solve_discrete_are(self.Ap.T, m.Cy.T, Qw, Rv)
         self.Lp = Pk @ m.Cy.T @ np.linalg.inv(m.Cy @ Pk @ m.Cy.T + Rv)
 
+    def _design_for(self, human, design: dict) -> "MPC":
+        """One design of the occupant bank: this seat for ``human`` alone (``design``: the bank's arguments)."""
+        return MPC(self.core, human=human, occupant_masses_kg=None, **design)
+
+    def design_index(self, n: int) -> np.ndarray:
+        """For each of the ``n`` rows of a call, the bank design nearest its occupant's body mass (the seat's
+        weight adjustment measures it: ``core.occupant_mass_kg``)."""
+        if self.rows is not None and len(self.rows) == n:
+            mass = self.core.occupant_mass_kg[self.rows]
+        elif n == self.core.n:
+            mass = self.core.occupant_mass_kg
+        else:
+            raise ValueError(f"{n} observations for {self.core.n} environment copies: set the controller's "
+                             f"rows to say which copies they are")
+        return np.abs(mass[:, None] - self.masses[None, :]).argmin(axis=1)
+
     def act(self, obs, state, residual=None):
+        if self.bank is not None:  # each row by the design for its occupant, each design on its rows alone
+            idx = self.design_index(obs.shape[0])
+            f = np.empty(obs.shape[0])
+            for k in np.unique(idx):
+                sel = np.flatnonzero(idx == k)
+                design = self.bank[k]
+                design.rows = sel if self.rows is None else self.rows[sel]
+                f[sel], state[sel] = design.act(obs[sel], state[sel], None if residual is None else residual[sel])
+            return f, state
         if self.preview_s == 0:
             return super().act(obs, state, residual)
         m, nx, ne, nf = self.model, self.nx, self.ne, self.nf
@@ -613,14 +666,14 @@ class MPCPreview(MPC):
 
     def __init__(self, core, r_force: float = 0.05, q_travel: float = 30.0, blocks: tuple[int, ...] | None = None,
                  travel_limit: float = 0.9, slack_weight: float = 1e3, preview_s: float = 0.5, member: int = 0,
-                 road_class: str | None = None, sensor_std=None, human=None):
+                 road_class: str | None = "C", sensor_std=None, human=None, occupant_masses_kg=OCCUPANT_MASSES_KG):
         if not (is_number(preview_s) and preview_s > 0):
             raise ValueError(f"preview_s={preview_s!r} must be > 0 s (the no-preview seat is 'mpc')")
         if blocks is None:
             blocks = _preview_blocks(int(round(preview_s * core.cfg.control_hz)))
         super().__init__(core, r_force=r_force, q_travel=q_travel, blocks=blocks, travel_limit=travel_limit,
                          slack_weight=slack_weight, preview_s=preview_s, member=member, road_class=road_class,
-                         sensor_std=sensor_std, human=human)
+                         sensor_std=sensor_std, human=human, occupant_masses_kg=occupant_masses_kg)
 
 
 class RoadRelativeLQG(MPC):
@@ -634,12 +687,18 @@ class RoadRelativeLQG(MPC):
     without a constraint in the plan, a light travel weight drives a saturated limit cycle on rough roads."""
 
     def __init__(self, core, r_force: float = 0.05, q_travel: float = 1e4, member: int = 0,
-                 road_class: str | None = None, sensor_std=None, human=None):
+                 road_class: str | None = "C", sensor_std=None, human=None, occupant_masses_kg=OCCUPANT_MASSES_KG):
         super().__init__(core, r_force=r_force, q_travel=q_travel, horizon_s=1.0 / core.cfg.control_hz, blocks=(1,),
-                         member=member, road_class=road_class, sensor_std=sensor_std, human=human)
+                         member=member, road_class=road_class, sensor_std=sensor_std, human=human,
+                         occupant_masses_kg=occupant_masses_kg)
         pm = self.plan_model
         A, B, P, R, S = pm["Ad"], pm["Bd"], pm["P"], pm["R"], pm["S"]
         self.K_road = np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A + S.T)  # (1, plant + filters + road)
+
+    def _design_for(self, human, design: dict) -> "RoadRelativeLQG":
+        return RoadRelativeLQG(self.core, r_force=design["r_force"], q_travel=design["q_travel"],
+                               member=design["member"], road_class=design["road_class"],
+                               sensor_std=design["sensor_std"], human=human, occupant_masses_kg=None)
 
     def _control(self, xe: np.ndarray, xf: np.ndarray, obs: np.ndarray, residual):
         nx = self.nx
@@ -797,7 +856,7 @@ class AdaptiveLQG(Controller):
     """
 
     may_be_infinite = ("rms_soft", "rms_stiff", "disp_soft", "disp_stiff", "travel_soft", "travel_stiff")
-    OCCUPANT_MASSES_KG = (45.0, 55.0, 65.0, 75.0, 85.0, 95.0, 105.0, 115.0, 125.0)
+    OCCUPANT_MASSES_KG = OCCUPANT_MASSES_KG
 
     def __init__(self, core, r_force: float = 0.001, q_travel: float = 50.0, damping: float = 0.0,
                  rms_soft=math.inf, rms_stiff=math.inf, hold_s: float = 2.0, disp_soft=0.3, disp_stiff=0.6,
@@ -841,10 +900,7 @@ class AdaptiveLQG(Controller):
             self.masses = None
             self.bank = [_BlendedLQG(core, **lqg)]
         else:
-            self.masses = np.asarray(occupant_masses_kg, float)
-            if self.masses.ndim != 1 or self.masses.size == 0 or not np.all(np.isfinite(self.masses)) or \
-                    np.any(self.masses <= 0) or np.any(np.diff(self.masses) <= 0):
-                raise ValueError(f"occupant_masses_kg={occupant_masses_kg!r} must be increasing masses > 0 kg")
+            self.masses = _occupant_masses(occupant_masses_kg)
             self.bank = [_BlendedLQG(core, human=member_human(core.nominal, {"body_mass": float(mk)}), **lqg)
                          for mk in self.masses]
         for lqg in self.bank:

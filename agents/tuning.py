@@ -70,12 +70,17 @@ def write_gains(path: str, gains: dict, tuning: dict) -> None:
 CLASSIC_SEATS = ("rigid", "passive", "skyhook", "lqg", "lqr", "adaptive_lqg")
 """The classic seats that :func:`seat_setup` builds from tuned gains (the report's and the benchmark's)."""
 
+MODEL_SEATS = ("lqg_road", "mpc", "mpc_preview")
+"""The model-based seats of :mod:`agents.controllers` that :func:`seat_setup` builds with their own design
+(weights chosen on roads C and E at 40 and 80 km/h, road seeds 100-102; ``gains[name]``, if given, overrides
+them), on the default active-seat hardware (500 N s/m), as the clairvoyant bound."""
+
 
 def seat_setup(seat: str, gains: dict, vehicle=None, trust: bool = False) -> dict:
     """How to run one seat: ``{"controller", "controller_kwargs", "env_kwargs"}`` for :func:`agents.rollout`
     and :func:`agents.score`.
 
-    ``seat``: a name of :data:`CLASSIC_SEATS`, ``"rl"`` (the shipped policy) or a policy folder / zip;
+    ``seat``: a name of :data:`CLASSIC_SEATS` or :data:`MODEL_SEATS`, ``"rl"`` (the shipped policy) or a policy folder / zip;
     ``gains``: :func:`tune_seats`' result (``passive.damping`` N s/m, ``skyhook``, ``lqg``, ``lqr``,
     optionally ``adaptive_lqg`` gains); ``vehicle``: a preset name. The passive seat and the adaptive LQG
     run on the tuned passive seat's hardware (its damper); a policy on the seat it was trained with
@@ -92,6 +97,8 @@ def seat_setup(seat: str, gains: dict, vehicle=None, trust: bool = False) -> dic
                 "env_kwargs": {**env, "seat_params": tuned}}
     if seat in ("skyhook", "lqg", "lqr"):
         return {"controller": seat, "controller_kwargs": dict(gains[seat]), "env_kwargs": env}
+    if seat in MODEL_SEATS:
+        return {"controller": seat, "controller_kwargs": dict(gains.get(seat) or {}), "env_kwargs": env}
     from .policy import default_policy_path
 
     path = default_policy_path() if seat == "rl" else seat
@@ -223,7 +230,8 @@ def tune_over_roads(kind: str, grid: Sequence[dict], roads: str | Sequence[str] 
     one batch. A candidate qualifies if it is no worse than that passive seat on any condition
     (within :data:`RATIO_TOLERANCE`) and hits no end-stop on roads A-C; of those, the one with the lowest mean of ride index /
     passive ride index over the conditions wins (if none qualifies, the lowest such mean).
-    Returns (best gains, ``{"passive": {condition: ride index}, "conditions": [...],
+    Returns (best gains, ``{"passive": {condition: ride index}, "passive_end_stop_hits": {condition: contacts},
+    "conditions": [...],
     "candidates": [{"gains", "ride_index", "end_stop_hits", "score", "worst_ratio",
     "qualifies"}, ...]}``), a condition named ``"C@60#0"`` (road, km/h, seed; ``"C@60#0,100kg"`` with
     an occupant of 100 kg).
@@ -237,7 +245,7 @@ def tune_over_roads(kind: str, grid: Sequence[dict], roads: str | Sequence[str] 
     passive_seat = seat if passive_damping is None else replace(seat, damping=float(passive_damping))
     window = (min(5.0, duration_s / 4), None)
     rows = [{"gains": dict(g), "ride_index": {}, "end_stop_hits": {}} for g in grid]
-    passive, conditions = {}, []
+    passive, passive_hits, conditions = {}, {}, []
     for road in roads:
         for v in speeds:
             base = dict(duration_s=duration_s, randomize=False, road=road, speed_kmh=v, **env_kwargs)
@@ -251,6 +259,7 @@ def tune_over_roads(kind: str, grid: Sequence[dict], roads: str | Sequence[str] 
                 opts = {"road_seed": sd, **({"human": dict(human)} if human else {})}
                 ref = rollout(penv, "passive", episodes=1, seed=sd, window_s=window, options=opts)
                 passive[name] = float(ref["ride_index"][0])
+                passive_hits[name] = int(ref["end_stop_hits"][0])
                 res = rollout(env, ctrl, episodes=len(rows), seed=sd, window_s=window, options=opts)
                 for row, ri, h in zip(rows, res["ride_index"], res["end_stop_hits"]):
                     row["ride_index"][name], row["end_stop_hits"][name] = float(ri), int(h)
@@ -261,7 +270,8 @@ def tune_over_roads(kind: str, grid: Sequence[dict], roads: str | Sequence[str] 
             row["end_stop_hits"][c] == 0 for c in conditions if c[0] in "ABC")
     pool = [r for r in rows if r["qualifies"]] or rows
     best = min(pool, key=lambda r: r["score"])
-    return dict(best["gains"]), {"passive": passive, "conditions": conditions, "candidates": rows}
+    return dict(best["gains"]), {"passive": passive, "passive_end_stop_hits": passive_hits, "conditions": conditions,
+                                 "candidates": rows}
 
 
 RATIO_TOLERANCE = 1e-4

@@ -380,7 +380,9 @@ def cmd_benchmark(args) -> int:
         raise ValueError(f"--workers {workers} must be >= 1")
     pool = local_processes(workers) if workers and workers > 1 else None
     try:
+        seats = [x.strip() for x in args.seats.split(",") if x.strip()]
         res = benchmark(args.out, recipe, _int_list(args.seeds), policies=args.policy or (), conditions=conds,
+                        classic=seats,
                         duration_s=args.duration, executor=pool, train_executor=pool, reps=args.reps,
                         progress=not args.json)
     finally:
@@ -645,6 +647,9 @@ def _add_benchmark(sub) -> None:
     b.add_argument("--seeds", default="0,1,2", help="training seeds (default 0,1,2)")
     b.add_argument("--timesteps", type=int, help="override the recipe's total environment steps")
     b.add_argument("--no-train", action="store_true", help="score only the --policy folders")
+    b.add_argument("--seats", default="skyhook,lqg,lqr,adaptive_lqg,lqg_road,mpc,mpc_preview",
+                   help="classic and model-based seats to compare (the passive seat is always there; default all: "
+                        "skyhook,lqg,lqr,adaptive_lqg,lqg_road,mpc,mpc_preview)")
     b.add_argument("--policy", action="append", metavar="PATH", help="also score this policy folder")
     b.add_argument("--roads", default="ABCDE", help="held-out road classes (default ABCDE)")
     b.add_argument("--speeds", default="40,80,110", help="held-out speeds, km/h (default 40,80,110)")

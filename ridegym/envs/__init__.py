@@ -12,7 +12,7 @@ or without the import, ``gymnasium.make("ridegym:ridegym/ActiveSeat-v0")``.
 from __future__ import annotations
 
 from .active_seat import ActiveSeatEnv
-from .core import CoreConfig, DomainRandomization, SeatControlCore
+from .core import CoreConfig, DomainRandomization, PreviewSensor, SeatControlCore
 from .semi_active_seat import SemiActiveSeatEnv
 from .vector import SeatVectorEnv
 
@@ -42,4 +42,4 @@ def __getattr__(name):  # stable-baselines3 (and torch) load only when asked for
 
 
 __all__ = ["ActiveSeatEnv", "SemiActiveSeatEnv", "SeatVectorEnv", "SB3SeatVecEnv", "DomainRandomization",
-           "CoreConfig", "SeatControlCore", "register_envs", "ENV_IDS", "ENV_SEATS"]
+           "CoreConfig", "PreviewSensor", "SeatControlCore", "register_envs", "ENV_IDS", "ENV_SEATS"]

@@ -41,8 +41,16 @@ class ActiveSeatEnv(SeatEnvBase):
     | 3   | travel rate                      | -5      | 5      | m/s   |
     | 4   | previous action                  | -1      | 1      |       |
     | 5.. | road height ahead (``preview_m``)| -0.5    | 0.5    | m     |
+    | 5.. | with ``preview_s=(t_1..t_k)``: road height ``t_i`` s ahead of the front wheel, relative to the road under it | -0.5 | 0.5 | m |
+    | +k  | the rear wheel's road, relative to the front wheel's | -0.5 | 0.5 | m |
+    | +k+1| vehicle speed                    | -139    | 139    | m/s   |
+    | last| occupant body mass (``observe_mass=True``) | -300 | 300 | kg |
 
-    Values are clipped to these bounds. ``sensor_noise=s`` adds Gaussian noise of
+    The ``preview_s`` heights are read by the preview sensor (``preview_sensor``, a
+    ``ridegym.envs.PreviewSensor``: noise, latency, range; default ideal,
+    ``PreviewSensor.production()`` a production stereo camera: 2 mm, 30 ms, 15 m).
+    ``preview_m`` (absolute heights at distances, no speed) is kept for the policies
+    trained with it; give one or the other. Values are clipped to these bounds. ``sensor_noise=s`` adds Gaussian noise of
     s x (0.05 m/s^2, 0.05 m/s^2, 0.5 mm, 5 mm/s) to channels 0-3.
     ``obs="full"`` appends the model state (21 values, see
     ``ridegym.kernel``) and the 40 weighting-filter states: privileged
@@ -115,7 +123,10 @@ class ActiveSeatEnv(SeatEnvBase):
     | ``control_hz``      | 100           | control rate (must divide 1000)                              |
     | ``obs``             | ``"sensors"`` | or ``"full"``                                                |
     | ``sensor_noise``    | 0             | noise scale, see above                                       |
-    | ``preview_m``       | ()            | road-preview distances ahead of the front wheel, m           |
+    | ``preview_m``       | ()            | road-preview distances ahead of the front wheel, m (absolute heights) |
+    | ``preview_s``       | ()            | road-preview times ahead of the front wheel, s (relative heights, rear wheel, speed) |
+    | ``preview_sensor``  | None (ideal)  | a ``PreviewSensor``: noise (m), latency (s), range (m)       |
+    | ``observe_mass``    | False         | append the occupant's body mass (kg; a seat's weight adjustment knows it) |
     | ``randomize``       | True          | True (5 % Gaussian), False, a dict or ``DomainRandomization`` (e.g. ``body_mass_kg=(55, 100)``) |
     | ``human``           | ``"nonlinear"``| or ``"linear"``                                            |
     | ``coupling``        | ``"full"``    | or ``"partial"``                                             |

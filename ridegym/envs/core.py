@@ -26,6 +26,48 @@ from ..simulation import HUMAN_MODELS, MAX_DURATION_S, MAX_SPEED_KMH, Simulator,
 from ..vehicle import VehicleParams
 
 _HUMAN_FIELDS = {f.name for f in fields(HumanParams)}
+
+
+@dataclass(frozen=True)
+class PreviewSensor:
+    """A look-ahead road sensor: what a preview observation (``preview_s``) and a preview controller
+    (``agents.MPCPreview``) read of the road ahead.
+
+    ============  ======  =================================================================================
+    field         unit    meaning
+    ============  ======  =================================================================================
+    ``noise_m``   m       standard deviation of each height reading (white, drawn per reading from the
+                          member's Generator)
+    ``latency_s`` s       age of the frame the reading comes from: the sensor sees ``range_m`` ahead of
+                          where the front wheel was ``latency_s`` ago, so it reaches ``range_m - v latency_s``
+                          ahead of the wheel now
+    ``range_m``   m       the farthest distance ahead of the front wheel the sensor sees (a reading beyond
+                          its reach holds the farthest height it sees)
+    ============  ======  =================================================================================
+
+    The default is an ideal sensor (no noise, no latency, unlimited range). :meth:`production` is what the
+    stereo camera of a production preview suspension achieves (it scans the road some 15 m ahead; noise of
+    millimetres, latency of tens of ms; ``../shared/reference/FACTS.md`` section 9): 2 mm, 30 ms, 15 m.
+    """
+
+    noise_m: float = 0.0
+    latency_s: float = 0.0
+    range_m: float = math.inf
+
+    def __post_init__(self):
+        number("PreviewSensor.noise_m", self.noise_m, 0.0, 0.5, unit="m")
+        number("PreviewSensor.latency_s", self.latency_s, 0.0, 1.0, unit="s")
+        if not (is_number(self.range_m) and self.range_m > 0):
+            raise ValueError(f"PreviewSensor.range_m={self.range_m!r} must be a number > 0 m (inf: unlimited)")
+
+    @classmethod
+    def production(cls) -> "PreviewSensor":
+        """A production stereo-camera preview: 2 mm noise, 30 ms latency, 15 m range."""
+        return cls(noise_m=0.002, latency_s=0.03, range_m=15.0)
+
+
+PREVIEW_MAX_S = 5.0
+"""The longest preview time (s) the environments take."""
 SENSOR_NOISE_STD = np.array([0.05, 0.05, 0.5e-3, 5e-3])
 """Standard deviations of the sensor noise at ``sensor_noise = 1`` (SI): seat and floor
 acceleration (m/s^2), travel (m), travel rate (m/s)."""
@@ -164,6 +206,9 @@ class CoreConfig:
     obs: str = "sensors"
     sensor_noise: float = 0.0
     preview_m: tuple[float, ...] = ()
+    preview_s: tuple[float, ...] = ()
+    preview_sensor: PreviewSensor | None = None
+    observe_mass: bool = False
     endstop_penalty: float = 1.0
     travel_penalty: float = 0.0
     travel_margin: float = 0.75
@@ -209,6 +254,19 @@ class CoreConfig:
                 raise ValueError(f"{name}={v!r} must be a finite number >= 0")
         if any(not (math.isfinite(d) and d >= 0) for d in self.preview_m):
             raise ValueError(f"preview_m={self.preview_m} must be distances >= 0 m ahead of the front wheel")
+        try:
+            self.preview_s = tuple(float(number("preview_s", t, 0.0, PREVIEW_MAX_S, unit="s ahead"))
+                                   for t in self.preview_s)
+        except TypeError:
+            raise ValueError(f"preview_s={self.preview_s!r} must be a sequence of times in [0, "
+                             f"{PREVIEW_MAX_S:g}] s ahead") from None
+        if self.preview_s and self.preview_m:
+            raise ValueError("give preview_s (times ahead, the preview a controller can use) or preview_m "
+                             "(distances ahead, kept for the policies trained with it), not both")
+        if self.preview_sensor is not None and not isinstance(self.preview_sensor, PreviewSensor):
+            raise ValueError(f"preview_sensor={self.preview_sensor!r} must be a ridegym.envs.PreviewSensor or None")
+        if not isinstance(self.observe_mass, (bool, np.bool_)):
+            raise ValueError(f"observe_mass={self.observe_mass!r} must be True or False")
         if str(self.road).lower() != "flat" and str(self.road).upper() not in road_mod.ROAD_CLASSES:
             raise ValueError(f"road={self.road!r} does not exist; choose an ISO 8608 class "
                              f"{', '.join(road_mod.ROAD_CLASSES)} or 'flat'")
@@ -238,6 +296,12 @@ class SeatControlCore:
                                    vehicle=config.vehicle, batch_size=self.n, open_ended=True)
         self.wheelbase = self.sim.vehicle_params[0].wheelbase
         self.preview = np.asarray(config.preview_m, float)
+        self.preview_times = np.asarray(config.preview_s, float)  # (k,) s ahead of the front wheel
+        self.preview_sensor = config.preview_sensor or PreviewSensor()
+        # extra observation entries: preview_s's heights, the rear wheel's road and the speed; the occupant's mass
+        self._n_timed = self.preview_times.size + 2 if self.preview_times.size else 0
+        self._n_extra = self.preview.size + self._n_timed + int(bool(config.observe_mass))
+        self.extra_obs_size = self._n_extra  # observation entries between the previous action and the full state
         length = self.road_length(vmax)
         self.road_dx = 0.02
         self.road_len = int(math.ceil(length / self.road_dx)) + 1
@@ -274,7 +338,7 @@ class SeatControlCore:
         self._live_step_views, self._zero_step_views = _step_views(self._terms), _step_views(self._zeros)
         self._info_keys = ("ride_index", "travel", "actuator_force", "damping", "human", "road", "speed_kmh",
                            "diverged", *_step_views(self._zeros))
-        self.obs_dim = 5 + self.preview.size + (kernel.NY + kernel.NCOMP * self.sim.sos.shape[1] * 2
+        self.obs_dim = 5 + self._n_extra + (kernel.NY + kernel.NCOMP * self.sim.sos.shape[1] * 2
                                                 if config.obs == "full" else 0)
         self._bounds_cache()
         # live views of the per-member state the info reports (the buffers are updated in place)
@@ -290,6 +354,10 @@ class SeatControlCore:
     def observation_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         stroke = max(s.stroke for s in self.sim.seat_params)
         hi = [_ACC_BOUND, _ACC_BOUND, 3 * stroke, _RATE_BOUND, 1.0] + [0.5] * self.preview.size
+        if self._n_timed:  # heights relative to the road under the front wheel, the rear wheel's, the speed
+            hi += [0.5] * (self.preview_times.size + 1) + [MAX_SPEED_KMH / 3.6]
+        if self.cfg.observe_mass:
+            hi += [300.0]
         if self.cfg.obs == "full":
             hi += [np.inf] * (self.obs_dim - len(hi))
         hi = np.array(hi, dtype=np.float32)
@@ -298,7 +366,9 @@ class SeatControlCore:
     def road_length(self, speed_ms: float) -> float:
         """Road (m) an episode at ``speed_ms`` drives over, with the wheelbase, the preview and 5 m to spare:
         ``ridegym.simulate``'s rule, so that a class and seed is the same road in both."""
-        return speed_ms * self.cfg.duration_s + self.wheelbase + (self.preview.max() if self.preview.size else 0) + 5
+        ahead = max(float(self.preview.max()) if self.preview.size else 0.0,
+                    float(self.preview_times.max()) * speed_ms if self.preview_times.size else 0.0)
+        return speed_ms * self.cfg.duration_s + self.wheelbase + ahead + 5
 
     # ------------------------------------------------------------ reset
     def reset_member(self, b: int, options: Mapping[str, Any] | None = None) -> None:
@@ -450,7 +520,7 @@ class SeatControlCore:
         sens = self.sensors()
         obs = np.empty((self.n, self.obs_dim), dtype=np.float64)
         obs[:, :4] = sens[:, :4]
-        if self.cfg.obs == "sensors" and not self.preview.size and self.cfg.sensor_noise == 0:
+        if self.cfg.obs == "sensors" and not self._n_extra and self.cfg.sensor_noise == 0:
             obs[:, 4] = self.prev_action
             return _finite_clip(obs, self._lo, self._hi)
         if self.cfg.sensor_noise > 0:
@@ -461,10 +531,44 @@ class SeatControlCore:
         if self.preview.size:
             obs[:, k:k + self.preview.size] = self.sim.road_ahead(self.preview)
             k += self.preview.size
+        if self._n_timed:
+            m = self.preview_times.size
+            v = self.sim.speed
+            d = np.empty((self.n, m + 1))
+            d[:, :m] = v[:, None] * self.preview_times[None, :]
+            d[:, m] = -self.wheelbase  # the rear wheel's road: the front wheel's past
+            z = self.preview_reading(d)
+            obs[:, k:k + m + 1] = z - self.sim.road_ahead(np.zeros(1))  # relative to the road under the front wheel
+            obs[:, k + m + 1] = v
+            k += m + 2
+        if self.cfg.observe_mass:
+            obs[:, k] = self.occupant_mass_kg
+            k += 1
         if self.cfg.obs == "full":
             obs[:, k:k + kernel.NY] = self.sim.Y
             obs[:, k + kernel.NY:] = self.sim.FZ[:, :kernel.NCOMP].reshape(self.n, -1)
         return _finite_clip(obs, self._lo, self._hi)
+
+    def preview_reading(self, distances_m: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+        """(N, k) road heights (m) at ``distances_m`` ((N, k) or (k,)) ahead of each member's front wheel, as the
+        preview sensor (``preview_sensor``, :class:`PreviewSensor`) reads them: beyond its reach (``range_m``
+        less what the vehicle covered in ``latency_s``) the farthest height it sees, plus its noise (each
+        member's Generator). A distance <= 0 (behind the front wheel, e.g. the rear wheel's road) was read
+        when it lay ahead, with the same noise. ``rows``: only these members (then N = len(rows); the others'
+        Generators are not drawn from)."""
+        sen = self.preview_sensor
+        rows = np.arange(self.n) if rows is None else np.asarray(rows, int)
+        d = np.broadcast_to(np.asarray(distances_m, float), (rows.size, np.shape(distances_m)[-1]))
+        if math.isfinite(sen.range_m) or sen.latency_s > 0:
+            reach = np.maximum(sen.range_m - self.sim.speed[rows] * sen.latency_s, 0.0)
+            d = np.minimum(d, reach[:, None])
+        full = np.zeros((self.n, d.shape[1]))
+        full[rows] = d
+        z = self.sim.road_ahead(full)[rows]
+        if sen.noise_m > 0:
+            for i, b in enumerate(rows):
+                z[i] += sen.noise_m * self.rngs[b].standard_normal(z.shape[1])
+        return z
 
     def info_batch(self, terms: dict | None = None) -> dict[str, Any]:
         """The info of every member as arrays (N,) (nested dicts of arrays for ``human``,

@@ -296,6 +296,36 @@ def test_road_preview_takes_the_mpc_most_of_the_way_to_the_limit():
     assert mpc.road_preview()[0, 1] == pytest.approx(W0[0], abs=2e-3)  # the rear wheel is where the front was
 
 
+@pytest.mark.parametrize("seat", ["mpc", "mpc_preview", "lqg_road"])
+def test_the_mpc_drives_each_occupant_by_the_design_for_its_body_mass(seat):
+    """The MPCs' occupant bank: each member is driven by the design nearest its occupant's body mass (as the
+    seat's weight adjustment measures it), exactly as that design alone would drive it; the designs differ
+    (a 55 kg and a 100 kg occupant get different forces from the same sensor readings)."""
+    from agents.controllers import OCCUPANT_MASSES_KG, make_controller
+    from ridegym.envs import SeatVectorEnv
+
+    env = SeatVectorEnv(num_envs=3, duration_s=2.0, randomize=False, road="D")
+    env.reset(seed=0)
+    for i, m in enumerate((55.0, 100.0, 82.0)):
+        env.core.reset_member(i, {"human": {"body_mass": m}})
+    for _ in range(30):
+        obs, *_ = env.step(np.full((3, 1), 0.2, np.float32))
+    mpc = make_controller(seat, env)
+    idx = mpc.design_index(3)
+    assert [OCCUPANT_MASSES_KG[i] for i in idx] == [55.0, 95.0, 85.0]  # nearest; a tie goes to the lighter
+    state = np.zeros((3, mpc.state_size()))
+    f_bank, _ = mpc.act(obs.astype(float), state.copy())
+    for i in range(3):
+        design = mpc.bank[idx[i]]
+        design.rows = np.array([i])
+        f_i, _ = design.act(obs[i:i + 1].astype(float), state[i:i + 1].copy())
+        assert f_bank[i] == f_i[0]
+    light, heavy = mpc.bank[idx[0]], mpc.bank[idx[1]]
+    light.rows = heavy.rows = np.array([0])
+    assert light.act(obs[:1].astype(float), state[:1].copy())[0][0] != heavy.act(obs[:1].astype(float),
+                                                                                   state[:1].copy())[0][0]
+
+
 def test_the_road_relative_lqg_does_not_push_against_a_uniform_shift_of_the_road_level():
     """Body, wheels, seat and occupant raised with the road by the same height is an equilibrium of the linear
     model: the road-relative LQG's gain on it is nil, where the absolute-coordinate LQG pushes kilonewtons per

@@ -171,6 +171,66 @@ def test_options_and_preview_and_full_observation():
         env.reset(options={"speed_kmh": 500.0})
 
 
+def test_a_timed_preview_reads_the_road_the_front_wheel_meets_later():
+    """``preview_s``: the height tau s ahead (relative to the road under the front wheel now) is the rise the front
+    wheel meets tau s later; the rear wheel's entry is the front wheel's road wheelbase / v earlier (relative); the
+    speed is in m/s; with ``observe_mass`` the occupant's mass in kg. Works with the full observation."""
+    from ridegym.envs import SeatVectorEnv
+
+    taus = (0.0, 0.1, 0.3)
+    wheelbase = SeatVectorEnv(num_envs=1, duration_s=1.0).core.wheelbase
+    v_kmh = wheelbase / 0.15 * 3.6  # the rear wheel meets the front wheel's road 15 control steps later
+    env = SeatVectorEnv(num_envs=2, preview_s=taus, observe_mass=True, obs="full", duration_s=3.0, road="E",
+                        speed_kmh=v_kmh, randomize={"body_mass_kg": (55.0, 100.0)})
+    obs, _ = env.reset(seed=3)
+    core = env.core
+    assert obs.shape == (2, 5 + 3 + 2 + 1 + 21 + 40)
+    under = []  # the road under the front wheel at every control step
+    seen = []
+    for _ in range(150):
+        under.append(core.sim.road_ahead(np.zeros(1))[:, 0].copy())
+        seen.append(obs[:, 5:11].copy())
+        obs, *_ = env.step(np.zeros((2, 1), np.float32))
+    under, seen = np.array(under), np.array(seen)
+    j = 40
+    for i, tau in enumerate(taus):
+        later = j + int(round(tau * 100))
+        np.testing.assert_allclose(seen[j, :, i], under[later] - under[j], atol=2e-6)  # float32 observation
+    np.testing.assert_allclose(seen[j, :, 3], under[j - 15] - under[j], atol=2e-6)
+    assert np.all(seen[:, :, 4] == np.float32(v_kmh / 3.6))
+    np.testing.assert_allclose(seen[0, :, 5], core.occupant_mass_kg, rtol=1e-6)
+    assert np.ptp(core.occupant_mass_kg) > 0
+
+
+def test_the_preview_sensor_has_a_reach_and_noise():
+    """A production camera (15 m range, 30 ms latency, 2 mm noise) at 120 km/h: a reading 0.5 s (16.7 m) ahead is
+    the height at the reach, 15 m less 1 m covered in the latency; its noise has the stated standard deviation."""
+    from ridegym.envs import PreviewSensor, SeatVectorEnv
+
+    ideal = SeatVectorEnv(num_envs=1, preview_s=(0.5,), duration_s=2.0, road="D", speed_kmh=120.0, randomize=False)
+    cam = SeatVectorEnv(num_envs=1, preview_s=(0.5,), duration_s=2.0, road="D", speed_kmh=120.0, randomize=False,
+                        preview_sensor=PreviewSensor(latency_s=0.03, range_m=15.0))
+    ideal.reset(seed=0)
+    cam.reset(seed=0)
+    reach = 15.0 - 120 / 3.6 * 0.03
+    for _ in range(30):
+        o_cam, *_ = cam.step(np.zeros((1, 1), np.float32))
+        ideal.step(np.zeros((1, 1), np.float32))
+    want = cam.core.sim.road_ahead(np.array([reach])) - cam.core.sim.road_ahead(np.zeros(1))
+    assert o_cam[0, 5] == pytest.approx(float(want[0, 0]), abs=1e-6)
+    noisy = SeatVectorEnv(num_envs=1, preview_s=(0.0,), duration_s=2.0, road="D", randomize=False,
+                          preview_sensor=PreviewSensor(noise_m=0.002))
+    noisy.reset(seed=0)
+    z = noisy.core.preview_reading(np.zeros((1, 4000))) - noisy.core.sim.road_ahead(np.zeros(1))
+    assert np.std(z) == pytest.approx(0.002, rel=0.05)
+    with pytest.raises(ValueError, match="preview_s"):
+        SeatVectorEnv(num_envs=1, preview_s=(0.1, 6.0))
+    with pytest.raises(ValueError, match="not both"):
+        SeatVectorEnv(num_envs=1, preview_s=(0.1,), preview_m=(2.0,))
+    with pytest.raises(ValueError, match="range_m"):
+        PreviewSensor(range_m=0.0)
+
+
 def test_record_video_writes_a_file(tmp_path):
     pytest.importorskip("moviepy")
     from gymnasium.wrappers import RecordVideo

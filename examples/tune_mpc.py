@@ -1,0 +1,51 @@
+"""Tune the model-predictive seats over the operating range (the source of their defaults).
+
+    python examples/tune_mpc.py [--quick]
+
+Candidates: the no-road MPC's travel weight ``q_travel`` (10, 30, 100) and the preview MPC's soft travel
+limit ``travel_limit`` (0.9, 0.8, 0.7 of the stroke). Conditions: roads C and E at 40, 80 and 110 km/h, road
+seeds 100 and 101 (the benchmark's are 3001-3015, the report's 0-2, the 60 km/h example's 0-2), occupants of
+55 kg and 100 kg (the ends of the operating range; each seat drives them by its occupant bank), 30 s scored
+from 5 s, on the default active-seat hardware; each candidate beside the tuned passive seat (1131 N s/m) on
+the same condition (agents.tune_over_roads). A candidate qualifies if it is no worse than passive anywhere,
+touches no end-stop on C and has no more contacts than passive on E; of those, the lowest mean ratio of ride
+index to passive wins. Writes examples/out/tune_mpc.json. About 6 minutes on 2 cores (--quick: 40 and
+110 km/h, seed 100).
+"""
+import json
+import os
+import sys
+import time
+
+from agents.tuning import tune_over_roads
+
+quick = "--quick" in sys.argv
+speeds = (40.0, 110.0) if quick else (40.0, 80.0, 110.0)
+seeds = (100,) if quick else (100, 101)
+humans = ({"body_mass": 55.0}, {"body_mass": 100.0})
+grids = {"mpc": [{"q_travel": q} for q in (10.0, 30.0, 100.0)],
+         "mpc_preview": [{"travel_limit": t} for t in (0.9, 0.8, 0.7)]}
+out = {}
+for kind, grid in grids.items():
+    t0 = time.perf_counter()
+    _, res = tune_over_roads(kind, grid, roads="CE", speed_kmh=speeds, seed=seeds, duration_s=30.0,
+                             passive_damping=1131.37, humans=humans)
+    ph = res["passive_end_stop_hits"]
+    for c in res["candidates"]:
+        extra = {k: h - ph[k] for k, h in c["end_stop_hits"].items() if h > ph[k]}
+        c["extra_end_stop_hits"] = extra
+        c["admissible"] = c["qualifies"] and not extra
+    pool = [c for c in res["candidates"] if c["admissible"]] or res["candidates"]
+    best = min(pool, key=lambda c: c["score"])
+    out[kind] = {"best": best["gains"], "wall_s": time.perf_counter() - t0, **res}
+    print(f"{kind}: {len(grid)} candidates x {len(res['conditions'])} conditions in {out[kind]['wall_s']:.0f} s")
+    for c in res["candidates"]:
+        print(f"  {'ok ' if c['admissible'] else 'no '} mean ratio {c['score']:.3f} worst {c['worst_ratio']:.3f} "
+              f"contacts {sum(c['end_stop_hits'].values())} (passive {sum(ph.values())}), beyond passive "
+              f"{c['extra_end_stop_hits'] or 'none'}  {c['gains']}")
+    print(f"  best: {best['gains']}")
+os.makedirs("examples/out", exist_ok=True)
+tmp = "examples/out/tune_mpc.json.tmp"
+with open(tmp, "w") as f:
+    json.dump(out, f, indent=1, default=str)
+os.replace(tmp, "examples/out/tune_mpc.json")
