@@ -401,6 +401,23 @@ OCCUPANT_MASSES_KG = (45.0, 55.0, 65.0, 75.0, 85.0, 95.0, 105.0, 115.0, 125.0)
 """Body masses (kg) of the occupant-design banks (the MPCs, the adaptive LQG): 10 kg apart over the adult range."""
 
 
+def nearest_design(core: SeatControlCore, masses: np.ndarray, n: int, rows: np.ndarray | None = None,
+                   occupant_mass: np.ndarray | None = None) -> np.ndarray:
+    """(n,) index into ``masses`` (kg) of the design nearest each row's occupant (a tie goes to the lighter):
+    ``occupant_mass`` if given for the n rows, else the core's ``occupant_mass_kg`` of ``rows`` (or of all
+    members when n is the core's size)."""
+    if occupant_mass is not None and len(occupant_mass) == n:
+        mass = np.asarray(occupant_mass, float)
+    elif rows is not None and len(rows) == n:
+        mass = core.occupant_mass_kg[rows]
+    elif n == core.n:
+        mass = core.occupant_mass_kg
+    else:
+        raise ValueError(f"{n} observations for {core.n} environment copies: set the controller's rows to say "
+                         f"which copies they are")
+    return np.abs(mass[:, None] - masses[None, :]).argmin(axis=1)
+
+
 def _occupant_masses(masses) -> np.ndarray:
     m = np.asarray(masses, float)
     if m.ndim != 1 or m.size == 0 or not np.all(np.isfinite(m)) or np.any(m <= 0) or np.any(np.diff(m) <= 0):
@@ -548,10 +565,11 @@ class MPC(LQG):
         core = self.core
         rows = self.rows if self.rows is not None else np.arange(core.n)
         ahead = core.sim.speed[rows, None] * self._t_k[None, :]
-        W = np.empty((rows.size, 2 * self._t_k.size))
-        # through the environment's preview sensor (its noise and reach)
-        W[:, 0::2] = core.preview_reading(ahead, rows)
-        W[:, 1::2] = core.preview_reading(ahead - self.wheelbase, rows)
+        k = self._t_k.size
+        # through the environment's preview sensor (its noise and reach): the front wheel's, then the rear's
+        z = core.preview_reading(np.hstack([ahead, ahead - self.wheelbase]), rows)
+        W = np.empty((rows.size, 2 * k))
+        W[:, 0::2], W[:, 1::2] = z[:, :k], z[:, k:]
         return W
 
     def _preview_estimator(self, S_w: float) -> None:
@@ -577,14 +595,7 @@ class MPC(LQG):
     def design_index(self, n: int) -> np.ndarray:
         """For each of the ``n`` rows of a call, the bank design nearest its occupant's body mass (the seat's
         weight adjustment measures it: ``core.occupant_mass_kg``)."""
-        if self.rows is not None and len(self.rows) == n:
-            mass = self.core.occupant_mass_kg[self.rows]
-        elif n == self.core.n:
-            mass = self.core.occupant_mass_kg
-        else:
-            raise ValueError(f"{n} observations for {self.core.n} environment copies: set the controller's "
-                             f"rows to say which copies they are")
-        return np.abs(mass[:, None] - self.masses[None, :]).argmin(axis=1)
+        return nearest_design(self.core, self.masses, n, self.rows)
 
     def act(self, obs, state, residual=None):
         if self.bank is not None:  # each row by the design for its occupant, each design on its rows alone
@@ -922,16 +933,7 @@ class AdaptiveLQG(Controller):
         """For each of the ``n`` rows of a call, the bank design nearest its occupant's body mass."""
         if self.masses is None:
             return np.zeros(n, int)
-        if self.occupant_mass is not None and len(self.occupant_mass) == n:
-            mass = np.asarray(self.occupant_mass, float)
-        elif self.rows is not None and len(self.rows) == n:
-            mass = self.core.occupant_mass_kg[self.rows]
-        elif n == self.core.n:
-            mass = self.core.occupant_mass_kg
-        else:
-            raise ValueError(f"{n} observations for {self.core.n} environment copies: set the controller's "
-                             f"rows to say which copies they are")
-        return np.abs(mass[:, None] - self.masses[None, :]).argmin(axis=1)
+        return nearest_design(self.core, self.masses, n, self.rows, self.occupant_mass)
 
     N_SCHEDULE = 6  # floor mean square acceleration, velocity, displacement, its mean square, travel peak, fill
 

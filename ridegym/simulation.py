@@ -363,6 +363,7 @@ class Simulator:
         self.human_params = human_params
         self.seat_params = seat_params
         self.vehicle_params = vehicle_params
+        self._wheelbase = np.array([v.wheelbase for v in vehicle_params], float)  # (B,) m, kept with them
         self.speed = speed
         self.sos = comfort.sos_bank(self.fs, [c.weighting for c in comfort.WEIGHTED_CHANNELS])
         self._floor = floor if floor is not None else np.zeros((1, 4, 1))
@@ -470,6 +471,7 @@ class Simulator:
         self.P[b] = p
         self.speed[b] = p[kernel.P_SPEED]
         self.human_params[b], self.seat_params[b], self.vehicle_params[b] = hp, sp, vp
+        self._wheelbase[b] = vp.wheelbase
         self.c_min[b], self.c_max[b], self.c_nominal[b] = sp.c_min, sp.c_max, sp.damping
         self.substeps[b] = substeps
 
@@ -628,25 +630,28 @@ class Simulator:
                     *self._flags, self.n, self.dt, min(2 * self._floor_sub * self.n, self._floor.shape[2] - 1), out)
         return out
 
-    def road_ahead(self, distances_m: np.ndarray) -> np.ndarray:
+    def road_ahead(self, distances_m: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
         """Road heights (B, k), m, at ``distances_m`` ahead of each member's front wheel now: (k,) the same for
         every member, or (B, k) one row per member (negative: behind the front wheel, e.g. -wheelbase is the
-        rear wheel)."""
+        rear wheel). ``rows``: only these members (then (len(rows), k), and ``distances_m`` (k,) or
+        (len(rows), k))."""
         r = self.roads
         if r is None:
             raise ValueError("a rig-driven simulator has no road ahead")
         d = numeric_array("distances_m", distances_m)
-        if not (d.ndim == 1 or (d.ndim == 2 and d.shape[0] == self.B)):
-            raise ValueError(f"distances_m must have shape (k,) or ({self.B}, k), got {d.shape}")
-        d = np.broadcast_to(d, (self.B, d.shape[-1]))
-        x_front = self.P[:, kernel.P_XSTART] + self.speed * self.member_time() + np.array(
-            [v.wheelbase for v in self.vehicle_params])
+        sel = np.arange(self.B) if rows is None else np.asarray(rows, np.int64)
+        if sel.ndim != 1 or (sel.size and (sel.min() < 0 or sel.max() >= self.B)):
+            raise ValueError(f"rows must be member indices in [0, {self.B}), got {rows!r}")
+        if not (d.ndim == 1 or (d.ndim == 2 and d.shape[0] == sel.size)):
+            raise ValueError(f"distances_m must have shape (k,) or ({sel.size}, k), got {d.shape}")
+        d = np.broadcast_to(d, (sel.size, d.shape[-1]))
+        x_front = self.P[sel, kernel.P_XSTART] + self.speed[sel] * self.member_time()[sel] + self._wheelbase[sel]
         last = r.z.shape[1] - 1.000001
         idx = np.clip((x_front[:, None] + d - r.x0) / r.dx, 0, last)
         i0 = idx.astype(np.int64)
         w = idx - i0
-        rows = r.index[:, None]
-        return (1 - w) * r.z[rows, i0] + w * r.z[rows, i0 + 1]
+        road_rows = r.index[sel, None]
+        return (1 - w) * r.z[road_rows, i0] + w * r.z[road_rows, i0 + 1]
 
     @property
     def diverged(self) -> np.ndarray:

@@ -28,7 +28,7 @@ from ..files import check_output, save_figure
 from ..plant import COUPLINGS
 from ..simulation import HUMAN_MODELS, nominal_value, simulate
 from ..seat import SEAT_KINDS
-from .report import DEFAULT_SEATS, report
+from .report import DEFAULT_SEATS, MODEL_SEATS, report
 from .reproduce import reproduce
 
 
@@ -674,7 +674,8 @@ def _add_report(sub) -> None:
                                         "service")
     rep.add_argument("--out", default="seat-report", help="report folder (default seat-report)")
     rep.add_argument("--seats", default=",".join(DEFAULT_SEATS),
-                     help=f"comma-separated: {', '.join(DEFAULT_SEATS)} (rl: the shipped policy)")
+                     help=f"comma-separated: {', '.join(DEFAULT_SEATS)} (rl: the shipped policy); also "
+                          f"{', '.join(MODEL_SEATS)} (the model-based seats, minutes each)")
     rep.add_argument("--policy", action="append", metavar="PATH",
                      help="also a trained policy (run folder or model.zip), scored and checked like the shipped one")
     rep.add_argument("--label", action="append", metavar="NAME",

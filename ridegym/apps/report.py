@@ -60,6 +60,10 @@ from . import bounds as bounds_mod
 from .document import Document
 
 DEFAULT_SEATS = ("rigid", "passive", "skyhook", "lqg", "lqr", "adaptive_lqg", "rl")
+MODEL_SEATS = ("lqg_road", "mpc", "mpc_preview")
+"""The model-based seats the report also knows by name (``--seats ...,mpc,mpc_preview``): not in the default list,
+because the MPCs' service study costs 75 s (no road knowledge) and about 3 minutes (0.5 s preview) on 2 cores."""
+KNOWN_SEATS = DEFAULT_SEATS + MODEL_SEATS
 CLASSIC_ACTIVE = ("skyhook", "lqg", "lqr", "adaptive_lqg")
 """The classic active seats (the checks' "best classic active seat" is the best of those present)."""
 BAND_COLOURS = ("#edf8e9", "#c7e9c0", "#fff3b0", "#fdd0a2", "#fdae6b", "#fc9272")
@@ -78,7 +82,7 @@ def _seat_setup(seat: str, gains: dict, trust: bool = False, vehicle: str = "sed
 def seat_label(seat: str, labels: dict | None = None) -> str:
     """A seat's name in the report: a default seat's own; a policy's ``labels[seat]``, else the ``name`` in
     its TRAINED.json, else its folder's name."""
-    if seat in DEFAULT_SEATS:
+    if seat in KNOWN_SEATS:
         return seat
     if labels and seat in labels:
         return labels[seat]
@@ -127,15 +131,15 @@ def _check_arguments(seats, roads, focus_road: str, speed_kmh: float, duration_s
     if not (math.isfinite(speed_kmh) and 0 < speed_kmh <= 200):
         raise ValueError(f"speed {speed_kmh!r} km/h must be in (0, 200]")
     for s in seats:
-        if s not in DEFAULT_SEATS and not os.path.exists(s):
-            raise ValueError(f"seat {s!r}: choose from {', '.join(DEFAULT_SEATS)} or give a policy folder/zip")
+        if s not in KNOWN_SEATS and not os.path.exists(s):
+            raise ValueError(f"seat {s!r}: choose from {', '.join(KNOWN_SEATS)} or give a policy folder/zip")
     names = [seat_label(s, labels) for s in seats]
     clash = sorted({n for n in names if names.count(n) > 1} | {n for s, n in zip(seats, names)
-                                                               if s not in DEFAULT_SEATS and n in DEFAULT_SEATS})
+                                                               if s not in KNOWN_SEATS and n in KNOWN_SEATS})
     if clash:
         raise ValueError(f"seats {seats}: the name(s) {clash} are taken twice (give the policy a label)")
     for s in seats:
-        if s not in DEFAULT_SEATS:  # the shipped policy is checked by the tests
+        if s not in KNOWN_SEATS:  # the shipped policy is checked by the tests
             own = policy_env_kwargs_or_none(s)  # its seat hardware and what it observes (preview)
             load_policy(s, make_env("ridegym/ActiveSeat-v0", 1, duration_s=1.0, randomize=False, **own), trust=trust)
     return list(seats), roads, focus_road.upper(), tuning_seeds
@@ -239,7 +243,7 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
                 "duration_s": duration_s, "window_s": [window0, duration_s], "road_seed": road_seed,
                 "focus_road": focus_road, "vehicle": vehicle, "seat_study_s": timing,
                 "units": "SI (ride index m/s^2, VDV m/s^1.75, travel m, force N, power W); speed km/h, mass kg"}
-    policies = [seat_label(x, labels) for x in seats if x not in DEFAULT_SEATS]
+    policies = [seat_label(x, labels) for x in seats if x not in KNOWN_SEATS]
     res = {"settings": settings, "gains": gains, "rows": rows, "design": design_res,
            "bound": {"roads": ceiling, "scores": _scores(rows, ceiling)},
            "fmax_n": float(SeatParams().force_max),

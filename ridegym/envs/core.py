@@ -562,9 +562,7 @@ class SeatControlCore:
         if math.isfinite(sen.range_m) or sen.latency_s > 0:
             reach = np.maximum(sen.range_m - self.sim.speed[rows] * sen.latency_s, 0.0)
             d = np.minimum(d, reach[:, None])
-        full = np.zeros((self.n, d.shape[1]))
-        full[rows] = d
-        z = self.sim.road_ahead(full)[rows]
+        z = self.sim.road_ahead(d, rows)
         if sen.noise_m > 0:
             for i, b in enumerate(rows):
                 z[i] += sen.noise_m * self.rngs[b].standard_normal(z.shape[1])
