@@ -62,7 +62,7 @@ from .document import Document
 DEFAULT_SEATS = ("rigid", "passive", "skyhook", "lqg", "lqr", "adaptive_lqg", "rl")
 MODEL_SEATS = ("lqg_road", "mpc", "mpc_preview")
 """The model-based seats the report also knows by name (``--seats ...,mpc,mpc_preview``): not in the default list,
-because the MPCs' service study costs 75 s (no road knowledge) and about 3 minutes (0.5 s preview) on 2 cores."""
+because the MPCs' service study costs 54 s (no road knowledge) and 73 s (0.5 s preview) on 2 cores."""
 KNOWN_SEATS = DEFAULT_SEATS + MODEL_SEATS
 CLASSIC_ACTIVE = ("skyhook", "lqg", "lqr", "adaptive_lqg")
 """The classic active seats (the checks' "best classic active seat" is the best of those present)."""
