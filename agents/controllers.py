@@ -463,13 +463,13 @@ class MPC(LQG):
     common case), the others are solved one by one. No end-stop clamp after the plan (``endstop_guard`` is
     None): the constraint is in the plan.
 
-    **Gains**: ``q_travel`` 30 (a light travel weight: the stroke is the constraint's job) was chosen over
-    30 / 100 / 300 on tuning conditions apart from the acceptance's (roads C and E at 40 and 80 km/h, road
-    seeds 100-102, the nominal occupant: mean ratio to the 1131 N s/m passive seat 0.511 / 0.523 / 0.560, no
-    end-stop contact); ``r_force`` 0.05 and the 0.9-stroke soft limit as the LQ seats and the bound.
+    **Gains**: ``q_travel`` 30 (a light travel weight: the stroke is the constraint's job), the 1 s horizon
+    of the no-road seat, the 0.9-stroke soft limit of the preview seat: chosen by ``examples/tune_mpc.py`` on
+    conditions apart from the benchmark's, the report's and the examples' (docs/CHANGES.md, 0.6.1);
+    ``r_force`` 0.05 as the LQ seats and the bound.
     """
 
-    def __init__(self, core, r_force: float = 0.05, q_travel: float = 30.0, horizon_s: float = 0.5,
+    def __init__(self, core, r_force: float = 0.05, q_travel: float = 30.0, horizon_s: float = 1.0,
                  blocks: tuple[int, ...] | None = None, travel_limit: float = 0.9, slack_weight: float = 1e3,
                  preview_s: float = 0.0, member: int = 0, road_class: str | None = "C", sensor_std=None,
                  innovation_gate: float | None = None, human=None, occupant_masses_kg=OCCUPANT_MASSES_KG):

@@ -195,20 +195,22 @@ def robust_passive_design(road: str = "D", service: Service | None = None, *,
     return out
 
 
-GAIN_BOX = {"skyhook": ("c_sky", (200.0, 8000.0)), "lqg": ("q_travel", (10.0, 1.0e5))}
+GAIN_BOX = {"skyhook": ("c_sky", (200.0, 8000.0)), "lqg": ("q_travel", (10.0, 1.0e5)),
+            "mpc": ("q_travel", (3.0, 1000.0)), "mpc_preview": ("q_travel", (3.0, 1000.0))}
 """The active seats' design variable and its range (searched on a log scale): the skyhook's sky damping
-(N s/m) and the LQG's travel weight (-)."""
-DESIGN_ROADS = {"passive": "D", "skyhook": "C", "lqg": "C"}
+(N s/m), the LQG's and the MPCs' travel weight (-)."""
+DESIGN_ROADS = {"passive": "D", "skyhook": "C", "lqg": "C", "mpc": "E", "mpc_preview": "E"}
 """Each seat's default design road: where its end-stop bound binds (the passive seat's on D; the skyhook and
-the LQG, on their default hardware, cannot keep the stroke on D in service at any gain)."""
+the LQG, on their default hardware, cannot keep the stroke on D in service at any gain; the MPCs keep it up to
+E, where their travel weight trades comfort against the stroke)."""
 
 
 def robust_gain_design(seat: str = "skyhook", road: str = "D", service: Service | None = None, *,
                        bounds: tuple[float, float] | None = None, p_endstop_max: float = 0.01,
                        duration_s: float = 30.0, nominal_speed_kmh: float = 60.0, nominal_road_seed: int = 0,
                        grid: int = 5, max_evaluations: int = 8) -> dict:
-    """The nominal and the robust gain of an active seat (``"skyhook"``: ``c_sky``; ``"lqg"``: ``q_travel``,
-    its other gains the shipped ones) on ``road``, the same way as :func:`robust_passive_design`: a grid of
+    """The nominal and the robust gain of an active seat (``"skyhook"``: ``c_sky``; ``"lqg"``, ``"mpc"``,
+    ``"mpc_preview"``: ``q_travel``; its other gains the shipped ones or the seat's defaults) on ``road``, the same way as :func:`robust_passive_design`: a grid of
     ``grid`` gains (log-spaced over ``bounds``, default :data:`GAIN_BOX`) then :func:`scipy.optimize.minimize_scalar`
     (bounded, at most ``max_evaluations`` more), each candidate one service study. JSON-ready."""
     from scipy.optimize import minimize_scalar

@@ -2,15 +2,16 @@
 
     python examples/tune_mpc.py [--quick]
 
-Candidates: the no-road MPC's travel weight ``q_travel`` (10, 30, 100) and the preview MPC's soft travel
-limit ``travel_limit`` (0.9, 0.8, 0.7 of the stroke). Conditions: roads C and E at 40, 80 and 110 km/h, road
+Candidates: the no-road MPC's travel weight ``q_travel`` (10, 30, 100), its force weight ``r_force`` (0.02
+beside the LQ seats' 0.05) and its horizon (1 s beside 0.5 s); the preview MPC's soft travel limit
+``travel_limit`` (0.9, 0.8, 0.7 of the stroke). Conditions: roads C and E at 40, 80 and 110 km/h, road
 seeds 100 and 101 (the benchmark's are 3001-3015, the report's 0-2, the 60 km/h example's 0-2), occupants of
 55 kg and 100 kg (the ends of the operating range; each seat drives them by its occupant bank), 30 s scored
 from 5 s, on the default active-seat hardware; each candidate beside the tuned passive seat (1131 N s/m) on
 the same condition (agents.tune_over_roads). A candidate qualifies if it is no worse than passive anywhere,
 touches no end-stop on C and has no more contacts than passive on E; of those, the lowest mean ratio of ride
-index to passive wins. Writes examples/out/tune_mpc.json. About 6 minutes on 2 cores (--quick: 40 and
-110 km/h, seed 100).
+index to passive wins. Writes examples/out/tune_mpc.json. About 8 minutes on 2 cores (--quick: 40 and
+110 km/h, seed 100; --only mpc or --only mpc_preview: one seat).
 """
 import json
 import os
@@ -23,9 +24,15 @@ quick = "--quick" in sys.argv
 speeds = (40.0, 110.0) if quick else (40.0, 80.0, 110.0)
 seeds = (100,) if quick else (100, 101)
 humans = ({"body_mass": 55.0}, {"body_mass": 100.0})
-grids = {"mpc": [{"q_travel": q} for q in (10.0, 30.0, 100.0)],
+grids = {"mpc": [{"q_travel": q} for q in (10.0, 30.0, 100.0)] + [{"q_travel": 30.0, "r_force": 0.02},
+                                                                     {"q_travel": 30.0, "horizon_s": 1.0}],
          "mpc_preview": [{"travel_limit": t} for t in (0.9, 0.8, 0.7)]}
+if "--only" in sys.argv:
+    grids = {k: v for k, v in grids.items() if k == sys.argv[sys.argv.index("--only") + 1]}
 out = {}
+if os.path.isfile("examples/out/tune_mpc.json"):  # the other seat's results stay
+    with open("examples/out/tune_mpc.json") as f:
+        out = json.load(f)
 for kind, grid in grids.items():
     t0 = time.perf_counter()
     _, res = tune_over_roads(kind, grid, roads="CE", speed_kmh=speeds, seed=seeds, duration_s=30.0,

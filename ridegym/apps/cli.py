@@ -704,9 +704,11 @@ def _add_report(sub) -> None:
 def _add_design(sub) -> None:
     d = sub.add_parser("design", help="robust seat design: the passive seat's spring and damper, the skyhook's and "
                                       "the LQG's gain, minimising mean + 3 sigma under the uncertainty of service")
-    d.add_argument("--seats", default="passive,skyhook,lqg", help="comma-separated: passive, skyhook, lqg")
+    d.add_argument("--seats", default="passive,skyhook,lqg",
+                   help="comma-separated: passive, skyhook, lqg, mpc, mpc_preview (the MPCs' travel weight)")
     d.add_argument("--road", help="ISO 8608 class (default: each seat's, agents.design.DESIGN_ROADS: D for the "
-                                  "passive seat, where its stroke binds; C for the skyhook and the LQG)")
+                                  "passive seat, where its stroke binds; C for the skyhook and the LQG; E for the "
+                                  "MPCs)")
     d.add_argument("--out", help="design file (default: the shipped agents/configs/robust_designs.json)")
     d.add_argument("--p-endstop", type=float, default=0.01, help="bound on the probability of an end-stop contact")
     d.add_argument("--duration", type=float, help="s per run (default 30)")
