@@ -61,11 +61,13 @@ class OpenLoop:
     """
 
     def __init__(self, road: str = "C", speed_kmh: float = 60.0, seat: str = "rigid", duration_s: float = 50.0,
-                 window_s=(5.0, 50.0), seed: int = 0, human: str = "nonlinear", coupling: str = "full",
+                 window_s="auto", seed: int = 0, human: str = "nonlinear", coupling: str = "full",
                  output: str = "ride_index", tie: Mapping[str, Sequence[str]] | None = None, **kwargs: Any):
         _check_outputs(output)
         self.kw = dict(road=road, speed_kmh=speed_kmh, duration_s=duration_s, seat=seat, human=human,
-                       coupling=coupling, seed=seed, window_s=tuple(window_s) if window_s else None, **kwargs)
+                       coupling=coupling, seed=seed,
+                       window_s=window_s if isinstance(window_s, str) else tuple(window_s) if window_s else None,
+                       **kwargs)
         self.output = output
         self.tie = {k: tuple(v) for k, v in (tie or {}).items()}
 

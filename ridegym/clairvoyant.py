@@ -38,10 +38,11 @@ from numba import njit
 from scipy.linalg import expm
 
 from . import comfort, kernel
-from .checks import integer, number
+from .checks import integer, is_number, number
 from .human import HumanParams
 from .plant import linear_model, weighted_model
 from .seat import SeatParams
+from .comfort import resolve_window
 from .simulation import SimResult, Simulator, simulate
 
 
@@ -93,7 +94,7 @@ step: about 0.4 GiB for 50 s at 100 Hz); a longer run is refused before any work
 
 def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: float = 50.0, *,
           human: HumanParams | None = None, seat: SeatParams | None = None, vehicle=None,
-          window_s: tuple[float, float] = (5.0, 50.0), control_hz: float = 100.0, stroke_fraction: float = 0.95,
+          window_s: tuple[float, float] | str = "auto", control_hz: float = 100.0, stroke_fraction: float = 0.95,
           coupling: str = "full", max_iterations: int = 3000, tolerance: float = 1e-3,
           rho0: float = 1e-3, refine: int = 3, refine_tolerance: float = 0.005) -> BoundResult:
     """The non-causal optimal actuator force of one run (see the module docstring).
@@ -124,6 +125,10 @@ def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: f
     max_iterations = integer("max_iterations", max_iterations, 1)
     refine = integer("refine", refine, 0, 20)
     refine_tolerance = number("refine_tolerance", refine_tolerance, 0, 1.0, low_open=True)
+    if is_number(duration_s):
+        window_s = resolve_window(window_s, float(duration_s))
+    if window_s is None:
+        raise ValueError("window_s=None: the bound needs an analysis window (start, end) in s, or 'auto'")
     run = dict(road=road, seed=seed, speed_kmh=speed_kmh, duration_s=duration_s, window_s=tuple(window_s),
                human_params=human, seat_params=seat, vehicle=vehicle, coupling=coupling)
     sim = Simulator.build(seat="active", **run)

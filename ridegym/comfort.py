@@ -375,14 +375,35 @@ def ride_from_moments(sum2, sum4, peak, n, fs: float, combine: str = "rss",
     )
 
 
-def ride_index(accelerations, fs: float, window_s: tuple[float, float] | None = (5.0, 50.0),
+DEFAULT_WINDOW = "auto"
+"""The default analysis window everywhere (``window_s="auto"``): :func:`default_window` of the run's length."""
+
+
+def default_window(duration_s: float) -> tuple[float, float]:
+    """The default analysis window (s) of a run of ``duration_s``: from 5 s (a tenth of the run if that is less:
+    the start-up transient of the filters and the body) to the run's end. A 50 s run: 5-50 s; a 10 s run: 1-10 s."""
+    d = float(duration_s)
+    return (min(5.0, d / 10.0), d)
+
+
+def resolve_window(window_s, duration_s: float):
+    """``window_s`` with ``"auto"`` replaced by :func:`default_window` (None and (start, end) pass unchanged)."""
+    if isinstance(window_s, str):
+        if window_s != DEFAULT_WINDOW:
+            raise ValueError(f"window_s={window_s!r} must be (start, end) in s, None (the whole run) or 'auto'")
+        return default_window(duration_s)
+    return window_s
+
+
+def ride_index(accelerations, fs: float, window_s: tuple[float, float] | None | str = DEFAULT_WINDOW,
                combine: str = "rss", t0: float = 0.0) -> RideValues:
     """BS 6841 ride values of measured or simulated accelerations.
 
     ``accelerations``: a mapping component name -> (..., N) array, or an array
     (..., 5, N) in :data:`COMPONENT_NAMES` order (m/s^2, rad/s^2 for the pitch);
     sample k is at time ``t0 + k / fs``. The signals are weighted from rest over
-    the whole record and the r.m.s. is taken over ``window_s`` (None: all).
+    the whole record and the r.m.s. is taken over ``window_s`` (None: all; ``"auto"``:
+    :func:`default_window` of the record, ``t0 + N / fs`` s).
     """
     if isinstance(accelerations, Mapping):
         missing = [n for n in COMPONENT_NAMES if n not in accelerations]
@@ -403,6 +424,7 @@ def ride_index(accelerations, fs: float, window_s: tuple[float, float] | None = 
     aw = np.stack([weight(a[..., i, :], fs, c.weighting) for i, c in enumerate(COMPONENTS)], axis=-2)
     N = a.shape[-1]
     t = t0 + np.arange(N) / fs
+    window_s = resolve_window(window_s, t0 + N / fs)
     if window_s is None:
         sel = np.ones(N, bool)
     else:

@@ -388,7 +388,7 @@ class Simulator:
     # ------------------------------------------------------------ building
     @classmethod
     def build(cls, road="C", speed_kmh=60.0, duration_s=50.0, seat="rigid", human="nonlinear",
-              coupling="full", seed=0, params=None, *, dt_s=1e-3, window_s=(5.0, 50.0),
+              coupling="full", seed=0, params=None, *, dt_s=1e-3, window_s=comfort.DEFAULT_WINDOW,
               combine="rss", rig: FloorMotion | None = None, human_params: HumanParams | None = None,
               seat_params: SeatParams | None = None, vehicle_params: VehicleParams | None = None,
               batch_size: int | None = None, open_ended: bool = False, vehicle: str | VehicleParams | None = None,
@@ -731,6 +731,7 @@ def _vehicle_name(v: VehicleParams) -> str:
 
 
 def _window_steps(window_s, duration_s: float, dt_s: float) -> tuple[int, int]:
+    window_s = comfort.resolve_window(window_s, duration_s)
     if window_s is None:
         window_s = (0.0, duration_s)
     try:
@@ -857,7 +858,7 @@ RECORD_LIMIT_BYTES = 2 * 1024 ** 3
 def simulate(road: str | RoadProfile | Sequence = "C", speed_kmh=60.0, duration_s: float = 50.0,
              seat: str = "rigid", human: str = "nonlinear", coupling: str = "full", seed=0,
              params: Mapping[str, Any] | None = None, *, dt_s: float = 1e-3,
-             window_s: tuple[float, float] | None = (5.0, 50.0), combine: str = "rss",
+             window_s: tuple[float, float] | None | str = comfort.DEFAULT_WINDOW, combine: str = "rss",
              record: bool | None = None, record_every: int = 1, rig: FloorMotion | None = None,
              human_params: HumanParams | None = None, seat_params: SeatParams | None = None,
              vehicle_params: VehicleParams | None = None, seat_damping=None,
@@ -878,7 +879,8 @@ def simulate(road: str | RoadProfile | Sequence = "C", speed_kmh=60.0, duration_
     params : parameter name -> value or (B,) array; human fields bare (``k1``, ``kT1``,
         SI units), seat and vehicle fields as ``"seat.damping"``, ``"vehicle.body_mass"``.
     dt_s : RK4 step and output interval, s (default 1 ms = 1 kHz).
-    window_s : analysis window (start, end), s; None: the whole run.
+    window_s : analysis window (start, end), s; None: the whole run; ``"auto"`` (the default): from 5 s (or a
+        tenth of the run, if less) to the run's end (:func:`ridegym.comfort.default_window`).
     combine : ``"rss"`` (BS 6841) or ``"sum"`` (seed paper) for the overall value.
     record : keep time histories (default: only for a batch of one).
     rig : a :class:`~ridegym.rig.FloorMotion`: drive the seat directly, no vehicle.

@@ -64,6 +64,9 @@ class Uncertain:
             raise ValueError(f"{self.name}: cov={self.cov!r} must be > 0")
         if not math.isfinite(self.nominal):
             raise ValueError(f"{self.name}: nominal={self.nominal!r} must be finite")
+        if self.nominal == 0:  # cov x 0 would be no spread at all, silently
+            raise ValueError(f"{self.name}: nominal=0: the spread is cov x nominal, so a zero nominal has none; "
+                             f"shift the parameter to a non-zero reference")
         if self.scale not in ("linear", "log"):
             raise ValueError(f"{self.name}: scale={self.scale!r}: choose 'linear' or 'log'")
         if self.dist == "gamma" and not (len(self.shape) == 1 and self.shape[0] > 0):

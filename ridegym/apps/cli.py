@@ -117,7 +117,7 @@ def cmd_simulate(args) -> int:
     t0 = time.perf_counter()
     res = simulate(road=_road_arg(args.road), speed_kmh=args.speed, duration_s=args.duration,
                    seat=args.seat, human=args.human, coupling=args.coupling, seed=args.seed,
-                   params=params or None, window_s=(args.window[0], args.window[1]),
+                   params=params or None, window_s=_window(args),
                    combine=args.combine, dt_s=args.dt, record=bool(args.plot), vehicle=args.vehicle,
                    human_params=human.preset(args.human_preset), ride_components=args.ride_components)
     wall = time.perf_counter() - t0
@@ -178,7 +178,7 @@ def cmd_bound(args) -> int:
 
     t0 = time.perf_counter()
     b = bound(road=args.road, seed=args.seed, speed_kmh=args.speed, duration_s=args.duration,
-              window_s=(args.window[0], args.window[1]), vehicle=args.vehicle, stroke_fraction=args.stroke_fraction,
+              window_s=_window(args), vehicle=args.vehicle, stroke_fraction=args.stroke_fraction,
               human=human.preset(args.human_preset))
     wall = time.perf_counter() - t0
     rep = b.replay()
@@ -219,7 +219,8 @@ def cmd_human(args) -> int:
     out = {
         "posture_deg": {"thigh": math.degrees(h.theta1_ref), "trunk": math.degrees(h.theta2_ref),
                         "head": math.degrees(h.theta3_ref)},
-        "mass_kg": h.mass,
+        "mass_kg": h.mass,  # the seated mass: the model's three bodies
+        "body_mass_kg": human.body_mass(h),
         "static_spring_forces_n": {"k1": F[0], "k2": F[1], "k3": F[2], "k4": F[3]},
         "static_torques_nm": {"kT1": F[4], "kT2": F[5]},
         "natural_frequencies_hz": [float(x) for x in m.frequencies_hz],
@@ -233,7 +234,8 @@ def cmd_human(args) -> int:
         return 0
     print(f"reference posture: thigh {out['posture_deg']['thigh']:.1f} deg, trunk "
           f"{out['posture_deg']['trunk']:.1f} deg, head {out['posture_deg']['head']:.1f} deg from the horizontal")
-    print(f"mass {h.mass:.2f} kg; static spring forces (tension +) k1..k4 "
+    print(f"body mass {human.body_mass(h):.1f} kg (modelled seated mass {h.mass:.2f} kg); "
+          f"static spring forces (tension +) k1..k4 "
           + ", ".join(f"{x:.1f}" for x in F[:4]) + f" N; hip/neck torques {F[4]:.2f}, {F[5]:.2f} N m")
     print("undamped natural frequencies (rigid seat): " + ", ".join(f"{x:.2f}" for x in m.frequencies_hz) + " Hz")
     print("underdamped modes: " + ", ".join(f"{fd:.2f} Hz (zeta {z:.2f})" for fd, z in
@@ -522,24 +524,32 @@ def cmd_design(args) -> int:
     return 0
 
 
+def _window(args):
+    """``--window START END`` as (start, end) s, or ``"auto"`` (ridegym.comfort.default_window) when not given."""
+    return "auto" if args.window is None else (args.window[0], args.window[1])
+
+
 def _add_run_arguments(p, road_help: str) -> None:
     """The arguments that name one run (road, seed, speed, duration, window, vehicle, human preset)."""
     p.add_argument("--road", default="C", help=road_help)
     p.add_argument("--seed", type=int, default=0, help="road seed")
     p.add_argument("--speed", type=float, default=60.0, help="speed in km/h (default 60)")
     p.add_argument("--duration", type=float, default=50.0, help="simulated time in s (default 50)")
-    p.add_argument("--window", type=float, nargs=2, default=(5.0, 50.0), metavar=("START", "END"),
-                   help="analysis window in s (default 5 50)")
+    p.add_argument("--window", type=float, nargs=2, default=None, metavar=("START", "END"),
+                   help="analysis window in s (default: from 5 s, or a tenth of the run if less, to its end)")
     p.add_argument("--vehicle", default="sedan", choices=tuple(vehicle_mod.PRESETS), help="vehicle preset")
-    p.add_argument("--human-preset", default="bae-kang", choices=human.HUMAN_PRESETS)
+    p.add_argument("--human-preset", default="bae-kang", choices=human.HUMAN_PRESETS,
+                   help="occupant parameter set (default bae-kang, the seed paper's; ridegym.human.HUMAN_PRESETS)")
 
 
 def _add_simulate(sub) -> None:
     s = sub.add_parser("simulate", help="simulate the coupled model and print its BS 6841 ride index")
     _add_run_arguments(s, "ISO 8608 class A-H, 'flat', 'bump', 'pothole' or a CSV file of x,z in m")
-    s.add_argument("--seat", default="rigid", choices=SEAT_KINDS)
-    s.add_argument("--human", default="nonlinear", choices=HUMAN_MODELS)
-    s.add_argument("--coupling", default="full", choices=COUPLINGS)
+    s.add_argument("--seat", default="rigid", choices=SEAT_KINDS, help="seat kind (default rigid)")
+    s.add_argument("--human", default="nonlinear", choices=HUMAN_MODELS,
+                   help="occupant model: the nonlinear 5-DOF human or its linearisation (default nonlinear)")
+    s.add_argument("--coupling", default="full", choices=COUPLINGS,
+                   help="occupant-seat coupling: full (the occupant loads the seat) or partial (default full)")
     s.add_argument("--set", action="append", metavar="NAME=VALUE",
                    help="override a parameter in SI units (k1=70000, seat.damping=800, vehicle.body_mass=1700)")
     s.add_argument("--combine", default="rss", choices=("rss", "sum"),
@@ -557,63 +567,70 @@ def _add_bound(sub) -> None:
     _add_run_arguments(b, "ISO 8608 class A-H")
     b.add_argument("--stroke-fraction", type=float, default=0.95, help="travel limit, fraction of the stroke")
     b.add_argument("--out", metavar="FILE.csv", help="write the force history (t_s, force_n, travel_m)")
-    b.add_argument("--json", action="store_true")
+    b.add_argument("--json", action="store_true", help="print the bound's summary as one JSON object")
     b.set_defaults(func=cmd_bound)
 
 
 def _add_human(sub) -> None:
     v = sub.add_parser("vehicle", help="modes of a vehicle preset (bounce, pitch, wheel hop)")
-    v.add_argument("--preset", default="sedan", choices=tuple(vehicle_mod.PRESETS))
+    v.add_argument("--preset", default="sedan", choices=tuple(vehicle_mod.PRESETS),
+                   help="vehicle preset (default sedan)")
     v.add_argument("--json", action="store_true", help='print {"modes": [{"name", "frequency_hz", ...}]}')
     v.set_defaults(func=cmd_vehicle)
 
     h = sub.add_parser("human", help="posture, static preloads, modes and apparent mass of the seated human")
-    h.add_argument("--preset", default="bae-kang", choices=human.HUMAN_PRESETS)
+    h.add_argument("--preset", default="bae-kang", choices=human.HUMAN_PRESETS,
+                   help="occupant parameter set (default bae-kang, the seed paper's)")
     h.add_argument("--body-mass", type=float, help="scale the human to this body mass, kg")
     h.add_argument("--stature", type=float, help="scale the human to this stature, m")
     h.add_argument("--set", action="append", metavar="NAME=VALUE", help="override a human parameter (SI)")
-    h.add_argument("--json", action="store_true")
+    h.add_argument("--json", action="store_true", help="print the posture, static forces, modes and apparent-mass peak as one JSON object")
     h.set_defaults(func=cmd_human)
 
 
 def _add_rollout(sub) -> None:
     r = sub.add_parser("rollout", help="run a seat controller in the environment and report its ride index")
-    r.add_argument("--env", default="ridegym/ActiveSeat-v0",
-                   choices=ENV_IDS)
+    r.add_argument("--env", default="ridegym/ActiveSeat-v0", choices=ENV_IDS,
+                   help="environment id (default ridegym/ActiveSeat-v0)")
     r.add_argument("--controller", default="passive",
                    help="passive, skyhook, groundhook, hybrid, lqg, lqr, rl, or a policy folder / SB3 zip")
     r.add_argument("--trust-policy", action="store_true",
                    help="allow a policy that needs unpickling (legacy vecnormalize.pkl): only for files you trust")
     r.add_argument("--gain", action="append", metavar="NAME=VALUE",
                    help="controller parameter, e.g. c_sky=1400 or q_travel=1000")
-    r.add_argument("--road", default="C")
+    r.add_argument("--road", default="C", help="ISO 8608 class A-H or flat (default C)")
     r.add_argument("--speed", type=float, default=60.0, help="km/h")
     r.add_argument("--duration", type=float, default=50.0, help="episode length, s")
     r.add_argument("--window-start", type=float, default=5.0, help="ride index from this time, s")
-    r.add_argument("--episodes", type=int, default=5)
-    r.add_argument("--seed", type=int, default=0)
-    r.add_argument("--human", default="nonlinear", choices=HUMAN_MODELS)
+    r.add_argument("--episodes", type=int, default=5, help="episodes, run as one batch (default 5)")
+    r.add_argument("--seed", type=int, default=0, help="seed of the first episode (episode i: seed + i)")
+    r.add_argument("--human", default="nonlinear", choices=HUMAN_MODELS, help="occupant model (default nonlinear)")
     r.add_argument("--vehicle", default="sedan", choices=tuple(vehicle_mod.PRESETS), help="vehicle preset")
     r.add_argument("--randomize", action="store_true", help="draw the human's stiffness and damping at 5 %%")
-    r.add_argument("--json", action="store_true")
+    r.add_argument("--json", action="store_true", help="print the per-episode results as one JSON object")
     r.set_defaults(func=cmd_rollout)
 
 
 def _add_uq(sub) -> None:
     u = sub.add_parser("uq", help="mean and standard deviation of the ride index under parameter uncertainty")
-    u.add_argument("--method", default="gpc", choices=("gpc", "mcs", "qmc"))
+    u.add_argument("--method", default="gpc", choices=("gpc", "mcs", "qmc"),
+                   help="polynomial chaos, Monte Carlo or quasi-Monte Carlo (default gpc)")
     u.add_argument("--uncertain", default="k1",
                    help="comma-separated parameter names (k1,k3,c1,...; body_mass in kg)")
     u.add_argument("--cov", type=float, default=0.05, help="coefficient of variation (sigma / mean)")
-    u.add_argument("--dist", default="normal", choices=("normal", "uniform"))
+    u.add_argument("--dist", default="normal", choices=("normal", "uniform"),
+                   help="distribution of the uncertain parameters (default normal)")
     u.add_argument("--order", type=int, default=2, help="gPC order p")
-    u.add_argument("--grid", default="collocation", choices=("collocation", "sparse", "regression"))
+    u.add_argument("--grid", default="collocation", choices=("collocation", "sparse", "regression"),
+                   help="gPC nodes: tensor Gauss collocation, a sparse grid or least-squares regression "
+                        "(default collocation)")
     u.add_argument("--oversampling", type=float, default=2.0, help="regression runs per term")
     u.add_argument("--samples", type=int, default=500, help="Monte Carlo runs")
-    u.add_argument("--road", default="C")
+    u.add_argument("--road", default="C", help="ISO 8608 class A-H or flat (default C)")
     u.add_argument("--speed", type=float, default=60.0, help="km/h")
     u.add_argument("--duration", type=float, default=50.0, help="s")
-    u.add_argument("--seat", default="rigid", choices=("rigid", "passive"))
+    u.add_argument("--seat", default="rigid", choices=("rigid", "passive"),
+                   help="seat kind without --controller (default rigid)")
     u.add_argument("--vehicle", default="sedan", choices=tuple(vehicle_mod.PRESETS), help="vehicle preset")
     u.add_argument("--controller", help="run a controlled active seat in closed loop: a controller name or policy")
     u.add_argument("--trust-policy", action="store_true",
@@ -621,7 +638,7 @@ def _add_uq(sub) -> None:
     u.add_argument("--seed", type=int, default=0, help="road seed (and Monte Carlo seed)")
     u.add_argument("--batch-size", type=int, default=None, help="runs per batched simulation (default: all)")
     u.add_argument("--checkpoint", metavar="FILE.npz", help="keep finished batches here and resume from them")
-    u.add_argument("--json", action="store_true")
+    u.add_argument("--json", action="store_true", help="print the statistics as one JSON object")
     u.set_defaults(func=cmd_uq)
 
 
@@ -629,10 +646,10 @@ def _add_train(sub) -> None:
     t = sub.add_parser("train", help="train a seat controller with stable-baselines3 (domain randomisation on)")
     t.add_argument("--algo", choices=ALGOS, help="algorithm (default: ppo, or the config's)")
     t.add_argument("--config", metavar="FILE.toml", help="training configuration (default agents/configs/ALGO.toml)")
-    t.add_argument("--env", choices=ENV_IDS)
+    t.add_argument("--env", choices=ENV_IDS, help="environment id (default: the config's)")
     t.add_argument("--timesteps", type=int, help="total environment steps")
     t.add_argument("--n-envs", type=int, help="batched environment copies")
-    t.add_argument("--seed", type=int)
+    t.add_argument("--seed", type=int, help="training seed (default: the config's)")
     t.add_argument("--out", required=True, metavar="DIR", help="run folder (models, config.toml, tb/, checkpoints/)")
     t.add_argument("--resume", action="store_true", help="continue from the newest checkpoint in --out")
     t.add_argument("--json", action="store_true", help="print the summary as one JSON object")
@@ -661,12 +678,12 @@ def _add_benchmark(sub) -> None:
     b.set_defaults(func=cmd_benchmark)
 
 
-def _add_service_arguments(p) -> None:
+def _add_service_arguments(p, quick: bool = True) -> None:
     p.add_argument("--mass-range", metavar="LO,HI", help="occupant body mass, kg, uniform (default 55,100)")
     p.add_argument("--speed-range", metavar="LO,HI", help="speed, km/h, uniform (default 40,80)")
     p.add_argument("--road-seeds", metavar="S1,S2,...", help="road realisations, the outer sample (default 0,1,2)")
     p.add_argument("--cov", type=float, help="sigma / mean of the 12 stiffness and damping values (default 0.05)")
-    p.add_argument("--order", type=int, help="gPC order (default 2; 1 with --quick)")
+    p.add_argument("--order", type=int, help="gPC order (default 2" + ("; 1 with --quick)" if quick else ")"))
 
 
 def _add_report(sub) -> None:
@@ -715,7 +732,7 @@ def _add_design(sub) -> None:
     d.add_argument("--grid", type=int, default=4, help="the passive seat's starting grid, designs a side (default 4)")
     d.add_argument("--evaluations", type=int, default=20,
                    help="optimiser evaluations after the grid (default 20; the gains' search takes at most 8)")
-    _add_service_arguments(d)
+    _add_service_arguments(d, quick=False)
     d.set_defaults(func=cmd_design)
 
 
@@ -735,6 +752,9 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="ridegym", description=__doc__.splitlines()[0])
+    from ridegym import __version__
+
+    p.add_argument("--version", action="version", version=f"ridegym {__version__}", help="print the version and exit")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for add in (_add_simulate, _add_human, _add_rollout, _add_uq, _add_train, _add_benchmark, _add_report,
                 _add_design, _add_reproduce, _add_bound):

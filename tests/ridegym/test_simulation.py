@@ -179,10 +179,25 @@ def test_stiff_members_get_enough_substeps():
     assert not r.diverged.any()
 
 
+def test_the_default_window_follows_the_run():
+    """The default analysis window (``"auto"``) is 5 s to the end of the run, or from a tenth of a run shorter than
+    50 s: a 10 s run is scored over 1-10 s (the same ride index as that window given), a 50 s run over 5-50 s; the
+    offline ride index of a record takes the same default from its length."""
+    from ridegym import comfort
+
+    short = simulate(duration_s=10.0)
+    assert short.ride_index[0] == simulate(duration_s=10.0, window_s=(1.0, 10.0)).ride_index[0]
+    assert comfort.default_window(50.0) == (5.0, 50.0) and comfort.default_window(10.0) == (1.0, 10.0)
+    r = simulate(duration_s=8.0, record=True)
+    offline = comfort.ride_index(r.accelerations, 1.0 / float(r.t[1] - r.t[0])).overall
+    assert offline[0] == pytest.approx(r.ride_index[0], rel=1e-9)
+
+
 @pytest.mark.parametrize("kwargs,match", [
     (dict(road="Q"), "road class 'Q'"),
     (dict(speed_kmh=0.0), "speed_kmh"),
-    (dict(duration_s=10.0), "shorter than the analysis window"),
+    (dict(duration_s=10.0, window_s=(5.0, 50.0)), "shorter than the analysis window"),
+    (dict(duration_s=10.0, window_s="all"), "or 'auto'"),
     (dict(params={"k9": 1.0}), "unknown parameter 'k9'"),
     (dict(params={"k1": -3.0}), "k1=-3.0"),
     (dict(params={"k1": float("nan")}), "finite"),

@@ -40,7 +40,7 @@ def test_human_json(capsys):
     (["simulate", "--speed", "0"], "speed_kmh"),
     (["simulate", "--set", "k1=abc"], "not a number"),
     (["simulate", "--set", "nope=1"], "unknown parameter 'nope'"),
-    (["simulate", "--duration", "20"], "shorter than the analysis window"),
+    (["simulate", "--duration", "20", "--window", "5", "50"], "shorter than the analysis window"),
     (["report", "--roads", "CZ", "--out", "/tmp/ridegym-never"], "roads ['Z']"),
     (["report", "--seats", "rigid,magic", "--out", "/tmp/ridegym-never"], "seat 'magic'"),
     (["report", "--cov", "-1", "--out", "/tmp/ridegym-never"], "cov=-1"),
@@ -88,3 +88,22 @@ def test_bound_cli_writes_the_force_history_and_its_replay(capsys, tmp_path):
     assert out["replayed_ride_index"] == pytest.approx(out["ride_index"], rel=0.03)
     rows = path.read_text().splitlines()
     assert rows[0] == "t_s,force_n,travel_m" and len(rows) == 401
+
+
+def test_every_option_has_help_and_the_version_is_printed(capsys):
+    """``ridegym --version`` prints the installed version; every option of every command says what it does."""
+    import argparse
+
+    import ridegym
+
+    parser = cli.build_parser()
+    missing = []
+    for action in parser._actions:
+        subs = action.choices.items() if isinstance(action, argparse._SubParsersAction) else []
+        for name, sub in subs:
+            missing += [(name, a.option_strings) for a in sub._actions
+                        if a.help is None and not isinstance(a, argparse._HelpAction)]
+    assert missing == []
+    with pytest.raises(SystemExit) as e:
+        cli.main(["--version"])
+    assert e.value.code == 0 and capsys.readouterr().out.strip() == f"ridegym {ridegym.__version__}"

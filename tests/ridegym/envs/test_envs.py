@@ -231,6 +231,22 @@ def test_the_preview_sensor_has_a_reach_and_noise():
         PreviewSensor(range_m=0.0)
 
 
+def test_an_async_vector_env_works_after_a_simulation_has_run_in_the_parent():
+    """Gymnasium's ``AsyncVectorEnv`` forks its workers; after a parallel kernel has run in the parent (a batch of 64
+    members), the children still step (numba's work-queue layer: GNU OpenMP aborted a forked child)."""
+    code = ("import gymnasium as gym, numpy as np, ridegym\n"
+            "ridegym.simulate(duration_s=2.0, window_s=None, params={'k1': np.full(64, ridegym.HumanParams().k1)})\n"
+            "v = gym.make_vec('ridegym/ActiveSeat-v0', num_envs=4, vectorization_mode='async', duration_s=1.0)\n"
+            "obs, _ = v.reset(seed=0)\n"
+            "for _ in range(5):\n"
+            "    obs, r, *_ = v.step(np.zeros((4, 1), np.float32))\n"
+            "v.close()\n"
+            "assert obs.shape == (4, 5) and np.all(np.isfinite(r))\n"
+            "print('ok')\n")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0 and p.stdout.strip().endswith("ok"), p.stderr[-2000:]
+
+
 def test_record_video_writes_a_file(tmp_path):
     pytest.importorskip("moviepy")
     from gymnasium.wrappers import RecordVideo
