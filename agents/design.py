@@ -26,8 +26,9 @@ Method (the gPC inside the optimisation loop, as in the seed paper's robust-desi
 5. both designs' service statistics are those of real runs (no surrogate of the design space); the report
    runs them again on its own road.
 
-``ridegym design`` runs it and writes :data:`DESIGN_FILE`, which the report reads (and reruns the two
-designs' service studies on its own road). SI units inside; the file and the CLI say N/m and N s/m.
+``ridegym design`` runs it and writes ``--out`` (default ./robust_designs.json); the report reads the shipped
+:data:`DESIGN_FILE` (and reruns the two designs' service studies on its own road), which only an explicit
+``--out agents/configs/robust_designs.json`` replaces. SI units inside; the file and the CLI say N/m and N s/m.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """The plant against the real thing: vehicle modes, the floor spectrum, the occupants' apparent mass.
 
-    python examples/plant.py [--out docs/figures]
+    python examples/plant.py [--out DIR]   (default: the current folder; docs/figures is the shipped one)
 
 Prints the mode table of every vehicle preset and writes two figures:
 
@@ -99,7 +99,8 @@ def main() -> None:
 
     matplotlib.use("Agg")
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="docs/figures")
+    ap.add_argument("--out", default=".", help="folder for the figures (default: the current folder; the docs' "
+                                               "own are in docs/figures)")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     mode_tables()

@@ -1,6 +1,9 @@
 """Tune the classic seats over the operating range and write agents/configs/classic_seats.toml.
 
-    python tools/tune_classic_seats.py [--quick]
+    python tools/tune_classic_seats.py [--quick] [--out FILE | --shipped]
+
+Writes ``--out`` (default ./classic_seats.toml in the current folder); ``--shipped`` (a maintainer's explicit
+choice) writes the shipped agents/configs/classic_seats.toml.
 
 The report and the benchmark read the file (agents.tuning.shipped_gains), so that neither tunes on
 the road it scores, nor spends its run tuning. What is tuned, and on what:
@@ -24,7 +27,8 @@ import numpy as np
 from agents.tuning import SHIPPED_GAINS_FILE, tune_over_roads, tune_passive, write_gains
 
 quick = "--quick" in sys.argv
-out = sys.argv[sys.argv.index("--out") + 1] if "--out" in sys.argv else SHIPPED_GAINS_FILE
+out = SHIPPED_GAINS_FILE if "--shipped" in sys.argv else (
+    sys.argv[sys.argv.index("--out") + 1] if "--out" in sys.argv else "classic_seats.toml")
 t0 = time.perf_counter()
 damping, _ = tune_passive(road="C", speed_kmh=60.0, duration_s=50.0, seed=0)
 cond = dict(roads="BD", speed_kmh=(60.0,), humans=(None,), duration_s=12.0) if quick else \

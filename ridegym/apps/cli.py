@@ -481,7 +481,7 @@ def cmd_report(args) -> int:
 
 
 def cmd_design(args) -> int:
-    from agents.design import (DESIGN_FILE, DESIGN_ROADS, GAIN_BOX, merge_design, robust_gain_design,
+    from agents.design import (DESIGN_ROADS, GAIN_BOX, merge_design, robust_gain_design,
                                robust_passive_design, write_design)
 
     seats = [x.strip() for x in args.seats.split(",") if x.strip()]
@@ -495,7 +495,7 @@ def cmd_design(args) -> int:
         raise ValueError(f"--duration {args.duration:g} must be in [6, 3600] s (each run is scored from 5 s)")
     common = dict(p_endstop_max=args.p_endstop, duration_s=30.0 if args.duration is None else args.duration,
                   max_evaluations=args.evaluations)
-    out = args.out or DESIGN_FILE
+    out = args.out
     results = {}
     for seat in seats:
         road = args.road or DESIGN_ROADS[seat]
@@ -726,7 +726,9 @@ def _add_design(sub) -> None:
     d.add_argument("--road", help="ISO 8608 class (default: each seat's, agents.design.DESIGN_ROADS: D for the "
                                   "passive seat, where its stroke binds; C for the skyhook and the LQG; E for the "
                                   "MPCs)")
-    d.add_argument("--out", help="design file (default: the shipped agents/configs/robust_designs.json)")
+    d.add_argument("--out", default="robust_designs.json",
+                   help="design file (default robust_designs.json in the current folder; the report reads the "
+                        "shipped agents/configs/robust_designs.json, which only an explicit --out replaces)")
     d.add_argument("--p-endstop", type=float, default=0.01, help="bound on the probability of an end-stop contact")
     d.add_argument("--duration", type=float, help="s per run (default 30)")
     d.add_argument("--grid", type=int, default=4, help="the passive seat's starting grid, designs a side (default 4)")

@@ -107,3 +107,32 @@ def test_every_option_has_help_and_the_version_is_printed(capsys):
     with pytest.raises(SystemExit) as e:
         cli.main(["--version"])
     assert e.value.code == 0 and capsys.readouterr().out.strip() == f"ridegym {ridegym.__version__}"
+
+
+def test_no_command_writes_into_the_repository_or_the_package_by_default(tmp_path):
+    """A user's command writes where the user says (or the current folder), never into the installed package or
+    the repository's tracked files: every output option's default is None or a bare file name; the plant example
+    and a simulation with a plot, run from another folder, leave ``git status`` as it was (regenerating shipped
+    data takes an explicit ``--shipped`` or ``--out``)."""
+    import os
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[3]
+    parser = cli.build_parser()
+    sub = next(a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction")
+    for command, dests in cli.OUTPUTS.items():
+        for action in sub.choices[command]._actions:
+            if action.dest in dests and action.default is not None:
+                assert os.sep not in str(action.default), (command, action.dest, action.default)
+
+    def status():
+        return subprocess.run(["git", "status", "--porcelain"], cwd=root, capture_output=True, text=True).stdout
+
+    if not (root / ".git").exists():
+        pytest.skip("not a git checkout")
+    before = status()
+    for argv in ([sys.executable, str(root / "examples" / "plant.py")],
+                 [sys.executable, "-m", "ridegym.apps.cli", "simulate", "--duration", "2", "--plot", "run.png"]):
+        subprocess.run(argv, cwd=tmp_path, check=True, capture_output=True, timeout=300)
+    assert status() == before
+    assert {"apparent_mass.png", "floor_psd_sedan.png", "run.png"} <= {p.name for p in tmp_path.iterdir()}

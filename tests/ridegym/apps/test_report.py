@@ -146,7 +146,7 @@ def test_the_shipped_bound_table_is_what_the_bound_solves_today():
     w = (min(5.0, d / 4), d)
     table = bounds.load_table()
     k = bounds.key("C", 0, 60.0, d, w, "sedan")
-    assert k in table, "rerun tools/solve_bounds.py"
+    assert k in table, "rerun tools/solve_bounds.py --shipped"
     fresh = bounds.solve("C", 0, 60.0, d, w, "sedan")
     assert fresh["ride_index"] == pytest.approx(table[k]["ride_index"], rel=1e-6)
     assert fresh["replayed"] == pytest.approx(table[k]["replayed"], rel=1e-6)
