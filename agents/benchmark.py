@@ -197,11 +197,23 @@ def _qualified(path: str) -> bool:
     return os.path.basename(os.path.normpath(path)) == "best"
 
 
-def _run(executor: Executor | None, fn, jobs: list[tuple]) -> list:
+def _run(executor: Executor | None, fn, jobs: list[tuple], done=None) -> list:
+    """``fn(*job)`` for every job, in order (through ``executor`` if given); ``done(i, result)`` is called as each
+    finishes, so that a caller can keep what an interrupted run had finished."""
     if executor is None:
-        return [fn(*j) for j in jobs]
+        out = []
+        for i, j in enumerate(jobs):
+            out.append(fn(*j))
+            if done is not None:
+                done(i, out[-1])
+        return out
     futures = [executor.submit(fn, *j) for j in jobs]
-    return [f.result() for f in futures]
+    out = []
+    for i, f in enumerate(futures):
+        out.append(f.result())
+        if done is not None:
+            done(i, out[-1])
+    return out
 
 
 # ------------------------------------------------------------------ scores
@@ -317,9 +329,13 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
     todo = [(c, k) for c, k in zip(conditions, keys) if k not in cache]
     if todo:
         say(f"solving {len(todo)} clairvoyant bounds")
-        for (c, k), b in zip(todo, _run(executor, _bound_task, [(c, duration_s, vehicle) for c, _ in todo])):
-            cache[k] = b
-        atomic_write_text(cache_file, json.dumps(cache, indent=1))
+
+        def keep(i: int, b: dict) -> None:  # each bound is cached as it comes: an interrupted run keeps them
+            cache[todo[i][1]] = b
+            atomic_write_text(cache_file, json.dumps(cache, indent=1))
+            say(f"bound {i + 1} of {len(todo)}")
+
+        _run(executor, _bound_task, [(c, duration_s, vehicle) for c, _ in todo], done=keep)
     limits = [cache[k] for k in keys]
 
     # 2. the policies: train the recipe's seeds (or reuse them)
@@ -348,7 +364,9 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
     say(f"{len(jobs)} evaluation batches ({len(setups)} seats, {len(conditions)} conditions)")
     ride = {name: np.full((len(r), len(conditions)), np.nan) for name, r in setups.items()}
     hits = {name: np.zeros((len(r), len(conditions)), int) for name, r in setups.items()}
-    for (name, k, g), res in zip(where, _run(executor, _seat_task, jobs)):
+    results = _run(executor, _seat_task, jobs, done=lambda i, r: say(f"evaluation batch {i + 1} of {len(jobs)} "
+                                                                      f"({where[i][0]})"))
+    for (name, k, g), res in zip(where, results):
         ride[name][k, g] = res["ride_index"]
         hits[name][k, g] = res["end_stop_hits"]
 

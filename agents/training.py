@@ -57,6 +57,15 @@ def _latest_checkpoint(out: str) -> tuple[str, int] | None:
     return (found[-1][1], found[-1][0]) if found else None
 
 
+def _final_model_point(out: str) -> tuple[str, int] | None:
+    """The run's final model as a resume point (``out``, its timesteps from the last validation row), if the run
+    ended (a run shorter than ``checkpoint_freq`` has no checkpoint to resume from, only this)."""
+    rows = read_curve(os.path.join(out, "validation.csv"))
+    if rows and all(os.path.isfile(os.path.join(out, f)) for f in ("model.zip", NORMALIZATION_FILE)):
+        return out, int(rows[-1]["timesteps"])
+    return None
+
+
 def run_finished(out: str, timesteps: int) -> bool:
     """Whether the training run in ``out`` ended: its final model is there and its last validation row
     (taken when a run ends) reached ``timesteps``."""
@@ -132,6 +141,9 @@ def _resume_point(cfg: TrainConfig, out: str) -> tuple[tuple[str, int], float]:
         raise ValueError(f"nothing to resume in {out!r}: no config.toml")
     check_same_recipe(cfg, out)
     start = _latest_checkpoint(out)
+    final = _final_model_point(out)
+    if final is not None and (start is None or final[1] > start[1]):  # a run that ended before a checkpoint
+        start = final
     if start is None:
         raise ValueError(f"nothing to resume in {out!r}: no checkpoint yet")
     if run_finished(out, cfg.timesteps):

@@ -353,8 +353,14 @@ def cmd_train(args) -> int:
     else:
         what = {"mean": "ride index (m/s^2)", "mean+worst": "ride index mean + worst (m/s^2)",
                 "ratio": "ride index / passive seat's", "ratio+worst": "ride index / passive seat's, mean + worst"}
+        best = os.path.join(args.out, "best")
+        if os.path.isfile(os.path.join(best, "model.zip")):
+            where = f"policy folder {best} (final model in {args.out})"
+        else:  # no validation checkpoint qualified (a short run, or every one had more contacts than passive)
+            where = (f"no validation checkpoint qualified, so there is no {best}: the final model is the policy "
+                     f"folder {args.out}")
         print(f"done: {res['timesteps']} steps in {res['wall_s']:.0f} s; best validation {what[res['select']]} "
-              f"{res['best_score']}; policy folder {args.out}/best (final model in {args.out})")
+              f"{res['best_score']}; {where}")
     return 0
 
 

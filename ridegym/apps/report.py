@@ -132,6 +132,12 @@ def _check_arguments(seats, roads, focus_road: str, speed_kmh: float, duration_s
         raise ValueError(f"speed {speed_kmh!r} km/h must be in (0, 200]")
     for s in seats:
         if s not in KNOWN_SEATS and not os.path.exists(s):
+            if os.sep in s or s.endswith(".zip"):  # meant as a path: say what is missing
+                parent = os.path.dirname(os.path.normpath(s))
+                hint = (f"; {parent} is a training run whose validation never qualified a checkpoint: give the run "
+                        f"folder itself" if os.path.basename(os.path.normpath(s)) == "best"
+                        and os.path.isfile(os.path.join(parent, "model.zip")) else "")
+                raise ValueError(f"policy {s!r}: no such folder or file{hint}")
             raise ValueError(f"seat {s!r}: choose from {', '.join(KNOWN_SEATS)} or give a policy folder/zip")
     names = [seat_label(s, labels) for s in seats]
     clash = sorted({n for n in names if names.count(n) > 1} | {n for s, n in zip(seats, names)

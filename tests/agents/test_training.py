@@ -281,6 +281,26 @@ def test_best_checkpoint_minimises_the_selection_score(tiny_run):
         TrainConfig.from_dict({"eval_select": "median"})
 
 
+def test_a_run_shorter_than_a_checkpoint_resumes_from_its_final_model(tmp_path):
+    """A run that ended before its first checkpoint (issue 29: ``train --resume`` after a short run failed with
+    "no checkpoint yet") continues from its final model, to the new total, its curve kept."""
+    cfg = default_config("ppo")
+    cfg.timesteps, cfg.n_envs = 512, 4
+    cfg.algo_kwargs = dict(cfg.algo_kwargs, n_steps=128, batch_size=256, n_epochs=1)
+    cfg.eval_freq, cfg.checkpoint_freq = 10 ** 6, 10 ** 6
+    cfg.eval_humans, cfg.eval_duration_s = 2, 3.0
+    cfg.env = dict(cfg.env, duration_s=2.0)
+    out = str(tmp_path / "short")
+    first = train(cfg, out, progress=False)
+    assert not os.path.isdir(os.path.join(out, "checkpoints")) or not os.listdir(os.path.join(out, "checkpoints"))
+    cfg.timesteps = 1024
+    again = train(cfg, out, resume=True, progress=False)
+    assert again["timesteps"] >= 1024 > first["timesteps"]
+    with open(os.path.join(out, "validation.csv")) as f:
+        steps = [int(r["timesteps"]) for r in csv.DictReader(f)]
+    assert first["timesteps"] in steps and steps == sorted(set(steps)) and steps[-1] >= 1024
+
+
 def test_resume_continues_from_the_last_checkpoint(tiny_run):
     cfg, out, _ = tiny_run
     import copy
