@@ -88,8 +88,9 @@ def _service_record(row: dict, travels: np.ndarray, p_endstop_max: float) -> dic
 def robust_passive_design(road: str = "D", service: Service | None = None, *,
                           box: Mapping[str, tuple[float, float]] | None = None, p_endstop_max: float = 0.01,
                           duration_s: float = 30.0, nominal_speed_kmh: float = 60.0, nominal_road_seed: int = 0,
-                          grid: int = 4, max_evaluations: int = 20) -> dict:
-    """The nominal and the robust passive designs on ``road`` (module docstring); JSON-ready.
+                          grid: int = 4, max_evaluations: int = 20, progress: bool = False) -> dict:
+    """The nominal and the robust passive designs on ``road`` (module docstring); JSON-ready. ``progress``: a line
+    on stderr per batch of service studies (the search takes minutes).
 
     Returns ``{"nominal": {...}, "robust": {...}, "search": {...}}``: each design's ``stiffness`` (N/m),
     ``damping`` (N s/m), ``feasible`` (False: no design in the box meets its constraint, this one comes closest)
@@ -129,6 +130,7 @@ def robust_passive_design(road: str = "D", service: Service | None = None, *,
                    **_service_record(row, travels, p_endstop_max)}
             history["robust"].append(rec)
             out.append(rec)
+        _say(progress, t0, f"passive on road {road}: {len(history['robust'])} designs under service")
         return out
 
     def nominal_batch(zs) -> list[dict]:
@@ -206,10 +208,18 @@ the LQG, on their default hardware, cannot keep the stroke on D in service at an
 E, where their travel weight trades comfort against the stroke)."""
 
 
+def _say(progress: bool, t0: float, what: str) -> None:
+    """One progress line on stderr with the time since ``t0`` (s)."""
+    if progress:
+        import sys
+
+        print(f"design: {what} ({time.perf_counter() - t0:.0f} s)", file=sys.stderr, flush=True)
+
+
 def robust_gain_design(seat: str = "skyhook", road: str = "D", service: Service | None = None, *,
                        bounds: tuple[float, float] | None = None, p_endstop_max: float = 0.01,
                        duration_s: float = 30.0, nominal_speed_kmh: float = 60.0, nominal_road_seed: int = 0,
-                       grid: int = 5, max_evaluations: int = 8) -> dict:
+                       grid: int = 5, max_evaluations: int = 8, progress: bool = False) -> dict:
     """The nominal and the robust gain of an active seat (``"skyhook"``: ``c_sky``; ``"lqg"``, ``"mpc"``,
     ``"mpc_preview"``: ``q_travel``; its other gains the shipped ones or the seat's defaults) on ``road``, the same way as :func:`robust_passive_design`: a grid of
     ``grid`` gains (log-spaced over ``bounds``, default :data:`GAIN_BOX`) then :func:`scipy.optimize.minimize_scalar`
@@ -249,6 +259,8 @@ def robust_gain_design(seat: str = "skyhook", road: str = "D", service: Service 
             rec = {gain: math.exp(u), "u": u, **_service_record(row, vals["max_travel_m"][:n_node], p_endstop_max)}
             cache["robust"][u] = rec
             history["robust"].append(rec)
+            _say(progress, t0, f"{seat} on road {road}: {gain} {math.exp(u):.4g}, mean + 3 sigma "
+                               f"{rec['mean_plus_3std']:.4f} ({len(history['robust'])} studies)")
         return cache["robust"][u]
 
     def nominal_eval(u: float) -> dict:

@@ -75,7 +75,7 @@ def run_cli(argv: list[str], timeout: float = CASE_LIMIT_S) -> tuple[str, str]:
                            timeout=timeout)
     except subprocess.TimeoutExpired:
         return "hang", " ".join(argv)
-    err = [ln for ln in p.stderr.splitlines() if ln.strip() and not ln.startswith("ridegym: warning")]
+    err = [ln for ln in p.stderr.splitlines() if ln.strip() and not ln.startswith(("ridegym: warning", "ridegym: compiling"))]
     if "Traceback" in p.stderr:
         return "traceback", p.stderr.strip().splitlines()[-1]
     if p.returncode == 0:

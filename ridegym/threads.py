@@ -113,10 +113,35 @@ def worker_init(threads: int = 1) -> None:
 _parallel_region = threading.Lock()  # one calling thread at a time in a parallel kernel (the work queue's rule)
 
 
+def compile_notice(kernel_fn, stream=None) -> bool:
+    """Say on ``stream`` (default stderr) that the compiled kernels are being built when numba's cache has no entry
+    for ``kernel_fn`` newer than its source (a fresh install or a changed kernel: a minute or two of silence
+    otherwise). Returns whether it said so. :func:`run` asks once per process."""
+    import sys
+
+    py = getattr(kernel_fn, "py_func", kernel_fn)
+    src = py.__code__.co_filename
+    cache = os.path.join(os.path.dirname(src), "__pycache__")
+    stem = f"{os.path.splitext(os.path.basename(src))[0]}.{py.__name__}-{py.__code__.co_firstlineno}."
+    try:
+        fresh = any(f.startswith(stem) and f.endswith(".nbi")
+                    and os.path.getmtime(os.path.join(cache, f)) >= os.path.getmtime(src)
+                    for f in os.listdir(cache))
+    except OSError:
+        fresh = False
+    if not fresh:
+        print("ridegym: compiling the simulator's kernels (once after an install or an update: a minute or two; "
+              "later runs load them from numba's cache)", file=stream or sys.stderr, flush=True)
+    return not fresh
+
+
 def run(parallel, serial, members: int, member_steps: int, *args) -> None:
     """Call the compiled ``parallel`` kernel or its ``serial`` twin with ``args``: parallel where
     :func:`use_parallel` says the call pays for it and no other thread of this process is in a parallel
     kernel now (then serial: never a wait, never two parallel regions at once). Both give the same numbers."""
+    if not _state.get("noticed"):
+        _state["noticed"] = True
+        compile_notice(serial)
     if use_parallel(members, member_steps) and _parallel_region.acquire(blocking=False):
         try:
             parallel(*args)

@@ -100,7 +100,8 @@ def test_the_command_line_answers_every_input_with_a_status_and_at_most_one_line
             code = cli.main(words)
         except SystemExit as e:  # argparse: usage errors and -h
             code = e.code
-    lines = [ln for ln in err.getvalue().splitlines() if ln.strip() and not ln.startswith("ridegym: warning")]
+    lines = [ln for ln in err.getvalue().splitlines() if ln.strip() and not ln.startswith(("ridegym: warning",
+                                                                                      "ridegym: compiling"))]
     assert "Traceback" not in err.getvalue()
     if code not in (0, None):
         assert len(lines) == 1 and lines[0].startswith("ridegym: "), lines

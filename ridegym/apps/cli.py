@@ -506,10 +506,10 @@ def cmd_design(args) -> int:
     for seat in seats:
         road = args.road or DESIGN_ROADS[seat]
         if seat == "passive":
-            results[seat] = robust_passive_design(road, svc, grid=args.grid, **common)
+            results[seat] = robust_passive_design(road, svc, grid=args.grid, progress=True, **common)
         else:
-            results[seat] = robust_gain_design(seat, road, svc, **{**common, "max_evaluations":
-                                                                   min(args.evaluations, 8)})
+            results[seat] = robust_gain_design(seat, road, svc, progress=True,
+                                               **{**common, "max_evaluations": min(args.evaluations, 8)})
         command = " ".join(["ridegym design", *(args.argv or [])])
         results[seat]["command"] = command
         # kept as it goes; the file's other seats stay
