@@ -364,6 +364,11 @@ def cmd_train(args) -> int:
     return 0
 
 
+def _roads(text: str) -> str:
+    """``--roads`` as road letters: ``CDE``, ``C,D,E`` and ``C D E`` are the same."""
+    return "".join(text.replace(",", " ").split())
+
+
 def _float_list(text: str, what: str) -> list[float]:
     try:
         return [float(x) for x in text.split(",") if x.strip()]
@@ -382,7 +387,8 @@ def cmd_benchmark(args) -> int:
         if args.timesteps is not None:
             recipe.timesteps = args.timesteps
         recipe.validate()
-    conds = held_out_conditions(args.roads, _float_list(args.speeds, "--speeds"), _float_list(args.masses, "--masses"))
+    conds = held_out_conditions(_roads(args.roads), _float_list(args.speeds, "--speeds"),
+                                _float_list(args.masses, "--masses"))
     workers = args.workers
     if workers is not None and workers < 1:
         raise ValueError(f"--workers {workers} must be >= 1")
@@ -453,7 +459,7 @@ def _labels(args) -> dict:
 
 def cmd_report(args) -> int:
     seats = [x.strip() for x in args.seats.split(",") if x.strip()]
-    res = report(args.out, seats=seats, policies=args.policy or (), roads=args.roads, speed_kmh=args.speed,
+    res = report(args.out, seats=seats, policies=args.policy or (), roads=_roads(args.roads), speed_kmh=args.speed,
                  service=_service(args), duration_s=args.duration, focus_road=args.focus_road,
                  road_seed=args.seed, quick=args.quick, progress=True,
                  tuning_seeds=_int_list(args.tuning_seeds) if args.tuning_seeds else None,

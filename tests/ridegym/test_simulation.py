@@ -191,6 +191,10 @@ def test_the_default_window_follows_the_run():
     r = simulate(duration_s=8.0, record=True)
     offline = comfort.ride_index(r.accelerations, 1.0 / float(r.t[1] - r.t[0])).overall
     assert offline[0] == pytest.approx(r.ride_index[0], rel=1e-9)
+    from agents.scoring import open_loop
+
+    k1 = np.array([HumanParams().k1])
+    assert open_loop(duration_s=10.0)({"k1": k1})[0] == short.ride_index[0]
 
 
 @pytest.mark.parametrize("kwargs,match", [

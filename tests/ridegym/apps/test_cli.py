@@ -136,3 +136,21 @@ def test_no_command_writes_into_the_repository_or_the_package_by_default(tmp_pat
         subprocess.run(argv, cwd=tmp_path, check=True, capture_output=True, timeout=300)
     assert status() == before
     assert {"apparent_mass.png", "floor_psd_sedan.png", "run.png"} <= {p.name for p in tmp_path.iterdir()}
+
+
+def test_a_report_in_a_log_never_stays_silent_for_long(capsys, monkeypatch):
+    """In a log (stderr not a terminal) the report prints a line per stage and a "still working" line whenever a
+    stage runs longer than HEARTBEAT_S without one."""
+    import time
+
+    from ridegym.apps import report
+
+    monkeypatch.setattr(report, "HEARTBEAT_S", 0.5)
+    bar = report._Progress(2, True)
+    try:
+        time.sleep(2.2)
+        bar.tick("first")
+    finally:
+        bar.close()
+    err = capsys.readouterr().err
+    assert "still working on stage 1" in err and "[1/2] first done" in err
