@@ -38,8 +38,8 @@ from typing import Sequence
 import numpy as np
 
 from ridegym.checks import integer, number
-from ridegym.clairvoyant import METHOD_VERSION as BOUND_VERSION  # the bound method's version keys the cache
-from ridegym.files import atomic_write_text
+from ridegym.clairvoyant import bound_key
+from ridegym.files import atomic_write_text, finite_json
 from ridegym.human import STIFFNESS_DAMPING, HumanParams
 from ridegym.road import ROAD_CLASSES
 from ridegym.simulation import member_human
@@ -220,11 +220,9 @@ def _run(executor: Executor | None, fn, jobs: list[tuple], done=None) -> list:
 
 
 def _bound_key(c: dict, duration_s: float, vehicle) -> str:
-    import hashlib
-
-    blob = json.dumps({"condition": c, "duration_s": duration_s, "vehicle": vehicle or "sedan",
-                       "version": BOUND_VERSION}, sort_keys=True)
-    return f"{condition_name(c)}:{hashlib.sha1(blob.encode()).hexdigest()[:12]}"
+    """A condition's bound in the cache: :func:`ridegym.clairvoyant.bound_key` with its occupant."""
+    return bound_key(c["road"], c["road_seed"], c["speed_kmh"], duration_s, (WINDOW_START_S, duration_s),
+                     vehicle or "sedan", human=c["human"])
 
 
 def _rliable_available() -> None:
@@ -232,17 +230,6 @@ def _rliable_available() -> None:
 
     if importlib.util.find_spec("rliable") is None:
         raise ImportError("the benchmark's statistics need rliable: pip install \"ridegym[benchmark]\"")
-
-
-def _json_safe(o):
-    """NaN and inf as None (valid JSON), recursively."""
-    if isinstance(o, float):
-        return o if math.isfinite(o) else None
-    if isinstance(o, dict):
-        return {k: _json_safe(v) for k, v in o.items()}
-    if isinstance(o, (list, tuple)):
-        return [_json_safe(v) for v in o]
-    return o
 
 
 def normalised_scores(seat: np.ndarray, passive: np.ndarray, limit: np.ndarray) -> np.ndarray:
@@ -424,7 +411,7 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
                            and v["best_classic"]["ci_above_it"] and v["admissible_runs"] == len(per_seat[name]["per_run"]))
         verdict[name] = v
     result["verdict"] = verdict
-    result = _json_safe(result)
+    result = finite_json(result)
     atomic_write_text(os.path.join(out, "benchmark.json"), json.dumps(result, indent=1, allow_nan=False))
     say("done")
     return result

@@ -87,6 +87,22 @@ METHOD_VERSION = "bound-refine-1"
 old caches miss, not mislead."""
 
 
+def bound_key(road: str, seed: int, speed_kmh: float, duration_s: float, window_s, vehicle: str,
+              human: dict | None = None) -> str:
+    """The one cache key of a bound: a readable ``road@speed#seed,duration,vehicle`` and a hash of everything the
+    bound depends on (the run, the window, the vehicle preset, the occupant's parameters if not the nominal one,
+    :data:`METHOD_VERSION`). The report's table and the benchmark's cache both use it."""
+    import hashlib
+    import json
+
+    spec = {"road": road, "seed": int(seed), "speed_kmh": float(speed_kmh), "duration_s": float(duration_s),
+            "window_s": [float(w) for w in window_s], "vehicle": vehicle, "version": METHOD_VERSION}
+    if human:
+        spec["human"] = {k: float(v) for k, v in human.items()}
+    blob = json.dumps(spec, sort_keys=True)
+    return f"{road}@{speed_kmh:g}#{seed},{duration_s:g}s,{vehicle}:{hashlib.sha1(blob.encode()).hexdigest()[:12]}"
+
+
 BOUND_MEMORY_LIMIT_BYTES = 4 * 1024 ** 3
 """The most memory one :func:`bound` may plan to use (its Riccati pass keeps one state-size matrix per control
 step: about 0.4 GiB for 50 s at 100 Hz); a longer run is refused before any work, naming the estimate."""

@@ -10,20 +10,15 @@ table entry again and compares.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 
-from ridegym.clairvoyant import METHOD_VERSION, bound
+from ridegym.clairvoyant import METHOD_VERSION, bound, bound_key
 from ridegym.files import atomic_write_text
 TABLE = os.path.join(os.path.dirname(__file__), "data", "bounds.json")
 
 
-def key(road: str, seed: int, speed_kmh: float, duration_s: float, window_s, vehicle: str) -> str:
-    blob = json.dumps({"road": road, "seed": int(seed), "speed_kmh": float(speed_kmh),
-                       "duration_s": float(duration_s), "window_s": [float(w) for w in window_s],
-                       "vehicle": vehicle, "version": METHOD_VERSION}, sort_keys=True)
-    return f"{road}@{speed_kmh:g}#{seed},{duration_s:g}s,{vehicle}:{hashlib.sha1(blob.encode()).hexdigest()[:12]}"
+key = bound_key  # the table's key: ridegym.clairvoyant.bound_key (one rule for the report and the benchmark)
 
 
 def load_table(path: str = TABLE) -> dict:
