@@ -11,7 +11,8 @@ policy and a classic controller are evaluated alike::
     score("lqg", road_seeds=(0, 1, 2), controller_kwargs={"q_travel": 500})
 
 The modules, bottom to top (each imports only those below it; import-linter
-checks it): ``controllers`` (classic laws), ``config`` (training
+checks it): ``seats`` (the seat catalogue: every named seat, its family, what it
+knows, its hardware), ``controllers`` (the control laws), ``config`` (training
 configuration), ``residual`` (residual-control steps), ``algorithms`` (SB3
 classes), ``policy`` (policy folders), ``evaluation`` (rollouts),
 ``tuning``, ``vec_env`` and ``validation`` (training machinery), ``training``,
@@ -23,10 +24,11 @@ from .controllers import (CONTROLLERS, LQG, LQR, MPC, AdaptiveLQG, Controller, G
                           RoadRelativeLQG, Skyhook, env_requirements, make_controller)
 from .evaluation import load_policy, make_env, rollout
 from .scoring import ClosedLoop, OpenLoop, closed_loop, convergence, open_loop, score, tied, time_resolved
+from .seats import CATALOGUE, seat_names
 from .tuning import tune_lq, tune_over_roads, tune_passive, tune_seats, tune_skyhook
 
 __all__ = ["CONTROLLERS", "Controller", "Passive", "Skyhook", "Groundhook", "Hybrid", "LQR", "LQG", "AdaptiveLQG",
            "MPC", "MPCPreview", "RoadRelativeLQG",
            "env_requirements", "make_controller", "rollout", "load_policy", "make_env", "tune_passive",
            "tune_skyhook", "tune_lq", "tune_seats", "tune_over_roads", "score", "open_loop", "closed_loop", "OpenLoop",
-           "ClosedLoop", "convergence", "time_resolved", "tied"]
+           "ClosedLoop", "convergence", "time_resolved", "tied", "CATALOGUE", "seat_names"]

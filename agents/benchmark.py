@@ -46,11 +46,8 @@ from ridegym.simulation import member_human
 
 from .config import TrainConfig
 from .evaluation import rollout
-from .tuning import MODEL_SEATS, seat_setup
-
-PREVIEW_SEATS = ("mpc_preview",)
-"""Seats that see the road ahead: not the reference of a policy that does not (``best_classic`` is the best seat
-on the environment's sensors alone)."""
+from .seats import ACTIVE_REFERENCES, PREVIEW_SEATS
+from .tuning import seat_setup
 
 DEFAULT_SPEEDS_KMH = (40.0, 80.0, 110.0)
 DEFAULT_BODY_MASS_KG = (55.0, 77.5, 100.0)
@@ -269,7 +266,7 @@ def iqm_with_ci(scores: dict[str, np.ndarray], reps: int = 2000, seed: int = 0) 
 # ------------------------------------------------------------------ the protocol
 def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] = (0, 1, 2),
               policies: Sequence[str] = (),
-              classic: Sequence[str] = ("skyhook", "lqg", "lqr", "adaptive_lqg") + MODEL_SEATS,
+              classic: Sequence[str] = ACTIVE_REFERENCES,
               gains: dict | None = None, conditions: list[dict] | None = None, duration_s: float = 30.0,
               vehicle: str | None = None, executor: Executor | None = None, train_executor: Executor | None = None,
               reps: int = 2000, progress: bool = True) -> dict:
@@ -277,8 +274,8 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
 
     ``recipe``: the training configuration whose ``seeds`` are trained (``out/seed_K``; a finished seed is
     reused, an interrupted one resumed); ``policies``: policy folders scored as given instead (or as
-    well); ``classic``: classic and model-based seats to compare (:data:`agents.tuning.CLASSIC_SEATS`,
-    :data:`agents.tuning.MODEL_SEATS`); ``gains``: their
+    well); ``classic``: classic and model-based seats to compare (default
+    :data:`agents.seats.ACTIVE_REFERENCES`); ``gains``: their
     tuned gains (default :func:`agents.tuning.shipped_gains`, tuned over the operating range: the report's);
     ``conditions``:
     default :func:`held_out_conditions`; ``executor``: runs the bounds and the seat batches;
@@ -290,7 +287,7 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
     if recipe is None and not policies:
         raise ValueError("give a training recipe (with seeds) or policy folders to benchmark")
     _rliable_available()  # before hours of training, not after
-    allowed = ("skyhook", "lqg", "lqr", "adaptive_lqg") + MODEL_SEATS
+    allowed = ACTIVE_REFERENCES
     bad = [c for c in classic if c not in allowed]
     if bad:
         raise ValueError(f"classic seats {bad}: choose from {', '.join(allowed)} (the passive seat is always there)")

@@ -22,6 +22,7 @@ from ridegym.simulation import simulate
 from .controllers import AdaptiveLQG, Controller, Skyhook, controller_class, env_requirements
 from .evaluation import make_env, rollout
 from .policy import policy_env_kwargs
+from .seats import CLASSIC_SEATS, MODEL_SEATS  # noqa: F401 (the catalogue's lists, importable from here as before)
 
 SHIPPED_GAINS_FILE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "configs", "classic_seats.toml")
 """The classic seats' gains tuned over the operating range (``tools/tune_classic_seats.py`` writes it)."""
@@ -67,20 +68,13 @@ def write_gains(path: str, gains: dict, tuning: dict) -> None:
                             "tools/tune_classic_seats.py\n" + tomli_w.dumps(body))
 
 
-CLASSIC_SEATS = ("rigid", "passive", "skyhook", "lqg", "lqr", "adaptive_lqg")
-"""The classic seats that :func:`seat_setup` builds from tuned gains (the report's and the benchmark's)."""
-
-MODEL_SEATS = ("lqg_road", "mpc", "mpc_preview")
-"""The model-based seats of :mod:`agents.controllers` that :func:`seat_setup` builds with their own design
-(weights chosen on roads C and E at 40 and 80 km/h, road seeds 100-102; ``gains[name]``, if given, overrides
-them), on the default active-seat hardware (500 N s/m), as the clairvoyant bound."""
-
-
 def seat_setup(seat: str, gains: dict, vehicle=None, trust: bool = False) -> dict:
     """How to run one seat: ``{"controller", "controller_kwargs", "env_kwargs"}`` for :func:`agents.rollout`
     and :func:`agents.score`.
 
-    ``seat``: a name of :data:`CLASSIC_SEATS` or :data:`MODEL_SEATS`, ``"rl"`` (the shipped policy) or a policy folder / zip;
+    ``seat``: a name of the catalogue (:mod:`agents.seats`: ``CLASSIC_SEATS``, ``MODEL_SEATS``), ``"rl"`` (the
+    shipped policy) or a policy folder / zip; a model-based seat runs with its own design (``gains[name]``
+    overrides it) on the default active hardware;
     ``gains``: :func:`tune_seats`' result (``passive.damping`` N s/m, ``skyhook``, ``lqg``, ``lqr``,
     optionally ``adaptive_lqg`` gains); ``vehicle``: a preset name. The passive seat and the adaptive LQG
     run on the tuned passive seat's hardware (its damper); a policy on the seat it was trained with

@@ -20,6 +20,7 @@ import numpy as np
 
 from agents import CONTROLLERS, closed_loop, open_loop, rollout
 from agents.config import ALGOS
+from agents.seats import ACTIVE_REFERENCES
 from uq import Uncertain, gpc, mcs, n_terms
 
 from .. import comfort, human, road, vehicle as vehicle_mod
@@ -28,6 +29,7 @@ from ..files import check_output, save_figure
 from ..plant import COUPLINGS
 from ..simulation import HUMAN_MODELS, nominal_value, simulate
 from ..seat import SEAT_KINDS
+
 from .report import DEFAULT_SEATS, MODEL_SEATS, report
 from .reproduce import reproduce
 
@@ -676,9 +678,9 @@ def _add_benchmark(sub) -> None:
     b.add_argument("--seeds", default="0,1,2", help="training seeds (default 0,1,2)")
     b.add_argument("--timesteps", type=int, help="override the recipe's total environment steps")
     b.add_argument("--no-train", action="store_true", help="score only the --policy folders")
-    b.add_argument("--seats", default="skyhook,lqg,lqr,adaptive_lqg,lqg_road,mpc,mpc_preview",
+    b.add_argument("--seats", default=",".join(ACTIVE_REFERENCES),
                    help="classic and model-based seats to compare (the passive seat is always there; default all: "
-                        "skyhook,lqg,lqr,adaptive_lqg,lqg_road,mpc,mpc_preview)")
+                        f"{','.join(ACTIVE_REFERENCES)})")
     b.add_argument("--policy", action="append", metavar="PATH", help="also score this policy folder")
     b.add_argument("--roads", default="ABCDE", help="held-out road classes (default ABCDE)")
     b.add_argument("--speeds", default="40,80,110", help="held-out speeds, km/h (default 40,80,110)")

@@ -47,6 +47,7 @@ from agents import load_policy, make_env, rollout, tune_seats
 from agents.design import load_design
 from agents.policy import default_policy_path, policy_env_kwargs_or_none, policy_info
 from agents.service import Service, service_study
+from agents.seats import seat_names
 from agents.tuning import RATIO_TOLERANCE, seat_setup, shipped_gains
 import ridegym
 from ridegym import vehicle as vehicle_mod
@@ -59,12 +60,13 @@ from ridegym.seat import SeatParams
 from . import bounds as bounds_mod
 from .document import Document
 
-DEFAULT_SEATS = ("rigid", "passive", "skyhook", "lqg", "lqr", "adaptive_lqg", "rl")
-MODEL_SEATS = ("lqg_road", "mpc", "mpc_preview")
+DEFAULT_SEATS = seat_names("reference", "classic", "learned")
+"""The report's seats by default (the catalogue, agents.seats)."""
+MODEL_SEATS = seat_names("model")
 """The model-based seats the report also knows by name (``--seats ...,mpc,mpc_preview``): not in the default list,
 because the MPCs' service study costs 54 s (no road knowledge) and 73 s (0.5 s preview) on 2 cores."""
-KNOWN_SEATS = DEFAULT_SEATS + MODEL_SEATS
-CLASSIC_ACTIVE = ("skyhook", "lqg", "lqr", "adaptive_lqg")
+KNOWN_SEATS = seat_names()
+CLASSIC_ACTIVE = seat_names("classic")
 """The classic active seats (the checks' "best classic active seat" is the best of those present)."""
 BAND_COLOURS = ("#edf8e9", "#c7e9c0", "#fff3b0", "#fdd0a2", "#fdae6b", "#fc9272")
 PDF_SAMPLES = 6000  # surrogate draws per seat and road for the band probabilities and the PDFs (+-0.7 %)
