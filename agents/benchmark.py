@@ -41,7 +41,7 @@ from ridegym.checks import integer, number
 from ridegym.clairvoyant import bound_key
 from ridegym.files import atomic_write_text, finite_json
 from ridegym.human import STIFFNESS_DAMPING, HumanParams
-from ridegym.road import ROAD_CLASSES
+from ridegym.road import check_classes
 from ridegym.simulation import member_human
 
 from .config import TrainConfig
@@ -64,10 +64,7 @@ def held_out_conditions(roads: str | Sequence[str] = "ABCDE", speeds_kmh: Sequen
     by Gaussian factors ``1 + cov * xi`` from ``numpy.random.default_rng(seed)``,
     road seeds ``road_seed0, road_seed0 + 1, ...``. Returns dicts ``{"road", "speed_kmh", "road_seed",
     "human": {name: value}}`` (the human as the environments' reset option takes it)."""
-    roads = [str(r).upper() for r in roads]
-    bad = [r for r in roads if r not in ROAD_CLASSES]
-    if bad or not roads:
-        raise ValueError(f"roads {bad or roads}: choose ISO 8608 classes from {', '.join(ROAD_CLASSES)}")
+    roads = check_classes(roads)
     speeds = [float(v) for v in speeds_kmh]
     if not speeds or any(not (math.isfinite(v) and 0 < v <= 200) for v in speeds):
         raise ValueError(f"speeds_kmh={list(speeds_kmh)} must be speeds in (0, 200] km/h")

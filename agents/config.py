@@ -147,11 +147,10 @@ class TrainConfig:
             raise ValueError(f"algo_kwargs critic_lr_scale is a PPO option; algo is {self.algo!r}")
         if self.eval_select not in EVAL_SELECT:
             raise ValueError(f"eval_select={self.eval_select!r}: choose one of {', '.join(EVAL_SELECT)}")
-        from ridegym.road import ROAD_CLASSES
+        from ridegym.road import check_classes
 
-        bad = [r for r in self.eval_roads if str(r).upper() not in ROAD_CLASSES]
-        if bad:
-            raise ValueError(f"eval_roads {bad}: choose ISO 8608 classes from {', '.join(ROAD_CLASSES)}")
+        if self.eval_roads:  # empty: the environment's own road
+            check_classes(self.eval_roads, "eval_roads")
         if any(not (is_number(v) and 0 < v <= 200) for v in self.eval_speeds_kmh):
             raise ValueError(f"eval_speeds_kmh={list(self.eval_speeds_kmh)} must be speeds in (0, 200] km/h")
         m = self.eval_body_mass_kg

@@ -239,11 +239,7 @@ class ServicePlan:
 
 def check_roads(roads) -> list[str]:
     """ISO 8608 random-road classes, upper case; ValueError naming a bad one (``"flat"`` has no roughness)."""
-    out = [str(r).upper() for r in roads]
-    bad = [r for r in out if r not in road_mod.ROAD_CLASSES]
-    if bad or not out:
-        raise ValueError(f"roads {bad or list(roads)!r}: choose ISO 8608 classes from {', '.join(road_mod.ROAD_CLASSES)}")
-    return out
+    return road_mod.check_classes(roads)
 
 
 def plan(roads: Sequence[str], service: Service | None = None, nominal_speed_kmh: float = 60.0,

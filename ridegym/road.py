@@ -98,6 +98,36 @@ class RoadProfile:
         return self.dx * (self.z.size - 1)
 
 
+def check_class(road, what: str = "road", flat: bool = True) -> str:
+    """An ISO 8608 class letter, upper case (or ``"flat"`` where ``flat`` allows it); ValueError naming ``what``,
+    the bad value and the classes. The one road-class rule of the environments, the studies and the CLI."""
+    if isinstance(road, str) and flat and road.lower() == "flat":
+        return "flat"
+    key = str(road).upper() if isinstance(road, str) else None
+    if key not in ROAD_CLASSES:
+        raise ValueError(f"{what}={road!r} is not an ISO 8608 road class: choose one of {', '.join(ROAD_CLASSES)}"
+                         + (" or 'flat'" if flat else ""))
+    return key
+
+
+def check_classes(roads, what: str = "roads", flat: bool = False) -> list[str]:
+    """A non-empty list of classes (each as :func:`check_class`; a string is its letters, ``"CDE"``)."""
+    items = ["flat"] if flat and isinstance(roads, str) and roads.lower() == "flat" else list(roads)
+    bad = [r for r in items if not _is_class(r, flat)]
+    if bad or not items:
+        raise ValueError(f"{what} {bad or list(items)!r}: choose ISO 8608 classes from {', '.join(ROAD_CLASSES)}"
+                         + (" or 'flat'" if flat else ""))
+    return [check_class(r, what, flat) for r in items]
+
+
+def _is_class(road, flat: bool) -> bool:
+    try:
+        check_class(road, flat=flat)
+    except ValueError:
+        return False
+    return True
+
+
 def class_psd(road_class: str, n) -> np.ndarray:
     """ISO 8608 class line Gd(n) (m^3) at spatial frequencies ``n`` (cycle/m)."""
     return _gd0(road_class) * (np.asarray(n, float) / N0) ** -2.0

@@ -54,7 +54,7 @@ from ridegym import vehicle as vehicle_mod
 from ridegym.checks import integer, number
 from ridegym.comfort import COMFORT_BANDS, band_probabilities, comfort_label
 from ridegym.files import atomic_write_text, finite_json, read_json, replace_folder, save_figure
-from ridegym.road import ROAD_CLASSES
+from ridegym.road import check_classes
 from ridegym.seat import SeatParams
 
 from . import bounds as bounds_mod
@@ -124,10 +124,7 @@ def _check_arguments(seats, roads, focus_road: str, speed_kmh: float, duration_s
         tuning_seeds = [integer("tuning seed", x, 0) for x in tuning_seeds]
         if not tuning_seeds:
             raise ValueError("tuning_seeds must name at least one road seed")
-    roads = [str(r).upper() for r in roads]
-    bad = [r for r in roads if r not in ROAD_CLASSES]
-    if bad or not roads:
-        raise ValueError(f"roads {bad or roads}: choose ISO 8608 classes from {', '.join(ROAD_CLASSES)}")
+    roads = check_classes(roads)
     if focus_road.upper() not in roads:
         raise ValueError(f"focus road {focus_road!r} must be one of the report's roads {roads}")
     if not (math.isfinite(speed_kmh) and 0 < speed_kmh <= 200):

@@ -118,9 +118,7 @@ class DomainRandomization:
         if bad:
             raise ValueError(f"randomize params: unknown human parameter(s) {bad}; valid: {sorted(_HUMAN_FIELDS)}")
         for c in self.road_classes:
-            if str(c).upper() not in road_mod.ROAD_CLASSES and str(c).lower() != "flat":
-                raise ValueError(f"randomize road class {c!r} does not exist; choose from "
-                                 f"{', '.join(road_mod.ROAD_CLASSES)} or 'flat'")
+            road_mod.check_class(c, "randomize road class")
         if self.road_probs is not None:
             p = np.asarray(self.road_probs, float)
             if p.shape != (len(self.road_classes),) or np.any(p < 0) or not math.isclose(p.sum(), 1.0):
@@ -267,9 +265,7 @@ class CoreConfig:
             raise ValueError(f"preview_sensor={self.preview_sensor!r} must be a ridegym.envs.PreviewSensor or None")
         if not isinstance(self.observe_mass, (bool, np.bool_)):
             raise ValueError(f"observe_mass={self.observe_mass!r} must be True or False")
-        if str(self.road).lower() != "flat" and str(self.road).upper() not in road_mod.ROAD_CLASSES:
-            raise ValueError(f"road={self.road!r} does not exist; choose an ISO 8608 class "
-                             f"{', '.join(road_mod.ROAD_CLASSES)} or 'flat'")
+        road_mod.check_class(self.road, "road")
 
 
 ROAD_MEMORY_LIMIT_BYTES = 2 * 1024 ** 3
@@ -396,8 +392,7 @@ class SeatControlCore:
         else:
             hp = self.rand.draw_human(rng, self.nominal)
         road = options.get("road") or self.rand.draw_road(rng)
-        if str(road).lower() != "flat" and str(road).upper() not in road_mod.ROAD_CLASSES:
-            raise ValueError(f"reset option road={road!r} does not exist")
+        road_mod.check_class(road, "reset option road")
         speed = float(options.get("speed_kmh", self.rand.draw_speed(rng)))
         if not (math.isfinite(speed) and 0 < speed <= max(self.rand.speed_kmh[1], self.cfg.speed_kmh)):
             raise ValueError(f"reset option speed_kmh={speed!r} must be in (0, "
