@@ -195,18 +195,15 @@ def _run(executor: Executor | None, fn, jobs: list[tuple], done=None) -> list:
     """``fn(*job)`` for every job, in order (through ``executor`` if given); ``done(i, result)`` is called as each
     finishes, so that a caller can keep what an interrupted run had finished."""
     if executor is None:
-        out = []
-        for i, j in enumerate(jobs):
-            out.append(fn(*j))
-            if done is not None:
-                done(i, out[-1])
-        return out
-    futures = [executor.submit(fn, *j) for j in jobs]
+        results = (fn(*j) for j in jobs)
+    else:
+        futures = [executor.submit(fn, *j) for j in jobs]
+        results = (f.result() for f in futures)
     out = []
-    for i, f in enumerate(futures):
-        out.append(f.result())
+    for i, r in enumerate(results):
+        out.append(r)
         if done is not None:
-            done(i, out[-1])
+            done(i, r)
     return out
 
 

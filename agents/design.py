@@ -221,7 +221,8 @@ def robust_gain_design(seat: str = "skyhook", road: str = "D", service: Service 
                        duration_s: float = 30.0, nominal_speed_kmh: float = 60.0, nominal_road_seed: int = 0,
                        grid: int = 5, max_evaluations: int = 8, progress: bool = False) -> dict:
     """The nominal and the robust gain of an active seat (``"skyhook"``: ``c_sky``; ``"lqg"``, ``"mpc"``,
-    ``"mpc_preview"``: ``q_travel``; its other gains the shipped ones or the seat's defaults) on ``road``, the same way as :func:`robust_passive_design`: a grid of
+    ``"mpc_preview"``: ``q_travel``; its other gains the shipped ones or the seat's defaults) on ``road``, the
+    same way as :func:`robust_passive_design`: a grid of
     ``grid`` gains (log-spaced over ``bounds``, default :data:`GAIN_BOX`) then :func:`scipy.optimize.minimize_scalar`
     (bounded, at most ``max_evaluations`` more), each candidate one service study. JSON-ready."""
     from scipy.optimize import minimize_scalar

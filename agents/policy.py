@@ -37,6 +37,7 @@ from ridegym.files import atomic_write, atomic_write_text, read_json
 from ridegym.seat import SeatParams
 
 from .config import ALGOS, TrainConfig, build_base
+from .controllers import rows_times
 from .residual import augmented_obs_dim, residual_observation, residual_step
 
 
@@ -53,8 +54,8 @@ def _actor_program(model) -> list | None:
     """The deterministic actor of an SB3 model as a list of numpy steps, or None where it is not a plain MLP.
 
     Steps: ``("linear", W (in, out) float32, b (out,) float32)``, ``("tanh",)``, ``("relu",)``,
-    ``("hardtanh", lo, hi)``, then the output map: ``("clip", low, high)`` (PPO's Gaussian mean, clipped as
-    SB3's ``predict`` clips it) or ``("unscale", low, high)`` (SAC's tanh-squashed mean, TD3's tanh output,
+    ``("clip", lo, hi)`` (a Hardtanh), then the output map: ``("clip", low, high)`` (PPO's Gaussian mean, clipped
+    as SB3's ``predict`` clips it) or ``("unscale", low, high)`` (SAC's tanh-squashed mean, TD3's tanh output,
     mapped to the action space as SB3's ``unscale_action``). The weights are copied when the policy is
     built: a :class:`SeatPolicy` is a frozen controller, like its observation statistics.
     """
@@ -79,7 +80,7 @@ def _actor_program(model) -> list | None:
             elif isinstance(m, nn.ReLU):
                 out.append(("relu",))
             elif isinstance(m, nn.Hardtanh):
-                out.append(("hardtanh", np.float32(m.min_val), np.float32(m.max_val)))
+                out.append(("clip", np.float32(m.min_val), np.float32(m.max_val)))
             elif isinstance(m, (nn.Identity, nn.Flatten, FlattenExtractor)):
                 continue
             else:
@@ -116,17 +117,15 @@ def _actor_program(model) -> list | None:
 
 def _run_actor(program: list, x: np.ndarray) -> np.ndarray:
     """The actor's deterministic action for each row of ``x`` (B, obs) float32, each row on its own (a
-    stacked product: a member's action does not depend on its batch, see agents.controllers.rows_times)."""
+    stacked product, :func:`agents.controllers.rows_times`: a member's action does not depend on its batch)."""
     for step in program:
         op = step[0]
         if op == "linear":
-            x = np.matmul(x[:, None, :], step[1])[:, 0] + step[2]
+            x = rows_times(x, step[1]) + step[2]
         elif op == "tanh":
             x = np.tanh(x)
         elif op == "relu":
             x = np.maximum(x, np.float32(0.0))
-        elif op == "hardtanh":
-            x = np.clip(x, step[1], step[2])
         elif op == "clip":
             x = np.clip(x, step[1], step[2])
         else:  # unscale, as SB3's BasePolicy.unscale_action

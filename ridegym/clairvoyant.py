@@ -30,6 +30,8 @@ certified one (a seat could in principle score a little above 1 there).
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 from dataclasses import dataclass, field
 
@@ -42,7 +44,6 @@ from .checks import integer, is_number, number
 from .human import HumanParams
 from .plant import linear_model, weighted_model
 from .seat import SeatParams
-from .comfort import resolve_window
 from .simulation import SimResult, Simulator, simulate
 
 
@@ -92,9 +93,6 @@ def bound_key(road: str, seed: int, speed_kmh: float, duration_s: float, window_
     """The one cache key of a bound: a readable ``road@speed#seed,duration,vehicle`` and a hash of everything the
     bound depends on (the run, the window, the vehicle preset, the occupant's parameters if not the nominal one,
     :data:`METHOD_VERSION`). The report's table and the benchmark's cache both use it."""
-    import hashlib
-    import json
-
     spec = {"road": road, "seed": int(seed), "speed_kmh": float(speed_kmh), "duration_s": float(duration_s),
             "window_s": [float(w) for w in window_s], "vehicle": vehicle, "version": METHOD_VERSION}
     if human:
@@ -142,7 +140,7 @@ def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: f
     refine = integer("refine", refine, 0, 20)
     refine_tolerance = number("refine_tolerance", refine_tolerance, 0, 1.0, low_open=True)
     if is_number(duration_s):
-        window_s = resolve_window(window_s, float(duration_s))
+        window_s = comfort.resolve_window(window_s, float(duration_s))
     if window_s is None:
         raise ValueError("window_s=None: the bound needs an analysis window (start, end) in s, or 'auto'")
     run = dict(road=road, seed=seed, speed_kmh=speed_kmh, duration_s=duration_s, window_s=tuple(window_s),

@@ -113,19 +113,16 @@ def check_class(road, what: str = "road", flat: bool = True) -> str:
 def check_classes(roads, what: str = "roads", flat: bool = False) -> list[str]:
     """A non-empty list of classes (each as :func:`check_class`; a string is its letters, ``"CDE"``)."""
     items = ["flat"] if flat and isinstance(roads, str) and roads.lower() == "flat" else list(roads)
-    bad = [r for r in items if not _is_class(r, flat)]
+    out, bad = [], []
+    for r in items:
+        try:
+            out.append(check_class(r, what, flat))
+        except ValueError:
+            bad.append(r)
     if bad or not items:
         raise ValueError(f"{what} {bad or list(items)!r}: choose ISO 8608 classes from {', '.join(ROAD_CLASSES)}"
                          + (" or 'flat'" if flat else ""))
-    return [check_class(r, what, flat) for r in items]
-
-
-def _is_class(road, flat: bool) -> bool:
-    try:
-        check_class(road, flat=flat)
-    except ValueError:
-        return False
-    return True
+    return out
 
 
 def class_psd(road_class: str, n) -> np.ndarray:

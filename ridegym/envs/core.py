@@ -296,8 +296,8 @@ class SeatControlCore:
         self.preview_sensor = config.preview_sensor or PreviewSensor()
         # extra observation entries: preview_s's heights, the rear wheel's road and the speed; the occupant's mass
         self._n_timed = self.preview_times.size + 2 if self.preview_times.size else 0
-        self._n_extra = self.preview.size + self._n_timed + int(bool(config.observe_mass))
-        self.extra_obs_size = self._n_extra  # observation entries between the previous action and the full state
+        # observation entries between the previous action and the full state
+        self.extra_obs_size = self.preview.size + self._n_timed + int(bool(config.observe_mass))
         length = self.road_length(vmax)
         self.road_dx = 0.02
         self.road_len = int(math.ceil(length / self.road_dx)) + 1
@@ -334,7 +334,7 @@ class SeatControlCore:
         self._live_step_views, self._zero_step_views = _step_views(self._terms), _step_views(self._zeros)
         self._info_keys = ("ride_index", "travel", "actuator_force", "damping", "human", "road", "speed_kmh",
                            "diverged", *_step_views(self._zeros))
-        self.obs_dim = 5 + self._n_extra + (kernel.NY + kernel.NCOMP * self.sim.sos.shape[1] * 2
+        self.obs_dim = 5 + self.extra_obs_size + (kernel.NY + kernel.NCOMP * self.sim.sos.shape[1] * 2
                                                 if config.obs == "full" else 0)
         self._bounds_cache()
         # live views of the per-member state the info reports (the buffers are updated in place)
@@ -515,7 +515,7 @@ class SeatControlCore:
         sens = self.sensors()
         obs = np.empty((self.n, self.obs_dim), dtype=np.float64)
         obs[:, :4] = sens[:, :4]
-        if self.cfg.obs == "sensors" and not self._n_extra and self.cfg.sensor_noise == 0:
+        if self.cfg.obs == "sensors" and not self.extra_obs_size and self.cfg.sensor_noise == 0:
             obs[:, 4] = self.prev_action
             return _finite_clip(obs, self._lo, self._hi)
         if self.cfg.sensor_noise > 0:
