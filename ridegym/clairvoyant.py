@@ -39,7 +39,7 @@ import numpy as np
 from numba import njit
 from scipy.linalg import expm
 
-from . import comfort, kernel
+from . import comfort, kernel, simulation
 from .checks import integer, is_number, number
 from .human import HumanParams
 from .plant import linear_model, weighted_model
@@ -92,9 +92,11 @@ def bound_key(road: str, seed: int, speed_kmh: float, duration_s: float, window_
               human: dict | None = None) -> str:
     """The one cache key of a bound: a readable ``road@speed#seed,duration,vehicle`` and a hash of everything the
     bound depends on (the run, the window, the vehicle preset, the occupant's parameters if not the nominal one,
-    :data:`METHOD_VERSION`). The report's table and the benchmark's cache both use it."""
+    :data:`METHOD_VERSION`, the simulator's step ``simulation.STEP_METHOD``). The report's table and the benchmark's
+    cache both use it."""
     spec = {"road": road, "seed": int(seed), "speed_kmh": float(speed_kmh), "duration_s": float(duration_s),
-            "window_s": [float(w) for w in window_s], "vehicle": vehicle, "version": METHOD_VERSION}
+            "window_s": [float(w) for w in window_s], "vehicle": vehicle, "version": METHOD_VERSION,
+            "step": simulation.STEP_METHOD}
     if human:
         spec["human"] = {k: float(v) for k, v in human.items()}
     blob = json.dumps(spec, sort_keys=True)

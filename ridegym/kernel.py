@@ -39,8 +39,12 @@ import types
 import numpy as np
 from numba import njit, prange
 
-# numba fastmath flags without 'nnan'/'ninf': divergence detection needs isfinite.
-_FM = {"nsz", "arcp", "contract", "afn", "reassoc"}
+# numba fastmath flags: only 'nsz' (the sign of a zero). The value-changing ones ('contract': fused multiply-adds,
+# 'reassoc', 'arcp', 'afn') let LLVM compile the member's step differently where the serial and the parallel
+# driver inline it, so that their results differed in the 13th digit after some orders of first compilation (a
+# fresh build in CI); strict IEEE arithmetic costs 8 % and makes every member's numbers the same in either.
+# ('nnan'/'ninf' would also break the divergence detection, which needs isfinite.)
+_FM = {"nsz"}
 
 NY = 21
 
@@ -81,7 +85,14 @@ P_N0 = 168
 # the wheels move with the body, whose heave-pitch mass matrix then includes them: its inverse
 # P_RI11, P_RI12, P_RI22, see vehicle.pack)
 P_CTF, P_CTR, P_RIGID, P_RI11, P_RI12, P_RI22 = 180, 181, 182, 183, 184, 185
-NP = 186
+# the integrator's exponential modes (plant.integration_rate writes them): up to MAX_EXP_MODES real, fast modes
+# of the linearised plant that the step takes exactly (exponential RK4, see _advance_member). Mode m's block at
+# P_EXP + m * EXP_BLOCK: its eigenvalue (1/s), w . y_eq (its left eigenvector times the equilibrium state), the
+# right eigenvector v (NY) and the left one w (NY), w . v = 1
+P_NEXP, P_EXP = 186, 187
+MAX_EXP_MODES = 3
+EXP_BLOCK = 2 + 2 * NY
+NP = P_EXP + MAX_EXP_MODES * EXP_BLOCK
 HUMAN_SLOTS = (slice(0, 140), slice(170, 180))  # the human's part of the vector (human.pack)
 
 # ------------------------------------------------------------- mode switches
@@ -599,11 +610,58 @@ def _output(n, step0, y, k1, p, linear, aux, acc, SOS, zi, ac, win0, win1, seat_
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FM)
+def _phi123(z):
+    """phi_1, phi_2, phi_3 of the exponential integrators at real z: phi_k(z) = sum_j z^j / (j + k)!
+    (the series for |z| < 1, where the closed forms cancel; the closed forms beyond)."""
+    if abs(z) < 1.0:
+        f1 = 0.0
+        f2 = 0.0
+        f3 = 0.0
+        term = 1.0  # z^j / j!
+        for j in range(24):
+            f1 += term / (j + 1)
+            f2 += term / ((j + 1) * (j + 2))
+            f3 += term / ((j + 1) * (j + 2) * (j + 3))
+            term *= z / (j + 1)
+        return f1, f2, f3
+    e = math.exp(z)
+    f1 = (e - 1.0) / z
+    f2 = (e - 1.0 - z) / (z * z)
+    f3 = (e - 1.0 - z - 0.5 * z * z) / (z * z * z)
+    return f1, f2, f3
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM)
+def exp_coefficients(p, h, C):
+    """The step coefficients of the row's exponential modes for a step of ``h`` s into ``C`` (MAX_EXP_MODES, 6);
+    returns how many modes. Per mode, with z = lambda h (Cox and Matthews' ETDRK4; each entry is the scalar
+    that the mode's direction gets beyond the classic RK4 weight, so that with no mode the step is RK4):
+    0 e^(z/2) - 1, 1 e^z - 1, 2 (h/2) (phi1(z/2) - 1), 3 h (f1 - 1/6), 4 2 h (f2 - 1/6), 5 h (f3 - 1/6), with
+    f1 = phi1 - 3 phi2 + 4 phi3, f2 = phi2 - 2 phi3, f3 = 4 phi3 - phi2."""
+    nm = int(p[P_NEXP])
+    for m in range(nm):
+        z = p[P_EXP + m * EXP_BLOCK] * h
+        a1, a2, a3 = _phi123(z)
+        q1, _, _ = _phi123(0.5 * z)
+        C[m, 0] = math.exp(0.5 * z) - 1.0
+        C[m, 1] = math.exp(z) - 1.0
+        C[m, 2] = 0.5 * h * (q1 - 1.0)
+        C[m, 3] = h * (a1 - 3.0 * a2 + 4.0 * a3 - 1.0 / 6.0)
+        C[m, 4] = 2.0 * h * (a2 - 2.0 * a3 - 1.0 / 6.0)
+        C[m, 5] = h * (4.0 * a3 - a2 - 1.0 / 6.0)
+    return nm
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM)
 def _advance_member(bi, Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, inv_dx, floor, floor_idx,
                     U, CS, SOS, seat_kind, linear, human_kind, coupling, excitation,
                     step0, nsteps, dt, SUB, sub_max, win0, win1, REC, rec_every, rec_step0, nrec):
     """Member ``bi``'s part of :func:`_advance`: one compiled function (not inlined into either driver), so that
-    the serial and the parallel driver run the same machine code on each member and agree to the last bit."""
+    the serial and the parallel driver run the same machine code on each member and agree to the last bit.
+
+    The step: exponential RK4 (Cox and Matthews' ETDRK4) on the split dy/dt = L (y - y_eq) + N(t, y), L the
+    row's exponential modes (``P_NEXP``: fast, real modes of the linearised plant, e.g. the overdamped head-neck
+    mode, about -2.8e3 1/s), taken exactly, N the rest; with no such mode it is the classic RK4 step."""
     if STATUS[bi] != STATUS_OK:
         return
     p = P[bi]
@@ -625,36 +683,82 @@ def _advance_member(bi, Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, 
     hh = 0.5 * h
     h6 = h / 6.0
     n0 = p[P_N0]
+    C = np.empty((MAX_EXP_MODES, 6))
+    nm = exp_coefficients(p, h, C)
+    lam = np.empty(MAX_EXP_MODES)
+    sw = np.empty(MAX_EXP_MODES)
+    V = np.empty((MAX_EXP_MODES, NY))
+    W = np.empty((MAX_EXP_MODES, NY))
+    for m in range(nm):
+        base = P_EXP + m * EXP_BLOCK
+        lam[m] = p[base]
+        sw[m] = p[base + 1]
+        for i in range(NY):
+            V[m, i] = p[base + 2 + i]
+            W[m, i] = p[base + 2 + NY + i]
+    # per mode: dm[st] = w . (stage state - y_eq), pn[st] = w . N at stage st (N = f - lambda dm v), both kept
+    # as scalars (w . v = 1 gives each stage's dm without a dot product); G the mode's share of a stage's state
+    dm = np.empty((4, MAX_EXP_MODES))
+    pn = np.empty((4, MAX_EXP_MODES))
+    gt = np.empty(MAX_EXP_MODES)
     for n in range(step0, step0 + nsteps):
         t = (n - n0) * dt
         ok = True
         for s in range(substeps):
             ts = t + s * h
             hs = 2 * ratio * (n * substeps + s)
-            # classic RK4 stages through one call site of rhs
+            for m in range(nm):
+                d = -sw[m]
+                for i in range(NY):
+                    d += W[m, i] * y[i]
+                dm[0, m] = d
+            # the four stages through one call site of rhs
             for st in range(4):
                 if st == 0:
                     for i in range(NY):
                         yt[i] = y[i]
                     tt = ts
                     hi = hs
-                elif st == 3:
-                    for i in range(NY):
-                        yt[i] = y[i] + h * kb[2, i]
-                    tt = ts + h
-                    hi = hs + 2 * ratio
                 else:
+                    if st == 3:
+                        c = h
+                        tt = ts + h
+                        hi = hs + 2 * ratio
+                    else:
+                        c = hh
+                        tt = ts + hh
+                        hi = hs + ratio
+                    for m in range(nm):
+                        if st == 3:
+                            gm = C[m, 0] * (dm[1, m] + dm[0, m]) + 2.0 * C[m, 2] * pn[2, m]
+                        else:
+                            gm = C[m, 0] * dm[0, m] + C[m, 2] * pn[st - 1, m]
+                        dm[st, m] = dm[0, m] + c * pn[st - 1, m] + gm
+                        gt[m] = gm - c * lam[m] * dm[st - 1, m]
                     for i in range(NY):
-                        yt[i] = y[i] + hh * kb[st - 1, i]
-                    tt = ts + hh
-                    hi = hs + ratio
+                        yt[i] = y[i] + c * kb[st - 1, i]
+                    for m in range(nm):
+                        gm = gt[m]
+                        for i in range(NY):
+                            yt[i] += gm * V[m, i]
                 rhs(tt, hi, yt, kb[st], p, road, rrow, road_x0, inv_dx, floor, frow, u, cs,
                     seat_kind, human_kind, coupling, excitation, aux)
                 if st == 0 and s == 0:
                     _output(n, rec_step0, y, kb[0], p, linear, aux, acc, SOS, zi, ac, win0, win1,
                             seat_kind, stroke, REC, bi, rec_every, nrec)
+                for m in range(nm):
+                    e = -lam[m] * dm[st, m]
+                    for i in range(NY):
+                        e += W[m, i] * kb[st, i]
+                    pn[st, m] = e
             for i in range(NY):
                 y[i] += h6 * (kb[0, i] + 2.0 * kb[1, i] + 2.0 * kb[2, i] + kb[3, i])
+            for m in range(nm):
+                gm = (C[m, 1] * dm[0, m] + C[m, 3] * pn[0, m] + C[m, 4] * (pn[1, m] + pn[2, m])
+                      + C[m, 5] * pn[3, m]
+                      - h6 * lam[m] * (dm[0, m] + 2.0 * dm[1, m] + 2.0 * dm[2, m] + dm[3, m]))
+                for i in range(NY):
+                    y[i] += gm * V[m, i]
             if not _all_finite(y):
                 ok = False
                 break
@@ -672,10 +776,10 @@ def _advance_member(bi, Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, 
 
 def _advance(Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, road_dx, floor, floor_idx,
             U, CS, SOS, seat_kind, human_kind, coupling, excitation,
-            step0, nsteps, dt, SUB, sub_max, win0, win1, REC, rec_every, rec_step0):
+            step0, nsteps, dt, SUB, sub_max, win0, win1, REC, rec_every, rec_step0, OUT, out_hidx):
     """Integrate every batch member ``nsteps`` output steps of ``dt`` from step ``step0``.
 
-    Member b takes ``SUB[b]`` classic RK4 steps of ``dt / SUB[b]`` per output step, so
+    Member b takes ``SUB[b]`` exponential-RK4 steps of ``dt / SUB[b]`` per output step (see :func:`_advance_member`), so
     its result does not depend on the rest of the batch; every ``SUB[b]`` divides
     ``sub_max``, the grid on which the rig's ``floor`` arrays are sampled every half RK4
     step. Member b's time is ``(n - P_N0) dt`` (its own clock, see ``P_N0``).
@@ -687,6 +791,8 @@ def _advance(Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, road_dx, fl
     Accumulators only count steps with win0 <= n < win1. A member whose state
     turns non-finite gets STATUS = 1 and FAIL_T = its time and stops.
     REC (B, NREC, m) receives every ``rec_every``-th step from step ``rec_step0`` on when m > 0.
+    OUT (B, 6), when it has B rows (else (0, 6)), receives the sensor quantities at the end (:func:`_observe`'s,
+    ``out_hidx`` the rig's floor sample then): the environments' control step in one call.
     """
     B = Y.shape[0]
     linear = human_kind == HUMAN_LINEAR
@@ -696,6 +802,9 @@ def _advance(Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, road_dx, fl
         _advance_member(bi, Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, inv_dx, floor, floor_idx,
                         U, CS, SOS, seat_kind, linear, human_kind, coupling, excitation,
                         step0, nsteps, dt, SUB, sub_max, win0, win1, REC, rec_every, rec_step0, nrec)
+        if OUT.shape[0] == B:
+            _observe_member(bi, Y, P, road, road_idx, road_x0, inv_dx, floor, floor_idx, U, CS, seat_kind,
+                            human_kind, coupling, excitation, step0 + nsteps, dt, out_hidx, OUT)
 
 
 def _named(f, name: str):

@@ -80,10 +80,75 @@ def fastest_rate(human: HumanParams, seat: SeatParams, seat_kind: str,
     return max(lam, *parts.values())
 
 
-def coupled_jacobians(row: np.ndarray, seat: SeatParams, seat_kind: str, coupling: str = "full") -> list[np.ndarray]:
+EXP_MODE_MIN_HL = 1.0
+"""A real mode with |lambda| dt above this (dt the output step) is one of the integrator's exponential modes
+(:func:`integration_rate`), at most ``kernel.MAX_EXP_MODES`` of them, the fastest first."""
+
+
+def integration_rate(human: HumanParams, seat: SeatParams, seat_kind: str, vehicle: VehicleParams | None,
+                     coupling: str, row: np.ndarray, dt_s: float) -> float:
+    """Choose the integrator's exponential modes of ``row`` (written into its ``kernel.P_NEXP`` block) and return
+    the fastest rate (1/s) that its explicit part must then keep stable: the step-size rule.
+
+    The step (``kernel._advance_member``) takes the fast, real modes of the coupled plant's linearisation at
+    equilibrium exactly (the overdamped head-neck mode, about -2.8e3 1/s for the nominal human, the coupled
+    seat-thigh mode of a stiff thigh damper, a fast actuator lag) and the rest, the nonlinearity included, by
+    RK4's stages. What is left to keep stable is the spectrum of A - L for every state matrix of
+    :func:`coupled_jacobians` (end-stops free and engaged, the lowest and the highest damping of a
+    semi-active seat), L the exponential modes taken from the first; the parts' own rates (seat, actuator,
+    vehicle) stay as a floor, as in :func:`fastest_rate`.
+    """
+    from scipy.linalg import eig
+
+    v = vehicle or VehicleParams()
+    mats = coupled_jacobians(row, seat, seat_kind, coupling, both_dampings=True)
+    row[kernel.P_NEXP] = 0.0
+    if not all(np.all(np.isfinite(A)) for A in mats):
+        return math.inf
+    try:
+        lam, wl, vr = eig(mats[0], left=True, right=True)
+    except (np.linalg.LinAlgError, ValueError):
+        return math.inf
+    y_eq = np.zeros(kernel.NY)
+    y_eq[5:10] = row[kernel.P_Q0:kernel.P_Q0 + 5]
+    L = np.zeros((kernel.NY, kernel.NY))
+    fast = [i for i in np.argsort(-np.abs(lam))
+            if abs(lam[i].imag) <= 1e-9 * abs(lam[i]) and abs(lam[i].real) * dt_s > EXP_MODE_MIN_HL]
+    nm = 0
+    for i in fast[:kernel.MAX_EXP_MODES]:
+        vi, wi = vr[:, i].real.copy(), wl[:, i].real.copy()
+        # rounding noise off: a structural zero stays zero (with partial coupling no human mode may move the body)
+        vi[np.abs(vi) < 1e-12 * np.abs(vi).max()] = 0.0
+        wi[np.abs(wi) < 1e-12 * np.abs(wi).max()] = 0.0
+        scale = float(wi @ vi)
+        if not abs(scale) > 1e-8 * np.linalg.norm(wi) * np.linalg.norm(vi):  # not a simple, well-posed mode
+            continue
+        wi = wi / scale
+        base = kernel.P_EXP + nm * kernel.EXP_BLOCK
+        row[base] = lam[i].real
+        row[base + 1] = wi @ y_eq
+        row[base + 2:base + 2 + kernel.NY] = vi
+        row[base + 2 + kernel.NY:base + 2 + 2 * kernel.NY] = wi
+        L += lam[i].real * np.outer(vi, wi)
+        nm += 1
+    row[kernel.P_NEXP] = nm
+    rate = 0.0
+    for A in mats:
+        try:
+            rate = max(rate, float(np.max(np.abs(np.linalg.eigvals(A - L)))))
+        except np.linalg.LinAlgError:
+            return math.inf
+    parts = _rates(human, seat, seat_kind, v, include_human=False)
+    parts.pop("actuator", None)  # a real, linear lag: an exponential mode when fast (the coupled spectrum has it)
+    return max(rate if math.isfinite(rate) else math.inf, *parts.values())
+
+
+def coupled_jacobians(row: np.ndarray, seat: SeatParams, seat_kind: str, coupling: str = "full",
+                      both_dampings: bool = False) -> list[np.ndarray]:
     """The coupled model's state matrices (NY, NY) about its equilibrium (``kernel.state_jacobian``): with the
     seat's end-stops free and, for a suspended seat, engaged (their spring and damper added to the seat's),
-    each at the seat's highest damping (``c_max`` for a semi-active seat)."""
+    each at the seat's highest damping (``c_max`` for a semi-active seat); ``both_dampings``: a semi-active
+    seat's free state matrix at its lowest damping ``c_min`` too (last)."""
     full = int(coupling == "full")
     if seat_kind == "rigid":
         A = np.zeros((kernel.NY, kernel.NY))
@@ -95,7 +160,12 @@ def coupled_jacobians(row: np.ndarray, seat: SeatParams, seat_kind: str, couplin
     engaged = row.copy()
     engaged[kernel.P_KS] += engaged[kernel.P_KES]
     kernel.state_jacobian(engaged, c + row[kernel.P_CES], kernel.SEAT_SUSPENDED, full, contact)
-    return [free, contact]
+    out = [free, contact]
+    if both_dampings and seat_kind == "semiactive":
+        low = np.zeros((kernel.NY, kernel.NY))
+        kernel.state_jacobian(row, min(seat.damping, seat.c_min), kernel.SEAT_SUSPENDED, full, low)
+        out.append(low)
+    return out
 
 
 def _rates(human: HumanParams, seat: SeatParams, seat_kind: str, vehicle: VehicleParams,
@@ -130,13 +200,20 @@ def _rates(human: HumanParams, seat: SeatParams, seat_kind: str, vehicle: Vehicl
     return out
 
 
-def stiffness_culprit(human: HumanParams, seat: SeatParams, seat_kind: str, vehicle: VehicleParams) -> str:
+def stiffness_culprit(human: HumanParams, seat: SeatParams, seat_kind: str, vehicle: VehicleParams,
+                      coupling: str = "full", dt_s: float | None = None) -> str:
     """The parameter that makes a member stiff: ``"c1=8.9e+11 (default 890)"``, for error messages.
 
     Each field that differs from its default is put back to the default in turn; the one whose
-    reset lowers the fastest rate most is named (or the part of the plant, if no single field).
+    reset lowers the fastest rate most is named (or the part of the plant, if no single field). The rate is
+    the step-size rule's (:func:`integration_rate` at ``dt_s``), or the plant's fastest mode with no ``dt_s``.
     """
-    base = fastest_rate(human, seat, seat_kind, vehicle)
+    def rate_of(h: HumanParams, s: SeatParams, v: VehicleParams) -> float:
+        if dt_s is None:
+            return fastest_rate(h, s, seat_kind, v, coupling)
+        return integration_rate(h, s, seat_kind, v, coupling, pack_member(h, s, v, seat_kind, coupling), dt_s)
+
+    base = rate_of(human, seat, vehicle)
     best, name = base, None
     for obj, prefix in ((human, ""), (seat, "seat."), (vehicle, "vehicle.")):
         default = type(obj)()
@@ -148,7 +225,7 @@ def stiffness_culprit(human: HumanParams, seat: SeatParams, seat_kind: str, vehi
             key = "human" if prefix == "" else prefix[:-1]
             try:
                 trial[key] = replace(obj, **{f.name: ref})
-                rate = fastest_rate(trial["human"], trial["seat"], seat_kind, trial["vehicle"])
+                rate = rate_of(trial["human"], trial["seat"], trial["vehicle"])
             except ValueError:
                 continue
             if rate < best:

@@ -26,18 +26,23 @@ import numpy as np
 from . import comfort, human as human_mod, kernel, road as road_mod, seat as seat_mod, threads, vehicle as vehicle_mod
 from .checks import integer, number, numeric_array, short_repr
 from .human import HumanParams
-from .plant import COUPLINGS, fastest_rate, pack_member, stiffness_culprit
+from .plant import COUPLINGS, integration_rate, pack_member, stiffness_culprit
 from .rig import FloorMotion
 from .road import RoadProfile
 from .seat import SeatParams
 from .vehicle import VehicleParams
 
 HUMAN_MODELS = ("nonlinear", "linear")
-RK4_STABLE_HL = 2.5  # |lambda| h kept below this (RK4's real-axis limit is 2.785)
+STEP_METHOD = "etdrk4-1"
+"""The integrator's name and version (exponential RK4 since 0.7): part of the key of every cached result that a
+change of the step moves in its last digits (the clairvoyant bounds' tables)."""
+RK4_STABLE_HL = 2.5  # |lambda| h of the explicit part kept below this (RK4's real-axis limit is 2.785)
 MAX_SUBSTEPS = 256
-"""The most RK4 steps per output step a member may take (a power of two). A member whose fastest
-mode needs more (|lambda| dt > 640 at dt = 1 ms, e.g. a thigh damper c1 of 1e7 N s/m, or an actuator
-lag of 1 ns) is refused with an error naming the parameter: it would take minutes per simulated second."""
+"""The most steps per output step a member may take (a power of two). A member whose fastest mode left to the
+explicit stages (:func:`ridegym.plant.integration_rate`) needs more (|lambda| dt > 640 at dt = 1 ms, e.g. a
+thigh damper c1 of 1e7 N s/m, a seat spring of 1e14 N/m) is refused with an error naming the parameter: it
+would take minutes per simulated second. A fast real mode (an actuator lag of 1 ns) is an exponential mode
+and costs nothing."""
 MAX_WORK_STEPS = 2e10
 """The most member-RK4-steps one run may take (about 2-3 hours on 2 cores); more is refused before any compute,
 e.g. ``dt_s=1e-9`` (5e10 steps for 50 s): the same rule for ``simulate``, the bound's replays and the CLI."""
@@ -309,17 +314,21 @@ def substeps_for(rate: float, dt_s: float) -> int:
 def member_substeps(human: HumanParams, seat: SeatParams, vehicle: VehicleParams, seat_kind: str, dt_s: float,
                     who: str = "the member", coupling: str = "full", row: np.ndarray | None = None) -> int:
     """The RK4 steps per output step of one member (the step-size rule over the whole coupled plant,
-    :func:`ridegym.plant.fastest_rate`; ``row``: its packed parameters if the caller has them).
+    :func:`ridegym.plant.integration_rate`, which also writes the member's exponential modes into ``row``, its
+    packed parameters, when the caller has them).
 
     Raises ValueError naming the parameter that makes the member too stiff to
     integrate within :data:`MAX_SUBSTEPS`.
     """
-    rate = fastest_rate(human, seat, seat_kind, vehicle, coupling, row)
+    if row is None:
+        row = pack_member(human, seat, vehicle, seat_kind, coupling)
+    rate = integration_rate(human, seat, seat_kind, vehicle, coupling, row, dt_s)
     n = substeps_for(rate, dt_s)
     if n > MAX_SUBSTEPS:
+        culprit = stiffness_culprit(human, seat, seat_kind, vehicle, coupling, dt_s)
         raise ValueError(f"{who} is too stiff to integrate: its fastest mode ({rate:.3g} 1/s) needs "
                          f"{rate * dt_s / RK4_STABLE_HL:.3g} RK4 steps per {dt_s * 1e3:g} ms output step, the "
-                         f"limit is {MAX_SUBSTEPS}; the cause: {stiffness_culprit(human, seat, seat_kind, vehicle)}")
+                         f"limit is {MAX_SUBSTEPS}; the cause: {culprit}")
     return n
 
 
@@ -376,6 +385,7 @@ class Simulator:
         self.c_nominal = np.array([s.damping for s in seat_params])
         self._zeros = np.zeros(self.B)
         self._norec = np.zeros((self.B, kernel.NREC, 0))
+        self._no_sensors = np.zeros((0, 6))
         self.Y = np.zeros((self.B, kernel.NY))
         self.FZ = np.zeros((self.B, kernel.NCH, self.sos.shape[1], 2))
         self.ACC = np.zeros((self.B, kernel.NACC))
@@ -543,20 +553,26 @@ class Simulator:
                             else (roads.z, roads.index, float(roads.x0), float(roads.dx)))
 
     def step(self, nsteps: int, force=None, damping=None, record: np.ndarray | None = None,
-             rec_every: int = 1, record_from: int | None = None) -> None:
+             rec_every: int = 1, record_from: int | None = None, observe_into: np.ndarray | None = None) -> None:
         """Integrate ``nsteps`` steps with held commands; ``record`` (B, NREC, m) receives samples, its
         index 0 being batch step ``record_from`` (default: now; give the same value over several calls
-        to fill one record)."""
+        to fill one record). ``observe_into``: a writeable C-contiguous float64 (B, 6) array that receives the
+        sensor quantities at the end, what :meth:`observe` with the same commands gives, from the same kernel
+        call (the environments' control step)."""
         u = self._zeros if force is None else self._per_member("force", force, finite=False)
         cs = self.c_nominal if damping is None else np.clip(self._per_member("damping", damping, finite=False),
                                                             self.c_min, self.c_max)
-        nsteps = integer("nsteps", nsteps, 0)
+        if type(nsteps) is not int or nsteps < 0:
+            nsteps = integer("nsteps", nsteps, 0)
+        if observe_into is not None:
+            self._check_sensor_buffer(observe_into)
         if not self.open_ended and self.n + nsteps > self.n_steps and self.floor_motion is None:
             raise ValueError(f"nsteps={nsteps} would step to {self.n + nsteps}, beyond the run's {self.n_steps} steps "
                              f"({self.n_steps * self.dt:g} s at dt {self.dt:g} s)")
         if nsteps * self.dt > MAX_DURATION_S:  # open-ended batches (environments): one call at most a day
             raise ValueError(f"nsteps={nsteps} is {nsteps * self.dt:g} s in one call; at most {MAX_DURATION_S:g} s")
-        rec_every = integer("rec_every", rec_every, 1)
+        if type(rec_every) is not int or rec_every < 1:
+            rec_every = integer("rec_every", rec_every, 1)
         if record is not None and (record.shape[:2] != (self.B, kernel.NREC) or record.dtype != np.float64
                                    or not record.flags.c_contiguous or record.ndim != 3):
             raise ValueError(f"record must be a C-contiguous float64 array of shape ({self.B}, {kernel.NREC}, m), "
@@ -569,18 +585,34 @@ class Simulator:
         w1 = 2 ** 62 if w1 is None else w1
         cs = np.ascontiguousarray(cs)
         road = self._road_args()
-        sub_max = self._floor_sub if self.floor_motion is not None else int(self.substeps.max())
-        per_step = int(self.substeps.sum())  # member-RK4-steps per output step
+        sub = self.substeps
+        if self.B == 1:  # a single environment's step: no reductions
+            sub_max = per_step = int(sub[0])
+        else:
+            sub_max, per_step = int(sub.max()), int(sub.sum())  # per_step: member-RK4-steps per output step
+        if self.floor_motion is not None:
+            sub_max = self._floor_sub
         chunk = max(1, WORK_PER_CALL // max(per_step, 1))  # output steps per kernel call
         done, rec_step0 = 0, self.n if record_from is None else integer("record_from", record_from, 0)
+        last_floor = self._floor.shape[2] - 1
+        if observe_into is not None and nsteps == 0:
+            self.observe(u, cs, observe_into)
         while done < nsteps:
             k = min(chunk, nsteps - done)
+            out = observe_into if observe_into is not None and done + k == nsteps else self._no_sensors
             threads.run(kernel.advance, kernel.advance_serial, self.B, per_step * k,
                         self.Y, self.FZ, self.ACC, self.status, self.fail_t, self.P, *road, self._floor,
                         self._floor_idx, u, cs, self.sos, *self._flags, self.n, k, self.dt, self.substeps,
-                        sub_max, w0, w1, rec, int(rec_every), rec_step0)
+                        sub_max, w0, w1, rec, rec_every, rec_step0, out,
+                        min(2 * self._floor_sub * (self.n + k), last_floor))
             self.n += k
             done += k
+
+    def _check_sensor_buffer(self, out) -> None:
+        if not (isinstance(out, np.ndarray) and out.shape == (self.B, 6) and out.dtype == np.float64
+                and out.flags.c_contiguous and out.flags.writeable):
+            raise ValueError(f"out must be a writeable C-contiguous float64 array of shape ({self.B}, 6), got "
+                             f"{short_repr(out)}")
 
     def _per_member(self, name: str, value, finite: bool) -> np.ndarray:
         """A command or input for every member as a C-contiguous float64 (B,) array: one number for all, or one
@@ -620,10 +652,7 @@ class Simulator:
         """Sensor quantities of every member now into ``out`` (B, 6) (see ``kernel.observe``): seat and
         floor vertical acceleration (m/s^2), travel (m), travel rate, seat and floor velocity (m/s)."""
         force, damping = self._per_member("force", force, False), self._per_member("damping", damping, True)
-        if not (isinstance(out, np.ndarray) and out.shape == (self.B, 6) and out.dtype == np.float64
-                and out.flags.c_contiguous and out.flags.writeable):
-            raise ValueError(f"out must be a writeable C-contiguous float64 array of shape ({self.B}, 6), got "
-                             f"{short_repr(out)}")
+        self._check_sensor_buffer(out)
         # one rhs per member, a quarter of an RK4 step: parallel only for tens of thousands of members
         threads.run(kernel.observe, kernel.observe_serial, self.B, self.B // 4,
                     self.Y, self.P, *self._road_args(), self._floor, self._floor_idx, force, damping,

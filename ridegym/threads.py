@@ -38,8 +38,9 @@ if "NUMBA_THREADING_LAYER" not in os.environ:
 ENV_VAR = "RIDEGYM_NUM_THREADS"
 """The environment variable that sets the number of threads (a whole number >= 1), read at the first kernel call."""
 
-PARALLEL_MIN_WORK = 4_000
-"""Member-RK4-steps a kernel call must hold to run in parallel (about 1.5 ms of work on one core: a parallel
+PARALLEL_MIN_WORK = 2_000
+"""Member-RK4-steps a kernel call must hold to run in parallel (about 1.5 ms of work on one core, a step with its
+exponential mode costing about 0.8 us: a parallel
 region's start and end cost microseconds on a quiet machine, an OS time slice on a busy one)."""
 
 PARALLEL_MIN_MEMBERS = 8

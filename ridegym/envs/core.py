@@ -322,11 +322,19 @@ class SeatControlCore:
         # reset options that replay each member's current episode (same human, road, speed, seat)
         self.episode_options: list[dict[str, Any]] = [{} for _ in range(self.n)]
         self.last_sensors = np.zeros((self.n, 6))  # the readings of the last sensors() call (see there)
+        self._sensed = (-1, -1)  # (batch step, reset count) at which step() left last_sensors fresh
         self.fmax = np.array([s.force_max for s in self.sim.seat_params])
         self.stroke = np.array([s.stroke for s in self.sim.seat_params])
         self._before = np.zeros_like(self.sim.ACC)
         self._lo, self._hi = (None, None)
         self._terms = np.zeros((self.n, 13))  # columns: see _step_terms
+        self._terminated, self._truncated = np.zeros(self.n, bool), np.zeros(self.n, bool)
+        self._ride = np.zeros(self.n)  # each member's ride index so far, after the last step (_step_terms)
+        self._action_kind = {"active": 0, "semiactive": 1}.get(config.seat, 2)
+        T = self._terms
+        self._term_views = {"reward": T[:, 0], "comfort_term": T[:, 1], "endstop_penalty": T[:, 2],
+                            "force_penalty": T[:, 3], "power_penalty": T[:, 4], "power": T[:, 5],
+                            "contact_fraction": T[:, 6], "weighted_rms": T[:, 7:12], "table": T}
         self._zeros = np.zeros((self.n, 13))
         self._speed_kmh = np.full(self.n, float(config.speed_kmh))
         # each member's occupant body mass (kg), as a seat's weight adjustment knows it (controllers may use it)
@@ -452,13 +460,10 @@ class SeatControlCore:
         return act.reshape(self.n)
 
     def apply_action(self, action: np.ndarray) -> None:
-        a = self.prev_action
-        np.maximum(self.check_action(action), -1.0, out=a)
-        np.minimum(a, 1.0, out=a)
-        if self.cfg.seat == "active":
-            np.multiply(a, self.fmax, out=self.force)
-        elif self.cfg.seat == "semiactive":
-            self.damping[:] = self.sim.c_min + 0.5 * (a + 1.0) * (self.sim.c_max - self.sim.c_min)
+        """Clip the action to [-1, 1] into ``prev_action`` and turn it into the seat's command: the actuator force
+        (``force``, N) of an active seat, the damping (``damping``, N s/m) of a semi-active one."""
+        _apply_action(self.check_action(action), self.prev_action, self._action_kind, self.fmax, self.force,
+                      self.sim.c_min, self.sim.c_max, self.damping)
 
     def step(self, action: np.ndarray, record: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """Advance one control step; returns reward terms and per-member diagnostics ((N,) arrays;
@@ -471,11 +476,15 @@ class SeatControlCore:
         A = self.sim.ACC
         np.copyto(self._before, A)
         self.sim.step(self.substeps_per_action, force=self.force,
-                      damping=self.damping if self.cfg.seat == "semiactive" else None, record=record)
+                      damping=self.damping if self.cfg.seat == "semiactive" else None, record=record,
+                      observe_into=self.last_sensors)  # the sensors at the step's end, from the same kernel call
+        self._sensed = (self.sim.n, self.reset_count)
         cfg = self.cfg
+        terminated, truncated = self._terminated, self._truncated
         _step_terms(self._before, A, self.sim.status, comfort.FACTORS, cfg.combine == "sum",
                     float(self.substeps_per_action), self.fmax, cfg.endstop_penalty, cfg.force_penalty,
-                    cfg.power_penalty, cfg.divergence_penalty, self._terms)
+                    cfg.power_penalty, cfg.divergence_penalty, self._terms,
+                    self.steps, self.max_steps, terminated, truncated, self._ride)
         T = self._terms
         if cfg.travel_penalty > 0:  # a smooth warning before the end-stops, from the travel at the step's end
             sens = self.sensors()
@@ -483,20 +492,16 @@ class SeatControlCore:
             pt = cfg.travel_penalty * excess ** 2
             T[:, 0] -= np.where(self.sim.status != 0, 0.0, pt)
             T[:, 2] += pt
-        self.steps += 1
-        terminated = self.sim.status != 0
         if cfg.terminate_on_endstop:  # training aid: an end-stop contact ends the episode
             hit = (T[:, 6] > 0) & ~terminated
             if hit.any():
                 T[hit, 0] -= cfg.endstop_terminal_penalty
-                terminated = terminated | hit
-        return {
-            "reward": T[:, 0], "terminated": terminated,
-            "truncated": (self.steps >= self.max_steps) & ~terminated,
-            "comfort_term": T[:, 1], "endstop_penalty": T[:, 2], "force_penalty": T[:, 3],
-            "power_penalty": T[:, 4], "power": T[:, 5], "contact_fraction": T[:, 6],
-            "weighted_rms": T[:, 7:12], "table": T,
-        }
+                terminated |= hit
+                truncated &= ~hit
+        out = dict(self._term_views)  # views of the live table and flags (the next step overwrites them)
+        out["terminated"] = terminated.copy()
+        out["truncated"] = truncated.copy()
+        return out
 
     def running_ride_index(self) -> np.ndarray:
         """(N,) ride index (m/s^2) of each member's episode so far (its accumulators since its reset)."""
@@ -508,16 +513,19 @@ class SeatControlCore:
     def sensors(self) -> np.ndarray:
         """(N, 6): seat acc, floor acc, travel, travel rate, seat velocity, floor velocity (SI), noise-free.
 
-        Also kept in ``last_sensors`` until the next call."""
+        Also kept in ``last_sensors`` until the next call. Right after :meth:`step` they are the ones that step's
+        kernel call read at its end (the same numbers as a new reading: the state, the damping and the actuator's
+        force have not changed since)."""
+        if self._sensed == (self.sim.n, self.reset_count):
+            return self.last_sensors
         return self.sim.observe(self.force, self.damping, self.last_sensors)
 
     def observations(self) -> np.ndarray:
         sens = self.sensors()
+        if self.cfg.obs == "sensors" and not self.extra_obs_size and self.cfg.sensor_noise == 0:
+            return _sensor_observation(sens, self.prev_action, self._lo, self._hi)
         obs = np.empty((self.n, self.obs_dim), dtype=np.float64)
         obs[:, :4] = sens[:, :4]
-        if self.cfg.obs == "sensors" and not self.extra_obs_size and self.cfg.sensor_noise == 0:
-            obs[:, 4] = self.prev_action
-            return _finite_clip(obs, self._lo, self._hi)
         if self.cfg.sensor_noise > 0:
             for b in range(self.n):
                 obs[b, :4] += self.cfg.sensor_noise * SENSOR_NOISE_STD * self.rngs[b].standard_normal(4)
@@ -584,11 +592,13 @@ class SeatControlCore:
         return {k: out[k] for k in self._info_keys}
 
     def info(self, b: int, terms: dict | None = None) -> dict[str, Any]:
-        """The info dict of member ``b`` (plain Python values; the keys of :meth:`info_batch`)."""
-        views = self._info_views(terms)
-        views.pop("human")
-        out = _member_info(views, b)
-        out["human"] = dict(self._human_floats[b])  # kept as floats since the member's reset
+        """The info dict of member ``b`` (plain Python values; the keys of :meth:`info_batch`, in its order)."""
+        fresh = terms is not None and terms["table"] is self._terms  # the last step's: its ride index is kept
+        out: dict[str, Any] = {"ride_index": float(self._ride[b] if fresh else self.running_ride_index()[b])}
+        for k, v in self._state_views.items():
+            out[k] = dict(self._human_floats[b]) if k == "human" else v.item(b)  # floats since the member's reset
+        out["diverged"] = bool(self.sim.status[b] != kernel.STATUS_OK)
+        out.update(_step_values((self._zeros if terms is None else terms["table"])[b].tolist()))
         return out
 
     def _info_views(self, terms: dict | None) -> dict[str, Any]:
@@ -602,33 +612,74 @@ class SeatControlCore:
         return {"ride_index": self.running_ride_index(), **self._state_views, "diverged": self.sim.diverged, **step}
 
 
+_STEP_INFO = {"weighted_acc": {nm: 7 + i for i, nm in enumerate(comfort.COMPONENT_NAMES)}, "power": 5,
+              "reward_comfort": 12, "penalties": {"endstop": 2, "force": 3, "power": 4}, "endstop_contact": 6}
+"""The info entries of a step's terms (their columns of the table, as in :func:`_step_terms`): the one definition
+that :func:`_step_views` (arrays) and :func:`_step_values` (one member's floats) follow."""
+
+
 def _step_views(T: np.ndarray) -> dict[str, Any]:
-    """The info entries of a step's terms table (columns as in :func:`_step_terms`), as views."""
-    return {"weighted_acc": {nm: T[:, 7 + i] for i, nm in enumerate(comfort.COMPONENT_NAMES)},
-            "power": T[:, 5], "reward_comfort": T[:, 12],
-            "penalties": {"endstop": T[:, 2], "force": T[:, 3], "power": T[:, 4]},
-            "endstop_contact": T[:, 6]}
+    """The info entries of a step's terms table (N, 13), as views."""
+    return {k: {n: T[:, j] for n, j in c.items()} if type(c) is dict else T[:, c] for k, c in _STEP_INFO.items()}
 
 
-def _member_info(views: dict, b: int) -> dict:
-    """Member ``b`` of the info views as plain Python values (``ndarray.item``: float, bool, str)."""
-    return {k: _member_info(v, b) if type(v) is dict else v.item(b) for k, v in views.items()}
+def _step_values(row: list) -> dict[str, Any]:
+    """The info entries of one member's row of a step's terms table (a list of 13 floats)."""
+    return {k: {n: row[j] for n, j in c.items()} if type(c) is dict else row[c] for k, c in _STEP_INFO.items()}
+
+
+@njit(cache=True)
+def _sensor_observation(sens, prev_action, lo, hi):
+    """The ``obs="sensors"`` observation (N, 5): seat and floor acceleration, travel, travel rate, the previous
+    action; as :func:`_finite_clip` makes it (float32, clipped to the space, a non-finite row zeros)."""
+    n = sens.shape[0]
+    obs = np.empty((n, 5))
+    for b in range(n):
+        for j in range(4):
+            obs[b, j] = sens[b, j]
+        obs[b, 4] = prev_action[b]
+    return _finite_clip(obs, lo, hi)
 
 
 @njit(cache=True)
 def _running_ride(acc, factors, use_sum, out):
     """Overall ride value of each member's accumulators (``comfort.overall_from_components``)."""
-    comp = np.empty(5)
     for b in range(acc.shape[0]):
-        n = max(acc[b, kernel.A_N], 1.0)
-        for j in range(5):
-            comp[j] = factors[j] * math.sqrt(acc[b, kernel.A_SUM2 + j] / n)
-        out[b] = comfort.overall_from_components(comp, use_sum)
+        out[b] = _member_ride(acc, b, factors, use_sum)
 
 
 @njit(cache=True)
-def _step_terms(before, after, status, factors, use_sum, m, fmax, w_es, w_f, w_p, w_div, out):
-    """Reward and its terms for one control step from the accumulators' increments.
+def _member_ride(acc, b, factors, use_sum):
+    comp = np.empty(5)
+    n = max(acc[b, kernel.A_N], 1.0)
+    for j in range(5):
+        comp[j] = factors[j] * math.sqrt(acc[b, kernel.A_SUM2 + j] / n)
+    return comfort.overall_from_components(comp, use_sum)
+
+
+@njit(cache=True)
+def _apply_action(act, prev, kind, fmax, force, c_min, c_max, damping):
+    """``prev`` <- the action clipped to [-1, 1] (NaN stays NaN, as numpy's clip); ``kind`` 0: ``force`` <- it times
+    ``fmax`` (active seat), 1: ``damping`` <- its place in [c_min, c_max] (semi-active seat), 2: no command."""
+    for b in range(act.shape[0]):
+        a = act[b]
+        if a < -1.0:
+            a = -1.0
+        elif a > 1.0:
+            a = 1.0
+        prev[b] = a
+        if kind == 0:
+            force[b] = a * fmax[b]
+        elif kind == 1:
+            damping[b] = c_min[b] + 0.5 * (a + 1.0) * (c_max[b] - c_min[b])
+
+
+@njit(cache=True)
+def _step_terms(before, after, status, factors, use_sum, m, fmax, w_es, w_f, w_p, w_div, out,
+                steps, max_steps, terminated, truncated, ride):
+    """Reward and its terms for one control step from the accumulators' increments; each member's step count
+    ``steps`` + 1 and its episode end: ``terminated`` (its run stopped, ``status``), ``truncated`` (its
+    ``max_steps`` reached, not terminated); ``ride``: its ride index so far (:func:`_running_ride`'s).
 
     out[:, 0] reward, 1 comfort term (the square of the overall ride value over the
     step, by ``comfort.overall_from_components``), 2-4 end-stop / force / power
@@ -637,6 +688,10 @@ def _step_terms(before, after, status, factors, use_sum, m, fmax, w_es, w_f, w_p
     """
     comp = np.empty(5)
     for b in range(before.shape[0]):
+        steps[b] += 1
+        ride[b] = _member_ride(after, b, factors, use_sum)
+        terminated[b] = status[b] != 0
+        truncated[b] = steps[b] >= max_steps and not terminated[b]
         for j in range(5):
             d2 = (after[b, kernel.A_SUM2 + j] - before[b, kernel.A_SUM2 + j]) / m
             out[b, 7 + j] = math.sqrt(d2) if d2 > 0 else 0.0

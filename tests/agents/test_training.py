@@ -391,15 +391,15 @@ def test_shipped_policy_keeps_its_numbers_on_the_reports_road():
 def test_textbook_vehicle_reproduces_ridegym_0_2():
     """The old plant under its own name: the policy of ridegym 0.2 on the textbook vehicle scores what it
     scored there (0.26820273683700435 against the LQG's 0.2748 on the report's road): bit for bit in our
-    runs; to 1e-6 here, because a fresh numba build (fastmath) or torch's float32 threading may move the
-    last digits."""
+    runs up to 0.6.1; to 3e-5 since 0.7, whose step (exponential RK4, one step per 1 ms instead of two
+    RK4 steps) moved it by 6.5e-6 (0.26820447), the size of either integrator's error on this road."""
     kw = dict(duration_s=50.0, randomize=False, road="C", vehicle="textbook")
     folder = str(Path(agents.__file__).parent / "policies" / "rl-textbook")
     old = rollout("ridegym/ActiveSeat-v0", folder, episodes=1, seed=0, env_kwargs=kw,
                   options={"road_seed": 0})
     lqg = rollout("ridegym/ActiveSeat-v0", "lqg", episodes=1, seed=0, env_kwargs=kw, options={"road_seed": 0},
                   controller_kwargs={"q_travel": 316.98, "r_force": 0.001})
-    assert old["ride_index"][0] == pytest.approx(0.26820273683700435, rel=1e-6)
+    assert old["ride_index"][0] == pytest.approx(0.26820273683700435, rel=3e-5)
     assert lqg["ride_index"][0] == pytest.approx(0.2748, abs=5e-5)
 
 

@@ -166,7 +166,9 @@ def test_rig_sine_reproduces_apparent_mass():
 
 def test_diverged_member_is_flagged_and_others_go_on():
     sim = Simulator.build(road="C", duration_s=2.0, window_s=(0.5, 2.0), params={"cT2": [200.0, 2e4]})
-    sim.substeps[:] = 1  # the stiff second member is then unstable at 1 ms (fault injection)
+    # fault injection: the stiff second member's head-neck mode (-2.8e5 1/s) taken from the exponential part
+    # of its step is unstable at 1 ms in RK4's
+    sim.P[1, kernel.P_NEXP] = 0
     sim.step(sim.n_steps)
     assert list(sim.diverged) == [False, True]
     rv = sim.ride()
@@ -177,6 +179,28 @@ def test_diverged_member_is_flagged_and_others_go_on():
 def test_stiff_members_get_enough_substeps():
     r = simulate(road="C", duration_s=2.0, window_s=(0.5, 2.0), params={"cT2": [200.0, 2e4]})
     assert not r.diverged.any()
+
+
+def test_fast_real_modes_are_taken_exactly_in_one_step():
+    """The step-size rule leaves a fast, real mode to the exponential part of the step (kernel._advance_member):
+    a head damper 100 times the nominal (head-neck mode -2.8e5 1/s) or an actuator lag of 10 us takes one step per
+    1 ms and gives what the finely stepped classic RK4 gives (the same member with its modes taken away and 256
+    RK4 steps per 1 ms: the reference)."""
+    cases = [({"cT2": 2e4}, "rigid"), ({"seat.actuator_tau": 1e-5}, "active")]
+    for params, seat in cases:
+        kw = dict(road="C", duration_s=2.0, window_s=(0.5, 2.0), seat=seat, params=params)
+        sim = Simulator.build(**kw)
+        assert sim.substeps[0] == 1 and sim.P[0, kernel.P_NEXP] >= 1, params
+        ref = Simulator.build(**kw)
+        ref.P[0, kernel.P_NEXP] = 0
+        ref.substeps[:] = 256
+        for s in (sim, ref):
+            for _ in range(20):  # a commanded actuator force, changed every 0.1 s
+                s.step(100, force=300.0 * np.sin(s.n * s.dt * 7.0))
+        assert not sim.diverged.any() and not ref.diverged.any()
+        assert sim.ride().overall[0] == pytest.approx(ref.ride().overall[0], rel=2e-4), params
+        assert sim.statistics()["max_travel_m"][0] == pytest.approx(ref.statistics()["max_travel_m"][0], rel=1e-3,
+                                                                    abs=1e-9)
 
 
 def test_the_default_window_follows_the_run():
@@ -253,7 +277,7 @@ def test_batch_members_do_not_depend_on_each_other():
 
 @pytest.mark.parametrize("params,culprit", [
     ({"c1": 1e7}, "c1=1e+07"),
-    ({"seat.actuator_tau": 1e-9}, "seat.actuator_tau=1e-09"),
+    ({"seat.stiffness": 1e14}, "seat.stiffness=1e+14"),
     ({"vehicle.tyre_front": 1.01e14}, "vehicle.tyre_front=1.01e+14"),
 ])
 def test_too_stiff_members_are_refused_naming_the_parameter(params, culprit):
@@ -392,12 +416,16 @@ def test_a_physical_thigh_or_backrest_damper_never_gives_silent_nonsense():
 
 
 def test_a_state_outside_the_physical_envelope_is_flagged():
-    """A bounded numerical instability stays finite; the envelope check stops it and says so (here forced by an
-    step the coupled rule refuses: the parts' rule's two RK4 steps per 1 ms for a stiff thigh damper)."""
+    """A bounded numerical instability stays finite; the envelope check stops it and says so (here forced by a
+    step the rule refuses: a stiff thigh damper's coupled seat-thigh mode, -6.3e3 1/s, taken from the exponential
+    part of the step and left to two RK4 steps per 1 ms, what the parts' rule once chose)."""
     r = simulate(road="flat", duration_s=1.0, window_s=None, seat="passive", params={"c2": 22283.0})
     assert not r.diverged[0] and r.ride_index[0] < 1e-3
     sim = Simulator.build(road="flat", duration_s=1.0, window_s=None, seat="passive", params={"c2": 22283.0})
-    assert sim.substeps[0] == 4
-    sim.substeps[:] = 2  # what the parts' rule chose before: unstable for the coupled seat-thigh mode
+    e, size = kernel.P_EXP, kernel.EXP_BLOCK
+    assert sim.substeps[0] == 1 and sim.P[0, kernel.P_NEXP] == 2 and sim.P[0, e] < -6e3
+    sim.P[0, e:e + size] = sim.P[0, e + size:e + 2 * size].copy()  # only the head-neck mode is kept
+    sim.P[0, kernel.P_NEXP] = 1
+    sim.substeps[:] = 2
     sim.step(sim.n_steps)
     assert sim.diverged[0] and sim.status[0] == kernel.STATUS_NONPHYSICAL and sim.fail_t[0] < 1.0

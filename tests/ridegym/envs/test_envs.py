@@ -128,7 +128,8 @@ def test_bad_configuration_fails_at_construction(kwargs, match):
 def test_divergence_terminates_without_crash():
     env = gym.make("ridegym/ActiveSeat-v0", duration_s=1.0)
     env.reset(seed=0, options={"human": {"cT2": 2e4}})
-    env.unwrapped.core.sim.substeps[:] = 1  # fault injection: RK4 past its stability limit
+    sim = env.unwrapped.core.sim
+    sim.P[:, kernel.P_NEXP] = 0  # fault injection: the stiff head-neck mode left to RK4, past its stability limit
     for _ in range(50):
         obs, r, term, trunc, info = env.step(np.zeros(1, np.float32))
         if term:
@@ -336,7 +337,7 @@ def test_bad_actions_and_sizes_are_refused():
     with pytest.raises(ValueError, match="num_envs=0"):
         SB3SeatVecEnv(num_envs=0)
     with pytest.raises(ValueError, match="too stiff"):
-        env.reset(options={"seat": ridegym.SeatParams(actuator_tau=1e-12)})
+        env.reset(options={"seat": ridegym.SeatParams(stiffness=1e14)})
     venv = gym.make("ridegym/ActiveSeat-v0", duration_s=np.int64(1))  # numpy numbers are numbers
     assert venv.unwrapped.core.max_steps == 100
 
