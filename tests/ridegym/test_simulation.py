@@ -429,3 +429,23 @@ def test_a_state_outside_the_physical_envelope_is_flagged():
     sim.substeps[:] = 2
     sim.step(sim.n_steps)
     assert sim.diverged[0] and sim.status[0] == kernel.STATUS_NONPHYSICAL and sim.fail_t[0] < 1.0
+
+
+def test_step_observes_into_what_observe_gives():
+    """``step(..., observe_into=)`` (the environments' control step): the sensors from the same kernel call are
+    the ones a separate ``observe`` reads, bit for bit; a wrong buffer is refused before any step."""
+    kw = dict(road="C", duration_s=2.0, window_s=None, seat="semiactive", params={"k1": [50e3, 70e3, 90e3]})
+    a, b = Simulator.build(**kw), Simulator.build(**kw)
+    damping = np.array([400.0, 1500.0, 2900.0])
+    fused, alone = np.zeros((3, 6)), np.zeros((3, 6))
+    for _ in range(30):
+        a.step(10, damping=damping, observe_into=fused)
+        b.step(10, damping=damping)
+        b.observe(np.zeros(3), damping, alone)
+        np.testing.assert_array_equal(fused, alone)
+    np.testing.assert_array_equal(a.Y, b.Y)
+    n = a.n
+    for bad in (np.zeros((2, 6)), np.zeros((3, 6), np.float32), np.zeros((6, 3)).T, [[0.0] * 6] * 3):
+        with pytest.raises(ValueError, match="out must be"):
+            a.step(10, observe_into=bad)
+    assert a.n == n
