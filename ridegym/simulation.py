@@ -566,7 +566,8 @@ class Simulator:
             nsteps = integer("nsteps", nsteps, 0)
         if observe_into is not None:
             self._check_sensor_buffer(observe_into)
-        if not self.open_ended and self.n + nsteps > self.n_steps and self.floor_motion is None:
+        rig = self.floor_motion is not None
+        if not self.open_ended and self.n + nsteps > self.n_steps and not rig:
             raise ValueError(f"nsteps={nsteps} would step to {self.n + nsteps}, beyond the run's {self.n_steps} steps "
                              f"({self.n_steps * self.dt:g} s at dt {self.dt:g} s)")
         if nsteps * self.dt > MAX_DURATION_S:  # open-ended batches (environments): one call at most a day
@@ -577,20 +578,21 @@ class Simulator:
                                    or not record.flags.c_contiguous or record.ndim != 3):
             raise ValueError(f"record must be a C-contiguous float64 array of shape ({self.B}, {kernel.NREC}, m), "
                              f"got {record.dtype} {record.shape}")
-        if self.floor_motion is not None and self.n + nsteps > self.n_steps:
+        if rig and self.n + nsteps > self.n_steps:
             raise ValueError(f"the rig's floor motion was sampled for {self.n_steps} steps; stepping to "
                              f"{self.n + nsteps} would run past it")
         rec = record if record is not None else self._norec
         w0, w1 = self.window
         w1 = 2 ** 62 if w1 is None else w1
-        cs = np.ascontiguousarray(cs)
-        road = self._road_args()
+        if damping is not None:
+            cs = np.ascontiguousarray(cs)
+        road = self._road_cache
         sub = self.substeps
         if self.B == 1:  # a single environment's step: no reductions
             sub_max = per_step = int(sub[0])
         else:
             sub_max, per_step = int(sub.max()), int(sub.sum())  # per_step: member-RK4-steps per output step
-        if self.floor_motion is not None:
+        if rig:
             sub_max = self._floor_sub
         chunk = max(1, WORK_PER_CALL // max(per_step, 1))  # output steps per kernel call
         done, rec_step0 = 0, self.n if record_from is None else integer("record_from", record_from, 0)
