@@ -20,8 +20,22 @@ classes), ``policy`` (policy folders), ``evaluation`` (rollouts),
 Training (``agents.training``) loads stable-baselines3 and torch; import it explicitly.
 """
 
-from .controllers import (CONTROLLERS, LQG, LQR, MPC, AdaptiveLQG, Controller, Groundhook, Hybrid, MPCPreview, Passive,
-                          RoadRelativeLQG, Skyhook, env_requirements, make_controller)
+from .controllers import (
+    CONTROLLERS,
+    LQG,
+    LQR,
+    MPC,
+    AdaptiveLQG,
+    Controller,
+    Groundhook,
+    Hybrid,
+    MPCPreview,
+    Passive,
+    RoadRelativeLQG,
+    Skyhook,
+    env_requirements,
+    make_controller,
+)
 from .evaluation import load_policy, make_env, rollout
 from .scoring import ClosedLoop, OpenLoop, closed_loop, convergence, open_loop, score, tied, time_resolved
 from .seats import CATALOGUE, seat_names

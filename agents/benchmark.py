@@ -32,8 +32,8 @@ import json
 import math
 import os
 import time
+from collections.abc import Sequence
 from concurrent.futures import Executor
-from typing import Sequence
 
 import numpy as np
 

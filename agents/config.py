@@ -234,7 +234,7 @@ class TrainConfig:
         return d
 
     @classmethod
-    def from_dict(cls, d: dict) -> "TrainConfig":
+    def from_dict(cls, d: dict) -> TrainConfig:
         known = {f.name for f in dataclasses.fields(cls)}
         bad = sorted(set(d) - known)
         if bad:
@@ -254,7 +254,7 @@ class TrainConfig:
         return cfg
 
     @classmethod
-    def from_toml(cls, path: str) -> "TrainConfig":
+    def from_toml(cls, path: str) -> TrainConfig:
         if not os.path.isfile(path):
             raise ValueError(f"configuration file {path!r} does not exist")
         with open(path, "rb") as f:

@@ -55,8 +55,8 @@ from typing import Any
 import numpy as np
 
 from ridegym import kernel
-from ridegym.checks import is_number
 from ridegym import road as road_mod
+from ridegym.checks import is_number
 from ridegym.envs.core import SENSOR_NOISE_STD, SeatControlCore
 from ridegym.plant import linear_model, weighted_model, zoh
 from ridegym.simulation import member_human
@@ -104,7 +104,7 @@ class Controller:
                              f"supported: {self.supported_seats()}")
 
     @classmethod
-    def for_env(cls, env, **kwargs) -> "Controller":
+    def for_env(cls, env, **kwargs) -> Controller:
         """The controller for ``env`` (a ridegym environment, vector environment or core) with gains ``kwargs``.
 
         Unknown gain names and non-numeric gains are refused with the valid names."""
@@ -588,7 +588,7 @@ class MPC(LQG):
         Pk = solve_discrete_are(self.Ap.T, m.Cy.T, Qw, Rv)
         self.Lp = Pk @ m.Cy.T @ np.linalg.inv(m.Cy @ Pk @ m.Cy.T + Rv)
 
-    def _design_for(self, human, design: dict) -> "MPC":
+    def _design_for(self, human, design: dict) -> MPC:
         """One design of the occupant bank: this seat for ``human`` alone (``design``: the bank's arguments)."""
         return MPC(self.core, human=human, occupant_masses_kg=None, **design)
 
@@ -706,7 +706,7 @@ class RoadRelativeLQG(MPC):
         A, B, P, R, S = pm["Ad"], pm["Bd"], pm["P"], pm["R"], pm["S"]
         self.K_road = np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A + S.T)  # (1, plant + filters + road)
 
-    def _design_for(self, human, design: dict) -> "RoadRelativeLQG":
+    def _design_for(self, human, design: dict) -> RoadRelativeLQG:
         return RoadRelativeLQG(self.core, r_force=design["r_force"], q_travel=design["q_travel"],
                                member=design["member"], road_class=design["road_class"],
                                sensor_std=design["sensor_std"], human=human, occupant_masses_kg=None)

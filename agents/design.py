@@ -37,7 +37,7 @@ import json
 import math
 import os
 import time
-from typing import Mapping
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -163,15 +163,16 @@ def robust_passive_design(road: str = "D", service: Service | None = None, *,
         best = min(feas, key=obj)
         cache: dict = {}
 
-        def one(z, batch=batch):
+        def one(z, batch=batch, cache=cache):  # bound now: the closures are used within this iteration
             key = tuple(np.round(np.clip(z, -1, 1), 9))
             if key not in cache:
                 cache[key] = batch([np.array(key)])[0]
             return cache[key]
 
         if max_evaluations > 0:
-            minimize(lambda z: obj(one(z)), np.array(best["z"]), method="COBYLA", bounds=[(-1, 1), (-1, 1)],
-                     constraints=[{"type": "ineq", "fun": lambda z: con(one(z))}],
+            minimize(lambda z, obj=obj, one=one: obj(one(z)), np.array(best["z"]), method="COBYLA",
+                     bounds=[(-1, 1), (-1, 1)],
+                     constraints=[{"type": "ineq", "fun": lambda z, one=one, con=con: con(one(z))}],
                      options={"maxiter": max_evaluations, "rhobeg": 1.0 / (n_grid - 1)})
             feas = [r for r in list(cache.values()) + [best] if con(r) >= 0]
             best = min(feas, key=obj)
@@ -292,7 +293,8 @@ def robust_gain_design(seat: str = "skyhook", road: str = "D", service: Service 
         step = (math.log(hi) - math.log(lo)) / (n - 1)
         if max_evaluations > 0:
             worst = max(obj(r) for r in recs)
-            minimize_scalar(lambda u: obj(ev(u)) if con(ev(u)) >= 0 else 2 * worst + 1.0, method="bounded",
+            minimize_scalar(lambda u, obj=obj, ev=ev, con=con, worst=worst: obj(ev(u)) if con(ev(u)) >= 0
+                            else 2 * worst + 1.0, method="bounded",
                             bounds=(max(math.log(lo), best["u"] - step), min(math.log(hi), best["u"] + step)),
                             options={"maxiter": max_evaluations, "xatol": 0.01})
             feas = [r for r in cache[name].values() if con(r) >= 0]

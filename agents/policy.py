@@ -205,7 +205,7 @@ class SeatPolicy:
         return (action[0], state[0]) if single else (action, state)
 
     @classmethod
-    def load(cls, path: str, env, model_file: str | None = None, trust: bool = False) -> "SeatPolicy":
+    def load(cls, path: str, env, model_file: str | None = None, trust: bool = False) -> SeatPolicy:
         """Load a policy folder (or a ``model.zip`` inside one) for ``env``; refuses mismatched spaces.
 
         Nothing is unpickled: the model through :func:`load_model` and the observation statistics

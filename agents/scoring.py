@@ -18,7 +18,8 @@ force and power over the same analysis window, for every seat).
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -28,7 +29,6 @@ from uq import GPCResult, Uncertain, design_matrix, evaluate, fit, gpc, nodes
 from uq.montecarlo import MCResult, draw_standard
 
 from .evaluation import rollout
-
 
 OUTPUTS = ("ride_index", "max_travel_m", "force_rms_n", "end_stop_hits", "force_max_n", "power_mean_w")
 """What a model can return per run: ride index (m/s^2), maximum suspension travel

@@ -53,13 +53,15 @@ seed), the condition the clairvoyant bound is solved for. SI units inside; km/h 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from scipy import stats
 
-from ridegym import human as human_mod, road as road_mod
+from ridegym import human as human_mod
+from ridegym import road as road_mod
 from ridegym.checks import integer, number
 from ridegym.human import STIFFNESS_DAMPING, HumanParams
 from uq import Uncertain, fit, index_set, nodes

@@ -37,8 +37,15 @@ from stable_baselines3.common.vec_env import VecNormalize
 
 from .config import TrainConfig, build_base, default_config
 from .policy import NORMALIZATION_FILE, algo_class, load_model, save_policy
-from .validation import (ValidationCallback, passive_reference, plot_curve, read_curve, validate_policy,
-                         validation_members, write_curve)
+from .validation import (
+    ValidationCallback,
+    passive_reference,
+    plot_curve,
+    read_curve,
+    validate_policy,
+    validation_members,
+    write_curve,
+)
 from .vec_env import make_training_env
 
 

@@ -11,8 +11,8 @@ from __future__ import annotations
 import itertools
 import math
 import os
+from collections.abc import Sequence
 from dataclasses import replace
-from typing import Sequence
 
 import numpy as np
 
@@ -117,8 +117,12 @@ def tune_skyhook(env_id: str = "ridegym/ActiveSeat-v0", gains=None, duration_s: 
     return best, scores
 
 
+LQ_TRAVEL_GRID = tuple(float(q) for q in np.geomspace(50.0, 2e4, 14))
+"""The LQ seats' travel weights :func:`tune_lq` searches by default (14 values, 50 to 2e4, evenly in log)."""
+
+
 def tune_lq(env_id: str = "ridegym/ActiveSeat-v0", r_force=(0.001,),
-            q_travel=tuple(np.geomspace(50.0, 2e4, 14)), kind: str = "lqg", duration_s: float = 20.0, seed: int = 0,
+            q_travel=LQ_TRAVEL_GRID, kind: str = "lqg", duration_s: float = 20.0, seed: int = 0,
             **env_kwargs) -> tuple[dict, dict]:
     """Grid-search the LQ weights (r_force, q_travel) on the nominal human; end-stop hits rule out.
 
@@ -155,7 +159,7 @@ class _PerMemberSkyhook(Controller):
         return self._sky.force_to_action(-self.gains * vs, obs), state
 
 
-def _stack(ctrls) -> "Controller":
+def _stack(ctrls) -> Controller:
     """Different controllers for the members of one batch, one each (same state size)."""
     return _Groups([(np.array([i]), c) for i, c in enumerate(ctrls)])
 

@@ -28,6 +28,7 @@ from .config import TRAINING_ONLY, TrainConfig, build_base, selection_score
 from .evaluation import rollout
 from .policy import SeatPolicy, save_policy
 
+
 def validation_members(cfg: TrainConfig) -> list[dict]:
     """Reset options of the validation episodes: humans at gPC nodes, fixed roads, and (with
     ``cfg.eval_roads`` / ``eval_speeds_kmh`` / ``eval_body_mass_kg``) conditions over the operating range:
@@ -183,7 +184,7 @@ def write_curve(path: str, rows: list[dict]) -> None:
     atomic_write_text(path, buf.getvalue())
 
 
-def _policy_of(model, vn, cfg: TrainConfig) -> "SeatPolicy":
+def _policy_of(model, vn, cfg: TrainConfig) -> SeatPolicy:
     """The model being trained as a frozen-statistics controller (a callable of the env)."""
     obs_rms = None
     clip, eps = 10.0, 1e-8

@@ -18,7 +18,6 @@ from ridegym.envs.sb3 import SB3SeatVecEnv
 from .config import TrainConfig, build_base
 from .residual import augmented_obs_dim, residual_observation, residual_step
 
-
 RELATIVE_FLOOR = 1e-6
 """(m/s^2)^2: the smallest mean cost a relative paired reward divides by (weighted r.m.s. 1 mm/s^2)."""
 RELATIVE_WARMUP_S = 2.0

@@ -65,8 +65,7 @@ def reference_ride_index(sim, b: int) -> float:
     """Plain route: solve_ivp on the same equations, dense output at 1 kHz, offline weighting."""
     from scipy.integrate import solve_ivp
 
-    from ridegym import kernel
-    from ridegym import comfort
+    from ridegym import comfort, kernel
 
     p = sim.P[b]
 

@@ -142,7 +142,7 @@ def main(argv=None) -> int:
         trees["baseline"] = os.path.abspath(args.baseline)
     results: dict = {}
     try:
-        for name, tree in trees.items():
+        for tree in trees.values():
             for w in workloads:  # first call compiles (or loads the cache): not timed
                 measure(tree, w, 50, 8)
         for cond in ("quiet", f"busy x{args.busy}"):

@@ -7,8 +7,10 @@ adaptive LQG runs on the tuned passive seat's hardware, as the report and the be
 (its fallback is that seat); its thresholds come from examples/tune_adaptive_lqg.py.
 """
 import numpy as np
+
 from agents import rollout
 from ridegym import SeatParams
+
 seats = [("passive 1131", "passive", {}, {"seat_params": SeatParams(damping=1131.37)}),
          ("lqg 199", "lqg", {"q_travel": 199.27, "r_force": 1e-3}, {}),
          ("adaptive", "adaptive_lqg", {}, {"seat_params": SeatParams(damping=1131.37)})]

@@ -6,8 +6,10 @@ Prints per road: the bound and its nonlinear replay, the passive seat (1131 N s/
 the adaptive LQG, the shipped RL seat, and their normalised scores (passive - seat) / (passive - bound).
 """
 import time
+
 import ridegym
 from agents import rollout
+
 for road in "ABCDE":
     t0 = time.perf_counter()
     b = ridegym.bound(road=road, seed=0, duration_s=50.0)

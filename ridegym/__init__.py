@@ -27,7 +27,8 @@ __all__ = [
 ]
 
 try:  # one source: pyproject.toml's version, as the install recorded it
-    from importlib.metadata import PackageNotFoundError as _NotInstalled, version as _version
+    from importlib.metadata import PackageNotFoundError as _NotInstalled
+    from importlib.metadata import version as _version
 
     __version__ = _version("ridegym")
 except _NotInstalled:  # run from a source tree that was never installed

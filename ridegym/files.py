@@ -16,7 +16,7 @@ import json
 import os
 import shutil
 import tempfile
-from typing import Callable
+from collections.abc import Callable
 
 _UMASK = os.umask(0o022)  # the process's umask, read once (reading it means setting it)
 os.umask(_UMASK)

@@ -38,8 +38,8 @@ Appendix A table (mm, kN/m, kN m/rad, kN s/m, kN m s/rad) once, here.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, fields, replace
-from typing import Mapping
 
 import numpy as np
 
@@ -112,7 +112,7 @@ class HumanParams:
     gravity: float = GRAVITY
 
     @classmethod
-    def from_appendix_a(cls, **overrides: float) -> "HumanParams":
+    def from_appendix_a(cls, **overrides: float) -> HumanParams:
         """Appendix A of the seed paper, converted from its mm / kN units to SI."""
         mm, kN = 1e-3, 1e3
         table = dict(
@@ -461,7 +461,7 @@ def stature(h: HumanParams) -> float:
 
 
 def scaled(body_mass_kg: float | None = None, stature_m: float | None = None,
-           base: "HumanParams | str | None" = None) -> HumanParams:
+           base: HumanParams | str | None = None) -> HumanParams:
     """The human of another size: ``base`` (a HumanParams or a :func:`preset` name; default the seed's)
     scaled to ``body_mass_kg`` and ``stature_m`` (None: keep the base's).
 
@@ -494,7 +494,7 @@ def scaled(body_mass_kg: float | None = None, stature_m: float | None = None,
     return replace(h, **values)
 
 
-def occupant(name: str, base: "HumanParams | str | None" = None) -> HumanParams:
+def occupant(name: str, base: HumanParams | str | None = None) -> HumanParams:
     """A standard occupant of :data:`OCCUPANTS` (``"female-5th"``, ``"male-50th"``, ``"male-95th"``)."""
     if name not in OCCUPANTS:
         raise ValueError(f"unknown occupant {name!r}; choose one of {', '.join(OCCUPANTS)}")
@@ -527,7 +527,7 @@ class ApparentMassFit:
     values: dict
     residual_modulus: float
     residual_phase_deg: float
-    modes: "Modes"
+    modes: Modes
     message: str
 
 

@@ -21,9 +21,8 @@ from dataclasses import fields as dataclass_fields
 
 import numpy as np
 
-from . import comfort
+from . import comfort, kernel
 from . import human as human_mod
-from . import kernel
 from . import seat as seat_mod
 from . import vehicle as vehicle_mod
 from .human import HumanParams

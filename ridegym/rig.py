@@ -12,8 +12,8 @@ that the model starts from rest without a jolt.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 

@@ -18,12 +18,17 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields, replace
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
-from . import comfort, human as human_mod, kernel, road as road_mod, seat as seat_mod, threads, vehicle as vehicle_mod
+from . import comfort, kernel, threads
+from . import human as human_mod
+from . import road as road_mod
+from . import seat as seat_mod
+from . import vehicle as vehicle_mod
 from .checks import integer, number, numeric_array, short_repr
 from .human import HumanParams
 from .plant import COUPLINGS, integration_rate, pack_member, stiffness_culprit
@@ -402,7 +407,7 @@ class Simulator:
               combine="rss", rig: FloorMotion | None = None, human_params: HumanParams | None = None,
               seat_params: SeatParams | None = None, vehicle_params: VehicleParams | None = None,
               batch_size: int | None = None, open_ended: bool = False, vehicle: str | VehicleParams | None = None,
-              ride_components: str = "paper") -> "Simulator":
+              ride_components: str = "paper") -> Simulator:
         """A batch built from :func:`simulate`'s arguments.
 
         ``open_ended``: the analysis window starts at 0 and never ends (the

@@ -86,7 +86,6 @@ import numpy as np
 from . import kernel
 from .checks import check_fields
 
-
 VEHICLE_RANGE: dict[str, float] = {
     "body_mass": 60e3, "pitch_inertia": 5e5, "cg_to_front": 6.0, "cg_to_rear": 6.0,
     "unsprung_front": 3000.0, "unsprung_rear": 3000.0, "seat_x": 6.0, "seat_height": 3.0,
@@ -142,7 +141,7 @@ class VehicleParams:
         return self.cg_to_front + self.cg_to_rear
 
     @classmethod
-    def preset(cls, name: str) -> "VehicleParams":
+    def preset(cls, name: str) -> VehicleParams:
         """A named vehicle: one of :data:`PRESETS` (``"sedan"``, ``"suv"``, ``"tractor"``, ``"textbook"``)."""
         return preset(name)
 
@@ -195,7 +194,7 @@ def preset(name: str) -> VehicleParams:
         raise ValueError(f"unknown vehicle {name!r}; choose one of {', '.join(PRESETS)}") from None
 
 
-def as_vehicle(vehicle: "str | VehicleParams | None") -> VehicleParams:
+def as_vehicle(vehicle: str | VehicleParams | None) -> VehicleParams:
     """A VehicleParams from a preset name, a VehicleParams, or None (the default, ``sedan``)."""
     if vehicle is None:
         return VehicleParams()
@@ -298,7 +297,7 @@ class Mode:
     energy: tuple[float, ...]
 
 
-def modes(vehicle: "str | VehicleParams | None" = None, carried_mass: float = 0.0) -> list[Mode]:
+def modes(vehicle: str | VehicleParams | None = None, carried_mass: float = 0.0) -> list[Mode]:
     """The vehicle's modes from its linear model, in ascending frequency.
 
     Each undamped mode is named by where its kinetic energy lies: a wheel's mode

@@ -36,3 +36,29 @@ def test_the_version_has_one_source():
 
     with open(Path(__file__).resolve().parent.parent / "pyproject.toml", "rb") as f:
         assert ridegym.__version__ == tomllib.load(f)["project"]["version"]
+
+
+def test_the_size_tool_finds_what_is_over_its_limits(tmp_path, monkeypatch):
+    """tools/code_size.py (issue 24's limits): a module, a function and a signature over their limits are each
+    found, keyword-only parameters and ``self`` are free, and ``--check`` fails on them."""
+    sys.path.insert(0, str(ROOT / "tools"))
+    import code_size
+
+    pkg = tmp_path / "pkg"
+    pkg.mkdir()
+    body = "\n".join(f"    x{i} = {i}" for i in range(code_size.MAX_FUNCTION_LINES))
+    wide = ", ".join(f"a{i}" for i in range(code_size.MAX_POSITIONAL + 1))
+    free = ", ".join(f"a{i}" for i in range(code_size.MAX_POSITIONAL)) + ", *, " + ", ".join(
+        f"k{i}" for i in range(5))
+    (pkg / "m.py").write_text(f"def long():\n{body}\n\n\ndef wide({wide}):\n    pass\n\n\n"
+                              f"class C:\n    def fine(self, {free}):\n        pass\n"
+                              + "\n" * code_size.MAX_MODULE_LINES)
+    monkeypatch.setattr(code_size, "ROOT", str(tmp_path))
+    m = code_size.measure(str(pkg / "m.py"))
+    sizes = {f["name"]: f for f in m["functions"]}
+    assert sizes["long"]["lines"] == code_size.MAX_FUNCTION_LINES + 1
+    assert sizes["wide"]["positional"] == code_size.MAX_POSITIONAL + 1
+    assert sizes["C.fine"]["positional"] == code_size.MAX_POSITIONAL
+    assert m["lines"] > code_size.MAX_MODULE_LINES
+    assert code_size.main(["--check", "pkg"]) == 1
+    assert code_size.main(["pkg"]) == 0

@@ -5,7 +5,7 @@
 Writes ``--out`` (default ./bounds.json in the current folder); ``--shipped`` (a maintainer's explicit choice)
 writes the shipped table, ridegym/apps/data/bounds.json, that the report reads. Kept entries of other
 conditions stay. About 10-25 s per condition
-on two cores. Run it again after a change of the bound's method (ridegym.apps.bounds.METHOD_VERSION) or of
+on two cores. Run it again after a change of the bound's method (ridegym.clairvoyant.METHOD_VERSION) or of
 the report's defaults.
 """
 import sys

@@ -15,8 +15,7 @@ this package::
     g.mean, g.std, m.ci_mean, m.ci_std, g.sobol_total()
 """
 
-from .gpc import (DISTRIBUTIONS, GPCResult, Uncertain, design_matrix, fit, gpc, index_set, multi_indices,
-                  n_terms, nodes)
+from .gpc import DISTRIBUTIONS, GPCResult, Uncertain, design_matrix, fit, gpc, index_set, multi_indices, n_terms, nodes
 from .montecarlo import MCResult, draw_standard, mcs
 from .study import evaluate, local_processes
 

@@ -34,8 +34,8 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
 
 import numpy as np
 from scipy import stats
@@ -125,7 +125,7 @@ def multi_indices(n_dim: int, order: int) -> np.ndarray:
     for deg in range(1, order + 1):
         level = []
 
-        def rec(prefix, left, d):
+        def rec(prefix, left, d, level=level):
             if d == n_dim - 1:
                 level.append(prefix + [left])
                 return
@@ -172,14 +172,14 @@ def _standard(dist: str, shape: tuple):
     return chaospy.Beta(shape[0], shape[1])
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _expansion(dist: str, shape: tuple, order: int):
     import chaospy
 
     return chaospy.generate_expansion(order, _standard(dist, shape), normed=True)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _gauss_1d(dist: str, shape: tuple, order: int) -> np.ndarray:
     """Roots of the order-(p+1) orthogonal polynomial of one standard variable."""
     import chaospy

@@ -13,8 +13,9 @@ from __future__ import annotations
 import json
 import os
 
-from ridegym.clairvoyant import METHOD_VERSION, bound, bound_key
+from ridegym.clairvoyant import bound, bound_key
 from ridegym.files import atomic_write_text
+
 TABLE = os.path.join(os.path.dirname(__file__), "data", "bounds.json")
 
 

@@ -23,13 +23,13 @@ from agents.config import ALGOS
 from agents.seats import ACTIVE_REFERENCES
 from uq import Uncertain, gpc, mcs, n_terms
 
-from .. import comfort, human, road, vehicle as vehicle_mod
+from .. import comfort, human, road
+from .. import vehicle as vehicle_mod
 from ..envs import ENV_IDS
 from ..files import check_output, save_figure
 from ..plant import COUPLINGS
-from ..simulation import HUMAN_MODELS, nominal_value, simulate
 from ..seat import SEAT_KINDS
-
+from ..simulation import HUMAN_MODELS, nominal_value, simulate
 from .report import DEFAULT_SEATS, MODEL_SEATS, report
 from .reproduce import reproduce
 
@@ -427,8 +427,6 @@ def _range_arg(text: str, name: str) -> tuple[float, float]:
 
 def _service(args):
     """The report's and design's :class:`agents.service.Service` from the command line (None: the default)."""
-    from agents.service import Service
-
     from .report import FULL, QUICK
 
     base = (QUICK if getattr(args, "quick", False) else FULL)["service"]
@@ -495,8 +493,14 @@ def cmd_report(args) -> int:
 
 
 def cmd_design(args) -> int:
-    from agents.design import (DESIGN_ROADS, GAIN_BOX, merge_design, robust_gain_design,
-                               robust_passive_design, write_design)
+    from agents.design import (
+        DESIGN_ROADS,
+        GAIN_BOX,
+        merge_design,
+        robust_gain_design,
+        robust_passive_design,
+        write_design,
+    )
 
     seats = [x.strip() for x in args.seats.split(",") if x.strip()]
     bad = [x for x in seats if x != "passive" and x not in GAIN_BOX]

@@ -10,8 +10,8 @@ from __future__ import annotations
 import base64
 import html
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
 
 _MARK_CLASS = {"PASS": "pass", "FAIL": "fail"}
 

@@ -39,17 +39,17 @@ import math
 import os
 import sys
 import time
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
+import ridegym
 from agents import load_policy, make_env, rollout, tune_seats
 from agents.design import load_design
 from agents.policy import default_policy_path, policy_env_kwargs_or_none, policy_info
-from agents.service import Service, service_study
 from agents.seats import seat_names
+from agents.service import Service, service_study
 from agents.tuning import RATIO_TOLERANCE, seat_setup, shipped_gains
-import ridegym
 from ridegym import vehicle as vehicle_mod
 from ridegym.checks import integer, number
 from ridegym.comfort import COMFORT_BANDS, band_probabilities, comfort_label
@@ -318,7 +318,7 @@ def provenance(argv: Sequence[str] | None = None) -> dict:
     import platform
 
     return {"ridegym_version": ridegym.__version__,
-            "date_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+            "date_utc": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
             "command": " ".join(["ridegym", *argv]) if argv is not None else " ".join(sys.argv),
             "python": platform.python_version(), "platform": platform.platform(), "cpus": os.cpu_count()}
 

@@ -11,12 +11,12 @@ or without the import, ``gymnasium.make("ridegym:ridegym/ActiveSeat-v0")``.
 
 from __future__ import annotations
 
+from gymnasium.envs.registration import register, registry
+
 from .active_seat import ActiveSeatEnv
 from .core import CoreConfig, DomainRandomization, PreviewSensor, SeatControlCore
 from .semi_active_seat import SemiActiveSeatEnv
 from .vector import SeatVectorEnv
-
-from gymnasium.envs.registration import register, registry
 
 ENV_SEATS = {"ridegym/ActiveSeat-v0": "active", "ridegym/SemiActiveSeat-v0": "semiactive"}
 """The registered environment ids and the seat each one drives."""

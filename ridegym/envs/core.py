@@ -11,13 +11,16 @@ seeded s + i follows the same trajectory as a single environment seeded s + i.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, fields, replace
-from typing import Any, Callable, Mapping
+from typing import Any
 
 import numpy as np
 from numba import njit
 
-from .. import comfort, human as human_mod, kernel, road as road_mod
+from .. import comfort, kernel
+from .. import human as human_mod
+from .. import road as road_mod
 from ..checks import integer, is_number, number
 from ..human import STIFFNESS_DAMPING, HumanParams
 from ..plant import COUPLINGS
@@ -61,7 +64,7 @@ class PreviewSensor:
             raise ValueError(f"PreviewSensor.range_m={self.range_m!r} must be a number > 0 m (inf: unlimited)")
 
     @classmethod
-    def production(cls) -> "PreviewSensor":
+    def production(cls) -> PreviewSensor:
         """A production stereo-camera preview: 2 mm noise, 30 ms latency, 15 m range."""
         return cls(noise_m=0.002, latency_s=0.03, range_m=15.0)
 

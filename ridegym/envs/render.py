@@ -15,7 +15,7 @@ class RendersFirstMember:
     """Mixin: ``render()`` draws member 0 of ``self.core`` when ``render_mode == "rgb_array"``."""
 
     render_mode: str | None = None
-    _renderer: "SideView | None" = None
+    _renderer: SideView | None = None
 
     def render(self):
         if self.render_mode != "rgb_array":

@@ -7,11 +7,10 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv as _SB3VecEnv
 
 from .core import SeatControlCore
 from .vector import config_from_kwargs
-
-from stable_baselines3.common.vec_env.base_vec_env import VecEnv as _SB3VecEnv
 
 
 class SB3SeatVecEnv(_SB3VecEnv):

@@ -15,7 +15,8 @@ the trajectory of a single environment seeded ``s + i``.
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from gymnasium import spaces

@@ -7,11 +7,11 @@ from agents.controllers import CONTROLLERS
 
 
 def test_every_catalogued_seat_is_a_controller_and_the_studies_take_their_lists_from_the_catalogue():
+    import inspect
+
     from agents.benchmark import benchmark
     from agents.seats import ACTIVE_REFERENCES, PREVIEW_SEATS
     from ridegym.apps import report
-
-    import inspect
 
     for seat in CATALOGUE:
         assert seat.name in CONTROLLERS or seat.name in ("rigid", "rl"), seat.name

@@ -5,8 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from ridegym import kernel
-from ridegym import human
+from ridegym import human, kernel
 from ridegym.human import HumanParams
 from ridegym.simulation import nominal_value, simulate
 

@@ -6,9 +6,7 @@ import numpy as np
 import pytest
 
 import ridegym
-from ridegym import kernel
-from ridegym import comfort, human, rig
-from ridegym import HumanParams, SeatParams, VehicleParams
+from ridegym import HumanParams, SeatParams, VehicleParams, comfort, human, kernel, rig
 from ridegym.simulation import Simulator, simulate
 
 UNDAMPED = {n: 0.0 for n in ("c1", "c2", "c3", "c4", "cT1", "cT2")}

@@ -41,7 +41,9 @@ def test_suv_turns_more_pitch_into_fore_aft_motion_at_a_higher_seat():
     assert suv.body_mass > sedan.body_mass and abs(suv.seat_height) > abs(sedan.seat_height)
     r = simulate(road="C", duration_s=20.0, window_s=(5.0, 20.0), vehicle="suv")
     s = simulate(road="C", duration_s=20.0, window_s=(5.0, 20.0), vehicle="sedan")
-    ratio = lambda res: res.floor_wrms[0, 1] / res.floor_wrms[0, 2]  # fore-aft per unit pitch
+    def ratio(res):  # fore-aft per unit pitch
+        return res.floor_wrms[0, 1] / res.floor_wrms[0, 2]
+
     assert ratio(r) > ratio(s)
 
 

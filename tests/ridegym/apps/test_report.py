@@ -11,7 +11,6 @@ from agents.service import Service, service_study
 from ridegym.apps.report import report
 from ridegym.seat import SeatParams
 
-
 SMALL = Service(order=1, road_seeds=(0, 1), oversampling=1.2, human_cov=0.0)
 
 

@@ -87,7 +87,7 @@ def test_sb3_vecenv_same_step_reset():
     v = SB3SeatVecEnv(num_envs=3, duration_s=0.05)
     v.seed(0)
     v.reset()
-    for k in range(5):
+    for _ in range(5):
         obs, rew, done, infos = v.step(np.zeros((3, 1)))
     assert done.all()
     assert all("terminal_observation" in i and i["TimeLimit.truncated"] for i in infos)
