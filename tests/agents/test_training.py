@@ -199,7 +199,8 @@ def test_washout_keeps_the_static_seat_position_the_bases():
         TrainConfig.from_dict({"residual_washout_s": -1.0, "base": "lqg"})
 
 
-def test_ppo_critic_learns_at_its_own_rate_and_saves_and_loads(tmp_path):
+def test_ppo_critic_learns_at_its_own_rate_and_saves_and_loads(tmp_path, monkeypatch):
+    monkeypatch.setenv("SB3_LOGDIR", str(tmp_path / "sb3"))  # SB3's default logger folder: not a new one in /tmp
     """SeatPPO: a second optimiser group for the value network at critic_lr_scale x the
     (scheduled) learning rate; save/load keeps it; plain SB3 PPO zips still load."""
     import gymnasium as gym
