@@ -392,6 +392,9 @@ class LQG(_LQBase):
         return f / self.fmax, state
 
 
+TUBE_MIN = 0.5
+"""The tube never shrinks an MPC's travel limit below this fraction of it."""
+
 PLAN_LEAK = 1e-3
 """The decay (1/s) of the road heights in the no-road planning model: so slow that the road level is, for the plan,
 where the Kalman filter puts it (a tiny leak keeps the Riccati equation's unit-circle modes off the circle)."""
@@ -463,6 +466,13 @@ class MPC(LQG):
     common case), the others are solved one by one. No end-stop clamp after the plan (``endstop_guard`` is
     None): the constraint is in the plan.
 
+    **The tube** (``tube``, ``tube_s``): the travel limit of the plan shrinks by ``tube`` times the running
+    r.m.s. (over ``tube_s``) of the error of its own one-period travel prediction (the travel measured a period
+    later against the plan's), never below :data:`TUBE_MIN` of it: the plan keeps its limit, but the plant,
+    whose occupant's stiffness and damping, nonlinearity and tyre lift-off it does not know, does not follow it
+    exactly; on a rough road the errors grow (1.3 mm r.m.s., 5 mm at most, on E at 110 km/h) and so does the
+    margin. 0 (the no-road seat's default) switches it off.
+
     **Gains**: ``q_travel`` 30 (a light travel weight: the stroke is the constraint's job), the 1 s horizon
     of the no-road seat, the 0.9-stroke soft limit of the preview seat: chosen by ``examples/tune_mpc.py`` on
     conditions apart from the benchmark's, the report's and the examples' (docs/CHANGES.md, 0.6.1);
@@ -472,7 +482,8 @@ class MPC(LQG):
     def __init__(self, core, r_force: float = 0.05, q_travel: float = 30.0, horizon_s: float = 1.0,
                  blocks: tuple[int, ...] | None = None, travel_limit: float = 0.9, slack_weight: float = 1e3,
                  preview_s: float = 0.0, member: int = 0, road_class: str | None = "C", sensor_std=None,
-                 innovation_gate: float | None = None, human=None, occupant_masses_kg=OCCUPANT_MASSES_KG):
+                 innovation_gate: float | None = None, human=None, occupant_masses_kg=OCCUPANT_MASSES_KG,
+                 tube: float = 0.0, tube_s: float = 1.0):
         super().__init__(core, r_force, q_travel, member, road_class, sensor_std, endstop_guard=None,
                          innovation_gate=innovation_gate, human=human)
         from scipy.linalg import solve_discrete_are
@@ -484,7 +495,8 @@ class MPC(LQG):
             self.masses = _occupant_masses(occupant_masses_kg)
             design = dict(r_force=r_force, q_travel=q_travel, horizon_s=horizon_s, blocks=blocks,
                           travel_limit=travel_limit, slack_weight=slack_weight, preview_s=preview_s, member=member,
-                          road_class=road_class, sensor_std=sensor_std, innovation_gate=innovation_gate)
+                          road_class=road_class, sensor_std=sensor_std, innovation_gate=innovation_gate,
+                          tube=tube, tube_s=tube_s)
             self.bank = [self._design_for(member_human(core.nominal, {"body_mass": float(mk)}), design)
                          for mk in self.masses]
 
@@ -503,8 +515,15 @@ class MPC(LQG):
             raise ValueError(f"travel_limit={travel_limit!r} must be a fraction of the stroke in (0, 1]")
         if not (is_number(slack_weight) and slack_weight > 0):
             raise ValueError(f"slack_weight={slack_weight!r} must be > 0")
+        if not (is_number(tube) and 0 <= tube <= 10):
+            raise ValueError(f"tube={tube!r} must be in [0, 10] (r.m.s. travel prediction errors; 0: off)")
+        if not (is_number(tube_s) and tube_s >= self.dt):
+            raise ValueError(f"tube_s={tube_s!r} must be at least one control period ({self.dt:g} s)")
         self.horizon_s, self.blocks = n_periods * self.dt, blocks
         self.travel_limit, self.slack_weight = float(travel_limit), float(slack_weight)
+        self.tube, self.tube_s = float(tube), float(tube_s)
+        self._ratio: np.ndarray | None = None  # this call's travel limit per row, in units of limit_m (the tube)
+        self._pred: np.ndarray | None = None  # the plan's travel at the end of this period, per row
         m, nx, nf, dt = self.model, self.nx, self.nf, self.dt
         wm = weighted_model(m)
         Cz, Dz, Ct = self._design
@@ -597,6 +616,9 @@ class MPC(LQG):
         weight adjustment measures it: ``core.occupant_mass_kg``)."""
         return nearest_design(self.core, self.masses, n, self.rows)
 
+    def state_size(self) -> int:
+        return super().state_size() + 2  # and the tube's: the plan's travel for now, the mean square of its error
+
     def act(self, obs, state, residual=None):
         if self.bank is not None:  # each row by the design for its occupant, each design on its rows alone
             idx = self.design_index(obs.shape[0])
@@ -607,6 +629,16 @@ class MPC(LQG):
                 design.rows = sel if self.rows is None else self.rows[sel]
                 f[sel], state[sel] = design.act(obs[sel], state[sel], None if residual is None else residual[sel])
             return f, state
+        ip = self.ne + self.nf + 1
+        err = obs[:, 2] - state[:, ip]  # the travel now against what the last plan said it would be
+        state[:, ip + 1] += min(self.dt / self.tube_s, 1.0) * (err * err - state[:, ip + 1])
+        self._ratio = np.clip(1.0 - self.tube * np.sqrt(state[:, ip + 1]) / self.limit_m, TUBE_MIN, 1.0)
+        self._pred = None
+        f, state = self._act_planned(obs, state, residual)
+        state[:, ip] = 0.0 if self._pred is None else self._pred
+        return f, state
+
+    def _act_planned(self, obs, state, residual):
         if self.preview_s == 0:
             return super().act(obs, state, residual)
         m, nx, ne, nf = self.model, self.nx, self.ne, self.nf
@@ -636,28 +668,31 @@ class MPC(LQG):
             v = -(rows_times(X0, self._Hinv_F.T) + rows_times(W, self._Hinv_Fw.T))
             trv0 = rows_times(X0, self._trv_x.T) + rows_times(W, self._trv_w.T)
         travel = trv0 + rows_times(v, self._trv_v.T)
-        bad = (np.max(np.abs(v), axis=1) > self.fmax) | (np.max(np.abs(travel), axis=1) > self.limit_m)
+        ratio = np.ones(len(v)) if self._ratio is None else self._ratio
+        bad = (np.max(np.abs(v), axis=1) > self.fmax) | (np.max(np.abs(travel), axis=1) > self.limit_m * ratio)
         for b in np.flatnonzero(bad):
             fv = rows_times(X0[b:b + 1], self._F.T)[0]
             if W is not None:
                 fv = fv + rows_times(W[b:b + 1], self._Fw.T)[0]
-            v[b] = self._solve(fv, trv0[b])
+            v[b] = self._solve(fv, trv0[b], float(ratio[b]))
+        self._pred = trv0[:, 0] + v @ self._trv_v[0]
         f = v[:, 0]
         if residual is not None:
             f = np.clip(f + residual * self.fmax, -self.fmax, self.fmax)
         xf_next = (rows_times(np.hstack([xe[:, :nx], xf]), self.Ad.T) + f[:, None] * self.Bd[:, 0])[:, nx:]
         return f, xf_next
 
-    def _solve(self, fv: np.ndarray, trv0: np.ndarray) -> np.ndarray:
-        """One member's constrained plan (v, one force per block, N) by DAQP; the unconstrained plan clipped to
-        the force limit if the solver fails (counted in ``self.failures``)."""
+    def _solve(self, fv: np.ndarray, trv0: np.ndarray, ratio: float = 1.0) -> np.ndarray:
+        """One member's constrained plan (v, one force per block, N) by DAQP, its travel within ``ratio`` times
+        the limit (the tube); the unconstrained plan clipped to the force limit if the solver fails (counted in
+        ``self.failures``)."""
         import daqp
 
         nv, N, lim, fmax = self.nv, len(trv0), self.limit_m, self.fmax
         f = np.concatenate([fv * fmax, [0.0]])
         r = trv0 / lim
-        upper = np.concatenate([np.ones(nv), [1e30], 1.0 - r, np.full(N, 1e30)])
-        lower = np.concatenate([-np.ones(nv), [0.0], np.full(N, -1e30), -1.0 - r])
+        upper = np.concatenate([np.ones(nv), [1e30], ratio - r, np.full(N, 1e30)])
+        lower = np.concatenate([-np.ones(nv), [0.0], np.full(N, -1e30), -ratio - r])
         x, _, flag, _ = daqp.solve(self._Hq, f, self._Aq, upper, lower, np.zeros(nv + 1 + 2 * N, dtype=np.intc))
         self.solves += 1
         if flag < 1:
@@ -673,18 +708,24 @@ class MPCPreview(MPC):
     the road as leaky integrated noise; overwritten by the known road, that filter diverged). ``q_travel`` 30
     was chosen over 3 / 10 / 30 on the MPC's tuning conditions (mean ratio to passive 0.292 / 0.281 / 0.280;
     5 end-stop contacts on E at 80 km/h where the passive seat has 6, none elsewhere; a 0.8-stroke limit
-    gives 2 contacts there at 0.289), its blocks by :func:`_preview_blocks`."""
+    gives 2 contacts there at 0.289), its blocks by :func:`_preview_blocks`. ``tube`` 2 (0.7.0): on the MPC's
+    tuning conditions (examples/tune_mpc.py's: roads C and E at 40, 80, 110 km/h, 55 and 100 kg, road seeds 100
+    and 101) a tube of 0 / 1 / 2 / 3 prediction-error r.m.s. gives 26 / 8 / 3 / 2 end-stop contacts (passive 96)
+    at mean ratios to passive 0.2855 / 0.2864 / 0.2884 / 0.2911; 2 is the knee (a tenth of the contacts for 1 %).
+    Slack weights of 1e3-1e5 and travel weights of 30-300 left the 26 contacts as they were."""
 
     def __init__(self, core, r_force: float = 0.05, q_travel: float = 30.0, blocks: tuple[int, ...] | None = None,
                  travel_limit: float = 0.9, slack_weight: float = 1e3, preview_s: float = 0.5, member: int = 0,
-                 road_class: str | None = "C", sensor_std=None, human=None, occupant_masses_kg=OCCUPANT_MASSES_KG):
+                 road_class: str | None = "C", sensor_std=None, human=None, occupant_masses_kg=OCCUPANT_MASSES_KG,
+                 tube: float = 2.0, tube_s: float = 1.0):
         if not (is_number(preview_s) and preview_s > 0):
             raise ValueError(f"preview_s={preview_s!r} must be > 0 s (the no-preview seat is 'mpc')")
         if blocks is None:
             blocks = _preview_blocks(int(round(preview_s * core.cfg.control_hz)))
         super().__init__(core, r_force=r_force, q_travel=q_travel, blocks=blocks, travel_limit=travel_limit,
                          slack_weight=slack_weight, preview_s=preview_s, member=member, road_class=road_class,
-                         sensor_std=sensor_std, human=human, occupant_masses_kg=occupant_masses_kg)
+                         sensor_std=sensor_std, human=human, occupant_masses_kg=occupant_masses_kg, tube=tube,
+                         tube_s=tube_s)
 
 
 class RoadRelativeLQG(MPC):

@@ -23,6 +23,7 @@ from agents import rollout
 from agents.tuning import seat_setup, shipped_gains
 from ridegym import SeatParams
 from ridegym.files import atomic_write_text
+from ridegym.simulation import STEP_METHOD
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -31,7 +32,7 @@ def bounds(roads, seeds, duration, cache):
     data = json.load(open(cache)) if os.path.isfile(cache) else {}
     for road in roads:
         for s in seeds:
-            key = f"{road}#{s}@60x{duration:g}"
+            key = f"{road}#{s}@60x{duration:g},{STEP_METHOD}"  # a bound of another integrator misses
             if key not in data:
                 t = time.perf_counter()
                 b = ridegym.bound(road=road, seed=s, speed_kmh=60.0, duration_s=duration, window_s=(5.0, duration))

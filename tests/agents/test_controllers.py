@@ -344,3 +344,27 @@ def test_the_road_relative_lqg_does_not_push_against_a_uniform_shift_of_the_road
               window_s=(2.0, 12.0))
     assert sum(rollout("ridegym/ActiveSeat-v0", "lqg_road", **kw)["end_stop_hits"]) == 0
     assert sum(rollout("ridegym/ActiveSeat-v0", "lqg", controller_kwargs={"q_travel": 501.0}, **kw)["end_stop_hits"]) > 0
+
+
+def test_the_preview_mpcs_tube_keeps_it_off_the_stops_where_its_plan_alone_does_not():
+    """The tube (MPC ``tube``): the plan's travel limit shrinks by ``tube`` times the running r.m.s. of its own
+    one-period travel prediction error. Where the plant does not follow the plan (road E at 110 km/h, a 55 kg
+    occupant: tyre lift-off, the nonlinear occupant) the preview MPC without it touches the stops, with it it
+    does not, and the limit it keeps is the plan's minus that margin (read back from the controller)."""
+    from agents.controllers import TUBE_MIN, make_controller
+
+    kw = dict(episodes=1, seed=0, window_s=(5.0, None),
+              env_kwargs=dict(duration_s=12.0, randomize=False, road="E", speed_kmh=110.0),
+              member_options=[{"road": "E", "road_seed": 100, "speed_kmh": 110.0, "human": {"body_mass": 55.0}}])
+    plain = rollout("ridegym/ActiveSeat-v0", "mpc_preview", controller_kwargs={"tube": 0.0}, **kw)
+    tube = rollout("ridegym/ActiveSeat-v0", "mpc_preview", **kw)
+    assert sum(plain["end_stop_hits"]) > 0 == sum(tube["end_stop_hits"])
+    assert tube["ride_index"][0] < 1.05 * plain["ride_index"][0]  # what the margin costs: little
+    env = SeatVectorEnv(num_envs=2, duration_s=2.0, randomize=False, preview_s=(0.5,))
+    mpc = make_controller("mpc_preview", env, occupant_masses_kg=None)
+    state = np.zeros((2, mpc.state_size()))
+    ip = mpc.ne + mpc.nf + 1
+    state[:, ip + 1] = [0.0, 0.002 ** 2]  # r.m.s. prediction error: none, 2 mm
+    obs = np.zeros((2, env.observation_space.shape[1]))
+    mpc.act(obs, state)
+    np.testing.assert_allclose(mpc._ratio, [1.0, max(1 - 2 * 0.002 / mpc.limit_m, TUBE_MIN)], rtol=1e-3)
