@@ -94,8 +94,9 @@ def integration_rate(human: HumanParams, seat: SeatParams, seat_kind: str, vehic
     seat-thigh mode of a stiff thigh damper, a fast actuator lag) and the rest, the nonlinearity included, by
     RK4's stages. What is left to keep stable is the spectrum of A - L for every state matrix of
     :func:`coupled_jacobians` (end-stops free and engaged, the lowest and the highest damping of a
-    semi-active seat), L the exponential modes taken from the first; the parts' own rates (seat, actuator,
-    vehicle) stay as a floor, as in :func:`fastest_rate`.
+    semi-active seat), L the exponential modes taken from the first; the parts' own rates (seat, vehicle) stay
+    as a floor, as in :func:`fastest_rate` (not the actuator's: its lag is real and linear, an exponential mode
+    when fast).
     """
     from scipy.linalg import eig
 
