@@ -45,8 +45,7 @@ class SeatEnvBase(RendersFirstMember, gym.Env):
         terms = self.core.step(action)  # the core checks its shape
         obs = self.core.observations()[0]
         info = self.core.info(0, terms)
-        return (obs, float(terms["reward"][0]), bool(terms["terminated"][0]), bool(terms["truncated"][0]),
-                info)
+        return obs, terms["reward"].item(0), terms["terminated"].item(0), terms["truncated"].item(0), info
 
     def close(self):
         self._close_renderer()

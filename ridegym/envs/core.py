@@ -597,10 +597,10 @@ class SeatControlCore:
     def info(self, b: int, terms: dict | None = None) -> dict[str, Any]:
         """The info dict of member ``b`` (plain Python values; the keys of :meth:`info_batch`, in its order)."""
         fresh = terms is not None and terms["table"] is self._terms  # the last step's: its ride index is kept
-        out: dict[str, Any] = {"ride_index": float(self._ride[b] if fresh else self.running_ride_index()[b])}
+        out: dict[str, Any] = {"ride_index": (self._ride if fresh else self.running_ride_index()).item(b)}
         for k, v in self._state_views.items():
             out[k] = dict(self._human_floats[b]) if k == "human" else v.item(b)  # floats since the member's reset
-        out["diverged"] = bool(self.sim.status[b] != kernel.STATUS_OK)
+        out["diverged"] = self.sim.status.item(b) != kernel.STATUS_OK
         out.update(_step_values((self._zeros if terms is None else terms["table"])[b].tolist()))
         return out
 
@@ -626,9 +626,15 @@ def _step_views(T: np.ndarray) -> dict[str, Any]:
     return {k: {n: T[:, j] for n, j in c.items()} if type(c) is dict else T[:, c] for k, c in _STEP_INFO.items()}
 
 
+_STEP_PLAN = tuple((k, tuple(c.items())) if type(c) is dict else (k, c) for k, c in _STEP_INFO.items())
+
+
 def _step_values(row: list) -> dict[str, Any]:
     """The info entries of one member's row of a step's terms table (a list of 13 floats)."""
-    return {k: {n: row[j] for n, j in c.items()} if type(c) is dict else row[c] for k, c in _STEP_INFO.items()}
+    out: dict[str, Any] = {}
+    for k, c in _STEP_PLAN:
+        out[k] = {n: row[j] for n, j in c} if type(c) is tuple else row[c]
+    return out
 
 
 @njit(cache=True)
