@@ -548,12 +548,9 @@ class Simulator:
         """Zero every member's accumulators: the analysis window starts at the current step."""
         self.ACC[:] = 0.0
 
-    def _road_args(self) -> tuple:
-        """(heights, row of each member, x0, dx) for the kernel; rebuilt when the roads are replaced."""
-        return self._road_cache
-
     def _set_roads(self, roads: Roads | None) -> None:
         self.roads = roads
+        # the kernel's road arguments: (heights, row of each member, x0, dx), rebuilt when the roads are replaced
         self._road_cache = ((np.zeros((1, 2)), np.zeros(self.B, np.int64), 0.0, 1.0) if roads is None
                             else (roads.z, roads.index, float(roads.x0), float(roads.dx)))
 
@@ -637,7 +634,7 @@ class Simulator:
     def rhs_function(self, b: int, force: float = 0.0, damping: float | None = None):
         """``f(t, y) -> dy/dt`` (NY,) of member ``b``'s equations, with the actuator command ``force``
         (N) and seat damping (N s/m, default nominal) held: for reference integrators (solve_ivp)."""
-        z, idx, x0, dx = self._road_args()
+        z, idx, x0, dx = self._road_cache
         p, row, frow, inv_dx = self.P[b], int(idx[b]), int(self._floor_idx[b]), 1.0 / dx
         cs = float(self.c_nominal[b] if damping is None else damping)
         force = float(force)
@@ -662,7 +659,7 @@ class Simulator:
         self._check_sensor_buffer(out)
         # one rhs per member, a quarter of an RK4 step: parallel only for tens of thousands of members
         threads.run(kernel.observe, kernel.observe_serial, self.B, self.B // 4,
-                    self.Y, self.P, *self._road_args(), self._floor, self._floor_idx, force, damping,
+                    self.Y, self.P, *self._road_cache, self._floor, self._floor_idx, force, damping,
                     *self._flags, self.n, self.dt, min(2 * self._floor_sub * self.n, self._floor.shape[2] - 1), out)
         return out
 
