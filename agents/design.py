@@ -111,7 +111,7 @@ def robust_passive_design(road: str = "D", service: Service | None = None, *,
     stroke = SeatParams().stroke
     p = plan([road], service, nominal_speed_kmh, nominal_road_seed)
     vmax = max(service.speed_kmh[1], nominal_speed_kmh)
-    run = dict(duration_s=duration_s, window_start_s=window0, max_speed_kmh=vmax)
+    run = dict(duration_s=duration_s, window_s=(window0, None), max_speed_kmh=vmax)
     n_node = p.per_road - 1
 
     def seat(z) -> SeatParams:
@@ -246,7 +246,7 @@ def robust_gain_design(seat: str = "skyhook", road: str = "D", service: Service 
     stroke = SeatParams().stroke
     base = dict(shipped_gains().get(seat) or {})
     p = plan([road], service, nominal_speed_kmh, nominal_road_seed)
-    run = dict(duration_s=duration_s, window_start_s=window0,
+    run = dict(duration_s=duration_s, window_s=(window0, None),
                max_speed_kmh=max(service.speed_kmh[1], nominal_speed_kmh))
     n_node = p.per_road - 1
     history: dict[str, list] = {"robust": [], "nominal": []}

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import os
+import warnings
 from collections.abc import Mapping
 from typing import Any
 
@@ -45,7 +46,8 @@ def load_policy(path: str, env, trust: bool = False) -> Any:
                       trust=trust)
 
 
-def rollout(env_id_or_env, controller, episodes: int = 5, seed: int = 0, *, window_s=(5.0, None),
+def rollout(env_id_or_env, controller, episodes: int = 5, seed: int = 0, *,
+            window_s: tuple[float, float | None] | None | str = comfort.DEFAULT_WINDOW,
             env_kwargs: Mapping[str, Any] | None = None, controller_kwargs: Mapping[str, Any] | None = None,
             options: Mapping[str, Any] | None = None,
             member_options: list[Mapping[str, Any]] | None = None, record: bool = False) -> dict[str, Any]:
@@ -58,7 +60,8 @@ def rollout(env_id_or_env, controller, episodes: int = 5, seed: int = 0, *, wind
     ``seed + i`` (human, road). A named controller's environment needs (the LQR's
     ``obs="full"``) are added to ``env_kwargs``. ``window_s``: every metric (ride
     index, travel, hits, force, power) is taken from ``window_s[0]`` s to the
-    episode's end (the seed paper's 5-50 s convention; the simulator's window rule).
+    episode's end (``(start, None)`` or ``(start, duration)``; None: the whole episode; ``"auto"``, the default:
+    :func:`ridegym.comfort.default_window`, 5 s to the end of a 50 s episode as in the seed paper).
     ``member_options``: one reset-options dict per episode (e.g. a fixed human each).
     ``record``: also return ``"record"``, the physics-rate time histories
     (``t`` (n,) s and channels (episodes, ..., n): ``weighted``, ``accelerations``,
@@ -80,7 +83,7 @@ def rollout(env_id_or_env, controller, episodes: int = 5, seed: int = 0, *, wind
                                                    **dict(env_kwargs or {})})
     ctrl = _resolve(controller, env, controller_kwargs or {})
     core = env.core
-    w0 = 0.0 if window_s is None else float(window_s[0])
+    w0 = window_start(window_s, core.cfg.duration_s)
     k0 = int(round(w0 * core.cfg.control_hz))
     if not 0 <= k0 < core.max_steps:
         raise ValueError(f"window start {w0} s must lie inside the episode (0, {core.cfg.duration_s}) s")
@@ -141,6 +144,35 @@ def _step_episodes(env, ctrl, obs, k0: int, record: bool) -> np.ndarray | None:
         else:
             obs, *_ = env.step(action)
     return hist
+
+
+def window_start(window_s: tuple[float, float | None] | None | str, duration_s: float) -> float:
+    """The start (s) of an episode's analysis window ``window_s``, which runs to the episode's end.
+
+    ``window_s``: ``"auto"`` (:func:`ridegym.comfort.default_window`), None (the whole episode) or ``(start,
+    end)`` with ``end`` None or the episode's end (``duration_s``); another end is a ValueError, since the
+    environment's metrics accumulate to the episode's end."""
+    w = comfort.resolve_window(window_s, duration_s)
+    if w is None:
+        return 0.0
+    try:
+        start, end = w
+    except (TypeError, ValueError):
+        raise ValueError(f"window_s={window_s!r} must be (start, end) in s, None or 'auto'") from None
+    if end is not None and abs(float(end) - duration_s) > 1e-9 * max(1.0, duration_s):
+        raise ValueError(f"window_s={window_s!r}: an episode's window runs to its end; give end None or "
+                         f"{duration_s:g} s (the episode's duration)")
+    return float(start)
+
+
+def window_argument(window_s: tuple[float, float | None] | None | str,
+                    window_start_s: float | None) -> tuple[float, float | None] | None | str:
+    """``window_s``, or ``(window_start_s, None)`` from the keyword that 0.7 and earlier took (deprecated: a
+    DeprecationWarning; give ``window_s=(start, None)``)."""
+    if window_start_s is None:
+        return window_s
+    warnings.warn("window_start_s is deprecated; give window_s=(start, None)", DeprecationWarning, stacklevel=3)
+    return (float(window_start_s), None)
 
 
 def _episode_metrics(core, controller, ctrl, episodes: int, seed: int, w0: float) -> dict[str, Any]:

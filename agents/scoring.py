@@ -23,12 +23,13 @@ from typing import Any
 
 import numpy as np
 
+from ridegym.comfort import DEFAULT_WINDOW
 from ridegym.human import STIFFNESS_DAMPING
 from ridegym.simulation import nominal_value, simulate
 from uq import GPCResult, Uncertain, design_matrix, evaluate, fit, gpc, nodes
 from uq.montecarlo import MCResult, draw_standard
 
-from .evaluation import rollout
+from .evaluation import rollout, window_argument, window_start
 
 OUTPUTS = ("ride_index", "max_travel_m", "force_rms_n", "end_stop_hits", "force_max_n", "power_mean_w")
 """What a model can return per run: ride index (m/s^2), maximum suspension travel
@@ -106,12 +107,15 @@ class ClosedLoop:
     """
 
     def __init__(self, controller: str, env_id: str = "ridegym/ActiveSeat-v0", road: str = "C",
-                 speed_kmh: float = 60.0, duration_s: float = 50.0, window_start_s: float = 5.0, seed: int = 0,
+                 speed_kmh: float = 60.0, duration_s: float = 50.0,
+                 window_s: tuple[float, float | None] | None | str = DEFAULT_WINDOW, seed: int = 0,
                  env_kwargs: Mapping[str, Any] | None = None, controller_kwargs: Mapping[str, Any] | None = None,
-                 output: str = "ride_index"):
+                 output: str = "ride_index", window_start_s: float | None = None):
         _check_outputs(output)
         self.controller, self.env_id, self.road, self.speed = controller, env_id, road, speed_kmh
-        self.duration, self.w0, self.seed, self.output = duration_s, window_start_s, seed, output
+        window_s = window_argument(window_s, window_start_s)
+        self.duration, self.w0, self.seed, self.output = (duration_s, window_start(window_s, duration_s), seed,
+                                                          output)
         self.env_kwargs = dict(env_kwargs or {})
         self.controller_kwargs = dict(controller_kwargs or {})
 
@@ -149,14 +153,14 @@ def _uncertain(uncertain, cov: float, dist: str) -> list[Uncertain]:
     return out
 
 
-def _model(controller, output, road, speed_kmh, duration_s, seed, window_start_s, env_kwargs, controller_kwargs):
+def _model(controller, output, road, speed_kmh, duration_s, seed, w0, env_kwargs, controller_kwargs):
     if controller in OPEN_LOOP_SEATS:
         extra = {k: v for k, v in (env_kwargs or {}).items()
                  if k in ("seat_params", "vehicle_params", "vehicle", "human")}
         return OpenLoop(road=road, speed_kmh=speed_kmh, seat=controller, duration_s=duration_s,
-                        window_s=(window_start_s, duration_s), seed=seed, output=output, **extra)
+                        window_s=(w0, duration_s), seed=seed, output=output, **extra)
     return ClosedLoop(controller, road=road, speed_kmh=speed_kmh, duration_s=duration_s,
-                      window_start_s=window_start_s, seed=seed, env_kwargs=env_kwargs, output=output,
+                      window_s=(w0, None), seed=seed, env_kwargs=env_kwargs, output=output,
                       controller_kwargs=controller_kwargs)
 
 
@@ -186,8 +190,8 @@ def _road_statistics(vals: np.ndarray, xi: np.ndarray, unc: list[Uncertain], met
 def score(controller: Any = "rigid", uncertain: Sequence[str | Uncertain] | None = None, *, cov: float = 0.05,
           dist: str = "normal", road: str = "C", speed_kmh: float = 60.0, duration_s: float = 50.0,
           method: str = "gpc", order: int = 2, grid: str | None = None, samples: int = 500,
-          road_seeds: Sequence[int] = (0,), window_start_s: float = 5.0, env_kwargs=None,
-          controller_kwargs=None, **run) -> dict:
+          road_seeds: Sequence[int] = (0,), window_s: tuple[float, float | None] | None | str = DEFAULT_WINDOW,
+          env_kwargs=None, controller_kwargs=None, window_start_s: float | None = None, **run) -> dict:
     """Mean and sigma of the ride index (and of max travel and r.m.s. force) for one seat.
 
     ``controller``: ``"rigid"`` or ``"passive"`` (open loop), a controller name
@@ -197,16 +201,18 @@ def score(controller: Any = "rigid", uncertain: Sequence[str | Uncertain] | None
     road realisations: for each seed in ``road_seeds`` every node drives the same
     road; the human-uncertainty statistics are averaged over the roads and the
     road-to-road spread of the mean is reported separately. ``controller_kwargs``
-    set the controller's gains (e.g. ``{"c_sky": 1414}``); ``run`` goes to
+    set the controller's gains (e.g. ``{"c_sky": 1414}``); ``window_s``: the analysis window, to the run's end
+    (:func:`agents.evaluation.window_start`; ``window_start_s`` is its deprecated form); ``run`` goes to
     :func:`uq.evaluate` (``executor``, ``batch_size``, ``checkpoint``, ``progress``).
     """
     if method not in ("gpc", "mcs"):
         raise ValueError(f"method={method!r}: choose 'gpc' or 'mcs'")
     unc = _uncertain(uncertain, cov, dist)
+    w0 = window_start(window_argument(window_s, window_start_s), duration_s)
     grid = grid or ("collocation" if len(unc) <= 3 else "regression")
     per_road = []
     for s in road_seeds:
-        model = _model(controller, OUTPUTS, road, speed_kmh, duration_s, s, window_start_s, env_kwargs,
+        model = _model(controller, OUTPUTS, road, speed_kmh, duration_s, s, w0, env_kwargs,
                        controller_kwargs)
         xi = nodes(unc, order, grid) if method == "gpc" else draw_standard(unc, samples, s)
         phys = {u.name: u.to_physical(xi[d]) for d, u in enumerate(unc)}

@@ -63,10 +63,11 @@ from scipy import stats
 from ridegym import human as human_mod
 from ridegym import road as road_mod
 from ridegym.checks import integer, number
+from ridegym.comfort import DEFAULT_WINDOW
 from ridegym.human import STIFFNESS_DAMPING, HumanParams
 from uq import Uncertain, fit, index_set, nodes
 
-from .evaluation import rollout
+from .evaluation import rollout, window_argument
 
 STRONG = ("body_mass", "stature", "speed_kmh", "road_gd_ratio")
 """The inputs of full degree in the expansion (the 12 stiffness and damping values enter linearly)."""
@@ -270,17 +271,20 @@ def plan(roads: Sequence[str], service: Service | None = None, nominal_speed_kmh
     return ServicePlan(service, roads, unc, alphas, xi, members)
 
 
-def run_members(controller: Any, members: list[dict], *, duration_s: float, window_start_s: float,
-                max_speed_kmh: float, env_kwargs: Mapping[str, Any] | None = None,
+def run_members(controller: Any, members: list[dict], *, duration_s: float,
+                window_s: tuple[float, float | None] | None | str = DEFAULT_WINDOW, max_speed_kmh: float, env_kwargs: Mapping[str, Any] | None = None,
                 controller_kwargs: Mapping[str, Any] | None = None,
-                env_id: str = "ridegym/ActiveSeat-v0") -> dict[str, np.ndarray]:
+                env_id: str = "ridegym/ActiveSeat-v0", window_start_s: float | None = None) -> dict[str, np.ndarray]:
     """:data:`METRICS` (arrays over ``members``) of one batch of the vector environment, each member reset
-    with its options. ``"rigid"`` and ``"passive"`` run the environment's rigid or passive seat."""
+    with its options. ``"rigid"`` and ``"passive"`` run the environment's rigid or passive seat. ``window_s``:
+    the analysis window, to the run's end (:func:`agents.evaluation.window_start`; ``window_start_s`` is its
+    deprecated form)."""
+    window_s = window_argument(window_s, window_start_s)
     ek = dict(env_kwargs or {})
     ctrl = controller
     if isinstance(controller, str) and controller in ("rigid", "passive"):
         ek["seat"], ctrl = controller, "passive"
-    res = rollout(env_id, ctrl, episodes=len(members), seed=0, window_s=(window_start_s, None),
+    res = rollout(env_id, ctrl, episodes=len(members), seed=0, window_s=window_s,
                   env_kwargs=dict(ek, duration_s=duration_s, randomize=False, road=members[0]["road"],
                                   speed_kmh=max_speed_kmh),
                   controller_kwargs=controller_kwargs, member_options=members)
@@ -288,18 +292,21 @@ def run_members(controller: Any, members: list[dict], *, duration_s: float, wind
 
 
 def service_study(controller: Any, roads: Sequence[str] = "ABCDE", service: Service | None = None, *,
-                  duration_s: float = 30.0, window_start_s: float = 5.0, nominal_speed_kmh: float = 60.0,
-                  nominal_road_seed: int = 0, env_kwargs: Mapping[str, Any] | None = None,
-                  controller_kwargs: Mapping[str, Any] | None = None,
-                  env_id: str = "ridegym/ActiveSeat-v0") -> dict[str, ServiceResult]:
+                  duration_s: float = 30.0, window_s: tuple[float, float | None] | None | str = DEFAULT_WINDOW,
+                  nominal_speed_kmh: float = 60.0, nominal_road_seed: int = 0,
+                  env_kwargs: Mapping[str, Any] | None = None, controller_kwargs: Mapping[str, Any] | None = None,
+                  env_id: str = "ridegym/ActiveSeat-v0", window_start_s: float | None = None
+                  ) -> dict[str, ServiceResult]:
     """Every road's :class:`ServiceResult` for one seat, from one batch of the vector environment.
 
     ``controller``: as :func:`agents.rollout` (a name, ``"rl"``, a policy folder; ``"rigid"`` and ``"passive"``
     run the env's rigid or passive seat); ``env_kwargs``: the seat's hardware (``seat_params``) or vehicle.
-    ``nominal_*``: the nominal run of each road (reference occupant, class roughness).
+    ``nominal_*``: the nominal run of each road (reference occupant, class roughness). ``window_s``: as
+    :func:`run_members`.
     """
+    window_s = window_argument(window_s, window_start_s)
     p = plan(roads, service, nominal_speed_kmh, nominal_road_seed)
-    values = run_members(controller, p.members, duration_s=duration_s, window_start_s=window_start_s,
+    values = run_members(controller, p.members, duration_s=duration_s, window_s=window_s,
                          max_speed_kmh=max(p.service.speed_kmh[1], nominal_speed_kmh), env_kwargs=env_kwargs,
                          controller_kwargs=controller_kwargs, env_id=env_id)
     return p.statistics(values)

@@ -28,12 +28,16 @@ import json
 import math
 import os
 import re
+import sys
 import time
 
 import numpy as np
 import torch
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.vec_env import VecNormalize
+
+from ridegym.progress import HEARTBEAT_S, format_duration, is_terminal
 
 from .config import TrainConfig, build_base, default_config
 from .policy import NORMALIZATION_FILE, algo_class, load_model, save_policy
@@ -207,13 +211,41 @@ def _new_model(cfg: TrainConfig, out: str, venv, verbose: int):
     return model
 
 
+class StepLines(BaseCallback):
+    """In a log (stderr not a terminal, where SB3 draws no bar), a line every ``every_s`` s: steps done of
+    ``total``, the elapsed time, the time left at the rate so far, and the best validation score."""
+
+    def __init__(self, total: int, validation: ValidationCallback, every_s: float | None = None):
+        super().__init__()
+        self.total, self.validation = total, validation
+        self.every_s = HEARTBEAT_S if every_s is None else every_s
+        self.t0 = self.last = time.perf_counter()
+        self.first = 0
+
+    def _on_training_start(self) -> None:
+        self.first = self.num_timesteps
+
+    def _on_step(self) -> bool:
+        now = time.perf_counter()
+        if now - self.last >= self.every_s:
+            self.last = now
+            done = self.num_timesteps - self.first
+            left = (self.total - self.num_timesteps) * (now - self.t0) / done if done > 0 else math.inf
+            best = self.validation.best
+            print(f"train: {self.num_timesteps:,}/{self.total:,} steps ({100 * self.num_timesteps / self.total:.0f} %), "
+                  f"{format_duration(now - self.t0)}, about {format_duration(left)} left"
+                  + (f"; best validation {best:.4f}" if math.isfinite(best) else ""), file=sys.stderr, flush=True)
+        return True
+
+
 def train(cfg: TrainConfig, out: str, resume: bool = False, progress: bool = True, verbose: int = 0) -> dict:
     """Train a policy as ``cfg`` says into the folder ``out``; returns a summary.
 
     ``resume``: continue from the newest checkpoint in ``out`` (its config.toml
     must equal ``cfg``), to ``cfg.timesteps`` in total. The final model, its
     statistics and the configuration land in ``out``; the best validation model
-    in ``out/best``. ``progress``: show SB3's progress bar.
+    in ``out/best``. ``progress``: SB3's progress bar on a terminal, a line every 10 s in a log
+    (:class:`StepLines`).
     """
     cfg.validate()
     if cfg.torch_threads:
@@ -238,8 +270,10 @@ def train(cfg: TrainConfig, out: str, resume: bool = False, progress: bool = Tru
     cb = ValidationCallback(cfg, out, members, t0, t_offset, reference)
     remaining = cfg.timesteps - done_steps
     if remaining > 0:
-        bar = progress and all(importlib.util.find_spec(m) for m in ("rich", "tqdm"))
-        model.learn(total_timesteps=remaining, callback=cb, progress_bar=bar,
+        terminal = is_terminal()
+        bar = progress and terminal and all(importlib.util.find_spec(m) for m in ("rich", "tqdm"))
+        callbacks = [cb, StepLines(cfg.timesteps, cb)] if progress and not terminal else [cb]
+        model.learn(total_timesteps=remaining, callback=CallbackList(callbacks), progress_bar=bar,
                     reset_num_timesteps=start is None, tb_log_name=cfg.algo)
     save_policy(model, out)
     wall = t_offset + time.perf_counter() - t0

@@ -20,6 +20,7 @@ import gymnasium as gym
 import numpy as np
 
 import ridegym  # noqa: F401
+from ridegym.progress import heartbeat
 
 
 def _rate(step, n_steps, per_step_envs) -> float:
@@ -71,4 +72,6 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    with heartbeat("benchmarks/bench_envs.py"):  # a line every 10 s of silence in a log
+        code = main()
+    sys.exit(code)

@@ -31,6 +31,8 @@ import time
 
 import numpy as np
 
+from ridegym.progress import heartbeat
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 
@@ -165,4 +167,6 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    with heartbeat("benchmarks/bench_simulate.py"):  # a line every 10 s of silence in a log
+        code = main()
+    sys.exit(code)

@@ -27,6 +27,8 @@ import tempfile
 import textwrap
 import time
 
+from ridegym.progress import heartbeat
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 
@@ -186,4 +188,6 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    with heartbeat("benchmarks/bench_threads.py"):  # a line every 10 s of silence in a log
+        code = main()
+    sys.exit(code)

@@ -32,6 +32,8 @@ from collections import Counter
 
 import numpy as np
 
+from ridegym.progress import heartbeat
+
 CASE_LIMIT_S = 60.0
 
 
@@ -648,4 +650,6 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    with heartbeat("benchmarks/fuzz.py"):  # a line every 10 s of silence in a log
+        code = main()
+    sys.exit(code)

@@ -10,16 +10,24 @@ import numpy as np
 
 from agents import rollout
 from ridegym import SeatParams
+from ridegym.progress import heartbeat
 
-seats = [("passive 1131", "passive", {}, {"seat_params": SeatParams(damping=1131.37)}),
-         ("lqg 199", "lqg", {"q_travel": 199.27, "r_force": 1e-3}, {}),
-         ("adaptive", "adaptive_lqg", {}, {"seat_params": SeatParams(damping=1131.37)})]
-for speed in (30.0, 60.0, 120.0):
-    for road in "CDE":
-        cells = []
-        for name, c, ck, ek in seats:
-            r = rollout("ridegym/ActiveSeat-v0", c, episodes=16, seed=1001, controller_kwargs=ck,
-                        env_kwargs=dict(duration_s=30.0, randomize=True, road=road, speed_kmh=speed, **ek),
-                        window_s=(5.0, None))
-            cells.append(f"{name}: {np.mean(r['ride_index']):.3f} ({sum(r['end_stop_hits'])} h)")
-        print(f"{speed:5.0f} km/h road {road}: " + " | ".join(cells), flush=True)
+
+def main() -> None:
+    seats = [("passive 1131", "passive", {}, {"seat_params": SeatParams(damping=1131.37)}),
+             ("lqg 199", "lqg", {"q_travel": 199.27, "r_force": 1e-3}, {}),
+             ("adaptive", "adaptive_lqg", {}, {"seat_params": SeatParams(damping=1131.37)})]
+    for speed in (30.0, 60.0, 120.0):
+        for road in "CDE":
+            cells = []
+            for name, c, ck, ek in seats:
+                r = rollout("ridegym/ActiveSeat-v0", c, episodes=16, seed=1001, controller_kwargs=ck,
+                            env_kwargs=dict(duration_s=30.0, randomize=True, road=road, speed_kmh=speed, **ek),
+                            window_s=(5.0, None))
+                cells.append(f"{name}: {np.mean(r['ride_index']):.3f} ({sum(r['end_stop_hits'])} h)")
+            print(f"{speed:5.0f} km/h road {road}: " + " | ".join(cells), flush=True)
+
+
+if __name__ == "__main__":
+    with heartbeat("examples/adaptive_lqg.py"):  # a line every 10 s of silence in a log
+        main()

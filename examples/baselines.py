@@ -15,6 +15,7 @@ import time
 import numpy as np
 
 from agents import rollout, tune_lq, tune_skyhook
+from ridegym.progress import heartbeat
 
 
 def main() -> None:
@@ -49,4 +50,5 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    with heartbeat("examples/baselines.py"):  # a line every 10 s of silence in a log
+        main()

@@ -23,6 +23,7 @@ from agents import rollout
 from agents.tuning import seat_setup, shipped_gains
 from ridegym import SeatParams
 from ridegym.files import atomic_write_text
+from ridegym.progress import heartbeat
 from ridegym.simulation import STEP_METHOD
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -112,4 +113,5 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    with heartbeat("examples/mpc_at_60kmh.py"):  # a line every 10 s of silence in a log
+        main()

@@ -24,6 +24,7 @@ from agents import rollout
 from ridegym import SeatParams
 from ridegym.envs.sb3 import SB3SeatVecEnv
 from ridegym.files import atomic_write_text
+from ridegym.progress import heartbeat
 
 TUNED = SeatParams(damping=1131.37)
 
@@ -75,4 +76,5 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    with heartbeat("examples/plain_sb3.py"):  # a line every 10 s of silence in a log
+        main()

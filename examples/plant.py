@@ -20,6 +20,7 @@ from scipy import signal
 
 from ridegym import human, simulate, vehicle
 from ridegym.files import save_figure
+from ridegym.progress import heartbeat
 
 
 def mode_tables() -> None:
@@ -109,4 +110,5 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    with heartbeat("examples/plant.py"):  # a line every 10 s of silence in a log
+        main()

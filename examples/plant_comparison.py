@@ -19,6 +19,7 @@ import numpy as np
 
 from agents import rollout, tune_lq, tune_passive
 from ridegym import SeatParams, simulate, vehicle
+from ridegym.progress import heartbeat
 
 
 def _row(name, env_kw, seat, road, duration, gains, policy, seat_params):
@@ -72,4 +73,5 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    with heartbeat("examples/plant_comparison.py"):  # a line every 10 s of silence in a log
+        main()

@@ -10,6 +10,7 @@ import argparse
 import numpy as np
 
 import ridegym
+from ridegym.progress import heartbeat
 
 
 def main() -> None:
@@ -28,4 +29,5 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    with heartbeat("examples/road_classes.py"):  # a line every 10 s of silence in a log
+        main()

@@ -18,6 +18,7 @@ import time
 from agents.service import Service, service_study
 from agents.tuning import seat_setup, shipped_gains
 from ridegym.files import atomic_write_text
+from ridegym.progress import heartbeat
 
 SEATS = ("passive", "adaptive_lqg", "rl", "agents/policies/rl-preview", "skyhook", "lqr", "lqg")
 
@@ -49,4 +50,5 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    with heartbeat("examples/seats_at_60kmh.py"):  # a line every 10 s of silence in a log
+        main()

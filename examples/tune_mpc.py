@@ -19,40 +19,48 @@ import sys
 import time
 
 from agents.tuning import tune_over_roads
+from ridegym.progress import heartbeat
 
-quick = "--quick" in sys.argv
-speeds = (40.0, 110.0) if quick else (40.0, 80.0, 110.0)
-seeds = (100,) if quick else (100, 101)
-humans = ({"body_mass": 55.0}, {"body_mass": 100.0})
-grids = {"mpc": [{"q_travel": q} for q in (10.0, 30.0, 100.0)] + [{"q_travel": 30.0, "r_force": 0.02},
-                                                                     {"q_travel": 30.0, "horizon_s": 1.0}],
-         "mpc_preview": [{"travel_limit": t} for t in (0.9, 0.8, 0.7)]}
-if "--only" in sys.argv:
-    grids = {k: v for k, v in grids.items() if k == sys.argv[sys.argv.index("--only") + 1]}
-out = {}
-if os.path.isfile("examples/out/tune_mpc.json"):  # the other seat's results stay
-    with open("examples/out/tune_mpc.json") as f:
-        out = json.load(f)
-for kind, grid in grids.items():
-    t0 = time.perf_counter()
-    _, res = tune_over_roads(kind, grid, roads="CE", speed_kmh=speeds, seed=seeds, duration_s=30.0,
-                             passive_damping=1131.37, humans=humans)
-    ph = res["passive_end_stop_hits"]
-    for c in res["candidates"]:
-        extra = {k: h - ph[k] for k, h in c["end_stop_hits"].items() if h > ph[k]}
-        c["extra_end_stop_hits"] = extra
-        c["admissible"] = c["qualifies"] and not extra
-    pool = [c for c in res["candidates"] if c["admissible"]] or res["candidates"]
-    best = min(pool, key=lambda c: c["score"])
-    out[kind] = {"best": best["gains"], "wall_s": time.perf_counter() - t0, **res}
-    print(f"{kind}: {len(grid)} candidates x {len(res['conditions'])} conditions in {out[kind]['wall_s']:.0f} s")
-    for c in res["candidates"]:
-        print(f"  {'ok ' if c['admissible'] else 'no '} mean ratio {c['score']:.3f} worst {c['worst_ratio']:.3f} "
-              f"contacts {sum(c['end_stop_hits'].values())} (passive {sum(ph.values())}), beyond passive "
-              f"{c['extra_end_stop_hits'] or 'none'}  {c['gains']}")
-    print(f"  best: {best['gains']}")
-os.makedirs("examples/out", exist_ok=True)
-tmp = "examples/out/tune_mpc.json.tmp"
-with open(tmp, "w") as f:
-    json.dump(out, f, indent=1, default=str)
-os.replace(tmp, "examples/out/tune_mpc.json")
+
+def main() -> None:
+    quick = "--quick" in sys.argv
+    speeds = (40.0, 110.0) if quick else (40.0, 80.0, 110.0)
+    seeds = (100,) if quick else (100, 101)
+    humans = ({"body_mass": 55.0}, {"body_mass": 100.0})
+    grids = {"mpc": [{"q_travel": q} for q in (10.0, 30.0, 100.0)] + [{"q_travel": 30.0, "r_force": 0.02},
+                                                                         {"q_travel": 30.0, "horizon_s": 1.0}],
+             "mpc_preview": [{"travel_limit": t} for t in (0.9, 0.8, 0.7)]}
+    if "--only" in sys.argv:
+        grids = {k: v for k, v in grids.items() if k == sys.argv[sys.argv.index("--only") + 1]}
+    out = {}
+    if os.path.isfile("examples/out/tune_mpc.json"):  # the other seat's results stay
+        with open("examples/out/tune_mpc.json") as f:
+            out = json.load(f)
+    for kind, grid in grids.items():
+        t0 = time.perf_counter()
+        _, res = tune_over_roads(kind, grid, roads="CE", speed_kmh=speeds, seed=seeds, duration_s=30.0,
+                                 passive_damping=1131.37, humans=humans)
+        ph = res["passive_end_stop_hits"]
+        for c in res["candidates"]:
+            extra = {k: h - ph[k] for k, h in c["end_stop_hits"].items() if h > ph[k]}
+            c["extra_end_stop_hits"] = extra
+            c["admissible"] = c["qualifies"] and not extra
+        pool = [c for c in res["candidates"] if c["admissible"]] or res["candidates"]
+        best = min(pool, key=lambda c: c["score"])
+        out[kind] = {"best": best["gains"], "wall_s": time.perf_counter() - t0, **res}
+        print(f"{kind}: {len(grid)} candidates x {len(res['conditions'])} conditions in {out[kind]['wall_s']:.0f} s")
+        for c in res["candidates"]:
+            print(f"  {'ok ' if c['admissible'] else 'no '} mean ratio {c['score']:.3f} worst {c['worst_ratio']:.3f} "
+                  f"contacts {sum(c['end_stop_hits'].values())} (passive {sum(ph.values())}), beyond passive "
+                  f"{c['extra_end_stop_hits'] or 'none'}  {c['gains']}")
+        print(f"  best: {best['gains']}")
+    os.makedirs("examples/out", exist_ok=True)
+    tmp = "examples/out/tune_mpc.json.tmp"
+    with open(tmp, "w") as f:
+        json.dump(out, f, indent=1, default=str)
+    os.replace(tmp, "examples/out/tune_mpc.json")
+
+
+if __name__ == "__main__":
+    with heartbeat("examples/tune_mpc.py"):  # a line every 10 s of silence in a log
+        main()

@@ -10,6 +10,7 @@ import time
 from agents import open_loop
 from ridegym.apps.reproduce import PAPER_TABLE3, PAPER_TIES
 from ridegym.human import STIFFNESS_DAMPING
+from ridegym.progress import heartbeat
 from ridegym.simulation import nominal_value
 from uq import Uncertain, gpc, mcs
 
@@ -60,4 +61,5 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    with heartbeat("examples/uq_checks.py"):  # a line every 10 s of silence in a log
+        main()

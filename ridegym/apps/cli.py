@@ -28,6 +28,7 @@ from .. import vehicle as vehicle_mod
 from ..envs import ENV_IDS
 from ..files import check_output, save_figure
 from ..plant import COUPLINGS
+from ..progress import heartbeat, is_terminal
 from ..seat import SEAT_KINDS
 from ..simulation import HUMAN_MODELS, nominal_value, simulate
 from .report import DEFAULT_SEATS, MODEL_SEATS, report
@@ -51,8 +52,8 @@ def _parse_set(items: list[str]) -> dict[str, float]:
 
 
 def _progress() -> bool:
-    """Progress bars only on a terminal."""
-    return sys.stderr.isatty()
+    """Progress bars only on a terminal (in a log, the lines of ridegym.progress)."""
+    return is_terminal()
 
 
 def _trust(args, controller: str | None) -> dict:
@@ -255,7 +256,8 @@ def cmd_rollout(args) -> int:
         ctrl_kwargs[k] = v
     t0 = time.perf_counter()
     res = rollout(args.env, args.controller, episodes=args.episodes, seed=args.seed, env_kwargs=env_kwargs,
-                  controller_kwargs=ctrl_kwargs, window_s=(args.window_start, None))
+                  controller_kwargs=ctrl_kwargs,
+                  window_s=_window(args) if args.window_start is None else (args.window_start, None))
     res["wall_time_s"] = time.perf_counter() - t0
     if args.json:
         print(json.dumps(res))
@@ -282,11 +284,12 @@ def cmd_uq(args) -> int:
     unc = [Uncertain(n, nominal_value(n, args.vehicle), args.cov, args.dist) for n in names]
     if args.controller:
         model = closed_loop(args.controller, road=args.road, speed_kmh=args.speed, duration_s=args.duration,
-                            seed=args.seed, controller_kwargs=_trust(args, args.controller) or None,
+                            seed=args.seed, window_s=_window(args),
+                            controller_kwargs=_trust(args, args.controller) or None,
                             env_kwargs={"vehicle": args.vehicle})
     else:
         model = open_loop(road=args.road, speed_kmh=args.speed, seat=args.seat, duration_s=args.duration,
-                          window_s=(min(5.0, args.duration / 2), args.duration), seed=args.seed,
+                          window_s=_window(args), seed=args.seed,
                           vehicle=args.vehicle)
     t0 = time.perf_counter()
     if args.method == "gpc":
@@ -349,7 +352,7 @@ def cmd_train(args) -> int:
     cfg.validate()
     print(f"training {cfg.algo} on {cfg.env_id} ({cfg.n_envs} environments, {cfg.timesteps} steps, seed "
           f"{cfg.seed}, base {cfg.base or 'none'}) into {args.out}", file=sys.stderr)
-    res = train(cfg, args.out, resume=args.resume, progress=_progress() and not args.json)
+    res = train(cfg, args.out, resume=args.resume, progress=not (args.json and _progress()))  # lines in a log
     if args.json:
         print(json.dumps(res))
     else:
@@ -619,7 +622,11 @@ def _add_rollout(sub) -> None:
     r.add_argument("--road", default="C", help="ISO 8608 class A-H or flat (default C)")
     r.add_argument("--speed", type=float, default=60.0, help="km/h")
     r.add_argument("--duration", type=float, default=50.0, help="episode length, s")
-    r.add_argument("--window-start", type=float, default=5.0, help="ride index from this time, s")
+    r.add_argument("--window", type=float, nargs=2, default=None, metavar=("START", "END"),
+                   help="analysis window in s, END the episode's end (default: from 5 s, or a tenth of the run if "
+                        "less, to its end)")
+    r.add_argument("--window-start", type=float, default=None,
+                   help="the window's start in s, to the episode's end (the short form of --window)")
     r.add_argument("--episodes", type=int, default=5, help="episodes, run as one batch (default 5)")
     r.add_argument("--seed", type=int, default=0, help="seed of the first episode (episode i: seed + i)")
     r.add_argument("--human", default="nonlinear", choices=HUMAN_MODELS, help="occupant model (default nonlinear)")
@@ -647,6 +654,9 @@ def _add_uq(sub) -> None:
     u.add_argument("--road", default="C", help="ISO 8608 class A-H or flat (default C)")
     u.add_argument("--speed", type=float, default=60.0, help="km/h")
     u.add_argument("--duration", type=float, default=50.0, help="s")
+    u.add_argument("--window", type=float, nargs=2, default=None, metavar=("START", "END"),
+                   help="analysis window in s (default: from 5 s, or a tenth of the run if less, to its end; "
+                        "with --controller END is the run's end)")
     u.add_argument("--seat", default="rigid", choices=("rigid", "passive"),
                    help="seat kind without --controller (default rigid)")
     u.add_argument("--vehicle", default="sedan", choices=tuple(vehicle_mod.PRESETS), help="vehicle preset")
@@ -822,7 +832,8 @@ def main(argv: list[str] | None = None) -> int:
             for dest, is_folder in outputs.items():  # every output target checked before any work
                 if getattr(args, dest, None) is not None:
                     check_output(getattr(args, dest), f"--{dest}", folder=is_folder)
-            return args.func(args)
+            with heartbeat(f"ridegym {args.command}", in_terminal=False):  # never 10 s silent in a log
+                return args.func(args)
     except (ValueError, OSError) as e:
         print(f"ridegym: error: {_one_line(e)}", file=sys.stderr)
         return 2

@@ -54,6 +54,7 @@ from ridegym import vehicle as vehicle_mod
 from ridegym.checks import integer, number
 from ridegym.comfort import COMFORT_BANDS, band_probabilities, comfort_label
 from ridegym.files import atomic_write_text, finite_json, read_json, replace_folder, save_figure
+from ridegym.progress import Progress
 from ridegym.road import check_classes
 from ridegym.seat import SeatParams
 
@@ -150,51 +151,6 @@ def _check_arguments(seats, roads, focus_road: str, speed_kmh: float, duration_s
     return list(seats), roads, focus_road.upper(), tuning_seeds
 
 
-class _Progress:
-    """The study's stages: a tqdm bar on a terminal, else one line per stage on stderr (a log shows them), and in a
-    log a "still working" line whenever a stage has run :data:`HEARTBEAT_S` without one (a seat's study takes up
-    to a minute)."""
-
-    def __init__(self, total: int, enabled: bool):
-        import threading
-
-        self.bar, self.total, self.done, self.t0 = None, total, 0, time.perf_counter()
-        self.lines = enabled and not sys.stderr.isatty()
-        self.last = self.t0
-        self._stop = threading.Event()
-        if enabled and not self.lines:
-            from tqdm.auto import tqdm
-
-            self.bar = tqdm(total=total, desc="report", leave=False)
-        if self.lines:
-            threading.Thread(target=self._beat, daemon=True).start()
-
-    def _beat(self) -> None:
-        while not self._stop.wait(1.0):
-            now = time.perf_counter()
-            if now - self.last >= HEARTBEAT_S:
-                self.last = now
-                print(f"report: [{self.done}/{self.total}] still working on stage {self.done + 1} "
-                      f"({now - self.t0:.0f} s)", file=sys.stderr, flush=True)
-
-    def tick(self, what: str) -> None:
-        self.done += 1
-        self.last = time.perf_counter()
-        if self.bar is not None:
-            self.bar.set_postfix_str(what)
-            self.bar.update(1)
-        elif self.lines:
-            print(f"report: [{self.done}/{self.total}] {what} done ({time.perf_counter() - self.t0:.0f} s)",
-                  file=sys.stderr, flush=True)
-
-    def close(self) -> None:
-        self._stop.set()
-        if self.bar is not None:
-            self.bar.close()
-
-
-HEARTBEAT_S = 10.0
-"""The longest a report in a log stays silent (s)."""
 
 
 def _service_row(label: str, road: str, r) -> dict:
@@ -223,7 +179,8 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
                                                               road_seed, tuning_seeds, trust_policies, labels)
     window0 = min(5.0, duration_s / 4)
     designs = load_design() if design and vehicle == "sedan" else None
-    bar = _Progress(1 + 2 * len(seats) + len(roads) + 2 * len((designs or {}).get("designs") or {}), progress)
+    bar = Progress("report", 1 + 2 * len(seats) + len(roads) + 2 * len((designs or {}).get("designs") or {}),
+                   progress)
     try:
         vehicle_mod.preset(vehicle)  # a bad name fails before any compute
         if tuning_seeds is None and vehicle == "sedan":  # the shipped gains, tuned over the operating range
@@ -235,12 +192,13 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
             gains = tune_seats(focus_road, speed_kmh, duration_s, tuning_seeds, vehicle=vehicle)
             gains["adaptive_lqg"] = dict(shipped_gains().get("adaptive_lqg") or {})
         bar.tick("tuning")
-        study = dict(service=service, duration_s=duration_s, window_start_s=window0, nominal_speed_kmh=speed_kmh,
+        study = dict(service=service, duration_s=duration_s, window_s=(window0, None), nominal_speed_kmh=speed_kmh,
                      nominal_road_seed=road_seed)
         rows, samples, timing = [], {}, {}
         for seat in seats:
             label = seat_label(seat, labels)
             setup = _seat_setup(seat, gains, trust_policies, vehicle)
+            bar.start(f"{label}, {len(roads)} roads x {service.n_runs() + 1} runs")
             t0 = time.perf_counter()
             per_road = service_study(setup["controller"], roads, env_kwargs=setup["env_kwargs"],
                                      controller_kwargs=setup["controller_kwargs"], **study)
@@ -254,11 +212,13 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
         nominal = {}
         for seat in seats:
             label = seat_label(seat, labels)
+            bar.start(f"{label} time history")
             nominal[label] = _nominal_run(seat, gains, focus_road, speed_kmh, duration_s, road_seed, trust_policies,
                                           vehicle)
             bar.tick(f"{label} time history")
         ceiling, table = {}, bounds_mod.load_table()
         for road in roads:
+            bar.start(f"bound road {road}")
             ceiling[road] = bounds_mod.ceiling(road, road_seed, speed_kmh, duration_s, (window0, duration_s), vehicle,
                                                table)
             rows.append(_bound_row(ceiling[road]))

@@ -9,7 +9,7 @@ from uq import Uncertain, gpc
 
 
 def test_score_open_and_closed_loop_seats():
-    rigid = score("rigid", ["k1"], duration_s=8.0, window_start_s=2.0, road_seeds=(0, 1))
+    rigid = score("rigid", ["k1"], duration_s=8.0, window_s=(2.0, None), road_seeds=(0, 1))
     # the score is the gPC of the open-loop model on each road, averaged over the roads
     per_road = [gpc(open_loop(road="C", duration_s=8.0, window_s=(2.0, 8.0), seed=s),
                     [Uncertain("k1", 66.6e3, 0.05)], order=2) for s in (0, 1)]
@@ -17,7 +17,7 @@ def test_score_open_and_closed_loop_seats():
     assert rigid["std"] == pytest.approx(np.sqrt(np.mean([g.std ** 2 for g in per_road])), rel=1e-12)
     assert rigid["road_to_road_std"] == pytest.approx(np.std([g.mean for g in per_road], ddof=1), rel=1e-12)
     assert rigid["mean_plus_3std"] == pytest.approx(rigid["mean"] + 3 * rigid["std"])
-    sky = score("skyhook", ["k1"], duration_s=8.0, window_start_s=2.0, road_seeds=(0,),
+    sky = score("skyhook", ["k1"], duration_s=8.0, window_s=(2.0, None), road_seeds=(0,),
                 controller_kwargs={"c_sky": 1400.0})
     assert len(sky["per_road"]) == 1 and sky["n_runs"] == 3
     assert sky["mean"] < 0.85 * per_road[0].mean  # an active seat beats the rigid one on the same road

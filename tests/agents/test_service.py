@@ -12,7 +12,7 @@ from ridegym import road as road_mod
 from ridegym.seat import SeatParams
 from uq import Uncertain, fit, index_set, multi_indices, nodes
 
-SMALL = dict(duration_s=8.0, window_start_s=2.0)
+SMALL = dict(duration_s=8.0, window_s=(2.0, None))
 
 
 def test_index_set_keeps_the_weak_inputs_linear_and_alone():
@@ -152,7 +152,7 @@ def test_a_member_drives_the_road_simulate_drives_at_its_speed():
 
     sp = SeatParams(damping=1131.37)
     m = {"road": "C", "road_seed": 0, "speed_kmh": 60.0, "human": {}}
-    v = run_members("passive", [m, dict(m, speed_kmh=80.0)], duration_s=8.0, window_start_s=2.0, max_speed_kmh=80.0,
+    v = run_members("passive", [m, dict(m, speed_kmh=80.0)], duration_s=8.0, window_s=(2.0, None), max_speed_kmh=80.0,
                     env_kwargs={"seat_params": sp})["ride_index"]
     for speed, got in zip((60.0, 80.0), v):
         ref = simulate("C", speed, 8.0, seat="passive", seed=0, seat_params=sp, window_s=(2.0, 8.0)).ride_index[0]

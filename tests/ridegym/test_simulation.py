@@ -219,6 +219,22 @@ def test_the_default_window_follows_the_run():
     assert open_loop(duration_s=10.0)({"k1": k1})[0] == short.ride_index[0]
 
 
+def test_the_closed_loop_seats_take_the_same_window_keyword():
+    """``window_s`` is one keyword with one default for the open- and the closed-loop seats: a closed-loop
+    passive seat over a 10 s run is scored from 1 s like the open-loop one; an episode's window runs to its end
+    (another end is refused, naming it); 0.7's ``window_start_s`` still works, with a DeprecationWarning."""
+    from agents.evaluation import window_start
+    from agents.scoring import closed_loop
+
+    assert closed_loop("passive", duration_s=10.0).w0 == 1.0 == window_start("auto", 10.0)
+    assert window_start((2.0, 10.0), 10.0) == window_start((2.0, None), 10.0) == 2.0
+    assert window_start(None, 10.0) == 0.0
+    with pytest.raises(ValueError, match=r"window_s=\(2.0, 7.0\).*10 s"):
+        window_start((2.0, 7.0), 10.0)
+    with pytest.warns(DeprecationWarning, match="window_start_s"):
+        assert closed_loop("passive", duration_s=10.0, window_start_s=2.0).w0 == 2.0
+
+
 @pytest.mark.parametrize("kwargs,match", [
     (dict(road="Q"), "road class 'Q'"),
     (dict(speed_kmh=0.0), "speed_kmh"),

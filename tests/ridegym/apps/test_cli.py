@@ -1,6 +1,7 @@
 """The command line: JSON output and one-line errors."""
 
 import json
+import os
 import subprocess
 import sys
 
@@ -138,19 +139,61 @@ def test_no_command_writes_into_the_repository_or_the_package_by_default(tmp_pat
     assert {"apparent_mass.png", "floor_psd_sedan.png", "run.png"} <= {p.name for p in tmp_path.iterdir()}
 
 
-def test_a_report_in_a_log_never_stays_silent_for_long(capsys, monkeypatch):
-    """In a log (stderr not a terminal) the report prints a line per stage and a "still working" line whenever a
-    stage runs longer than HEARTBEAT_S without one."""
+def test_every_command_and_script_speaks_in_a_log_at_least_every_10_s(capsys, monkeypatch):
+    """Issue 29: every ``ridegym`` command runs in a heartbeat (a command silent past HEARTBEAT_S prints "still
+    running"), and every script the docs name that runs longer than a few seconds (examples/, benchmarks/, the
+    tuning and bound tools) runs its main in one."""
+    import glob
     import time
 
-    from ridegym.apps import report
+    from ridegym import progress
+    from ridegym.apps import cli
 
-    monkeypatch.setattr(report, "HEARTBEAT_S", 0.5)
-    bar = report._Progress(2, True)
-    try:
+    monkeypatch.setattr(progress, "HEARTBEAT_S", 0.4)
+
+    def slow(args):
+        time.sleep(1.3)
+        return 0
+
+    monkeypatch.setattr(cli, "cmd_vehicle", slow)
+    assert cli.main(["vehicle"]) == 0
+    assert "ridegym vehicle: still running" in capsys.readouterr().err
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+    scripts = sorted(glob.glob(os.path.join(root, "examples", "*.py")) + glob.glob(os.path.join(root, "benchmarks",
+                     "*.py")) + [os.path.join(root, "tools", f) for f in ("tune_classic_seats.py", "solve_bounds.py")])
+    assert len(scripts) >= 18
+    for path in scripts:
+        with open(path) as f:
+            src = f.read()
+        assert 'if __name__ == "__main__":\n    with heartbeat(' in src, path
+
+
+def test_a_job_in_a_log_never_stays_silent_for_long(capsys):
+    """In a log (stderr not a terminal) a job's :class:`ridegym.progress.Progress` (the report's) prints a line per
+    stage with the time left, and a "still working" line naming the stage whenever one runs longer than its
+    heartbeat without a line; a :func:`ridegym.progress.heartbeat` stays quiet while the job prints, speaks when
+    it does not, and gives the streams back."""
+    import sys
+    import time
+
+    from ridegym.progress import Progress, heartbeat
+
+    with Progress("report", 2, True, heartbeat_s=0.5) as bar:
+        bar.start("the rigid seat")
         time.sleep(2.2)
         bar.tick("first")
-    finally:
-        bar.close()
     err = capsys.readouterr().err
-    assert "still working on stage 1" in err and "[1/2] first done" in err
+    assert "still working on stage 1 (the rigid seat)" in err and "[1/2] first done" in err and "left)" in err
+    out, before = sys.stdout, sys.stderr
+    with heartbeat("job", 0.6):
+        for _ in range(8):
+            print("working", flush=True)
+            time.sleep(0.2)
+    assert "still running" not in capsys.readouterr().err
+    with heartbeat("job", 0.5):
+        time.sleep(1.4)
+    assert "job: still running" in capsys.readouterr().err
+    assert sys.stdout is out and sys.stderr is before
+    with pytest.raises(ValueError, match="every_s=0"):
+        with heartbeat("job", 0):
+            pass

@@ -28,7 +28,7 @@ def test_report_rows_are_the_service_studies_of_independent_calls(small_report):
         data = json.load(f)
     assert [(r["seat"], r["road"]) for r in data["rows"]] == \
         [(s, r) for s in ("rigid", "passive", "rl") for r in "BC"] + [("bound", "B"), ("bound", "C")]
-    common = dict(service=SMALL, duration_s=8.0, window_start_s=2.0)
+    common = dict(service=SMALL, duration_s=8.0, window_s=(2.0, None))
     rigid = service_study("rigid", "BC", **common)
     damping = data["gains"]["passive"]["damping"]
     passive = service_study("passive", "C", env_kwargs={"seat_params": SeatParams(damping=damping)}, **common)
@@ -105,7 +105,7 @@ def test_report_on_another_vehicle(tmp_path):
     res = report(str(tmp_path / "tb"), seats=("rigid", "passive"), roads="C", service=svc, duration_s=8.0,
                  progress=False, vehicle="textbook", design=False)
     row = next(r for r in res["rows"] if r["seat"] == "rigid")
-    common = dict(service=svc, duration_s=8.0, window_start_s=2.0)
+    common = dict(service=svc, duration_s=8.0, window_s=(2.0, None))
     textbook = service_study("rigid", "C", env_kwargs={"vehicle": "textbook"}, **common)["C"].row
     sedan = service_study("rigid", "C", **common)["C"].row
     assert row["mean"] == pytest.approx(textbook["mean"], rel=1e-12) and row["mean"] != pytest.approx(sedan["mean"])
