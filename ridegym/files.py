@@ -16,6 +16,7 @@ import json
 import os
 import shutil
 import tempfile
+import time
 from collections.abc import Callable
 
 _UMASK = os.umask(0o022)  # the process's umask, read once (reading it means setting it)
@@ -126,8 +127,9 @@ def save_figure(fig, path: str, dpi: int = 110) -> None:
 MANIFEST = "MANIFEST.json"
 
 
-def replace_folder(out_dir: str, build: Callable[[str], None]) -> None:
-    """Make ``out_dir`` hold exactly what ``build(folder)`` writes, in one step.
+def replace_folder(out_dir: str, build: Callable[[str], None], *, name: str = "report") -> list[str]:
+    """Make ``out_dir`` hold what ``build(folder)`` writes in place of the previous set, in one step, keeping
+    what the user added.
 
     ``build`` fills a new folder beside ``out_dir`` (a unique name, so two runs never share it);
     a ``MANIFEST.json`` listing every file with its size and SHA-256 is added, then the old
@@ -135,24 +137,28 @@ def replace_folder(out_dir: str, build: Callable[[str], None]) -> None:
     the process is killed, ``out_dir`` still holds the previous complete set (a leftover
     ``.tmp-*`` folder beside it can be deleted); a folder without a manifest never passes for a
     finished report.
+
+    Only what the previous ``MANIFEST.json`` lists is replaced: anything else in ``out_dir`` (the user's notes
+    or figures) is moved into the new set unchanged, and listed in no manifest. One whose name the new set
+    also writes is moved aside into ``OUT_DIR.kept-TIMESTAMP/`` and a warning says where. Returns the names
+    kept. (``name``: what the folder holds, for the messages.) Killed between the swap and that move, the
+    user's files are in the ``.old-*`` folder beside ``out_dir``, which is deleted only once they are out.
     """
     out = os.path.abspath(out_dir)
     parent = os.path.dirname(out)
     os.makedirs(parent, exist_ok=True)
     if os.path.exists(out) and not os.path.isdir(out):
         raise ValueError(f"{out_dir!r} exists and is not a folder")
-    if os.path.isdir(out) and os.listdir(out) and not os.path.isfile(os.path.join(out, MANIFEST)):
-        raise ValueError(f"{out_dir!r} holds files that are not a ridegym report (no {MANIFEST}); the report "
-                         f"replaces its folder as a whole, so give a new or empty folder")
+    previous = _manifest_files(out, out_dir, name)
     tmp = tempfile.mkdtemp(dir=parent, prefix=".tmp-" + os.path.basename(out) + "-")
     old = None
     try:
         build(tmp)
         files = {}
-        for name in sorted(os.listdir(tmp)):
-            with open(os.path.join(tmp, name), "rb") as f:
+        for entry in sorted(os.listdir(tmp)):
+            with open(os.path.join(tmp, entry), "rb") as f:
                 data = f.read()
-            files[name] = {"bytes": len(data), "sha256": hashlib.sha256(data).hexdigest()}
+            files[entry] = {"bytes": len(data), "sha256": hashlib.sha256(data).hexdigest()}
         atomic_write_text(os.path.join(tmp, MANIFEST), json.dumps({"complete": True, "files": files}, indent=1))
         os.chmod(tmp, 0o777 & ~_UMASK)  # mkdtemp makes 0700; a report is for reading
         if os.path.isdir(out):
@@ -166,8 +172,57 @@ def replace_folder(out_dir: str, build: Callable[[str], None]) -> None:
         if old is not None and not os.path.exists(out) and os.path.isdir(old):
             os.replace(old, out)  # put the previous report back
         raise
-    if old is not None:
+    if old is None:
+        return []
+    kept = _keep_user_files(old, out, previous, out_dir, name)
+    return kept
+
+
+def _manifest_files(out: str, out_dir: str, name: str) -> set[str]:
+    """The names the manifest of the finished set in ``out`` lists (none for an empty or missing folder)."""
+    if not os.path.isdir(out) or not os.listdir(out):
+        return set()
+    path = os.path.join(out, MANIFEST)
+    if not os.path.isfile(path):
+        raise ValueError(f"{out_dir!r} holds files that are not a ridegym {name} (no {MANIFEST}); give a new or "
+                         f"empty folder")
+    try:
+        with open(path) as f:
+            return set(json.load(f)["files"]) | {MANIFEST}
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        raise ValueError(f"{path!r} is damaged ({e}); move the folder's own files out and remove it, or give "
+                         f"another folder") from None
+
+
+def _keep_user_files(old: str, out: str, previous: set[str], out_dir: str, name: str) -> list[str]:
+    """Move what the user added to the old set (not in its manifest) into the new one, or aside on a clash;
+    then delete the old set. A file that cannot be moved leaves the old set in place, with a warning."""
+    import warnings
+
+    kept, aside, stuck = [], None, []
+    for entry in sorted(os.listdir(old)):
+        if entry in previous:
+            continue
+        target = os.path.join(out, entry)
+        if os.path.lexists(target):
+            if aside is None:
+                aside = f"{out}.kept-{time.strftime('%Y%m%d-%H%M%S')}"
+                os.makedirs(aside, exist_ok=True)
+            target = os.path.join(aside, entry)
+        try:
+            os.replace(os.path.join(old, entry), target)
+            kept.append(entry)
+        except OSError:
+            stuck.append(entry)
+    if aside is not None:
+        warnings.warn(f"{out_dir}: your files whose names the new {name} also writes were moved to {aside}",
+                      UserWarning, stacklevel=3)
+    if stuck:
+        warnings.warn(f"{out_dir}: could not move {', '.join(stuck)} into the new {name}; they are in {old}",
+                      UserWarning, stacklevel=3)
+    else:
         shutil.rmtree(old, ignore_errors=True)
+    return kept
 
 
 def finite_json(o):

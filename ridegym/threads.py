@@ -24,6 +24,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 import threading
+import time
 
 import numba
 
@@ -105,10 +106,29 @@ def use_parallel(members: int, member_steps: int) -> bool:
 
 def worker_init(threads: int = 1) -> None:
     """Initializer for worker processes: ``threads`` threads for the compiled kernels and BLAS, and the same
-    share for OpenMP/MKL users imported later in the worker (torch reads these at import)."""
+    share for OpenMP/MKL users imported later in the worker (torch reads these at import); the worker ends
+    with its parent (:func:`exit_with_parent`)."""
     for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", ENV_VAR):
         os.environ.setdefault(var, str(max(1, int(threads))))
     set_num_threads(max(1, int(threads)))
+    exit_with_parent()
+
+
+def exit_with_parent(poll_s: float = 0.5) -> None:
+    """End this process within ``poll_s`` s of its parent's death, even in the middle of a task.
+
+    A worker pool's workers otherwise finish the task they hold (minutes of a long simulation) after the parent
+    was killed (SIGKILL leaves it no time to stop them). A daemon thread watches the parent's pid; once the
+    process has been handed to another parent, it exits at once (``os._exit``: nothing of a dead job to keep)."""
+    parent = os.getppid()
+
+    def watch() -> None:
+        while True:
+            time.sleep(poll_s)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="exit with parent", daemon=True).start()
 
 
 _parallel_region = threading.Lock()  # one calling thread at a time in a parallel kernel (the work queue's rule)

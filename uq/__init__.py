@@ -17,7 +17,8 @@ this package::
 
 from .gpc import DISTRIBUTIONS, GPCResult, Uncertain, design_matrix, fit, gpc, index_set, multi_indices, n_terms, nodes
 from .montecarlo import MCResult, draw_standard, mcs
-from .study import evaluate, local_processes
+from .study import evaluate, local_processes, stop_processes
 
 __all__ = ["Uncertain", "GPCResult", "MCResult", "gpc", "mcs", "fit", "nodes", "multi_indices", "index_set", "n_terms",
-           "design_matrix", "draw_standard", "evaluate", "local_processes", "DISTRIBUTIONS"]
+           "design_matrix", "draw_standard", "evaluate", "local_processes", "stop_processes",
+           "DISTRIBUTIONS"]

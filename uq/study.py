@@ -125,7 +125,7 @@ def evaluate(model: Callable[[Mapping[str, np.ndarray]], np.ndarray], params: Ma
             if ok:
                 own.shutdown(wait=True)
             else:  # interrupted or failed: what finished is in the checkpoint; the workers stop now
-                _terminate(own)
+                stop_processes(own)
         if bar is not None:
             bar.close()
     return res.values
@@ -209,7 +209,7 @@ def _checksum(values: np.ndarray, done: np.ndarray) -> str:
     return h.hexdigest()
 
 
-def _terminate(executor: Executor) -> None:
+def stop_processes(executor: Executor) -> None:
     """Stop a process pool now (on Ctrl-C, SIGTERM or an error): its workers are killed, not awaited."""
     stop = getattr(executor, "terminate_workers", None)  # Python >= 3.14
     if stop is not None:

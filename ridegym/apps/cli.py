@@ -384,7 +384,7 @@ def _float_list(text: str, what: str) -> list[float]:
 def cmd_benchmark(args) -> int:
     from agents.benchmark import benchmark, format_table, held_out_conditions, plot_benchmark
     from agents.config import TrainConfig, default_config
-    from uq import local_processes
+    from uq import local_processes, stop_processes
 
     recipe = None
     if not args.no_train:
@@ -404,6 +404,11 @@ def cmd_benchmark(args) -> int:
                         classic=seats,
                         duration_s=args.duration, executor=pool, train_executor=pool, reps=args.reps,
                         progress=not args.json)
+    except BaseException:  # Ctrl-C, SIGTERM or an error: the workers are stopped, not awaited
+        if pool is not None:
+            stop_processes(pool)
+            pool = None
+        raise
     finally:
         if pool is not None:
             pool.shutdown(cancel_futures=True)
@@ -812,6 +817,18 @@ OUTPUTS: dict[str, dict[str, bool]] = {
 the command starts: a target that cannot be written fails in the first second, not after the compute."""
 
 
+def _signal_cause(e: BaseException) -> type | None:
+    """KeyboardInterrupt or Terminated if one of them caused ``e`` (numba's dispatcher turns a KeyboardInterrupt
+    raised during a compiled call into "SystemError: ... returned a result with an exception set"), else None."""
+    seen = set()
+    while e is not None and id(e) not in seen:
+        seen.add(id(e))
+        if isinstance(e, (KeyboardInterrupt, Terminated)):
+            return type(e) if isinstance(e, Terminated) else KeyboardInterrupt
+        e = e.__cause__ or e.__context__
+    return None
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run one command; every error is one line on stderr and a non-zero exit status.
 
@@ -834,17 +851,21 @@ def main(argv: list[str] | None = None) -> int:
                     check_output(getattr(args, dest), f"--{dest}", folder=is_folder)
             with heartbeat(f"ridegym {args.command}", in_terminal=False):  # never 10 s silent in a log
                 return args.func(args)
-    except (ValueError, OSError) as e:
-        print(f"ridegym: error: {_one_line(e)}", file=sys.stderr)
-        return 2
     except KeyboardInterrupt:
         print("ridegym: interrupted", file=sys.stderr)
         return 130
     except Terminated:
         print("ridegym: terminated", file=sys.stderr)
         return 143
-    except Exception as e:  # a bug: still one line, unless asked for the traceback
-        if os.environ.get("RIDEGYM_DEBUG"):
+    except Exception as e:
+        signalled = _signal_cause(e)  # Ctrl-C inside a compiled call surfaces as the SystemError it caused
+        if signalled is not None:
+            print(f"ridegym: {'interrupted' if signalled is KeyboardInterrupt else 'terminated'}", file=sys.stderr)
+            return 130 if signalled is KeyboardInterrupt else 143
+        if isinstance(e, (ValueError, OSError)):
+            print(f"ridegym: error: {_one_line(e)}", file=sys.stderr)
+            return 2
+        if os.environ.get("RIDEGYM_DEBUG"):  # a bug: still one line, unless asked for the traceback
             raise
         print(f"ridegym: internal error: {type(e).__name__}: {_one_line(e)} (RIDEGYM_DEBUG=1 shows the "
               f"traceback)", file=sys.stderr)

@@ -210,7 +210,7 @@ def write_reproduction(res: dict, out_dir: str, t_start: float | None = None) ->
     def build(folder: str) -> None:
         _write(res, data, folder, t_start)
 
-    replace_folder(out_dir, build)
+    replace_folder(out_dir, build, name="reproduction")
 
 
 def _write(res: dict, data: dict, out_dir: str, t_start: float | None) -> None:

@@ -42,3 +42,34 @@ def test_replace_folder_is_all_or_nothing(tmp_path):
     replace_folder(str(out), build({"b.md": "third"}))
     assert sorted(os.listdir(out)) == [MANIFEST, "b.md"]  # nothing of the old set is mixed in
     assert [p for p in os.listdir(tmp_path) if p.startswith(".")] == []
+
+
+def test_replace_folder_keeps_what_the_user_added(tmp_path):
+    """Issue 30: only what the previous manifest lists is replaced. The user's notes and folders stay in place
+    (in no manifest); a file whose name the new set writes is moved aside, with a warning naming where."""
+    out = tmp_path / "report"
+
+    def fill(files):
+        def write(folder):
+            for name, text in files.items():
+                with open(os.path.join(folder, name), "w") as f:
+                    f.write(text)
+        return write
+
+    replace_folder(str(out), fill({"report.md": "first"}))
+    (out / "notes.md").write_text("mine")
+    (out / "figs").mkdir()
+    (out / "figs" / "x.png").write_text("my figure")
+    (out / "verdict.md").write_text("my own verdict")
+    with pytest.warns(UserWarning, match=r"moved to .*report\.kept-"):
+        kept = replace_folder(str(out), fill({"report.md": "second", "verdict.md": "the report's"}))
+    assert sorted(kept) == ["figs", "notes.md", "verdict.md"]
+    assert (out / "notes.md").read_text() == "mine" and (out / "figs" / "x.png").read_text() == "my figure"
+    assert (out / "report.md").read_text() == "second" and (out / "verdict.md").read_text() == "the report's"
+    aside = [p for p in tmp_path.iterdir() if p.name.startswith("report.kept-")]
+    assert len(aside) == 1 and (aside[0] / "verdict.md").read_text() == "my own verdict"
+    manifest = json.loads((out / MANIFEST).read_text())
+    assert set(manifest["files"]) == {"report.md", "verdict.md"}
+    replace_folder(str(out), fill({"report.md": "third"}))  # the user's files are still not the report's
+    assert (out / "notes.md").read_text() == "mine" and not (out / "verdict.md").exists()
+    assert [p for p in os.listdir(tmp_path) if p.startswith(".")] == []

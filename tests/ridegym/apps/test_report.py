@@ -182,3 +182,26 @@ def test_a_road_preview_policy_is_scored_with_its_preview(tmp_path):
     row = next(r for r in res["rows"] if r["seat"] == "rl-preview")
     passive = next(r for r in res["rows"] if r["seat"] == "passive")
     assert 0 < row["mean"] < passive["mean"] and row["p_endstop"] == 0
+
+
+def test_a_report_rerun_keeps_the_users_files(tmp_path):
+    """Issue 30: a file and a folder the user put into a finished report folder survive a rerun of the report,
+    and the rerun's report is complete (its manifest lists exactly its own files, with their checksums)."""
+    import hashlib
+
+    out = tmp_path / "rep"
+    small = dict(seats=("rigid",), roads="B", focus_road="B", service=SMALL, duration_s=8.0, progress=False,
+                 design=False)
+    report(str(out), **small)
+    (out / "notes.md").write_text("what I saw")
+    (out / "mine").mkdir()
+    (out / "mine" / "plot.png").write_bytes(b"not the report's")
+    report(str(out), **small)
+    assert (out / "notes.md").read_text() == "what I saw"
+    assert (out / "mine" / "plot.png").read_bytes() == b"not the report's"
+    manifest = json.loads((out / "MANIFEST.json").read_text())
+    assert {"report.md", "report.html", "results.json"} <= set(manifest["files"])
+    assert not {"notes.md", "mine"} & set(manifest["files"])
+    for name, entry in manifest["files"].items():
+        assert hashlib.sha256((out / name).read_bytes()).hexdigest() == entry["sha256"], name
+
