@@ -30,11 +30,13 @@ import os
 import re
 import sys
 import time
+import warnings
 
 import numpy as np
 import torch
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.noise import NormalActionNoise
+from stable_baselines3.common.running_mean_std import RunningMeanStd
 from stable_baselines3.common.vec_env import VecNormalize
 
 from ridegym.progress import HEARTBEAT_S, format_duration, is_terminal
@@ -42,15 +44,19 @@ from ridegym.progress import HEARTBEAT_S, format_duration, is_terminal
 from .config import TrainConfig, build_base, default_config
 from .policy import NORMALIZATION_FILE, algo_class, load_model, save_policy
 from .validation import (
+    RESUME_ACTIONS,
+    RESUME_RNG,
     ValidationCallback,
     passive_reference,
     plot_curve,
     read_curve,
+    restore_rng,
+    save_resume_state,
     validate_policy,
     validation_members,
     write_curve,
 )
-from .vec_env import make_training_env
+from .vec_env import ActionRecord, make_training_env
 
 
 def checkpoints(out: str) -> list[tuple[int, str]]:
@@ -175,7 +181,7 @@ def _resume_point(cfg: TrainConfig, out: str) -> tuple[tuple[str, int], float]:
 
 def _normalizer(cfg: TrainConfig, venv, state: dict | None = None) -> VecNormalize:
     """VecNormalize on ``venv`` as the config says, with a checkpoint's statistics (``normalization.json``)."""
-    vn = VecNormalize(venv, gamma=cfg.algo_kwargs.get("gamma", 0.99), **cfg.normalize)
+    vn = VecNormalize(ActionRecord(venv), gamma=cfg.algo_kwargs.get("gamma", 0.99), **cfg.normalize)
     if state is not None:
         vn.obs_rms.mean, vn.obs_rms.var = np.asarray(state["obs_mean"]), np.asarray(state["obs_var"])
         vn.obs_rms.count = state["obs_count"]
@@ -195,6 +201,38 @@ def _resumed_model(cfg: TrainConfig, folder: str, venv):
     model = load_model(os.path.join(folder, "model.zip"), cfg.algo, custom_objects=extra)
     model.set_env(vn)
     return model
+
+
+def _replay(cfg: TrainConfig, folder: str, model) -> str | None:
+    """Bring the resumed model's fresh training environment to the checkpoint's state: seed and reset it as the
+    run did, then step it, normaliser included, through the checkpoint's recorded actions
+    (:class:`agents.vec_env.ActionRecord`); SB3's last observation is the replay's. Returns None when the
+    replay reproduced the checkpoint's normaliser statistics bit for bit, else why the resumed run cannot
+    continue exactly (then it goes on from the checkpoint's statistics and a fresh reset)."""
+    path = os.path.join(folder, RESUME_ACTIONS)
+    if not os.path.isfile(path):
+        return f"the checkpoint has no {RESUME_ACTIONS} (written by ridegym 0.7.1 and later)"
+    actions = np.load(path, allow_pickle=False)
+    vn = model.get_vec_normalize_env()
+    if actions.ndim < 2 or actions.shape[1] != vn.num_envs or actions.shape[0] * vn.num_envs != model.num_timesteps:
+        return (f"{path} holds {actions.shape} actions for {model.num_timesteps} steps of {vn.num_envs} "
+                f"environments")
+    saved = (vn.obs_rms, vn.ret_rms)
+    vn.obs_rms = RunningMeanStd(shape=saved[0].mean.shape)
+    vn.ret_rms = RunningMeanStd(shape=())
+    vn.seed(cfg.seed)  # as the model's construction did (SB3's set_random_seed), then learn()'s reset
+    obs = vn.reset()
+    dones = np.ones(vn.num_envs, dtype=bool)
+    for a in actions:
+        obs, _, dones, _ = vn.step(a)
+    same = all(np.array_equal(np.asarray(getattr(new, k)), np.asarray(getattr(old, k)))
+               for new, old in zip((vn.obs_rms, vn.ret_rms), saved) for k in ("mean", "var", "count"))
+    if not same:
+        vn.obs_rms, vn.ret_rms = saved
+        return "replaying the recorded actions did not reproduce the checkpoint's normaliser (a changed environment?)"
+    model._last_obs, model._last_episode_starts = obs, dones
+    model._last_original_obs = vn.get_original_obs()
+    return None
 
 
 def _new_model(cfg: TrainConfig, out: str, venv, verbose: int):
@@ -242,7 +280,10 @@ def train(cfg: TrainConfig, out: str, resume: bool = False, progress: bool = Tru
     """Train a policy as ``cfg`` says into the folder ``out``; returns a summary.
 
     ``resume``: continue from the newest checkpoint in ``out`` (its config.toml
-    must equal ``cfg``), to ``cfg.timesteps`` in total. The final model, its
+    must equal ``cfg``), to ``cfg.timesteps`` in total. A PPO run resumed from a checkpoint ends on the
+    uninterrupted run's validation table and weights, bit for bit: checkpoints are taken between rollouts
+    and keep the actions applied (replayed into a fresh environment) and the generators' states; where that
+    cannot hold (SAC and TD3, whose replay buffer is not kept; a checkpoint of 0.7.0) a warning says why. The final model, its
     statistics and the configuration land in ``out``; the best validation model
     in ``out/best``. ``progress``: SB3's progress bar on a terminal, a line every 10 s in a log
     (:class:`StepLines`).
@@ -260,9 +301,18 @@ def train(cfg: TrainConfig, out: str, resume: bool = False, progress: bool = Tru
     members = validation_members(cfg)
     reference = passive_reference(cfg, members) if cfg.eval_select.startswith("ratio") else None
     venv, _ = make_training_env(cfg)
+    inexact = None
     if start is not None:
         folder, done_steps = start
         model = _resumed_model(cfg, folder, venv)
+        inexact = _replay(cfg, folder, model)
+        if inexact is None and not os.path.isfile(os.path.join(folder, RESUME_RNG)):
+            inexact = f"the checkpoint has no {RESUME_RNG}"
+        if inexact is None and cfg.algo in ("sac", "td3"):  # its buffer: up to 10^6 transitions a checkpoint
+            inexact = f"{cfg.algo.upper()}'s replay buffer is not checkpointed (it starts empty)"
+        if inexact is not None:
+            warnings.warn(f"resuming {out} from {folder}: not exactly as an uninterrupted run, since {inexact}",
+                          UserWarning, stacklevel=2)
     else:
         done_steps = 0
         model = _new_model(cfg, out, venv, verbose)
@@ -270,12 +320,15 @@ def train(cfg: TrainConfig, out: str, resume: bool = False, progress: bool = Tru
     cb = ValidationCallback(cfg, out, members, t0, t_offset, reference)
     remaining = cfg.timesteps - done_steps
     if remaining > 0:
+        if start is not None and inexact is None:
+            restore_rng(start[0])  # last, so that nothing draws from the generators before the first rollout
         terminal = is_terminal()
         bar = progress and terminal and all(importlib.util.find_spec(m) for m in ("rich", "tqdm"))
         callbacks = [cb, StepLines(cfg.timesteps, cb)] if progress and not terminal else [cb]
         model.learn(total_timesteps=remaining, callback=CallbackList(callbacks), progress_bar=bar,
                     reset_num_timesteps=start is None, tb_log_name=cfg.algo)
     save_policy(model, out)
+    save_resume_state(model, out)  # a run extended later continues from here as from a checkpoint
     wall = t_offset + time.perf_counter() - t0
     summary = {"out": out, "timesteps": int(model.num_timesteps), "wall_s": round(wall, 1),
                "best_score": cb.best if math.isfinite(cb.best) else None, "select": cfg.eval_select}

@@ -19,7 +19,7 @@ import time
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
-from ridegym.files import atomic_write_text, save_figure
+from ridegym.files import atomic_write_bytes, atomic_write_text, save_figure
 from ridegym.human import STIFFNESS_DAMPING, HumanParams
 from ridegym.simulation import member_human, nominal_value
 from uq import Uncertain, nodes
@@ -27,6 +27,7 @@ from uq import Uncertain, nodes
 from .config import TRAINING_ONLY, TrainConfig, build_base, selection_score
 from .evaluation import rollout
 from .policy import SeatPolicy, save_policy
+from .vec_env import ActionRecord
 
 
 def validation_members(cfg: TrainConfig) -> list[dict]:
@@ -122,21 +123,31 @@ class ValidationCallback(BaseCallback):
             self.best = min(ok) if ok else math.inf
 
     def _on_training_start(self):
-        self.last_eval = self.num_timesteps - self.cfg.eval_freq if self.num_timesteps == 0 else self.num_timesteps
+        if self.num_timesteps == 0:
+            self.last_eval = -self.cfg.eval_freq  # the first step is measured
+        else:  # a resumed run: the next measurement where the uninterrupted run made it (the curve's grid)
+            rows = read_curve(os.path.join(self.out, "validation.csv"))
+            done = [int(r["timesteps"]) for r in rows if int(r["timesteps"]) <= self.num_timesteps]
+            self.last_eval = max(done) if done else self.num_timesteps
         self.last_ckpt = self.num_timesteps
 
     def _on_step(self) -> bool:
         if self.num_timesteps - self.last_eval >= self.cfg.eval_freq:
             self.last_eval = self.num_timesteps
             self.evaluate()
+        return True
+
+    def _on_rollout_start(self) -> None:
+        # between two rollouts, the model's whole state is its parameters, its optimiser, the environment's
+        # state and the random generators' (PPO's rollout buffer is empty here), all of which a checkpoint keeps
         if self.num_timesteps - self.last_ckpt >= self.cfg.checkpoint_freq:
             self.last_ckpt = self.num_timesteps
             folder = os.path.join(self.out, "checkpoints", f"step_{self.num_timesteps:09d}")
             save_policy(self.model, folder)
+            save_resume_state(self.model, folder)
             wall = self.t_offset + time.perf_counter() - self.t_start
             atomic_write_text(os.path.join(folder, "progress.json"),
                               json.dumps({"timesteps": int(self.num_timesteps), "wall_s": round(wall, 1)}))
-        return True
 
     def evaluate(self):
         vn = self.model.get_vec_normalize_env()
@@ -155,6 +166,53 @@ class ValidationCallback(BaseCallback):
 
     def _on_training_end(self):
         self.evaluate()
+
+
+RESUME_ACTIONS, RESUME_RNG = "resume_actions.npy", "resume_rng.json"
+"""A checkpoint's environment state (the actions applied since the training env's reset, as
+:class:`agents.vec_env.ActionRecord` keeps them) and its random generators' states (torch, numpy, Python)."""
+
+
+def save_resume_state(model, folder: str) -> None:
+    """Write what, beside the model and its statistics, a resumed run needs to continue exactly as the
+    uninterrupted one: :data:`RESUME_ACTIONS` (if the model's environment records them) and :data:`RESUME_RNG`.
+    Plain arrays and JSON: nothing to unpickle."""
+    import random
+
+    import torch
+
+    vn = model.get_vec_normalize_env()
+    record = vn.venv if vn is not None else model.get_env()
+    if isinstance(record, ActionRecord):
+        buf = io.BytesIO()
+        np.save(buf, record.history(), allow_pickle=False)
+        atomic_write_bytes(os.path.join(folder, RESUME_ACTIONS), buf.getvalue())
+    name, keys, pos, has_gauss, gauss = np.random.get_state()
+    version, internal, gauss_next = random.getstate()
+    state = {"torch": torch.get_rng_state().tolist(),
+             "numpy": [name, np.asarray(keys).tolist(), int(pos), int(has_gauss), float(gauss)],
+             "python": [version, list(internal), gauss_next], "timesteps": int(model.num_timesteps)}
+    atomic_write_text(os.path.join(folder, RESUME_RNG), json.dumps(state))
+
+
+def restore_rng(folder: str) -> bool:
+    """Set torch's, numpy's and Python's global generators to a checkpoint's :data:`RESUME_RNG`; False if it has
+    none (a checkpoint of ridegym 0.7.0 or earlier)."""
+    import random
+
+    import torch
+
+    path = os.path.join(folder, RESUME_RNG)
+    if not os.path.isfile(path):
+        return False
+    with open(path) as f:
+        state = json.load(f)
+    torch.set_rng_state(torch.tensor(state["torch"], dtype=torch.uint8))
+    name, keys, pos, has_gauss, gauss = state["numpy"]
+    np.random.set_state((name, np.asarray(keys, dtype=np.uint32), pos, has_gauss, gauss))
+    version, internal, gauss_next = state["python"]
+    random.setstate((version, tuple(internal), gauss_next))
+    return True
 
 
 CURVE_FIELDS = ("timesteps", "wall_s", "ride_mean", "ride_max", "end_stop_hits", "max_travel_m", "force_rms_n",

@@ -119,6 +119,36 @@ class BaseControllerVecEnv(VecEnvWrapper):
         return self._augment(obs), rew, done, infos
 
 
+class ActionRecord(VecEnvWrapper):
+    """Passes everything through and keeps every action batch stepped since the last reset, as applied.
+
+    The training environment is deterministic given its seed and the actions applied to it, so this record is
+    its state: :func:`agents.training.train` saves it with each checkpoint and a resumed run steps a fresh
+    environment through it to the state the interrupted run had (simulators, base controllers, shadow seats,
+    the normaliser's statistics and return accumulators alike), without pickling any of them."""
+
+    def __init__(self, venv):
+        super().__init__(venv)
+        self.actions: list[np.ndarray] = []
+
+    def reset(self):
+        self.actions = []
+        return self.venv.reset()
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self.actions.append(np.array(actions, copy=True))
+        self.venv.step_async(actions)
+
+    def step_wait(self):
+        return self.venv.step_wait()
+
+    def history(self) -> np.ndarray:
+        """The actions so far, (steps, num_envs, action dim) (or (0, num_envs, dim) before the first step)."""
+        if not self.actions:
+            return np.zeros((0, self.num_envs, *self.action_space.shape), np.float32)
+        return np.stack(self.actions)
+
+
 def make_training_env(cfg: TrainConfig, seed: int | None = None):
     """The wrapped training VecEnv (without VecNormalize) and its raw core environment."""
     raw = SB3SeatVecEnv(num_envs=cfg.n_envs, seat=ENV_SEATS[cfg.env_id], **cfg.env)
