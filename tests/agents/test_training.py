@@ -302,29 +302,35 @@ def test_a_run_shorter_than_a_checkpoint_resumes_from_its_final_model(tmp_path):
     assert first["timesteps"] in steps and steps == sorted(set(steps)) and steps[-1] >= 1024
 
 
-def test_a_resumed_run_ends_where_the_uninterrupted_one_does(tiny_run, tmp_path):
-    """Issue 30: a run interrupted after its first checkpoint (its folder as the kill left it: that checkpoint,
-    the curve's rows so far, no final model) resumes to the same total and ends on the uninterrupted run's
-    numbers: the same validation table (every row measured again after the checkpoint, none dropped) and the
-    same final weights, bit for bit. The checkpoint keeps the actions applied (the environment's state, replayed
-    into a fresh one) and the random generators' states; no warning says the resume is inexact."""
-    import shutil
+def test_a_resumed_run_ends_where_the_uninterrupted_one_does(tiny_run, tmp_path, monkeypatch):
+    """Issue 30: the tiny run's recipe, interrupted (Ctrl-C) just after its first checkpoint, then resumed to the
+    same total, ends on the uninterrupted run's numbers: the same validation table (the rows after the
+    checkpoint measured again, none dropped) and the same final weights, bit for bit. The checkpoint keeps the
+    actions applied (the environment's state, replayed into a fresh one) and the random generators' states;
+    no warning says the resume is inexact."""
     import warnings
 
     from agents.policy import load_model
+    from agents.validation import ValidationCallback
 
     cfg, out, _ = tiny_run
     cut = str(tmp_path / "cut")
-    shutil.copytree(out, cut)
-    ckpts = sorted(os.listdir(os.path.join(cut, "checkpoints")))
-    for name in ckpts[1:]:
-        shutil.rmtree(os.path.join(cut, "checkpoints", name))
-    for name in ("model.zip", "normalization.json"):
-        os.remove(os.path.join(cut, name))
-    first_ckpt = int(ckpts[0][5:])
+    keep = ValidationCallback._on_rollout_start
+
+    def interrupted(self):
+        keep(self)
+        if os.path.isdir(os.path.join(self.out, "checkpoints")):
+            raise KeyboardInterrupt  # as Ctrl-C right after the first checkpoint
+
+    monkeypatch.setattr(ValidationCallback, "_on_rollout_start", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        train(cfg, cut, progress=False)
+    monkeypatch.undo()
+    ckpts = os.listdir(os.path.join(cut, "checkpoints"))
+    assert len(ckpts) == 1 and not os.path.isfile(os.path.join(cut, "model.zip"))
     with open(os.path.join(out, "validation.csv")) as f:
         full = [int(r["timesteps"]) for r in csv.DictReader(f)]
-    assert any(t > first_ckpt for t in full[:-1])  # a row between the checkpoint and the end, to be measured again
+    assert any(t > int(ckpts[0][5:]) for t in full[:-1])  # a row after the checkpoint, to be measured again
     with warnings.catch_warnings():
         warnings.simplefilter("error", UserWarning)
         train(cfg, cut, resume=True, progress=False)
