@@ -110,7 +110,7 @@ class ClosedLoop:
                  speed_kmh: float = 60.0, duration_s: float = 50.0,
                  window_s: tuple[float, float | None] | None | str = DEFAULT_WINDOW, seed: int = 0,
                  env_kwargs: Mapping[str, Any] | None = None, controller_kwargs: Mapping[str, Any] | None = None,
-                 output: str = "ride_index", window_start_s: float | None = None):
+                 output: str = "ride_index", *, window_start_s: float | None = None):
         _check_outputs(output)
         self.controller, self.env_id, self.road, self.speed = controller, env_id, road, speed_kmh
         window_s = window_argument(window_s, window_start_s)

@@ -153,6 +153,18 @@ def _check_arguments(seats, roads, focus_road: str, speed_kmh: float, duration_s
 
 
 
+def _ceilings(roads, road_seed: int, speed_kmh: float, duration_s: float, window_s: tuple[float, float],
+              vehicle: str, bar: Progress) -> dict:
+    """Every road's clairvoyant limit at the nominal condition (from the shipped table where it has it), a stage
+    of ``bar`` each."""
+    ceiling, table = {}, bounds_mod.load_table()
+    for road in roads:
+        bar.start(f"bound road {road}")
+        ceiling[road] = bounds_mod.ceiling(road, road_seed, speed_kmh, duration_s, window_s, vehicle, table)
+        bar.tick(f"bound road {road} ({ceiling[road]['source']})")
+    return ceiling
+
+
 def _service_row(label: str, road: str, r) -> dict:
     """One results row from a :class:`agents.service.ServiceResult`."""
     s = r.sample(PDF_SAMPLES, seed=1)
@@ -198,7 +210,7 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
         for seat in seats:
             label = seat_label(seat, labels)
             setup = _seat_setup(seat, gains, trust_policies, vehicle)
-            bar.start(f"{label}, {len(roads)} roads x {service.n_runs() + 1} runs")
+            bar.start(stage := f"{label}, {len(roads)} roads x {service.n_runs() + 1} runs")
             t0 = time.perf_counter()
             per_road = service_study(setup["controller"], roads, env_kwargs=setup["env_kwargs"],
                                      controller_kwargs=setup["controller_kwargs"], **study)
@@ -208,7 +220,7 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
                 rows.append(row)
                 if road == focus_road:
                     samples[label] = s
-            bar.tick(f"{label}, {len(roads)} roads x {service.n_runs() + 1} runs")
+            bar.tick(stage)
         nominal = {}
         for seat in seats:
             label = seat_label(seat, labels)
@@ -216,13 +228,8 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
             nominal[label] = _nominal_run(seat, gains, focus_road, speed_kmh, duration_s, road_seed, trust_policies,
                                           vehicle)
             bar.tick(f"{label} time history")
-        ceiling, table = {}, bounds_mod.load_table()
-        for road in roads:
-            bar.start(f"bound road {road}")
-            ceiling[road] = bounds_mod.ceiling(road, road_seed, speed_kmh, duration_s, (window0, duration_s), vehicle,
-                                               table)
-            rows.append(_bound_row(ceiling[road]))
-            bar.tick(f"bound road {road} ({ceiling[road]['source']})")
+        ceiling = _ceilings(roads, road_seed, speed_kmh, duration_s, (window0, duration_s), vehicle, bar)
+        rows += [_bound_row(ceiling[road]) for road in roads]
         design_res = None
         if designs:
             design_res = _design_rows(designs, roads, focus_road, study, gains, bar)
