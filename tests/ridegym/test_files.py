@@ -18,15 +18,18 @@ def test_atomic_write_never_follows_a_planted_symlink(tmp_path):
     assert not [p for p in os.listdir(tmp_path) if p.startswith(".tmp-") and not os.path.islink(tmp_path / p)]
 
 
+def _writer(files):
+    """A ``build`` for :func:`replace_folder` that writes ``files`` (name -> text)."""
+    def write(folder):
+        for name, text in files.items():
+            with open(os.path.join(folder, name), "w") as f:
+                f.write(text)
+    return write
+
+
 def test_replace_folder_is_all_or_nothing(tmp_path):
     out = tmp_path / "report"
-
-    def build(files):
-        def fill(folder):
-            for name, text in files.items():
-                with open(os.path.join(folder, name), "w") as f:
-                    f.write(text)
-        return fill
+    build = _writer
 
     replace_folder(str(out), build({"a.md": "first", "fig.png": "x"}))
     manifest = json.loads((out / MANIFEST).read_text())
@@ -48,14 +51,7 @@ def test_replace_folder_keeps_what_the_user_added(tmp_path):
     """Issue 30: only what the previous manifest lists is replaced. The user's notes and folders stay in place
     (in no manifest); a file whose name the new set writes is moved aside, with a warning naming where."""
     out = tmp_path / "report"
-
-    def fill(files):
-        def write(folder):
-            for name, text in files.items():
-                with open(os.path.join(folder, name), "w") as f:
-                    f.write(text)
-        return write
-
+    fill = _writer
     replace_folder(str(out), fill({"report.md": "first"}))
     (out / "notes.md").write_text("mine")
     (out / "figs").mkdir()
