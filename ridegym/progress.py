@@ -137,15 +137,23 @@ def is_terminal(stream: Any = None) -> bool:
         return False
 
 
+class _Clock:
+    """When a heartbeat's streams were last written to, and how many heartbeats inside it speak for it."""
+
+    def __init__(self) -> None:
+        self.last = time.perf_counter()
+        self.inner = 0
+
+
 class _Stamped:
     """A text stream that notes the time of its last write (everything else passes to the stream)."""
 
-    def __init__(self, stream: Any, clock: list[float]):
+    def __init__(self, stream: Any, clock: _Clock):
         self._stream, self._clock = stream, clock
 
     def write(self, text: str) -> int:
         if text:
-            self._clock[0] = time.perf_counter()
+            self._clock.last = time.perf_counter()
         return self._stream.write(text)
 
     def __getattr__(self, name: str) -> Any:
@@ -160,7 +168,8 @@ def heartbeat(name: str, every_s: float | None = None, *, stream: TextIO | None 
     "still running" (a :class:`Progress` names its stage). ``in_terminal=False``: nothing at all when stderr is a
     terminal (where the job draws a bar that a line would break).
 
-    Python-level writes count (print, logging, tqdm); a C library writing to the file descriptor does not.
+    Python-level writes count (print, logging, tqdm); a C library writing to the file descriptor does not. A
+    heartbeat inside another (a report's stages inside the command's) speaks for both while it runs.
     The streams are restored when the context ends, also on an error."""
     every_s = HEARTBEAT_S if every_s is None else every_s
     if not every_s > 0:
@@ -169,8 +178,11 @@ def heartbeat(name: str, every_s: float | None = None, *, stream: TextIO | None 
         yield
         return
     t0 = time.perf_counter()
-    clock = [t0]
+    clock = _Clock()
     old_out, old_err = sys.stdout, sys.stderr
+    outer = old_err._clock if isinstance(old_err, _Stamped) else None  # an enclosing heartbeat: this one speaks
+    if outer is not None:
+        outer.inner += 1
     sys.stdout, sys.stderr = _Stamped(old_out, clock), _Stamped(old_err, clock)
     target = stream if stream is not None else old_err
     stop = threading.Event()
@@ -178,11 +190,12 @@ def heartbeat(name: str, every_s: float | None = None, *, stream: TextIO | None 
     def beat() -> None:
         while not stop.wait(min(1.0, every_s / 4)):
             now = time.perf_counter()
-            if now - clock[0] >= every_s:
-                clock[0] = now
+            if clock.inner == 0 and now - clock.last >= every_s:
+                clock.last = now
                 text = status() if status is not None else "still running"
-                try:
-                    print(f"{name}: {text} ({format_duration(now - t0)})", file=target, flush=True)
+                try:  # one write: lines of two threads do not interleave
+                    target.write(f"{name}: {text} ({format_duration(now - t0)})\n")
+                    target.flush()
                 except (ValueError, OSError):  # the stream was closed under us
                     return
 
@@ -197,3 +210,6 @@ def heartbeat(name: str, every_s: float | None = None, *, stream: TextIO | None 
             sys.stdout = old_out
         if isinstance(sys.stderr, _Stamped):
             sys.stderr = old_err
+        if outer is not None:
+            outer.inner -= 1
+            outer.last = time.perf_counter()

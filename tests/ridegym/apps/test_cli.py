@@ -193,6 +193,11 @@ def test_a_job_in_a_log_never_stays_silent_for_long(capsys):
     with heartbeat("job", 0.5):
         time.sleep(1.4)
     assert "job: still running" in capsys.readouterr().err
+    with heartbeat("outer", 0.5):  # an inner heartbeat speaks for both: no doubled lines
+        with heartbeat("inner", 0.5):
+            time.sleep(1.6)
+    err = capsys.readouterr().err
+    assert "inner: still running" in err and "outer" not in err
     assert sys.stdout is out and sys.stderr is before
     with pytest.raises(ValueError, match="every_s=0"):
         with heartbeat("job", 0):
