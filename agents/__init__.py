@@ -10,39 +10,40 @@ policy and a classic controller are evaluated alike::
     from agents import score              # mean and sigma of a seat's ride index under human uncertainty
     score("lqg", road_seeds=(0, 1, 2), controller_kwargs={"q_travel": 500})
 
-The modules, bottom to top (each imports only those below it; import-linter
-checks it): ``seats`` (the seat catalogue: every named seat, its family, what it
-knows, its hardware), ``controllers`` (the control laws), ``config`` (training
-configuration), ``residual`` (residual-control steps), ``algorithms`` (SB3
-classes), ``policy`` (policy folders), ``evaluation`` (rollouts),
-``tuning``, ``vec_env`` and ``validation`` (training machinery), ``training``,
-``scoring`` (seats under uncertainty).
+The packages, bottom to top, one domain each (each imports only those below it;
+import-linter checks it, and each package's own modules too): ``control`` (the
+control laws, a module each: ``classic``, ``lq``, ``mpc``, ``adaptive``; by name in
+``registry``), ``rl`` (the learned seat: recipes, SB3 algorithms, residual control,
+policy folders), ``seats`` (the seat catalogue, rollouts, tuning), ``training``
+(training environments, validation and checkpoints, the loop) and ``studies`` (seats
+under uncertainty: ``uncertainty``, ``service``, ``design``, ``benchmark``). 0.7's
+module names (``agents.controllers``, ``agents.evaluation``, ...) still import, as
+re-exports of the new modules.
 Training (``agents.training``) loads stable-baselines3 and torch; import it explicitly.
 """
 
-from .controllers import (
-    CONTROLLERS,
-    LQG,
-    LQR,
-    MPC,
-    AdaptiveLQG,
-    Controller,
-    Groundhook,
-    Hybrid,
-    MPCPreview,
-    Passive,
-    RoadRelativeLQG,
-    Skyhook,
-    env_requirements,
-    make_controller,
+from agents.control.adaptive import AdaptiveLQG
+from agents.control.base import Controller
+from agents.control.classic import Groundhook, Hybrid, Passive, Skyhook
+from agents.control.lq import LQG, LQR
+from agents.control.mpc import MPC, MPCPreview, RoadRelativeLQG
+from agents.control.registry import CONTROLLERS, env_requirements, make_controller
+from agents.seats.catalogue import CATALOGUE, seat_names
+from agents.seats.rollout import load_policy, make_env, rollout
+from agents.seats.tuning import tune_lq, tune_over_roads, tune_passive, tune_seats, tune_skyhook
+from agents.studies.uncertainty import (
+           ClosedLoop,
+           OpenLoop,
+           closed_loop,
+           convergence,
+           open_loop,
+           score,
+           tied,
+           time_resolved,
 )
-from .evaluation import load_policy, make_env, rollout
-from .scoring import ClosedLoop, OpenLoop, closed_loop, convergence, open_loop, score, tied, time_resolved
-from .seats import CATALOGUE, seat_names
-from .tuning import tune_lq, tune_over_roads, tune_passive, tune_seats, tune_skyhook
 
-__all__ = ["CONTROLLERS", "Controller", "Passive", "Skyhook", "Groundhook", "Hybrid", "LQR", "LQG", "AdaptiveLQG",
-           "MPC", "MPCPreview", "RoadRelativeLQG",
-           "env_requirements", "make_controller", "rollout", "load_policy", "make_env", "tune_passive",
-           "tune_skyhook", "tune_lq", "tune_seats", "tune_over_roads", "score", "open_loop", "closed_loop", "OpenLoop",
-           "ClosedLoop", "convergence", "time_resolved", "tied", "CATALOGUE", "seat_names"]
+__all__ = ["CONTROLLERS", "Controller", "Passive", "Skyhook", "Groundhook", "Hybrid", "LQR", "LQG",
+           "AdaptiveLQG", "MPC", "MPCPreview", "RoadRelativeLQG", "env_requirements", "make_controller",
+           "rollout", "load_policy", "make_env", "tune_passive", "tune_skyhook", "tune_lq", "tune_seats",
+           "tune_over_roads", "score", "open_loop", "closed_loop", "OpenLoop", "ClosedLoop", "convergence",
+           "time_resolved", "tied", "CATALOGUE", "seat_names"]

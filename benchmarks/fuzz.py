@@ -270,7 +270,7 @@ def edge_policy_case(rng: np.random.Generator, work: str):
     import json
     import zipfile
 
-    from agents.policy import default_policy_path
+    from agents.rl.policy import default_policy_path
 
     damages = ["missing stats", "inf var", "nan mean", "negative var", "neg clip", "short mean", "stats list",
                "trained list", "zip bomb", "encrypted", "nan weight", "config garbage", "none"]
@@ -460,7 +460,7 @@ def edge_comfort_case(rng: np.random.Generator):
 def edge_batch_case(rng: np.random.Generator):
     """Member i of a batched rollout equals the same episode alone, to the last bit, for every seat kind."""
     from agents import rollout
-    from agents.policy import default_policy_path
+    from agents.rl.policy import default_policy_path
 
     seats = ["passive", "skyhook", "groundhook", "hybrid", "lqr", "lqg", "adaptive_lqg", "lqg_road", "mpc",
              "mpc_preview", "rl"]

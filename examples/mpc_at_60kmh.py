@@ -20,7 +20,7 @@ import numpy as np
 
 import ridegym
 from agents import rollout
-from agents.tuning import seat_setup, shipped_gains
+from agents.seats.tuning import seat_setup, shipped_gains
 from ridegym import SeatParams
 from ridegym.files import atomic_write_text
 from ridegym.progress import heartbeat
@@ -78,7 +78,7 @@ def main() -> None:
     seats["mpc_preview"] = ("mpc_preview", {}, {})
     out = {"condition": {"speed_kmh": 60.0, "seeds": seeds, "duration_s": args.duration, "window_s": [5.0, args.duration]},
            "bound": lim, "seats": {}}
-    from agents.controllers import make_controller
+    from agents.control.registry import make_controller
 
     for road in args.roads:
         opts = [{"road": road, "road_seed": s, "speed_kmh": 60.0} for s in seeds]

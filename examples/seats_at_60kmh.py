@@ -15,8 +15,8 @@ import json
 import os
 import time
 
-from agents.service import Service, service_study
-from agents.tuning import seat_setup, shipped_gains
+from agents.seats.tuning import seat_setup, shipped_gains
+from agents.studies.service import Service, service_study
 from ridegym.files import atomic_write_text
 from ridegym.progress import heartbeat
 

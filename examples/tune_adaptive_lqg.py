@@ -17,7 +17,7 @@ import os
 import sys
 import time
 
-from agents.tuning import tune_over_roads
+from agents.seats.tuning import tune_over_roads
 from ridegym import SeatParams
 from ridegym.progress import heartbeat
 

@@ -18,7 +18,7 @@ import os
 import sys
 import time
 
-from agents.tuning import tune_over_roads
+from agents.seats.tuning import tune_over_roads
 from ridegym.progress import heartbeat
 
 

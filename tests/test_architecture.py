@@ -62,3 +62,28 @@ def test_the_size_tool_finds_what_is_over_its_limits(tmp_path, monkeypatch):
     assert m["lines"] > code_size.MAX_MODULE_LINES
     assert code_size.main(["--check", "pkg"]) == 1
     assert code_size.main(["pkg"]) == 0
+
+
+def test_the_0_7_module_names_still_import_the_same_objects():
+    """Issue 24 moved agents/ into domain packages; 0.7's module paths re-export the public names of their new
+    homes, the very same objects (a user's ``from agents.controllers import LQG`` keeps working)."""
+    import importlib
+
+    moved = {"controllers": "agents.control", "evaluation": "agents.seats.rollout", "tuning": "agents.seats.tuning",
+             "config": "agents.rl.config", "algorithms": "agents.rl.algorithms", "residual": "agents.rl.residual",
+             "policy": "agents.rl.policy", "vec_env": "agents.training.envs",
+             "validation": "agents.training.validation", "scoring": "agents.studies.uncertainty",
+             "service": "agents.studies.service", "design": "agents.studies.design",
+             "benchmark": "agents.studies.benchmark", "seats": "agents.seats.catalogue",
+             "training": "agents.training.loop"}
+    for old, new in moved.items():
+        shim, home = importlib.import_module(f"agents.{old}"), importlib.import_module(new)
+        names = [n for n in getattr(shim, "__all__", ()) if hasattr(home, n)]
+        assert names, old
+        for n in names:
+            assert getattr(shim, n) is getattr(home, n), (old, n)
+    from agents.controllers import LQG, MPC, make_controller
+    from agents.training import TrainConfig, train
+
+    assert LQG.__module__ == "agents.control.lq" and MPC.__module__ == "agents.control.mpc"
+    assert callable(make_controller) and callable(train) and TrainConfig.__module__ == "agents.rl.config"

@@ -110,8 +110,8 @@ def test_the_command_line_answers_every_input_with_a_status_and_at_most_one_line
 
 # ---------------------------------------------------------------- issue 22: every input checked at the edge
 def _cases():
-    from agents.benchmark import benchmark
-    from agents.config import TrainConfig, default_config
+    from agents.rl.config import TrainConfig, default_config
+    from agents.studies.benchmark import benchmark
     from ridegym import comfort, road
 
     cfg = default_config().to_dict()

@@ -5,7 +5,7 @@
 Writes ``--out`` (default ./classic_seats.toml in the current folder); ``--shipped`` (a maintainer's explicit
 choice) writes the shipped agents/configs/classic_seats.toml.
 
-The report and the benchmark read the file (agents.tuning.shipped_gains), so that neither tunes on
+The report and the benchmark read the file (agents.seats.tuning.shipped_gains), so that neither tunes on
 the road it scores, nor spends its run tuning. What is tuned, and on what:
 
 * passive: the seat damper with the lowest ride index on road C at 60 km/h (road seed 0, 50 s,
@@ -24,7 +24,7 @@ import time
 
 import numpy as np
 
-from agents.tuning import SHIPPED_GAINS_FILE, tune_over_roads, tune_passive, write_gains
+from agents.seats.tuning import SHIPPED_GAINS_FILE, tune_over_roads, tune_passive, write_gains
 from ridegym.progress import heartbeat
 
 

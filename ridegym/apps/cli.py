@@ -19,8 +19,8 @@ import warnings
 import numpy as np
 
 from agents import CONTROLLERS, closed_loop, open_loop, rollout
-from agents.config import ALGOS
-from agents.seats import ACTIVE_REFERENCES
+from agents.rl.config import ALGOS
+from agents.seats.catalogue import ACTIVE_REFERENCES
 from uq import Uncertain, gpc, mcs, n_terms
 
 from .. import comfort, human, road
@@ -332,8 +332,8 @@ def cmd_reproduce(args) -> int:
 
 
 def cmd_train(args) -> int:
-    from agents.config import TrainConfig, default_config
-    from agents.training import train  # loads stable-baselines3 and torch
+    from agents.rl.config import TrainConfig, default_config
+    from agents.training.loop import train
 
     if args.config:
         cfg = TrainConfig.from_toml(args.config)
@@ -382,8 +382,8 @@ def _float_list(text: str, what: str) -> list[float]:
 
 
 def cmd_benchmark(args) -> int:
-    from agents.benchmark import benchmark, format_table, held_out_conditions, plot_benchmark
-    from agents.config import TrainConfig, default_config
+    from agents.rl.config import TrainConfig, default_config
+    from agents.studies.benchmark import benchmark, format_table, held_out_conditions, plot_benchmark
     from uq import local_processes, stop_processes
 
     recipe = None
@@ -434,7 +434,7 @@ def _range_arg(text: str, name: str) -> tuple[float, float]:
 
 
 def _service(args):
-    """The report's and design's :class:`agents.service.Service` from the command line (None: the default)."""
+    """The report's and design's :class:`agents.studies.service.Service` from the command line (None: the default)."""
     from .report import FULL, QUICK
 
     base = (QUICK if getattr(args, "quick", False) else FULL)["service"]
@@ -501,7 +501,7 @@ def cmd_report(args) -> int:
 
 
 def cmd_design(args) -> int:
-    from agents.design import (
+    from agents.studies.design import (
         DESIGN_ROADS,
         GAIN_BOX,
         merge_design,
@@ -756,7 +756,7 @@ def _add_design(sub) -> None:
                                       "the LQG's gain, minimising mean + 3 sigma under the uncertainty of service")
     d.add_argument("--seats", default="passive,skyhook,lqg",
                    help="comma-separated: passive, skyhook, lqg, mpc, mpc_preview (the MPCs' travel weight)")
-    d.add_argument("--road", help="ISO 8608 class (default: each seat's, agents.design.DESIGN_ROADS: D for the "
+    d.add_argument("--road", help="ISO 8608 class (default: each seat's, agents.studies.design.DESIGN_ROADS: D for the "
                                   "passive seat, where its stroke binds; C for the skyhook and the LQG; E for the "
                                   "MPCs)")
     d.add_argument("--out", default="robust_designs.json",

@@ -2,8 +2,8 @@
 
 For every seat (rigid; passive suspension with its damping tuned for comfort; skyhook, LQG, full-state
 LQR and the adaptive LQG, their gains tuned over the operating range; the shipped RL policy; any policy the
-user names) and every road class, :func:`agents.service.service_study` runs the seat under the uncertainty
-it meets in service (:class:`agents.service.Service`: occupant body mass and stature over the adult design
+user names) and every road class, :func:`agents.studies.service.service_study` runs the seat under the uncertainty
+it meets in service (:class:`agents.studies.service.Service`: occupant body mass and stature over the adult design
 range, the 12 stiffness and damping values at 5 %, speed 40-80 km/h, the road's roughness within its ISO
 8608 class through a regression gPC; the road realisation as an outer sample of seeds) and reports the
 mean (with its interval over the road realisations), sigma, mean + 3 sigma, sigma split by group
@@ -45,11 +45,11 @@ import numpy as np
 
 import ridegym
 from agents import load_policy, make_env, rollout, tune_seats
-from agents.design import load_design
-from agents.policy import default_policy_path, policy_env_kwargs_or_none, policy_info
-from agents.seats import seat_names
-from agents.service import Service, service_study
-from agents.tuning import RATIO_TOLERANCE, seat_setup, shipped_gains
+from agents.rl.policy import default_policy_path, policy_env_kwargs_or_none, policy_info
+from agents.seats.catalogue import seat_names
+from agents.seats.tuning import RATIO_TOLERANCE, seat_setup, shipped_gains
+from agents.studies.design import load_design
+from agents.studies.service import Service, service_study
 from ridegym import vehicle as vehicle_mod
 from ridegym.checks import integer, number
 from ridegym.comfort import COMFORT_BANDS, band_probabilities, comfort_label
@@ -78,7 +78,7 @@ QUICK = {"duration_s": 10.0, "service": Service(order=1, road_seeds=(0, 1), over
 
 
 def _seat_setup(seat: str, gains: dict, trust: bool = False, vehicle: str = "sedan") -> dict:
-    """Arguments of :func:`agents.service.service_study` for one seat (:func:`agents.tuning.seat_setup`)."""
+    """Arguments of :func:`agents.studies.service.service_study` for one seat (:func:`agents.seats.tuning.seat_setup`)."""
     return seat_setup(seat, gains, vehicle, trust)
 
 
@@ -166,7 +166,7 @@ def _ceilings(roads, road_seed: int, speed_kmh: float, duration_s: float, window
 
 
 def _service_row(label: str, road: str, r) -> dict:
-    """One results row from a :class:`agents.service.ServiceResult`."""
+    """One results row from a :class:`agents.studies.service.ServiceResult`."""
     s = r.sample(PDF_SAMPLES, seed=1)
     return {"seat": label, "road": road, **r.row, "comfort": comfort_label(r.row["mean"]),
             "p_bands": band_probabilities(s)}, s
@@ -178,7 +178,7 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
                    progress: bool = False, trust_policies: bool = False, vehicle: str = "sedan",
                    labels: dict | None = None, design: bool = True) -> dict:
     """The report's study on ``vehicle`` (a preset name, :data:`ridegym.vehicle.PRESETS`): every seat on every
-    road under ``service`` (default :class:`agents.service.Service`), the bounds, the nominal runs, the
+    road under ``service`` (default :class:`agents.studies.service.Service`), the bounds, the nominal runs, the
     passive seat's nominal and robust designs (``design``; from the shipped table of ``ridegym design``).
 
     ``speed_kmh``, ``road_seed``: the nominal condition (the bound's, the figures'). ``labels``: policy path
@@ -300,7 +300,7 @@ def report(out_dir: str, seats: Sequence[str] = DEFAULT_SEATS, policies: Sequenc
 
     ``quick``: :data:`QUICK`'s settings instead of :data:`FULL`'s (``service`` and ``duration_s`` override
     either). The classic seats' gains: by default the shipped ones, tuned over the operating range on the
-    sedan (:func:`agents.tuning.shipped_gains`; on another vehicle they are tuned on the evaluation road
+    sedan (:func:`agents.seats.tuning.shipped_gains`; on another vehicle they are tuned on the evaluation road
     instead); with ``tuning_seeds``, tuned on the nominal human over those road seeds of the focus road.
     ``policies``: user policy folders, scored and checked like the shipped one; ``labels``: path -> name.
     ``trust_policies``: user policies may unpickle (legacy folders; see :mod:`agents.policy`). ``argv``: the

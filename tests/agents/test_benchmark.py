@@ -6,8 +6,8 @@ import os
 import numpy as np
 import pytest
 
-from agents.benchmark import benchmark, format_table, held_out_conditions, iqm_with_ci, normalised_scores
-from agents.policy import default_policy_path
+from agents.rl.policy import default_policy_path
+from agents.studies.benchmark import benchmark, format_table, held_out_conditions, iqm_with_ci, normalised_scores
 from ridegym.human import STIFFNESS_DAMPING, HumanParams
 from ridegym.simulation import member_human
 
@@ -73,9 +73,9 @@ def test_a_small_benchmark_scores_seats_between_passive_and_the_limit(tmp_path):
 
 
 def test_a_seed_without_a_qualifying_checkpoint_is_scored_at_its_least_contact_one(tmp_path):
-    from agents.benchmark import fallback_checkpoint
-    from agents.training import run_finished
-    from agents.validation import write_curve
+    from agents.studies.benchmark import fallback_checkpoint
+    from agents.training.loop import run_finished
+    from agents.training.validation import write_curve
 
     run = tmp_path / "seed_0"
     rows = [  # (steps, contacts, passive's, ratio mean, ratio max): none qualifies (contacts > 44)
@@ -106,7 +106,7 @@ def test_a_seed_without_a_qualifying_checkpoint_is_scored_at_its_least_contact_o
 def test_benchmarked_policies_never_share_or_take_a_seats_name():
     """A policy folder named like a classic seat, or like the recipe's "rl", would be pooled into that seat's
     runs (its IQM, interval and verdict) or replace it: it gets its last two path parts, else it is refused."""
-    from agents.benchmark import _policy_names
+    from agents.studies.benchmark import _policy_names
 
     assert _policy_names(["a/mine", "b/other"], ("skyhook",), trained=True) == ["mine", "other"]
     assert _policy_names(["agents/policies/rl"], ("skyhook",), trained=True) == ["policies/rl"]

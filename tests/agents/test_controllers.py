@@ -167,7 +167,7 @@ def test_adaptive_lqg_designs_for_the_occupant_it_carries():
 
 
 def test_tune_over_roads_compares_every_candidate_with_the_passive_seat_on_the_same_roads():
-    from agents.tuning import tune_over_roads
+    from agents.seats.tuning import tune_over_roads
 
     grid = [{"q_travel": 200.0}, {"q_travel": 200.0, **OFF}, {"q_travel": 100.0}]
     seat = SeatParams(damping=1131.37)
@@ -193,7 +193,7 @@ def test_the_shipped_classic_gains_are_the_tuning_tools_output(tmp_path):
     import subprocess
     import sys
 
-    from agents.tuning import shipped_gains, tune_passive
+    from agents.seats.tuning import shipped_gains, tune_passive
 
     out = tmp_path / "gains.toml"
     subprocess.run([sys.executable, "tools/tune_classic_seats.py", "--quick", "--out", str(out)], check=True,
@@ -234,7 +234,7 @@ _POLICIES = Path(__file__).resolve().parents[2] / "agents" / "policies"
 def test_a_batched_rollout_member_is_the_episode_alone_bit_for_bit(seat):
     """Episode i of a batched rollout (seeded seed + i) equals a rollout of that episode alone, to the last bit:
     the simulator integrates each member alone, the controllers' matrix products are taken row by row
-    (agents.controllers.rows_times), the MPC solves each member's plan on its own, and a trained policy's actor
+    (agents.control.base.rows_times), the MPC solves each member's plan on its own, and a trained policy's actor
     runs row by row in numpy (agents.policy), so a member's numbers do not depend on its batch."""
     from agents import rollout
 
@@ -253,7 +253,7 @@ def test_the_mpcs_unconstrained_plan_is_the_lq_optimum_and_its_constraint_keeps_
     force is the infinite-horizon LQ gain on the planning model (its constraints inactive). And on a rough road
     the MPC keeps off the end-stops where the same cost without a travel limit in the plan would not."""
     from agents import rollout
-    from agents.controllers import make_controller
+    from agents.control.registry import make_controller
     from ridegym.envs import SeatVectorEnv
 
     env = SeatVectorEnv(num_envs=1, duration_s=2.0, randomize=False)
@@ -277,7 +277,7 @@ def test_road_preview_takes_the_mpc_most_of_the_way_to_the_limit():
     half of the no-preview MPC's ride index, without end-stop contact; the preview reading is the road the
     simulator drives: under the front wheel now, and the rear wheel's where the front wheel was a wheelbase ago."""
     from agents import rollout
-    from agents.controllers import make_controller
+    from agents.control.registry import make_controller
     from ridegym.envs import SeatVectorEnv
 
     kw = dict(episodes=2, seed=0, env_kwargs=dict(duration_s=10.0, randomize=False, road="D", speed_kmh=60.0),
@@ -300,7 +300,8 @@ def test_the_mpc_drives_each_occupant_by_the_design_for_its_body_mass(seat):
     """The MPCs' occupant bank: each member is driven by the design nearest its occupant's body mass (as the
     seat's weight adjustment measures it), exactly as that design alone would drive it; the designs differ
     (a 55 kg and a 100 kg occupant get different forces from the same sensor readings)."""
-    from agents.controllers import OCCUPANT_MASSES_KG, make_controller
+    from agents.control.lq import OCCUPANT_MASSES_KG
+    from agents.control.registry import make_controller
     from ridegym.envs import SeatVectorEnv
 
     env = SeatVectorEnv(num_envs=3, duration_s=2.0, randomize=False, road="D")
@@ -330,7 +331,7 @@ def test_the_road_relative_lqg_does_not_push_against_a_uniform_shift_of_the_road
     model: the road-relative LQG's gain on it is nil, where the absolute-coordinate LQG pushes kilonewtons per
     metre (issue 23: 5.8 kN/m); and it keeps off the end-stops on road E where the absolute LQG slams into them."""
     from agents import rollout
-    from agents.controllers import make_controller
+    from agents.control.registry import make_controller
     from ridegym.envs import SeatVectorEnv
 
     env = SeatVectorEnv(num_envs=1, duration_s=2.0, randomize=False)
@@ -351,7 +352,8 @@ def test_the_preview_mpcs_tube_keeps_it_off_the_stops_where_its_plan_alone_does_
     one-period travel prediction error. Where the plant does not follow the plan (road E at 110 km/h, a 55 kg
     occupant: tyre lift-off, the nonlinear occupant) the preview MPC without it touches the stops, with it it
     does not, and the limit it keeps is the plan's minus that margin (read back from the controller)."""
-    from agents.controllers import TUBE_MIN, make_controller
+    from agents.control.mpc import TUBE_MIN
+    from agents.control.registry import make_controller
 
     kw = dict(episodes=1, seed=0, window_s=(5.0, None),
               env_kwargs=dict(duration_s=12.0, randomize=False, road="E", speed_kmh=110.0),

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from agents import load_policy, rollout
-from agents.policy import NORMALIZATION_FILE, default_policy_path
+from agents.rl.policy import NORMALIZATION_FILE, default_policy_path
 from ridegym.envs import SeatVectorEnv
 
 
@@ -98,7 +98,7 @@ def test_shipped_policy_loads_from_json_statistics_alone():
 def test_a_policy_is_evaluated_with_what_it_was_trained_to_observe(tmp_path):
     """A road-preview policy's evaluation (report, benchmark, service study) gets its preview, else its
     observation would not fit its network; the seat hardware travels the same way."""
-    from agents.policy import policy_env_kwargs
+    from agents.rl.policy import policy_env_kwargs
 
     shipped = policy_env_kwargs(default_policy_path())
     assert shipped["seat_params"].damping == pytest.approx(1131.37)

@@ -3,14 +3,14 @@
 import pytest
 
 from agents import CATALOGUE, seat_names
-from agents.controllers import CONTROLLERS
+from agents.control.registry import CONTROLLERS
 
 
 def test_every_catalogued_seat_is_a_controller_and_the_studies_take_their_lists_from_the_catalogue():
     import inspect
 
-    from agents.benchmark import benchmark
-    from agents.seats import ACTIVE_REFERENCES, PREVIEW_SEATS
+    from agents.seats.catalogue import ACTIVE_REFERENCES, PREVIEW_SEATS
+    from agents.studies.benchmark import benchmark
     from ridegym.apps import report
 
     for seat in CATALOGUE:

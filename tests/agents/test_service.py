@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from agents.design import robust_passive_design
-from agents.service import GROUPS, Service, plan, run_members, service_study
+from agents.studies.design import robust_passive_design
+from agents.studies.service import GROUPS, Service, plan, run_members, service_study
 from ridegym import road as road_mod
 from ridegym.seat import SeatParams
 from uq import Uncertain, fit, index_set, multi_indices, nodes
@@ -69,7 +69,7 @@ def test_service_study_mean_agrees_with_monte_carlo():
     n = 200
     draws = {"body_mass": rng.uniform(55, 100, n), "stature": rng.uniform(1.55, 1.90, n),
              "speed_kmh": rng.uniform(40, 80, n), "road_gd_ratio": np.exp(rng.uniform(-math.log(2), math.log(2), n))}
-    from agents.service import occupant_option
+    from agents.studies.service import occupant_option
     from ridegym.human import HumanParams
 
     members = [{"human": occupant_option(draws, i, HumanParams()), "road": "C", "road_seed": 5,
@@ -162,7 +162,7 @@ def test_a_member_drives_the_road_simulate_drives_at_its_speed():
 def test_robust_skyhook_gain_is_the_best_that_keeps_the_end_stop_bound():
     """A small rerun of ``ridegym design --seats skyhook``: the robust gain is the lowest mean + 3 sigma of the
     evaluated gains that meet the end-stop bound (the nominal gain among them), both lie in the range."""
-    from agents.design import robust_gain_design
+    from agents.studies.design import robust_gain_design
 
     svc = Service(order=1, road_seeds=(0, 1), human_cov=0.0, oversampling=1.2)
     r = robust_gain_design("skyhook", "C", svc, bounds=(300.0, 3000.0), duration_s=8.0, grid=3, max_evaluations=2)
@@ -183,7 +183,7 @@ def test_the_shipped_designs_are_robust():
     """agents/configs/robust_designs.json (``ridegym design``): for every seat the robust design's mean + 3 sigma
     under service is at most the nominal design's unless the nominal one breaks the end-stop bound, and for the
     passive seat on its road (D, where the stroke binds) strictly below it, with fewer end-stop contacts."""
-    from agents.design import load_design
+    from agents.studies.design import load_design
 
     d = load_design()
     assert d is not None and set(d["designs"]) >= {"passive", "skyhook", "lqg"}, "rerun ridegym design"

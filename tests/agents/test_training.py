@@ -9,14 +9,14 @@ import numpy as np
 import pytest
 
 import agents
-from agents.config import TrainConfig, build_base, default_config, selection_score
-from agents.controllers import LQG
-from agents.evaluation import load_policy, rollout
-from agents.policy import SeatPolicy, default_policy_path
-from agents.residual import residual_weight, washout
-from agents.training import train
-from agents.validation import validate_policy, validation_members
-from agents.vec_env import make_training_env
+from agents.control.lq import LQG
+from agents.rl.config import TrainConfig, build_base, default_config, selection_score
+from agents.rl.policy import SeatPolicy, default_policy_path
+from agents.rl.residual import residual_weight, washout
+from agents.seats.rollout import load_policy, rollout
+from agents.training.envs import make_training_env
+from agents.training.loop import train
+from agents.training.validation import validate_policy, validation_members
 from ridegym.envs.sb3 import SB3SeatVecEnv
 from ridegym.envs.vector import SeatVectorEnv
 from ridegym.seat import SeatParams
@@ -206,7 +206,7 @@ def test_ppo_critic_learns_at_its_own_rate_and_saves_and_loads(tmp_path, monkeyp
     import gymnasium as gym
     from stable_baselines3 import PPO
 
-    from agents.algorithms import SeatPPO
+    from agents.rl.algorithms import SeatPPO
 
     env = gym.make("Pendulum-v1")
     m = SeatPPO("MlpPolicy", env, n_steps=64, batch_size=64, n_epochs=1, learning_rate=1e-4,
@@ -261,7 +261,7 @@ def test_best_checkpoint_minimises_the_selection_score(tiny_run):
     """best/ holds the qualifying validation row (no more end-stop hits than the passive seat on the same runs)
     with the lowest score (the recipe's: mean + worst ratio to the passive seat); mean + worst weighs the rough
     roads."""
-    from agents.validation import qualifies
+    from agents.training.validation import qualifies
 
     cfg, out, _ = tiny_run
     with open(os.path.join(out, "validation.csv")) as f:
@@ -310,8 +310,8 @@ def test_a_resumed_run_ends_where_the_uninterrupted_one_does(tiny_run, tmp_path,
     no warning says the resume is inexact."""
     import warnings
 
-    from agents.policy import load_model
-    from agents.validation import ValidationCallback
+    from agents.rl.policy import load_model
+    from agents.training.validation import ValidationCallback
 
     cfg, out, _ = tiny_run
     cut = str(tmp_path / "cut")

@@ -6,7 +6,7 @@ import shutil
 
 import pytest
 
-from agents.service import Service
+from agents.studies.service import Service
 from ridegym.apps.report import report
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")

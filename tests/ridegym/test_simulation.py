@@ -213,7 +213,7 @@ def test_the_default_window_follows_the_run():
     r = simulate(duration_s=8.0, record=True)
     offline = comfort.ride_index(r.accelerations, 1.0 / float(r.t[1] - r.t[0])).overall
     assert offline[0] == pytest.approx(r.ride_index[0], rel=1e-9)
-    from agents.scoring import open_loop
+    from agents.studies.uncertainty import open_loop
 
     k1 = np.array([HumanParams().k1])
     assert open_loop(duration_s=10.0)({"k1": k1})[0] == short.ride_index[0]
@@ -223,8 +223,8 @@ def test_the_closed_loop_seats_take_the_same_window_keyword():
     """``window_s`` is one keyword with one default for the open- and the closed-loop seats: a closed-loop
     passive seat over a 10 s run is scored from 1 s like the open-loop one; an episode's window runs to its end
     (another end is refused, naming it); 0.7's ``window_start_s`` still works, with a DeprecationWarning."""
-    from agents.evaluation import window_start
-    from agents.scoring import closed_loop
+    from agents.seats.rollout import window_start
+    from agents.studies.uncertainty import closed_loop
 
     assert closed_loop("passive", duration_s=10.0).w0 == 1.0 == window_start("auto", 10.0)
     assert window_start((2.0, 10.0), 10.0) == window_start((2.0, None), 10.0) == 2.0

@@ -7,7 +7,7 @@ import re
 
 import pytest
 
-from agents.service import Service, service_study
+from agents.studies.service import Service, service_study
 from ridegym.apps.report import report
 from ridegym.seat import SeatParams
 
@@ -156,7 +156,7 @@ def test_the_shipped_bound_table_is_what_the_bound_solves_today():
 def test_a_user_policy_gets_its_label_and_the_shipped_policys_checks(tmp_path, capsys):
     """``--policy DIR --label NAME``: the policy is scored and checked under that name, like the shipped one; with
     its output going to a log (pytest's stderr is no terminal) the report prints one line per stage."""
-    from agents.policy import default_policy_path
+    from agents.rl.policy import default_policy_path
 
     res = report(str(tmp_path / "r"), seats=("passive",), policies=(default_policy_path(),), roads="C",
                  service=SMALL, duration_s=8.0, design=False, labels={default_policy_path(): "mine"})

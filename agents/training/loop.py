@@ -39,11 +39,10 @@ from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.running_mean_std import RunningMeanStd
 from stable_baselines3.common.vec_env import VecNormalize
 
-from ridegym.progress import HEARTBEAT_S, format_duration, is_terminal
-
-from .config import TrainConfig, build_base, default_config
-from .policy import NORMALIZATION_FILE, algo_class, load_model, save_policy
-from .validation import (
+from agents.rl.config import TrainConfig, build_base, default_config
+from agents.rl.policy import NORMALIZATION_FILE, algo_class, load_model, save_policy
+from agents.training.envs import ActionRecord, make_training_env
+from agents.training.validation import (
     RESUME_ACTIONS,
     RESUME_RNG,
     ValidationCallback,
@@ -56,7 +55,7 @@ from .validation import (
     validation_members,
     write_curve,
 )
-from .vec_env import ActionRecord, make_training_env
+from ridegym.progress import HEARTBEAT_S, format_duration, is_terminal
 
 
 def checkpoints(out: str) -> list[tuple[int, str]]:
@@ -206,7 +205,7 @@ def _resumed_model(cfg: TrainConfig, folder: str, venv):
 def _replay(cfg: TrainConfig, folder: str, model) -> str | None:
     """Bring the resumed model's fresh training environment to the checkpoint's state: seed and reset it as the
     run did, then step it, normaliser included, through the checkpoint's recorded actions
-    (:class:`agents.vec_env.ActionRecord`); SB3's last observation is the replay's. Returns None when the
+    (:class:`agents.training.envs.ActionRecord`); SB3's last observation is the replay's. Returns None when the
     replay reproduced the checkpoint's normaliser statistics bit for bit, else why the resumed run cannot
     continue exactly (then it goes on from the checkpoint's statistics and a fresh reset)."""
     path = os.path.join(folder, RESUME_ACTIONS)

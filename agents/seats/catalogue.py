@@ -62,7 +62,7 @@ def seat_names(*families: str) -> tuple[str, ...]:
 
 
 CLASSIC_SEATS = seat_names("reference", "classic")
-"""The classic seats, with the references, that :func:`agents.tuning.seat_setup` builds from tuned gains."""
+"""The classic seats, with the references, that :func:`agents.seats.tuning.seat_setup` builds from tuned gains."""
 MODEL_SEATS = seat_names("model")
 """The model-based seats (they know the plant), with their own designs."""
 ACTIVE_REFERENCES = seat_names("classic", "model")

@@ -1,0 +1,220 @@
+"""The adaptive LQG: a bank of LQGs scheduled on the road's roughness, with the end-stop assist.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ridegym.simulation import member_human
+
+from .base import Controller, rows_times
+from .lq import LQG, OCCUPANT_MASSES_KG, nearest_design, occupant_masses
+
+
+class AdaptiveLQG(Controller):
+    """A constraint-aware LQG: the comfort LQG where the stroke allows, the passive seat where it does not.
+
+    The force is the blend ``(1 - w) F_lqg + w F_damper`` of the LQG's (travel weight
+    ``q_travel``) and a damper's on the measured travel rate, ``F_damper = -damping *
+    travel_rate`` (N s/m, on top of the seat's own damper; default 0: the fallback is the seat's
+    own passive suspension). The schedule ``w`` in [0, 1] is the largest of three indicators,
+    each 0 below its ``*_soft`` and 1 above its ``*_stiff`` threshold, linear in between:
+
+    * **road roughness**: the r.m.s. of the floor's vertical acceleration over the last ``hold_s``
+      (an exponential window; ``rms_soft``, ``rms_stiff`` in m/s^2; off by default: the range tuning
+      found it adds nothing to the other two);
+    * **stroke demand**: the r.m.s. of the floor's vertical displacement above ``highpass_hz``
+      (twice leaky-integrated floor accelerometer, same window) as a fraction of the stroke
+      (``disp_soft``, ``disp_stiff``): an isolating seat needs about that much travel, and at low
+      speed a rough road asks for stroke long before the floor accelerates much;
+    * **stroke used**: the peak travel as a fraction of the stroke, held with a decay time
+      ``travel_hold_s`` (``travel_soft``, ``travel_stiff``): the safety net when a rough stretch
+      arrives faster than the windows see it.
+
+    With ``q_travel_stiff``, the LQG's gain is also scheduled, before any fallback: interpolated from the
+    soft design's (``q_travel``) to a stiffer one's (``q_travel_stiff``) as the stroke-demand indicator
+    rises from ``stiffen_soft`` to ``stiffen_stiff`` (fractions of the stroke), so that a moderately
+    rough road meets a stiffer LQG rather than the passive seat.
+
+    ``math.inf`` as a soft threshold switches that indicator off. Thresholds may be arrays with
+    one value per environment copy (batched tuning, :func:`agents.tune_over_roads`). A residual
+    policy's action fades with ``1 - w`` (``act_with_residual``; ``fade_residual=False``: it does not):
+    where the schedule has fallen back to the passive seat, so has the residual. The Kalman estimate sees the blended force;
+    the end-stop guard and the innovation gate stay on.
+
+    **Stop assist** (``stop_assist``, a fraction of the stroke; off by default): beyond it the actuator pushes
+    back, ramping to its full force at the stop, plus ``assist_damping`` (N s/m) on outward travel: a virtual
+    bump stop. Measured under the uncertainty of service (agents.service, 123 runs a road): with 0.7 and
+    2000 N s/m end-stop contacts fall from 3.2 per run to none on road E and from 0.07 to none on D, but the
+    ride index rises 5 % on E (1.968 against 1.874, above the passive seat's 1.875) and 27 % on C: the r.m.s.
+    ride index counts an elastomer impact for less than the push that avoids it.
+
+    **Occupant-aware**: the LQG is designed for the occupant's body mass, as a seat's weight adjustment
+    measures it (``core.occupant_mass_kg``): one design per mass of ``occupant_masses_kg`` (kg, the
+    occupant scaled from the environment's nominal one, :func:`ridegym.simulation.member_human`), each
+    copy driven by the design nearest its occupant (``None``: one design, for ``member``'s occupant).
+    One LQG for the 77 kg seed occupant drives a 55 kg or a 100 kg occupant into the end-stops on road C
+    at 80 km/h (ride index up to 2.3 times the passive seat's); the bank removes that.
+
+    Meant to run on the tuned passive seat's hardware (``SeatParams(damping=<tuned>)``), so that
+    ``w = 1`` *is* that passive seat: the actuator then applies no force. (A damper emulated
+    through the actuator, ``damping > 0`` on a softer seat, acts with the 10 ms zero-order hold
+    plus the 8 ms actuator lag, 55 degrees of phase at the 12 Hz wheel hop, and loses 2.6 % to
+    the real damper on roads D-E.) The defaults are tuned over the whole operating range
+    (``examples/tune_adaptive_lqg.py``: roads A-E x 30-120 km/h x occupants of 55-100 kg on road seed 1;
+    docs/TRAINING.md, session 6, for the figures).
+    """
+
+    may_be_infinite = ("rms_soft", "rms_stiff", "disp_soft", "disp_stiff", "travel_soft", "travel_stiff")
+    OCCUPANT_MASSES_KG = OCCUPANT_MASSES_KG
+
+    def __init__(self, core, r_force: float = 0.001, q_travel: float = 50.0, damping: float = 0.0,
+                 rms_soft=math.inf, rms_stiff=math.inf, hold_s: float = 2.0, disp_soft=0.3, disp_stiff=0.6,
+                 highpass_hz: float = 0.3, travel_soft=0.7, travel_stiff=0.95, travel_hold_s: float = 3.0,
+                 member: int = 0, road_class: str | None = "C", sensor_std=None,
+                 endstop_guard: float | None = 0.85, innovation_gate: float | None = 3.0,
+                 occupant_masses_kg=OCCUPANT_MASSES_KG, fade_residual: bool = True,
+                 q_travel_stiff: float | None = None, stiffen_soft=0.1, stiffen_stiff=0.3,
+                 stop_assist: float | None = None, assist_damping: float = 0.0):
+        super().__init__(core)
+        if stop_assist is not None and not (0.0 <= stop_assist < 1.0):
+            raise ValueError(f"stop_assist={stop_assist!r} must be a fraction of the stroke in [0, 1) or None")
+        if not (math.isfinite(assist_damping) and assist_damping >= 0):
+            raise ValueError(f"assist_damping={assist_damping!r} must be >= 0 N s/m")
+        if not (math.isfinite(damping) and damping >= 0):
+            raise ValueError(f"damping={damping!r} must be >= 0 N s/m")
+        self.thresholds = {}
+        for name, lo, hi, unit in (("rms", rms_soft, rms_stiff, "floor acceleration r.m.s., m/s^2"),
+                                   ("disp", disp_soft, disp_stiff, "floor displacement r.m.s. / stroke"),
+                                   ("travel", travel_soft, travel_stiff, "peak travel / stroke")):
+            lo_a, hi_a = np.asarray(lo, float), np.asarray(hi, float)
+            on = np.isfinite(lo_a)
+            if np.any(np.isnan(lo_a)) or np.any(lo_a < 0) or np.any(on & ~(hi_a > lo_a)) or np.any(np.isnan(hi_a)):
+                raise ValueError(f"need 0 <= {name}_soft < {name}_stiff ({unit}; soft = inf: off), got "
+                                 f"{lo!r}, {hi!r}")
+            with np.errstate(invalid="ignore"):
+                self.thresholds[name] = (lo_a, np.where(on, hi_a - lo_a, 1.0))
+        for name, v in (("hold_s", hold_s), ("travel_hold_s", travel_hold_s), ("highpass_hz", highpass_hz)):
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{name}={v!r} must be > 0")
+        if q_travel_stiff is not None and not (math.isfinite(q_travel_stiff) and q_travel_stiff >= q_travel):
+            raise ValueError(f"q_travel_stiff={q_travel_stiff!r} must be >= q_travel={q_travel!r} (or None)")
+        lo_a, hi_a = np.asarray(stiffen_soft, float), np.asarray(stiffen_stiff, float)
+        if np.any(~np.isfinite(lo_a)) or np.any(lo_a < 0) or np.any(~(hi_a > lo_a)):
+            raise ValueError(f"need 0 <= stiffen_soft < stiffen_stiff (floor displacement r.m.s. / stroke), got "
+                             f"{stiffen_soft!r}, {stiffen_stiff!r}")
+        self.thresholds["stiffen"] = (lo_a, hi_a - lo_a)
+        lqg = dict(r_force=r_force, q_travel=q_travel, member=member, road_class=road_class, sensor_std=sensor_std,
+                   endstop_guard=endstop_guard, innovation_gate=innovation_gate, q_travel_stiff=q_travel_stiff)
+        if occupant_masses_kg is None:
+            self.masses = None
+            self.bank = [_BlendedLQG(core, **lqg)]
+        else:
+            self.masses = occupant_masses(occupant_masses_kg)
+            self.bank = [_BlendedLQG(core, human=member_human(core.nominal, {"body_mass": float(mk)}), **lqg)
+                         for mk in self.masses]
+        for lqg in self.bank:
+            lqg.assist = None if stop_assist is None else (float(stop_assist), float(assist_damping))
+        first = self.bank[0]
+        self.stroke, self.nx, self.model = first.stroke, first.nx, first.model
+        self.damping = float(damping)
+        self.decay = math.exp(-self.dt / float(hold_s))
+        self.travel_decay = math.exp(-self.dt / float(travel_hold_s))
+        self.leak = math.exp(-2 * math.pi * float(highpass_hz) * self.dt)
+        self.fade_residual = bool(fade_residual)
+        self.rows: np.ndarray | None = None  # which members of the core the rows of a call are (None: all)
+        self.occupant_mass: np.ndarray | None = None  # the rows' occupants (kg), overriding the core's and rows
+
+    def supported_seats(self):
+        return ("active",)
+
+    def design_index(self, n: int) -> np.ndarray:
+        """For each of the ``n`` rows of a call, the bank design nearest its occupant's body mass."""
+        if self.masses is None:
+            return np.zeros(n, int)
+        return nearest_design(self.core, self.masses, n, self.rows, self.occupant_mass)
+
+    N_SCHEDULE = 6  # floor mean square acceleration, velocity, displacement, its mean square, travel peak, fill
+
+    def state_size(self) -> int:
+        return self.bank[0].state_size() + self.N_SCHEDULE
+
+    def _ramp(self, name: str, value: np.ndarray) -> np.ndarray:
+        lo, span = self.thresholds[name]
+        with np.errstate(invalid="ignore"):
+            return np.nan_to_num(np.clip((value - lo) / span, 0.0, 1.0), nan=0.0)
+
+    def schedule(self, obs: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Advance the schedule's states ``s`` (N, 6) with the observations; the fallback blend ``w`` (N,) and
+        the gain schedule's stiffening ``stiff`` (N,), both in [0, 1].
+
+        The exponential windows are bias-corrected (divided by their fill, ``1 - decay^n`` after ``n`` steps),
+        so the r.m.s. values are right from the first step of an episode, not ramping up from 0."""
+        a = obs[:, 1]
+        s[:, 5] = self.decay * s[:, 5] + (1.0 - self.decay)  # 1 - decay^n: the windows' fill
+        s[:, 0] = self.decay * s[:, 0] + (1.0 - self.decay) * a ** 2
+        s[:, 1] = self.leak * s[:, 1] + a * self.dt
+        s[:, 2] = self.leak * s[:, 2] + s[:, 1] * self.dt
+        s[:, 3] = self.decay * s[:, 3] + (1.0 - self.decay) * s[:, 2] ** 2
+        s[:, 4] = np.maximum(np.abs(obs[:, 2]) / self.stroke, self.travel_decay * s[:, 4])
+        fill = s[:, 5]
+        disp = np.sqrt(s[:, 3] / fill) / self.stroke
+        w = np.maximum(self._ramp("rms", np.sqrt(s[:, 0] / fill)), self._ramp("disp", disp))
+        return np.maximum(w, self._ramp("travel", s[:, 4])), self._ramp("stiffen", disp)
+
+    def act_with_residual(self, obs, state, residual):
+        return self.act(obs, state, residual=np.asarray(residual, float))
+
+    def act(self, obs, state, residual=None):
+        k = self.N_SCHEDULE
+        w, stiff = self.schedule(obs, state[:, -k:])
+        f_damper = -self.damping * obs[:, 3]
+        if residual is not None and self.fade_residual:
+            residual = residual * (1.0 - w)
+        action = np.zeros(obs.shape[0])
+        idx = self.design_index(obs.shape[0])
+        for j in np.unique(idx):
+            rows = np.flatnonzero(idx == j)
+            lqg = self.bank[j]
+            lqg.blend = (w[rows], f_damper[rows], stiff[rows])
+            inner = state[rows, :-k]
+            a, inner = lqg.act(obs[rows], inner, None if residual is None else residual[rows])
+            state[rows, :-k] = inner
+            action[rows] = a
+        return action, state
+
+
+class _BlendedLQG(LQG):
+    """The LQG whose force is blended with a damper's, ``(1 - w) F_lqg + w F_damper`` (``blend = (w, F_damper,
+    s)``, set by :class:`AdaptiveLQG` before each step), its gain interpolated from the soft design's to the
+    stiff one's (``q_travel_stiff``) by ``s`` in [0, 1]."""
+
+    blend: tuple = (0.0, 0.0, 0.0)
+    assist: tuple | None = None  # (start, damping): the stop assist, set by AdaptiveLQG
+
+    def __init__(self, core, q_travel_stiff: float | None = None, **kwargs):
+        super().__init__(core, **kwargs)
+        self.K_stiff = None if q_travel_stiff is None else self._gain(float(q_travel_stiff))
+
+    def _apply(self, x, xf, obs, residual):
+        f, xf_next = super()._apply(x, xf, obs, residual)
+        if self.assist is None:
+            return f, xf_next
+        start, c = self.assist
+        u = obs[:, 2] / self.stroke
+        v = obs[:, 3]
+        over = np.clip((np.abs(u) - start) / (1.0 - start), 0.0, 1.0)
+        outward = (u * v) > 0
+        push = -np.sign(u) * over * self.fmax - np.where(outward & (over > 0), c * v, 0.0)
+        f2 = np.clip(f + push, -self.fmax, self.fmax)
+        xf_next = (rows_times(np.hstack([x, xf]), self.Ad.T) + f2[:, None] * self.Bd[:, 0])[:, self.nx:]
+        return f2, xf_next
+
+    def _force(self, x, xf):
+        w, f_damper, stiff = self.blend
+        f = super()._force(x, xf)
+        if self.K_stiff is not None:
+            f = f + stiff * (-rows_times(np.hstack([x, xf]), self.K_stiff.T)[:, 0] - f)
+        return (1.0 - w) * f + w * f_damper

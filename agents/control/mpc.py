@@ -1,0 +1,449 @@
+"""Model-predictive seats: a QP over the next second (no road) or half second (road preview) every step.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ridegym import road as road_mod
+from ridegym.checks import is_number
+from ridegym.envs.core import SENSOR_NOISE_STD
+from ridegym.plant import weighted_model, zoh
+from ridegym.simulation import member_human
+
+from .base import rows_times
+from .lq import LQG, OCCUPANT_MASSES_KG, nearest_design, occupant_masses
+
+TUBE_MIN = 0.5
+"""The tube never shrinks an MPC's travel limit below this fraction of it."""
+
+PLAN_LEAK = 1e-3
+"""The decay (1/s) of the road heights in the no-road planning model: so slow that the road level is, for the plan,
+where the Kalman filter puts it (a tiny leak keeps the Riccati equation's unit-circle modes off the circle)."""
+
+
+class MPC(LQG):
+    """Model-predictive seat: a receding-horizon QP on the weighted linear model, on the LQG's sensors.
+
+    Every control period it plans the actuator force over ``horizon_s`` (piecewise constant on
+    ``blocks``: the first period alone, then longer blocks, so the QP stays small) to minimise the LQ
+    seats' cost (the BS 6841 weighted accelerations squared, ``q_travel`` times the travel squared and
+    ``r_force`` times the force squared, in units of ``force_max``) plus the LQ terminal cost, subject to
+    the force limit (hard) and the travel within ``travel_limit`` of the stroke at every period of the
+    horizon (soft: one slack variable, penalised ``slack_weight`` times its square), and applies the
+    first period's force.
+
+    **Its state** comes from the LQG's steady-state Kalman filter on the environment's four sensors,
+    which also estimates the road heights under the wheels (leaky integrated white noise of the road
+    class's ISO 8608 intensity). **Road knowledge**, ``preview_s``:
+
+    * 0 (``"mpc"``): none. The prediction carries the filter's road heights, expected to stay where they
+      are (the ``leak`` pulls them back to zero), so a uniform shift of the road level is an equilibrium of
+      the model it plans on: the seat does not push to follow the long waves, as the absolute-coordinate
+      LQG does (its 5.8 kN/m gain on the road level).
+    * > 0 (``"mpc_preview"``, 0.5 s): the road heights under the front wheel over the next ``preview_s``
+      (read through the environment's preview sensor, ``core.preview_reading``: ideal by default,
+      ``preview_sensor=PreviewSensor.production()`` for a production camera's noise, latency and range) and
+      under the rear wheel, which the front wheel has already passed; the prediction takes them as a known input
+      (linear between the periods), and the terminal cost is taken about the equilibrium on the road at the
+      horizon's end. The horizon is the preview.
+
+    **The occupant**: a design bank over body mass, as the adaptive LQG's: one design per mass of
+    ``occupant_masses_kg`` (:data:`OCCUPANT_MASSES_KG`, 45-125 kg, the environment's nominal occupant scaled to
+    each mass), each member driven by the design nearest its occupant's mass as the seat's weight adjustment
+    measures it (``core.occupant_mass_kg``); the occupant's stiffness and damping are not known to it.
+    ``occupant_masses_kg=None``: one design, for member ``member``'s occupant (``human=`` for another).
+
+    **The QP** (:func:`daqp.solve`, a dual active-set solver for small dense QPs; ``len(blocks)`` + 1
+    variables, 2 x (periods of the horizon) travel rows, scaled to units of the limits): condensed once at
+    construction; a member whose unconstrained plan respects both limits takes it without a solve (the
+    common case), the others are solved one by one. No end-stop clamp after the plan (``endstop_guard`` is
+    None): the constraint is in the plan.
+
+    **The tube** (``tube``, ``tube_s``): the travel limit of the plan shrinks by ``tube`` times the running
+    r.m.s. (over ``tube_s``) of the error of its own one-period travel prediction (the travel measured a period
+    later against the plan's), never below :data:`TUBE_MIN` of it: the plan keeps its limit, but the plant,
+    whose occupant's stiffness and damping, nonlinearity and tyre lift-off it does not know, does not follow it
+    exactly; on a rough road the errors grow (1.3 mm r.m.s., 5 mm at most, on E at 110 km/h) and so does the
+    margin. 0 (the no-road seat's default) switches it off.
+
+    **Gains**: ``q_travel`` 30 (a light travel weight: the stroke is the constraint's job), the 1 s horizon
+    of the no-road seat, the 0.9-stroke soft limit of the preview seat: chosen by ``examples/tune_mpc.py`` on
+    conditions apart from the benchmark's, the report's and the examples' (docs/CHANGES.md, 0.6.1);
+    ``r_force`` 0.05 as the LQ seats and the bound.
+    """
+
+    def __init__(self, core, r_force: float = 0.05, q_travel: float = 30.0, horizon_s: float = 1.0,
+                 blocks: tuple[int, ...] | None = None, travel_limit: float = 0.9, slack_weight: float = 1e3,
+                 preview_s: float = 0.0, member: int = 0, road_class: str | None = "C", sensor_std=None,
+                 innovation_gate: float | None = None, human=None, occupant_masses_kg=OCCUPANT_MASSES_KG,
+                 tube: float = 0.0, tube_s: float = 1.0):
+        super().__init__(core, r_force, q_travel, member, road_class, sensor_std, endstop_guard=None,
+                         innovation_gate=innovation_gate, human=human)
+        from scipy.linalg import solve_discrete_are
+
+        self.rows: np.ndarray | None = None  # which members of the core the rows of a call are (None: all)
+        self.bank: list | None = None
+        self.masses: np.ndarray | None = None
+        if occupant_masses_kg is not None and human is None:
+            self.masses = occupant_masses(occupant_masses_kg)
+            design = dict(r_force=r_force, q_travel=q_travel, horizon_s=horizon_s, blocks=blocks,
+                          travel_limit=travel_limit, slack_weight=slack_weight, preview_s=preview_s, member=member,
+                          road_class=road_class, sensor_std=sensor_std, innovation_gate=innovation_gate,
+                          tube=tube, tube_s=tube_s)
+            self.bank = [self._design_for(member_human(core.nominal, {"body_mass": float(mk)}), design)
+                         for mk in self.masses]
+
+        if not (is_number(preview_s) and 0 <= preview_s <= 5.0):
+            raise ValueError(f"preview_s={preview_s!r} must be in [0, 5] s (0: no road knowledge)")
+        self.preview_s = float(preview_s)
+        if self.preview_s > 0:
+            horizon_s = self.preview_s
+        n_periods = int(round(float(horizon_s) / self.dt)) if is_number(horizon_s) else 0
+        if not 1 <= n_periods <= 500:
+            raise ValueError(f"horizon_s={horizon_s!r} must hold 1-500 control periods of {self.dt:g} s")
+        blocks = tuple(int(b) for b in (blocks or _default_blocks(n_periods)))
+        if any(b < 1 for b in blocks) or sum(blocks) != n_periods:
+            raise ValueError(f"blocks={blocks} must be whole numbers >= 1 summing to the horizon's {n_periods} periods")
+        if not (is_number(travel_limit) and 0 < travel_limit <= 1):
+            raise ValueError(f"travel_limit={travel_limit!r} must be a fraction of the stroke in (0, 1]")
+        if not (is_number(slack_weight) and slack_weight > 0):
+            raise ValueError(f"slack_weight={slack_weight!r} must be > 0")
+        if not (is_number(tube) and 0 <= tube <= 10):
+            raise ValueError(f"tube={tube!r} must be in [0, 10] (r.m.s. travel prediction errors; 0: off)")
+        if not (is_number(tube_s) and tube_s >= self.dt):
+            raise ValueError(f"tube_s={tube_s!r} must be at least one control period ({self.dt:g} s)")
+        self.horizon_s, self.blocks = n_periods * self.dt, blocks
+        self.travel_limit, self.slack_weight = float(travel_limit), float(slack_weight)
+        self.tube, self.tube_s = float(tube), float(tube_s)
+        self._ratio: np.ndarray | None = None  # this call's travel limit per row, in units of limit_m (the tube)
+        self._pred: np.ndarray | None = None  # the plan's travel at the end of this period, per row
+        m, nx, nf, dt = self.model, self.nx, self.nf, self.dt
+        wm = weighted_model(m)
+        Cz, Dz, Ct = self._design
+        if self.preview_s > 0:  # X = (plant, filters); the road heights a known input, linear over a period
+            n = nx + nf
+            Ad, Bd = zoh(wm.A, wm.B, dt)
+            E1, E2 = wm.E[:, :2], wm.E[:, 2:]  # heights, rates
+            G1, G2 = _hold_integrals(wm.A, E1, dt)
+            G1r, _ = _hold_integrals(wm.A, E2, dt)
+            Ew0, Ew1 = G1 - G2 - G1r / dt, G2 + G1r / dt  # X_{k+1} = Ad X_k + Bd u_k + Ew0 w_k + Ew1 w_{k+1}
+            Meq = -np.linalg.pinv(wm.A) @ E1  # the equilibrium on a constant road w: X = Meq w
+        else:  # X = (plant, filters, road heights front/rear), the road decaying
+            n = nx + nf + 2
+            A = np.zeros((n, n))
+            A[:nx + nf, :nx + nf] = wm.A
+            # the plan expects the road to stay where the filter puts it (the filter's leak, which keeps its road
+            # estimate observable, is not a property of the road ahead): a uniform shift of the road level
+            # with the whole vehicle is then an equilibrium of the planning model, and draws no force
+            A[:nx + nf, nx + nf:] = wm.E[:, :2] - PLAN_LEAK * wm.E[:, 2:]
+            A[nx + nf:, nx + nf:] = -PLAN_LEAK * np.eye(2)
+            Ad, Bd = zoh(A, np.vstack([wm.B, np.zeros((2, 1))]), dt)
+            Cz, Ct = np.hstack([Cz, np.zeros((Cz.shape[0], 2))]), np.hstack([Ct, np.zeros((1, 2))])
+            Ew0 = Ew1 = Meq = None
+        Q = (Cz.T @ Cz + self.q_travel * Ct.T @ Ct) * dt
+        S = (Cz.T @ Dz) * dt
+        R = (Dz.T @ Dz + self.r_force / self.fmax ** 2) * dt
+        P = solve_discrete_are(Ad, Bd, Q + 1e-12 * np.eye(n), R, s=S)
+        self.plan_model = {"Ad": Ad, "Bd": Bd, "Q": Q, "S": S, "R": R, "P": P}  # stage cost X'QX + 2X'Su + u'Ru
+        c = _condense(Ad, Bd, Q, S, R, P, Ct, blocks, Ew0, Ew1, Meq)
+        self._H, self._F, self._Fw = c["H"], c["F"], c["Fw"]  # plan's linear term: F X0 + Fw W
+        self._Hinv_F = np.linalg.solve(self._H, self._F)  # the unconstrained plan: v = -(Hinv_F X0 + Hinv_Fw W)
+        self._Hinv_Fw = None if self._Fw is None else np.linalg.solve(self._H, self._Fw)
+        self._trv_x, self._trv_v, self._trv_w = c["trv_x"], c["trv_v"], c["trv_w"]  # travel at periods 1..N
+        self.limit_m = self.travel_limit * self.stroke
+        nv, N = len(blocks), n_periods
+        # the QP with the slack s >= 0, scaled: forces in units of force_max, the slack and travel in units of the
+        # limit; rows  trv_v v - s <= 1 - trv0  and  trv_v v + s >= -1 - trv0
+        fm, lm = self.fmax, self.limit_m
+        self._Hq = np.zeros((nv + 1, nv + 1))
+        self._Hq[:nv, :nv] = self._H * fm * fm
+        self._Hq[nv, nv] = self.slack_weight
+        rows = self._trv_v * (fm / lm)
+        self._Aq = np.vstack([np.hstack([rows, -np.ones((N, 1))]), np.hstack([rows, np.ones((N, 1))])])
+        self.nv = nv
+        self._t_k = dt * np.arange(N + 1)  # the road's sample times over the horizon (preview)
+        self.wheelbase = float(core.sim.vehicle_params[member].wheelbase)
+        self.solves = 0  # QPs solved (members whose unconstrained plan broke a limit)
+        self.failures = 0  # QPs the solver could not solve (the clipped unconstrained plan was applied)
+        if self.preview_s > 0:
+            cls = road_class or core.rand.road_classes[0]
+            cls = "C" if str(cls).lower() == "flat" else str(cls).upper()
+            self._preview_estimator(2 * math.pi ** 2 * road_mod.ROAD_CLASSES[cls] * road_mod.N0 ** 2
+                                    * float(np.max(core.sim.speed)))
+
+    def road_preview(self) -> np.ndarray:
+        """(B, 2 (N + 1)) the road heights under the front and rear wheels at the horizon's periods (m), front and
+        rear alternating: the preview sensor's reading (the rear wheel's from the front wheel's past)."""
+        core = self.core
+        rows = self.rows if self.rows is not None else np.arange(core.n)
+        ahead = core.sim.speed[rows, None] * self._t_k[None, :]
+        k = self._t_k.size
+        # through the environment's preview sensor (its noise and reach): the front wheel's, then the rear's
+        z = core.preview_reading(np.hstack([ahead, ahead - self.wheelbase]), rows)
+        W = np.empty((rows.size, 2 * k))
+        W[:, 0::2], W[:, 1::2] = z[:, :k], z[:, k:]
+        return W
+
+    def _preview_estimator(self, S_w: float) -> None:
+        """The Kalman filter of a preview seat: the plant alone, the road heights under the wheels a known input
+        (as in the plan, linear over a period), the road-rate noise of the class kept as the model's error."""
+        from scipy.linalg import solve_discrete_are
+
+        m, dt = self.model, self.dt
+        self.Ap, self.Bp = zoh(m.A, m.Bu, dt)
+        G1, G2 = _hold_integrals(m.A, m.Bw, dt)
+        G1r, _ = _hold_integrals(m.A, m.Bwd, dt)
+        self.Ep0, self.Ep1 = G1 - G2 - G1r / dt, G2 + G1r / dt
+        Qw = m.Bwd @ (S_w * dt * np.eye(2)) @ m.Bwd.T + 1e-12 * np.eye(self.nx)
+        std = SENSOR_NOISE_STD * max(self.core.cfg.sensor_noise, 0.2)
+        Rv = np.diag(np.asarray(std, float) ** 2)
+        Pk = solve_discrete_are(self.Ap.T, m.Cy.T, Qw, Rv)
+        self.Lp = Pk @ m.Cy.T @ np.linalg.inv(m.Cy @ Pk @ m.Cy.T + Rv)
+
+    def _design_for(self, human, design: dict) -> MPC:
+        """One design of the occupant bank: this seat for ``human`` alone (``design``: the bank's arguments)."""
+        return MPC(self.core, human=human, occupant_masses_kg=None, **design)
+
+    def design_index(self, n: int) -> np.ndarray:
+        """For each of the ``n`` rows of a call, the bank design nearest its occupant's body mass (the seat's
+        weight adjustment measures it: ``core.occupant_mass_kg``)."""
+        return nearest_design(self.core, self.masses, n, self.rows)
+
+    def state_size(self) -> int:
+        return super().state_size() + 2  # and the tube's: the plan's travel for now, the mean square of its error
+
+    def act(self, obs, state, residual=None):
+        if self.bank is not None:  # each row by the design for its occupant, each design on its rows alone
+            idx = self.design_index(obs.shape[0])
+            f = np.empty(obs.shape[0])
+            for k in np.unique(idx):
+                sel = np.flatnonzero(idx == k)
+                design = self.bank[k]
+                design.rows = sel if self.rows is None else self.rows[sel]
+                f[sel], state[sel] = design.act(obs[sel], state[sel], None if residual is None else residual[sel])
+            return f, state
+        ip = self.ne + self.nf + 1
+        err = obs[:, 2] - state[:, ip]  # the travel now against what the last plan said it would be
+        state[:, ip + 1] += min(self.dt / self.tube_s, 1.0) * (err * err - state[:, ip + 1])
+        self._ratio = np.clip(1.0 - self.tube * np.sqrt(state[:, ip + 1]) / self.limit_m, TUBE_MIN, 1.0)
+        self._pred = None
+        f, state = self._act_planned(obs, state, residual)
+        state[:, ip] = 0.0 if self._pred is None else self._pred
+        return f, state
+
+    def _act_planned(self, obs, state, residual):
+        if self.preview_s == 0:
+            return super().act(obs, state, residual)
+        m, nx, ne, nf = self.model, self.nx, self.ne, self.nf
+        xe = state[:, :nx]
+        xf = state[:, ne:ne + nf]
+        u_prev = state[:, ne + nf]
+        self._W = W = self.road_preview()  # the road from now over the horizon
+        innov = obs[:, :4] - rows_times(xe, m.Cy.T) - u_prev[:, None] * m.Dy[:, 0] - rows_times(W[:, :2], m.Dw.T)
+        xe = xe + rows_times(innov, self.Lp.T)
+        f, state[:, ne:ne + nf] = self._control(np.hstack([xe, W[:, :2]]), xf, obs, residual)
+        state[:, :nx] = (rows_times(xe, self.Ap.T) + f[:, None] * self.Bp[:, 0] + rows_times(W[:, :2], self.Ep0.T)
+                         + rows_times(W[:, 2:4], self.Ep1.T))
+        state[:, nx:ne] = W[:, :2]
+        state[:, ne + nf] = f
+        return f / self.fmax, state
+
+    def _control(self, xe: np.ndarray, xf: np.ndarray, obs: np.ndarray, residual):
+        nx = self.nx
+        if self._Fw is None:
+            X0 = np.hstack([xe[:, :nx], xf, xe[:, nx:]])
+            v = -rows_times(X0, self._Hinv_F.T)
+            trv0 = rows_times(X0, self._trv_x.T)
+            W = None
+        else:
+            X0 = np.hstack([xe[:, :nx], xf])
+            W = self._W
+            v = -(rows_times(X0, self._Hinv_F.T) + rows_times(W, self._Hinv_Fw.T))
+            trv0 = rows_times(X0, self._trv_x.T) + rows_times(W, self._trv_w.T)
+        travel = trv0 + rows_times(v, self._trv_v.T)
+        ratio = np.ones(len(v)) if self._ratio is None else self._ratio
+        bad = (np.max(np.abs(v), axis=1) > self.fmax) | (np.max(np.abs(travel), axis=1) > self.limit_m * ratio)
+        for b in np.flatnonzero(bad):
+            fv = rows_times(X0[b:b + 1], self._F.T)[0]
+            if W is not None:
+                fv = fv + rows_times(W[b:b + 1], self._Fw.T)[0]
+            v[b] = self._solve(fv, trv0[b], float(ratio[b]))
+        self._pred = trv0[:, 0] + v @ self._trv_v[0]
+        f = v[:, 0]
+        if residual is not None:
+            f = np.clip(f + residual * self.fmax, -self.fmax, self.fmax)
+        xf_next = (rows_times(np.hstack([xe[:, :nx], xf]), self.Ad.T) + f[:, None] * self.Bd[:, 0])[:, nx:]
+        return f, xf_next
+
+    def _solve(self, fv: np.ndarray, trv0: np.ndarray, ratio: float = 1.0) -> np.ndarray:
+        """One member's constrained plan (v, one force per block, N) by DAQP, its travel within ``ratio`` times
+        the limit (the tube); the unconstrained plan clipped to the force limit if the solver fails (counted in
+        ``self.failures``)."""
+        import daqp
+
+        nv, N, lim, fmax = self.nv, len(trv0), self.limit_m, self.fmax
+        f = np.concatenate([fv * fmax, [0.0]])
+        r = trv0 / lim
+        upper = np.concatenate([np.ones(nv), [1e30], ratio - r, np.full(N, 1e30)])
+        lower = np.concatenate([-np.ones(nv), [0.0], np.full(N, -1e30), -ratio - r])
+        x, _, flag, _ = daqp.solve(self._Hq, f, self._Aq, upper, lower, np.zeros(nv + 1 + 2 * N, dtype=np.intc))
+        self.solves += 1
+        if flag < 1:
+            self.failures += 1
+            return np.clip(-np.linalg.solve(self._H, fv), -fmax, fmax)
+        return np.asarray(x[:nv]) * fmax
+
+
+class MPCPreview(MPC):
+    """:class:`MPC` with 0.5 s of road preview (``preview_s``; the horizon is the preview).
+
+    Its Kalman filter is the plant's alone, the road under the wheels a known input (the LQG's filter guesses
+    the road as leaky integrated noise; overwritten by the known road, that filter diverged). ``q_travel`` 30
+    was chosen over 3 / 10 / 30 on the MPC's tuning conditions (mean ratio to passive 0.292 / 0.281 / 0.280;
+    5 end-stop contacts on E at 80 km/h where the passive seat has 6, none elsewhere; a 0.8-stroke limit
+    gives 2 contacts there at 0.289), its blocks by :func:`_preview_blocks`. ``tube`` 2 (0.7.0): on the MPC's
+    tuning conditions (examples/tune_mpc.py's: roads C and E at 40, 80, 110 km/h, 55 and 100 kg, road seeds 100
+    and 101) a tube of 0 / 1 / 2 / 3 prediction-error r.m.s. gives 26 / 8 / 3 / 2 end-stop contacts (passive 96)
+    at mean ratios to passive 0.2855 / 0.2864 / 0.2884 / 0.2911; 2 is the knee (a tenth of the contacts for 1 %).
+    Slack weights of 1e3-1e5 and travel weights of 30-300 left the 26 contacts as they were."""
+
+    def __init__(self, core, r_force: float = 0.05, q_travel: float = 30.0, blocks: tuple[int, ...] | None = None,
+                 travel_limit: float = 0.9, slack_weight: float = 1e3, preview_s: float = 0.5, member: int = 0,
+                 road_class: str | None = "C", sensor_std=None, human=None, occupant_masses_kg=OCCUPANT_MASSES_KG,
+                 tube: float = 2.0, tube_s: float = 1.0):
+        if not (is_number(preview_s) and preview_s > 0):
+            raise ValueError(f"preview_s={preview_s!r} must be > 0 s (the no-preview seat is 'mpc')")
+        if blocks is None:
+            blocks = _preview_blocks(int(round(preview_s * core.cfg.control_hz)))
+        super().__init__(core, r_force=r_force, q_travel=q_travel, blocks=blocks, travel_limit=travel_limit,
+                         slack_weight=slack_weight, preview_s=preview_s, member=member, road_class=road_class,
+                         sensor_std=sensor_std, human=human, occupant_masses_kg=occupant_masses_kg, tube=tube,
+                         tube_s=tube_s)
+
+
+class RoadRelativeLQG(MPC):
+    """The LQG in road-relative coordinates: the LQ gain of the no-road MPC's planning model, whose state carries
+    the Kalman filter's road heights, so a uniform shift of the road level (an equilibrium of the model) draws no
+    force, unlike the absolute-coordinate :class:`LQG` (5.8 kN/m on the road level). No innovation gate (it made
+    a no-road filter diverge on road E) and no end-stop clamp after the gain: the travel weight ``q_travel``
+    keeps the stroke. ``q_travel`` 1e4 is the smallest of 1e3 / 3e3 / 1e4 with no more end-stop contacts than the
+    passive seat on any of the MPC's tuning conditions (roads C and E at 40 and 80 km/h, road seeds 100-102;
+    contacts on E at 80 km/h 392 / 185 / 0 against the passive seat's 6; mean ratio to passive 0.834 at 1e4):
+    without a constraint in the plan, a light travel weight drives a saturated limit cycle on rough roads."""
+
+    def __init__(self, core, r_force: float = 0.05, q_travel: float = 1e4, member: int = 0,
+                 road_class: str | None = "C", sensor_std=None, human=None, occupant_masses_kg=OCCUPANT_MASSES_KG):
+        super().__init__(core, r_force=r_force, q_travel=q_travel, horizon_s=1.0 / core.cfg.control_hz, blocks=(1,),
+                         member=member, road_class=road_class, sensor_std=sensor_std, human=human,
+                         occupant_masses_kg=occupant_masses_kg)
+        pm = self.plan_model
+        A, B, P, R, S = pm["Ad"], pm["Bd"], pm["P"], pm["R"], pm["S"]
+        self.K_road = np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A + S.T)  # (1, plant + filters + road)
+
+    def _design_for(self, human, design: dict) -> RoadRelativeLQG:
+        return RoadRelativeLQG(self.core, r_force=design["r_force"], q_travel=design["q_travel"],
+                               member=design["member"], road_class=design["road_class"],
+                               sensor_std=design["sensor_std"], human=human, occupant_masses_kg=None)
+
+    def _control(self, xe: np.ndarray, xf: np.ndarray, obs: np.ndarray, residual):
+        nx = self.nx
+        f = -rows_times(np.hstack([xe[:, :nx], xf, xe[:, nx:]]), self.K_road.T)[:, 0]
+        if residual is not None:
+            f = f + residual * self.fmax
+        f = np.clip(f, -self.fmax, self.fmax)
+        xf_next = (rows_times(np.hstack([xe[:, :nx], xf]), self.Ad.T) + f[:, None] * self.Bd[:, 0])[:, nx:]
+        return f, xf_next
+
+
+def _hold_integrals(A: np.ndarray, E: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """For ``x' = A x + E w(t)`` over one period: ``G1 = int_0^dt e^{A(dt - s)} ds E`` (a held input) and
+    ``G2 = int_0^dt e^{A(dt - s)} (s / dt) ds E`` (a ramp from 0 to 1): one matrix exponential."""
+    from scipy.linalg import expm
+
+    n, m = A.shape[0], E.shape[1]
+    M = np.zeros((n + 2 * m, n + 2 * m))
+    M[:n, :n] = A * dt
+    M[:n, n:n + m] = E * dt
+    M[n:n + m, n + m:] = np.eye(m)
+    X = expm(M)
+    return X[:n, n:n + m], X[:n, n + m:]
+
+
+def _condense(Ad, Bd, Q, S, R, P, Ct, blocks, Ew0=None, Ew1=None, Meq=None) -> dict:
+    """The receding-horizon problem over ``sum(blocks)`` periods in the forces of the blocks ``v``:
+    cost ``1/2 v' H v + (F X0 + Fw W)' v`` (+ constant) and the travel at the ends of periods 1..N,
+    ``trv_x X0 + trv_v v + trv_w W``. ``W`` (2 (N + 1),): known road heights, front and rear at each period's
+    start, entering as ``Ew0 w_k + Ew1 w_{k+1}``; the terminal cost about the equilibrium ``Meq w_N`` (None:
+    no known road)."""
+    N, n = sum(blocks), Ad.shape[0]
+    T = np.zeros((N, len(blocks)))
+    k = 0
+    for j, b in enumerate(blocks):
+        T[k:k + b, j] = 1.0
+        k += b
+    known = Ew0 is not None
+    nw = 2 * (N + 1) if known else 0
+    Phi, Gam, Lam = np.eye(n), np.zeros((n, N)), np.zeros((n, nw))
+    H, F, Fw = np.zeros((N, N)), np.zeros((N, n)), np.zeros((N, nw))
+    trv_x, trv_u, trv_w = [], [], []
+    s = S[:, 0]
+    for k in range(N + 1):
+        if k == N:  # terminal cost about the road's equilibrium at the horizon's end
+            Dev = Lam.copy()
+            if known:
+                Dev[:, 2 * N:2 * N + 2] -= Meq
+            H += Gam.T @ P @ Gam
+            F += Gam.T @ P @ Phi
+            Fw += Gam.T @ P @ Dev
+            break
+        H += Gam.T @ Q @ Gam
+        H[:, k] += Gam.T @ s
+        H[k, :] += s @ Gam
+        H[k, k] += R[0, 0]
+        F += Gam.T @ Q @ Phi
+        F[k, :] += s @ Phi
+        Fw += Gam.T @ Q @ Lam
+        Fw[k, :] += s @ Lam
+        # one period on: X_{k+1} = Ad X_k + Bd u_k (+ Ew0 w_k + Ew1 w_{k+1})
+        Phi, Gam, Lam = Ad @ Phi, Ad @ Gam, Ad @ Lam
+        Gam[:, k] += Bd[:, 0]
+        if known:
+            Lam[:, 2 * k:2 * k + 2] += Ew0
+            Lam[:, 2 * k + 2:2 * k + 4] += Ew1
+        trv_x.append((Ct @ Phi)[0])
+        trv_u.append((Ct @ Gam)[0])
+        trv_w.append((Ct @ Lam)[0])
+    Hv = T.T @ H @ T
+    return {"H": 0.5 * (Hv + Hv.T), "F": T.T @ F, "Fw": T.T @ Fw if known else None,
+            "trv_x": np.array(trv_x), "trv_v": np.array(trv_u) @ T, "trv_w": np.array(trv_w) if known else None}
+
+
+def _preview_blocks(n: int) -> tuple[int, ...]:
+    """Move blocking of a preview seat over ``n`` periods: 10 single periods, 5 of two, then blocks of five (the last
+    what is left): finer than :func:`_default_blocks` where the known road makes the plan's shape worth it (on
+    the tuning conditions 0.266 against 0.280 of passive; no finer blocking did better: all 50 periods 0.266)."""
+    out, k = [], 0
+    for size, count in ((1, 10), (2, 5), (5, n)):
+        for _ in range(count):
+            if k >= n:
+                return tuple(out)
+            out.append(min(size, n - k))
+            k += out[-1]
+    return tuple(out)
+
+
+def _default_blocks(n: int) -> tuple[int, ...]:
+    """Move blocking for a horizon of ``n`` periods: 1, 1, 2, 2, 4, 4, 8, ... periods, the last block what is left."""
+    out, size, k = [], 1, 0
+    while k < n:
+        for _ in range(2):
+            if k >= n:
+                break
+            b = min(size, n - k)
+            out.append(b)
+            k += b
+        size *= 2
+    return tuple(out)

@@ -1,0 +1,83 @@
+"""Residual control on a classic base controller: the pure per-step functions.
+
+A residual policy's action is scaled, faded out near the end-stops, optionally
+high-passed (washout) and added to a classic controller's action; the policy
+observes the environment's observation, the base's action and the residual's
+state. The training wrapper (:mod:`agents.vec_env`) and the trained-policy
+controller (:class:`agents.rl.policy.SeatPolicy`) both act through
+:func:`residual_observation` and :func:`residual_step`, so training and
+evaluation cannot drift apart.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def augmented_obs_dim(base_obs_dim: int, base, washout: bool = False) -> int:
+    """Size of the policy's observation: the environment's, the base action, the base's state
+    (and the washout filter's state)."""
+    return base_obs_dim if base is None else base_obs_dim + 1 + base.state_size() + int(bool(washout))
+
+
+def augment(obs: np.ndarray, base_action: np.ndarray | None, base_state: np.ndarray | None) -> np.ndarray:
+    """(N, d) observations -> (N, d [+ 1 + k]) with the base action and the residual's state
+    (the base controller's, then the washout filter's)."""
+    if base_action is None:
+        return np.asarray(obs, np.float32)
+    return np.hstack([obs, base_action.reshape(-1, 1), base_state]).astype(np.float32)
+
+
+def residual_weight(obs: np.ndarray, fade, stroke: float) -> np.ndarray | float:
+    """1 below ``fade[0]`` x stroke of travel, 0 beyond ``fade[1]`` x stroke, linear between (1.0 without fade)."""
+    if not fade:
+        return 1.0
+    x = np.abs(np.asarray(obs)[:, 2]) / stroke  # observation 2: suspension travel (m)
+    return np.clip((fade[1] - x) / (fade[1] - fade[0]), 0.0, 1.0)
+
+
+def washout(residual: np.ndarray, low: np.ndarray, washout_s: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """First-order high-pass of the residual force: (N,) residual, (N,) its low-pass -> applied, new low-pass.
+
+    ``low`` follows the residual with time constant ``washout_s`` (s) and the
+    applied residual is the difference, so a residual policy cannot hold a
+    steady force: the static seat position stays the base controller's
+    (without it PPO's residual drifted to a constant 50-100 N, moving the seat
+    5-10 mm off centre and eating the stroke the rough stretches need).
+    ``washout_s = 0``: no filter.
+    """
+    if not washout_s:
+        return residual, low
+    low = low + (dt / (washout_s + dt)) * (residual - low)
+    return residual - low, low
+
+
+def residual_observation(base, obs: np.ndarray, state: np.ndarray) -> np.ndarray:
+    """What a residual policy observes: (N, d) observations, (N, k) residual state -> (N, d + 1 + k).
+
+    The environment's observation, the base controller's action now (from a
+    copy of its state) and the residual's state: the base's, then the washout
+    filter's (see :func:`residual_step`).
+    """
+    kb = base.state_size()
+    a0, _ = base.act(obs, state[:, :kb].copy())
+    return augment(obs, a0, state)
+
+
+def residual_step(base, obs: np.ndarray, state: np.ndarray, action: np.ndarray, scale: float, fade=(),
+                  stroke: float = 0.0, washout_s: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """One control step of a residual policy: (N,) policy actions in [-1, 1] -> (N,) total actions.
+
+    The action is scaled by ``scale`` (fractions of the force limit), faded out
+    near the end-stops (``fade``, :func:`residual_weight`), high-passed
+    (``washout_s``, :func:`washout`) and added to the base controller's action;
+    ``state`` (N, base state + washout state) is advanced with the force
+    applied. The training wrapper and :class:`SeatPolicy` both act through this.
+    """
+    kb = base.state_size()
+    r = np.clip(np.asarray(action, float).reshape(len(obs)), -1.0, 1.0) * scale
+    r = r * residual_weight(obs, fade, stroke)
+    if washout_s:
+        r, state[:, kb] = washout(r, state[:, kb], washout_s, base.dt)
+    total, state[:, :kb] = base.act_with_residual(obs, state[:, :kb], r)
+    return total, state

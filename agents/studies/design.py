@@ -1,0 +1,345 @@
+"""Robust seat design: the passive seat's spring and damper chosen under the uncertainty of service.
+
+The seed paper's point is that uncertainty belongs in the design loop. The default road is D, where the stroke
+binds a passive seat in service (on road C the nominal design is already nearly robust: -0.2 % in mean +
+3 sigma, measured). :func:`robust_passive_design`
+chooses the passive suspension's stiffness ``k`` (N/m) and damping ``c`` (N s/m) to minimise the mean + 3 sigma
+of the BS 6841 ride index under :class:`agents.studies.service.Service` (occupant, speed, roughness, road
+realisation), subject to a bound on the probability of any end-stop contact, and compares it with the
+*nominal* design, the best ``(k, c)`` for the nominal condition alone (the model's reference occupant,
+the class's roughness, the nominal speed and road seed).
+
+Method (the gPC inside the optimisation loop, as in the seed paper's robust-design setting):
+
+1. every candidate design runs the whole service study on the road (the same nodes, seeds and roads for every
+   design: common random numbers, so the objective is a smooth, noise-free function of the design); its
+   regression gPC over the uncertain inputs gives the mean and sigma, the runs give the end-stop bound;
+2. the end-stop bound as a smooth quantity: ``P(max travel > stroke) <= p_endstop_max`` exactly when the
+   (1 - ``p_endstop_max``) quantile of the runs' maximum travel is below the stroke (the probability itself is
+   a step function of the design); it is held below :data:`TRAVEL_MARGIN` of the stroke;
+3. a ``grid`` x ``grid`` grid over the design box (its edges included) and the nominal design run in one
+   batch (so the robust design is never worse than the nominal one under service); the best feasible
+   design starts :func:`scipy.optimize.minimize` (COBYLA, in the design's standard coordinates [-1, 1]^2,
+   at most ``max_evaluations`` further designs, each one service study) on mean + 3 sigma subject to the bound;
+4. the nominal design the same way, on the nominal run alone (a finer grid: one run per design), its
+   ride index subject to the nominal run's travel staying below 95 % of the stroke;
+5. both designs' service statistics are those of real runs (no surrogate of the design space); the report
+   runs them again on its own road.
+
+``ridegym design`` runs it and writes ``--out`` (default ./robust_designs.json); the report reads the shipped
+:data:`DESIGN_FILE` (and reruns the two designs' service studies on its own road), which only an explicit
+``--out agents/configs/robust_designs.json`` replaces. SI units inside; the file and the CLI say N/m and N s/m.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from collections.abc import Mapping
+
+import numpy as np
+
+from agents.studies.service import Service, check_roads, plan, run_members, uniform_between
+from ridegym.files import atomic_write_text, finite_json
+from ridegym.human import HumanParams, body_mass, stature
+from ridegym.seat import SeatParams
+from uq import Uncertain
+
+DESIGN_FILE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "configs", "robust_designs.json")
+TRAVEL_MARGIN = 0.98
+"""The end-stop bound's quantile is held below 98 % of the stroke: a run's maximum travel is sampled at the
+output rate, its end-stop contacts at the integrator's steps, so a quantile just below the stroke can hide one."""
+DESIGN_BOX = {"stiffness": (4.0e3, 30.0e3), "damping": (300.0, 3000.0)}
+"""The passive seat's design box: spring N/m (an isolation frequency of about 1.1-3 Hz with the
+reference occupant; softer springs need more stroke than a car seat has), damper N s/m."""
+
+
+def _box_uncertain(box: Mapping[str, tuple[float, float]]) -> list[Uncertain]:
+    out = []
+    for name in ("stiffness", "damping"):
+        try:
+            lo, hi = (float(x) for x in box[name])
+        except (KeyError, TypeError, ValueError):
+            raise ValueError(f"design box needs {name}=(low, high), got {dict(box)!r}") from None
+        if not (0 < lo < hi and math.isfinite(hi)):
+            raise ValueError(f"design box {name}={box[name]!r} must be (low, high) with 0 < low < high")
+        out.append(uniform_between(f"seat.{name}", lo, hi))
+    return out
+
+
+def _check_search(p_endstop_max, max_evaluations) -> None:
+    if not (0 <= p_endstop_max < 1):
+        raise ValueError(f"p_endstop_max={p_endstop_max!r} must be in [0, 1)")
+    if not (isinstance(max_evaluations, int) and max_evaluations >= 0):
+        raise ValueError(f"max_evaluations={max_evaluations!r} must be an integer >= 0")
+
+
+def _service_record(row: dict, travels: np.ndarray, p_endstop_max: float) -> dict:
+    """What a search keeps of one candidate's service study: its statistics, its nominal run, and the
+    (1 - ``p_endstop_max``) quantile of the runs' maximum travel (the end-stop bound's smooth stand-in)."""
+    return {"travel_quantile_m": float(np.quantile(travels, 1 - p_endstop_max)),
+            **{k: row[k] for k in ("mean", "std", "mean_plus_3std", "p_endstop", "ci_mean")},
+            "nominal": row["nominal"]["ride_index"], "nominal_max_travel_m": row["nominal"]["max_travel_m"]}
+
+
+def robust_passive_design(road: str = "D", service: Service | None = None, *,
+                          box: Mapping[str, tuple[float, float]] | None = None, p_endstop_max: float = 0.01,
+                          duration_s: float = 30.0, nominal_speed_kmh: float = 60.0, nominal_road_seed: int = 0,
+                          grid: int = 4, max_evaluations: int = 20, progress: bool = False) -> dict:
+    """The nominal and the robust passive designs on ``road`` (module docstring); JSON-ready. ``progress``: a line
+    on stderr per batch of service studies (the search takes minutes).
+
+    Returns ``{"nominal": {...}, "robust": {...}, "search": {...}}``: each design's ``stiffness`` (N/m),
+    ``damping`` (N s/m), ``feasible`` (False: no design in the box meets its constraint, this one comes closest)
+    and its service statistics (mean, sigma, mean + 3 sigma and its 95 % interval's
+    mean, end-stop probability, the nominal run's ride index and travel).
+    """
+    from scipy.optimize import minimize
+
+    t0 = time.perf_counter()
+    service = service or Service()
+    road = check_roads([road])[0]
+    box = dict(box or DESIGN_BOX)
+    _check_search(p_endstop_max, max_evaluations)
+    if not (isinstance(grid, int) and 2 <= grid <= 9):
+        raise ValueError(f"grid={grid!r} must be an integer in [2, 9] (design points a side)")
+    window0 = min(5.0, duration_s / 4)
+    dv = _box_uncertain(box)
+    stroke = SeatParams().stroke
+    p = plan([road], service, nominal_speed_kmh, nominal_road_seed)
+    vmax = max(service.speed_kmh[1], nominal_speed_kmh)
+    run = dict(duration_s=duration_s, window_s=(window0, None), max_speed_kmh=vmax)
+    n_node = p.per_road - 1
+
+    def seat(z) -> SeatParams:
+        return SeatParams(stiffness=float(dv[0].to_physical(z[0])), damping=float(dv[1].to_physical(z[1])))
+
+    history: dict[str, list] = {"robust": [], "nominal": []}
+
+    def service_batch(zs) -> list[dict]:
+        members = [dict(m, seat=seat(z)) for z in zs for m in p.members]
+        vals = run_members("passive", members, **run)
+        out = []
+        for j, z in enumerate(zs):
+            row = p.statistics(vals, offset=j * p.per_road)[road].row
+            travels = vals["max_travel_m"][j * p.per_road:j * p.per_road + n_node]
+            rec = {"stiffness": seat(z).stiffness, "damping": seat(z).damping, "z": [float(v) for v in z],
+                   **_service_record(row, travels, p_endstop_max)}
+            history["robust"].append(rec)
+            out.append(rec)
+        _say(progress, t0, f"passive on road {road}: {len(history['robust'])} designs under service")
+        return out
+
+    def nominal_batch(zs) -> list[dict]:
+        members = [dict(p.members[-1], seat=seat(z)) for z in zs]
+        vals = run_members("passive", members, **run)
+        out = []
+        for j, z in enumerate(zs):
+            rec = {"stiffness": seat(z).stiffness, "damping": seat(z).damping, "z": [float(v) for v in z],
+                   "nominal": float(vals["ride_index"][j]), "nominal_max_travel_m": float(vals["max_travel_m"][j])}
+            history["nominal"].append(rec)
+            out.append(rec)
+        return out
+
+    problems = {
+        "nominal": (nominal_batch, 3 * grid + 1, lambda r: r["nominal"],
+                    lambda r: 0.95 * stroke - r["nominal_max_travel_m"]),
+        "robust": (service_batch, grid, lambda r: r["mean_plus_3std"],
+                   lambda r: TRAVEL_MARGIN * stroke - r["travel_quantile_m"])}
+    chosen = {}
+    for name, (batch, n_grid, obj, con) in problems.items():
+        axis = np.linspace(-1.0, 1.0, n_grid)
+        starts = [np.array([a, b]) for a in axis for b in axis]
+        if name == "robust":  # the nominal design is a candidate too: the robust one is never worse under service
+            starts.append(np.array(chosen["nominal"]["z"]))
+        recs = batch(starts)
+        feas = [r for r in recs if con(r) >= 0]
+        if not feas:  # the bound cannot be met in the box: the design that comes closest, marked so
+            chosen[name] = dict(max(recs, key=con), feasible=False)
+            continue
+        best = min(feas, key=obj)
+        cache: dict = {}
+
+        def one(z, batch=batch, cache=cache):  # bound now: the closures are used within this iteration
+            key = tuple(np.round(np.clip(z, -1, 1), 9))
+            if key not in cache:
+                cache[key] = batch([np.array(key)])[0]
+            return cache[key]
+
+        if max_evaluations > 0:
+            minimize(lambda z, obj=obj, one=one: obj(one(z)), np.array(best["z"]), method="COBYLA",
+                     bounds=[(-1, 1), (-1, 1)],
+                     constraints=[{"type": "ineq", "fun": lambda z, one=one, con=con: con(one(z))}],
+                     options={"maxiter": max_evaluations, "rhobeg": 1.0 / (n_grid - 1)})
+            feas = [r for r in list(cache.values()) + [best] if con(r) >= 0]
+            best = min(feas, key=obj)
+        chosen[name] = dict(best, feasible=True)
+    final = next(r for r in history["robust"] if r["z"] == chosen["nominal"]["z"])
+    nominal = {**final, "nominal": chosen["nominal"]["nominal"], "feasible": chosen["nominal"]["feasible"]}
+    robust = chosen["robust"]
+    out = {"road": road, "nominal": nominal, "robust": robust,
+           "price_nominal": robust["nominal"] / nominal["nominal"] - 1,
+           "gain_mean_plus_3std": 1 - robust["mean_plus_3std"] / nominal["mean_plus_3std"],
+           "search": {"method": "service gPC per design inside scipy.optimize (COBYLA) from a grid (agents.design)",
+                      "box": {k: list(v) for k, v in box.items()}, "p_endstop_max": p_endstop_max, "grid": grid,
+                      "max_evaluations": max_evaluations, "service": service.describe(),
+                      "duration_s": duration_s, "window_s": [window0, duration_s],
+                      "service_designs": len(history["robust"]), "nominal_designs": len(history["nominal"]),
+                      "runs": len(history["robust"]) * p.per_road + len(history["nominal"]),
+                      "nominal_condition": {"speed_kmh": nominal_speed_kmh, "road_seed": nominal_road_seed,
+                                            "body_mass_kg": body_mass(HumanParams()),
+                                            "stature_m": stature(HumanParams())},
+                      "history": history}}
+    for name in ("nominal", "robust"):
+        out[name]["on_box_edge"] = [n for n, v in zip(("stiffness", "damping"), out[name]["z"]) if abs(v) > 0.999]
+    out["search"]["wall_s"] = round(time.perf_counter() - t0, 1)
+    return out
+
+
+GAIN_BOX = {"skyhook": ("c_sky", (200.0, 8000.0)), "lqg": ("q_travel", (10.0, 1.0e5)),
+            "mpc": ("q_travel", (3.0, 1000.0)), "mpc_preview": ("q_travel", (3.0, 1000.0))}
+"""The active seats' design variable and its range (searched on a log scale): the skyhook's sky damping
+(N s/m), the LQG's and the MPCs' travel weight (-)."""
+DESIGN_ROADS = {"passive": "D", "skyhook": "C", "lqg": "C", "mpc": "E", "mpc_preview": "E"}
+"""Each seat's default design road: where its end-stop bound binds (the passive seat's on D; the skyhook and
+the LQG, on their default hardware, cannot keep the stroke on D in service at any gain; the MPCs keep it up to
+E, where their travel weight trades comfort against the stroke)."""
+
+
+def _say(progress: bool, t0: float, what: str) -> None:
+    """One progress line on stderr with the time since ``t0`` (s)."""
+    if progress:
+        import sys
+
+        print(f"design: {what} ({time.perf_counter() - t0:.0f} s)", file=sys.stderr, flush=True)
+
+
+def robust_gain_design(seat: str = "skyhook", road: str = "D", service: Service | None = None, *,
+                       bounds: tuple[float, float] | None = None, p_endstop_max: float = 0.01,
+                       duration_s: float = 30.0, nominal_speed_kmh: float = 60.0, nominal_road_seed: int = 0,
+                       grid: int = 5, max_evaluations: int = 8, progress: bool = False) -> dict:
+    """The nominal and the robust gain of an active seat (``"skyhook"``: ``c_sky``; ``"lqg"``, ``"mpc"``,
+    ``"mpc_preview"``: ``q_travel``; its other gains the shipped ones or the seat's defaults) on ``road``, the
+    same way as :func:`robust_passive_design`: a grid of
+    ``grid`` gains (log-spaced over ``bounds``, default :data:`GAIN_BOX`) then :func:`scipy.optimize.minimize_scalar`
+    (bounded, at most ``max_evaluations`` more), each candidate one service study. JSON-ready."""
+    from scipy.optimize import minimize_scalar
+
+    from agents.seats.tuning import shipped_gains
+
+    if seat not in GAIN_BOX:
+        raise ValueError(f"seat={seat!r}: choose one of {', '.join(GAIN_BOX)} (or robust_passive_design)")
+    t0 = time.perf_counter()
+    service = service or Service()
+    road = check_roads([road])[0]
+    _check_search(p_endstop_max, max_evaluations)
+    gain, box = GAIN_BOX[seat]
+    lo, hi = (float(x) for x in (bounds or box))
+    if not (0 < lo < hi and math.isfinite(hi)):
+        raise ValueError(f"bounds={bounds!r} must be (low, high) with 0 < low < high")
+    if not (isinstance(grid, int) and 2 <= grid <= 15):
+        raise ValueError(f"grid={grid!r} must be an integer in [2, 15]")
+    window0 = min(5.0, duration_s / 4)
+    stroke = SeatParams().stroke
+    base = dict(shipped_gains().get(seat) or {})
+    p = plan([road], service, nominal_speed_kmh, nominal_road_seed)
+    run = dict(duration_s=duration_s, window_s=(window0, None),
+               max_speed_kmh=max(service.speed_kmh[1], nominal_speed_kmh))
+    n_node = p.per_road - 1
+    history: dict[str, list] = {"robust": [], "nominal": []}
+    cache: dict = {"robust": {}, "nominal": {}}
+
+    def service_eval(u: float) -> dict:
+        u = float(np.clip(u, math.log(lo), math.log(hi)))
+        if u not in cache["robust"]:
+            kw = {**base, gain: math.exp(u)}
+            vals = run_members(seat, p.members, controller_kwargs=kw, **run)
+            row = p.statistics(vals)[road].row
+            rec = {gain: math.exp(u), "u": u, **_service_record(row, vals["max_travel_m"][:n_node], p_endstop_max)}
+            cache["robust"][u] = rec
+            history["robust"].append(rec)
+            _say(progress, t0, f"{seat} on road {road}: {gain} {math.exp(u):.4g}, mean + 3 sigma "
+                               f"{rec['mean_plus_3std']:.4f} ({len(history['robust'])} studies)")
+        return cache["robust"][u]
+
+    def nominal_eval(u: float) -> dict:
+        u = float(np.clip(u, math.log(lo), math.log(hi)))
+        if u not in cache["nominal"]:
+            vals = run_members(seat, [p.members[-1]], controller_kwargs={**base, gain: math.exp(u)}, **run)
+            rec = {gain: math.exp(u), "u": u, "nominal": float(vals["ride_index"][0]),
+                   "nominal_max_travel_m": float(vals["max_travel_m"][0])}
+            cache["nominal"][u] = rec
+            history["nominal"].append(rec)
+        return cache["nominal"][u]
+
+    problems = {"nominal": (nominal_eval, 2 * grid + 1, lambda r: r["nominal"],
+                            lambda r: 0.95 * stroke - r["nominal_max_travel_m"]),
+                "robust": (service_eval, grid, lambda r: r["mean_plus_3std"],
+                           lambda r: TRAVEL_MARGIN * stroke - r["travel_quantile_m"])}
+    chosen = {}
+    for name, (ev, n, obj, con) in problems.items():
+        us = list(np.linspace(math.log(lo), math.log(hi), n))
+        if name == "robust":
+            us.append(chosen["nominal"]["u"])
+        recs = [ev(u) for u in us]
+        feas = [r for r in recs if con(r) >= 0]
+        if not feas:  # the bound cannot be met in the range: the gain that comes closest, marked so
+            chosen[name] = dict(max(recs, key=con), feasible=False)
+            continue
+        best = min(feas, key=obj)
+        step = (math.log(hi) - math.log(lo)) / (n - 1)
+        if max_evaluations > 0:
+            worst = max(obj(r) for r in recs)
+            minimize_scalar(lambda u, obj=obj, ev=ev, con=con, worst=worst: obj(ev(u)) if con(ev(u)) >= 0
+                            else 2 * worst + 1.0, method="bounded",
+                            bounds=(max(math.log(lo), best["u"] - step), min(math.log(hi), best["u"] + step)),
+                            options={"maxiter": max_evaluations, "xatol": 0.01})
+            feas = [r for r in cache[name].values() if con(r) >= 0]
+            best = min(feas, key=obj)
+        chosen[name] = dict(best, feasible=True)
+    nominal = {**service_eval(chosen["nominal"]["u"]), "nominal": chosen["nominal"]["nominal"],
+               "feasible": chosen["nominal"]["feasible"]}
+    robust = chosen["robust"]
+    for d in (nominal, robust):
+        d["on_box_edge"] = [gain] if min(abs(d["u"] - math.log(lo)), abs(d["u"] - math.log(hi))) < 1e-6 else []
+    return {"road": road, "seat": seat, "gain": gain, "fixed_gains": {k: v for k, v in base.items() if k != gain},
+            "nominal": nominal, "robust": robust,
+            "price_nominal": robust["nominal"] / nominal["nominal"] - 1,
+            "gain_mean_plus_3std": 1 - robust["mean_plus_3std"] / nominal["mean_plus_3std"],
+            "search": {"method": "service gPC per gain inside scipy.optimize.minimize_scalar from a log grid "
+                                 "(agents.design)", "bounds": [lo, hi], "p_endstop_max": p_endstop_max,
+                       "grid": grid, "max_evaluations": max_evaluations, "service": service.describe(),
+                       "duration_s": duration_s, "window_s": [window0, duration_s],
+                       "runs": len(history["robust"]) * p.per_road + len(history["nominal"]),
+                       "history": history, "wall_s": round(time.perf_counter() - t0, 1)}}
+
+
+def write_design(result: dict, path: str = DESIGN_FILE, command: str = "ridegym design") -> None:
+    """Write the designs (seat -> :func:`robust_passive_design` / :func:`robust_gain_design` result) as the
+    design file (atomically)."""
+    atomic_write_text(path, json.dumps(finite_json({"source": command, "designs": result}), indent=1,
+                                       allow_nan=False) + "\n")
+
+
+def load_design(path: str = DESIGN_FILE) -> dict | None:
+    """The shipped designs, ``{"source", "designs": {seat: result}}`` (None if there is no design file or it holds
+    no design); ValueError for a file that is not a design file."""
+    if not os.path.isfile(path):
+        return None
+    with open(path) as f:
+        data = json.load(f)
+    if not isinstance(data, dict) or not isinstance(data.get("designs"), dict):
+        raise ValueError(f"{path} is not a design file of this ridegym (no 'designs' table): rerun ridegym design")
+    return data if data["designs"] else None
+
+
+def merge_design(result: dict, path: str = DESIGN_FILE) -> dict:
+    """The designs of the file at ``path`` (if any) with ``result``'s seats replaced: designing one seat keeps
+    the others'."""
+    try:
+        old = load_design(path)
+    except ValueError:
+        old = None
+    return {**((old or {}).get("designs") or {}), **result}
