@@ -34,6 +34,7 @@ import hashlib
 import json
 import math
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 from numba import njit
@@ -141,11 +142,10 @@ def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: f
     max_iterations = integer("max_iterations", max_iterations, 1)
     refine = integer("refine", refine, 0, 20)
     refine_tolerance = number("refine_tolerance", refine_tolerance, 0, 1.0, low_open=True)
-    if is_number(duration_s):
-        window_s = comfort.resolve_window(window_s, float(duration_s))
-    if window_s is None:
+    window = comfort.resolve_window(window_s, float(duration_s)) if is_number(duration_s) else window_s
+    if window is None:
         raise ValueError("window_s=None: the bound needs an analysis window (start, end) in s, or 'auto'")
-    run = dict(road=road, seed=seed, speed_kmh=speed_kmh, duration_s=duration_s, window_s=tuple(window_s),
+    run = dict(road=road, seed=seed, speed_kmh=speed_kmh, duration_s=duration_s, window_s=tuple(window),
                human_params=human, seat_params=seat, vehicle=vehicle, coupling=coupling)
     sim = Simulator.build(seat="active", **run)
     if sim.B != 1:
@@ -155,7 +155,8 @@ def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: f
     if abs(per - round(per)) > 1e-9:
         raise ValueError(f"control_hz={control_hz:g} must divide the physics rate {sim.fs:g} Hz")
     N = int(round(duration_s * control_hz))
-    k0, k1 = int(math.ceil(window_s[0] * control_hz - 1e-9)), int(math.ceil(window_s[1] * control_hz - 1e-9))
+    start_s, end_s = cast(tuple[float, float], tuple(window))  # Simulator.build checked it
+    k0, k1 = int(math.ceil(start_s * control_hz - 1e-9)), int(math.ceil(end_s * control_hz - 1e-9))
     v = sim.vehicle_params[0]
     m = linear_model(human, seat, v, "active", coupling)
     wm = weighted_model(m, band_limit=True)  # X = (plant, filters); inputs u, road heights front/rear, their rates
@@ -171,8 +172,8 @@ def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: f
                          f"the limit is {BOUND_MEMORY_LIMIT_BYTES / 2**30:g} GiB: solve shorter runs (the bound of a "
                          f"long run is that of its pieces to within the edges)")
     fine = _fine(wm.A, wm.B, wm.E, sim.dt)
-    road = _road_inputs(sim, v.wheelbase, sim.dt, N * sub)
-    Ad, Bd, Qxx, Qxu, Quu, e_end, qr0, rr0 = _blocked_model(fine, wm.Cz, sim.dt, sub, road)
+    inputs = _road_inputs(sim, v.wheelbase, sim.dt, N * sub)
+    Ad, Bd, Qxx, Qxu, Quu, e_end, qr0, rr0 = _blocked_model(fine, wm.Cz, sim.dt, sub, inputs)
     w = np.zeros(N)
     w[k0:min(k1, N)] = 1.0
     lim = stroke_fraction * seat.stroke
@@ -193,7 +194,7 @@ def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: f
                                           admm, ric, max_iterations, tolerance)
         iterations += it
         U = np.clip(U, -fmax, fmax)
-        z_lin = _outputs(fine, wm.Cz, sub, road, U)
+        z_lin = _outputs(fine, wm.Cz, sub, inputs, U)
         cost = float(np.mean(np.sum((z_lin + zoff)[k0 * sub:min(k1, N) * sub] ** 2, axis=1)))
         ride = math.sqrt(max(cost, 0.0))
         if refinements >= refine:
@@ -326,6 +327,8 @@ def _blocked_model(fine, Cz, dt, sub, road):
 def _road_inputs(sim: Simulator, wheelbase: float, h: float, N: int) -> np.ndarray:
     """(N, 4) front and rear road heights (m) and rates (m/s) in the middle of each of N steps of ``h``."""
     roads = sim.roads
+    if roads is None:
+        raise ValueError("the bound needs a road (the simulator was built without one)")
     z = roads.z[roads.index[0]]
     v = float(sim.speed[0])
     t = (np.arange(N) + 0.5) * h

@@ -386,7 +386,8 @@ def default_window(duration_s: float) -> tuple[float, float]:
     return (min(5.0, d / 10.0), d)
 
 
-def resolve_window(window_s, duration_s: float):
+def resolve_window(window_s: tuple[float, float | None] | None | str,
+                   duration_s: float) -> tuple[float, float | None] | None:
     """``window_s`` with ``"auto"`` replaced by :func:`default_window` (None and (start, end) pass unchanged)."""
     if isinstance(window_s, str):
         if window_s != DEFAULT_WINDOW:
@@ -424,16 +425,16 @@ def ride_index(accelerations, fs: float, window_s: tuple[float, float] | None | 
     aw = np.stack([weight(a[..., i, :], fs, c.weighting) for i, c in enumerate(COMPONENTS)], axis=-2)
     N = a.shape[-1]
     t = t0 + np.arange(N) / fs
-    window_s = resolve_window(window_s, t0 + N / fs)
-    if window_s is None:
+    window = resolve_window(window_s, t0 + N / fs)
+    if window is None:
         sel = np.ones(N, bool)
     else:
-        t_a, t_b = window_s
+        t_a, t_b = window[0], (t0 + N / fs if window[1] is None else window[1])
         if not t_a < t_b:
-            raise ValueError(f"analysis window {window_s} must have start < end")
+            raise ValueError(f"analysis window {window} must have start < end")
         sel = (t >= t_a - 1e-9 / fs) & (t < t_b - 1e-9 / fs)
         if not sel.any():
-            raise ValueError(f"analysis window {window_s} s holds no sample of a record "
+            raise ValueError(f"analysis window {window} s holds no sample of a record "
                              f"spanning [{t[0]:.3f}, {t[-1]:.3f}] s")
     w = aw[..., sel]
     return ride_from_moments(np.sum(w ** 2, -1), np.sum(w ** 4, -1), np.max(np.abs(w), -1),

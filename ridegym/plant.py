@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 from dataclasses import fields as dataclass_fields
+from typing import Any
 
 import numpy as np
 
@@ -221,7 +222,7 @@ def stiffness_culprit(human: HumanParams, seat: SeatParams, seat_kind: str, vehi
             value, ref = getattr(obj, f.name), getattr(default, f.name)
             if value == ref or not isinstance(value, (int, float)):
                 continue
-            trial = {"human": human, "seat": seat, "vehicle": vehicle}
+            trial: dict[str, Any] = {"human": human, "seat": seat, "vehicle": vehicle}
             key = "human" if prefix == "" else prefix[:-1]
             try:
                 trial[key] = replace(obj, **{f.name: ref})
@@ -232,9 +233,10 @@ def stiffness_culprit(human: HumanParams, seat: SeatParams, seat_kind: str, vehi
                 best, name = rate, f"{prefix}{f.name}={value:.3g} (default {ref:.3g})"
     if name is None:  # no single field: name the stiff part and what differs from its defaults there
         rates = _rates(human, seat, seat_kind, vehicle)
-        part = max(rates, key=rates.get)
-        obj, prefix = {"human": (human, ""), "seat": (seat, "seat."), "actuator": (seat, "seat."),
-                       "vehicle": (vehicle, "vehicle.")}[part]
+        part = max(rates, key=lambda k: rates[k])
+        parts: dict[str, tuple[Any, str]] = {"human": (human, ""), "seat": (seat, "seat."),
+                                             "actuator": (seat, "seat."), "vehicle": (vehicle, "vehicle.")}
+        obj, prefix = parts[part]
         default = type(obj)()
         changed = [f"{prefix}{f.name}={getattr(obj, f.name):.3g}" for f in dataclass_fields(obj)
                    if isinstance(getattr(obj, f.name), (int, float)) and getattr(obj, f.name) != getattr(default, f.name)]

@@ -63,7 +63,7 @@ def sine(freq_hz: float, amplitude_m: float | None = None, *, accel_amplitude: f
     if (amplitude_m is None) == (accel_amplitude is None):
         raise ValueError("give exactly one of amplitude_m or accel_amplitude")
     w = 2 * math.pi * freq_hz
-    A = amplitude_m if amplitude_m is not None else accel_amplitude / (w * w)
+    A = amplitude_m if amplitude_m is not None else float(accel_amplitude or 0.0) / (w * w)
     _axis_pair(axis, np.zeros(1), np.zeros(1), np.zeros(1))
 
     def evaluate(t):

@@ -972,13 +972,13 @@ def simulate(road: str | RoadProfile | Sequence = "C", speed_kmh=60.0, duration_
         "rig": rig.name if rig is not None else None,
         "speed_kmh": [float(s * 3.6) for s in sim.speed] if B > 1 else float(sim.speed[0] * 3.6),
         "duration_s": float(duration_s), "seat": seat, "human": human, "coupling": coupling,
-        "dt_s": dt_s, "window_s": [w0 * dt_s, w1 * dt_s], "combine": combine,
+        "dt_s": dt_s, "window_s": [w0 * dt_s, float(duration_s) if w1 is None else w1 * dt_s], "combine": combine,
         "ride_components": ride_components,
         "vehicle": (_vehicle_name(sim.vehicle_params[0]) if all(v == sim.vehicle_params[0] for v in sim.vehicle_params)
                     else "custom"),
     }
-    res = SimResult(ride=sim.ride(), **sim.statistics(), diverged=sim.diverged.copy(), messages=messages,
-                    config=config)
+    res = SimResult(ride=sim.ride(), **sim.statistics(),  # type: ignore[arg-type]  # the statistics' fields
+                    diverged=sim.diverged.copy(), messages=messages, config=config)
     if rec is not None:
         res.t = dt_s * record_every * np.arange(rec.shape[2])
         for name, (i0, k) in CHANNELS.items():

@@ -25,6 +25,7 @@ import multiprocessing
 import os
 import threading
 import time
+from typing import Any
 
 import numba
 
@@ -34,7 +35,7 @@ if "NUMBA_THREADING_LAYER" not in os.environ:
     # spinning threads), and a process that forks after a parallel region (gymnasium's AsyncVectorEnv,
     # SB3's SubprocVecEnv with fork) keeps working (GNU OpenMP aborts the child). It is not thread-safe:
     # :func:`run` gives the parallel kernel to one calling thread at a time, the others run serial.
-    numba.config.THREADING_LAYER = "workqueue"
+    numba.config.THREADING_LAYER = "workqueue"  # type: ignore[attr-defined]  # numba sets its config at run time
 
 ENV_VAR = "RIDEGYM_NUM_THREADS"
 """The environment variable that sets the number of threads (a whole number >= 1), read at the first kernel call."""
@@ -47,7 +48,7 @@ region's start and end cost microseconds on a quiet machine, an OS time slice on
 PARALLEL_MIN_MEMBERS = 8
 """Members per thread a kernel call must have to run in parallel (fewer cannot share the work out evenly)."""
 
-_state = {"threads": None}  # None until set: the default is decided on first use
+_state: dict[str, Any] = {"threads": None}  # None until set: the default is decided on first use
 
 
 def _default_threads() -> int:
@@ -63,7 +64,7 @@ def _default_threads() -> int:
         return n
     if multiprocessing.parent_process() is not None:
         return 1
-    return int(numba.config.NUMBA_NUM_THREADS)
+    return int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
 
 
 def set_num_threads(n: int | None = None) -> int:
@@ -75,7 +76,7 @@ def set_num_threads(n: int | None = None) -> int:
     if isinstance(n, bool) or not isinstance(n, int) and not hasattr(n, "__index__"):
         raise ValueError(f"n={n!r} must be a whole number of threads >= 1")
     n = int(n)
-    top = int(numba.config.NUMBA_NUM_THREADS)
+    top = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
     if not 1 <= n:
         raise ValueError(f"n={n!r} must be a whole number of threads >= 1 (at most {top} here)")
     n = min(n, top)

@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -123,7 +123,7 @@ def multi_indices(n_dim: int, order: int) -> np.ndarray:
     """Total-degree multi-indices (S+1, n) with |alpha| <= order, graded (seed Eq. 9 count)."""
     out = [np.zeros(n_dim, int)]
     for deg in range(1, order + 1):
-        level = []
+        level: list[np.ndarray] = []
 
         def rec(prefix, left, d, level=level):
             if d == n_dim - 1:
@@ -293,7 +293,7 @@ class GPCResult:
         unc = [self.uncertain[c] for c in cols]
         T = design_matrix(unc, self.order, xi_fixed, self.alphas[:, cols])  # (M, S+1): the fixed factors
         free = np.delete(self.alphas, cols, axis=1)
-        keys = {}
+        keys: dict[tuple, list[int]] = {}
         for j, row in enumerate(map(tuple, free)):
             keys.setdefault(row, []).append(j)
         mean = np.zeros(xi_fixed.shape[1])
@@ -344,7 +344,7 @@ def fit(values: np.ndarray, xi: np.ndarray, unc: Sequence[Uncertain], order: int
     return GPCResult([u.name for u in unc], order, method, alphas, coef, xi, y, float(loo), list(unc))
 
 
-def gpc(model: Callable[[dict[str, np.ndarray]], np.ndarray], unc: Sequence[Uncertain], order: int = 2,
+def gpc(model: Callable[[Mapping[str, np.ndarray]], np.ndarray], unc: Sequence[Uncertain], order: int = 2,
         method: str = "collocation", oversampling: float = 2.0, seed: int = 0, **run) -> GPCResult:
     """Fit a gPC surrogate of ``model`` (a batched function of physical parameter arrays).
 

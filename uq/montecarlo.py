@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,7 +49,7 @@ class MCResult:
                 float(s * math.sqrt((n - 1) / stats.chi2.ppf(0.025, n - 1))))
 
 
-def mcs(model: Callable[[dict[str, np.ndarray]], np.ndarray], unc: Sequence[Uncertain], samples: int = 500,
+def mcs(model: Callable[[Mapping[str, np.ndarray]], np.ndarray], unc: Sequence[Uncertain], samples: int = 500,
         seed=0, qmc: bool = False, **run) -> MCResult:
     """Monte Carlo (or QMC) estimate of the output's mean and standard deviation.
 

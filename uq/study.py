@@ -128,6 +128,7 @@ def evaluate(model: Callable[[Mapping[str, np.ndarray]], np.ndarray], params: Ma
                 stop_processes(own)
         if bar is not None:
             bar.close()
+    assert res.values is not None  # every batch stored
     return res.values
 
 

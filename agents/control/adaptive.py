@@ -115,8 +115,8 @@ class AdaptiveLQG(Controller):
             self.masses = occupant_masses(occupant_masses_kg)
             self.bank = [_BlendedLQG(core, human=member_human(core.nominal, {"body_mass": float(mk)}), **lqg)
                          for mk in self.masses]
-        for lqg in self.bank:
-            lqg.assist = None if stop_assist is None else (float(stop_assist), float(assist_damping))
+        for design in self.bank:
+            design.assist = None if stop_assist is None else (float(stop_assist), float(assist_damping))
         first = self.bank[0]
         self.stroke, self.nx, self.model = first.stroke, first.nx, first.model
         self.damping = float(damping)

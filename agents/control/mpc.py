@@ -142,7 +142,7 @@ class MPC(LQG):
             A[nx + nf:, nx + nf:] = -PLAN_LEAK * np.eye(2)
             Ad, Bd = zoh(A, np.vstack([wm.B, np.zeros((2, 1))]), dt)
             Cz, Ct = np.hstack([Cz, np.zeros((Cz.shape[0], 2))]), np.hstack([Ct, np.zeros((1, 2))])
-            Ew0 = Ew1 = Meq = None
+            Ew0 = Ew1 = Meq = None  # type: ignore[assignment]  # no road preview: no road terms
         Q = (Cz.T @ Cz + self.q_travel * Ct.T @ Ct) * dt
         S = (Cz.T @ Dz) * dt
         R = (Dz.T @ Dz + self.r_force / self.fmax ** 2) * dt
@@ -210,6 +210,7 @@ class MPC(LQG):
     def design_index(self, n: int) -> np.ndarray:
         """For each of the ``n`` rows of a call, the bank design nearest its occupant's body mass (the seat's
         weight adjustment measures it: ``core.occupant_mass_kg``)."""
+        assert self.masses is not None  # a bank (occupant_masses_kg given)
         return nearest_design(self.core, self.masses, n, self.rows)
 
     def state_size(self) -> int:
@@ -261,6 +262,7 @@ class MPC(LQG):
         else:
             X0 = np.hstack([xe[:, :nx], xf])
             W = self._W
+            assert self._Hinv_Fw is not None  # with road terms, so is their solve
             v = -(rows_times(X0, self._Hinv_F.T) + rows_times(W, self._Hinv_Fw.T))
             trv0 = rows_times(X0, self._trv_x.T) + rows_times(W, self._trv_w.T)
         travel = trv0 + rows_times(v, self._trv_v.T)
@@ -425,7 +427,8 @@ def _preview_blocks(n: int) -> tuple[int, ...]:
     """Move blocking of a preview seat over ``n`` periods: 10 single periods, 5 of two, then blocks of five (the last
     what is left): finer than :func:`_default_blocks` where the known road makes the plan's shape worth it (on
     the tuning conditions 0.266 against 0.280 of passive; no finer blocking did better: all 50 periods 0.266)."""
-    out, k = [], 0
+    out: list[int] = []
+    k = 0
     for size, count in ((1, 10), (2, 5), (5, n)):
         for _ in range(count):
             if k >= n:

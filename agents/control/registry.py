@@ -15,7 +15,7 @@ CONTROLLERS = ("passive", "skyhook", "groundhook", "hybrid", "lqr", "lqg", "adap
                "lqg_road")
 
 
-_TABLE = {"passive": Passive, "skyhook": Skyhook, "groundhook": Groundhook, "hybrid": Hybrid, "lqr": LQR,
+_TABLE: dict[str, type[Controller]] = {"passive": Passive, "skyhook": Skyhook, "groundhook": Groundhook, "hybrid": Hybrid, "lqr": LQR,
           "lqg": LQG, "adaptive_lqg": AdaptiveLQG, "mpc": MPC, "mpc_preview": MPCPreview,
           "lqg_road": RoadRelativeLQG}
 

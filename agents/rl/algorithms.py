@@ -56,7 +56,7 @@ class SeatPPO(PPO):
         ids = {id(p) for p in critic}
         actor = [p for p in pol.parameters() if id(p) not in ids]
         lr = self.lr_schedule(1)
-        pol.optimizer = pol.optimizer_class(
+        pol.optimizer = pol.optimizer_class(  # type: ignore[call-arg]  # torch's optimisers all take lr
             [{"params": actor, "lr": lr}, {"params": critic, "lr": lr * self.critic_lr_scale}],
             lr=lr, **pol.optimizer_kwargs)
 

@@ -163,7 +163,7 @@ class TrainConfig:
         numeric options in range: a bad TOML value is a clear error here, not an exception inside SB3."""
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
-            default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+            default = f.default if f.default is not dataclasses.MISSING else f.default_factory()  # type: ignore[operator]
             if f.name == "base":
                 if v is not None and not isinstance(v, str):
                     raise ValueError(f"base={v!r} must be a name (none, passive, skyhook or lqg)")
@@ -192,12 +192,12 @@ class TrainConfig:
             raise ValueError(f"torch_threads={self.torch_threads!r} must be >= 0 (0: torch's default)")
         limits = {"n_steps": (1, None), "batch_size": (1, None), "n_epochs": (1, None), "buffer_size": (1, None),
                   "learning_starts": (0, None), "gradient_steps": (1, None)}
-        for key, (lo, _) in limits.items():
+        for key, (least, _) in limits.items():
             if key in self.algo_kwargs:
                 v = self.algo_kwargs[key]
-                if not (isinstance(v, int) and not isinstance(v, bool) and v >= lo):
-                    raise ValueError(f"algo_kwargs {key}={v!r} must be a whole number >= {lo}")
-        fractions = {"gamma": (0.0, 1.0), "gae_lambda": (0.0, 1.0), "tau": (0.0, 1.0)}
+                if not (isinstance(v, int) and not isinstance(v, bool) and v >= least):
+                    raise ValueError(f"algo_kwargs {key}={v!r} must be a whole number >= {least}")
+        fractions: dict[str, tuple[float, float]] = {"gamma": (0.0, 1.0), "gae_lambda": (0.0, 1.0), "tau": (0.0, 1.0)}
         for key in ("learning_rate", "ent_coef", "vf_coef", "max_grad_norm", "clip_range", "critic_lr_scale",
                     "gamma", "gae_lambda", "tau", "target_kl"):
             if key in self.algo_kwargs:

@@ -96,7 +96,7 @@ def _actor_program(model) -> list | None:
                 return None
             feats = layers(getattr(pol, "pi_features_extractor", pol.features_extractor))
             body, head = layers(pol.mlp_extractor.policy_net), layers(pol.action_net)
-            tail = [("clip", low, high)]
+            tail: list[tuple] = [("clip", low, high)]
         elif "sac" in algo:
             actor = pol.actor
             feats, body, head = layers(actor.features_extractor), layers(actor.latent_pi), layers(actor.mu)
@@ -348,7 +348,7 @@ def load_model(path: str, algo: str | None = None, obs_shape=None, act_shape=Non
                              + (f"; {hint}" if hint and key == "observation_space" else ""))
     # every pickled entry replaced, whatever ``trust`` says: --trust-policy is documented for one file, a legacy
     # folder's vecnormalize.pkl, and a model zip never needs it (its spaces and schedules have JSON twins)
-    custom = {k: None for k, v in data.items() if isinstance(v, dict) and ":serialized:" in v}
+    custom: dict[str, Any] = {k: None for k, v in data.items() if isinstance(v, dict) and ":serialized:" in v}
     custom.update(policy_class=cls.policy_aliases["MlpPolicy"], **box)
     for key in ("learning_rate", "lr_schedule", "clip_range"):
         if key in custom:

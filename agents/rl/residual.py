@@ -23,7 +23,7 @@ def augmented_obs_dim(base_obs_dim: int, base, washout: bool = False) -> int:
 def augment(obs: np.ndarray, base_action: np.ndarray | None, base_state: np.ndarray | None) -> np.ndarray:
     """(N, d) observations -> (N, d [+ 1 + k]) with the base action and the residual's state
     (the base controller's, then the washout filter's)."""
-    if base_action is None:
+    if base_action is None or base_state is None:
         return np.asarray(obs, np.float32)
     return np.hstack([obs, base_action.reshape(-1, 1), base_state]).astype(np.float32)
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import os
 import warnings
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -49,7 +49,7 @@ def rollout(env_id_or_env, controller, episodes: int = 5, seed: int = 0, *,
             window_s: tuple[float, float | None] | None | str = comfort.DEFAULT_WINDOW,
             env_kwargs: Mapping[str, Any] | None = None, controller_kwargs: Mapping[str, Any] | None = None,
             options: Mapping[str, Any] | None = None,
-            member_options: list[Mapping[str, Any]] | None = None, record: bool = False) -> dict[str, Any]:
+            member_options: Sequence[Mapping[str, Any]] | None = None, record: bool = False) -> dict[str, Any]:
     """Run ``episodes`` episodes in one batch and return per-episode metrics.
 
     ``controller``: a name (passive, skyhook, groundhook, hybrid, lqr, lqg),
@@ -98,7 +98,7 @@ def rollout(env_id_or_env, controller, episodes: int = 5, seed: int = 0, *,
         obs = core.observations()
     hist = _run_episodes(env, ctrl, obs, k0, record)
     out = _episode_metrics(core, controller, ctrl, episodes, seed, w0)
-    if record:
+    if record and hist is not None:
         out["record"] = {"t": core.cfg.dt_s * np.arange(hist.shape[2])}
         for name in ("weighted", "accelerations", "travel", "actuator_force"):
             i0, kk = CHANNELS[name]
@@ -136,7 +136,7 @@ def _step_episodes(env, ctrl, obs, k0: int, record: bool) -> np.ndarray | None:
             core.sim.restart_window()
         action, state = ctrl.predict(obs, state=state, episode_start=start, deterministic=True)
         start[:] = False
-        if record:
+        if hist is not None:
             core.step(np.asarray(action, float).reshape(env.num_envs), record=rec)
             hist[:, :, k * m:(k + 1) * m] = rec
             obs = core.observations()

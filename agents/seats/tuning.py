@@ -13,6 +13,7 @@ import math
 import os
 from collections.abc import Sequence
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 
@@ -116,7 +117,7 @@ def tune_skyhook(env_id: str = "ridegym/ActiveSeat-v0", gains=None, duration_s: 
                   options={"road_seed": seed})
     scores = {float(g): (r if h == 0 else math.inf) for g, r, h in
               zip(gains, res["ride_index"], res["end_stop_hits"])}
-    best = min(scores, key=scores.get)
+    best = min(scores, key=lambda k: scores[k])
     return best, scores
 
 
@@ -138,11 +139,11 @@ def tune_lq(env_id: str = "ridegym/ActiveSeat-v0", r_force=(0.001,),
     env_kwargs = {**env_kwargs, **env_requirements(kind)}
     env = make_env(env_id, len(grid), duration_s=duration_s, randomize=False, **env_kwargs)
     cls = controller_class(kind)
-    ctrls = [cls(env.core, r_force=r, q_travel=q) for r, q in grid]
+    ctrls = [cls(env.core, r_force=r, q_travel=q) for r, q in grid]  # type: ignore[call-arg]  # an LQ class
     res = rollout(env, _stack(ctrls), episodes=len(grid), seed=seed, window_s=(min(5.0, duration_s / 4), None),
                   options={"road_seed": seed})
     scores = {g: (r if h == 0 else math.inf) for g, r, h in zip(grid, res["ride_index"], res["end_stop_hits"])}
-    best = min(scores, key=scores.get)
+    best = min(scores, key=lambda k: scores[k])
     return {"r_force": float(best[0]), "q_travel": float(best[1])}, scores
 
 
@@ -182,15 +183,15 @@ def tune_passive(dampings=None, road: str = "C", speed_kmh: float = 60.0, durati
                  record=False, vehicle=vehicle, seat_params=seat_params)
     scores = {float(ci): (float(ri) if h == 0 else math.inf) for ci, ri, h in
               zip(c, r.ride_index, r.end_stop_hits)}
-    best = min(scores, key=scores.get)
+    best = min(scores, key=lambda k: scores[k])
     return best, scores
 
 
-def _best(score_sets: list[dict]) -> float:
-    """The gain with the lowest mean ride index over all tuning roads, none with end-stop hits."""
+def _best(score_sets: list[dict]) -> Any:
+    """The gain (a number, or a tuple of them) with the lowest mean ride index over all tuning roads, none with end-stop hits."""
     gains = list(score_sets[0])
     mean = {g: float(np.mean([s[g] for s in score_sets])) for g in gains}  # inf where any road hit a stop
-    best = min(mean, key=mean.get)
+    best = min(mean, key=lambda k: mean[k])
     if not math.isfinite(mean[best]):
         raise RuntimeError("every candidate gain hits the end-stops on some tuning road")
     return best
@@ -207,8 +208,8 @@ def tune_seats(road: str = "C", speed_kmh: float = 60.0, duration_s: float = 50.
     "tuning_road_seeds"}`` (SI: N s/m).
     """
     base = dict(road=road, speed_kmh=speed_kmh, duration_s=duration_s, vehicle=vehicle, seat_params=seat_params)
-    out = {"passive": {"damping": _best([tune_passive(seed=s, **base)[1] for s in seeds])},
-           "skyhook": {"c_sky": _best([tune_skyhook(seed=s, **base)[1] for s in seeds])}}
+    out: dict[str, Any] = {"passive": {"damping": _best([tune_passive(seed=s, **base)[1] for s in seeds])},
+                           "skyhook": {"c_sky": _best([tune_skyhook(seed=s, **base)[1] for s in seeds])}}
     for kind in ("lqg", "lqr"):
         r, q = _best([tune_lq(kind=kind, seed=s, **base)[1] for s in seeds])
         out[kind] = {"r_force": r, "q_travel": q}
@@ -245,7 +246,7 @@ def tune_over_roads(kind: str, grid: Sequence[dict], roads: str | Sequence[str] 
     seat = env_kwargs.pop("seat_params", None) or SeatParams()
     passive_seat = seat if passive_damping is None else replace(seat, damping=float(passive_damping))
     window = (min(5.0, duration_s / 4), None)
-    rows = [{"gains": dict(g), "ride_index": {}, "end_stop_hits": {}} for g in grid]
+    rows: list[dict[str, Any]] = [{"gains": dict(g), "ride_index": {}, "end_stop_hits": {}} for g in grid]
     passive, passive_hits, conditions = {}, {}, []
     for road in roads:
         for v in speeds:

@@ -34,6 +34,7 @@ import os
 import time
 from collections.abc import Sequence
 from concurrent.futures import Executor
+from typing import Any
 
 import numpy as np
 
@@ -73,7 +74,7 @@ def held_out_conditions(roads: str | Sequence[str] = "ABCDE", speeds_kmh: Sequen
     if not (math.isfinite(cov) and 0 <= cov < 0.5):
         raise ValueError(f"cov={cov!r} must be in [0, 0.5)")
     rng = np.random.default_rng(seed)
-    out = []
+    out: list[dict[str, Any]] = []
     for i, road in enumerate(roads):
         for j, v in enumerate(speeds):
             mass = masses[(i + j) % len(masses)]
@@ -319,9 +320,9 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
     runs: dict[str, list[str]] = {}
     if recipe is not None:
         folders = [os.path.join(out, f"seed_{s}") for s in seeds]
-        jobs = [({**recipe.to_dict(), "seed": s}, d) for s, d in zip(seeds, folders)]
+        seed_jobs = [({**recipe.to_dict(), "seed": s}, d) for s, d in zip(seeds, folders)]
         say(f"training {len(seeds)} seeds (reused where finished)")
-        runs["rl"] = _run(train_executor, _train_task, jobs)
+        runs["rl"] = _run(train_executor, _train_task, seed_jobs)
     for name, p in zip(policy_names, policies):
         runs[name] = [p]
 
@@ -332,7 +333,8 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
     setups.update({name: [seat_setup(p, gains, vehicle) for p in paths] for name, paths in runs.items()})
     speeds = sorted({c["speed_kmh"] for c in conditions})
     groups = [[i for i, c in enumerate(conditions) if c["speed_kmh"] == v] for v in speeds]
-    jobs, where = [], []
+    jobs: list[tuple] = []
+    where: list[tuple] = []
     for name, runs_of in setups.items():
         for k, setup in enumerate(runs_of):
             for g in groups:
@@ -389,7 +391,7 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
         "scored_conditions": int(valid.sum()), "wall_s": round(time.perf_counter() - t0, 1)}
     verdict = {}
     for name in runs:
-        v = {}
+        v: dict[str, Any] = {}
         for key, ref in (("best_classic", best_classic), ("best_admissible_classic", best_safe)):
             if ref is None:
                 continue

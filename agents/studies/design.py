@@ -38,6 +38,7 @@ import math
 import os
 import time
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
@@ -110,7 +111,7 @@ def robust_passive_design(road: str = "D", service: Service | None = None, *,
     stroke = SeatParams().stroke
     p = plan([road], service, nominal_speed_kmh, nominal_road_seed)
     vmax = max(service.speed_kmh[1], nominal_speed_kmh)
-    run = dict(duration_s=duration_s, window_s=(window0, None), max_speed_kmh=vmax)
+    run: dict[str, Any] = dict(duration_s=duration_s, window_s=(window0, None), max_speed_kmh=vmax)
     n_node = p.per_road - 1
 
     def seat(z) -> SeatParams:
@@ -148,7 +149,7 @@ def robust_passive_design(road: str = "D", service: Service | None = None, *,
                     lambda r: 0.95 * stroke - r["nominal_max_travel_m"]),
         "robust": (service_batch, grid, lambda r: r["mean_plus_3std"],
                    lambda r: TRAVEL_MARGIN * stroke - r["travel_quantile_m"])}
-    chosen = {}
+    chosen: dict[str, Any] = {}
     for name, (batch, n_grid, obj, con) in problems.items():
         axis = np.linspace(-1.0, 1.0, n_grid)
         starts = [np.array([a, b]) for a in axis for b in axis]
@@ -245,7 +246,7 @@ def robust_gain_design(seat: str = "skyhook", road: str = "D", service: Service 
     stroke = SeatParams().stroke
     base = dict(shipped_gains().get(seat) or {})
     p = plan([road], service, nominal_speed_kmh, nominal_road_seed)
-    run = dict(duration_s=duration_s, window_s=(window0, None),
+    run: dict[str, Any] = dict(duration_s=duration_s, window_s=(window0, None),
                max_speed_kmh=max(service.speed_kmh[1], nominal_speed_kmh))
     n_node = p.per_road - 1
     history: dict[str, list] = {"robust": [], "nominal": []}
@@ -278,7 +279,7 @@ def robust_gain_design(seat: str = "skyhook", road: str = "D", service: Service 
                             lambda r: 0.95 * stroke - r["nominal_max_travel_m"]),
                 "robust": (service_eval, grid, lambda r: r["mean_plus_3std"],
                            lambda r: TRAVEL_MARGIN * stroke - r["travel_quantile_m"])}
-    chosen = {}
+    chosen: dict[str, Any] = {}
     for name, (ev, n, obj, con) in problems.items():
         us = list(np.linspace(math.log(lo), math.log(hi), n))
         if name == "robust":

@@ -169,16 +169,14 @@ def _road_statistics(vals: np.ndarray, xi: np.ndarray, unc: list[Uncertain], met
     with the ride index's Sobol indices and leave-one-out error (gPC) or confidence intervals (MC)."""
     stats: dict[str, Any] = {}
     for j, out in enumerate(OUTPUTS):
-        if method == "gpc":
-            res = fit(vals[:, j], xi, unc, order, grid)
-        else:
-            res = MCResult([u.name for u in unc], vals[:, j], xi, False)
+        res: GPCResult | MCResult = (fit(vals[:, j], xi, unc, order, grid) if method == "gpc"
+                                     else MCResult([u.name for u in unc], vals[:, j], xi, False))
         stats[out] = {"mean": res.mean, "std": res.std, "max": float(np.max(vals[:, j])),
                       "sum": float(np.sum(vals[:, j]))}
         if out != "ride_index":
             continue
         stats["n_runs"] = res.n_runs
-        if method == "gpc":
+        if isinstance(res, GPCResult):
             stats.update(sobol_total=res.sobol_total(), sobol_first=res.sobol_first(), loo_error=res.loo_error,
                          surrogate=res)
         else:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 from gymnasium import spaces
-from stable_baselines3.common.vec_env import VecEnvWrapper, VecMonitor
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecMonitor
 
 from agents.rl.config import TrainConfig, build_base
 from agents.rl.residual import augmented_obs_dim, residual_observation, residual_step
@@ -126,7 +126,7 @@ class ActionRecord(VecEnvWrapper):
     environment through it to the state the interrupted run had (simulators, base controllers, shadow seats,
     the normaliser's statistics and return accumulators alike), without pickling any of them."""
 
-    def __init__(self, venv):
+    def __init__(self, venv: VecEnv) -> None:
         super().__init__(venv)
         self.actions: list[np.ndarray] = []
 
@@ -144,7 +144,7 @@ class ActionRecord(VecEnvWrapper):
     def history(self) -> np.ndarray:
         """The actions so far, (steps, num_envs, action dim) (or (0, num_envs, dim) before the first step)."""
         if not self.actions:
-            return np.zeros((0, self.num_envs, *self.action_space.shape), np.float32)
+            return np.zeros((0, self.num_envs, *(self.action_space.shape or ())), np.float32)
         return np.stack(self.actions)
 
 
@@ -152,7 +152,7 @@ def make_training_env(cfg: TrainConfig, seed: int | None = None):
     """The wrapped training VecEnv (without VecNormalize) and its raw core environment."""
     raw = SB3SeatVecEnv(num_envs=cfg.n_envs, seat=ENV_SEATS[cfg.env_id], **cfg.env)
     raw.seed(cfg.seed if seed is None else seed)
-    venv = raw
+    venv: VecEnv = raw
     base = build_base(cfg, raw)
     if base is not None:
         shadow = None

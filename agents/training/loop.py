@@ -182,6 +182,7 @@ def _normalizer(cfg: TrainConfig, venv, state: dict | None = None) -> VecNormali
     """VecNormalize on ``venv`` as the config says, with a checkpoint's statistics (``normalization.json``)."""
     vn = VecNormalize(ActionRecord(venv), gamma=cfg.algo_kwargs.get("gamma", 0.99), **cfg.normalize)
     if state is not None:
+        assert isinstance(vn.obs_rms, RunningMeanStd)  # a Box observation space: one set of statistics
         vn.obs_rms.mean, vn.obs_rms.var = np.asarray(state["obs_mean"]), np.asarray(state["obs_var"])
         vn.obs_rms.count = state["obs_count"]
         vn.ret_rms.mean, vn.ret_rms.var = np.asarray(state["ret_mean"]), np.asarray(state["ret_var"])
@@ -323,7 +324,7 @@ def train(cfg: TrainConfig, out: str, resume: bool = False, progress: bool = Tru
             restore_rng(start[0])  # last, so that nothing draws from the generators before the first rollout
         terminal = is_terminal()
         bar = progress and terminal and all(importlib.util.find_spec(m) for m in ("rich", "tqdm"))
-        callbacks = [cb, StepLines(cfg.timesteps, cb)] if progress and not terminal else [cb]
+        callbacks: list[BaseCallback] = [cb, StepLines(cfg.timesteps, cb)] if progress and not terminal else [cb]
         model.learn(total_timesteps=remaining, callback=CallbackList(callbacks), progress_bar=bar,
                     reset_num_timesteps=start is None, tb_log_name=cfg.algo)
     save_policy(model, out)

@@ -15,6 +15,8 @@ import json
 import math
 import os
 import time
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
@@ -241,7 +243,7 @@ def write_curve(path: str, rows: list[dict]) -> None:
     atomic_write_text(path, buf.getvalue())
 
 
-def _policy_of(model, vn, cfg: TrainConfig) -> SeatPolicy:
+def _policy_of(model, vn, cfg: TrainConfig) -> Callable[[Any], SeatPolicy]:
     """The model being trained as a frozen-statistics controller (a callable of the env)."""
     obs_rms = None
     clip, eps = 10.0, 1e-8

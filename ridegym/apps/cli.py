@@ -15,6 +15,7 @@ import sys
 import threading
 import time
 import warnings
+from typing import Any
 
 import numpy as np
 
@@ -185,7 +186,7 @@ def cmd_bound(args) -> int:
               human=human.preset(args.human_preset))
     wall = time.perf_counter() - t0
     rep = b.replay()
-    out = {"ride_index": b.ride_index, "replayed_ride_index": float(rep.ride_index[0]),
+    out: dict[str, Any] = {"ride_index": b.ride_index, "replayed_ride_index": float(rep.ride_index[0]),
            "replayed_end_stop_hits": int(rep.end_stop_hits[0]), "replayed_max_travel_m": float(rep.max_travel_m[0]),
            "window_s": list(b.window_s), "force_dt_s": b.dt_s, "force_rms_n": float(np.sqrt(np.mean(b.force ** 2))),
            "converged": b.converged, "iterations": b.iterations, "refinements": b.refinements, "wall_time_s": wall,
@@ -219,7 +220,7 @@ def cmd_human(args) -> int:
     f = np.linspace(0.5, 20.0, 3901)
     am = np.abs(human.apparent_mass(f, h))
     k = int(np.argmax(am))
-    out = {
+    out: dict[str, Any] = {
         "posture_deg": {"thigh": math.degrees(h.theta1_ref), "trunk": math.degrees(h.theta2_ref),
                         "head": math.degrees(h.theta3_ref)},
         "mass_kg": h.mass,  # the seated mass: the model's three bodies
@@ -282,6 +283,7 @@ def cmd_uq(args) -> int:
     if args.order < 1:
         raise ValueError(f"--order {args.order} must be >= 1")
     unc = [Uncertain(n, nominal_value(n, args.vehicle), args.cov, args.dist) for n in names]
+    model: Any
     if args.controller:
         model = closed_loop(args.controller, road=args.road, speed_kmh=args.speed, duration_s=args.duration,
                             seed=args.seed, window_s=_window(args),
@@ -296,11 +298,12 @@ def cmd_uq(args) -> int:
         terms = n_terms(len(unc), args.order)
         if args.grid == "regression" and args.oversampling * terms < terms:
             raise ValueError(f"--oversampling {args.oversampling} gives fewer runs than the {terms} terms")
-        res = gpc(model, unc, order=args.order, method=args.grid, oversampling=args.oversampling,
+        surrogate = gpc(model, unc, order=args.order, method=args.grid, oversampling=args.oversampling,
                   batch_size=args.batch_size, progress=_progress(), checkpoint=args.checkpoint)
-        out = {"method": "gpc", "grid": args.grid, "order": args.order, "mean": res.mean, "std": res.std,
-               "n_runs": res.n_runs, "sobol_first": res.sobol_first(), "sobol_total": res.sobol_total(),
-               "loo_error": None if not np.isfinite(res.loo_error) else res.loo_error}
+        out: dict[str, Any] = {"method": "gpc", "grid": args.grid, "order": args.order, "mean": surrogate.mean,
+                               "std": surrogate.std, "n_runs": surrogate.n_runs, "sobol_first": surrogate.sobol_first(),
+                               "sobol_total": surrogate.sobol_total(),
+                               "loo_error": None if not np.isfinite(surrogate.loo_error) else surrogate.loo_error}
     else:
         need = 2
         if args.samples < need:
@@ -821,11 +824,12 @@ def _signal_cause(e: BaseException) -> type | None:
     """KeyboardInterrupt or Terminated if one of them caused ``e`` (numba's dispatcher turns a KeyboardInterrupt
     raised during a compiled call into "SystemError: ... returned a result with an exception set"), else None."""
     seen = set()
-    while e is not None and id(e) not in seen:
-        seen.add(id(e))
-        if isinstance(e, (KeyboardInterrupt, Terminated)):
-            return type(e) if isinstance(e, Terminated) else KeyboardInterrupt
-        e = e.__cause__ or e.__context__
+    link: BaseException | None = e
+    while link is not None and id(link) not in seen:
+        seen.add(id(link))
+        if isinstance(link, (KeyboardInterrupt, Terminated)):
+            return type(link) if isinstance(link, Terminated) else KeyboardInterrupt
+        link = link.__cause__ or link.__context__
     return None
 
 

@@ -40,6 +40,7 @@ import os
 import sys
 import time
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -71,9 +72,9 @@ CLASSIC_ACTIVE = seat_names("classic")
 """The classic active seats (the checks' "best classic active seat" is the best of those present)."""
 BAND_COLOURS = ("#edf8e9", "#c7e9c0", "#fff3b0", "#fdd0a2", "#fdae6b", "#fc9272")
 PDF_SAMPLES = 6000  # surrogate draws per seat and road for the band probabilities and the PDFs (+-0.7 %)
-FULL = {"duration_s": 30.0, "service": Service()}
+FULL: dict[str, Any] = {"duration_s": 30.0, "service": Service()}
 """The full report: 30 s runs (window 5-30 s), gPC of order 2, road seeds 0-2."""
-QUICK = {"duration_s": 10.0, "service": Service(order=1, road_seeds=(0, 1), oversampling=1.25)}
+QUICK: dict[str, Any] = {"duration_s": 10.0, "service": Service(order=1, road_seeds=(0, 1), oversampling=1.25)}
 """``--quick``: 10 s runs (window 2.5-10 s), gPC of order 1, road seeds 0-1: a smoke test, not a result."""
 
 
@@ -165,8 +166,8 @@ def _ceilings(roads, road_seed: int, speed_kmh: float, duration_s: float, window
     return ceiling
 
 
-def _service_row(label: str, road: str, r) -> dict:
-    """One results row from a :class:`agents.studies.service.ServiceResult`."""
+def _service_row(label: str, road: str, r) -> tuple[dict, np.ndarray]:
+    """One results row from a :class:`agents.studies.service.ServiceResult`, and its surrogate's samples."""
     s = r.sample(PDF_SAMPLES, seed=1)
     return {"seat": label, "road": road, **r.row, "comfort": comfort_label(r.row["mean"]),
             "p_bands": band_probabilities(s)}, s
@@ -204,7 +205,7 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
             gains = tune_seats(focus_road, speed_kmh, duration_s, tuning_seeds, vehicle=vehicle)
             gains["adaptive_lqg"] = dict(shipped_gains().get("adaptive_lqg") or {})
         bar.tick("tuning")
-        study = dict(service=service, duration_s=duration_s, window_s=(window0, None), nominal_speed_kmh=speed_kmh,
+        study: dict[str, Any] = dict(service=service, duration_s=duration_s, window_s=(window0, None), nominal_speed_kmh=speed_kmh,
                      nominal_road_seed=road_seed)
         rows, samples, timing = [], {}, {}
         for seat in seats:
@@ -240,7 +241,7 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
                 "focus_road": focus_road, "vehicle": vehicle, "seat_study_s": timing,
                 "units": "SI (ride index m/s^2, VDV m/s^1.75, travel m, force N, power W); speed km/h, mass kg"}
     policies = [seat_label(x, labels) for x in seats if x not in KNOWN_SEATS]
-    res = {"settings": settings, "gains": gains, "rows": rows, "design": design_res,
+    res: dict[str, Any] = {"settings": settings, "gains": gains, "rows": rows, "design": design_res,
            "bound": {"roads": ceiling, "scores": _scores(rows, ceiling)},
            "fmax_n": float(SeatParams().force_max),
            "checks": _checks(rows, focus_road, roads, policies),
@@ -254,7 +255,7 @@ def _design_rows(file: dict, roads: Sequence[str], focus_road: str, study: dict,
     """Every design of ``ridegym design``'s file (the passive seat's spring and damper, the skyhook's and the LQG's
     gain; nominal and robust) run again under this report's service study on its own road (the focus road if the
     report has not that road): the price of robustness in the nominal condition and its gain under uncertainty."""
-    out = {"source": file.get("source"), "seats": {},
+    out: dict[str, Any] = {"source": file.get("source"), "seats": {},
            "commands": {k: v.get("command", "ridegym design") for k, v in (file.get("designs") or {}).items()}}
     for seat, d in (file.get("designs") or {}).items():
         road = d.get("road") if d.get("road") in roads else focus_road

@@ -137,7 +137,7 @@ def study_map(pa: str, pb: str, human: str, grid_n: int) -> dict:
     """
     scales = np.linspace(*MAP_SCALES, grid_n)
     xi = np.array([-math.sqrt(3.0), 0.0, math.sqrt(3.0)])
-    params = {pa: [], pb: []}
+    params: dict[str, list[float]] = {pa: [], pb: []}
     for sa in scales:
         for sb in scales:
             for unc_name in (pa, pb):

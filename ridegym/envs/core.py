@@ -175,7 +175,7 @@ class DomainRandomization:
 
 def as_randomization(randomize, road: str, speed_kmh: float) -> DomainRandomization:
     """``True``: the paper's 5 % Gaussian; ``False``/None: nominal human; a dict or the dataclass."""
-    base = dict(road_classes=(road,), speed_kmh=(speed_kmh, speed_kmh))
+    base: dict[str, Any] = dict(road_classes=(road,), speed_kmh=(speed_kmh, speed_kmh))
     if randomize is True:
         return DomainRandomization(**base)
     if randomize is False or randomize is None:
@@ -321,7 +321,7 @@ class SeatControlCore:
         self.human_values = {k: np.array([getattr(self.nominal, k)] * self.n) for k in STIFFNESS_DAMPING}
         self.road_class = np.array([config.road] * self.n, dtype=object)
         self._human_floats = [{k: float(getattr(self.nominal, k)) for k in STIFFNESS_DAMPING}] * self.n
-        self._human_stamp, self._human_copy = -1, {}
+        self._human_stamp, self._human_copy = -1, {}  # type: tuple[int, dict[str, np.ndarray]]
         # reset options that replay each member's current episode (same human, road, speed, seat)
         self.episode_options: list[dict[str, Any]] = [{} for _ in range(self.n)]
         self.last_sensors = np.zeros((self.n, 6))  # the readings of the last sensors() call (see there)
@@ -329,7 +329,8 @@ class SeatControlCore:
         self.fmax = np.array([s.force_max for s in self.sim.seat_params])
         self.stroke = np.array([s.stroke for s in self.sim.seat_params])
         self._before = np.zeros_like(self.sim.ACC)
-        self._lo, self._hi = (None, None)
+        self._lo: np.ndarray | None = None
+        self._hi: np.ndarray | None = None
         self._terms = np.zeros((self.n, 13))  # columns: see _step_terms
         self._terminated, self._truncated = np.zeros(self.n, bool), np.zeros(self.n, bool)
         self._ride = np.zeros(self.n)  # each member's ride index so far, after the last step (_step_terms)
@@ -349,7 +350,7 @@ class SeatControlCore:
                                                 if config.obs == "full" else 0)
         self._bounds_cache()
         # live views of the per-member state the info reports (the buffers are updated in place)
-        self._state_views = {"travel": self.last_sensors[:, 2], "actuator_force": self.sim.Y[:, 20],
+        self._state_views: dict[str, Any] = {"travel": self.last_sensors[:, 2], "actuator_force": self.sim.Y[:, 20],
                              "damping": self.damping, "human": self.human_values, "road": self.road_class,
                              "speed_kmh": self._speed_kmh}
 
@@ -367,8 +368,8 @@ class SeatControlCore:
             hi += [300.0]
         if self.cfg.obs == "full":
             hi += [np.inf] * (self.obs_dim - len(hi))
-        hi = np.array(hi, dtype=np.float32)
-        return -hi, hi
+        bound = np.array(hi, dtype=np.float32)
+        return -bound, bound
 
     def road_length(self, speed_ms: float) -> float:
         """Road (m) an episode at ``speed_ms`` drives over, with the wheelbase, the preview and 5 m to spare:
@@ -615,7 +616,7 @@ class SeatControlCore:
         return {"ride_index": self.running_ride_index(), **self._state_views, "diverged": self.sim.diverged, **step}
 
 
-_STEP_INFO = {"weighted_acc": {nm: 7 + i for i, nm in enumerate(comfort.COMPONENT_NAMES)}, "power": 5,
+_STEP_INFO: dict[str, Any] = {"weighted_acc": {nm: 7 + i for i, nm in enumerate(comfort.COMPONENT_NAMES)}, "power": 5,
               "reward_comfort": 12, "penalties": {"endstop": 2, "force": 3, "power": 4}, "endstop_contact": 6}
 """The info entries of a step's terms (their columns of the table, as in :func:`_step_terms`): the one definition
 that :func:`_step_views` (arrays) and :func:`_step_values` (one member's floats) follow."""
@@ -626,7 +627,7 @@ def _step_views(T: np.ndarray) -> dict[str, Any]:
     return {k: {n: T[:, j] for n, j in c.items()} if type(c) is dict else T[:, c] for k, c in _STEP_INFO.items()}
 
 
-_STEP_PLAN = tuple((k, tuple(c.items())) if type(c) is dict else (k, c) for k, c in _STEP_INFO.items())
+_STEP_PLAN: tuple[tuple[str, Any], ...] = tuple((k, tuple(c.items())) if type(c) is dict else (k, c) for k, c in _STEP_INFO.items())
 
 
 def _step_values(row: list) -> dict[str, Any]:

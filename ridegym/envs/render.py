@@ -84,7 +84,8 @@ class SideView:
         head = neck + p[kernel.P_LH] * np.array([math.cos(q[4]), math.sin(q[4])])
         ax.plot([hip[0], knee[0]], [hip[1], knee[1]], color="#e6550d", lw=7, solid_capstyle="round")
         ax.plot([hip[0], neck[0]], [hip[1], neck[1]], color="#e6550d", lw=9, solid_capstyle="round")
-        ax.add_patch(_circle(*(0.5 * (neck + head)), 0.1, "#fdae6b"))
+        centre = 0.5 * (neck + head)
+        ax.add_patch(_circle(centre[0], centre[1], 0.1, "#fdae6b"))
         ax.text(-2.5, 1.85, f"t = {t:5.2f} s   force {y[20]:6.0f} N   ride index "
                 f"{core.running_ride_index()[b]:.3f} m/s$^2$   (motion x{E:g})", fontsize=8)
         self.canvas.draw()

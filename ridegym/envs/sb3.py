@@ -41,7 +41,7 @@ class SB3SeatVecEnv(_SB3VecEnv):
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = self.core.check_action(actions)
 
-    def step_wait(self):
+    def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict]]:
         terms = self.core.step(self._actions)
         obs = self.core.observations()
         done = terms["terminated"] | terms["truncated"]
@@ -51,7 +51,7 @@ class SB3SeatVecEnv(_SB3VecEnv):
             infos[i] = {"terminal_observation": obs[i].copy(),
                         "TimeLimit.truncated": bool(terms["truncated"][i] and not terms["terminated"][i]),
                         "episode_ride_index": float(ride[i]), "diverged": bool(self.core.sim.diverged[i])}
-            self.core.reset_member(i)
+            self.core.reset_member(int(i))
         if done.any():
             obs = self.core.observations()
         return obs, terms["reward"].astype(np.float32), done, infos

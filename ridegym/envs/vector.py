@@ -111,7 +111,7 @@ def _seed_list(seed, n) -> list:
     if seed is None:
         return [None] * n
     if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
-        return [seed_value(seed) + i for i in range(n)]
+        return [int(seed) + i for i in range(n)] if seed_value(seed) is not None else [None] * n
     if isinstance(seed, (str, bytes, bool)) or not hasattr(seed, "__len__"):
         raise ValueError(f"seed={seed!r} must be a whole number >= 0, None, or one seed per environment")
     seeds = [seed_value(s, f"seed[{i}]") for i, s in enumerate(seed)]
