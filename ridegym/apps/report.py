@@ -53,14 +53,15 @@ from agents.studies.design import load_design
 from agents.studies.service import Service, service_study
 from ridegym import vehicle as vehicle_mod
 from ridegym.checks import integer, number
-from ridegym.comfort import COMFORT_BANDS, band_probabilities, comfort_label
-from ridegym.files import atomic_write_text, finite_json, read_json, replace_folder, save_figure
+from ridegym.comfort import band_probabilities, comfort_label
+from ridegym.files import atomic_write_text, finite_json, read_json, replace_folder
 from ridegym.progress import Progress
 from ridegym.road import check_classes
 from ridegym.seat import SeatParams
 
 from . import bounds as bounds_mod
-from .document import Document
+from .report_document import document, report_warnings
+from .report_figures import figures, find_row
 
 DEFAULT_SEATS = seat_names("reference", "classic", "learned")
 """The report's seats by default (the catalogue, agents.seats)."""
@@ -70,7 +71,6 @@ because the MPCs' service study costs 54 s (no road knowledge) and 73 s (0.5 s p
 KNOWN_SEATS = seat_names()
 CLASSIC_ACTIVE = seat_names("classic")
 """The classic active seats (the checks' "best classic active seat" is the best of those present)."""
-BAND_COLOURS = ("#edf8e9", "#c7e9c0", "#fff3b0", "#fdd0a2", "#fdae6b", "#fc9272")
 PDF_SAMPLES = 6000  # surrogate draws per seat and road for the band probabilities and the PDFs (+-0.7 %)
 FULL: dict[str, Any] = {"duration_s": 30.0, "service": Service()}
 """The full report: 30 s runs (window 5-30 s), gPC of order 2, road seeds 0-2."""
@@ -246,7 +246,7 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[s
            "fmax_n": float(SeatParams().force_max),
            "checks": _checks(rows, focus_road, roads, policies),
            "rl_policy": _policy_card() if "rl" in seats else None}
-    res["warnings"] = _warnings(res)
+    res["warnings"] = report_warnings(res)
     res["data"] = {"samples": samples, "nominal": nominal}
     return res
 
@@ -345,11 +345,11 @@ def write_report(res: dict, out_dir: str, t_start: float | None = None) -> None:
     data = res.pop("data")
 
     def build(folder: str) -> None:
-        res["figures"] = _figures(folder, res, data)
+        res["figures"] = figures(folder, res, data)
         res["wall_time_s"] = round(time.perf_counter() - t_start, 1) if t_start is not None else None
         atomic_write_text(os.path.join(folder, "results.json"),
                           json.dumps(finite_json(res), indent=1, default=_json, allow_nan=False))
-        doc = _document(res)
+        doc = document(res)
         atomic_write_text(os.path.join(folder, "report.md"), doc.to_markdown())
         atomic_write_text(os.path.join(folder, "report.html"), doc.to_html(folder))
 
@@ -393,7 +393,7 @@ def _scores(rows: list[dict], ceiling: dict) -> dict:
     for r in rows:
         if r["seat"] == "bound":
             continue
-        pas = _row(rows, "passive", r["road"])
+        pas = find_row(rows, "passive", r["road"])
         lim = ceiling.get(r["road"])
         if pas is None or lim is None or not pas["nominal"]["ride_index"] > lim["ride_index"]:
             continue
@@ -402,11 +402,6 @@ def _scores(rows: list[dict], ceiling: dict) -> dict:
     return out
 
 
-def _row(rows, seat, road):
-    for r in rows:
-        if r["seat"] == seat and r["road"] == road:
-            return r
-    return None
 
 
 def _checks(rows: list[dict], road: str, roads: Sequence[str] = (), policies: Sequence[str] = ()) -> list[dict]:
@@ -422,16 +417,16 @@ def _checks(rows: list[dict], road: str, roads: Sequence[str] = (), policies: Se
     def no_worse(seat_row, pas):
         return seat_row["mean"] <= pas["mean"] * (1 + RATIO_TOLERANCE)
 
-    present = [c for c in CLASSIC_ACTIVE if _row(rows, c, road)]
-    if present and _row(rows, "passive", road):
+    present = [c for c in CLASSIC_ACTIVE if find_row(rows, c, road)]
+    if present and find_row(rows, "passive", road):
         cells, ok = [], True
         for rd in roads:
-            pas = _row(rows, "passive", rd)
-            best = min((_row(rows, c, rd) for c in present if _row(rows, c, rd)), key=lambda r: r["mean"])
+            pas = find_row(rows, "passive", rd)
+            best = min((find_row(rows, c, rd) for c in present if find_row(rows, c, rd)), key=lambda r: r["mean"])
             ok &= no_worse(best, pas)
             cells.append(f"{rd}: {best['seat']} {best['mean']:.4f} vs {pas['mean']:.4f}")
         check("the best classic active seat no worse than the tuned passive seat on every road", ok, "; ".join(cells))
-    for pol in [p for p in ("rl", *policies) if _row(rows, p, road)]:
+    for pol in [p for p in ("rl", *policies) if find_row(rows, p, road)]:
         out.extend(_policy_checks(rows, pol, road, roads, present, no_worse))
     return out
 
@@ -442,28 +437,28 @@ def _policy_checks(rows, pol: str, road: str, roads, classic, no_worse) -> list[
     def check(name, ok, detail):
         out.append({"check": f"{pol}: {name}", "pass": bool(ok), "detail": detail})
 
-    me = _row(rows, pol, road)
-    pas = _row(rows, "passive", road)
+    me = find_row(rows, pol, road)
+    pas = find_row(rows, "passive", road)
     if pas:
-        cells = [(rd, _row(rows, pol, rd), _row(rows, "passive", rd)) for rd in roads if _row(rows, pol, rd)]
+        cells = [(rd, find_row(rows, pol, rd), find_row(rows, "passive", rd)) for rd in roads if find_row(rows, pol, rd)]
         check("no worse than the tuned passive seat on every road", all(no_worse(a, b) for _, a, b in cells),
               "; ".join(f"{rd}: {a['mean']:.4f} vs {b['mean']:.4f}" for rd, a, b in cells))
         red = 1 - me["mean"] / pas["mean"]
         check(f"mean at least 30 % below the tuned passive seat on road {road}", red >= 0.30,
               f"{me['mean']:.4f} vs {pas['mean']:.4f} m/s^2: {100 * red:.1f} % lower")
-    smooth = [rd for rd in roads if rd in "ABC" and _row(rows, pol, rd)]
-    rough = [rd for rd in roads if rd not in "ABC" and _row(rows, pol, rd)]
+    smooth = [rd for rd in roads if rd in "ABC" and find_row(rows, pol, rd)]
+    rough = [rd for rd in roads if rd not in "ABC" and find_row(rows, pol, rd)]
     if smooth:
         check(f"no end-stop contact on roads {', '.join(smooth)}",
-              all(_row(rows, pol, rd)["end_stop_hits"] == 0 for rd in smooth),
-              "; ".join(f"{rd}: {_row(rows, pol, rd)['end_stop_hits']} hits" for rd in smooth)
+              all(find_row(rows, pol, rd)["end_stop_hits"] == 0 for rd in smooth),
+              "; ".join(f"{rd}: {find_row(rows, pol, rd)['end_stop_hits']} hits" for rd in smooth)
               + f" over {me['n_runs']} runs each")
     if rough:
-        per = {rd: _row(rows, pol, rd)["end_stop_hits"] / _row(rows, pol, rd)["n_runs"] for rd in rough}
+        per = {rd: find_row(rows, pol, rd)["end_stop_hits"] / find_row(rows, pol, rd)["n_runs"] for rd in rough}
         check(f"at most one end-stop contact per run on roads {', '.join(rough)}", all(v <= 1 for v in per.values()),
               "; ".join(f"{rd}: {v:.2f} per run" for rd, v in per.items()))
     for other in classic:
-        o = _row(rows, other, road)
+        o = find_row(rows, other, road)
         check(f"below {other} on road {road} in mean and mean + 3 sigma",
               me["mean"] < o["mean"] and me["mean_plus_3std"] < o["mean_plus_3std"],
               f"mean {me['mean']:.4f} vs {o['mean']:.4f}; mean + 3 sigma {me['mean_plus_3std']:.4f} vs "
@@ -471,389 +466,3 @@ def _policy_checks(rows, pol: str, road: str, roads, classic, no_worse) -> list[
     fmax = float(SeatParams().force_max)
     check("force within its limit", me["force_max_n"] <= fmax + 1e-6, f"peak {me['force_max_n']:.0f} N of {fmax:.0f} N")
     return out
-
-
-# ------------------------------------------------------------------ figures
-def _figures(out_dir: str, res: dict, data: dict) -> list[str]:
-    """Write the report's figures; returns their file names."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    rows, roads = [r for r in res["rows"] if r["seat"] != "bound"], res["settings"]["roads"]
-    limits = {r["road"]: r["mean"] for r in res["rows"] if r["seat"] == "bound"}
-    focus = res["settings"]["focus_road"]
-    labels = list(dict.fromkeys(r["seat"] for r in rows))
-    figures = {"fig_ride_index.png": _fig_ride_index(rows, roads, labels, limits),
-               "fig_pdfs.png": _fig_pdfs(data["samples"], labels, focus),
-               "fig_psd.png": _fig_psd(data["nominal"], labels, focus),
-               "fig_time.png": _fig_time(data["nominal"], labels, focus),
-               "fig_sigma.png": _fig_sigma(rows, labels, focus)}
-    for name, fig in figures.items():
-        save_figure(fig, os.path.join(out_dir, name))
-    return list(figures)
-
-
-def _fig_ride_index(rows, roads, labels, limits=None):
-    """Ride index over roads, 3-sigma bars, comfort bands, the clairvoyant limit per road (``limits``)."""
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(9, 4.8))
-    lo_all = min([r["mean"] - 3 * r["std"] for r in rows] + list((limits or {}).values()))
-    hi_all = max(r["mean"] + 3 * r["std"] for r in rows)
-    ymin, ymax = max(0.02, 0.7 * lo_all), 1.4 * hi_all
-    for (lo, hi, name), col in zip(COMFORT_BANDS, BAND_COLOURS):
-        if hi > ymin and lo < ymax:
-            ax.axhspan(max(lo, ymin), min(hi, ymax), color=col, zorder=0)
-            ax.text(len(roads) - 0.45, math.sqrt(max(lo, ymin) * min(hi, ymax)), name, fontsize=7, va="center",
-                    ha="right", color="0.35")
-    w = 0.8 / len(labels)
-    for j, lab in enumerate(labels):
-        m = np.array([_row(rows, lab, rd)["mean"] for rd in roads])
-        s = np.array([_row(rows, lab, rd)["std"] for rd in roads])
-        x = np.arange(len(roads)) - 0.4 + w * (j + 0.5)
-        ax.errorbar(x, m, yerr=3 * s, fmt="o", ms=4, capsize=3, label=lab, color=f"C{j}")
-    if limits:
-        xs = [i for i, rd in enumerate(roads) if rd in limits]
-        ax.hlines([limits[roads[i]] for i in xs], [i - 0.42 for i in xs], [i + 0.42 for i in xs], colors="k",
-                  linestyles="--", lw=1.2, label="bound (clairvoyant limit)")
-    ax.set_yscale("log")
-    ax.set_ylim(ymin, ymax)
-    ax.set_xticks(range(len(roads)), [f"road {r}" for r in roads])
-    ax.set_ylabel("BS 6841 ride index (m/s$^2$), mean +- 3 sigma")
-    ax.legend(ncol=min(len(labels) + 1, 5), fontsize=8, loc="upper left")
-    ax.set_title("Ride index under the uncertainty of service, per road class and seat")
-    fig.tight_layout()
-    return fig
-
-
-def _fig_pdfs(samples, labels, focus):
-    """Ride-index PDFs of the surrogates on the focus road (KDE of the samples)."""
-    import matplotlib.pyplot as plt
-    from scipy.stats import gaussian_kde
-
-    fig, ax = plt.subplots(figsize=(8, 4))
-    for j, lab in enumerate(labels):
-        s = samples[lab]
-        if np.std(s) > 0:
-            xs = np.linspace(s.min(), s.max(), 300)
-            dens = gaussian_kde(s)(xs)
-            ax.plot(xs, dens, color=f"C{j}", label=lab)
-            ax.fill_between(xs, dens, color=f"C{j}", alpha=0.15)
-    ax.set_xlabel("ride index (m/s$^2$)")
-    ax.set_ylabel("probability density (1/(m/s$^2$))")
-    ax.set_title(f"Ride-index PDFs (gPC surrogate), road {focus}")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    return fig
-
-
-def _fig_psd(nominal, labels, focus):
-    """PSD of the Wb-weighted hip vertical acceleration of each seat's nominal run, over 0.5-40 Hz (the band
-    where the weighted response lies; its vertical range from the seats' own spectra there)."""
-    import matplotlib.pyplot as plt
-    from scipy.signal import welch
-
-    fig, ax = plt.subplots(figsize=(8, 4))
-    lows, highs = [], []
-    for j, lab in enumerate(labels):
-        run = nominal[lab]
-        t = run["t"]
-        sel = t >= min(5.0, t[-1] / 4)
-        f, p = welch(run["wb_hip"][sel], fs=1.0 / (t[1] - t[0]), nperseg=min(4096, int(sel.sum())))
-        band = (f >= 0.5) & (f <= 40.0)
-        if band.any() and np.any(p[band] > 0):
-            lows.append(np.percentile(p[band][p[band] > 0], 2))
-            highs.append(p[band].max())
-        ax.loglog(f[1:], p[1:], color=f"C{j}", label=f"{lab} ({run['ride_index']:.3f} m/s$^2$)", lw=1)
-    ax.set_xlim(0.5, 40.0)
-    if lows:
-        ax.set_ylim(0.5 * min(lows), 2.0 * max(highs))
-    ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel("PSD of Wb-weighted hip z acc. ((m/s$^2$)$^2$/Hz)")
-    ax.set_title(f"Weighted seat acceleration spectra, nominal condition, road {focus}")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    return fig
-
-
-def _fig_time(nominal, labels, focus):
-    """A 3 s excerpt of the nominal runs: weighted acceleration, travel (with the stops), force."""
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
-    for j, lab in enumerate(labels):
-        run = nominal[lab]
-        t = run["t"]
-        t0 = min(20.0, t[-1] - 3.0)
-        sel = (t >= t0) & (t <= t0 + 3.0)
-        axes[0].plot(t[sel], run["wb_hip"][sel], color=f"C{j}", lw=0.8, label=lab)
-        axes[1].plot(t[sel], 1e3 * run["travel"][sel], color=f"C{j}", lw=0.8)
-        axes[2].plot(t[sel], run["force"][sel], color=f"C{j}", lw=0.8)
-    axes[0].set_ylabel("Wb-weighted hip\nz acc. (m/s$^2$)")
-    axes[1].set_ylabel("seat travel (mm)")
-    stroke_mm = 1e3 * SeatParams().stroke
-    for y in (-stroke_mm, stroke_mm):
-        axes[1].axhline(y, color="k", ls=":", lw=0.8)
-    axes[2].set_ylabel("actuator force (N)")
-    axes[2].set_xlabel("time (s)")
-    axes[0].legend(ncol=len(labels), fontsize=7)
-    fig.suptitle(f"Time-history excerpt, nominal condition, road {focus}")
-    fig.tight_layout()
-    return fig
-
-
-def _fig_sigma(rows, labels, focus):
-    """Sigma split by group (occupant, road, speed, interactions) per seat on the focus road: stacked variance
-    shares scaled to sigma."""
-    import matplotlib.pyplot as plt
-
-    groups = ("occupant", "road", "speed", "interaction")
-    colours = ("#4c72b0", "#dd8452", "#55a868", "#bbbbbb")
-    fig, ax = plt.subplots(figsize=(9, 4))
-    x = np.arange(len(labels))
-    bottom = np.zeros(len(labels))
-    for g, col in zip(groups, colours):
-        # each group's part of sigma in proportion to its variance share (the shares add up to 1)
-        part = np.array([_row(rows, lab, focus)["variance_share"][g] * _row(rows, lab, focus)["std"]
-                         for lab in labels])
-        ax.bar(x, part, 0.6, bottom=bottom, label=g, color=col)
-        bottom += part
-    ax.set_xticks(x, labels)
-    ax.set_ylabel("sigma of the ride index (m/s$^2$),\nsplit by variance share")
-    ax.set_title(f"What the ride-index spread comes from, road {focus} (occupant, road, speed)")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    return fig
-
-
-# ----------------------------------------------------------------- document
-def _headline(res) -> tuple[list[str], list[list[str]]]:
-    focus = res["settings"]["focus_road"]
-    head = ["seat", "mean (m/s^2)", "95 % CI of mean", "sigma", "mean + 3 sigma", "vs passive", "comfort (mean)",
-            "P(end-stop)", "max travel (mm)", "VDV (m/s^1.75)", "crest factor", "SEAT (%)", "F rms (N)",
-            "power (W)"]
-    pas = _row(res["rows"], "passive", focus)
-    body = []
-    for r in res["rows"]:
-        if r["road"] != focus:
-            continue
-        if r["seat"] == "bound":
-            vs = f"{100 * (r['mean'] / pas['nominal']['ride_index'] - 1):+.1f} %*" if pas else ""
-            body.append(["bound (clairvoyant, nominal condition)", f"{r['mean']:.4f}", "-", "-", "-", vs,
-                         comfort_label(r["mean"]), "-", f"{1e3 * r['max_travel_m']:.1f}", "-", "-", "-", "-", "-"])
-            continue
-        vs = f"{100 * (r['mean'] / pas['mean'] - 1):+.1f} %" if pas else ""
-        body.append([r["seat"], f"{r['mean']:.4f}", f"{r['ci_mean'][0]:.4f}-{r['ci_mean'][1]:.4f}", f"{r['std']:.4f}",
-                     f"{r['mean_plus_3std']:.4f}", vs, r["comfort"], f"{r['p_endstop']:.3f}",
-                     f"{1e3 * r['max_travel_m']:.1f}", f"{r['vdv']:.3f}", f"{r['crest_factor']:.1f}",
-                     f"{r['seat_value_pct']:.0f}", f"{r['force_rms_n']:.0f}", f"{r['power_mean_w']:.1f}"])
-    return head, body
-
-
-def _sigma_table(res) -> tuple[list[str], list[list[str]]]:
-    """Sigma by group and the end-stop probability, every seat and road."""
-    head = ["seat", "road", "sigma", "occupant", "road (roughness + realisation)", "speed", "interactions",
-            "occupant share of variance", "P(end-stop) [95 % CI]", "hits per run", "LOO error"]
-    body = []
-    for r in res["rows"]:
-        if r["seat"] == "bound":
-            continue
-        g, sh = r["std_by_group"], r["variance_share"]
-        body.append([r["seat"], r["road"], f"{r['std']:.4f}", f"{g['occupant']:.4f}", f"{g['road']:.4f}",
-                     f"{g['speed']:.4f}", f"{g['interaction']:.4f}", f"{100 * sh['occupant']:.1f} %",
-                     f"{r['p_endstop']:.3f} [{r['p_endstop_ci'][0]:.3f}, {r['p_endstop_ci'][1]:.3f}]",
-                     f"{r['hits_per_run']:.2f}", f"{r['loo_error']:.3f}"])
-    return head, body
-
-
-def _all_roads(res) -> tuple[list[str], list[list[str]]]:
-    roads = res["settings"]["roads"]
-    seats = list(dict.fromkeys(r["seat"] for r in res["rows"]))
-    head = ["seat"] + [f"road {r}" for r in roads]
-
-    def cell(row):
-        if row is None:
-            return ""
-        if row["seat"] == "bound":
-            hits = f", {row['end_stop_hits']} hits" if row["end_stop_hits"] else ""
-            return f"{row['mean']:.3f} (replayed {row['replayed']:.3f}{hits})"
-        p = f" (P(end-stop) {row['p_endstop']:.2f})" if row["p_endstop"] else ""
-        return f"{row['mean']:.3f} +- {3 * row['std']:.3f}{p}"
-
-    body = [[s] + [cell(_row(res["rows"], s, r)) for r in roads] for s in seats]
-    return head, body
-
-
-def _warnings(res) -> list[str]:
-    """Seats that reach the end-stops on some road."""
-    out = []
-    for r in res["rows"]:
-        if r["end_stop_hits"] and r["seat"] != "bound":
-            out.append(f"{r['seat']} on road {r['road']}: end-stop contact in {100 * r['p_endstop']:.1f} % of the "
-                       f"{r['n_runs']} runs ({r['hits_per_run']:.2f} hits per run), maximum travel "
-                       f"{1e3 * r['max_travel_m']:.0f} mm, ride index {r['mean']:.3f} m/s^2")
-    return out
-
-
-def _intro(res) -> str:
-    s = res["settings"]
-    sv = s["service"]
-    m, st, v = sv["body_mass_kg"]["range"], sv["stature_m"]["range"], sv["speed_kmh"]["range"]
-    return (f"Vehicle {s.get('vehicle', 'sedan')} (ridegym.vehicle). Roads {', '.join(s['roads'])} (ISO 8608); "
-            f"{s['duration_s']:g} s runs, ride index over {s['window_s'][0]:g}-{s['window_s'][1]:g} s (BS 6841, "
-            f"root-sum-of-squares of the five weighted components). Every seat meets the uncertainty of service "
-            f"(agents.service): occupant body mass uniform {m[0]:g}-{m[1]:g} kg and stature {st[0]:g}-{st[1]:g} m "
-            f"(the occupant scaled, ridegym.human.scaled; a range of one value is that occupant), the 12 "
-            f"stiffness and damping values " + (f"Gaussian at {100 * sv['stiffness_damping']['cov']:g} %"
-                                                if sv['stiffness_damping']['cov'] > 0 else "fixed")
-            + f", speed uniform {v[0]:g}-{v[1]:g} km/h, the road's Gd(n0) "
-            f"{sv['road_gd']['dist']} ({sv['road_gd']['range']}), through a regression gPC of order "
-            f"{sv['gpc_order']} ({sv['index_set']}); the road realisation is the outer sample, seeds "
-            f"{', '.join(map(str, sv['road_seeds']))} (the 95 % interval of the mean is over them). The nominal "
-            f"condition (the bound's, the figures'): the model's reference occupant, the class's roughness, "
-            f"{s['speed_kmh']:g} km/h, road seed {s['road_seed']}. " + _tuning_text(res)
-            + (" Quick mode: a smoke test, not a result." if s["quick"] else ""))
-
-
-def _tuning_text(res) -> str:
-    s, g = res["settings"], res["gains"]
-    values = (f"passive damping {g['passive']['damping']:.0f} N s/m, skyhook c_sky {g['skyhook']['c_sky']:.0f} N s/m, "
-              f"LQG q_travel {g['lqg']['q_travel']:.0f}, LQR q_travel {g['lqr']['q_travel']:.0f}; the adaptive LQG "
-              f"(occupant-aware, falls back to the passive seat where the stroke runs short) with its defaults, on the "
-              f"passive seat's damper")
-    seeds = g.get("tuning_road_seeds")
-    if seeds is None:
-        n = len((g.get("tuning") or {}).get("conditions") or [])
-        own = ", with the gains of the file's [adaptive_lqg] table" if g.get("adaptive_lqg") else ""
-        return ("The classic seats' gains are the shipped ones (agents/configs/classic_seats.toml, "
-                "tools/tune_classic_seats.py): the passive damper tuned for comfort on road C at 60 km/h, the active "
-                f"seats tuned over the operating range ({n} conditions of road class, speed and occupant on a road "
-                "seed that is not the report's), each no worse than the passive seat anywhere if any candidate is, "
-                f"else the lowest mean ride index relative to it: {values}{own}.")
-    hind = seeds == [s["road_seed"]]
-    return (f"Seats tuned for comfort on the nominal human over road {s['focus_road']} seed(s) "
-            f"{', '.join(map(str, seeds))} ({'the evaluation road itself: the best hit-free gains in hindsight' if hind else 'held out from the evaluation road'}; "
-            f"lowest mean ride index, no end-stop hit allowed): {values}.")
-
-
-def _document(res: dict) -> Document:
-    """The report's text, tables and figures, in reading order (rendered to Markdown and HTML)."""
-    focus = res["settings"]["focus_road"]
-    doc = Document("Robust-seat evaluation report")
-    doc.para(_intro(res))
-    doc.heading(f"Headline: road {focus}, under the uncertainty of service")
-    doc.table(*_headline(res))
-    doc.para("Columns: mean, its 95 % interval over the road realisations, sigma and mean + 3 sigma of the ride "
-             "index (m/s^2); vs passive: the mean against the tuned passive seat's (* the bound's against the "
-             "passive seat's nominal run); comfort: BS 6841 / ISO 2631-1 Annex C band of the mean; P(end-stop): "
-             "the probability of any end-stop contact in a run; max travel: the largest over all runs; VDV: "
-             "vibration dose value of the five components (ISO 2631-1's measure where the crest factor exceeds "
-             "9); crest factor: peak over r.m.s. of the weighted acceleration, the largest component's; SEAT: "
-             "seat-surface over floor weighted vertical r.m.s. (ISO 10326-1); F rms: actuator force; power: "
-             "mean actuator power (+: delivered).")
-    if res["checks"]:
-        doc.heading("Checks (measured here, on every road)")
-        doc.bullets([("info" if c["pass"] is None else ("PASS" if c["pass"] else "FAIL"),
-                      f"{c['check']}: {c['detail']}") for c in res["checks"]])
-    if res.get("rl_policy"):
-        p = res["rl_policy"]
-        keep = {k: v for k, v in p.items() if k in ("algo", "timesteps", "n_envs", "seed", "base", "residual_scale",
-                                                    "wall_s", "command", "note")}
-        doc.para("The shipped RL policy (agents/policies/rl; TRAINED.json has the rest): "
-                 + ", ".join(f"{k} = {v}" for k, v in keep.items()) + ".")
-    doc.heading("All roads: mean +- 3 sigma (m/s^2)")
-    doc.table(*_all_roads(res))
-    if res["warnings"]:
-        doc.para("End-stop warnings: on these roads the seat reaches its end-stops somewhere in the range of "
-                 "service (an LQ controller whose model knows no end-stops can then fall into a saturated limit "
-                 "cycle, which is what a ride index far above the passive seat's means):")
-        doc.bullets(res["warnings"])
-    doc.image("fig_ride_index.png")
-    doc.heading("Where the spread comes from: sigma by group")
-    doc.para("Sigma split by group (m/s^2): the square root of each group's closed Sobol variance (its inputs "
-             "alone and among themselves), the road group including the road realisation's share (the variance "
-             "of the seeds' means); interactions: the terms that mix groups. The variances add up to sigma's "
-             "square. LOO error: the gPC's leave-one-out error relative to the variance, the worst seed's.")
-    doc.table(*_sigma_table(res))
-    doc.image("fig_sigma.png")
-    if res.get("design") and res["design"].get("seats"):
-        _design_section(doc, res["design"])
-    if res.get("bound"):
-        roads = res["settings"]["roads"]
-        lim = res["bound"]["roads"]
-        src = sorted({lim[r].get("source", "solved") for r in roads})
-        doc.heading("The ceiling: the clairvoyant limit and normalised scores")
-        doc.para("The limit (ridegym.bound) is the best force any active seat could apply on the road, knowing it "
-                 "in advance: the optimum on the linearised model with the weighting filters, travel within 95 % "
-                 "of the stroke, force within its limit, for the nominal condition. Its force replayed in the "
-                 "nonlinear simulator gives the second line. Score = (passive - seat) / (passive - limit) at the "
-                 "nominal condition (each seat's nominal run): 0 is the tuned passive seat, 1 the limit, below 0 "
-                 "worse than passive. The limits come from "
-                 + (" and ".join("the shipped table (ridegym/apps/data/bounds.json, tools/solve_bounds.py)"
-                                 if x == "table" else "a solve in this run" for x in src)) + ".")
-        head = ["", *[f"road {r}" for r in roads]]
-        body = [["limit (linear model)", *[f"{lim[r]['ride_index']:.4f}" for r in roads]],
-                ["limit replayed", *[f"{lim[r]['replayed']:.4f}" + (f" ({lim[r]['replayed_end_stop_hits']} hits)"
-                                                                    if lim[r]["replayed_end_stop_hits"] else "")
-                                     for r in roads]]]
-        for seat, sc in res["bound"]["scores"].items():
-            body.append([f"score: {seat}", *[f"{sc[r]:+.2f}" if r in sc else "" for r in roads]])
-        doc.table(head, body)
-    doc.heading("Ride-index distributions")
-    doc.image("fig_pdfs.png")
-    doc.heading(f"Comfort-band probabilities (road {focus})")
-    names = [b[2] for b in COMFORT_BANDS]
-    doc.table(["seat"] + names, [[r["seat"]] + [f"{r['p_bands'][n]:.3f}" for n in names]
-                                 for r in res["rows"] if r["road"] == focus and r["seat"] != "bound"])
-    doc.para("Bands of BS 6841 / ISO 2631-1 Annex C; they overlap in the standard, so each band here runs from "
-             "its lower edge to the next band's lower edge.")
-    doc.heading("Spectra and time histories (nominal condition)")
-    doc.image("fig_psd.png")
-    doc.image("fig_time.png")
-    pv = res.get("provenance") or {}
-    wall = res.get("wall_time_s")
-    cal = pv.get("simulate_500x50s_s")
-    doc.heading("Provenance")
-    doc.para(f"ridegym {pv.get('ridegym_version', '?')}, {pv.get('date_utc', '?')}, command: "
-             f"{pv.get('command', '?')}; Python {pv.get('python', '?')} on {pv.get('platform', '?')} "
-             f"({pv.get('cpus', '?')} CPUs). "
-             + (f"Wall time {wall:.0f} s" if wall is not None else "")
-             + (f"; a 500 x 50 s simulate batch took {cal:.1f} s on this machine (ratio {wall / cal:.1f})"
-                if cal and wall is not None else "") + ".")
-    doc.link("results.json", "results.json", "Data, settings, seeds and provenance: ")
-    return doc
-
-
-def _design_section(doc: Document, d: dict) -> None:
-    doc.heading("Robust design: nominal against robust, under the uncertainty of service")
-    p_max = next(iter(d["seats"].values()))["search"].get("p_endstop_max", 0.01) if d["seats"] else 0.01
-    doc.para("For each seat, the nominal design is the best for the nominal condition alone (its travel within 95 % "
-             "of the stroke there); the robust design minimises mean + 3 sigma under the uncertainty of service "
-             f"with the end-stop probability at most {p_max:g} (the {100 * (1 - p_max):g}th percentile of the runs' "
-             "travel within 98 % of the stroke): a service gPC per candidate inside scipy.optimize (ridegym design, "
-             "agents.design; the designs "
-             "come from agents/configs/robust_designs.json, written by ridegym design: "
-             + "; ".join(f"{k}: {v}" for k, v in d.get("commands", {}).items()) + "). "
-             "Both are run here, under the same uncertainty and runs as the seats above, on the road they were "
-             "designed for (the focus road if this report has not that road). A nominal design that breaks the "
-             "end-stop bound can show a lower mean + 3 sigma than the robust one: it buys it with end-stop "
-             "contacts (its P(end-stop) says how often). Design variables: the passive seat's spring k (N/m) and damper c (N s/m); the skyhook's "
-             "sky damping c_sky (N s/m); the LQG's travel weight q_travel (its other gains the shipped ones).")
-    head = ["seat (road)", "design", "design variables", "nominal condition (m/s^2)", "mean", "sigma",
-            "mean + 3 sigma", "P(end-stop)"]
-    body, notes = [], []
-    for seat, e in d["seats"].items():
-        for name in ("nominal", "robust"):
-            x = e["designs"][name]
-            var = (f"k {x['stiffness']:.0f}, c {x['damping']:.0f}" if seat == "passive"
-                   else f"{e['gain']} {x[e['gain']]:.4g}")
-            label = name if e["feasible"].get(name, True) else f"{name} (end-stop bound not met: the closest)"
-            body.append([f"{seat} ({e['road']})", label, var, f"{x['nominal']['ride_index']:.4f}", f"{x['mean']:.4f}",
-                         f"{x['std']:.4f}", f"{x['mean_plus_3std']:.4f}", f"{x['p_endstop']:.3f}"])
-        edge = e["search"].get("on_box_edge") or []
-        notes.append(f"{seat}: robustness costs {100 * e['price_nominal']:+.1f} % in the nominal condition and changes "
-                     f"mean + 3 sigma by {-100 * e['gain_mean_plus_3std']:+.1f} %"
-                     + (f" (on the design box's edge in {', '.join(edge)})" if edge else ""))
-    doc.table(head, body)
-    doc.bullets(notes)
