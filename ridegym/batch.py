@@ -334,3 +334,9 @@ def floor_motion(rig: FloorMotion, dt_s: float, substeps: int, nsteps: int) -> n
     if not np.all(np.isfinite(floor)):
         raise ValueError("rig floor motion is not finite")
     return floor
+
+
+__all__ = ["HUMAN_MODELS", "RK4_STABLE_HL", "MAX_SUBSTEPS", "parameter_names", "nominal_value",
+           "split_params", "Roads", "MAX_ROAD_POINTS", "USER_ROAD_SHIFT_WARN_M", "build_roads",
+           "MAX_SPEED_KMH", "MAX_DURATION_S", "speeds_of", "batch_size_of", "Members", "pack_members",
+           "member_human", "substeps_for", "member_substeps", "window_steps", "floor_motion"]

@@ -113,3 +113,6 @@ def seed_value(v, name: str = "seed") -> int | None:
     if v is None:
         return None
     return integer(name, v, 0)
+
+
+__all__ = ["is_number", "number", "short_repr", "numeric_array", "integer", "check_fields", "seed_value"]

@@ -396,3 +396,6 @@ def _affine_pass(A, b, Er, P, K, Huu, q, ru):
         U[k] = -(K[k] @ X[k]) - kff[k]
         X[k + 1] = A @ X[k] + b * U[k] + Er[k]
     return X, U
+
+
+__all__ = ["BoundResult", "METHOD_VERSION", "bound_key", "BOUND_MEMORY_LIMIT_BYTES", "bound"]

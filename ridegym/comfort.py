@@ -479,3 +479,11 @@ def comfort_label(value):
         return "undefined"
     names = [name for lo, hi, name in COMFORT_SCALE if lo <= v < hi]
     return " to ".join(names)
+
+
+__all__ = ["WEIGHTINGS", "Component", "COMPONENTS", "COMPONENT_NAMES", "FACTORS", "FLOOR_CHANNELS",
+           "WEIGHTED_CHANNELS", "RIDE_COMPONENTS", "check_ride_components", "COMBINE_RULES", "COMFORT_SCALE",
+           "COMFORT_BANDS", "band_probabilities", "check_combine", "analog_sections", "frequency_response",
+           "digital_sos", "sos_bank", "weight", "StreamingWeighting", "RideValues", "overall_from_components",
+           "overall_value", "ride_from_moments", "DEFAULT_WINDOW", "default_window", "resolve_window",
+           "ride_index", "weighting_state_space", "comfort_label"]

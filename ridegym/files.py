@@ -243,3 +243,7 @@ def finite_json(o):
     if isinstance(o, float) and not math.isfinite(o):
         return None
     return o
+
+
+__all__ = ["check_output", "read_json", "atomic_write", "atomic_write_bytes", "atomic_write_text",
+           "figure_png", "save_figure", "MANIFEST", "replace_folder", "finite_json"]

@@ -625,3 +625,10 @@ def preset(name: str) -> HumanParams:
     if name == "fairley-griffin":
         return replace(HumanParams(), **_FAIRLEY_GRIFFIN_VALUES)
     raise ValueError(f"unknown human preset {name!r}; choose one of {', '.join(HUMAN_PRESETS)}")
+
+
+__all__ = ["GRAVITY", "STIFFNESS_DAMPING", "PHYSICAL_RANGE", "HumanParams", "static_forces", "Linearised",
+           "mass_matrix", "linearise", "pack", "with_values", "Modes", "modes", "apparent_mass", "energy",
+           "SEATED_FRACTION", "REFERENCE_STATURE_M", "OCCUPANTS", "body_mass", "stature", "scaled",
+           "occupant", "fairley_griffin_1989", "ApparentMassFit", "normalised_apparent_mass",
+           "fit_apparent_mass", "FIT_FREQUENCIES_HZ", "HUMAN_PRESETS", "preset"]

@@ -888,3 +888,25 @@ def state_jacobian(p, cs, seat_kind, coupling, A):
         y[j] = y0[j]
         for i in range(NY):
             A[i, j] = (d1[i] - d0[i]) / (2.0 * eps)
+
+
+__all__ = ["NY", "P_M1", "P_M2", "P_M3", "P_J1", "P_J2", "P_J3", "P_LTH", "P_LTR", "P_LH", "P_L1", "P_L2",
+           "P_L3", "P_L4", "P_TTH", "P_TTR", "P_K1", "P_K2", "P_K3", "P_K4", "P_KT1", "P_KT2", "P_C1", "P_C2",
+           "P_C3", "P_C4", "P_CT1", "P_CT2", "P_BETA", "P_S1", "P_S2", "P_S3", "P_S4", "P_PHI1", "P_PHI2",
+           "P_G", "P_Q0", "P_AQ", "P_AV", "P_AB", "P_ABD", "P_B0", "P_F0", "P_LB", "P_SINB", "P_COSB", "P_A1",
+           "P_A2", "P_A3", "P_A23", "P_MT", "P_INVMT", "P_S11", "P_S22", "P_S33", "P_INVS11", "P_MS", "P_KS",
+           "P_STROKE", "P_KES", "P_CES", "P_FMAX", "P_TAU", "P_MB", "P_IB", "P_A", "P_B", "P_MUF", "P_MUR",
+           "P_KSF", "P_KSR", "P_CSF", "P_CSR", "P_KTF", "P_KTR", "P_XI", "P_HS", "P_FTF0", "P_FTR0",
+           "P_SPEED", "P_XSTART", "P_N0", "P_CTF", "P_CTR", "P_RIGID", "P_RI11", "P_RI12", "P_RI22", "P_NEXP",
+           "P_EXP", "MAX_EXP_MODES", "EXP_BLOCK", "NP", "HUMAN_SLOTS", "SEAT_RIGID", "SEAT_SUSPENDED",
+           "HUMAN_NONLINEAR", "HUMAN_LINEAR", "EXCITE_VEHICLE", "EXCITE_RIG", "AUX_ZF", "AUX_XF", "AUX_ZFD",
+           "AUX_XFD", "AUX_FZ", "AUX_FX", "AUX_TRAVEL", "AUX_TRAVEL_RATE", "AUX_FES", "AUX_FA", "AUX_ZB",
+           "AUX_ZBD", "AUX_ZFDD", "AUX_XFDD", "AUX_PFDD", "NAUX", "REC_ACC", "REC_WACC", "REC_Q", "REC_QD",
+           "REC_ZF", "REC_XF", "REC_ZSEAT", "REC_TRAVEL", "REC_FA", "REC_LOAD", "REC_FXSEAT", "REC_ZC",
+           "REC_THC", "REC_ZUF", "REC_ZUR", "REC_FACC", "REC_FWACC", "NREC", "NCOMP", "NFLOOR", "NCH",
+           "A_SUM2", "A_SUM4", "A_MAX", "A_N", "A_TRAVEL_MAX", "A_HITS", "A_CONTACT", "A_F2", "A_POWER",
+           "A_FMAX", "A_INCONTACT", "A_ABSPOWER", "NACC", "STATUS_OK", "STATUS_DIVERGED",
+           "STATUS_NONPHYSICAL", "NONPHYSICAL_TRAVEL_M", "NONPHYSICAL_ACCELERATION", "NONPHYSICAL_ANGLE_RAD",
+           "NONPHYSICAL_HIP_M", "spring_kinematics", "human_accelerations", "rhs",
+           "measurement_accelerations", "sos_step", "exp_coefficients", "advance", "advance_serial",
+           "observe", "observe_serial", "state_jacobian"]

@@ -375,3 +375,8 @@ def zoh(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray
     M[:n, n:] = B
     E = expm(M * dt)
     return E[:n, :n], E[:n, n:]
+
+
+__all__ = ["COUPLINGS", "pack_member", "fastest_rate", "EXP_MODE_MIN_HL", "integration_rate",
+           "coupled_jacobians", "stiffness_culprit", "LinearModel", "linear_model", "WeightedModel",
+           "weighted_model", "zoh"]

@@ -147,3 +147,6 @@ def time_series(t, z=None, x=None, *, kind: str = "displacement", highpass_hz: f
         return z_, zd, x_, xd
 
     return FloorMotion(evaluate, name="time series")
+
+
+__all__ = ["FloorMotion", "still", "sine", "sweep", "time_series"]

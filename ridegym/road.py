@@ -281,3 +281,8 @@ def fade_in(z, dx_m: float, wheelbase_m: float, lead_in_m: float = LEAD_IN_M) ->
     x = dx_m * np.arange(z.size)
     u = np.clip((x - wheelbase_m - 1.0) / lead_in_m, 0.0, 1.0)
     return z * 0.5 * (1 - np.cos(np.pi * u))
+
+
+__all__ = ["ROAD_CLASSES", "N0", "OMEGA_MIN", "OMEGA_MAX", "BUMP_MAX_M", "MAX_CSV_BYTES", "MAX_ROAD_POINTS",
+           "LEAD_IN_M", "RoadProfile", "check_class", "check_classes", "class_psd", "class_bounds", "iso8608",
+           "flat", "bump", "pothole", "from_arrays", "from_csv", "random_profile", "fade_in"]

@@ -103,3 +103,6 @@ def check_kind(kind: str) -> str:
     if kind not in SEAT_KINDS:
         raise ValueError(f"unknown seat {kind!r}; choose one of {', '.join(SEAT_KINDS)}")
     return kind
+
+
+__all__ = ["SEAT_KINDS", "SeatParams", "as_seat_params", "pack", "check_kind"]

@@ -470,3 +470,6 @@ class Simulator:
             "force_max_n": A[:, kernel.A_FMAX].copy(),
             "power_mean_w": A[:, kernel.A_POWER] / n,
         }
+
+
+__all__ = ["STEP_METHOD", "MAX_WORK_STEPS", "WORK_PER_CALL", "CHANNELS", "Simulator"]

@@ -171,3 +171,7 @@ def run(parallel, serial, members: int, member_steps: int, *args) -> None:
             _parallel_region.release()
     else:
         serial(*args)
+
+
+__all__ = ["ENV_VAR", "PARALLEL_MIN_WORK", "PARALLEL_MIN_MEMBERS", "set_num_threads", "get_num_threads",
+           "use_parallel", "worker_init", "exit_with_parent", "compile_notice", "run"]

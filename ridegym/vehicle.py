@@ -342,3 +342,6 @@ def modes(vehicle: str | VehicleParams | None = None, carried_mass: float = 0.0)
     return [Mode(names[j], float(np.sqrt(w2[j]) / (2 * math.pi)), float(fd[j]), float(zeta[j]),
                  tuple(float(x) for x in full[j])) for j in range(n)]
 
+
+__all__ = ["VEHICLE_RANGE", "VEHICLE_MINIMUM", "VehicleParams", "PRESETS", "Operation", "OPERATION", "preset",
+           "as_vehicle", "operation", "rigid_mass_matrix", "pack", "DOF_NAMES", "matrices", "Mode", "modes"]

@@ -362,3 +362,7 @@ def gpc(model: Callable[[Mapping[str, np.ndarray]], np.ndarray], unc: Sequence[U
                          f"{len(unc)} variables; raise oversampling")
     phys = {u.name: u.to_physical(xi[d]) for d, u in enumerate(unc)}
     return fit(evaluate(model, phys, desc=f"gPC p={order}", **run), xi, unc, order, method)
+
+
+__all__ = ["DISTRIBUTIONS", "Uncertain", "draw_standard", "multi_indices", "index_set", "n_terms",
+           "design_matrix", "nodes", "GPCResult", "fit", "gpc"]

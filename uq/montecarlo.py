@@ -61,3 +61,6 @@ def mcs(model: Callable[[Mapping[str, np.ndarray]], np.ndarray], unc: Sequence[U
     phys = {u.name: u.to_physical(xi[d]) for d, u in enumerate(unc)}
     values = evaluate(model, phys, desc="Monte Carlo", **run)
     return MCResult([u.name for u in unc], values, xi, qmc)
+
+
+__all__ = ["MCResult", "mcs"]

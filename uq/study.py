@@ -220,3 +220,6 @@ def stop_processes(executor: Executor) -> None:
         if proc.is_alive():
             proc.terminate()
     executor.shutdown(wait=False, cancel_futures=True)
+
+
+__all__ = ["local_processes", "evaluate", "stop_processes"]

@@ -218,3 +218,6 @@ class _BlendedLQG(LQG):
         if self.K_stiff is not None:
             f = f + stiff * (-rows_times(np.hstack([x, xf]), self.K_stiff.T)[:, 0] - f)
         return (1.0 - w) * f + w * f_damper
+
+
+__all__ = ["AdaptiveLQG"]

@@ -162,3 +162,6 @@ class Controller:
             c = np.clip(np.nan_to_num(c, nan=self.c_min), self.c_min, self.c_max)
             return 2.0 * (c - self.c_min) / (self.c_max - self.c_min) - 1.0
         return force / self.fmax
+
+
+__all__ = ["rows_times", "Controller"]

@@ -76,3 +76,6 @@ class Hybrid(_VelocityEstimates):
         vs, vf = self.velocities(obs, state)
         f = self.alpha * (-self.c_sky * vs) + (1 - self.alpha) * self.c_ground * vf
         return self.force_to_action(f, obs), state
+
+
+__all__ = ["Passive", "Skyhook", "Groundhook", "Hybrid"]

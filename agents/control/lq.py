@@ -195,3 +195,6 @@ def occupant_masses(masses) -> np.ndarray:
     if m.ndim != 1 or m.size == 0 or not np.all(np.isfinite(m)) or np.any(m <= 0) or np.any(np.diff(m) <= 0):
         raise ValueError(f"occupant_masses_kg={masses!r} must be increasing masses > 0 kg")
     return m
+
+
+__all__ = ["LQR", "LQG", "OCCUPANT_MASSES_KG", "nearest_design", "occupant_masses"]

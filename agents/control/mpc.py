@@ -450,3 +450,6 @@ def _default_blocks(n: int) -> tuple[int, ...]:
             k += b
         size *= 2
     return tuple(out)
+
+
+__all__ = ["TUBE_MIN", "PLAN_LEAK", "MPC", "MPCPreview", "RoadRelativeLQG"]

@@ -39,3 +39,6 @@ def env_requirements(controller) -> dict[str, Any]:
 def make_controller(name: str, env, **kwargs: Any) -> Controller:
     """A controller by name: passive, skyhook, groundhook, hybrid, lqr, lqg."""
     return controller_class(name).for_env(env, **kwargs)
+
+
+__all__ = ["CONTROLLERS", "controller_class", "env_requirements", "make_controller"]

@@ -75,3 +75,6 @@ def algo_class(name: str):
     if name not in table:
         raise ValueError(f"algo={name!r}: choose one of {', '.join(ALGOS)}")
     return table[name]
+
+
+__all__ = ["SeatPPO", "algo_class"]

@@ -300,3 +300,7 @@ def selection_score(row: dict, select: str = "mean") -> float:
     key = "ratio" if select.startswith("ratio") else "ride"
     score = float(row[f"{key}_mean"])
     return score + float(row[f"{key}_max"]) if select.endswith("+worst") else score
+
+
+__all__ = ["ALGOS", "EVAL_SELECT", "PAIRED_REWARDS", "TRAINING_ONLY", "CONFIG_DIR", "BASES", "TrainConfig",
+           "default_config", "build_base", "selection_score"]

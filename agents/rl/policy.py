@@ -514,3 +514,8 @@ def policy_env_kwargs_or_none(path: str) -> dict[str, Any]:
         return policy_env_kwargs(path)
     except (ValueError, OSError):
         return {}
+
+
+__all__ = ["algo_class", "SeatPolicy", "NORMALIZATION_FILE", "normalization_dict", "convert_normalization",
+           "load_model", "MODEL_ZIP_LIMITS", "save_policy", "is_policy_folder", "default_policy_path",
+           "policy_info", "policy_env_kwargs", "policy_env_kwargs_or_none"]

@@ -81,3 +81,7 @@ def residual_step(base, obs: np.ndarray, state: np.ndarray, action: np.ndarray, 
         r, state[:, kb] = washout(r, state[:, kb], washout_s, base.dt)
     total, state[:, :kb] = base.act_with_residual(obs, state[:, :kb], r)
     return total, state
+
+
+__all__ = ["augmented_obs_dim", "augment", "residual_weight", "washout", "residual_observation",
+           "residual_step"]

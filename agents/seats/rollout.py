@@ -223,3 +223,6 @@ def _resolve(controller, env, kwargs) -> Any:
     if callable(controller):
         return controller(env)
     raise ValueError(f"controller={controller!r}: give a name, a policy file or an object with predict()")
+
+
+__all__ = ["make_env", "load_policy", "rollout", "single_blas_thread", "window_start", "window_argument"]

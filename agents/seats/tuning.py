@@ -325,3 +325,7 @@ class _Groups(Controller):
             out[idx] = a
             state[idx] = s
         return out, state
+
+
+__all__ = ["SHIPPED_GAINS_FILE", "shipped_gains", "write_gains", "seat_setup", "tune_skyhook",
+           "LQ_TRAVEL_GRID", "tune_lq", "tune_passive", "tune_seats", "tune_over_roads", "RATIO_TOLERANCE"]

@@ -344,3 +344,7 @@ def merge_design(result: dict, path: str = DESIGN_FILE) -> dict:
     except ValueError:
         old = None
     return {**((old or {}).get("designs") or {}), **result}
+
+
+__all__ = ["DESIGN_FILE", "TRAVEL_MARGIN", "DESIGN_BOX", "robust_passive_design", "GAIN_BOX", "DESIGN_ROADS",
+           "robust_gain_design", "write_design", "load_design", "merge_design"]

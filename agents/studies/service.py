@@ -349,3 +349,7 @@ def _statistics(values, base, R, M, xi, unc, service, alphas) -> ServiceResult:
            "force_max_n": float(values["force_max_n"][sl].max()),
            "power_mean_w": float(values["power_mean_w"][sl].mean())}
     return ServiceResult(row, fits)
+
+
+__all__ = ["STRONG", "GROUPS", "METRICS", "uniform_between", "Service", "occupant_option", "ServiceResult",
+           "ServicePlan", "check_roads", "plan", "run_members", "service_study"]

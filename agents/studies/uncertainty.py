@@ -272,3 +272,7 @@ def convergence(model, unc: Sequence[Uncertain], orders=(1, 2, 3, 4), method: st
         g = gpc(model, unc, order=p, method=method, **run)
         out.append({"order": p, "mean": g.mean, "std": g.std, "loo_error": g.loo_error, "n_runs": g.n_runs})
     return out
+
+
+__all__ = ["OUTPUTS", "OpenLoop", "tied", "open_loop", "ClosedLoop", "closed_loop", "OPEN_LOOP_SEATS",
+           "score", "time_resolved", "convergence"]

@@ -164,3 +164,6 @@ def make_training_env(cfg: TrainConfig, seed: int | None = None):
         venv = BaseControllerVecEnv(raw, base, cfg.residual_scale, cfg.residual_fade, shadow,
                                     cfg.residual_washout_s, relative=cfg.paired_reward == "relative")
     return VecMonitor(venv), raw
+
+
+__all__ = ["RELATIVE_FLOOR", "RELATIVE_WARMUP_S", "BaseControllerVecEnv", "ActionRecord", "make_training_env"]

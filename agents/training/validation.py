@@ -289,3 +289,8 @@ def plot_curve(out: str) -> None:
     ax.legend()
     fig.tight_layout()
     save_figure(fig, os.path.join(out, "training_curve.png"))
+
+
+__all__ = ["validation_members", "passive_reference", "validate_policy", "qualifies", "ValidationCallback",
+           "RESUME_ACTIONS", "RESUME_RNG", "save_resume_state", "restore_rng", "CURVE_FIELDS", "read_curve",
+           "write_curve", "plot_curve"]

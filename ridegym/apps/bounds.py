@@ -49,3 +49,6 @@ def ceiling(road: str, seed: int, speed_kmh: float, duration_s: float, window_s,
 
 def write_table(entries: dict, path: str = TABLE) -> None:
     atomic_write_text(path, json.dumps(entries, indent=1, sort_keys=True) + "\n")
+
+
+__all__ = ["TABLE", "key", "load_table", "solve", "ceiling", "write_table"]

@@ -882,3 +882,8 @@ def main(argv: list[str] | None = None) -> int:
 
 if __name__ == "__main__":
     sys.exit(main())
+
+
+__all__ = ["cmd_simulate", "cmd_vehicle", "cmd_bound", "cmd_human", "cmd_rollout", "cmd_uq", "cmd_reproduce",
+           "cmd_train", "cmd_benchmark", "cmd_report", "cmd_design", "build_parser", "Terminated", "OUTPUTS",
+           "main"]

@@ -101,3 +101,6 @@ class Document:
                 out.append(f'<img alt="{esc(b[1])}" src="data:image/png;base64,{data}">')
         out.append("</body></html>")
         return "\n".join(out) + "\n"
+
+
+__all__ = ["Document"]

@@ -466,3 +466,7 @@ def _policy_checks(rows, pol: str, road: str, roads, classic, no_worse) -> list[
     fmax = float(SeatParams().force_max)
     check("force within its limit", me["force_max_n"] <= fmax + 1e-6, f"peak {me['force_max_n']:.0f} N of {fmax:.0f} N")
     return out
+
+
+__all__ = ["DEFAULT_SEATS", "MODEL_SEATS", "KNOWN_SEATS", "CLASSIC_ACTIVE", "PDF_SAMPLES", "FULL", "QUICK",
+           "seat_label", "evaluate_seats", "provenance", "report", "calibration", "write_report"]

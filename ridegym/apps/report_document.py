@@ -238,3 +238,6 @@ def _design_section(doc: Document, d: dict) -> None:
                      + (f" (on the design box's edge in {', '.join(edge)})" if edge else ""))
     doc.table(head, body)
     doc.bullets(notes)
+
+
+__all__ = ["report_warnings", "document"]

@@ -175,3 +175,6 @@ def _fig_sigma(rows, labels, focus):
     ax.legend(fontsize=8)
     fig.tight_layout()
     return fig
+
+
+__all__ = ["BAND_COLOURS", "find_row", "figures"]

@@ -381,3 +381,8 @@ def _document(res: dict) -> Document:
     if res.get("wall_time_s") is not None:
         doc.para(f"Total wall time {res['wall_time_s']:.0f} s.")
     return doc
+
+
+__all__ = ["PAPER_TABLE3", "TABLE3_GROUPS", "PAPER_TIES", "FIG8_T", "MAP_SCALES", "study_time_resolved",
+           "study_gpc_vs_mc", "study_convergence", "study_road_classes", "study_table3", "study_map",
+           "reproduction_study", "reproduce", "write_reproduction"]

@@ -148,3 +148,6 @@ class ActiveSeatEnv(SeatEnvBase):
     """
 
     _seat = "active"
+
+
+__all__ = ["ActiveSeatEnv"]

@@ -49,3 +49,6 @@ class SeatEnvBase(RendersFirstMember, gym.Env):
 
     def close(self):
         self._close_renderer()
+
+
+__all__ = ["SeatEnvBase"]

@@ -742,3 +742,7 @@ def _finite_clip(obs, lo, hi):
             v = obs[b, j] if ok else 0.0
             out[b, j] = min(max(v, lo[j]), hi[j])
     return out
+
+
+__all__ = ["PreviewSensor", "PREVIEW_MAX_S", "SENSOR_NOISE_STD", "DomainRandomization", "as_randomization",
+           "CoreConfig", "ROAD_MEMORY_LIMIT_BYTES", "SeatControlCore"]

@@ -99,3 +99,6 @@ def _circle(x, z, r, color):
     from matplotlib.patches import Circle
 
     return Circle((x, z), r, color=color)
+
+
+__all__ = ["EXAGGERATE", "RendersFirstMember", "SideView"]

@@ -72,3 +72,6 @@ class SB3SeatVecEnv(_SB3VecEnv):
 
     def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices=None) -> list[bool]:
         return [False for _ in self._get_indices(indices)]
+
+
+__all__ = ["SB3SeatVecEnv"]

@@ -30,3 +30,6 @@ class SemiActiveSeatEnv(SeatEnvBase):
     """
 
     _seat = "semiactive"
+
+
+__all__ = ["SemiActiveSeatEnv"]

@@ -128,3 +128,6 @@ def make_vector_active(num_envs: int = 1, max_episode_steps: int | None = None, 
 def make_vector_semiactive(num_envs: int = 1, max_episode_steps: int | None = None, **kwargs) -> SeatVectorEnv:
     return SeatVectorEnv(num_envs=num_envs, seat=kwargs.pop("seat", "semiactive"),
                          max_episode_steps=max_episode_steps, **kwargs)
+
+
+__all__ = ["config_from_kwargs", "SeatVectorEnv", "make_vector_active", "make_vector_semiactive"]

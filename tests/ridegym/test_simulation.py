@@ -305,10 +305,10 @@ def test_too_stiff_members_are_refused_naming_the_parameter(params, culprit):
 
 def test_long_runs_return_to_python_between_chunks(monkeypatch):
     """Kernel calls are bounded in work, so a signal is handled within one chunk."""
-    from ridegym import simulation
+    from ridegym import simulator
 
     calls = []
-    monkeypatch.setattr(simulation, "WORK_PER_CALL", 2_000)
+    monkeypatch.setattr(simulator, "WORK_PER_CALL", 2_000)  # the stepping policy lives with the Simulator
     for name in ("advance", "advance_serial"):  # serial or parallel, by the thread policy
         real = getattr(kernel, name)
         monkeypatch.setattr(kernel, name, lambda *a, real=real: (calls.append(a[20]), real(*a))[1])
