@@ -31,16 +31,7 @@ from agents.control.registry import CONTROLLERS, env_requirements, make_controll
 from agents.seats.catalogue import CATALOGUE, seat_names
 from agents.seats.rollout import load_policy, make_env, rollout
 from agents.seats.tuning import tune_lq, tune_over_roads, tune_passive, tune_seats, tune_skyhook
-from agents.studies.uncertainty import (
-           ClosedLoop,
-           OpenLoop,
-           closed_loop,
-           convergence,
-           open_loop,
-           score,
-           tied,
-           time_resolved,
-)
+from agents.studies import ClosedLoop, OpenLoop, closed_loop, convergence, open_loop, score, tied, time_resolved
 
 __all__ = ["CONTROLLERS", "Controller", "Passive", "Skyhook", "Groundhook", "Hybrid", "LQR", "LQG",
            "AdaptiveLQG", "MPC", "MPCPreview", "RoadRelativeLQG", "env_requirements", "make_controller",

@@ -1,5 +1,7 @@
-"""0.7's ``agents.algorithms``, now :mod:`agents.rl.algorithms` (issue 24): its public names, re-exported."""
+"""0.7's ``agents.algorithms``, now :mod:`agents.rl.algorithms` (issue 24): its public names (its ``__all__``), re-exported."""
 
-from agents.rl.algorithms import SeatPPO, algo_class
+import importlib
 
-__all__ = ["SeatPPO", "algo_class"]
+from agents.rl.algorithms import *  # noqa: F403
+
+__all__ = list(importlib.import_module("agents.rl.algorithms").__all__)

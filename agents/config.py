@@ -1,17 +1,7 @@
-"""0.7's ``agents.config``, now :mod:`agents.rl.config` (issue 24): its public names, re-exported."""
+"""0.7's ``agents.config``, now :mod:`agents.rl.config` (issue 24): its public names (its ``__all__``), re-exported."""
 
-from agents.rl.config import (
-    ALGOS,
-    BASES,
-    CONFIG_DIR,
-    EVAL_SELECT,
-    PAIRED_REWARDS,
-    TRAINING_ONLY,
-    TrainConfig,
-    build_base,
-    default_config,
-    selection_score,
-)
+import importlib
 
-__all__ = ["ALGOS", "EVAL_SELECT", "PAIRED_REWARDS", "TRAINING_ONLY", "CONFIG_DIR", "BASES", "TrainConfig",
-           "default_config", "build_base", "selection_score"]
+from agents.rl.config import *  # noqa: F403
+
+__all__ = list(importlib.import_module("agents.rl.config").__all__)

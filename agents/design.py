@@ -1,17 +1,7 @@
-"""0.7's ``agents.design``, now :mod:`agents.studies.design` (issue 24): its public names, re-exported."""
+"""0.7's ``agents.design``, now :mod:`agents.studies.design` (issue 24): its public names (its ``__all__``), re-exported."""
 
-from agents.studies.design import (
-    DESIGN_BOX,
-    DESIGN_FILE,
-    DESIGN_ROADS,
-    GAIN_BOX,
-    TRAVEL_MARGIN,
-    load_design,
-    merge_design,
-    robust_gain_design,
-    robust_passive_design,
-    write_design,
-)
+import importlib
 
-__all__ = ["DESIGN_FILE", "TRAVEL_MARGIN", "DESIGN_BOX", "robust_passive_design", "GAIN_BOX", "DESIGN_ROADS",
-           "robust_gain_design", "write_design", "load_design", "merge_design"]
+from agents.studies.design import *  # noqa: F403
+
+__all__ = list(importlib.import_module("agents.studies.design").__all__)

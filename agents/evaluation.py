@@ -1,5 +1,7 @@
-"""0.7's ``agents.evaluation``, now :mod:`agents.seats.rollout` (issue 24): its public names, re-exported."""
+"""0.7's ``agents.evaluation``, now :mod:`agents.seats.rollout` (issue 24): its public names (its ``__all__``), re-exported."""
 
-from agents.seats.rollout import load_policy, make_env, rollout, single_blas_thread, window_argument, window_start
+import importlib
 
-__all__ = ["make_env", "load_policy", "rollout", "single_blas_thread", "window_start", "window_argument"]
+from agents.seats.rollout import *  # noqa: F403
+
+__all__ = list(importlib.import_module("agents.seats.rollout").__all__)

@@ -1,5 +1,7 @@
-"""0.7's ``agents.residual``, now :mod:`agents.rl.residual` (issue 24): its public names, re-exported."""
+"""0.7's ``agents.residual``, now :mod:`agents.rl.residual` (issue 24): its public names (its ``__all__``), re-exported."""
 
-from agents.rl.residual import augment, augmented_obs_dim, residual_observation, residual_step, residual_weight, washout
+import importlib
 
-__all__ = ["augmented_obs_dim", "augment", "residual_weight", "washout", "residual_observation", "residual_step"]
+from agents.rl.residual import *  # noqa: F403
+
+__all__ = list(importlib.import_module("agents.rl.residual").__all__)

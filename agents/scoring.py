@@ -1,17 +1,7 @@
-"""0.7's ``agents.scoring``, now :mod:`agents.studies.uncertainty` (issue 24): its public names, re-exported."""
+"""0.7's ``agents.scoring``, now :mod:`agents.studies.uncertainty` (issue 24): its public names (its ``__all__``), re-exported."""
 
-from agents.studies.uncertainty import (
-    OPEN_LOOP_SEATS,
-    OUTPUTS,
-    ClosedLoop,
-    OpenLoop,
-    closed_loop,
-    convergence,
-    open_loop,
-    score,
-    tied,
-    time_resolved,
-)
+import importlib
 
-__all__ = ["OUTPUTS", "OpenLoop", "tied", "open_loop", "ClosedLoop", "closed_loop", "OPEN_LOOP_SEATS",
-           "score", "time_resolved", "convergence"]
+from agents.studies.uncertainty import *  # noqa: F403
+
+__all__ = list(importlib.import_module("agents.studies.uncertainty").__all__)

@@ -1,19 +1,7 @@
-"""0.7's ``agents.service``, now :mod:`agents.studies.service` (issue 24): its public names, re-exported."""
+"""0.7's ``agents.service``, now :mod:`agents.studies.service` (issue 24): its public names (its ``__all__``), re-exported."""
 
-from agents.studies.service import (
-    GROUPS,
-    METRICS,
-    STRONG,
-    Service,
-    ServicePlan,
-    ServiceResult,
-    check_roads,
-    occupant_option,
-    plan,
-    run_members,
-    service_study,
-    uniform_between,
-)
+import importlib
 
-__all__ = ["STRONG", "GROUPS", "METRICS", "uniform_between", "Service", "occupant_option", "ServiceResult",
-           "ServicePlan", "check_roads", "plan", "run_members", "service_study"]
+from agents.studies.service import *  # noqa: F403
+
+__all__ = list(importlib.import_module("agents.studies.service").__all__)

@@ -1,18 +1,7 @@
-"""0.7's ``agents.tuning``, now :mod:`agents.seats.tuning` (issue 24): its public names, re-exported."""
+"""0.7's ``agents.tuning``, now :mod:`agents.seats.tuning` (issue 24): its public names (its ``__all__``), re-exported."""
 
-from agents.seats.tuning import (
-    LQ_TRAVEL_GRID,
-    RATIO_TOLERANCE,
-    SHIPPED_GAINS_FILE,
-    seat_setup,
-    shipped_gains,
-    tune_lq,
-    tune_over_roads,
-    tune_passive,
-    tune_seats,
-    tune_skyhook,
-    write_gains,
-)
+import importlib
 
-__all__ = ["SHIPPED_GAINS_FILE", "shipped_gains", "write_gains", "seat_setup", "tune_skyhook",
-           "LQ_TRAVEL_GRID", "tune_lq", "tune_passive", "tune_seats", "tune_over_roads", "RATIO_TOLERANCE"]
+from agents.seats.tuning import *  # noqa: F403
+
+__all__ = list(importlib.import_module("agents.seats.tuning").__all__)

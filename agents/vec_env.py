@@ -1,11 +1,7 @@
-"""0.7's ``agents.vec_env``, now :mod:`agents.training.envs` (issue 24): its public names, re-exported."""
+"""0.7's ``agents.vec_env``, now :mod:`agents.training.envs` (issue 24): its public names (its ``__all__``), re-exported."""
 
-from agents.training.envs import (
-    RELATIVE_FLOOR,
-    RELATIVE_WARMUP_S,
-    ActionRecord,
-    BaseControllerVecEnv,
-    make_training_env,
-)
+import importlib
 
-__all__ = ["RELATIVE_FLOOR", "RELATIVE_WARMUP_S", "BaseControllerVecEnv", "ActionRecord", "make_training_env"]
+from agents.training.envs import *  # noqa: F403
+
+__all__ = list(importlib.import_module("agents.training.envs").__all__)

@@ -473,5 +473,6 @@ def plot_benchmark(result: dict, path: str) -> None:
     save_figure(fig, path)
 
 
-__all__ = ["plot_benchmark", "held_out_conditions", "condition_name", "normalised_scores", "iqm_with_ci", "benchmark",
-           "format_table", "DEFAULT_SPEEDS_KMH", "DEFAULT_BODY_MASS_KG"]
+__all__ = ["plot_benchmark", "held_out_conditions", "condition_name", "normalised_scores", "iqm_with_ci",
+           "benchmark", "format_table", "DEFAULT_SPEEDS_KMH", "DEFAULT_BODY_MASS_KG", "WINDOW_START_S",
+           "fallback_checkpoint"]

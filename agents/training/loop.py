@@ -39,7 +39,7 @@ from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.running_mean_std import RunningMeanStd
 from stable_baselines3.common.vec_env import VecNormalize
 
-from agents.rl.config import TrainConfig, build_base, default_config
+from agents.rl.config import TrainConfig
 from agents.rl.policy import NORMALIZATION_FILE, algo_class, load_model, save_policy
 from agents.training.envs import ActionRecord, make_training_env
 from agents.training.validation import (
@@ -51,7 +51,6 @@ from agents.training.validation import (
     read_curve,
     restore_rng,
     save_resume_state,
-    validate_policy,
     validation_members,
     write_curve,
 )
@@ -336,5 +335,4 @@ def train(cfg: TrainConfig, out: str, resume: bool = False, progress: bool = Tru
     return summary
 
 
-__all__ = ["TrainConfig", "train", "default_config", "make_training_env", "validation_members",
-           "validate_policy", "build_base"]
+__all__ = ["train", "checkpoints", "run_finished", "check_same_recipe", "StepLines"]
