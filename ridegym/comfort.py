@@ -429,7 +429,12 @@ def ride_index(accelerations, fs: float, window_s: tuple[float, float] | None | 
     if window is None:
         sel = np.ones(N, bool)
     else:
-        t_a, t_b = window[0], (t0 + N / fs if window[1] is None else window[1])
+        try:
+            t_a, end = window
+        except (TypeError, ValueError):
+            raise ValueError(f"window_s={window_s!r} must be (start, end) in s, None (the whole record) or "
+                             f"'auto'") from None
+        t_b = t0 + N / fs if end is None else end
         if not t_a < t_b:
             raise ValueError(f"analysis window {window} must have start < end")
         sel = (t >= t_a - 1e-9 / fs) & (t < t_b - 1e-9 / fs)

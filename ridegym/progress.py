@@ -143,6 +143,7 @@ class _Clock:
     def __init__(self) -> None:
         self.last = time.perf_counter()
         self.inner = 0
+        self.lock = threading.Lock()  # guards ``inner``: heartbeats may start and end on several threads
 
 
 class _Stamped:
@@ -182,15 +183,18 @@ def heartbeat(name: str, every_s: float | None = None, *, stream: TextIO | None 
     old_out, old_err = sys.stdout, sys.stderr
     outer = old_err._clock if isinstance(old_err, _Stamped) else None  # an enclosing heartbeat: this one speaks
     if outer is not None:
-        outer.inner += 1
-    sys.stdout, sys.stderr = _Stamped(old_out, clock), _Stamped(old_err, clock)
+        with outer.lock:
+            outer.inner += 1
+    mine = _Stamped(old_out, clock), _Stamped(old_err, clock)
+    sys.stdout, sys.stderr = mine
     target = stream if stream is not None else old_err
     stop = threading.Event()
 
     def beat() -> None:
         while not stop.wait(min(1.0, every_s / 4)):
             now = time.perf_counter()
-            if clock.inner == 0 and now - clock.last >= every_s:
+            last = clock.last if outer is None else max(clock.last, outer.last)  # writes that bypass this one count
+            if clock.inner == 0 and now - last >= every_s:
                 clock.last = now
                 text = status() if status is not None else "still running"
                 try:  # one write: lines of two threads do not interleave
@@ -206,10 +210,11 @@ def heartbeat(name: str, every_s: float | None = None, *, stream: TextIO | None 
     finally:
         stop.set()
         thread.join(timeout=2.0)
-        if isinstance(sys.stdout, _Stamped):
+        if sys.stdout is mine[0]:  # only this heartbeat's own wrappers: another's stay as they are
             sys.stdout = old_out
-        if isinstance(sys.stderr, _Stamped):
+        if sys.stderr is mine[1]:
             sys.stderr = old_err
         if outer is not None:
-            outer.inner -= 1
+            with outer.lock:
+                outer.inner -= 1
             outer.last = time.perf_counter()

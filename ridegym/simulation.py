@@ -20,8 +20,11 @@ from . import vehicle as vehicle_mod
 from .batch import (
     HUMAN_MODELS,
     MAX_DURATION_S,
+    MAX_ROAD_POINTS,
     MAX_SPEED_KMH,
     MAX_SUBSTEPS,
+    RK4_STABLE_HL,
+    USER_ROAD_SHIFT_WARN_M,
     Members,
     Roads,
     member_human,
@@ -249,4 +252,4 @@ def simulate(road: str | RoadProfile | Sequence = "C", speed_kmh=60.0, duration_
     return res
 
 
-__all__ = ["CHANNELS", "HUMAN_MODELS", "MAX_DURATION_S", "MAX_SPEED_KMH", "MAX_SUBSTEPS", "MAX_WORK_STEPS", "Members", "Roads", "STEP_METHOD", "Simulator", "WORK_PER_CALL", "member_human", "member_substeps", "nominal_value", "parameter_names", "substeps_for", "SimResult", "RECORD_LIMIT_BYTES", "simulate"]
+__all__ = ["MAX_ROAD_POINTS", "RK4_STABLE_HL", "USER_ROAD_SHIFT_WARN_M", "CHANNELS", "HUMAN_MODELS", "MAX_DURATION_S", "MAX_SPEED_KMH", "MAX_SUBSTEPS", "MAX_WORK_STEPS", "Members", "Roads", "STEP_METHOD", "Simulator", "WORK_PER_CALL", "member_human", "member_substeps", "nominal_value", "parameter_names", "substeps_for", "SimResult", "RECORD_LIMIT_BYTES", "simulate"]

@@ -58,11 +58,12 @@ from ridegym.progress import HEARTBEAT_S, format_duration, is_terminal
 
 
 def checkpoints(out: str) -> list[tuple[int, str]]:
-    """The saved checkpoints of the run in ``out``: (timesteps, folder), oldest first."""
+    """The complete checkpoints of the run in ``out``: (timesteps, folder), oldest first. A checkpoint is complete
+    once its ``progress.json``, written last, is there (one cut short by an interruption is passed over)."""
     found = []
     for d in glob.glob(os.path.join(out, "checkpoints", "step_*")):
         m = re.search(r"step_(\d+)$", d)
-        if m and os.path.isfile(os.path.join(d, "model.zip")):
+        if m and all(os.path.isfile(os.path.join(d, f)) for f in ("model.zip", "progress.json")):
             found.append((int(m.group(1)), d))
     return sorted(found)
 

@@ -61,7 +61,7 @@ from ridegym.seat import SeatParams
 
 from . import bounds as bounds_mod
 from .report_document import document, report_warnings
-from .report_figures import figures, find_row
+from .report_figures import BAND_COLOURS, figures, find_row
 
 DEFAULT_SEATS = seat_names("reference", "classic", "learned")
 """The report's seats by default (the catalogue, agents.seats)."""
@@ -468,5 +468,5 @@ def _policy_checks(rows, pol: str, road: str, roads, classic, no_worse) -> list[
     return out
 
 
-__all__ = ["DEFAULT_SEATS", "MODEL_SEATS", "KNOWN_SEATS", "CLASSIC_ACTIVE", "PDF_SAMPLES", "FULL", "QUICK",
+__all__ = ["BAND_COLOURS", "DEFAULT_SEATS", "MODEL_SEATS", "KNOWN_SEATS", "CLASSIC_ACTIVE", "PDF_SAMPLES", "FULL", "QUICK",
            "seat_label", "evaluate_seats", "provenance", "report", "calibration", "write_report"]

@@ -213,6 +213,12 @@ def test_the_default_window_follows_the_run():
     r = simulate(duration_s=8.0, record=True)
     offline = comfort.ride_index(r.accelerations, 1.0 / float(r.t[1] - r.t[0])).overall
     assert offline[0] == pytest.approx(r.ride_index[0], rel=1e-9)
+    fs = 1.0 / float(r.t[1] - r.t[0])
+    w0 = comfort.default_window(8.0)[0]
+    assert comfort.ride_index(r.accelerations, fs, window_s=(w0, None)).overall[0] == pytest.approx(offline[0])
+    for bad in [(1.0, 5.0, 9.0), (1.0,)]:  # a malformed window is refused, naming it
+        with pytest.raises(ValueError, match="must be \\(start, end\\)"):
+            comfort.ride_index(r.accelerations, fs, window_s=bad)
     from agents.studies.uncertainty import open_loop
 
     k1 = np.array([HumanParams().k1])
