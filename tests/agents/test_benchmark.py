@@ -88,6 +88,7 @@ def test_a_seed_without_a_qualifying_checkpoint_is_scored_at_its_least_contact_o
         folder = run / "checkpoints" / f"step_{t - 16:09d}"  # saved 16 steps (one batch step) before validation
         folder.mkdir(parents=True)
         (folder / "model.zip").write_bytes(b"")
+        (folder / "progress.json").write_text("{}")  # written last: the checkpoint is complete
     # fewest contacts beyond the passive seat's (200k and 300k: 1 each), then the selection's score:
     # mean + worst ratio picks 200k (1.580 against 1.600), the mean alone 300k (0.580 against 0.590)
     assert fallback_checkpoint(str(run), "ratio+worst", n_envs=16).endswith("step_000200000")
