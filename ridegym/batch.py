@@ -37,9 +37,10 @@ thigh damper c1 of 1e7 N s/m, a seat spring of 1e14 N/m) is refused with an erro
 would take minutes per simulated second. A fast real mode (an actuator lag of 1 ns) is an exponential mode
 and costs nothing."""
 
-_HUMAN_FIELDS = {f.name for f in fields(HumanParams)} | {"body_mass", "stature"}
-"""HumanParams' fields and the occupant's size: ``body_mass`` (kg) and ``stature`` (m) scale the human
-(:func:`ridegym.human.scaled`) before its other fields are set."""
+HUMAN_OVERRIDES: frozenset[str] = frozenset({f.name for f in fields(HumanParams)} | {"body_mass", "stature"})
+"""The names a human override takes (``params``, the environments' reset option ``human``,
+:func:`member_human`): HumanParams' fields and the occupant's size, ``body_mass`` (kg) and ``stature`` (m), which
+scale the human (:func:`ridegym.human.scaled`) before its other fields are set."""
 _SEAT_FIELDS = {f.name for f in fields(SeatParams)}
 _VEHICLE_FIELDS = {f.name for f in fields(VehicleParams) if not isinstance(f.default, bool)}  # rigid_axles: a preset's
 
@@ -47,7 +48,7 @@ _VEHICLE_FIELDS = {f.name for f in fields(VehicleParams) if not isinstance(f.def
 def parameter_names() -> list[str]:
     """Names accepted in ``params``: human fields bare (``k1``; ``body_mass`` kg and ``stature`` m scale the
     whole human, :func:`ridegym.human.scaled`), ``seat.<field>``, ``vehicle.<field>``."""
-    return (sorted(_HUMAN_FIELDS) + [f"seat.{n}" for n in sorted(_SEAT_FIELDS)]
+    return (sorted(HUMAN_OVERRIDES) + [f"seat.{n}" for n in sorted(_SEAT_FIELDS)]
             + [f"vehicle.{n}" for n in sorted(_VEHICLE_FIELDS)])
 
 
@@ -59,7 +60,7 @@ def nominal_value(name: str, vehicle: str | VehicleParams | None = None) -> floa
     if name.startswith("vehicle.") and name[8:] in _VEHICLE_FIELDS:
         return float(getattr(vehicle_mod.as_vehicle(vehicle), name[8:]))
     key = name[6:] if name.startswith("human.") else name
-    if key not in _HUMAN_FIELDS:
+    if key not in HUMAN_OVERRIDES:
         raise ValueError(f"unknown parameter {name!r}; valid: {', '.join(parameter_names())}")
     h = HumanParams()
     if key in ("body_mass", "stature"):
@@ -86,7 +87,7 @@ def split_params(params: Mapping[str, Any] | None) -> tuple[dict, dict, dict, in
         if arr.ndim == 1:
             sizes[name] = arr.size
         key = name[6:] if name.startswith("human.") else name
-        if key in _HUMAN_FIELDS:
+        if key in HUMAN_OVERRIDES:
             hum[key] = arr
         elif key.startswith("seat.") and key[5:] in _SEAT_FIELDS:
             seat[key[5:]] = arr
@@ -336,7 +337,7 @@ def floor_motion(rig: FloorMotion, dt_s: float, substeps: int, nsteps: int) -> n
     return floor
 
 
-__all__ = ["HUMAN_MODELS", "RK4_STABLE_HL", "MAX_SUBSTEPS", "parameter_names", "nominal_value",
+__all__ = ["HUMAN_OVERRIDES", "HUMAN_MODELS", "RK4_STABLE_HL", "MAX_SUBSTEPS", "parameter_names", "nominal_value",
            "split_params", "Roads", "MAX_ROAD_POINTS", "USER_ROAD_SHIFT_WARN_M", "build_roads",
            "MAX_SPEED_KMH", "MAX_DURATION_S", "speeds_of", "batch_size_of", "Members", "pack_members",
            "member_human", "substeps_for", "member_substeps", "window_steps", "floor_motion"]

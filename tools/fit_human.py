@@ -5,7 +5,7 @@
 Fits the 12 stiffness and damping values of the seed's human (masses and geometry kept) to the mean
 normalised apparent mass of Fairley & Griffin (1989) over ``ridegym.human.FIT_FREQUENCIES_HZ``
 (scipy.optimize.least_squares on modulus and phase) and prints the values, the residual and the
-fitted model's modes. ``ridegym.human._FAIRLEY_GRIFFIN_VALUES`` holds the printed values;
+fitted model's modes. ``ridegym.human.occupants._FAIRLEY_GRIFFIN_VALUES`` holds the printed values;
 tests/ridegym/test_human.py checks that they still come out of the fit.
 """
 

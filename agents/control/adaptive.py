@@ -70,7 +70,7 @@ class AdaptiveLQG(Controller):
     may_be_infinite = ("rms_soft", "rms_stiff", "disp_soft", "disp_stiff", "travel_soft", "travel_stiff")
     OCCUPANT_MASSES_KG = OCCUPANT_MASSES_KG
 
-    def __init__(self, core, r_force: float = 0.001, q_travel: float = 50.0, damping: float = 0.0,
+    def __init__(self, core, *, r_force: float = 0.001, q_travel: float = 50.0, damping: float = 0.0,
                  rms_soft=math.inf, rms_stiff=math.inf, hold_s: float = 2.0, disp_soft=0.3, disp_stiff=0.6,
                  highpass_hz: float = 0.3, travel_soft=0.7, travel_stiff=0.95, travel_hold_s: float = 3.0,
                  member: int = 0, road_class: str | None = "C", sensor_std=None,
@@ -194,7 +194,7 @@ class _BlendedLQG(LQG):
     blend: tuple = (0.0, 0.0, 0.0)
     assist: tuple | None = None  # (start, damping): the stop assist, set by AdaptiveLQG
 
-    def __init__(self, core, q_travel_stiff: float | None = None, **kwargs):
+    def __init__(self, core, *, q_travel_stiff: float | None = None, **kwargs):
         super().__init__(core, **kwargs)
         self.K_stiff = None if q_travel_stiff is None else self._gain(float(q_travel_stiff))
 

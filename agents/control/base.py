@@ -52,6 +52,7 @@ from __future__ import annotations
 
 import inspect
 import math
+from typing import Any
 
 import numpy as np
 
@@ -98,13 +99,17 @@ class Controller:
                              f"supported: {self.supported_seats()}")
 
     @classmethod
+    def gain_defaults(cls) -> dict[str, Any]:
+        """The controller's gains (its keyword-only constructor parameters) and their defaults, in order."""
+        return {p.name: p.default for p in inspect.signature(cls.__init__).parameters.values()
+                if p.name not in ("self", "core") and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)}
+
+    @classmethod
     def for_env(cls, env, **kwargs) -> Controller:
         """The controller for ``env`` (a ridegym environment, vector environment or core) with gains ``kwargs``.
 
         Unknown gain names and non-numeric gains are refused with the valid names."""
-        params = [p for p in inspect.signature(cls.__init__).parameters.values()
-                  if p.name not in ("self", "core") and p.kind is p.POSITIONAL_OR_KEYWORD]
-        names = [p.name for p in params]
+        names = list(cls.gain_defaults())
         bad = [k for k in kwargs if k not in names]
         if bad:
             raise ValueError(f"{cls.__name__} has no gain {', '.join(map(repr, bad))}; its gains: "

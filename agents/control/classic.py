@@ -22,7 +22,7 @@ class Passive(Controller):
 class _VelocityEstimates(Controller):
     """Seat and floor absolute velocities from leaky integrals of the accelerometers."""
 
-    def __init__(self, core, highpass_hz: float = 0.2):
+    def __init__(self, core, *, highpass_hz: float = 0.2):
         super().__init__(core)
         if not highpass_hz > 0:
             raise ValueError(f"highpass_hz={highpass_hz!r} must be > 0")
@@ -41,8 +41,8 @@ class _VelocityEstimates(Controller):
 class Skyhook(_VelocityEstimates):
     """Skyhook damper on the seat frame: ``F = -c_sky v_seat`` (N s/m)."""
 
-    def __init__(self, core, c_sky: float = 2000.0, highpass_hz: float = 0.2):
-        super().__init__(core, highpass_hz)
+    def __init__(self, core, *, c_sky: float = 2000.0, highpass_hz: float = 0.2):
+        super().__init__(core, highpass_hz=highpass_hz)
         self.c_sky = float(c_sky)
 
     def act(self, obs, state):
@@ -53,8 +53,8 @@ class Skyhook(_VelocityEstimates):
 class Groundhook(_VelocityEstimates):
     """``F = c_g v_floor``: pushes the seat with the floor's velocity (N s/m)."""
 
-    def __init__(self, core, c_ground: float = 500.0, highpass_hz: float = 0.2):
-        super().__init__(core, highpass_hz)
+    def __init__(self, core, *, c_ground: float = 500.0, highpass_hz: float = 0.2):
+        super().__init__(core, highpass_hz=highpass_hz)
         self.c_ground = float(c_ground)
 
     def act(self, obs, state):
@@ -65,9 +65,9 @@ class Groundhook(_VelocityEstimates):
 class Hybrid(_VelocityEstimates):
     """``alpha`` skyhook + ``(1 - alpha)`` groundhook."""
 
-    def __init__(self, core, c_sky: float = 2000.0, c_ground: float = 500.0, alpha: float = 0.8,
+    def __init__(self, core, *, c_sky: float = 2000.0, c_ground: float = 500.0, alpha: float = 0.8,
                  highpass_hz: float = 0.2):
-        super().__init__(core, highpass_hz)
+        super().__init__(core, highpass_hz=highpass_hz)
         if not 0 <= alpha <= 1:
             raise ValueError(f"alpha={alpha!r} must be in [0, 1]")
         self.c_sky, self.c_ground, self.alpha = float(c_sky), float(c_ground), float(alpha)

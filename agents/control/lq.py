@@ -19,7 +19,7 @@ from .base import Controller, rows_times
 class _LQBase(Controller):
     """LQR gain on the model augmented with the weighting filters, at the control period."""
 
-    def __init__(self, core, r_force: float = 0.05, q_travel: float = 2e4, member: int = 0,
+    def __init__(self, core, *, r_force: float = 0.05, q_travel: float = 2e4, member: int = 0,
                  endstop_guard: float | None = 0.85, human=None):
         super().__init__(core)
         self.stroke = float(core.sim.seat_params[member].stroke)
@@ -105,10 +105,11 @@ class LQR(_LQBase):
 class LQG(_LQBase):
     """LQR gain on a steady-state Kalman estimate from the sensor observations."""
 
-    def __init__(self, core, r_force: float = 0.05, q_travel: float = 2e4, member: int = 0,
+    def __init__(self, core, *, r_force: float = 0.05, q_travel: float = 2e4, member: int = 0,
                  road_class: str | None = None, sensor_std=None, endstop_guard: float | None = 0.85,
                  innovation_gate: float | None = 3.0, human=None):
-        super().__init__(core, r_force, q_travel, member, endstop_guard, human)
+        super().__init__(core, r_force=r_force, q_travel=q_travel, member=member, endstop_guard=endstop_guard,
+                         human=human)
         if innovation_gate is not None and not (math.isfinite(innovation_gate) and innovation_gate > 0):
             raise ValueError(f"innovation_gate={innovation_gate!r} must be a number of sigmas > 0 or None")
         self.gate_sigmas = None if innovation_gate is None else float(innovation_gate)

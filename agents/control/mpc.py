@@ -75,12 +75,13 @@ class MPC(LQG):
     ``r_force`` 0.05 as the LQ seats and the bound.
     """
 
-    def __init__(self, core, r_force: float = 0.05, q_travel: float = 30.0, horizon_s: float = 1.0,
+    def __init__(self, core, *, r_force: float = 0.05, q_travel: float = 30.0, horizon_s: float = 1.0,
                  blocks: tuple[int, ...] | None = None, travel_limit: float = 0.9, slack_weight: float = 1e3,
                  preview_s: float = 0.0, member: int = 0, road_class: str | None = "C", sensor_std=None,
                  innovation_gate: float | None = None, human=None, occupant_masses_kg=OCCUPANT_MASSES_KG,
                  tube: float = 0.0, tube_s: float = 1.0):
-        super().__init__(core, r_force, q_travel, member, road_class, sensor_std, endstop_guard=None,
+        super().__init__(core, r_force=r_force, q_travel=q_travel, member=member, road_class=road_class,
+                         sensor_std=sensor_std, endstop_guard=None,
                          innovation_gate=innovation_gate, human=human)
         from scipy.linalg import solve_discrete_are
 
@@ -312,7 +313,7 @@ class MPCPreview(MPC):
     at mean ratios to passive 0.2855 / 0.2864 / 0.2884 / 0.2911; 2 is the knee (a tenth of the contacts for 1 %).
     Slack weights of 1e3-1e5 and travel weights of 30-300 left the 26 contacts as they were."""
 
-    def __init__(self, core, r_force: float = 0.05, q_travel: float = 30.0, blocks: tuple[int, ...] | None = None,
+    def __init__(self, core, *, r_force: float = 0.05, q_travel: float = 30.0, blocks: tuple[int, ...] | None = None,
                  travel_limit: float = 0.9, slack_weight: float = 1e3, preview_s: float = 0.5, member: int = 0,
                  road_class: str | None = "C", sensor_std=None, human=None, occupant_masses_kg=OCCUPANT_MASSES_KG,
                  tube: float = 2.0, tube_s: float = 1.0):
@@ -336,7 +337,7 @@ class RoadRelativeLQG(MPC):
     contacts on E at 80 km/h 392 / 185 / 0 against the passive seat's 6; mean ratio to passive 0.834 at 1e4):
     without a constraint in the plan, a light travel weight drives a saturated limit cycle on rough roads."""
 
-    def __init__(self, core, r_force: float = 0.05, q_travel: float = 1e4, member: int = 0,
+    def __init__(self, core, *, r_force: float = 0.05, q_travel: float = 1e4, member: int = 0,
                  road_class: str | None = "C", sensor_std=None, human=None, occupant_masses_kg=OCCUPANT_MASSES_KG):
         super().__init__(core, r_force=r_force, q_travel=q_travel, horizon_s=1.0 / core.cfg.control_hz, blocks=(1,),
                          member=member, road_class=road_class, sensor_std=sensor_std, human=human,

@@ -295,15 +295,9 @@ def _grouped(cls, core, gains: list[dict]) -> Controller:
         groups.setdefault(key, []).append(i)
     parts = []
     for key, idx in groups.items():
-        arrays = {k: np.array([gains[i].get(k, _default(cls, k)) for i in idx], float) for k in _ARRAY_GAINS}
+        arrays = {k: np.array([gains[i].get(k, cls.gain_defaults()[k]) for i in idx], float) for k in _ARRAY_GAINS}
         parts.append((np.array(idx), cls(core, **dict(key), **arrays)))
     return _Groups(parts)
-
-
-def _default(cls, name):
-    import inspect
-
-    return inspect.signature(cls.__init__).parameters[name].default
 
 
 class _Groups(Controller):
