@@ -85,7 +85,7 @@ class Simulator:
     open-ended (the environments accumulate until a member is reset).
     """
 
-    def __init__(self, P: np.ndarray, seat_kind: str, human_kind: str, coupling: str,
+    def __init__(self, P: np.ndarray, *, seat_kind: str, human_kind: str, coupling: str,
                  roads: Roads | None, floor: np.ndarray | None, dt: float, window: tuple[int, int | None],
                  human_params: list[HumanParams], seat_params: list[SeatParams],
                  vehicle_params: list[VehicleParams], speed: np.ndarray, combine: str = "rss",
@@ -189,8 +189,10 @@ class Simulator:
             raise ValueError(f"{B} members x {duration_s:g} s at dt_s={dt_s:g} s is {work:.3g} RK4 steps, more than the "
                              f"limit of {MAX_WORK_STEPS:.0e} (hours of compute): use a shorter run, a larger dt_s "
                              f"(1e-3 s resolves the model) or several calls")
-        return cls(m.P, seat, human, coupling, roads, floor, dt_s, window, m.human, m.seat, m.vehicle, speed,
-                   combine, m.substeps, nsteps, ride_components, open_ended)
+        return cls(m.P, seat_kind=seat, human_kind=human, coupling=coupling, roads=roads, floor=floor, dt=dt_s,
+                   window=window, human_params=m.human, seat_params=m.seat, vehicle_params=m.vehicle, speed=speed,
+                   combine=combine, substeps=m.substeps, n_steps=nsteps, ride_components=ride_components,
+                   open_ended=open_ended)
 
     # ------------------------------------------------------- per member
     def set_member(self, b: int, human_params: HumanParams | None = None,

@@ -32,7 +32,7 @@ import json
 import math
 import os
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
 from typing import Any
 
@@ -258,7 +258,7 @@ def iqm_with_ci(scores: dict[str, np.ndarray], reps: int = 2000, seed: int = 0) 
 
 
 # ------------------------------------------------------------------ the protocol
-def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] = (0, 1, 2),
+def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] = (0, 1, 2), *,
               policies: Sequence[str] = (),
               classic: Sequence[str] = ACTIVE_REFERENCES,
               gains: dict | None = None, conditions: list[dict] | None = None, duration_s: float = 30.0,
@@ -296,25 +296,7 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
     say = (lambda m: print(f"benchmark: {m} ({time.perf_counter() - t0:.0f} s)", flush=True)) if progress else \
         (lambda m: None)
 
-    # 1. the limit (cached)
-    names = [condition_name(c) for c in conditions]
-    cache_file = os.path.join(out, "bounds.json")
-    cache = {}
-    if os.path.isfile(cache_file):
-        with open(cache_file) as f:
-            cache = json.load(f)
-    keys = [_bound_key(c, duration_s, vehicle) for c in conditions]  # the whole condition, the method's version
-    todo = [(c, k) for c, k in zip(conditions, keys) if k not in cache]
-    if todo:
-        say(f"solving {len(todo)} clairvoyant bounds")
-
-        def keep(i: int, b: dict) -> None:  # each bound is cached as it comes: an interrupted run keeps them
-            cache[todo[i][1]] = b
-            atomic_write_text(cache_file, json.dumps(cache, indent=1))
-            say(f"bound {i + 1} of {len(todo)}")
-
-        _run(executor, _bound_task, [(c, duration_s, vehicle) for c, _ in todo], done=keep)
-    limits = [cache[k] for k in keys]
+    limits = _bounds(out, conditions, duration_s, vehicle, executor, say)
 
     # 2. the policies: train the recipe's seeds (or reuse them)
     runs: dict[str, list[str]] = {}
@@ -326,11 +308,75 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
     for name, p in zip(policy_names, policies):
         runs[name] = [p]
 
-    # 3. every seat on every condition, one batch per (seat, speed)
     gains = gains or shipped_gains()
     setups = {"passive": [seat_setup("passive", gains, vehicle)]}
     setups.update({name: [seat_setup(name, gains, vehicle)] for name in classic})
     setups.update({name: [seat_setup(p, gains, vehicle) for p in paths] for name, paths in runs.items()})
+    ride, hits = _evaluate(setups, conditions, duration_s, executor, say)
+
+    # 4. scores and statistics
+    passive = ride["passive"][0]
+    limit = np.array([b["ride_index"] for b in limits])
+    scores = {name: normalised_scores(r, passive, limit) for name, r in ride.items() if name != "passive"}
+    valid = np.all(np.isfinite(np.vstack(list(scores.values()))), axis=0)
+    if not valid.any():
+        raise ValueError("no condition has its clairvoyant bound below the passive seat: nothing to score")
+    agg = iqm_with_ci({k: v[:, valid] for k, v in scores.items()}, reps=reps)
+    trained = len(seeds) if recipe is not None else 0
+    per_seat = {name: _seat_summary(agg[name], s, ride[name], hits[name], hits["passive"][0], valid,
+                                    runs.get(name), trained if name == "rl" else 0)
+                for name, s in scores.items()}
+    # like with like: the reference seats of a policy see what it sees (the preview MPC sees the road ahead)
+    same_info = [c for c in classic if c not in PREVIEW_SEATS]
+    best_classic = max(same_info, key=lambda c: per_seat[c]["iqm"], default=None)
+    safe = [c for c in same_info if per_seat[c]["admissible"]]
+    best_safe = max(safe, key=lambda c: per_seat[c]["iqm"], default=None)
+    names = [condition_name(c) for c in conditions]
+    result = {
+        "protocol": "agents.benchmark (normalised score (passive - seat) / (passive - bound); IQM over runs x "
+                    "conditions, 95 % stratified bootstrap CI, rliable; admissible: no more end-stop contacts "
+                    "than the passive seat on any condition)",
+        "settings": {"duration_s": duration_s, "window_s": [WINDOW_START_S, duration_s], "vehicle": vehicle or "sedan",
+                     "seeds": seeds, "policies": list(policies), "classic": list(classic), "reps": reps,
+                     "recipe": recipe.to_dict() if recipe is not None else None},
+        "gains": gains, "conditions": [dict(c, name=n) for c, n in zip(conditions, names)],
+        "passive": {"ride_index": passive.tolist(), "end_stop_hits": hits["passive"][0].tolist()},
+        "bound": limits, "seats": per_seat, "best_classic": best_classic, "best_admissible_classic": best_safe,
+        "scored_conditions": int(valid.sum()), "wall_s": round(time.perf_counter() - t0, 1),
+        "verdict": {name: _verdict(per_seat, name, best_classic, best_safe) for name in runs}}
+    result = finite_json(result)
+    atomic_write_text(os.path.join(out, "benchmark.json"), json.dumps(result, indent=1, allow_nan=False))
+    say("done")
+    return result
+
+
+def _bounds(out: str, conditions: list[dict], duration_s: float, vehicle: str | None, executor: Executor | None,
+            say: Callable[[str], None]) -> list[dict]:
+    """Step 1: the clairvoyant bound of each condition, cached in ``out/bounds.json`` (each as it comes, so that an
+    interrupted run keeps them) under its whole condition and the method's version."""
+    cache_file = os.path.join(out, "bounds.json")
+    cache = {}
+    if os.path.isfile(cache_file):
+        with open(cache_file) as f:
+            cache = json.load(f)
+    keys = [_bound_key(c, duration_s, vehicle) for c in conditions]
+    todo = [(c, k) for c, k in zip(conditions, keys) if k not in cache]
+    if todo:
+        say(f"solving {len(todo)} clairvoyant bounds")
+
+        def keep(i: int, b: dict) -> None:
+            cache[todo[i][1]] = b
+            atomic_write_text(cache_file, json.dumps(cache, indent=1))
+            say(f"bound {i + 1} of {len(todo)}")
+
+        _run(executor, _bound_task, [(c, duration_s, vehicle) for c, _ in todo], done=keep)
+    return [cache[k] for k in keys]
+
+
+def _evaluate(setups: dict[str, list], conditions: list[dict], duration_s: float, executor: Executor | None,
+              say: Callable[[str], None]) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Step 3: every seat on every condition, one batch per (seat, speed); the ride indices and end-stop contacts,
+    (runs, conditions) per seat."""
     speeds = sorted({c["speed_kmh"] for c in conditions})
     groups = [[i for i, c in enumerate(conditions) if c["speed_kmh"] == v] for v in speeds]
     jobs: list[tuple] = []
@@ -348,65 +394,41 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
     for (name, k, g), res in zip(where, results):
         ride[name][k, g] = res["ride_index"]
         hits[name][k, g] = res["end_stop_hits"]
+    return ride, hits
 
-    # 4. scores and statistics
-    passive = ride["passive"][0]
-    limit = np.array([b["ride_index"] for b in limits])
-    scores = {name: normalised_scores(r, passive, limit) for name, r in ride.items() if name != "passive"}
-    valid = np.all(np.isfinite(np.vstack(list(scores.values()))), axis=0)
-    if not valid.any():
-        raise ValueError("no condition has its clairvoyant bound below the passive seat: nothing to score")
-    agg = iqm_with_ci({k: v[:, valid] for k, v in scores.items()}, reps=reps)
-    per_seat = {}
-    p_hits = hits["passive"][0]
-    for name, s in scores.items():
-        extra = hits[name] - p_hits[None, :]  # end-stop contacts beyond the passive seat's, per run and condition
-        per_seat[name] = {
-            **agg[name], "mean": float(np.nanmean(s)), "worst": float(np.nanmin(s)),
-            "admissible": bool(np.all(extra <= 0)),
-            "per_run": [{"policy": (runs[name][k] if name in runs else None),
-                         "qualified_checkpoint": (_qualified(runs[name][k]) if name == "rl" and recipe is not None
-                                                  and k < len(seeds) else None),
-                         "iqm": float(_iqm(s[k, valid])), "mean": float(np.nanmean(s[k])),
-                         "worst": float(np.nanmin(s[k])), "admissible": bool(np.all(extra[k] <= 0)),
-                         "extra_end_stop_hits": int(np.clip(extra[k], 0, None).sum())}
-                        for k in range(s.shape[0])],
-            "ride_index": ride[name].tolist(), "end_stop_hits": hits[name].tolist(),
-            "scores": s.tolist()}
-    # like with like: the reference seats of a policy see what it sees (the preview MPC sees the road ahead)
-    same_info = [c for c in classic if c not in PREVIEW_SEATS]
-    best_classic = max(same_info, key=lambda c: per_seat[c]["iqm"], default=None)
-    safe = [c for c in same_info if per_seat[c]["admissible"]]
-    best_safe = max(safe, key=lambda c: per_seat[c]["iqm"], default=None)
-    result = {
-        "protocol": "agents.benchmark (normalised score (passive - seat) / (passive - bound); IQM over runs x "
-                    "conditions, 95 % stratified bootstrap CI, rliable; admissible: no more end-stop contacts "
-                    "than the passive seat on any condition)",
-        "settings": {"duration_s": duration_s, "window_s": [WINDOW_START_S, duration_s], "vehicle": vehicle or "sedan",
-                     "seeds": seeds, "policies": list(policies), "classic": list(classic), "reps": reps,
-                     "recipe": recipe.to_dict() if recipe is not None else None},
-        "gains": gains, "conditions": [dict(c, name=n) for c, n in zip(conditions, names)],
-        "passive": {"ride_index": passive.tolist(), "end_stop_hits": p_hits.tolist()},
-        "bound": limits, "seats": per_seat, "best_classic": best_classic, "best_admissible_classic": best_safe,
-        "scored_conditions": int(valid.sum()), "wall_s": round(time.perf_counter() - t0, 1)}
-    verdict = {}
-    for name in runs:
-        v: dict[str, Any] = {}
-        for key, ref in (("best_classic", best_classic), ("best_admissible_classic", best_safe)):
-            if ref is None:
-                continue
-            v[key] = {"seat": ref, "every_run_beats_it": all(r["iqm"] > per_seat[ref]["iqm"]
-                                                             for r in per_seat[name]["per_run"]),
-                      "ci_above_it": per_seat[name]["ci"][0] > per_seat[ref]["iqm"]}
-        v["admissible_runs"] = sum(r["admissible"] for r in per_seat[name]["per_run"])
-        v["passes"] = bool(best_classic is not None and v["best_classic"]["every_run_beats_it"]
-                           and v["best_classic"]["ci_above_it"] and v["admissible_runs"] == len(per_seat[name]["per_run"]))
-        verdict[name] = v
-    result["verdict"] = verdict
-    result = finite_json(result)
-    atomic_write_text(os.path.join(out, "benchmark.json"), json.dumps(result, indent=1, allow_nan=False))
-    say("done")
-    return result
+
+def _seat_summary(agg: dict, s: np.ndarray, ride: np.ndarray, hits: np.ndarray, passive_hits: np.ndarray,
+                  valid: np.ndarray, paths: list[str] | None, trained: int) -> dict:
+    """One seat's entry of ``benchmark.json``'s ``seats``: its IQM and CI (``agg``), mean, worst, admissibility
+    (no more end-stop contacts than the passive seat anywhere) and a line per run (``paths``: its policy folders,
+    the first ``trained`` of them trained here, whose qualified checkpoint is named)."""
+    extra = hits - passive_hits[None, :]  # end-stop contacts beyond the passive seat's, per run and condition
+    return {
+        **agg, "mean": float(np.nanmean(s)), "worst": float(np.nanmin(s)),
+        "admissible": bool(np.all(extra <= 0)),
+        "per_run": [{"policy": (paths[k] if paths is not None else None),
+                     "qualified_checkpoint": (_qualified(paths[k]) if paths is not None and k < trained else None),
+                     "iqm": float(_iqm(s[k, valid])), "mean": float(np.nanmean(s[k])),
+                     "worst": float(np.nanmin(s[k])), "admissible": bool(np.all(extra[k] <= 0)),
+                     "extra_end_stop_hits": int(np.clip(extra[k], 0, None).sum())}
+                    for k in range(s.shape[0])],
+        "ride_index": ride.tolist(), "end_stop_hits": hits.tolist(), "scores": s.tolist()}
+
+
+def _verdict(per_seat: dict, name: str, best_classic: str | None, best_safe: str | None) -> dict[str, Any]:
+    """Does seat ``name`` beat the best classic seat on the same information (every run, and its CI above it), and
+    the best admissible one; are all its runs admissible."""
+    v: dict[str, Any] = {}
+    for key, ref in (("best_classic", best_classic), ("best_admissible_classic", best_safe)):
+        if ref is None:
+            continue
+        v[key] = {"seat": ref, "every_run_beats_it": all(r["iqm"] > per_seat[ref]["iqm"]
+                                                         for r in per_seat[name]["per_run"]),
+                  "ci_above_it": per_seat[name]["ci"][0] > per_seat[ref]["iqm"]}
+    v["admissible_runs"] = sum(r["admissible"] for r in per_seat[name]["per_run"])
+    v["passes"] = bool(best_classic is not None and v["best_classic"]["every_run_beats_it"]
+                       and v["best_classic"]["ci_above_it"] and v["admissible_runs"] == len(per_seat[name]["per_run"]))
+    return v
 
 
 def _iqm(x: np.ndarray) -> float:

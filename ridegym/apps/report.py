@@ -173,7 +173,7 @@ def _service_row(label: str, road: str, r) -> tuple[dict, np.ndarray]:
             "p_bands": band_probabilities(s)}, s
 
 
-def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, roads: str | Sequence[str] = "ABCDE",
+def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, *, roads: str | Sequence[str] = "ABCDE",
                    speed_kmh: float = 60.0, service: Service | None = None, duration_s: float = 30.0,
                    focus_road: str = "C", road_seed: int = 0, tuning_seeds: Sequence[int] | None = None,
                    progress: bool = False, trust_policies: bool = False, vehicle: str = "sedan",
@@ -291,7 +291,7 @@ def provenance(argv: Sequence[str] | None = None) -> dict:
             "python": platform.python_version(), "platform": platform.platform(), "cpus": os.cpu_count()}
 
 
-def report(out_dir: str, seats: Sequence[str] = DEFAULT_SEATS, policies: Sequence[str] = (),
+def report(out_dir: str, seats: Sequence[str] = DEFAULT_SEATS, *, policies: Sequence[str] = (),
            roads: str | Sequence[str] = "ABCDE", speed_kmh: float = 60.0, service: Service | None = None,
            duration_s: float | None = None, focus_road: str = "C", road_seed: int = 0, quick: bool = False,
            tuning_seeds: Sequence[int] | None = None, progress: bool = True, trust_policies: bool = False,
@@ -313,8 +313,10 @@ def report(out_dir: str, seats: Sequence[str] = DEFAULT_SEATS, policies: Sequenc
     base = QUICK if quick else FULL
     service = service or base["service"]
     duration_s = base["duration_s"] if duration_s is None else duration_s
-    res = evaluate_seats(list(seats) + list(policies), roads, speed_kmh, service, duration_s, focus_road,
-                         road_seed, tuning_seeds, progress, trust_policies, vehicle, labels, design)
+    res = evaluate_seats(list(seats) + list(policies), roads=roads, speed_kmh=speed_kmh, service=service,
+                         duration_s=duration_s, focus_road=focus_road, road_seed=road_seed, tuning_seeds=tuning_seeds,
+                         progress=progress, trust_policies=trust_policies, vehicle=vehicle, labels=labels,
+                         design=design)
     res["settings"]["quick"] = quick
     res["provenance"] = provenance(argv)
     if calibrate:  # not part of the report's wall time
