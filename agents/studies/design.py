@@ -37,7 +37,7 @@ import json
 import math
 import os
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -85,6 +85,71 @@ def _service_record(row: dict, travels: np.ndarray, p_endstop_max: float) -> dic
             "nominal": row["nominal"]["ride_index"], "nominal_max_travel_m": row["nominal"]["max_travel_m"]}
 
 
+def _search(problems: dict, grid_of: Callable[[str, int, dict], list],
+            refine: Callable[..., list[dict]] | None) -> dict[str, dict]:
+    """The skeleton both design searches share. For each problem in order (``"nominal"``, then ``"robust"``:
+    ``(batch, n_grid, objective, constraint)``, ``batch`` evaluating a list of candidates to records, the constraint
+    met where >= 0): its grid (``grid_of(name, n_grid, chosen so far)``), the best feasible record, then
+    ``refine(name, batch, n_grid, objective, constraint, best)``'s further records (None: the grid only). Where no
+    candidate is feasible, the one that comes closest, marked ``feasible: False``."""
+    chosen: dict[str, dict] = {}
+    for name, (batch, n_grid, obj, con) in problems.items():
+        recs = batch(grid_of(name, n_grid, chosen))
+        feas = [r for r in recs if con(r) >= 0]
+        if not feas:  # the bound cannot be met in the box: the design that comes closest, marked so
+            chosen[name] = dict(max(recs, key=con), feasible=False)
+            continue
+        best = min(feas, key=obj)
+        if refine is not None:
+            feas = [r for r in refine(name, batch, n_grid, obj, con, best) + [best] if con(r) >= 0]
+            best = min(feas, key=obj)
+        chosen[name] = dict(best, feasible=True)
+    return chosen
+
+
+def _box_grid(name: str, n_grid: int, chosen: dict) -> list[np.ndarray]:
+    """The passive search's starting grid on the unit box, ``n_grid`` points a side; the robust problem's has the
+    nominal design too (so that the robust design is never worse under service)."""
+    axis = np.linspace(-1.0, 1.0, n_grid)
+    starts = [np.array([a, b]) for a in axis for b in axis]
+    if name == "robust":
+        starts.append(np.array(chosen["nominal"]["z"]))
+    return starts
+
+
+def _box_refine(max_evaluations: int) -> Callable[..., list[dict]] | None:
+    """The passive search's refinement: COBYLA on the unit box from the best grid design, at most
+    ``max_evaluations`` designs (each evaluated once); None for none."""
+    if max_evaluations <= 0:
+        return None
+
+    def refine(name: str, batch, n_grid: int, obj, con, best: dict) -> list[dict]:
+        from scipy.optimize import minimize
+
+        cache: dict = {}
+
+        def one(z):
+            key = tuple(np.round(np.clip(z, -1, 1), 9))
+            if key not in cache:
+                cache[key] = batch([np.array(key)])[0]
+            return cache[key]
+
+        minimize(lambda z: obj(one(z)), np.array(best["z"]), method="COBYLA", bounds=[(-1, 1), (-1, 1)],
+                 constraints=[{"type": "ineq", "fun": lambda z: con(one(z))}],
+                 options={"maxiter": max_evaluations, "rhobeg": 1.0 / (n_grid - 1)})
+        return list(cache.values())
+
+    return refine
+
+
+def _designs(road: str, nominal: dict, robust: dict, search: dict, **about: Any) -> dict:
+    """A design search's result: the road, ``about`` (the seat and its gain), both designs, the robust one's price
+    on the nominal run and gain under service, and the ``search``'s record."""
+    return {"road": road, **about, "nominal": nominal, "robust": robust,
+            "price_nominal": robust["nominal"] / nominal["nominal"] - 1,
+            "gain_mean_plus_3std": 1 - robust["mean_plus_3std"] / nominal["mean_plus_3std"], "search": search}
+
+
 def robust_passive_design(road: str = "D", service: Service | None = None, *,
                           box: Mapping[str, tuple[float, float]] | None = None, p_endstop_max: float = 0.01,
                           duration_s: float = 30.0, nominal_speed_kmh: float = 60.0, nominal_road_seed: int = 0,
@@ -97,8 +162,6 @@ def robust_passive_design(road: str = "D", service: Service | None = None, *,
     and its service statistics (mean, sigma, mean + 3 sigma and its 95 % interval's
     mean, end-stop probability, the nominal run's ride index and travel).
     """
-    from scipy.optimize import minimize
-
     t0 = time.perf_counter()
     service = service or Service()
     road = check_roads([road])[0]
@@ -149,50 +212,19 @@ def robust_passive_design(road: str = "D", service: Service | None = None, *,
                     lambda r: 0.95 * stroke - r["nominal_max_travel_m"]),
         "robust": (service_batch, grid, lambda r: r["mean_plus_3std"],
                    lambda r: TRAVEL_MARGIN * stroke - r["travel_quantile_m"])}
-    chosen: dict[str, Any] = {}
-    for name, (batch, n_grid, obj, con) in problems.items():
-        axis = np.linspace(-1.0, 1.0, n_grid)
-        starts = [np.array([a, b]) for a in axis for b in axis]
-        if name == "robust":  # the nominal design is a candidate too: the robust one is never worse under service
-            starts.append(np.array(chosen["nominal"]["z"]))
-        recs = batch(starts)
-        feas = [r for r in recs if con(r) >= 0]
-        if not feas:  # the bound cannot be met in the box: the design that comes closest, marked so
-            chosen[name] = dict(max(recs, key=con), feasible=False)
-            continue
-        best = min(feas, key=obj)
-        cache: dict = {}
-
-        def one(z, batch=batch, cache=cache):  # bound now: the closures are used within this iteration
-            key = tuple(np.round(np.clip(z, -1, 1), 9))
-            if key not in cache:
-                cache[key] = batch([np.array(key)])[0]
-            return cache[key]
-
-        if max_evaluations > 0:
-            minimize(lambda z, obj=obj, one=one: obj(one(z)), np.array(best["z"]), method="COBYLA",
-                     bounds=[(-1, 1), (-1, 1)],
-                     constraints=[{"type": "ineq", "fun": lambda z, one=one, con=con: con(one(z))}],
-                     options={"maxiter": max_evaluations, "rhobeg": 1.0 / (n_grid - 1)})
-            feas = [r for r in list(cache.values()) + [best] if con(r) >= 0]
-            best = min(feas, key=obj)
-        chosen[name] = dict(best, feasible=True)
+    chosen = _search(problems, _box_grid, _box_refine(max_evaluations))
     final = next(r for r in history["robust"] if r["z"] == chosen["nominal"]["z"])
     nominal = {**final, "nominal": chosen["nominal"]["nominal"], "feasible": chosen["nominal"]["feasible"]}
     robust = chosen["robust"]
-    out = {"road": road, "nominal": nominal, "robust": robust,
-           "price_nominal": robust["nominal"] / nominal["nominal"] - 1,
-           "gain_mean_plus_3std": 1 - robust["mean_plus_3std"] / nominal["mean_plus_3std"],
-           "search": {"method": "service gPC per design inside scipy.optimize (COBYLA) from a grid (agents.design)",
-                      "box": {k: list(v) for k, v in box.items()}, "p_endstop_max": p_endstop_max, "grid": grid,
-                      "max_evaluations": max_evaluations, "service": service.describe(),
-                      "duration_s": duration_s, "window_s": [window0, duration_s],
-                      "service_designs": len(history["robust"]), "nominal_designs": len(history["nominal"]),
-                      "runs": len(history["robust"]) * p.per_road + len(history["nominal"]),
-                      "nominal_condition": {"speed_kmh": nominal_speed_kmh, "road_seed": nominal_road_seed,
-                                            "body_mass_kg": body_mass(HumanParams()),
-                                            "stature_m": stature(HumanParams())},
-                      "history": history}}
+    out = _designs(road, nominal, robust, {
+        "method": "service gPC per design inside scipy.optimize (COBYLA) from a grid (agents.design)",
+        "box": {k: list(v) for k, v in box.items()}, "p_endstop_max": p_endstop_max, "grid": grid,
+        "max_evaluations": max_evaluations, "service": service.describe(), "duration_s": duration_s,
+        "window_s": [window0, duration_s], "service_designs": len(history["robust"]),
+        "nominal_designs": len(history["nominal"]), "runs": len(history["robust"]) * p.per_road + len(history["nominal"]),
+        "nominal_condition": {"speed_kmh": nominal_speed_kmh, "road_seed": nominal_road_seed,
+                              "body_mass_kg": body_mass(HumanParams()), "stature_m": stature(HumanParams())},
+        "history": history})
     for name in ("nominal", "robust"):
         out[name]["on_box_edge"] = [n for n, v in zip(("stiffness", "damping"), out[name]["z"]) if abs(v) > 0.999]
     out["search"]["wall_s"] = round(time.perf_counter() - t0, 1)
@@ -217,6 +249,19 @@ def _say(progress: bool, t0: float, what: str) -> None:
         print(f"design: {what} ({time.perf_counter() - t0:.0f} s)", file=sys.stderr, flush=True)
 
 
+def _gain_range(seat: str, bounds: tuple[float, float] | None, grid: int) -> tuple[str, float, float]:
+    """The gain searched for ``seat`` and its range (``bounds``, default :data:`GAIN_BOX`'s), checked with the grid."""
+    if seat not in GAIN_BOX:
+        raise ValueError(f"seat={seat!r}: choose one of {', '.join(GAIN_BOX)} (or robust_passive_design)")
+    gain, box = GAIN_BOX[seat]
+    lo, hi = (float(x) for x in (bounds or box))
+    if not (0 < lo < hi and math.isfinite(hi)):
+        raise ValueError(f"bounds={bounds!r} must be (low, high) with 0 < low < high")
+    if not (isinstance(grid, int) and 2 <= grid <= 15):
+        raise ValueError(f"grid={grid!r} must be an integer in [2, 15]")
+    return gain, lo, hi
+
+
 def robust_gain_design(seat: str = "skyhook", road: str = "D", service: Service | None = None, *,
                        bounds: tuple[float, float] | None = None, p_endstop_max: float = 0.01,
                        duration_s: float = 30.0, nominal_speed_kmh: float = 60.0, nominal_road_seed: int = 0,
@@ -230,18 +275,11 @@ def robust_gain_design(seat: str = "skyhook", road: str = "D", service: Service 
 
     from agents.seats.tuning import shipped_gains
 
-    if seat not in GAIN_BOX:
-        raise ValueError(f"seat={seat!r}: choose one of {', '.join(GAIN_BOX)} (or robust_passive_design)")
     t0 = time.perf_counter()
     service = service or Service()
     road = check_roads([road])[0]
     _check_search(p_endstop_max, max_evaluations)
-    gain, box = GAIN_BOX[seat]
-    lo, hi = (float(x) for x in (bounds or box))
-    if not (0 < lo < hi and math.isfinite(hi)):
-        raise ValueError(f"bounds={bounds!r} must be (low, high) with 0 < low < high")
-    if not (isinstance(grid, int) and 2 <= grid <= 15):
-        raise ValueError(f"grid={grid!r} must be an integer in [2, 15]")
+    gain, lo, hi = _gain_range(seat, bounds, grid)
     window0 = min(5.0, duration_s / 4)
     stroke = SeatParams().stroke
     base = dict(shipped_gains().get(seat) or {})
@@ -252,69 +290,55 @@ def robust_gain_design(seat: str = "skyhook", road: str = "D", service: Service 
     history: dict[str, list] = {"robust": [], "nominal": []}
     cache: dict = {"robust": {}, "nominal": {}}
 
-    def service_eval(u: float) -> dict:
+    def evaluate(name: str, u: float) -> dict:  # each gain's service study (robust) or nominal run, once
         u = float(np.clip(u, math.log(lo), math.log(hi)))
-        if u not in cache["robust"]:
+        if u not in cache[name]:
             kw = {**base, gain: math.exp(u)}
-            vals = run_members(seat, p.members, controller_kwargs=kw, **run)
-            row = p.statistics(vals)[road].row
-            rec = {gain: math.exp(u), "u": u, **_service_record(row, vals["max_travel_m"][:n_node], p_endstop_max)}
-            cache["robust"][u] = rec
-            history["robust"].append(rec)
-            _say(progress, t0, f"{seat} on road {road}: {gain} {math.exp(u):.4g}, mean + 3 sigma "
-                               f"{rec['mean_plus_3std']:.4f} ({len(history['robust'])} studies)")
-        return cache["robust"][u]
+            if name == "robust":
+                vals = run_members(seat, p.members, controller_kwargs=kw, **run)
+                rec = {gain: math.exp(u), "u": u,
+                       **_service_record(p.statistics(vals)[road].row, vals["max_travel_m"][:n_node], p_endstop_max)}
+            else:
+                vals = run_members(seat, [p.members[-1]], controller_kwargs=kw, **run)
+                rec = {gain: math.exp(u), "u": u, "nominal": float(vals["ride_index"][0]),
+                       "nominal_max_travel_m": float(vals["max_travel_m"][0])}
+            cache[name][u] = rec
+            history[name].append(rec)
+            if name == "robust":
+                _say(progress, t0, f"{seat} on road {road}: {gain} {math.exp(u):.4g}, mean + 3 sigma "
+                                   f"{rec['mean_plus_3std']:.4f} ({len(history['robust'])} studies)")
+        return cache[name][u]
 
-    def nominal_eval(u: float) -> dict:
-        u = float(np.clip(u, math.log(lo), math.log(hi)))
-        if u not in cache["nominal"]:
-            vals = run_members(seat, [p.members[-1]], controller_kwargs={**base, gain: math.exp(u)}, **run)
-            rec = {gain: math.exp(u), "u": u, "nominal": float(vals["ride_index"][0]),
-                   "nominal_max_travel_m": float(vals["max_travel_m"][0])}
-            cache["nominal"][u] = rec
-            history["nominal"].append(rec)
-        return cache["nominal"][u]
-
-    problems = {"nominal": (nominal_eval, 2 * grid + 1, lambda r: r["nominal"],
+    problems = {"nominal": (lambda us: [evaluate("nominal", u) for u in us], 2 * grid + 1, lambda r: r["nominal"],
                             lambda r: 0.95 * stroke - r["nominal_max_travel_m"]),
-                "robust": (service_eval, grid, lambda r: r["mean_plus_3std"],
+                "robust": (lambda us: [evaluate("robust", u) for u in us], grid, lambda r: r["mean_plus_3std"],
                            lambda r: TRAVEL_MARGIN * stroke - r["travel_quantile_m"])}
-    chosen: dict[str, Any] = {}
-    for name, (ev, n, obj, con) in problems.items():
+
+    def grid_of(name: str, n: int, chosen: dict) -> list:
         us = list(np.linspace(math.log(lo), math.log(hi), n))
-        if name == "robust":
-            us.append(chosen["nominal"]["u"])
-        recs = [ev(u) for u in us]
-        feas = [r for r in recs if con(r) >= 0]
-        if not feas:  # the bound cannot be met in the range: the gain that comes closest, marked so
-            chosen[name] = dict(max(recs, key=con), feasible=False)
-            continue
-        best = min(feas, key=obj)
+        return us + [chosen["nominal"]["u"]] if name == "robust" else us
+
+    def refine(name: str, batch, n: int, obj, con, best: dict) -> list[dict]:
         step = (math.log(hi) - math.log(lo)) / (n - 1)
-        if max_evaluations > 0:
-            worst = max(obj(r) for r in recs)
-            minimize_scalar(lambda u, obj=obj, ev=ev, con=con, worst=worst: obj(ev(u)) if con(ev(u)) >= 0
-                            else 2 * worst + 1.0, method="bounded",
-                            bounds=(max(math.log(lo), best["u"] - step), min(math.log(hi), best["u"] + step)),
-                            options={"maxiter": max_evaluations, "xatol": 0.01})
-            feas = [r for r in cache[name].values() if con(r) >= 0]
-            best = min(feas, key=obj)
-        chosen[name] = dict(best, feasible=True)
-    nominal = {**service_eval(chosen["nominal"]["u"]), "nominal": chosen["nominal"]["nominal"],
+        worst = max(obj(r) for r in cache[name].values())
+        minimize_scalar(lambda u: obj(evaluate(name, u)) if con(evaluate(name, u)) >= 0 else 2 * worst + 1.0, method="bounded",
+                        bounds=(max(math.log(lo), best["u"] - step), min(math.log(hi), best["u"] + step)),
+                        options={"maxiter": max_evaluations, "xatol": 0.01})
+        return list(cache[name].values())
+
+    chosen = _search(problems, grid_of, refine if max_evaluations > 0 else None)
+    nominal = {**evaluate("robust", chosen["nominal"]["u"]), "nominal": chosen["nominal"]["nominal"],
                "feasible": chosen["nominal"]["feasible"]}
     robust = chosen["robust"]
     for d in (nominal, robust):
         d["on_box_edge"] = [gain] if min(abs(d["u"] - math.log(lo)), abs(d["u"] - math.log(hi))) < 1e-6 else []
-    return {"road": road, "seat": seat, "gain": gain, "fixed_gains": {k: v for k, v in base.items() if k != gain},
-            "nominal": nominal, "robust": robust,
-            "price_nominal": robust["nominal"] / nominal["nominal"] - 1,
-            "gain_mean_plus_3std": 1 - robust["mean_plus_3std"] / nominal["mean_plus_3std"],
-            "search": {"method": "service gPC per gain inside scipy.optimize.minimize_scalar from a log grid "
-                                 "(agents.design)", "bounds": [lo, hi], "p_endstop_max": p_endstop_max,
-                       "grid": grid, "max_evaluations": max_evaluations, "service": service.describe(),
-                       "duration_s": duration_s, "window_s": [window0, duration_s],
-                       "runs": len(history["robust"]) * p.per_road + len(history["nominal"]),
-                       "history": history, "wall_s": round(time.perf_counter() - t0, 1)}}
+    return _designs(road, nominal, robust, {
+        "method": "service gPC per gain inside scipy.optimize.minimize_scalar from a log grid (agents.design)",
+        "bounds": [lo, hi], "p_endstop_max": p_endstop_max, "grid": grid, "max_evaluations": max_evaluations,
+        "service": service.describe(), "duration_s": duration_s, "window_s": [window0, duration_s],
+        "runs": len(history["robust"]) * p.per_road + len(history["nominal"]), "history": history,
+        "wall_s": round(time.perf_counter() - t0, 1)},
+        seat=seat, gain=gain, fixed_gains={k: v for k, v in base.items() if k != gain})
 
 
 def write_design(result: dict, path: str = DESIGN_FILE, command: str = "ridegym design") -> None:
