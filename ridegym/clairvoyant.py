@@ -109,6 +109,46 @@ BOUND_MEMORY_LIMIT_BYTES = 4 * 1024 ** 3
 step: about 0.4 GiB for 50 s at 100 Hz); a longer run is refused before any work, naming the estimate."""
 
 
+def _check_memory(N: int, n: int, outputs: int, duration_s: float, control_hz: float) -> None:
+    """Refuse a bound whose Riccati pass (a state-size matrix and gain per control step, ``N`` of them) and
+    defects (``outputs`` weighted outputs per control step) would take over :data:`BOUND_MEMORY_LIMIT_BYTES`."""
+    need = 8.0 * N * (n * n + 6 * n + outputs + 8)
+    if need > BOUND_MEMORY_LIMIT_BYTES:
+        raise ValueError(f"bound() over duration_s={duration_s:g} s at control_hz={control_hz:g} needs about "
+                         f"{need / 2**30:.1f} GiB (its Riccati pass stores a {n}x{n} matrix per control step); "
+                         f"the limit is {BOUND_MEMORY_LIMIT_BYTES / 2**30:g} GiB: solve shorter runs (the bound of a "
+                         f"long run is that of its pieces to within the edges)")
+
+
+def _problem(sim: Simulator, human: HumanParams, seat: SeatParams, coupling: str, control_hz: float, N: int,
+             sub: int, window: tuple[int, int]):
+    """The linear model of the run ``sim`` and its blocked problem over ``N`` control periods of ``sub`` output
+    steps, the cost counted on the periods ``window`` (first, end): (weighted model, fine model, road inputs,
+    :class:`_Blocked`, the cost's linear terms qr0, rr0)."""
+    k0, k1 = window
+    h = 1.0 / control_hz
+    v = sim.vehicle_params[0]
+    m = linear_model(human, seat, v, "active", coupling)
+    wm = weighted_model(m, band_limit=True)  # X = (plant, filters); inputs u, road heights front/rear, their rates
+    if np.any(wm.Dz != 0):
+        raise ValueError("bound() needs a force that reaches the accelerations through the actuator's lag only "
+                         "(seat actuator_tau > 0)")
+    nx, n = wm.nx, wm.A.shape[0]
+    _check_memory(N, n, sub * wm.Cz.shape[0], N / control_hz, control_hz)
+    fine = _fine(wm.A, wm.B, wm.E, sim.dt)
+    inputs = _road_inputs(sim, v.wheelbase, sim.dt, N * sub)
+    Ad, Bd, Qxx, Qxu, Quu, e_end, qr0, rr0 = _blocked_model(fine, wm.Cz, sim.dt, sub, inputs)
+    w = np.zeros(N)
+    w[k0:min(k1, N)] = 1.0
+    Ct = np.zeros(n)
+    Ct[:nx] = m.Cy[2]  # travel
+    # a vanishing force cost keeps the subproblems well posed (the accelerations do not feel the force
+    # directly: the actuator lag is in between): 1e-6 (m/s^2)^2 s at the force limit, every period
+    qp = _Blocked(A=Ad, B=Bd, Qxx=Qxx, Qxu=Qxu, Quu=Quu, e=e_end, Ct=Ct, w=w, fmax=seat.force_max,
+                  reg=1e-6 * h / seat.force_max ** 2)
+    return wm, fine, inputs, qp, qr0, rr0
+
+
 def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: float = 50.0, *,
           human: HumanParams | None = None, seat: SeatParams | None = None, vehicle=None,
           window_s: tuple[float, float] | str = "auto", control_hz: float = 100.0, stroke_fraction: float = 0.95,
@@ -157,41 +197,17 @@ def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: f
     N = int(round(duration_s * control_hz))
     start_s, end_s = cast(tuple[float, float], tuple(window))  # Simulator.build checked it
     k0, k1 = int(math.ceil(start_s * control_hz - 1e-9)), int(math.ceil(end_s * control_hz - 1e-9))
-    v = sim.vehicle_params[0]
-    m = linear_model(human, seat, v, "active", coupling)
-    wm = weighted_model(m, band_limit=True)  # X = (plant, filters); inputs u, road heights front/rear, their rates
-    if np.any(wm.Dz != 0):
-        raise ValueError("bound() needs a force that reaches the accelerations through the actuator's lag only "
-                         "(seat actuator_tau > 0)")
-    nx, n = wm.nx, wm.A.shape[0]
     sub = int(round(per))
-    need = 8.0 * N * (n * n + 6 * n + sub * wm.Cz.shape[0] + 8)  # the Riccati pass's P and K, the defects
-    if need > BOUND_MEMORY_LIMIT_BYTES:
-        raise ValueError(f"bound() over duration_s={duration_s:g} s at control_hz={control_hz:g} needs about "
-                         f"{need / 2**30:.1f} GiB (its Riccati pass stores a {n}x{n} matrix per control step); "
-                         f"the limit is {BOUND_MEMORY_LIMIT_BYTES / 2**30:g} GiB: solve shorter runs (the bound of a "
-                         f"long run is that of its pieces to within the edges)")
-    fine = _fine(wm.A, wm.B, wm.E, sim.dt)
-    inputs = _road_inputs(sim, v.wheelbase, sim.dt, N * sub)
-    Ad, Bd, Qxx, Qxu, Quu, e_end, qr0, rr0 = _blocked_model(fine, wm.Cz, sim.dt, sub, inputs)
-    w = np.zeros(N)
-    w[k0:min(k1, N)] = 1.0
-    lim = stroke_fraction * seat.stroke
-    fmax = seat.force_max
-    # a vanishing force cost keeps the subproblems well posed (the accelerations do not feel the force
-    # directly: the actuator lag is in between): 1e-6 (m/s^2)^2 s at the force limit, every period
-    reg = 1e-6 * h / fmax ** 2
-    Ct = np.zeros(n)
-    Ct[:nx] = m.Cy[2]  # travel
+    wm, fine, inputs, qp, qr0, rr0 = _problem(sim, human, seat, coupling, control_hz, N, sub, (k0, k1))
+    w, Ct = qp.w, qp.Ct
+    lim, fmax = stroke_fraction * seat.stroke, seat.force_max
     zoff, toff = np.zeros((N * sub, wm.Cz.shape[0])), np.zeros(N)  # defects of the linear model (refinement)
-    admm = {"s": np.zeros((N, 2)), "lam": np.zeros((N, 2)), "rho": rho0}
-    ric = {"rho": None}
+    admm, ric = {"s": np.zeros((N, 2)), "lam": np.zeros((N, 2)), "rho": rho0}, {"rho": None}
     iterations, refinements = 0, 0
     while True:
         qo, ro = _offset_terms(fine, wm.Cz, sim.dt, sub, zoff)
         qr, rr = (qr0 + qo) * w[:, None], (rr0 + ro) * w
-        X, U, it, prim, converged = _admm(Ad, Bd, Qxx, Qxu, Quu, e_end, qr, rr, Ct, w, lim, fmax, reg, toff,
-                                          admm, ric, max_iterations, tolerance)
+        X, U, it, prim, converged = _admm(qp, qr, rr, lim, toff, admm, ric, max_iterations, tolerance)
         iterations += it
         U = np.clip(U, -fmax, fmax)
         z_lin = _outputs(fine, wm.Cz, sub, inputs, U)
@@ -215,18 +231,37 @@ def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: f
                        primal_residual=prim, run=run, refinements=refinements)
 
 
-def _admm(Ad, Bd, Qxx, Qxu, Quu, e_end, qr, rr, Ct, w, lim, fmax, reg, toff, st, ric, max_iterations, tolerance):
+@dataclass(frozen=True)
+class _Blocked:
+    """The blocked linear-quadratic problem of one run (:func:`_blocked_model`): the period's transition ``A``
+    (n, n) and ``B`` (n, 1), the cost's quadratic blocks ``Qxx``, ``Qxu``, ``Quu``, the road's effect ``e`` (N, n)
+    on each next state, the travel row ``Ct`` (n,), the window's weights ``w`` (N,), the force limit ``fmax`` (N)
+    and the force regularisation ``reg``."""
+
+    A: np.ndarray
+    B: np.ndarray
+    Qxx: np.ndarray
+    Qxu: np.ndarray
+    Quu: np.ndarray
+    e: np.ndarray
+    Ct: np.ndarray
+    w: np.ndarray
+    fmax: float
+    reg: float
+
+
+def _admm(qp: _Blocked, qr, rr, lim, toff, st, ric, max_iterations, tolerance):
     """ADMM on the blocked model from the warm start ``st`` (``s``, ``lam``, ``rho``; updated in place), the
     travel constraint ``|Ct X + toff| <= lim`` and the force box. ``ric`` caches the Riccati recursion of
     the current penalty. Returns (X, U, iterations, primal residual, converged)."""
     s, lam, rho = st["s"], st["lam"], st["rho"]
-    N = w.size
+    Ct, fmax, N = qp.Ct, qp.fmax, qp.w.size
     if ric.get("rho") != rho or ric.get("lim") != lim:
-        ric.update(rho=rho, lim=lim, value=_riccati(Ad, Bd, Qxx, Qxu, Quu, Ct, w, rho, lim, fmax, reg))
+        ric.update(rho=rho, lim=lim, value=_riccati(qp, rho, lim))
     converged = False
     off = np.stack([toff / lim, np.zeros(N)], axis=1)
     for it in range(1, max_iterations + 1):
-        X, U = _lq_solve(Ad, Bd, e_end, ric["value"], qr, rr, Ct, s - lam - off, rho, lim, fmax)
+        X, U = _lq_solve(qp, ric["value"], qr, rr, s - lam - off, rho, lim)
         c = np.stack([X[:N] @ Ct / lim, U / fmax], axis=1) + off
         s_old = s
         s = np.clip(c + lam, -1.0, 1.0)
@@ -240,7 +275,7 @@ def _admm(Ad, Bd, Qxx, Qxu, Quu, e_end, qr, rr, Ct, w, lim, fmax, reg, toff, st,
             f = 4.0 if prim > dual else 0.25
             rho *= f
             lam /= f
-            ric.update(rho=rho, lim=lim, value=_riccati(Ad, Bd, Qxx, Qxu, Quu, Ct, w, rho, lim, fmax, reg))
+            ric.update(rho=rho, lim=lim, value=_riccati(qp, rho, lim))
     st.update(s=s, lam=lam, rho=rho)
     return X, U, it, prim, converged
 
@@ -344,9 +379,10 @@ def _road_inputs(sim: Simulator, wheelbase: float, h: float, N: int) -> np.ndarr
     return out
 
 
-def _riccati(A, B, Qxx, Qxu, Quu, Ct, w, rho, lim, fmax, reg):
+def _riccati(qp: _Blocked, rho: float, lim: float):
     """The time-varying Riccati recursion of the ADMM subproblem (its quadratic part only):
     value matrices P (N+1, n, n), gains K (N, n) and the input Hessians Huu (N,)."""
+    A, B, Qxx, Qxu, Quu, Ct, w, fmax, reg = qp.A, qp.B, qp.Qxx, qp.Qxu, qp.Quu, qp.Ct, qp.w, qp.fmax, qp.reg
     N, n = w.size, A.shape[0]
     Qc = rho * np.outer(Ct, Ct) / lim ** 2
     Rc = rho / fmax ** 2
@@ -367,13 +403,13 @@ def _riccati(A, B, Qxx, Qxu, Quu, Ct, w, rho, lim, fmax, reg):
     return P, K, Huu
 
 
-def _lq_solve(A, B, e, riccati, qr, rr, Ct, target, rho, lim, fmax):
-    """The ADMM subproblem: the LQ optimum with the road known (its effect ``e`` on each next state) and
+def _lq_solve(qp: _Blocked, riccati, qr, rr, target, rho: float, lim: float):
+    """The ADMM subproblem: the LQ optimum with the road known (its effect ``qp.e`` on each next state) and
     the constraint targets ``target``."""
     P, K, Huu = riccati
-    q = qr - rho * np.outer(target[:, 0], Ct) / lim
-    ru = rr - rho * target[:, 1] / fmax
-    return _affine_pass(A, np.ascontiguousarray(B[:, 0]), np.ascontiguousarray(e), P, K, Huu, q, ru)
+    q = qr - rho * np.outer(target[:, 0], qp.Ct) / lim
+    ru = rr - rho * target[:, 1] / qp.fmax
+    return _affine_pass(qp.A, np.ascontiguousarray(qp.B[:, 0]), np.ascontiguousarray(qp.e), P, K, Huu, q, ru)
 
 
 @njit(cache=True)

@@ -298,15 +298,7 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
 
     limits = _bounds(out, conditions, duration_s, vehicle, executor, say)
 
-    # 2. the policies: train the recipe's seeds (or reuse them)
-    runs: dict[str, list[str]] = {}
-    if recipe is not None:
-        folders = [os.path.join(out, f"seed_{s}") for s in seeds]
-        seed_jobs = [({**recipe.to_dict(), "seed": s}, d) for s, d in zip(seeds, folders)]
-        say(f"training {len(seeds)} seeds (reused where finished)")
-        runs["rl"] = _run(train_executor, _train_task, seed_jobs)
-    for name, p in zip(policy_names, policies):
-        runs[name] = [p]
+    runs = _policies(out, recipe, seeds, dict(zip(policy_names, policies)), train_executor, say)
 
     gains = gains or shipped_gains()
     setups = {"passive": [seat_setup("passive", gains, vehicle)]}
@@ -326,11 +318,7 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
     per_seat = {name: _seat_summary(agg[name], s, ride[name], hits[name], hits["passive"][0], valid,
                                     runs.get(name), trained if name == "rl" else 0)
                 for name, s in scores.items()}
-    # like with like: the reference seats of a policy see what it sees (the preview MPC sees the road ahead)
-    same_info = [c for c in classic if c not in PREVIEW_SEATS]
-    best_classic = max(same_info, key=lambda c: per_seat[c]["iqm"], default=None)
-    safe = [c for c in same_info if per_seat[c]["admissible"]]
-    best_safe = max(safe, key=lambda c: per_seat[c]["iqm"], default=None)
+    best_classic, best_safe = _best_references(classic, per_seat)
     names = [condition_name(c) for c in conditions]
     result = {
         "protocol": "agents.benchmark (normalised score (passive - seat) / (passive - bound); IQM over runs x "
@@ -348,6 +336,29 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
     atomic_write_text(os.path.join(out, "benchmark.json"), json.dumps(result, indent=1, allow_nan=False))
     say("done")
     return result
+
+
+def _policies(out: str, recipe: TrainConfig | None, seeds: list[int], given: dict[str, str],
+              train_executor: Executor | None, say: Callable[[str], None]) -> dict[str, list[str]]:
+    """Step 2: the policy folders of each learned seat: the recipe's ``seeds`` trained into ``out/seed_K`` (a
+    finished seed reused, an interrupted one resumed) as ``"rl"``, and the ``given`` folders by name."""
+    runs: dict[str, list[str]] = {}
+    if recipe is not None:
+        folders = [os.path.join(out, f"seed_{s}") for s in seeds]
+        seed_jobs = [({**recipe.to_dict(), "seed": s}, d) for s, d in zip(seeds, folders)]
+        say(f"training {len(seeds)} seeds (reused where finished)")
+        runs["rl"] = _run(train_executor, _train_task, seed_jobs)
+    runs.update({name: [path] for name, path in given.items()})
+    return runs
+
+
+def _best_references(classic: Sequence[str], per_seat: dict) -> tuple[str | None, str | None]:
+    """The best classic seat by IQM, and the best admissible one, among those on the learned seats' information:
+    like with like (the preview MPC, which sees the road ahead, is no reference for a policy that does not)."""
+    same_info = [c for c in classic if c not in PREVIEW_SEATS]
+    best = max(same_info, key=lambda c: per_seat[c]["iqm"], default=None)
+    safe = [c for c in same_info if per_seat[c]["admissible"]]
+    return best, max(safe, key=lambda c: per_seat[c]["iqm"], default=None)
 
 
 def _bounds(out: str, conditions: list[dict], duration_s: float, vehicle: str | None, executor: Executor | None,
