@@ -83,8 +83,6 @@ class MPC(LQG):
         super().__init__(core, r_force=r_force, q_travel=q_travel, member=member, road_class=road_class,
                          sensor_std=sensor_std, endstop_guard=None,
                          innovation_gate=innovation_gate, human=human)
-        from scipy.linalg import solve_discrete_are
-
         self.rows: np.ndarray | None = None  # which members of the core the rows of a call are (None: all)
         self.bank: list | None = None
         self.masses: np.ndarray | None = None
@@ -97,6 +95,43 @@ class MPC(LQG):
             self.bank = [self._design_for(member_human(core.nominal, {"body_mass": float(mk)}), design)
                          for mk in self.masses]
 
+        n_periods, blocks = self._horizon(preview_s, horizon_s, blocks, travel_limit, slack_weight, tube, tube_s)
+        self.horizon_s, self.blocks = n_periods * self.dt, blocks
+        self.travel_limit, self.slack_weight = float(travel_limit), float(slack_weight)
+        self.tube, self.tube_s = float(tube), float(tube_s)
+        self._ratio: np.ndarray | None = None  # this call's travel limit per row, in units of limit_m (the tube)
+        self._pred: np.ndarray | None = None  # the plan's travel at the end of this period, per row
+        Ad, Bd, Q, S, R, P, Ct, Ew0, Ew1, Meq = self._planning_model()
+        self.plan_model = {"Ad": Ad, "Bd": Bd, "Q": Q, "S": S, "R": R, "P": P}  # stage cost X'QX + 2X'Su + u'Ru
+        c = _condense(Ad, Bd, Q, S, R, P, Ct, blocks, Ew0=Ew0, Ew1=Ew1, Meq=Meq)
+        self._H, self._F, self._Fw = c["H"], c["F"], c["Fw"]  # plan's linear term: F X0 + Fw W
+        self._Hinv_F = np.linalg.solve(self._H, self._F)  # the unconstrained plan: v = -(Hinv_F X0 + Hinv_Fw W)
+        self._Hinv_Fw = None if self._Fw is None else np.linalg.solve(self._H, self._Fw)
+        self._trv_x, self._trv_v, self._trv_w = c["trv_x"], c["trv_v"], c["trv_w"]  # travel at periods 1..N
+        self.limit_m = self.travel_limit * self.stroke
+        nv, N = len(blocks), n_periods
+        # the QP with the slack s >= 0, scaled: forces in units of force_max, the slack and travel in units of the
+        # limit; rows  trv_v v - s <= 1 - trv0  and  trv_v v + s >= -1 - trv0
+        fm, lm = self.fmax, self.limit_m
+        self._Hq = np.zeros((nv + 1, nv + 1))
+        self._Hq[:nv, :nv] = self._H * fm * fm
+        self._Hq[nv, nv] = self.slack_weight
+        rows = self._trv_v * (fm / lm)
+        self._Aq = np.vstack([np.hstack([rows, -np.ones((N, 1))]), np.hstack([rows, np.ones((N, 1))])])
+        self.nv = nv
+        self._t_k = self.dt * np.arange(N + 1)  # the road's sample times over the horizon (preview)
+        self.wheelbase = float(core.sim.vehicle_params[member].wheelbase)
+        self.solves = 0  # QPs solved (members whose unconstrained plan broke a limit)
+        self.failures = 0  # QPs the solver could not solve (the clipped unconstrained plan was applied)
+        if self.preview_s > 0:
+            cls = road_class or core.rand.road_classes[0]
+            cls = "C" if str(cls).lower() == "flat" else str(cls).upper()
+            self._preview_estimator(2 * math.pi ** 2 * road_mod.ROAD_CLASSES[cls] * road_mod.N0 ** 2
+                                    * float(np.max(core.sim.speed)))
+
+    def _horizon(self, preview_s, horizon_s, blocks, travel_limit, slack_weight, tube, tube_s) -> tuple[int, tuple]:
+        """Check the horizon's options (units and ranges in the class docstring); set ``preview_s``; return the
+        horizon's control periods and its move blocks."""
         if not (is_number(preview_s) and 0 <= preview_s <= 5.0):
             raise ValueError(f"preview_s={preview_s!r} must be in [0, 5] s (0: no road knowledge)")
         self.preview_s = float(preview_s)
@@ -116,11 +151,15 @@ class MPC(LQG):
             raise ValueError(f"tube={tube!r} must be in [0, 10] (r.m.s. travel prediction errors; 0: off)")
         if not (is_number(tube_s) and tube_s >= self.dt):
             raise ValueError(f"tube_s={tube_s!r} must be at least one control period ({self.dt:g} s)")
-        self.horizon_s, self.blocks = n_periods * self.dt, blocks
-        self.travel_limit, self.slack_weight = float(travel_limit), float(slack_weight)
-        self.tube, self.tube_s = float(tube), float(tube_s)
-        self._ratio: np.ndarray | None = None  # this call's travel limit per row, in units of limit_m (the tube)
-        self._pred: np.ndarray | None = None  # the plan's travel at the end of this period, per row
+        return n_periods, blocks
+
+    def _planning_model(self):
+        """The planning model at the control period, X = (plant, weighting filters) with the road ahead a known
+        input (preview) or (plant, filters, road heights) with the road decaying (none), and its stage cost
+        X'QX + 2X'Su + u'Ru with the terminal Riccati weight P: (Ad, Bd, Q, S, R, P, Ct, Ew0, Ew1, Meq), the road
+        terms None without preview."""
+        from scipy.linalg import solve_discrete_are
+
         m, nx, nf, dt = self.model, self.nx, self.nf, self.dt
         wm = weighted_model(m)
         Cz, Dz, Ct = self._design
@@ -148,32 +187,7 @@ class MPC(LQG):
         S = (Cz.T @ Dz) * dt
         R = (Dz.T @ Dz + self.r_force / self.fmax ** 2) * dt
         P = solve_discrete_are(Ad, Bd, Q + 1e-12 * np.eye(n), R, s=S)
-        self.plan_model = {"Ad": Ad, "Bd": Bd, "Q": Q, "S": S, "R": R, "P": P}  # stage cost X'QX + 2X'Su + u'Ru
-        c = _condense(Ad, Bd, Q, S, R, P, Ct, blocks, Ew0, Ew1, Meq)
-        self._H, self._F, self._Fw = c["H"], c["F"], c["Fw"]  # plan's linear term: F X0 + Fw W
-        self._Hinv_F = np.linalg.solve(self._H, self._F)  # the unconstrained plan: v = -(Hinv_F X0 + Hinv_Fw W)
-        self._Hinv_Fw = None if self._Fw is None else np.linalg.solve(self._H, self._Fw)
-        self._trv_x, self._trv_v, self._trv_w = c["trv_x"], c["trv_v"], c["trv_w"]  # travel at periods 1..N
-        self.limit_m = self.travel_limit * self.stroke
-        nv, N = len(blocks), n_periods
-        # the QP with the slack s >= 0, scaled: forces in units of force_max, the slack and travel in units of the
-        # limit; rows  trv_v v - s <= 1 - trv0  and  trv_v v + s >= -1 - trv0
-        fm, lm = self.fmax, self.limit_m
-        self._Hq = np.zeros((nv + 1, nv + 1))
-        self._Hq[:nv, :nv] = self._H * fm * fm
-        self._Hq[nv, nv] = self.slack_weight
-        rows = self._trv_v * (fm / lm)
-        self._Aq = np.vstack([np.hstack([rows, -np.ones((N, 1))]), np.hstack([rows, np.ones((N, 1))])])
-        self.nv = nv
-        self._t_k = dt * np.arange(N + 1)  # the road's sample times over the horizon (preview)
-        self.wheelbase = float(core.sim.vehicle_params[member].wheelbase)
-        self.solves = 0  # QPs solved (members whose unconstrained plan broke a limit)
-        self.failures = 0  # QPs the solver could not solve (the clipped unconstrained plan was applied)
-        if self.preview_s > 0:
-            cls = road_class or core.rand.road_classes[0]
-            cls = "C" if str(cls).lower() == "flat" else str(cls).upper()
-            self._preview_estimator(2 * math.pi ** 2 * road_mod.ROAD_CLASSES[cls] * road_mod.N0 ** 2
-                                    * float(np.max(core.sim.speed)))
+        return Ad, Bd, Q, S, R, P, Ct, Ew0, Ew1, Meq
 
     def road_preview(self) -> np.ndarray:
         """(B, 2 (N + 1)) the road heights under the front and rear wheels at the horizon's periods (m), front and
@@ -375,7 +389,7 @@ def _hold_integrals(A: np.ndarray, E: np.ndarray, dt: float) -> tuple[np.ndarray
     return X[:n, n:n + m], X[:n, n + m:]
 
 
-def _condense(Ad, Bd, Q, S, R, P, Ct, blocks, Ew0=None, Ew1=None, Meq=None) -> dict:
+def _condense(Ad, Bd, Q, S, R, P, Ct, blocks, *, Ew0=None, Ew1=None, Meq=None) -> dict:
     """The receding-horizon problem over ``sum(blocks)`` periods in the forces of the blocks ``v``:
     cost ``1/2 v' H v + (F X0 + Fw W)' v`` (+ constant) and the travel at the ends of periods 1..N,
     ``trv_x X0 + trv_v v + trv_w W``. ``W`` (2 (N + 1),): known road heights, front and rear at each period's
