@@ -84,14 +84,20 @@ class Controller:
     seat = "active"
     needs_full_obs = False
     may_be_infinite: tuple[str, ...] = ()  # gains for which +inf means "off"
+    rows: np.ndarray | None = None
+    """Which members of the core the rows of the next ``act``/``predict`` call are (None: all, in order). Whoever
+    drives a controller on a subset of the members sets it; controllers that hold per-member designs read it."""
+    occupant_mass: np.ndarray | None = None
+    """The body masses (kg) of the rows of the next call, where they are not the core's (None: the core's), e.g.
+    an ended episode's occupant; an occupant-aware controller picks its design by it, the others ignore it."""
 
     def __init__(self, core: SeatControlCore):
         self.core = core
         self.seat = core.cfg.seat
         self.dt = 1.0 / core.cfg.control_hz
-        self.fmax = float(core.sim.seat_params[0].force_max)
-        self.c_min = float(core.sim.seat_params[0].c_min)
-        self.c_max = float(core.sim.seat_params[0].c_max)
+        self.fmax = float(core.fmax[0])
+        self.c_min = float(core.c_min[0])
+        self.c_max = float(core.c_max[0])
         if self.needs_full_obs and core.cfg.obs != "full":
             raise ValueError(f"{type(self).__name__} needs the full state: make the environment with obs='full'")
         if self.seat not in self.supported_seats():

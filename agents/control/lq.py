@@ -22,7 +22,7 @@ class _LQBase(Controller):
     def __init__(self, core, *, r_force: float = 0.05, q_travel: float = 2e4, member: int = 0,
                  endstop_guard: float | None = 0.85, human=None):
         super().__init__(core)
-        self.stroke = float(core.sim.seat_params[member].stroke)
+        self.stroke = float(core.stroke[member])
         if endstop_guard is not None and not (0 < endstop_guard <= 1.5):
             raise ValueError(f"endstop_guard={endstop_guard!r} must be a fraction of the stroke in (0, 1.5] or None")
         self.guard = None if endstop_guard is None else float(endstop_guard)
@@ -119,7 +119,7 @@ class LQG(_LQBase):
         nx = self.nx
         cls = road_class or core.rand.road_classes[0]
         cls = "C" if str(cls).lower() == "flat" else str(cls).upper()
-        v = float(np.max(core.sim.speed))
+        v = float(np.max(core.speed_ms))
         # road heights: leaky integrated white noise with the ISO 8608 velocity intensity
         S_w = 2 * math.pi ** 2 * road_mod.ROAD_CLASSES[cls] * road_mod.N0 ** 2 * v
         leak = 2 * math.pi * 0.05

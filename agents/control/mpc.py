@@ -120,14 +120,14 @@ class MPC(LQG):
         self._Aq = np.vstack([np.hstack([rows, -np.ones((N, 1))]), np.hstack([rows, np.ones((N, 1))])])
         self.nv = nv
         self._t_k = self.dt * np.arange(N + 1)  # the road's sample times over the horizon (preview)
-        self.wheelbase = float(core.sim.vehicle_params[member].wheelbase)
+        self.wheelbase = float(core.wheelbase)
         self.solves = 0  # QPs solved (members whose unconstrained plan broke a limit)
         self.failures = 0  # QPs the solver could not solve (the clipped unconstrained plan was applied)
         if self.preview_s > 0:
             cls = road_class or core.rand.road_classes[0]
             cls = "C" if str(cls).lower() == "flat" else str(cls).upper()
             self._preview_estimator(2 * math.pi ** 2 * road_mod.ROAD_CLASSES[cls] * road_mod.N0 ** 2
-                                    * float(np.max(core.sim.speed)))
+                                    * float(np.max(core.speed_ms)))
 
     def _horizon(self, preview_s, horizon_s, blocks, travel_limit, slack_weight, tube, tube_s) -> tuple[int, tuple]:
         """Check the horizon's options (units and ranges in the class docstring); set ``preview_s``; return the
@@ -182,7 +182,7 @@ class MPC(LQG):
             A[nx + nf:, nx + nf:] = -PLAN_LEAK * np.eye(2)
             Ad, Bd = zoh(A, np.vstack([wm.B, np.zeros((2, 1))]), dt)
             Cz, Ct = np.hstack([Cz, np.zeros((Cz.shape[0], 2))]), np.hstack([Ct, np.zeros((1, 2))])
-            Ew0 = Ew1 = Meq = None  # type: ignore[assignment]  # no road preview: no road terms
+            Ew0 = Ew1 = Meq = None  # no road preview: no road terms
         Q = (Cz.T @ Cz + self.q_travel * Ct.T @ Ct) * dt
         S = (Cz.T @ Dz) * dt
         R = (Dz.T @ Dz + self.r_force / self.fmax ** 2) * dt
@@ -194,7 +194,7 @@ class MPC(LQG):
         rear alternating: the preview sensor's reading (the rear wheel's from the front wheel's past)."""
         core = self.core
         rows = self.rows if self.rows is not None else np.arange(core.n)
-        ahead = core.sim.speed[rows, None] * self._t_k[None, :]
+        ahead = core.speed_ms[rows, None] * self._t_k[None, :]
         k = self._t_k.size
         # through the environment's preview sensor (its noise and reach): the front wheel's, then the rear's
         z = core.preview_reading(np.hstack([ahead, ahead - self.wheelbase]), rows)

@@ -155,7 +155,7 @@ class SeatPolicy:
         self.base = base
         self.residual_scale = float(residual_scale)
         self.fade = tuple(fade)
-        self.stroke = float(base.core.sim.seat_params[0].stroke if base is not None else SeatParams().stroke)
+        self.stroke = float(base.core.stroke[0] if base is not None else SeatParams().stroke)
         self.washout_s = float(washout_s) if base is not None else 0.0
         self.name = name
         self.config = dict(config or {})

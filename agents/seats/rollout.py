@@ -133,7 +133,7 @@ def _step_episodes(env, ctrl, obs, k0: int, record: bool) -> np.ndarray | None:
     start = np.ones(env.num_envs, bool)
     for k in range(core.max_steps):
         if k == k0:
-            core.sim.restart_window()
+            core.restart_window()
         action, state = ctrl.predict(obs, state=state, episode_start=start, deterministic=True)
         start[:] = False
         if hist is not None:
@@ -176,8 +176,8 @@ def window_argument(window_s: tuple[float, float | None] | None | str,
 
 def _episode_metrics(core, controller, ctrl, episodes: int, seed: int, w0: float) -> dict[str, Any]:
     """The window's ride values and seat statistics of every episode, from the simulator's accumulators."""
-    rv = core.sim.ride()
-    stats = core.sim.statistics()
+    rv = core.ride()
+    stats = core.statistics()
     ride = rv.overall
     finite = ride[np.isfinite(ride)]
     return {
@@ -188,7 +188,7 @@ def _episode_metrics(core, controller, ctrl, episodes: int, seed: int, w0: float
         "vdv": rv.vdv_overall.tolist(),
         "crest_factor": np.max(np.stack([rv.crest[nm] for nm in rv.crest]), axis=0).tolist(),
         **{k: v.tolist() for k, v in stats.items() if k != "end_stop_time_s"},
-        "diverged": core.sim.diverged.tolist(),
+        "diverged": core.diverged.tolist(),
         "human": {k: v.tolist() for k, v in core.human_values.items()},
         "window_s": [w0, core.cfg.duration_s],
         "ride_index_mean": float(np.mean(finite)) if finite.size else math.nan,

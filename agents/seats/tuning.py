@@ -313,8 +313,7 @@ class _Groups(Controller):
     def act(self, obs, state):
         out = np.zeros(obs.shape[0])
         for idx, c in self.parts:
-            if hasattr(c, "rows"):
-                c.rows = idx  # which environment copies this controller drives
+            c.rows = idx  # which environment copies this controller drives
             a, s = c.act(obs[idx], state[idx])
             out[idx] = a
             state[idx] = s

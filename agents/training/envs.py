@@ -40,7 +40,7 @@ class BaseControllerVecEnv(VecEnvWrapper):
         self.scale = float(residual_scale)
         self.fade = tuple(fade)
         self.washout_s = float(washout_s)
-        self.stroke = float(base.core.sim.seat_params[0].stroke)
+        self.stroke = float(base.core.stroke[0])
         d = augmented_obs_dim(venv.observation_space.shape[0], base, self.washout_s > 0)
         space = spaces.Box(-np.inf, np.inf, shape=(d,), dtype=np.float32)
         super().__init__(venv, observation_space=space)
@@ -108,12 +108,9 @@ class BaseControllerVecEnv(VecEnvWrapper):
                 # the final observation with the residual's state at the episode's end (SB3 bootstraps
                 # the value of truncated episodes from it)
                 t = infos[i]["terminal_observation"][None].astype(float)
-                aware = hasattr(self.base, "occupant_mass")  # an occupant-aware base: the ended episode's
-                if aware:
-                    self.base.occupant_mass = self._masses[[i]]
+                self.base.occupant_mass = self._masses[[i]]  # an occupant-aware base: the ended episode's
                 infos[i]["terminal_observation"] = residual_observation(self.base, t, self._state[i:i + 1])[0]
-                if aware:
-                    self.base.occupant_mass = None
+                self.base.occupant_mass = None
             self._state[i] = 0.0
         return self._augment(obs), rew, done, infos
 
@@ -159,7 +156,7 @@ def make_training_env(cfg: TrainConfig, seed: int | None = None):
         if cfg.paired_baseline:
             twin = SB3SeatVecEnv(num_envs=cfg.n_envs, seat=ENV_SEATS[cfg.env_id], **cfg.env)
             s0 = cfg.seed if seed is None else seed
-            twin.core.rngs = [np.random.default_rng([s0, 1, i]) for i in range(cfg.n_envs)]  # sensor noise
+            twin.core.seed_noise([[s0, 1, i] for i in range(cfg.n_envs)])  # its own sensor noise
             shadow = (twin.core, build_base(cfg, twin))
         venv = BaseControllerVecEnv(raw, base, cfg.residual_scale, cfg.residual_fade, shadow,
                                     cfg.residual_washout_s, relative=cfg.paired_reward == "relative")

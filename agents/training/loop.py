@@ -230,6 +230,9 @@ def _replay(cfg: TrainConfig, folder: str, model) -> str | None:
     if not same:
         vn.obs_rms, vn.ret_rms = saved
         return "replaying the recorded actions did not reproduce the checkpoint's normaliser (a changed environment?)"
+    # SB3 keeps where the next rollout starts in these three attributes and offers no public setter: learn()
+    # with reset_num_timesteps=False starts from them. They are the one place we write into SB3 (its 2.x
+    # OnPolicyAlgorithm/OffPolicyAlgorithm; test_interruptions checks the resumed run against an uninterrupted one).
     model._last_obs, model._last_episode_starts = obs, dones
     model._last_original_obs = vn.get_original_obs()
     return None

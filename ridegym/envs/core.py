@@ -11,7 +11,7 @@ seeded s + i follows the same trajectory as a single environment seeded s + i.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import fields
 from typing import Any
 
@@ -43,7 +43,24 @@ ROAD_MEMORY_LIMIT_BYTES = 2 * 1024 ** 3
 whole episode); a larger batch is refused when it is made, with the estimate."""
 
 class SeatControlCore:
-    """N seat-control models stepped together at the control rate."""
+    """N seat-control models stepped together at the control rate.
+
+    What controllers, rollouts and training may use (the rest is the environments' own):
+
+    ======================================  ===================================================================
+    ``cfg``, ``n``, ``rand``, ``nominal``   the :class:`CoreConfig`, the member count, the domain randomisation,
+                                            the nominal human
+    ``fmax``, ``stroke``, ``c_min``,        each member's seat hardware: actuator force limit (N), stroke (m),
+    ``c_max``, ``wheelbase``                damper range (N s/m); the vehicle's wheelbase (m)
+    ``speed_ms``                            each member's speed this episode (m/s)
+    ``human_values``, ``occupant_mass_kg``  each member's human stiffness/damping values and body mass (kg)
+    ``substeps_per_action``, ``max_steps``  physics steps per control step, control steps per episode
+    ``seat_params(b)``                      member ``b``'s :class:`ridegym.seat.SeatParams`
+    ``seed_noise(seeds)``                   reseed the members' sensor-noise generators
+    ``restart_window()``, ``ride()``,       the simulator's comfort accumulators: restart the window here, the
+    ``statistics()``, ``diverged``          ride values, the seat statistics and the diverged members since
+    ======================================  ===================================================================
+    """
 
     def __init__(self, n: int, config: CoreConfig):
         config.validate()
@@ -94,6 +111,8 @@ class SeatControlCore:
         self._sensed = (-1, -1)  # (batch step, reset count) at which step() left last_sensors fresh
         self.fmax = np.array([s.force_max for s in self.sim.seat_params])
         self.stroke = np.array([s.stroke for s in self.sim.seat_params])
+        self.c_min = np.array([s.c_min for s in self.sim.seat_params])
+        self.c_max = np.array([s.c_max for s in self.sim.seat_params])
         self._before = np.zeros_like(self.sim.ACC)
         self._lo: np.ndarray | None = None
         self._hi: np.ndarray | None = None
@@ -119,6 +138,41 @@ class SeatControlCore:
         self._state_views: dict[str, Any] = {"travel": self.last_sensors[:, 2], "actuator_force": self.sim.Y[:, 20],
                              "damping": self.damping, "human": self.human_values, "road": self.road_class,
                              "speed_kmh": self._speed_kmh}
+
+    # ------------------------------------------------ for controllers and rollouts
+    def seat_params(self, b: int = 0) -> SeatParams:
+        """Member ``b``'s seat hardware."""
+        return self.sim.seat_params[b]
+
+    @property
+    def speed_ms(self) -> np.ndarray:
+        """(n,) each member's speed this episode, m/s (a live view: read it, do not write it)."""
+        return self.sim.speed
+
+    def seed_noise(self, seeds: Sequence[Any]) -> None:
+        """Reseed the members' sensor-noise generators: member i draws from ``numpy.random.default_rng(seeds[i])``
+        (an int, a sequence of ints or a SeedSequence), e.g. a training twin whose noise must not repeat the
+        environment's."""
+        if len(seeds) != self.n:
+            raise ValueError(f"seed_noise needs one seed per member ({self.n}), got {len(seeds)}")
+        self.rngs = [np.random.default_rng(s) for s in seeds]
+
+    def restart_window(self) -> None:
+        """Start the comfort accumulators' window at the current step (every member)."""
+        self.sim.restart_window()
+
+    def ride(self) -> comfort.RideValues:
+        """The members' ride values over the window so far."""
+        return self.sim.ride()
+
+    def statistics(self) -> dict[str, np.ndarray]:
+        """The members' seat statistics (travel, end-stop contacts, force, power) over the window so far."""
+        return self.sim.statistics()
+
+    @property
+    def diverged(self) -> np.ndarray:
+        """(n,) bool: the members whose integration diverged or left the physical envelope."""
+        return self.sim.diverged
 
     # ---------------------------------------------------------- spaces
     def _bounds_cache(self) -> None:
