@@ -154,6 +154,47 @@ class SimResult:
 RECORD_LIMIT_BYTES = 2 * 1024 ** 3
 
 
+def _check_commands(seat: str, seat_damping, actuator_force) -> None:
+    """A command drives only the seat that has its actuator, and must be finite."""
+    for name, v, kind in (("seat_damping", seat_damping, "semiactive"), ("actuator_force", actuator_force, "active")):
+        if v is not None and seat != kind:
+            raise ValueError(f"{name} commands a {kind} seat; seat={seat!r} has no "
+                             f"{'controllable damper' if kind == 'semiactive' else 'actuator'} (use seat={kind!r}, or "
+                             f"seat_params=SeatParams(damping=...) for a passive seat's fixed damper)")
+        if v is not None and not np.all(np.isfinite(np.asarray(v, float))):
+            raise ValueError(f"{name} must be finite, got {np.asarray(v, float).ravel()[:5]}...")
+
+
+def _record_buffer(B: int, N: int, record_every: int) -> np.ndarray:
+    """The (B, NREC, samples) record of a run of ``N`` steps kept every ``record_every``-th; refused over
+    :data:`RECORD_LIMIT_BYTES`."""
+    m = (N + record_every - 1) // record_every
+    nbytes = B * kernel.NREC * m * 8
+    if nbytes > RECORD_LIMIT_BYTES:
+        raise ValueError(f"recording {B} members x {m} samples needs {nbytes / 2**30:.1f} GiB; "
+                         f"pass record=False (ride values are accumulated anyway) or record_every")
+    return np.full((B, kernel.NREC, m), np.nan)
+
+
+def _run_config(sim: Simulator, rig: FloorMotion | None, **settings: Any) -> dict[str, Any]:
+    """The run's settings as :attr:`SimResult.config` reports them (SI, speed in km/h): the roads or rig, the
+    speeds, the window (s), the vehicle's preset name, and ``settings`` as given."""
+    w0, w1 = sim.window
+    dt_s, duration_s = settings["dt_s"], float(settings["duration_s"])
+    B = sim.B
+    same_vehicle = all(v == sim.vehicle_params[0] for v in sim.vehicle_params)
+    return {
+        "road": sim.roads.names if sim.roads is not None else None,
+        "rig": rig.name if rig is not None else None,
+        "speed_kmh": [float(s * 3.6) for s in sim.speed] if B > 1 else float(sim.speed[0] * 3.6),
+        "duration_s": duration_s, "seat": settings["seat"], "human": settings["human"],
+        "coupling": settings["coupling"], "dt_s": dt_s,
+        "window_s": [w0 * dt_s, duration_s if w1 is None else w1 * dt_s], "combine": settings["combine"],
+        "ride_components": settings["ride_components"],
+        "vehicle": _vehicle_name(sim.vehicle_params[0]) if same_vehicle else "custom",
+    }
+
+
 def simulate(road: str | RoadProfile | Sequence = "C", speed_kmh=60.0, duration_s: float = 50.0,
              seat: str = "rigid", human: str = "nonlinear", coupling: str = "full", seed=0,
              params: Mapping[str, Any] | None = None, *, dt_s: float = 1e-3,
@@ -200,14 +241,7 @@ def simulate(road: str | RoadProfile | Sequence = "C", speed_kmh=60.0, duration_
     """
     comfort.check_combine(combine)
     record_every = integer("record_every", record_every, 1)
-    for name, v, kind in (("seat_damping", seat_damping, "semiactive"), ("actuator_force", actuator_force, "active")):
-        if v is not None and seat != kind:  # a command drives only the seat that has its actuator
-            raise ValueError(f"{name} commands a {kind} seat; seat={seat!r} has no "
-                             f"{'controllable damper' if kind == 'semiactive' else 'actuator'} (use seat={kind!r}, or "
-                             f"seat_params=SeatParams(damping=...) for a passive seat's fixed damper)")
-    for name, v in (("seat_damping", seat_damping), ("actuator_force", actuator_force)):
-        if v is not None and not np.all(np.isfinite(np.asarray(v, float))):
-            raise ValueError(f"{name} must be finite, got {np.asarray(v, float).ravel()[:5]}...")
+    _check_commands(seat, seat_damping, actuator_force)
     sim = Simulator.build(road, speed_kmh, duration_s, seat, human, coupling, seed, params,
                           dt_s=dt_s, window_s=window_s, combine=combine, rig=rig,
                           human_params=human_params, seat_params=seat_params,
@@ -215,14 +249,7 @@ def simulate(road: str | RoadProfile | Sequence = "C", speed_kmh=60.0, duration_
     B, N = sim.B, sim.n_steps
     if record is None:
         record = B == 1
-    rec = None
-    if record:
-        m = (N + record_every - 1) // record_every
-        nbytes = B * kernel.NREC * m * 8
-        if nbytes > RECORD_LIMIT_BYTES:
-            raise ValueError(f"recording {B} members x {m} samples needs {nbytes / 2**30:.1f} GiB; "
-                             f"pass record=False (ride values are accumulated anyway) or record_every")
-        rec = np.full((B, kernel.NREC, m), np.nan)
+    rec = _record_buffer(B, N, record_every) if record else None
     series = _force_series(actuator_force, B, N)
     if series is None:
         sim.step(N, force=actuator_force, damping=seat_damping, record=rec, rec_every=record_every)
@@ -232,17 +259,8 @@ def simulate(road: str | RoadProfile | Sequence = "C", speed_kmh=60.0, duration_
             sim.step(per, force=np.ascontiguousarray(series[:, k]), damping=seat_damping, record=rec,
                      rec_every=record_every, record_from=0)
     messages = sim.failure_messages()
-    w0, w1 = sim.window
-    config = {
-        "road": sim.roads.names if sim.roads is not None else None,
-        "rig": rig.name if rig is not None else None,
-        "speed_kmh": [float(s * 3.6) for s in sim.speed] if B > 1 else float(sim.speed[0] * 3.6),
-        "duration_s": float(duration_s), "seat": seat, "human": human, "coupling": coupling,
-        "dt_s": dt_s, "window_s": [w0 * dt_s, float(duration_s) if w1 is None else w1 * dt_s], "combine": combine,
-        "ride_components": ride_components,
-        "vehicle": (_vehicle_name(sim.vehicle_params[0]) if all(v == sim.vehicle_params[0] for v in sim.vehicle_params)
-                    else "custom"),
-    }
+    config = _run_config(sim, rig, duration_s=duration_s, seat=seat, human=human, coupling=coupling, dt_s=dt_s,
+                         combine=combine, ride_components=ride_components)
     res = SimResult(ride=sim.ride(), **sim.statistics(),  # type: ignore[arg-type]  # the statistics' fields
                     diverged=sim.diverged.copy(), messages=messages, config=config)
     if rec is not None:

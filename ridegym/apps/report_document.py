@@ -161,26 +161,7 @@ def document(res: dict) -> Document:
     if res.get("design") and res["design"].get("seats"):
         _design_section(doc, res["design"])
     if res.get("bound"):
-        roads = res["settings"]["roads"]
-        lim = res["bound"]["roads"]
-        src = sorted({lim[r].get("source", "solved") for r in roads})
-        doc.heading("The ceiling: the clairvoyant limit and normalised scores")
-        doc.para("The limit (ridegym.bound) is the best force any active seat could apply on the road, knowing it "
-                 "in advance: the optimum on the linearised model with the weighting filters, travel within 95 % "
-                 "of the stroke, force within its limit, for the nominal condition. Its force replayed in the "
-                 "nonlinear simulator gives the second line. Score = (passive - seat) / (passive - limit) at the "
-                 "nominal condition (each seat's nominal run): 0 is the tuned passive seat, 1 the limit, below 0 "
-                 "worse than passive. The limits come from "
-                 + (" and ".join("the shipped table (ridegym/apps/data/bounds.json, tools/solve_bounds.py)"
-                                 if x == "table" else "a solve in this run" for x in src)) + ".")
-        head = ["", *[f"road {r}" for r in roads]]
-        body = [["limit (linear model)", *[f"{lim[r]['ride_index']:.4f}" for r in roads]],
-                ["limit replayed", *[f"{lim[r]['replayed']:.4f}" + (f" ({lim[r]['replayed_end_stop_hits']} hits)"
-                                                                    if lim[r]["replayed_end_stop_hits"] else "")
-                                     for r in roads]]]
-        for seat, sc in res["bound"]["scores"].items():
-            body.append([f"score: {seat}", *[f"{sc[r]:+.2f}" if r in sc else "" for r in roads]])
-        doc.table(head, body)
+        _bound_section(doc, res)
     doc.heading("Ride-index distributions")
     doc.image("fig_pdfs.png")
     doc.heading(f"Comfort-band probabilities (road {focus})")
@@ -192,6 +173,37 @@ def document(res: dict) -> Document:
     doc.heading("Spectra and time histories (nominal condition)")
     doc.image("fig_psd.png")
     doc.image("fig_time.png")
+    _provenance_section(doc, res)
+    doc.link("results.json", "results.json", "Data, settings, seeds and provenance: ")
+    return doc
+
+
+def _bound_section(doc: Document, res: dict) -> None:
+    """The ceiling: the clairvoyant limit per road, linear and replayed, and each seat's normalised score."""
+    roads = res["settings"]["roads"]
+    lim = res["bound"]["roads"]
+    src = sorted({lim[r].get("source", "solved") for r in roads})
+    doc.heading("The ceiling: the clairvoyant limit and normalised scores")
+    doc.para("The limit (ridegym.bound) is the best force any active seat could apply on the road, knowing it "
+             "in advance: the optimum on the linearised model with the weighting filters, travel within 95 % "
+             "of the stroke, force within its limit, for the nominal condition. Its force replayed in the "
+             "nonlinear simulator gives the second line. Score = (passive - seat) / (passive - limit) at the "
+             "nominal condition (each seat's nominal run): 0 is the tuned passive seat, 1 the limit, below 0 "
+             "worse than passive. The limits come from "
+             + (" and ".join("the shipped table (ridegym/apps/data/bounds.json, tools/solve_bounds.py)"
+                             if x == "table" else "a solve in this run" for x in src)) + ".")
+    head = ["", *[f"road {r}" for r in roads]]
+    body = [["limit (linear model)", *[f"{lim[r]['ride_index']:.4f}" for r in roads]],
+            ["limit replayed", *[f"{lim[r]['replayed']:.4f}" + (f" ({lim[r]['replayed_end_stop_hits']} hits)"
+                                                                if lim[r]["replayed_end_stop_hits"] else "")
+                                 for r in roads]]]
+    for seat, sc in res["bound"]["scores"].items():
+        body.append([f"score: {seat}", *[f"{sc[r]:+.2f}" if r in sc else "" for r in roads]])
+    doc.table(head, body)
+
+
+def _provenance_section(doc: Document, res: dict) -> None:
+    """Version, date, command, machine and wall time (against the machine's calibration batch)."""
     pv = res.get("provenance") or {}
     wall = res.get("wall_time_s")
     cal = pv.get("simulate_500x50s_s")
@@ -202,8 +214,6 @@ def document(res: dict) -> Document:
              + (f"Wall time {wall:.0f} s" if wall is not None else "")
              + (f"; a 500 x 50 s simulate batch took {cal:.1f} s on this machine (ratio {wall / cal:.1f})"
                 if cal and wall is not None else "") + ".")
-    doc.link("results.json", "results.json", "Data, settings, seeds and provenance: ")
-    return doc
 
 
 def _design_section(doc: Document, d: dict) -> None:

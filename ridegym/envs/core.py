@@ -119,6 +119,11 @@ class SeatControlCore:
         self._terms = np.zeros((self.n, 13))  # columns: see _step_terms
         self._terminated, self._truncated = np.zeros(self.n, bool), np.zeros(self.n, bool)
         self._ride = np.zeros(self.n)  # each member's ride index so far, after the last step (_step_terms)
+        # _step_terms' grouped arguments: the comfort rule, the reward's weights, the episode state it updates
+        self._comfort = (comfort.FACTORS, config.combine == "sum")
+        self._weights = (float(config.endstop_penalty), float(config.force_penalty), float(config.power_penalty),
+                         float(config.divergence_penalty))
+        self._episode = (self.steps, self._terminated, self._truncated, self._ride)
         self._action_kind = {"active": 0, "semiactive": 1}.get(config.seat, 2)
         T = self._terms
         self._term_views = {"reward": T[:, 0], "comfort_term": T[:, 1], "endstop_penalty": T[:, 2],
@@ -305,10 +310,8 @@ class SeatControlCore:
         self._sensed = (self.sim.n, self.reset_count)
         cfg = self.cfg
         terminated, truncated = self._terminated, self._truncated
-        _step_terms(self._before, A, self.sim.status, comfort.FACTORS, cfg.combine == "sum",
-                    float(self.substeps_per_action), self.fmax, cfg.endstop_penalty, cfg.force_penalty,
-                    cfg.power_penalty, cfg.divergence_penalty, self._terms,
-                    self.steps, self.max_steps, terminated, truncated, self._ride)
+        _step_terms(self._before, A, self.sim.status, self._comfort, float(self.substeps_per_action), self.fmax,
+                    self._weights, self._terms, self._episode, self.max_steps)
         T = self._terms
         if cfg.travel_penalty > 0:  # a smooth warning before the end-stops, from the travel at the step's end
             sens = self.sensors()
@@ -505,17 +508,21 @@ def _apply_action(act, prev, kind, fmax, force, c_min, c_max, damping):
 
 
 @njit(cache=True)
-def _step_terms(before, after, status, factors, use_sum, m, fmax, w_es, w_f, w_p, w_div, out,
-                steps, max_steps, terminated, truncated, ride):
-    """Reward and its terms for one control step from the accumulators' increments; each member's step count
-    ``steps`` + 1 and its episode end: ``terminated`` (its run stopped, ``status``), ``truncated`` (its
-    ``max_steps`` reached, not terminated); ``ride``: its ride index so far (:func:`_running_ride`'s).
+def _step_terms(before, after, status, rule, m, fmax, weights, out, episode, max_steps):
+    """Reward and its terms for one control step from the accumulators' increments (``m`` physics steps), with
+    the comfort ``rule`` (factors, use_sum) and the reward's ``weights`` (end-stop, force, power, divergence).
+    ``episode`` = (steps, terminated, truncated, ride), updated per member: its step count + 1, its episode
+    end: terminated (its run stopped, ``status``), truncated (its ``max_steps`` reached, not terminated); ride:
+    its ride index so far (:func:`_running_ride`'s).
 
     out[:, 0] reward, 1 comfort term (the square of the overall ride value over the
     step, by ``comfort.overall_from_components``), 2-4 end-stop / force / power
     penalties, 5 mean power (W), 6 end-stop contact fraction, 7-11 weighted r.m.s.
     per component over the step (no factor), 12 the comfort part of the reward (-out[:, 1]).
     """
+    factors, use_sum = rule
+    w_es, w_f, w_p, w_div = weights
+    steps, terminated, truncated, ride = episode
     comp = np.empty(5)
     for b in range(before.shape[0]):
         steps[b] += 1
