@@ -189,47 +189,54 @@ def _human_rhs(y, dy, xb, zb, xbd, zbd, p, linear):
     (forward +) and vertical (up +), N; statically (0, -m g).
     ``linear``: the Taylor expansion about the reference posture.
     """
+    if linear:
+        return _linear_human_rhs(y, dy, xb, zb, xbd, zbd, p)
+    return _nonlinear_human_rhs(y, dy, xb, zb, xbd, zbd, p)
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
+def _linear_human_rhs(y, dy, xb, zb, xbd, zbd, p):
+    """:func:`_human_rhs` of the linear human: its matrices about the posture (``P_AQ``, ``P_AV``, ``P_AB``,
+    ``P_ABD``) and the springs' linear deflections (``P_B0``) with their preloads ``P_F0``."""
     sb = p[P_SINB]
     cb = p[P_COSB]
     fx = 0.0
     fz = 0.0
-    if linear:
-        for i in range(5):
-            a = 0.0
-            for j in range(5):
-                a -= p[P_AQ + 5 * i + j] * (y[5 + j] - p[P_Q0 + j]) + p[P_AV + 5 * i + j] * y[15 + j]
-            a -= p[P_AB + 2 * i] * xb + p[P_AB + 2 * i + 1] * zb
-            a -= p[P_ABD + 2 * i] * xbd + p[P_ABD + 2 * i + 1] * zbd
-            dy[15 + i] = a
-        for i in range(4):
-            d = 0.0
-            dd = 0.0
-            for j in range(5):
-                bij = p[P_B0 + 5 * i + j]
-                d += bij * (y[5 + j] - p[P_Q0 + j])
-                dd += bij * y[15 + j]
-            if i < 2:
-                d -= zb
-                dd -= zbd
-            else:
-                d -= xb * sb - zb * cb
-                dd -= xbd * sb - zbd * cb
-            f = p[P_F0 + i] + p[P_K1 + i] * d + p[P_C1 + i] * dd
-            if i < 2:
-                fz += f
-            else:
-                fx += f * sb
-                fz -= f * cb
-        return fx, fz
+    for i in range(5):
+        a = 0.0
+        for j in range(5):
+            a -= p[P_AQ + 5 * i + j] * (y[5 + j] - p[P_Q0 + j]) + p[P_AV + 5 * i + j] * y[15 + j]
+        a -= p[P_AB + 2 * i] * xb + p[P_AB + 2 * i + 1] * zb
+        a -= p[P_ABD + 2 * i] * xbd + p[P_ABD + 2 * i + 1] * zbd
+        dy[15 + i] = a
+    for i in range(4):
+        d = 0.0
+        dd = 0.0
+        for j in range(5):
+            bij = p[P_B0 + 5 * i + j]
+            d += bij * (y[5 + j] - p[P_Q0 + j])
+            dd += bij * y[15 + j]
+        if i < 2:
+            d -= zb
+            dd -= zbd
+        else:
+            d -= xb * sb - zb * cb
+            dd -= xbd * sb - zbd * cb
+        f = p[P_F0 + i] + p[P_K1 + i] * d + p[P_C1 + i] * dd
+        if i < 2:
+            fz += f
+        else:
+            fx += f * sb
+            fz -= f * cb
+    return fx, fz
 
-    g = p[P_G]
-    xh = y[5]
-    zh = y[6]
-    xhd = y[15]
-    zhd = y[16]
-    w1 = y[17]
-    w2 = y[18]
-    w3 = y[19]
+
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
+def _nonlinear_human_rhs(y, dy, xb, zb, xbd, zbd, p):
+    """:func:`_human_rhs` of the nonlinear human (Eq. 1 written out): the generalised forces, then the
+    accelerations from the mass matrix."""
+    sb = p[P_SINB]
+    cb = p[P_COSB]
     c1 = math.cos(y[7])
     s1 = math.sin(y[7])
     c2 = math.cos(y[8])
@@ -242,6 +249,29 @@ def _human_rhs(y, dy, xb, zb, xbd, zbd, p, linear):
     c13 = c1 * c3 + s1 * s3
     cd = c2 * cb + s2 * sb  # cos(theta2 - beta)
     sd = s2 * cb - c2 * sb  # sin(theta2 - beta)
+    rx, rz, r1, r2, r3, fx, fz = _human_loads(y, xb, zb, xbd, zbd, p, (c1, s1, c2, s2, c3, s3, s32, cd, sd))
+    _human_accelerate(dy, p, (c1, s1, c2, s2, c3, s3, c32, c12, c13), (rx, rz, r1, r2, r3))
+    return fx, fz
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
+def _human_loads(y, xb, zb, xbd, zbd, p, trig):
+    """The nonlinear human's generalised forces (rx, rz, r1, r2, r3): centripetal terms, gravity, the thigh and
+    backrest springs and the joints' torsion springs; and the occupant's force on the seat (fx, fz). ``trig``:
+    cos and sin of the three angles, sin(theta3 - theta2), cos and sin of (theta2 - backrest angle)."""
+    c1, s1, c2, s2, c3, s3, s32, cd, sd = trig
+    sb = p[P_SINB]
+    cb = p[P_COSB]
+    fx = 0.0
+    fz = 0.0
+    g = p[P_G]
+    xh = y[5]
+    zh = y[6]
+    xhd = y[15]
+    zhd = y[16]
+    w1 = y[17]
+    w2 = y[18]
+    w3 = y[19]
     a1 = p[P_A1]
     a2 = p[P_A2]
     a3 = p[P_A3]
@@ -284,7 +314,20 @@ def _human_rhs(y, dy, xb, zb, xbd, zbd, p, linear):
     r1 += tau1
     r2 += tau2 - tau1
     r3 -= tau2
+    return rx, rz, r1, r2, r3, fx, fz
 
+
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
+def _human_accelerate(dy, p, trig, loads):
+    """The nonlinear human's accelerations into ``dy[15:20]`` from its generalised forces ``loads``: the mass
+    matrix solved by eliminating (x, z) first, then a symmetric 3x3 solve. ``trig``: cos and sin of the three
+    angles, cos(theta3 - theta2), cos(theta1 - theta2), cos(theta1 - theta3)."""
+    c1, s1, c2, s2, c3, s3, c32, c12, c13 = trig
+    rx, rz, r1, r2, r3 = loads
+    a1 = p[P_A1]
+    a2 = p[P_A2]
+    a3 = p[P_A3]
+    a23 = p[P_A23]
     # M = [[mt I, A], [A^T, D]], A[:, j] = a_j (-sin, cos): eliminate (x, z) first
     inv_mt = p[P_INVMT]
     s22 = p[P_S22]
@@ -313,7 +356,6 @@ def _human_rhs(y, dy, xb, zb, xbd, zbd, p, linear):
     dy[19] = t3
     dy[15] = (rx + a1 * s1 * t1 + a2 * s2 * t2 + a3 * s3 * t3) * inv_mt
     dy[16] = (rz - a1 * c1 * t1 - a2 * c2 * t2 - a3 * c3 * t3) * inv_mt
-    return fx, fz
 
 
 @njit(cache=True)
@@ -347,34 +389,9 @@ def _road_height(road, row, x0, inv_dx, x):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
-def rhs(t, hidx, y, dy, p, road, road_row, road_x0, road_inv_dx, floor, floor_row,
-        u_cmd, c_seat, seat_kind, human_kind, coupling, excitation, aux):
-    """Time derivative ``dy`` of the coupled state ``y`` at time ``t``.
-
-    ``hidx``: index of ``t`` on the half-step grid of the rig's floor arrays.
-    ``u_cmd``: actuator force command (N); ``c_seat``: seat damping (N s/m).
-    """
-    for i in range(10):
-        dy[i] = y[10 + i]
-    for i in range(10, 15):
-        dy[i] = 0.0
-    dy[20] = 0.0
-
-    # floor motion at the seat mounting point
-    if excitation == EXCITE_VEHICLE:
-        xi = p[P_XI]
-        hs = p[P_HS]
-        zf = y[0] + xi * y[1]
-        zfd = y[10] + xi * y[11]
-        xf = -hs * y[1]
-        xfd = -hs * y[11]
-    else:
-        zf = floor[floor_row, 0, hidx]
-        zfd = floor[floor_row, 1, hidx]
-        xf = floor[floor_row, 2, hidx]
-        xfd = floor[floor_row, 3, hidx]
-
-    # seat pan / backrest motion
+def _seat_rhs(y, dy, p, zf, zfd, u_cmd, c_seat, seat_kind):
+    """The seat pan's motion on a suspended seat (its actuator's lag into ``dy[20]``) or the floor's on a rigid
+    one: (pan height, pan velocity, travel, travel rate, end-stop force, the suspension's force deviation)."""
     travel = 0.0
     trate = 0.0
     fes = 0.0
@@ -400,7 +417,95 @@ def rhs(t, hidx, y, dy, p, road, road_row, road_x0, road_inv_dx, floor, floor_ro
     else:
         zb = zf
         zbd = zfd
+    return zb, zbd, travel, trate, fes, fdev
 
+
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
+def _vehicle_rhs(t, y, dy, p, ground, floor_fz, floor_fx, coupling, aux):
+    """The vehicle's accelerations into ``dy[10:14]`` (body heave and pitch, the axles'), driven by the road under
+    both wheels and, with ``coupling``, the seat's force on the floor (``floor_fz``, ``floor_fx``, N); the floor's
+    accelerations into ``aux``."""
+    road, road_row, road_x0, road_inv_dx, _, _ = ground
+    a = p[P_A]
+    b = p[P_B]
+    v = p[P_SPEED]
+    xr = p[P_XSTART] + v * t
+    zrf, sf = _road_height(road, road_row, road_x0, road_inv_dx, xr + a + b)
+    zrr, sr = _road_height(road, road_row, road_x0, road_inv_dx, xr)
+    rigid = p[P_RIGID] > 0.0
+    if rigid:  # no axle suspension: the tyres act on the body at the axles
+        zwf, zwr = y[0] + a * y[1], y[0] - b * y[1]
+        vwf, vwr = y[10] + a * y[11], y[10] - b * y[11]
+    else:
+        zwf, zwr, vwf, vwr = y[2], y[3], y[12], y[13]
+    # point-contact tyres, spring and damper. A tyre whose spring is unloaded has left the road (no
+    # force at all: -F0 cancels its static load); in contact its damper cannot pull it below zero either
+    ftf = p[P_KTF] * (zrf - zwf)
+    if ftf <= -p[P_FTF0]:
+        ftf = -p[P_FTF0]
+    else:
+        ftf = max(ftf + p[P_CTF] * (sf * v - vwf), -p[P_FTF0])
+    ftr = p[P_KTR] * (zrr - zwr)
+    if ftr <= -p[P_FTR0]:
+        ftr = -p[P_FTR0]
+    else:
+        ftr = max(ftr + p[P_CTR] * (sr * v - vwr), -p[P_FTR0])
+    if rigid:
+        fsf, fsr = ftf, ftr
+    else:
+        fsf = p[P_KSF] * (y[2] - y[0] - a * y[1]) + p[P_CSF] * (y[12] - y[10] - a * y[11])
+        fsr = p[P_KSR] * (y[3] - y[0] + b * y[1]) + p[P_CSR] * (y[13] - y[10] + b * y[11])
+    fz_b = fsf + fsr
+    my_b = a * fsf - b * fsr
+    if coupling:
+        fz_b += floor_fz
+        my_b += p[P_XI] * floor_fz - p[P_HS] * floor_fx
+    if rigid:  # body and axles as one rigid body (its 2x2 mass matrix inverted in vehicle.pack)
+        dy[10] = p[P_RI11] * fz_b + p[P_RI12] * my_b
+        dy[11] = p[P_RI12] * fz_b + p[P_RI22] * my_b
+    else:
+        dy[10] = fz_b / p[P_MB]
+        dy[11] = my_b / p[P_IB]
+        dy[12] = (ftf - fsf) / p[P_MUF]
+        dy[13] = (ftr - fsr) / p[P_MUR]
+    aux[AUX_ZFDD] = dy[10] + p[P_XI] * dy[11]
+    aux[AUX_XFDD] = -p[P_HS] * dy[11]
+    aux[AUX_PFDD] = dy[11]
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
+def rhs(t, hidx, y, dy, p, ground, u_cmd, c_seat, flags, aux):
+    """Time derivative ``dy`` of the coupled state ``y`` at time ``t``; the rhs outputs into ``aux``.
+
+    ``hidx``: index of ``t`` on the half-step grid of the rig's floor arrays.
+    ``ground`` = (road (R, n) heights, the member's road row, x0 (m), 1 / dx (1/m), floor (B, 4, m) the rig's
+    arrays, the member's floor row). ``u_cmd``: actuator force command (N); ``c_seat``: seat damping (N s/m).
+    ``flags`` = (seat kind, human kind, coupling, excitation): the ``SEAT_*``, ``HUMAN_*``, 0/1 and ``EXCITE_*``.
+    """
+    floor, floor_row = ground[4], ground[5]
+    seat_kind, human_kind, coupling, excitation = flags
+    for i in range(10):
+        dy[i] = y[10 + i]
+    for i in range(10, 15):
+        dy[i] = 0.0
+    dy[20] = 0.0
+
+    # floor motion at the seat mounting point
+    if excitation == EXCITE_VEHICLE:
+        xi = p[P_XI]
+        hs = p[P_HS]
+        zf = y[0] + xi * y[1]
+        zfd = y[10] + xi * y[11]
+        xf = -hs * y[1]
+        xfd = -hs * y[11]
+    else:
+        zf = floor[floor_row, 0, hidx]
+        zfd = floor[floor_row, 1, hidx]
+        xf = floor[floor_row, 2, hidx]
+        xfd = floor[floor_row, 3, hidx]
+
+    # seat pan / backrest motion
+    zb, zbd, travel, trate, fes, fdev = _seat_rhs(y, dy, p, zf, zfd, u_cmd, c_seat, seat_kind)
     fx_seat, fz_seat = _human_rhs(y, dy, xf, zb, xfd, zbd, p, human_kind == HUMAN_LINEAR)
     fz_dev = fz_seat + p[P_MT] * p[P_G]  # occupant load on the seat, deviation from static
 
@@ -412,51 +517,7 @@ def rhs(t, hidx, y, dy, p, road, road_row, road_x0, road_inv_dx, floor, floor_ro
     floor_fx = fx_seat
 
     if excitation == EXCITE_VEHICLE:
-        a = p[P_A]
-        b = p[P_B]
-        v = p[P_SPEED]
-        xr = p[P_XSTART] + v * t
-        zrf, sf = _road_height(road, road_row, road_x0, road_inv_dx, xr + a + b)
-        zrr, sr = _road_height(road, road_row, road_x0, road_inv_dx, xr)
-        rigid = p[P_RIGID] > 0.0
-        if rigid:  # no axle suspension: the tyres act on the body at the axles
-            zwf, zwr = y[0] + a * y[1], y[0] - b * y[1]
-            vwf, vwr = y[10] + a * y[11], y[10] - b * y[11]
-        else:
-            zwf, zwr, vwf, vwr = y[2], y[3], y[12], y[13]
-        # point-contact tyres, spring and damper. A tyre whose spring is unloaded has left the road (no
-        # force at all: -F0 cancels its static load); in contact its damper cannot pull it below zero either
-        ftf = p[P_KTF] * (zrf - zwf)
-        if ftf <= -p[P_FTF0]:
-            ftf = -p[P_FTF0]
-        else:
-            ftf = max(ftf + p[P_CTF] * (sf * v - vwf), -p[P_FTF0])
-        ftr = p[P_KTR] * (zrr - zwr)
-        if ftr <= -p[P_FTR0]:
-            ftr = -p[P_FTR0]
-        else:
-            ftr = max(ftr + p[P_CTR] * (sr * v - vwr), -p[P_FTR0])
-        if rigid:
-            fsf, fsr = ftf, ftr
-        else:
-            fsf = p[P_KSF] * (y[2] - y[0] - a * y[1]) + p[P_CSF] * (y[12] - y[10] - a * y[11])
-            fsr = p[P_KSR] * (y[3] - y[0] + b * y[1]) + p[P_CSR] * (y[13] - y[10] + b * y[11])
-        fz_b = fsf + fsr
-        my_b = a * fsf - b * fsr
-        if coupling:
-            fz_b += floor_fz
-            my_b += p[P_XI] * floor_fz - p[P_HS] * floor_fx
-        if rigid:  # body and axles as one rigid body (its 2x2 mass matrix inverted in vehicle.pack)
-            dy[10] = p[P_RI11] * fz_b + p[P_RI12] * my_b
-            dy[11] = p[P_RI12] * fz_b + p[P_RI22] * my_b
-        else:
-            dy[10] = fz_b / p[P_MB]
-            dy[11] = my_b / p[P_IB]
-            dy[12] = (ftf - fsf) / p[P_MUF]
-            dy[13] = (ftr - fsr) / p[P_MUR]
-        aux[AUX_ZFDD] = dy[10] + p[P_XI] * dy[11]
-        aux[AUX_XFDD] = -p[P_HS] * dy[11]
-        aux[AUX_PFDD] = dy[11]
+        _vehicle_rhs(t, y, dy, p, ground, floor_fz, floor_fx, coupling, aux)
     else:  # the rig prescribes the floor's displacement and velocity; its acceleration is not tracked
         aux[AUX_ZFDD] = 0.0
         aux[AUX_XFDD] = 0.0
@@ -546,9 +607,18 @@ def _physical(y, acc, aux, p, seat_kind, stroke):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
-def _output(n, step0, y, k1, p, linear, aux, acc, SOS, zi, ac, win0, win1, seat_kind, stroke,
-            REC, bi, rec_every, nrec):
-    """Weighting filters, accumulators and recording at output step n (time n dt)."""
+def _output(n, y, k1, p, aux, filters, window, kinds, recording):
+    """Weighting filters, accumulators and recording at output step n (time n dt), from the state ``y``, its
+    derivative ``k1`` and rhs outputs ``aux``. ``filters`` = (SOS (NCH, n, 6), the member's filter state (NCH, n,
+    2), its accumulators (NACC,), a work array (NCH,)); ``window`` = (first, end) step of the analysis window;
+    ``kinds`` = (linear human, seat kind); ``recording`` = (REC (B, NREC, m), the member, every how many steps,
+    from which step)."""
+    SOS, zi, ac, acc = filters
+    win0, win1 = window
+    linear, seat_kind = kinds
+    REC, bi, rec_every, step0 = recording
+    nrec = REC.shape[2]
+    stroke = p[P_STROKE]
     measurement_accelerations(y, k1, p, linear, acc)
     acc[NCOMP] = aux[AUX_ZFDD]
     acc[NCOMP + 1] = aux[AUX_XFDD]
@@ -652,37 +722,10 @@ def exp_coefficients(p, h, C):
     return nm
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FM)
-def _advance_member(bi, Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, inv_dx, floor, floor_idx,
-                    U, CS, SOS, seat_kind, linear, human_kind, coupling, excitation,
-                    step0, nsteps, dt, SUB, sub_max, win0, win1, REC, rec_every, rec_step0, nrec):
-    """Member ``bi``'s part of :func:`_advance`: one compiled function (not inlined into either driver), so that
-    the serial and the parallel driver run the same machine code on each member and agree to the last bit.
-
-    The step: exponential RK4 (Cox and Matthews' ETDRK4) on the split dy/dt = L (y - y_eq) + N(t, y), L the
-    row's exponential modes (``P_NEXP``: fast, real modes of the linearised plant, e.g. the overdamped head-neck
-    mode, about -2.8e3 1/s), taken exactly, N the rest; with no such mode it is the classic RK4 step."""
-    if STATUS[bi] != STATUS_OK:
-        return
-    p = P[bi]
-    y = Y[bi].copy()
-    kb = np.empty((4, NY))
-    yt = np.empty(NY)
-    aux = np.empty(NAUX)
-    acc = np.empty(NCH)
-    zi = FZ[bi]
-    ac = ACC[bi]
-    rrow = road_idx[bi]
-    frow = floor_idx[bi]
-    u = U[bi]
-    cs = CS[bi]
-    stroke = p[P_STROKE]
-    substeps = SUB[bi]
-    ratio = sub_max // substeps  # half-step grid of the floor samples, per RK4 half step
-    h = dt / substeps
-    hh = 0.5 * h
-    h6 = h / 6.0
-    n0 = p[P_N0]
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
+def _exp_modes(p, h):
+    """The row's exponential modes for a step of ``h`` s: (count, step coefficients C (:func:`exp_coefficients`),
+    eigenvalues, shifts w . y_eq, right eigenvectors V, left eigenvectors W (MAX_EXP_MODES, NY))."""
     C = np.empty((MAX_EXP_MODES, 6))
     nm = exp_coefficients(p, h, C)
     lam = np.empty(MAX_EXP_MODES)
@@ -696,11 +739,95 @@ def _advance_member(bi, Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, 
         for i in range(NY):
             V[m, i] = p[base + 2 + i]
             W[m, i] = p[base + 2 + NY + i]
-    # per mode: dm[st] = w . (stage state - y_eq), pn[st] = w . N at stage st (N = f - lambda dm v), both kept
-    # as scalars (w . v = 1 gives each stage's dm without a dot product); G the mode's share of a stage's state
-    dm = np.empty((4, MAX_EXP_MODES))
-    pn = np.empty((4, MAX_EXP_MODES))
-    gt = np.empty(MAX_EXP_MODES)
+    return nm, C, lam, sw, V, W
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
+def _stage_state(st, c, y, modes, work):
+    """ETDRK4's stage ``st`` (1-3) state into ``yt``: the RK4 stage ``y + c k[st-1]`` plus each mode's share.
+    ``modes`` as :func:`_exp_modes` returns them; ``work`` = (k (4, NY), yt (NY,), dm (4, modes), pn (4, modes),
+    gt (modes,)): per mode, dm[st] = w . (stage state - y_eq), pn[st] = w . N at stage st (N = f - lambda dm v),
+    kept as scalars (w . v = 1 gives each stage's dm without a dot product)."""
+    nm, C, lam, _, V, _ = modes
+    kb, yt, dm, pn, gt = work
+    for m in range(nm):
+        if st == 3:
+            gm = C[m, 0] * (dm[1, m] + dm[0, m]) + 2.0 * C[m, 2] * pn[2, m]
+        else:
+            gm = C[m, 0] * dm[0, m] + C[m, 2] * pn[st - 1, m]
+        dm[st, m] = dm[0, m] + c * pn[st - 1, m] + gm
+        gt[m] = gm - c * lam[m] * dm[st - 1, m]
+    for i in range(NY):
+        yt[i] = y[i] + c * kb[st - 1, i]
+    for m in range(nm):
+        gm = gt[m]
+        for i in range(NY):
+            yt[i] += gm * V[m, i]
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
+def _stage_projection(st, modes, work):
+    """pn[st] = w . N at stage ``st``, per mode, from the stage's derivative k[st]."""
+    nm, _, lam, _, _, W = modes
+    kb, _, dm, pn, _ = work
+    for m in range(nm):
+        e = -lam[m] * dm[st, m]
+        for i in range(NY):
+            e += W[m, i] * kb[st, i]
+        pn[st, m] = e
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
+def _exp_update(y, h6, modes, work):
+    """The step's end: the RK4 combination of the four stages plus each mode's exact share."""
+    nm, C, lam, _, V, _ = modes
+    kb, _, dm, pn, _ = work
+    for i in range(NY):
+        y[i] += h6 * (kb[0, i] + 2.0 * kb[1, i] + 2.0 * kb[2, i] + kb[3, i])
+    for m in range(nm):
+        gm = (C[m, 1] * dm[0, m] + C[m, 3] * pn[0, m] + C[m, 4] * (pn[1, m] + pn[2, m])
+              + C[m, 5] * pn[3, m]
+              - h6 * lam[m] * (dm[0, m] + 2.0 * dm[1, m] + 2.0 * dm[2, m] + dm[3, m]))
+        for i in range(NY):
+            y[i] += gm * V[m, i]
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM)
+def _advance_member(bi, state, P, ground, controls, SOS, SUB, flags, schedule, recording):
+    """Member ``bi``'s part of :func:`_advance` (its arguments, with ``ground``'s road spacing as 1 / dx): one
+    compiled function (not inlined into either driver), so that the serial and the parallel driver run the same
+    machine code on each member and agree to the last bit.
+
+    The step: exponential RK4 (Cox and Matthews' ETDRK4) on the split dy/dt = L (y - y_eq) + N(t, y), L the
+    row's exponential modes (``P_NEXP``: fast, real modes of the linearised plant, e.g. the overdamped head-neck
+    mode, about -2.8e3 1/s), taken exactly, N the rest; with no such mode it is the classic RK4 step."""
+    Y, FZ, ACC, STATUS, FAIL_T = state
+    if STATUS[bi] != STATUS_OK:
+        return
+    road, road_idx, road_x0, inv_dx, floor, floor_idx = ground
+    U, CS = controls
+    seat_kind, human_kind = flags[0], flags[1]
+    step0, nsteps, dt, sub_max, win0, win1 = schedule
+    REC, rec_every, rec_step0 = recording
+    p = P[bi]
+    y = Y[bi].copy()
+    kb = np.empty((4, NY))
+    aux = np.empty(NAUX)
+    at = (road, road_idx[bi], road_x0, inv_dx, floor, floor_idx[bi])
+    u = U[bi]
+    cs = CS[bi]
+    substeps = SUB[bi]
+    ratio = sub_max // substeps  # half-step grid of the floor samples, per RK4 half step
+    h = dt / substeps
+    hh = 0.5 * h
+    h6 = h / 6.0
+    n0 = p[P_N0]
+    modes = _exp_modes(p, h)
+    nm, sw, W = modes[0], modes[3], modes[5]
+    work = (kb, np.empty(NY), np.empty((4, MAX_EXP_MODES)), np.empty((4, MAX_EXP_MODES)), np.empty(MAX_EXP_MODES))
+    yt, dm = work[1], work[2]
+    filters = (SOS, FZ[bi], ACC[bi], np.empty(NCH))
+    window, kinds, rec = (win0, win1), (human_kind == HUMAN_LINEAR, seat_kind), (REC, bi, rec_every, rec_step0)
     for n in range(step0, step0 + nsteps):
         t = (n - n0) * dt
         ok = True
@@ -720,45 +847,15 @@ def _advance_member(bi, Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, 
                     tt = ts
                     hi = hs
                 else:
-                    if st == 3:
-                        c = h
-                        tt = ts + h
-                        hi = hs + 2 * ratio
-                    else:
-                        c = hh
-                        tt = ts + hh
-                        hi = hs + ratio
-                    for m in range(nm):
-                        if st == 3:
-                            gm = C[m, 0] * (dm[1, m] + dm[0, m]) + 2.0 * C[m, 2] * pn[2, m]
-                        else:
-                            gm = C[m, 0] * dm[0, m] + C[m, 2] * pn[st - 1, m]
-                        dm[st, m] = dm[0, m] + c * pn[st - 1, m] + gm
-                        gt[m] = gm - c * lam[m] * dm[st - 1, m]
-                    for i in range(NY):
-                        yt[i] = y[i] + c * kb[st - 1, i]
-                    for m in range(nm):
-                        gm = gt[m]
-                        for i in range(NY):
-                            yt[i] += gm * V[m, i]
-                rhs(tt, hi, yt, kb[st], p, road, rrow, road_x0, inv_dx, floor, frow, u, cs,
-                    seat_kind, human_kind, coupling, excitation, aux)
+                    c = h if st == 3 else hh
+                    tt = ts + c
+                    hi = hs + (2 * ratio if st == 3 else ratio)
+                    _stage_state(st, c, y, modes, work)
+                rhs(tt, hi, yt, kb[st], p, at, u, cs, flags, aux)
                 if st == 0 and s == 0:
-                    _output(n, rec_step0, y, kb[0], p, linear, aux, acc, SOS, zi, ac, win0, win1,
-                            seat_kind, stroke, REC, bi, rec_every, nrec)
-                for m in range(nm):
-                    e = -lam[m] * dm[st, m]
-                    for i in range(NY):
-                        e += W[m, i] * kb[st, i]
-                    pn[st, m] = e
-            for i in range(NY):
-                y[i] += h6 * (kb[0, i] + 2.0 * kb[1, i] + 2.0 * kb[2, i] + kb[3, i])
-            for m in range(nm):
-                gm = (C[m, 1] * dm[0, m] + C[m, 3] * pn[0, m] + C[m, 4] * (pn[1, m] + pn[2, m])
-                      + C[m, 5] * pn[3, m]
-                      - h6 * lam[m] * (dm[0, m] + 2.0 * dm[1, m] + 2.0 * dm[2, m] + dm[3, m]))
-                for i in range(NY):
-                    y[i] += gm * V[m, i]
+                    _output(n, y, kb[0], p, aux, filters, window, kinds, rec)
+                _stage_projection(st, modes, work)
+            _exp_update(y, h6, modes, work)
             if not _all_finite(y):
                 ok = False
                 break
@@ -766,7 +863,8 @@ def _advance_member(bi, Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, 
             STATUS[bi] = STATUS_DIVERGED
             FAIL_T[bi] = t + dt
             break
-        if (n & 15) == 15 and not _physical(y, acc, aux, p, seat_kind, stroke):  # every 16th step: cheap enough
+        # every 16th step: cheap enough
+        if (n & 15) == 15 and not _physical(y, filters[3], aux, p, seat_kind, p[P_STROKE]):
             STATUS[bi] = STATUS_NONPHYSICAL
             FAIL_T[bi] = t
             break
@@ -774,37 +872,39 @@ def _advance_member(bi, Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, 
         Y[bi, i] = y[i]
 
 
-def _advance(Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, road_dx, floor, floor_idx,
-            U, CS, SOS, seat_kind, human_kind, coupling, excitation,
-            step0, nsteps, dt, SUB, sub_max, win0, win1, REC, rec_every, rec_step0, OUT, out_hidx):
+def _advance(state, P, ground, controls, SOS, SUB, flags, schedule, recording, sensors):
     """Integrate every batch member ``nsteps`` output steps of ``dt`` from step ``step0``.
 
-    Member b takes ``SUB[b]`` exponential-RK4 steps of ``dt / SUB[b]`` per output step (see :func:`_advance_member`), so
-    its result does not depend on the rest of the batch; every ``SUB[b]`` divides
-    ``sub_max``, the grid on which the rig's ``floor`` arrays are sampled every half RK4
-    step. Member b's time is ``(n - P_N0) dt`` (its own clock, see ``P_N0``).
+    ``state`` = (Y (B, NY) states, FZ (B, NCH, nsos, 2) weighting-filter states, ACC (B, NACC) accumulators,
+    STATUS (B,), FAIL_T (B,)), updated in place. ``ground`` = (road (R, n) heights, road_idx (B,) each member's
+    row, x0 (m), dx (m), floor (B, 4, m) the rig's arrays, floor_idx (B,)). ``controls`` = (U (B,) actuator
+    commands, N; CS (B,) seat damping, N s/m). ``flags`` = (seat kind, human kind, coupling, excitation).
+    ``schedule`` = (step0, nsteps, dt, sub_max, win0, win1). ``recording`` = (REC (B, NREC, m), rec_every,
+    rec_step0). ``sensors`` = (OUT, out_hidx).
 
-    Y (B, NY) states, FZ (B, NCH, nsos, 2) weighting-filter states and
-    ACC (B, NACC) accumulators are updated in place. The output (filters,
-    accumulators, recording) at each step is taken at its start, t_n = n dt,
+    Member b takes ``SUB[b]`` exponential-RK4 steps of ``dt / SUB[b]`` per output step (see :func:`_advance_member`),
+    so its result does not depend on the rest of the batch; every ``SUB[b]`` divides ``sub_max``, the grid on
+    which the rig's ``floor`` arrays are sampled every half RK4 step. Member b's time is ``(n - P_N0) dt`` (its own
+    clock, see ``P_N0``).
+
+    The output (filters, accumulators, recording) at each step is taken at its start, t_n = n dt,
     from the same derivative evaluation that starts the RK4 step.
     Accumulators only count steps with win0 <= n < win1. A member whose state
     turns non-finite gets STATUS = 1 and FAIL_T = its time and stops.
-    REC (B, NREC, m) receives every ``rec_every``-th step from step ``rec_step0`` on when m > 0.
+    REC receives every ``rec_every``-th step from step ``rec_step0`` on when m > 0.
     OUT (B, 6), when it has B rows (else (0, 6)), receives the sensor quantities at the end (:func:`_observe`'s,
     ``out_hidx`` the rig's floor sample then): the environments' control step in one call.
     """
+    Y = state[0]
     B = Y.shape[0]
-    linear = human_kind == HUMAN_LINEAR
-    inv_dx = 1.0 / road_dx
-    nrec = REC.shape[2]
+    road, road_idx, road_x0, road_dx, floor, floor_idx = ground
+    at = (road, road_idx, road_x0, 1.0 / road_dx, floor, floor_idx)
+    OUT, out_hidx = sensors
+    n_end, dt = schedule[0] + schedule[1], schedule[2]
     for bi in prange(B):
-        _advance_member(bi, Y, FZ, ACC, STATUS, FAIL_T, P, road, road_idx, road_x0, inv_dx, floor, floor_idx,
-                        U, CS, SOS, seat_kind, linear, human_kind, coupling, excitation,
-                        step0, nsteps, dt, SUB, sub_max, win0, win1, REC, rec_every, rec_step0, nrec)
+        _advance_member(bi, state, P, at, controls, SOS, SUB, flags, schedule, recording)
         if OUT.shape[0] == B:
-            _observe_member(bi, Y, P, road, road_idx, road_x0, inv_dx, floor, floor_idx, U, CS, seat_kind,
-                            human_kind, coupling, excitation, step0 + nsteps, dt, out_hidx, OUT)
+            _observe_member(bi, Y, P, at, controls, flags, n_end, dt, out_hidx, OUT)
 
 
 def _named(f, name: str):
@@ -825,17 +925,19 @@ runs the same code alone in either, so their results are bit-identical."""
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FM)
-def _observe_member(bi, Y, P, road, road_idx, road_x0, inv_dx, floor, floor_idx, U, CS, seat_kind, human_kind,
-                    coupling, excitation, n, dt, hidx, OUT):
-    """Member ``bi``'s part of :func:`_observe` (one compiled function for both drivers, as ``_advance_member``)."""
+def _observe_member(bi, Y, P, ground, controls, flags, n, dt, hidx, OUT):
+    """Member ``bi``'s part of :func:`_observe` (``ground``'s road spacing as 1 / dx; one compiled function for
+    both drivers, as ``_advance_member``)."""
     dy = np.empty(NY)
     aux = np.empty(NAUX)
     p = P[bi]
     y = Y[bi]
-    rhs((n - p[P_N0]) * dt, hidx, y, dy, p, road, road_idx[bi], road_x0, inv_dx, floor, floor_idx[bi],
-        U[bi], CS[bi], seat_kind, human_kind, coupling, excitation, aux)
+    road, road_idx, road_x0, inv_dx, floor, floor_idx = ground
+    U, CS = controls
+    rhs((n - p[P_N0]) * dt, hidx, y, dy, p, (road, road_idx[bi], road_x0, inv_dx, floor, floor_idx[bi]),
+        U[bi], CS[bi], flags, aux)
     zfdd = aux[AUX_ZFDD]  # 0 on a rig: it prescribes displacement; its acceleration is not tracked
-    OUT[bi, 0] = dy[14] if seat_kind == SEAT_SUSPENDED else zfdd
+    OUT[bi, 0] = dy[14] if flags[0] == SEAT_SUSPENDED else zfdd
     OUT[bi, 1] = zfdd
     OUT[bi, 2] = aux[AUX_TRAVEL]
     OUT[bi, 3] = aux[AUX_TRAVEL_RATE]
@@ -843,18 +945,18 @@ def _observe_member(bi, Y, P, road, road_idx, road_x0, inv_dx, floor, floor_idx,
     OUT[bi, 5] = aux[AUX_ZFD]
 
 
-def _observe(Y, P, road, road_idx, road_x0, road_dx, floor, floor_idx, U, CS, seat_kind, human_kind,
-             coupling, excitation, n, dt, hidx, OUT):
-    """Sensor quantities at batch step ``n`` (member b's time ``(n - P_N0) dt``) into OUT (B, 6).
+def _observe(Y, P, ground, controls, flags, n, dt, hidx, OUT):
+    """Sensor quantities at batch step ``n`` (member b's time ``(n - P_N0) dt``) into OUT (B, 6); ``ground``,
+    ``controls``, ``flags`` as :func:`_advance`'s.
 
     0 seat-frame (pan) vertical acceleration, 1 floor vertical acceleration (m/s^2),
     2 suspension travel (m), 3 travel rate (m/s), 4 seat-frame vertical velocity (m/s),
     5 floor vertical velocity (m/s).
     """
-    inv_dx = 1.0 / road_dx
+    road, road_idx, road_x0, road_dx, floor, floor_idx = ground
+    at = (road, road_idx, road_x0, 1.0 / road_dx, floor, floor_idx)
     for bi in prange(Y.shape[0]):
-        _observe_member(bi, Y, P, road, road_idx, road_x0, inv_dx, floor, floor_idx, U, CS, seat_kind, human_kind,
-                        coupling, excitation, n, dt, hidx, OUT)
+        _observe_member(bi, Y, P, at, controls, flags, n, dt, hidx, OUT)
 
 
 observe = njit(cache=True, error_model="numpy", fastmath=_FM, parallel=True)(_observe)
@@ -877,14 +979,14 @@ def state_jacobian(p, cs, seat_kind, coupling, A):
     aux = np.empty(NAUX)
     d1 = np.empty(NY)
     d0 = np.empty(NY)
+    ground = (road, 0, -1e3, 1.0, floor, 0)
+    flags = (seat_kind, HUMAN_LINEAR, coupling, EXCITE_VEHICLE)
     eps = 1e-6
     for j in range(NY):
         y[j] = y0[j] + eps
-        rhs(0.0, 0, y, d1, p, road, 0, -1e3, 1.0, floor, 0, 0.0, cs, seat_kind, HUMAN_LINEAR, coupling,
-            EXCITE_VEHICLE, aux)
+        rhs(0.0, 0, y, d1, p, ground, 0.0, cs, flags, aux)
         y[j] = y0[j] - eps
-        rhs(0.0, 0, y, d0, p, road, 0, -1e3, 1.0, floor, 0, 0.0, cs, seat_kind, HUMAN_LINEAR, coupling,
-            EXCITE_VEHICLE, aux)
+        rhs(0.0, 0, y, d0, p, ground, 0.0, cs, flags, aux)
         y[j] = y0[j]
         for i in range(NY):
             A[i, j] = (d1[i] - d0[i]) / (2.0 * eps)

@@ -290,8 +290,8 @@ def linear_model(human: HumanParams, seat: SeatParams, vehicle: VehicleParams, s
 
     def outputs(x, u):
         dy = np.empty(kernel.NY)
-        kernel.rhs(0.0, 0, x, dy, p, road, 0, -1e3, 1.0, floor, 0, u, cs, seat_flag, kernel.HUMAN_LINEAR,
-                   full, kernel.EXCITE_VEHICLE, aux)
+        kernel.rhs(0.0, 0, x, dy, p, (road, 0, -1e3, 1.0, floor, 0), u, cs,
+                   (seat_flag, kernel.HUMAN_LINEAR, full, kernel.EXCITE_VEHICLE), aux)
         acc = np.empty(5)
         kernel.measurement_accelerations(x, dy, p, True, acc)
         xi = p[kernel.P_XI]

@@ -331,6 +331,9 @@ class Simulator:
             sub_max = self._floor_sub
         chunk = max(1, WORK_PER_CALL // max(per_step, 1))  # output steps per kernel call
         done, rec_step0 = 0, self.n if record_from is None else integer("record_from", record_from, 0)
+        state = (self.Y, self.FZ, self.ACC, self.status, self.fail_t)
+        ground = (*road, self._floor, self._floor_idx)
+        recording = (rec, rec_every, rec_step0)
         last_floor = self._floor.shape[2] - 1
         if observe_into is not None and nsteps == 0:
             self.observe(u, cs, observe_into)
@@ -338,10 +341,9 @@ class Simulator:
             k = min(chunk, nsteps - done)
             out = observe_into if observe_into is not None and done + k == nsteps else self._no_sensors
             threads.run(kernel.advance, kernel.advance_serial, self.B, per_step * k,
-                        self.Y, self.FZ, self.ACC, self.status, self.fail_t, self.P, *road, self._floor,
-                        self._floor_idx, u, cs, self.sos, *self._flags, self.n, k, self.dt, self.substeps,
-                        sub_max, w0, w1, rec, rec_every, rec_step0, out,
-                        min(2 * self._floor_sub * (self.n + k), last_floor))
+                        state, self.P, ground, (u, cs), self.sos, self.substeps, self._flags,
+                        (self.n, k, self.dt, sub_max, w0, w1), recording,
+                        (out, min(2 * self._floor_sub * (self.n + k), last_floor)))
             self.n += k
             done += k
 
@@ -380,7 +382,7 @@ class Simulator:
         def f(t, y):
             hidx = min(max(int(round(t * half_steps)), 0), last) if rig else 0  # the rig's floor sample
             dy = np.empty(kernel.NY)
-            kernel.rhs(t, hidx, y, dy, p, z, row, x0, inv_dx, self._floor, frow, force, cs, *flags, aux)
+            kernel.rhs(t, hidx, y, dy, p, (z, row, x0, inv_dx, self._floor, frow), force, cs, flags, aux)
             return dy
 
         return f
@@ -392,8 +394,8 @@ class Simulator:
         self._check_sensor_buffer(out)
         # one rhs per member, a quarter of an RK4 step: parallel only for tens of thousands of members
         threads.run(kernel.observe, kernel.observe_serial, self.B, self.B // 4,
-                    self.Y, self.P, *self._road_cache, self._floor, self._floor_idx, force, damping,
-                    *self._flags, self.n, self.dt, min(2 * self._floor_sub * self.n, self._floor.shape[2] - 1), out)
+                    self.Y, self.P, (*self._road_cache, self._floor, self._floor_idx), (force, damping),
+                    self._flags, self.n, self.dt, min(2 * self._floor_sub * self.n, self._floor.shape[2] - 1), out)
         return out
 
     def road_ahead(self, distances_m: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
