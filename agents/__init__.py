@@ -31,10 +31,20 @@ from agents.control.registry import CONTROLLERS, env_requirements, make_controll
 from agents.seats.catalogue import CATALOGUE, seat_names
 from agents.seats.rollout import load_policy, make_env, rollout
 from agents.seats.tuning import tune_lq, tune_over_roads, tune_passive, tune_seats, tune_skyhook
-from agents.studies import ClosedLoop, OpenLoop, closed_loop, convergence, open_loop, score, tied, time_resolved
+from agents.studies import (
+    ClosedLoop,
+    OpenLoop,
+    SeatUnderUncertainty,
+    closed_loop,
+    convergence,
+    open_loop,
+    score,
+    tied,
+    time_resolved,
+)
 
 __all__ = ["CONTROLLERS", "Controller", "Passive", "Skyhook", "Groundhook", "Hybrid", "LQR", "LQG",
            "AdaptiveLQG", "MPC", "MPCPreview", "RoadRelativeLQG", "env_requirements", "make_controller",
            "rollout", "load_policy", "make_env", "tune_passive", "tune_skyhook", "tune_lq", "tune_seats",
-           "tune_over_roads", "score", "open_loop", "closed_loop", "OpenLoop", "ClosedLoop", "convergence",
+           "tune_over_roads", "score", "SeatUnderUncertainty", "open_loop", "closed_loop", "OpenLoop", "ClosedLoop", "convergence",
            "time_resolved", "tied", "CATALOGUE", "seat_names"]

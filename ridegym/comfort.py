@@ -91,12 +91,8 @@ RIDE_COMPONENTS: dict[str, tuple[int, ...]] = {
 * ``"paper"`` (default): the seed paper's five occupant components. Its third, the trunk's
   angular acceleration (We, 0.4), stands in for BS 6841's seat pitch axis.
 * ``"paper+seat_pitch"``: the five plus BS 6841's own seat-surface pitch, the floor's pitch
-  acceleration (We, factor 0.4 m/rad). It can only raise the index. Measured (nominal human,
-  road seed 0, 50 s, window 5-50 s): sedan on road C at 60 km/h +0.9 % (rigid seat) and +2.1 %
-  (passive); textbook vehicle +7.9 % and +8.2 % (its lightly damped 1 Hz pitch); tractor on road
-  D at 10 km/h +0.7 % and +0.9 % (its vertical motion dominates). The seed's five already hold
-  the occupant's trunk pitch, so the sixth term matters where the body pitches much and the
-  occupant little."""
+  acceleration (We, factor 0.4 m/rad). It can only raise the index; how much, per vehicle:
+  docs/DESIGN_NOTES.md."""
 
 
 def check_ride_components(name: str) -> tuple[int, ...]:

@@ -245,5 +245,14 @@ def finite_json(o):
     return o
 
 
+def write_json(path: str, obj, *, indent: int | None = 1, default=None) -> None:
+    """Write ``obj`` as strict JSON to ``path``, atomically: :func:`finite_json` first (NaN and infinities as
+    null, numpy values plain), then ``json.dumps(allow_nan=False)``; ``default`` turns any other object into a
+    JSON value (None: such an object is a TypeError). The one way the project writes its JSON files."""
+    import json
+
+    atomic_write_text(path, json.dumps(finite_json(obj), indent=indent, default=default, allow_nan=False) + "\n")
+
+
 __all__ = ["check_output", "read_json", "atomic_write", "atomic_write_bytes", "atomic_write_text",
-           "figure_png", "save_figure", "MANIFEST", "replace_folder", "finite_json"]
+           "figure_png", "save_figure", "MANIFEST", "replace_folder", "finite_json", "write_json"]

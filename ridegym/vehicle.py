@@ -185,6 +185,11 @@ OPERATION: dict[str, Operation] = {
 }
 """Each preset's operating range (the tractor's is off-road; docs/FACTS.md section 4)."""
 
+STUDY_SPEED_KMH: tuple[float, float] = (5.0, 200.0)
+"""The speeds (km/h) a study takes (a service range, a nominal or an evaluation speed, a benchmark condition):
+every preset's operating range and beyond, for the speeds of a sensitivity study. The simulator itself takes
+up to ``ridegym.batch.MAX_SPEED_KMH``."""
+
 
 def preset(name: str) -> VehicleParams:
     """The vehicle called ``name`` (:data:`PRESETS`); ValueError naming the choices otherwise."""
@@ -343,5 +348,6 @@ def modes(vehicle: str | VehicleParams | None = None, carried_mass: float = 0.0)
                  tuple(float(x) for x in full[j])) for j in range(n)]
 
 
-__all__ = ["VEHICLE_RANGE", "VEHICLE_MINIMUM", "VehicleParams", "PRESETS", "Operation", "OPERATION", "preset",
+__all__ = ["VEHICLE_RANGE", "VEHICLE_MINIMUM", "VehicleParams", "PRESETS", "Operation", "OPERATION",
+           "STUDY_SPEED_KMH", "preset",
            "as_vehicle", "operation", "rigid_mass_matrix", "pack", "DOF_NAMES", "matrices", "Mode", "modes"]

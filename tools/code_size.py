@@ -6,7 +6,9 @@ Reads every ``.py`` file of the packages (default ``ridegym agents uq``) with :m
 over ``MAX_MODULE_LINES`` lines, each function or method over ``MAX_FUNCTION_LINES`` lines (from its ``def`` to
 its last line, docstring included) and each one with more than ``MAX_POSITIONAL`` positional parameters
 (``self`` and ``cls`` not counted; keyword-only parameters, after ``*``, are free), then a count of each.
-``--check`` exits 1 if there is any (for CI once the code meets the limits; today it lists the work left).
+``--check`` exits 1 if there is any (CI runs it so).
+
+One module is exempt from the module limit, for the reason :data:`EXEMPT_MODULES` gives: the compiled kernel.
 """
 
 from __future__ import annotations
@@ -18,6 +20,16 @@ import sys
 MAX_MODULE_LINES = 600
 MAX_FUNCTION_LINES = 80
 MAX_POSITIONAL = 10
+
+EXEMPT_MODULES = {
+    "ridegym/kernel.py":
+        "numba's on-disk cache (cache=True) checks only the source file that defines a compiled function, not the "
+        "files of the functions and constants it inlines (numba PRs 8396 and 9563, unmerged). Split across "
+        "modules, an edit or a `git pull` that changes only a callee's file would leave the callers' cached "
+        "machine code in use: old physics, silently. The kernel's compiled code therefore stays in one file; "
+        "its functions meet the function limits.",
+}
+"""Modules allowed over ``MAX_MODULE_LINES``, with the reason (printed by every run)."""
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -65,7 +77,7 @@ def main(argv: list[str] | None = None) -> int:
         for path in python_files(package):
             rel = os.path.relpath(path, ROOT)
             m = measure(path)
-            if m["lines"] > MAX_MODULE_LINES:
+            if m["lines"] > MAX_MODULE_LINES and rel.replace(os.sep, "/") not in EXEMPT_MODULES:
                 modules.append((rel, m["lines"]))
             for fn in m["functions"]:
                 where = f"{rel}:{fn['line']} {fn['name']}"
@@ -80,6 +92,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{title}: {len(rows)}")
         for where, n in sorted(rows, key=lambda r: -r[1]):
             print(f"  {n:5d} {unit:10s} {where}")
+    for rel, why in EXEMPT_MODULES.items():
+        print(f"exempt from the module limit: {rel} ({measure(os.path.join(ROOT, rel))['lines']} lines): {why}")
     total = len(modules) + len(long_functions) + len(wide_functions)
     print(f"in all: {total} over the limits ({', '.join(packages)})")
     return 1 if check and total else 0

@@ -46,25 +46,21 @@ class AdaptiveLQG(Controller):
 
     **Stop assist** (``stop_assist``, a fraction of the stroke; off by default): beyond it the actuator pushes
     back, ramping to its full force at the stop, plus ``assist_damping`` (N s/m) on outward travel: a virtual
-    bump stop. Measured under the uncertainty of service (agents.service, 123 runs a road): with 0.7 and
-    2000 N s/m end-stop contacts fall from 3.2 per run to none on road E and from 0.07 to none on D, but the
-    ride index rises 5 % on E (1.968 against 1.874, above the passive seat's 1.875) and 27 % on C: the r.m.s.
-    ride index counts an elastomer impact for less than the push that avoids it.
+    bump stop. It removes the contacts at a price in the ride index (docs/DESIGN_NOTES.md): the r.m.s. ride
+    index counts an elastomer impact for less than the push that avoids it.
 
     **Occupant-aware**: the LQG is designed for the occupant's body mass, as a seat's weight adjustment
     measures it (``core.occupant_mass_kg``): one design per mass of ``occupant_masses_kg`` (kg, the
     occupant scaled from the environment's nominal one, :func:`ridegym.simulation.member_human`), each
     copy driven by the design nearest its occupant (``None``: one design, for ``member``'s occupant).
-    One LQG for the 77 kg seed occupant drives a 55 kg or a 100 kg occupant into the end-stops on road C
-    at 80 km/h (ride index up to 2.3 times the passive seat's); the bank removes that.
+    One LQG for the seed occupant drives light and heavy occupants into the end-stops; the bank removes that
+    (docs/DESIGN_NOTES.md).
 
     Meant to run on the tuned passive seat's hardware (``SeatParams(damping=<tuned>)``), so that
     ``w = 1`` *is* that passive seat: the actuator then applies no force. (A damper emulated
-    through the actuator, ``damping > 0`` on a softer seat, acts with the 10 ms zero-order hold
-    plus the 8 ms actuator lag, 55 degrees of phase at the 12 Hz wheel hop, and loses 2.6 % to
-    the real damper on roads D-E.) The defaults are tuned over the whole operating range
-    (``examples/tune_adaptive_lqg.py``: roads A-E x 30-120 km/h x occupants of 55-100 kg on road seed 1;
-    docs/TRAINING.md, session 6, for the figures).
+    through the actuator, ``damping > 0`` on a softer seat, acts with the zero-order hold and the
+    actuator lag, and loses to the real damper.) The defaults are tuned over the whole operating range by
+    ``examples/tune_adaptive_lqg.py``; docs/DESIGN_NOTES.md has the measurements.
     """
 
     may_be_infinite = ("rms_soft", "rms_stiff", "disp_soft", "disp_stiff", "travel_soft", "travel_stiff")

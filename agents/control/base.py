@@ -33,10 +33,8 @@ Both LQ controllers saturate at the force limit, and fade out the part of
 their force that pushes further into an end-stop between ``endstop_guard``
 (default 85 %) of the stroke and the stop: their linear model knows no
 end-stops, and without this guard a contact on a rough road can start a
-saturated limit cycle between the stops (measured with the LQG tuned on road C:
-on road D 90 % of 10 s episodes end in it, ride index about 16 m/s^2; with the
-guard none does, and road C's ride index rises by 0.4 %). ``endstop_guard=None``
-switches it off.
+saturated limit cycle between the stops (docs/DESIGN_NOTES.md has the measurement).
+``endstop_guard=None`` switches it off.
 
 The LQG also clips each sensor's innovation at ``innovation_gate`` (default
 3) sigmas of its steady-state innovation covariance: an end-stop contact is

@@ -318,14 +318,9 @@ class MPCPreview(MPC):
     """:class:`MPC` with 0.5 s of road preview (``preview_s``; the horizon is the preview).
 
     Its Kalman filter is the plant's alone, the road under the wheels a known input (the LQG's filter guesses
-    the road as leaky integrated noise; overwritten by the known road, that filter diverged). ``q_travel`` 30
-    was chosen over 3 / 10 / 30 on the MPC's tuning conditions (mean ratio to passive 0.292 / 0.281 / 0.280;
-    5 end-stop contacts on E at 80 km/h where the passive seat has 6, none elsewhere; a 0.8-stroke limit
-    gives 2 contacts there at 0.289), its blocks by :func:`_preview_blocks`. ``tube`` 2 (0.7.0): on the MPC's
-    tuning conditions (examples/tune_mpc.py's: roads C and E at 40, 80, 110 km/h, 55 and 100 kg, road seeds 100
-    and 101) a tube of 0 / 1 / 2 / 3 prediction-error r.m.s. gives 26 / 8 / 3 / 2 end-stop contacts (passive 96)
-    at mean ratios to passive 0.2855 / 0.2864 / 0.2884 / 0.2911; 2 is the knee (a tenth of the contacts for 1 %).
-    Slack weights of 1e3-1e5 and travel weights of 30-300 left the 26 contacts as they were."""
+    the road as leaky integrated noise; overwritten by the known road, that filter diverged). ``q_travel`` 30 and
+    ``tube`` 2 were chosen on the MPC's tuning conditions (``examples/tune_mpc.py``), its blocks by
+    :func:`_preview_blocks`; docs/DESIGN_NOTES.md has the figures."""
 
     def __init__(self, core, *, r_force: float = 0.05, q_travel: float = 30.0, blocks: tuple[int, ...] | None = None,
                  travel_limit: float = 0.9, slack_weight: float = 1e3, preview_s: float = 0.5, member: int = 0,

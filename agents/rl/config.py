@@ -21,6 +21,7 @@ from agents.control.registry import make_controller
 from ridegym.checks import integer, is_number
 from ridegym.envs import ENV_SEATS
 from ridegym.files import atomic_write_text
+from ridegym.vehicle import STUDY_SPEED_KMH
 
 ALGOS = ("ppo", "sac", "td3")
 """The stable-baselines3 algorithms a run can use (see :mod:`agents.algorithms`)."""
@@ -150,8 +151,9 @@ class TrainConfig:
 
         if self.eval_roads:  # empty: the environment's own road
             check_classes(self.eval_roads, "eval_roads")
-        if any(not (is_number(v) and 0 < v <= 200) for v in self.eval_speeds_kmh):
-            raise ValueError(f"eval_speeds_kmh={list(self.eval_speeds_kmh)} must be speeds in (0, 200] km/h")
+        lo, hi = STUDY_SPEED_KMH
+        if any(not (is_number(v) and lo <= v <= hi) for v in self.eval_speeds_kmh):
+            raise ValueError(f"eval_speeds_kmh={list(self.eval_speeds_kmh)} must be speeds in [{lo:g}, {hi:g}] km/h")
         m = self.eval_body_mass_kg
         if m and not (len(m) == 2 and all(is_number(x) for x in m) and 0 < m[0] <= m[1]):
             raise ValueError(f"eval_body_mass_kg={list(m)} must be (low, high) kg with 0 < low <= high")

@@ -36,7 +36,7 @@ import numpy as np
 from agents.control.base import rows_times
 from agents.rl.config import ALGOS, TrainConfig, build_base
 from agents.rl.residual import augmented_obs_dim, residual_observation, residual_step
-from ridegym.files import atomic_write, atomic_write_text, read_json
+from ridegym.files import atomic_write, read_json, write_json
 from ridegym.seat import SeatParams
 
 
@@ -310,7 +310,7 @@ def convert_normalization(folder: str) -> str:
     """Write ``normalization.json`` from a trusted folder's ``vecnormalize.pkl`` (which it unpickles)."""
     d = normalization_dict(_unpickle(os.path.join(folder, "vecnormalize.pkl")))
     path = os.path.join(folder, NORMALIZATION_FILE)
-    atomic_write_text(path, json.dumps(d, indent=1))
+    write_json(path, d)
     return path
 
 
@@ -446,7 +446,7 @@ def save_policy(model, folder: str) -> None:
     atomic_write(os.path.join(folder, "model.zip"), model.save)
     vn = model.get_vec_normalize_env()
     if vn is not None:
-        atomic_write_text(os.path.join(folder, NORMALIZATION_FILE), json.dumps(normalization_dict(vn), indent=1))
+        write_json(os.path.join(folder, NORMALIZATION_FILE), normalization_dict(vn))
 
 
 def _locate(path: str, model_file: str | None) -> tuple[str, str]:

@@ -12,7 +12,7 @@ import itertools
 import math
 import os
 from collections.abc import Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -72,9 +72,26 @@ def write_gains(path: str, gains: dict, tuning: dict) -> None:
                             "tools/tune_classic_seats.py\n" + tomli_w.dumps(body))
 
 
-def seat_setup(seat: str, gains: dict, vehicle=None, trust: bool = False) -> dict:
-    """How to run one seat: ``{"controller", "controller_kwargs", "env_kwargs"}`` for :func:`agents.rollout`
-    and :func:`agents.score`.
+@dataclass(frozen=True)
+class SeatSetup:
+    """How to run one seat: the ``controller`` (a name of :data:`agents.CONTROLLERS`, ``"rigid"``, ``"passive"``,
+    ``"rl"`` or a policy folder), its gains ``controller_kwargs`` (None: its defaults) and the environment's
+    ``env_kwargs`` (its seat hardware ``seat_params``, the ``vehicle``, a policy's training conditions): what
+    :func:`agents.rollout` and :func:`agents.service_study` take. Reads as the dict it was before 0.8.1
+    (``setup["controller"]``)."""
+
+    controller: str
+    controller_kwargs: dict[str, Any] | None
+    env_kwargs: dict[str, Any]
+
+    def __getitem__(self, key: str) -> Any:
+        if key not in ("controller", "controller_kwargs", "env_kwargs"):
+            raise KeyError(key)
+        return getattr(self, key)
+
+
+def seat_setup(seat: str, gains: dict, vehicle=None, trust: bool = False) -> SeatSetup:
+    """How to run one seat (:class:`SeatSetup`) in :func:`agents.rollout` and :func:`agents.score`.
 
     ``seat``: a name of the catalogue (:mod:`agents.seats`: ``CLASSIC_SEATS``, ``MODEL_SEATS``), ``"rl"`` (the
     shipped policy) or a policy folder / zip; a model-based seat runs with its own design (``gains[name]``
@@ -87,21 +104,19 @@ def seat_setup(seat: str, gains: dict, vehicle=None, trust: bool = False) -> dic
     env = {} if vehicle is None else {"vehicle": vehicle}
     tuned = SeatParams(damping=float(gains["passive"]["damping"]))
     if seat == "rigid":
-        return {"controller": "rigid", "controller_kwargs": None, "env_kwargs": env}
+        return SeatSetup("rigid", None, env)
     if seat == "passive":
-        return {"controller": "passive", "controller_kwargs": None, "env_kwargs": {**env, "seat_params": tuned}}
+        return SeatSetup("passive", None, {**env, "seat_params": tuned})
     if seat == "adaptive_lqg":
-        return {"controller": seat, "controller_kwargs": dict(gains.get(seat) or {}),
-                "env_kwargs": {**env, "seat_params": tuned}}
+        return SeatSetup(seat, dict(gains.get(seat) or {}), {**env, "seat_params": tuned})
     if seat in ("skyhook", "lqg", "lqr"):
-        return {"controller": seat, "controller_kwargs": dict(gains[seat]), "env_kwargs": env}
+        return SeatSetup(seat, dict(gains[seat]), env)
     if seat in MODEL_SEATS:
-        return {"controller": seat, "controller_kwargs": dict(gains.get(seat) or {}), "env_kwargs": env}
+        return SeatSetup(seat, dict(gains.get(seat) or {}), env)
     from agents.rl.policy import default_policy_path
 
     path = default_policy_path() if seat == "rl" else seat
-    return {"controller": seat, "controller_kwargs": {"trust": trust} if seat != "rl" else None,
-            "env_kwargs": {**env, **policy_env_kwargs(path)}}
+    return SeatSetup(seat, {"trust": trust} if seat != "rl" else None, {**env, **policy_env_kwargs(path)})
 
 
 def tune_skyhook(env_id: str = "ridegym/ActiveSeat-v0", gains=None, duration_s: float = 20.0,
@@ -320,5 +335,5 @@ class _Groups(Controller):
         return out, state
 
 
-__all__ = ["SHIPPED_GAINS_FILE", "shipped_gains", "write_gains", "seat_setup", "tune_skyhook",
+__all__ = ["SHIPPED_GAINS_FILE", "shipped_gains", "write_gains", "SeatSetup", "seat_setup", "tune_skyhook",
            "LQ_TRAVEL_GRID", "tune_lq", "tune_passive", "tune_seats", "tune_over_roads", "RATIO_TOLERANCE"]

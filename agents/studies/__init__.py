@@ -1,6 +1,6 @@
 """Seats under uncertainty: the UQ models of a seat (open and closed loop), in-service uncertainty, robust design and the multi-seed benchmark.
 
-``uncertainty`` | ``service`` < ``design`` | ``benchmark``.
+``result`` < ``uncertainty`` | ``service`` < ``design`` | ``benchmark``.
 """
 
 from .benchmark import (
@@ -28,6 +28,7 @@ from .design import (
     robust_passive_design,
     write_design,
 )
+from .result import SeatUnderUncertainty
 from .service import (
     GROUPS,
     METRICS,
@@ -62,4 +63,4 @@ __all__ = ["OUTPUTS", "OpenLoop", "tied", "open_loop", "ClosedLoop", "closed_loo
            "DESIGN_ROADS", "robust_gain_design", "write_design", "load_design", "merge_design",
            "DEFAULT_SPEEDS_KMH", "DEFAULT_BODY_MASS_KG", "WINDOW_START_S", "held_out_conditions",
            "condition_name", "fallback_checkpoint", "normalised_scores", "iqm_with_ci", "benchmark",
-           "format_table", "plot_benchmark"]
+           "format_table", "plot_benchmark", "SeatUnderUncertainty"]

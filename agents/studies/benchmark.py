@@ -41,13 +41,14 @@ import numpy as np
 from agents.rl.config import TrainConfig
 from agents.seats.catalogue import ACTIVE_REFERENCES, PREVIEW_SEATS
 from agents.seats.rollout import rollout
-from agents.seats.tuning import seat_setup
+from agents.seats.tuning import SeatSetup, seat_setup
 from ridegym.checks import integer, number
 from ridegym.clairvoyant import bound_key
-from ridegym.files import atomic_write_text, finite_json
+from ridegym.files import finite_json, write_json
 from ridegym.human import STIFFNESS_DAMPING, HumanParams
 from ridegym.road import check_classes
 from ridegym.simulation import member_human
+from ridegym.vehicle import STUDY_SPEED_KMH
 
 DEFAULT_SPEEDS_KMH = (40.0, 80.0, 110.0)
 DEFAULT_BODY_MASS_KG = (55.0, 77.5, 100.0)
@@ -66,8 +67,9 @@ def held_out_conditions(roads: str | Sequence[str] = "ABCDE", speeds_kmh: Sequen
     "human": {name: value}}`` (the human as the environments' reset option takes it)."""
     roads = check_classes(roads)
     speeds = [float(v) for v in speeds_kmh]
-    if not speeds or any(not (math.isfinite(v) and 0 < v <= 200) for v in speeds):
-        raise ValueError(f"speeds_kmh={list(speeds_kmh)} must be speeds in (0, 200] km/h")
+    lo, hi = STUDY_SPEED_KMH
+    if not speeds or any(not (math.isfinite(v) and lo <= v <= hi) for v in speeds):
+        raise ValueError(f"speeds_kmh={list(speeds_kmh)} must be speeds in [{lo:g}, {hi:g}] km/h")
     masses = [float(m) for m in body_mass_kg]
     if not masses or any(not (math.isfinite(m) and 30 <= m <= 200) for m in masses):
         raise ValueError(f"body_mass_kg={list(body_mass_kg)} must be masses in [30, 200] kg")
@@ -98,13 +100,13 @@ def _bound_task(c: dict, duration_s: float, vehicle) -> dict:
                  window_s=(WINDOW_START_S, duration_s)).summary()
 
 
-def _seat_task(setup: dict, conds: list[dict], duration_s: float) -> dict:
+def _seat_task(setup: SeatSetup, conds: list[dict], duration_s: float) -> dict:
     """One seat on conditions that share a speed (one batch: every member on its own road and occupant)."""
     v = conds[0]["speed_kmh"]
-    env = dict(setup["env_kwargs"], duration_s=duration_s, randomize=False, road=conds[0]["road"], speed_kmh=v)
+    env = dict(setup.env_kwargs, duration_s=duration_s, randomize=False, road=conds[0]["road"], speed_kmh=v)
     members = [{"road": c["road"], "road_seed": c["road_seed"], "speed_kmh": v, "human": c["human"]} for c in conds]
-    res = rollout("ridegym/ActiveSeat-v0", setup["controller"], episodes=len(conds), seed=0,
-                  window_s=(WINDOW_START_S, None), env_kwargs=env, controller_kwargs=setup["controller_kwargs"],
+    res = rollout("ridegym/ActiveSeat-v0", setup.controller, episodes=len(conds), seed=0,
+                  window_s=(WINDOW_START_S, None), env_kwargs=env, controller_kwargs=setup.controller_kwargs,
                   member_options=members)
     return {"ride_index": [float(x) for x in res["ride_index"]],
             "end_stop_hits": [int(h) for h in res["end_stop_hits"]],
@@ -332,8 +334,8 @@ def benchmark(out: str, recipe: TrainConfig | None = None, seeds: Sequence[int] 
         "bound": limits, "seats": per_seat, "best_classic": best_classic, "best_admissible_classic": best_safe,
         "scored_conditions": int(valid.sum()), "wall_s": round(time.perf_counter() - t0, 1),
         "verdict": {name: _verdict(per_seat, name, best_classic, best_safe) for name in runs}}
-    result = finite_json(result)
-    atomic_write_text(os.path.join(out, "benchmark.json"), json.dumps(result, indent=1, allow_nan=False))
+    result = finite_json(result)  # what is written, returned
+    write_json(os.path.join(out, "benchmark.json"), result)
     say("done")
     return result
 
@@ -377,7 +379,7 @@ def _bounds(out: str, conditions: list[dict], duration_s: float, vehicle: str | 
 
         def keep(i: int, b: dict) -> None:
             cache[todo[i][1]] = b
-            atomic_write_text(cache_file, json.dumps(cache, indent=1))
+            write_json(cache_file, cache)
             say(f"bound {i + 1} of {len(todo)}")
 
         _run(executor, _bound_task, [(c, duration_s, vehicle) for c, _ in todo], done=keep)

@@ -1,8 +1,8 @@
 """Robust seat design: the passive seat's spring and damper chosen under the uncertainty of service.
 
 The seed paper's point is that uncertainty belongs in the design loop. The default road is D, where the stroke
-binds a passive seat in service (on road C the nominal design is already nearly robust: -0.2 % in mean +
-3 sigma, measured). :func:`robust_passive_design`
+binds a passive seat in service (on road C the nominal design is already nearly robust: docs/DESIGN_NOTES.md).
+:func:`robust_passive_design`
 chooses the passive suspension's stiffness ``k`` (N/m) and damping ``c`` (N s/m) to minimise the mean + 3 sigma
 of the BS 6841 ride index under :class:`agents.studies.service.Service` (occupant, speed, roughness, road
 realisation), subject to a bound on the probability of any end-stop contact, and compares it with the
@@ -43,7 +43,7 @@ from typing import Any
 import numpy as np
 
 from agents.studies.service import Service, check_roads, plan, run_members, uniform_between
-from ridegym.files import atomic_write_text, finite_json
+from ridegym.files import write_json
 from ridegym.human import HumanParams, body_mass, stature
 from ridegym.seat import SeatParams
 from uq import Uncertain
@@ -344,8 +344,7 @@ def robust_gain_design(seat: str = "skyhook", road: str = "D", service: Service 
 def write_design(result: dict, path: str = DESIGN_FILE, command: str = "ridegym design") -> None:
     """Write the designs (seat -> :func:`robust_passive_design` / :func:`robust_gain_design` result) as the
     design file (atomically)."""
-    atomic_write_text(path, json.dumps(finite_json({"source": command, "designs": result}), indent=1,
-                                       allow_nan=False) + "\n")
+    write_json(path, {"source": command, "designs": result})
 
 
 def load_design(path: str = DESIGN_FILE) -> dict | None:

@@ -54,18 +54,20 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 from scipy import stats
 
 from agents.seats.rollout import rollout, window_argument
+from agents.studies.result import SeatUnderUncertainty
 from ridegym import human as human_mod
 from ridegym import road as road_mod
 from ridegym.checks import integer, number
 from ridegym.comfort import DEFAULT_WINDOW
 from ridegym.human import STIFFNESS_DAMPING, HumanParams
+from ridegym.vehicle import STUDY_SPEED_KMH
 from uq import Uncertain, fit, index_set, nodes
 
 STRONG = ("body_mass", "stature", "speed_kmh", "road_gd_ratio")
@@ -114,7 +116,7 @@ class Service:
     def __post_init__(self) -> None:
         object.__setattr__(self, "body_mass_kg", _range("body_mass_kg", self.body_mass_kg, 30.0, 200.0, "kg"))
         object.__setattr__(self, "stature_m", _range("stature_m", self.stature_m, 1.2, 2.2, "m"))
-        object.__setattr__(self, "speed_kmh", _range("speed_kmh", self.speed_kmh, 5.0, 200.0, "km/h"))
+        object.__setattr__(self, "speed_kmh", _range("speed_kmh", self.speed_kmh, *STUDY_SPEED_KMH, "km/h"))
         number("human_cov", self.human_cov, 0.0, 0.3, unit="(coefficient of variation)")
         seeds = tuple(integer("road seed", s, 0) for s in self.road_seeds)
         if len(seeds) < 2 or len(set(seeds)) != len(seeds):
@@ -194,11 +196,13 @@ def _wilson_at(p: float, n: int, z: float = 1.959964) -> tuple[float, float]:
 
 @dataclass
 class ServiceResult:
-    """One seat on one road under :class:`Service`: the statistics (``row``, JSON-ready) and the seeds'
-    surrogates (for PDFs)."""
+    """One seat on one road under :class:`Service`: the statistics (``stats``, typed, the type
+    :func:`agents.score` returns; ``row``, the same and the study's details as one JSON-ready dict, without the
+    seat and road names, plus the road's nominal run) and the seeds' surrogates (for PDFs)."""
 
     row: dict
     surrogates: list = field(repr=False, default_factory=list)
+    stats: SeatUnderUncertainty | None = field(repr=False, default=None)
 
     def sample(self, n: int, seed: int = 1) -> np.ndarray:
         """Ride-index draws of the whole input distribution (each seed's surrogate an equal share), clipped at
@@ -227,14 +231,17 @@ class ServicePlan:
     def per_road(self) -> int:
         return len(self.service.road_seeds) * self.M + 1
 
-    def statistics(self, values: Mapping[str, np.ndarray], offset: int = 0) -> dict[str, ServiceResult]:
+    def statistics(self, values: Mapping[str, np.ndarray], offset: int = 0, seat: str = "") -> dict[str, ServiceResult]:
         """Every road's :class:`ServiceResult` from the runs' :data:`METRICS` (arrays over the members; this
-        plan's members start at ``offset``)."""
+        plan's members start at ``offset``) of the seat named ``seat``."""
         out = {}
         R, M = len(self.service.road_seeds), self.M
         for j, road in enumerate(self.roads):
             base = offset + j * self.per_road
             out[road] = _statistics(values, base, R, M, self.xi, self.unc, self.service, self.alphas)
+            st = out[road].stats
+            if st is not None:
+                out[road].stats = replace(st, seat=seat, road=road)
             out[road].row["nominal"] = {m: float(values[m][base + R * M]) for m in METRICS}
         return out
 
@@ -308,7 +315,7 @@ def service_study(controller: Any, roads: Sequence[str] = "ABCDE", service: Serv
     values = run_members(controller, p.members, duration_s=duration_s, window_s=window_s,
                          max_speed_kmh=max(p.service.speed_kmh[1], nominal_speed_kmh), env_kwargs=env_kwargs,
                          controller_kwargs=controller_kwargs, env_id=env_id)
-    return p.statistics(values)
+    return p.statistics(values, seat=controller if isinstance(controller, str) else type(controller).__name__)
 
 
 def _statistics(values, base, R, M, xi, unc, service, alphas) -> ServiceResult:
@@ -330,25 +337,26 @@ def _statistics(values, base, R, M, xi, unc, service, alphas) -> ServiceResult:
     hits = values["end_stop_hits"][sl]
     k = int(np.sum(hits > 0))
     sob = {n: float(np.mean([g.sobol_total()[n] for g in fits])) for n in fits[0].names}
-    row = {"mean": mean, "std": math.sqrt(var), "mean_plus_3std": mean + 3 * math.sqrt(var),
-           "ci_mean": [mean - half, mean + half],
-           "std_by_group": {g: math.sqrt(v) for g, v in by_group.items()},
-           "variance_share": {g: (v / var if var > 0 else 0.0) for g, v in by_group.items()},
-           "std_realisation": math.sqrt(between), "seed_means": means.tolist(),
-           "p_endstop": k / y.size, "p_endstop_ci": list(_wilson_at(k / y.size, M)),
-           "sobol_total": sob, "loo_error": float(np.max([g.loo_error for g in fits])), "n_runs": int(y.size),
-           "end_stop_hits": int(hits.sum()), "hits_per_run": float(hits.mean()),
-           "max_travel_m": float(values["max_travel_m"][sl].max()),
-           "mean_max_travel_m": float(values["max_travel_m"][sl].mean()),
-           "vdv": float(values["vdv"][sl].mean()), "vdv_max": float(values["vdv"][sl].max()),
-           "crest_factor": float(values["crest_factor"][sl].mean()),
-           "crest_factor_max": float(values["crest_factor"][sl].max()),
-           "p_crest_above_9": float(np.mean(values["crest_factor"][sl] > 9.0)),
-           "seat_value_pct": float(np.nanmean(values["seat_value_pct"][sl])),
-           "force_rms_n": float(values["force_rms_n"][sl].mean()),
-           "force_max_n": float(values["force_max_n"][sl].max()),
-           "power_mean_w": float(values["power_mean_w"][sl].mean())}
-    return ServiceResult(row, fits)
+    runs = {m: values[m][sl] for m in METRICS}
+    st = SeatUnderUncertainty(
+        seat="", road="", mean=mean, std=math.sqrt(var), n_runs=int(y.size),
+        max_travel_m=float(runs["max_travel_m"].max()), mean_max_travel_m=float(runs["max_travel_m"].mean()),
+        force_rms_n=float(runs["force_rms_n"].mean()), force_max_n=float(runs["force_max_n"].max()),
+        power_mean_w=float(runs["power_mean_w"].mean()), end_stop_hits=int(hits.sum()),
+        loo_error=float(np.max([g.loo_error for g in fits])),
+        details={"ci_mean": [mean - half, mean + half],
+                 "std_by_group": {g: math.sqrt(v) for g, v in by_group.items()},
+                 "variance_share": {g: (v / var if var > 0 else 0.0) for g, v in by_group.items()},
+                 "std_realisation": math.sqrt(between), "seed_means": means.tolist(),
+                 "p_endstop": k / y.size, "p_endstop_ci": list(_wilson_at(k / y.size, M)),
+                 "sobol_total": sob, "hits_per_run": float(hits.mean()),
+                 "vdv": float(runs["vdv"].mean()), "vdv_max": float(runs["vdv"].max()),
+                 "crest_factor": float(runs["crest_factor"].mean()),
+                 "crest_factor_max": float(runs["crest_factor"].max()),
+                 "p_crest_above_9": float(np.mean(runs["crest_factor"] > 9.0)),
+                 "seat_value_pct": float(np.nanmean(runs["seat_value_pct"]))})
+    row = {k: v for k, v in st.to_dict().items() if k not in ("seat", "road")}
+    return ServiceResult(row, fits, st)
 
 
 __all__ = ["STRONG", "GROUPS", "METRICS", "uniform_between", "Service", "occupant_option", "ServiceResult",

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from agents.seats.rollout import rollout, window_argument, window_start
+from agents.studies.result import SeatUnderUncertainty
 from ridegym.comfort import DEFAULT_WINDOW
 from ridegym.human import STIFFNESS_DAMPING
 from ridegym.simulation import nominal_value, simulate
@@ -188,8 +189,10 @@ def score(controller: Any = "rigid", uncertain: Sequence[str | Uncertain] | None
           dist: str = "normal", road: str = "C", speed_kmh: float = 60.0, duration_s: float = 50.0,
           method: str = "gpc", order: int = 2, grid: str | None = None, samples: int = 500,
           road_seeds: Sequence[int] = (0,), window_s: tuple[float, float | None] | None | str = DEFAULT_WINDOW,
-          env_kwargs=None, controller_kwargs=None, window_start_s: float | None = None, **run) -> dict:
-    """Mean and sigma of the ride index (and of max travel and r.m.s. force) for one seat.
+          env_kwargs=None, controller_kwargs=None, window_start_s: float | None = None, **run) -> SeatUnderUncertainty:
+    """Mean and sigma of the ride index (and the seat statistics over the runs) for one seat: a
+    :class:`agents.studies.result.SeatUnderUncertainty` (typed; it reads as the dict it was before 0.8.1, with
+    ``per_road``, ``road_to_road_std``, ``method``, ``uncertain`` and ``road_seeds`` as further keys).
 
     ``controller``: ``"rigid"`` or ``"passive"`` (open loop), a controller name
     (``skyhook``, ``lqg``, ``lqr``, ...) or an SB3 policy file run in closed loop at
@@ -217,21 +220,22 @@ def score(controller: Any = "rigid", uncertain: Sequence[str | Uncertain] | None
         per_road.append(_road_statistics(vals, xi, unc, method, order, grid))
     means = np.array([r["ride_index"]["mean"] for r in per_road])
     stds = np.array([r["ride_index"]["std"] for r in per_road])
-    return {
-        "seat": controller if isinstance(controller, str) else type(controller).__name__,
-        "road": road, "speed_kmh": speed_kmh, "method": method, "uncertain": [u.name for u in unc],
-        "mean": float(means.mean()), "std": float(math.sqrt(np.mean(stds ** 2))),
-        "mean_plus_3std": float(means.mean() + 3 * math.sqrt(np.mean(stds ** 2))),
-        "road_to_road_std": float(np.std(means, ddof=1)) if means.size > 1 else 0.0,
-        "max_travel_m": float(np.mean([r["max_travel_m"]["mean"] for r in per_road])),
-        "max_travel_worst_m": float(max(r["max_travel_m"]["max"] for r in per_road)),
-        "force_rms_n": float(np.mean([r["force_rms_n"]["mean"] for r in per_road])),
-        "force_max_n": float(max(r["force_max_n"]["max"] for r in per_road)),
-        "end_stop_hits": int(round(sum(r["end_stop_hits"]["sum"] for r in per_road))),
-        "power_mean_w": float(np.mean([r["power_mean_w"]["mean"] for r in per_road])),
-        "n_runs": int(sum(r["n_runs"] for r in per_road)),
-        "per_road": per_road, "road_seeds": list(road_seeds),
-    }
+    worst_travel = float(max(r["max_travel_m"]["max"] for r in per_road))
+    loo = [r["loo_error"] for r in per_road if "loo_error" in r]
+    return SeatUnderUncertainty(
+        seat=controller if isinstance(controller, str) else type(controller).__name__, road=road,
+        mean=float(means.mean()), std=float(math.sqrt(np.mean(stds ** 2))),
+        n_runs=int(sum(r["n_runs"] for r in per_road)), max_travel_m=worst_travel,
+        mean_max_travel_m=float(np.mean([r["max_travel_m"]["mean"] for r in per_road])),
+        force_rms_n=float(np.mean([r["force_rms_n"]["mean"] for r in per_road])),
+        force_max_n=float(max(r["force_max_n"]["max"] for r in per_road)),
+        power_mean_w=float(np.mean([r["power_mean_w"]["mean"] for r in per_road])),
+        end_stop_hits=int(round(sum(r["end_stop_hits"]["sum"] for r in per_road))),
+        loo_error=float(np.max(loo)) if loo else None,
+        details={"speed_kmh": speed_kmh, "method": method, "uncertain": [u.name for u in unc],
+                 "road_to_road_std": float(np.std(means, ddof=1)) if means.size > 1 else 0.0,
+                 "max_travel_worst_m": worst_travel,  # 0.8's name of max_travel_m
+                 "per_road": per_road, "road_seeds": list(road_seeds)})
 
 
 def time_resolved(unc: Sequence[Uncertain], order: int = 2, component: int = 0, *, road: str = "C",

@@ -25,7 +25,7 @@ from agents.rl.config import TRAINING_ONLY, TrainConfig, build_base, selection_s
 from agents.rl.policy import SeatPolicy, save_policy
 from agents.seats.rollout import rollout
 from agents.training.envs import ActionRecord
-from ridegym.files import atomic_write_bytes, atomic_write_text, save_figure
+from ridegym.files import atomic_write_bytes, atomic_write_text, save_figure, write_json
 from ridegym.human import STIFFNESS_DAMPING, HumanParams
 from ridegym.simulation import member_human, nominal_value
 from uq import Uncertain, nodes
@@ -147,8 +147,8 @@ class ValidationCallback(BaseCallback):
             save_policy(self.model, folder)
             save_resume_state(self.model, folder)
             wall = self.t_offset + time.perf_counter() - self.t_start
-            atomic_write_text(os.path.join(folder, "progress.json"),
-                              json.dumps({"timesteps": int(self.num_timesteps), "wall_s": round(wall, 1)}))
+            write_json(os.path.join(folder, "progress.json"),
+                       {"timesteps": int(self.num_timesteps), "wall_s": round(wall, 1)}, indent=None)
 
     def evaluate(self):
         vn = self.model.get_vec_normalize_env()
@@ -163,7 +163,7 @@ class ValidationCallback(BaseCallback):
             self.best = selection_score(m, self.cfg.eval_select)
             save_policy(self.model, os.path.join(self.out, "best"))
             self.cfg.write_toml(os.path.join(self.out, "best", "config.toml"))
-            atomic_write_text(os.path.join(self.out, "best", "validation.json"), json.dumps(m, indent=1))
+            write_json(os.path.join(self.out, "best", "validation.json"), m)
 
     def _on_training_end(self):
         self.evaluate()
@@ -193,7 +193,7 @@ def save_resume_state(model, folder: str) -> None:
     state = {"torch": torch.get_rng_state().tolist(),
              "numpy": [name, np.asarray(keys).tolist(), int(pos), int(has_gauss), float(gauss)],
              "python": [version, list(internal), gauss_next], "timesteps": int(model.num_timesteps)}
-    atomic_write_text(os.path.join(folder, RESUME_RNG), json.dumps(state))
+    write_json(os.path.join(folder, RESUME_RNG), state, indent=None)
 
 
 def restore_rng(folder: str) -> bool:

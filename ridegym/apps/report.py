@@ -34,7 +34,6 @@ speed in km/h and body mass in kg at this edge. Every file is written atomically
 from __future__ import annotations
 
 import datetime
-import json
 import math
 import os
 import sys
@@ -54,7 +53,7 @@ from agents.studies.service import Service, service_study
 from ridegym import vehicle as vehicle_mod
 from ridegym.checks import integer, number
 from ridegym.comfort import band_probabilities, comfort_label
-from ridegym.files import atomic_write_text, finite_json, read_json, replace_folder
+from ridegym.files import atomic_write_text, read_json, replace_folder, write_json
 from ridegym.progress import Progress
 from ridegym.road import check_classes
 from ridegym.seat import SeatParams
@@ -78,11 +77,6 @@ QUICK: dict[str, Any] = {"duration_s": 10.0, "service": Service(order=1, road_se
 """``--quick``: 10 s runs (window 2.5-10 s), gPC of order 1, road seeds 0-1: a smoke test, not a result."""
 
 
-def _seat_setup(seat: str, gains: dict, trust: bool = False, vehicle: str = "sedan") -> dict:
-    """Arguments of :func:`agents.studies.service.service_study` for one seat (:func:`agents.seats.tuning.seat_setup`)."""
-    return seat_setup(seat, gains, vehicle, trust)
-
-
 def seat_label(seat: str, labels: dict | None = None) -> str:
     """A seat's name in the report: a default seat's own; a policy's ``labels[seat]``, else the ``name`` in
     its TRAINED.json, else its folder's name."""
@@ -101,14 +95,14 @@ def seat_label(seat: str, labels: dict | None = None) -> str:
 def _nominal_run(seat: str, gains: dict, road: str, speed_kmh: float, duration_s: float, seed: int,
                  trust: bool = False, vehicle: str = "sedan") -> dict:
     """One nominal-condition run with time histories (for the PSD and time-history figures)."""
-    setup = _seat_setup(seat, gains, trust, vehicle)
-    env_kwargs = dict(setup["env_kwargs"], duration_s=duration_s, randomize=False, road=road, speed_kmh=speed_kmh)
-    ctrl = setup["controller"]
+    setup = seat_setup(seat, gains, vehicle, trust)
+    env_kwargs = dict(setup.env_kwargs, duration_s=duration_s, randomize=False, road=road, speed_kmh=speed_kmh)
+    ctrl = setup.controller
     if seat in ("rigid", "passive"):
         env_kwargs["seat"] = seat
         ctrl = "passive"
     res = rollout("ridegym/ActiveSeat-v0", ctrl, episodes=1, seed=seed, env_kwargs=env_kwargs,
-                  controller_kwargs=setup.get("controller_kwargs"), options={"road_seed": seed}, record=True)
+                  controller_kwargs=setup.controller_kwargs, options={"road_seed": seed}, record=True)
     rec = res.pop("record")
     return {"t": rec["t"], "wb_hip": rec["weighted"][0, 0], "travel": rec["travel"][0],
             "force": rec["actuator_force"][0], "ride_index": res["ride_index"][0]}
@@ -129,8 +123,9 @@ def _check_arguments(seats, roads, focus_road: str, speed_kmh: float, duration_s
     roads = check_classes(roads)
     if focus_road.upper() not in roads:
         raise ValueError(f"focus road {focus_road!r} must be one of the report's roads {roads}")
-    if not (math.isfinite(speed_kmh) and 0 < speed_kmh <= 200):
-        raise ValueError(f"speed {speed_kmh!r} km/h must be in (0, 200]")
+    lo, hi = vehicle_mod.STUDY_SPEED_KMH
+    if not (math.isfinite(speed_kmh) and lo <= speed_kmh <= hi):
+        raise ValueError(f"speed {speed_kmh!r} km/h must be in [{lo:g}, {hi:g}] (ridegym.vehicle.STUDY_SPEED_KMH)")
     for s in seats:
         if s not in KNOWN_SEATS and not os.path.exists(s):
             if os.sep in s or s.endswith(".zip"):  # meant as a path: say what is missing
@@ -210,11 +205,11 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, *, roads: str | Sequenc
         rows, samples, timing = [], {}, {}
         for seat in seats:
             label = seat_label(seat, labels)
-            setup = _seat_setup(seat, gains, trust_policies, vehicle)
+            setup = seat_setup(seat, gains, vehicle, trust_policies)
             bar.start(stage := f"{label}, {len(roads)} roads x {service.n_runs() + 1} runs")
             t0 = time.perf_counter()
-            per_road = service_study(setup["controller"], roads, env_kwargs=setup["env_kwargs"],
-                                     controller_kwargs=setup["controller_kwargs"], **study)
+            per_road = service_study(setup.controller, roads, env_kwargs=setup.env_kwargs,
+                                     controller_kwargs=setup.controller_kwargs, **study)
             timing[label] = round(time.perf_counter() - t0, 1)
             for road in roads:
                 row, s = _service_row(label, road, per_road[road])
@@ -349,8 +344,7 @@ def write_report(res: dict, out_dir: str, t_start: float | None = None) -> None:
     def build(folder: str) -> None:
         res["figures"] = figures(folder, res, data)
         res["wall_time_s"] = round(time.perf_counter() - t_start, 1) if t_start is not None else None
-        atomic_write_text(os.path.join(folder, "results.json"),
-                          json.dumps(finite_json(res), indent=1, default=_json, allow_nan=False))
+        write_json(os.path.join(folder, "results.json"), res, default=_json)
         doc = document(res)
         atomic_write_text(os.path.join(folder, "report.md"), doc.to_markdown())
         atomic_write_text(os.path.join(folder, "report.html"), doc.to_html(folder))

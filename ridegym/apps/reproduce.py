@@ -30,7 +30,6 @@ thigh springs together, k3 both backrest springs, and likewise the dampers (Tabl
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import time
@@ -39,7 +38,7 @@ import numpy as np
 
 from agents import OpenLoop, convergence, tied, time_resolved
 from ridegym.comfort import COMFORT_BANDS
-from ridegym.files import atomic_write_text, replace_folder, save_figure
+from ridegym.files import atomic_write_text, replace_folder, save_figure, write_json
 from ridegym.human import STIFFNESS_DAMPING
 from ridegym.simulation import nominal_value, simulate
 from uq import Uncertain, gpc, mcs
@@ -222,7 +221,7 @@ def _write(res: dict, data: dict, out_dir: str, t_start: float | None) -> None:
     for name, fig in figures.items():
         save_figure(fig, os.path.join(out_dir, name))
     res["wall_time_s"] = time.perf_counter() - t_start if t_start is not None else None
-    atomic_write_text(os.path.join(out_dir, "results.json"), json.dumps(res, indent=1))
+    write_json(os.path.join(out_dir, "results.json"), res)
     doc = _document(res)
     atomic_write_text(os.path.join(out_dir, "report.md"), doc.to_markdown())
     atomic_write_text(os.path.join(out_dir, "report.html"), doc.to_html(out_dir))

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from agents import open_loop, score, time_resolved
+from agents import SeatUnderUncertainty, open_loop, score, time_resolved
 from ridegym.seat import SeatParams
 from uq import Uncertain, gpc
 
@@ -22,6 +22,9 @@ def test_score_open_and_closed_loop_seats():
     assert len(sky["per_road"]) == 1 and sky["n_runs"] == 3
     assert sky["mean"] < 0.85 * per_road[0].mean  # an active seat beats the rigid one on the same road
     assert 0 < sky["force_rms_n"] < sky["force_max_n"] <= SeatParams().force_max + 1e-9
+    # the result type the service study holds too: max_travel_m is the largest peak of any run in both
+    assert isinstance(sky, SeatUnderUncertainty) and sky.loo_error is not None
+    assert sky.max_travel_m == sky["per_road"][0]["max_travel_m"]["max"] >= sky.mean_max_travel_m > 0
 
 
 def test_time_resolved_gpc_matches_its_nodes_and_mean():

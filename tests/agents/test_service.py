@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from agents.studies.design import robust_passive_design
+from agents.studies.result import SeatUnderUncertainty
 from agents.studies.service import GROUPS, Service, plan, run_members, service_study
 from ridegym import road as road_mod
 from ridegym.seat import SeatParams
@@ -95,6 +96,12 @@ def test_service_statistics_follow_from_the_runs():
     means = np.array(row["seed_means"])
     assert row["mean"] == pytest.approx(means.mean()) and row["std_realisation"] == pytest.approx(means.std(ddof=1))
     assert row["nominal"]["ride_index"] == pytest.approx(vals["ride_index"][-1])
+    # the typed result, the one agents.score returns: max_travel_m the largest peak of any run, in both
+    st = p.statistics(vals, seat="passive")["D"].stats
+    travel = vals["max_travel_m"][:-1]
+    assert isinstance(st, SeatUnderUncertainty) and (st.seat, st.road) == ("passive", "D")
+    assert st.max_travel_m == row["max_travel_m"] == travel.max() > st.mean_max_travel_m == pytest.approx(travel.mean())
+    assert st.mean_plus_3std == pytest.approx(row["mean_plus_3std"]) and st["p_endstop"] == row["p_endstop"]
 
 
 def test_service_refuses_bad_ranges():
