@@ -421,17 +421,14 @@ def _seat_rhs(y, dy, p, zf, zfd, u_cmd, c_seat, seat_kind):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
-def _vehicle_rhs(t, y, dy, p, ground, floor_fz, floor_fx, coupling, aux):
+def _vehicle_rhs(y, dy, p, zrf, sf, zrr, sr, floor_fz, floor_fx, coupling):
     """The vehicle's accelerations into ``dy[10:14]`` (body heave and pitch, the axles'), driven by the road under
-    both wheels and, with ``coupling``, the seat's force on the floor (``floor_fz``, ``floor_fx``, N); the floor's
-    accelerations into ``aux``."""
-    road, road_row, road_x0, road_inv_dx, _, _ = ground
+    the front and rear wheels (heights ``zrf``, ``zrr``, m; slopes ``sf``, ``sr``) and, with ``coupling``, the
+    seat's force on the floor (``floor_fz``, ``floor_fx``, N). Returns the floor's vertical, fore-aft and pitch
+    accelerations."""
     a = p[P_A]
     b = p[P_B]
     v = p[P_SPEED]
-    xr = p[P_XSTART] + v * t
-    zrf, sf = _road_height(road, road_row, road_x0, road_inv_dx, xr + a + b)
-    zrr, sr = _road_height(road, road_row, road_x0, road_inv_dx, xr)
     rigid = p[P_RIGID] > 0.0
     if rigid:  # no axle suspension: the tyres act on the body at the axles
         zwf, zwr = y[0] + a * y[1], y[0] - b * y[1]
@@ -468,9 +465,7 @@ def _vehicle_rhs(t, y, dy, p, ground, floor_fz, floor_fx, coupling, aux):
         dy[11] = my_b / p[P_IB]
         dy[12] = (ftf - fsf) / p[P_MUF]
         dy[13] = (ftr - fsr) / p[P_MUR]
-    aux[AUX_ZFDD] = dy[10] + p[P_XI] * dy[11]
-    aux[AUX_XFDD] = -p[P_HS] * dy[11]
-    aux[AUX_PFDD] = dy[11]
+    return dy[10] + p[P_XI] * dy[11], -p[P_HS] * dy[11], dy[11]
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
@@ -482,7 +477,16 @@ def rhs(t, hidx, y, dy, p, ground, u_cmd, c_seat, flags, aux):
     arrays, the member's floor row). ``u_cmd``: actuator force command (N); ``c_seat``: seat damping (N s/m).
     ``flags`` = (seat kind, human kind, coupling, excitation): the ``SEAT_*``, ``HUMAN_*``, 0/1 and ``EXCITE_*``.
     """
-    floor, floor_row = ground[4], ground[5]
+    road, road_row, road_x0, road_inv_dx, floor, floor_row = ground
+    _rhs(t, hidx, y, dy, p, road, road_row, road_x0, road_inv_dx, floor, floor_row, u_cmd, c_seat, flags, aux)
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
+def _rhs(t, hidx, y, dy, p, road, road_row, road_x0, road_inv_dx, floor, floor_row, u_cmd, c_seat, flags, aux):
+    """:func:`rhs` with ``ground`` and the command as separate arguments: the integrator's innermost call, four a
+    step. Its arguments stay flat (the one signature over 10, tools/code_size.py's exemption): grouped into
+    tuples they made the 500-member batch 4 % slower (measured, 0.8.1; numba does not keep a tuple's members in
+    registers across the inlined call)."""
     seat_kind, human_kind, coupling, excitation = flags
     for i in range(10):
         dy[i] = y[10 + i]
@@ -517,7 +521,13 @@ def rhs(t, hidx, y, dy, p, ground, u_cmd, c_seat, flags, aux):
     floor_fx = fx_seat
 
     if excitation == EXCITE_VEHICLE:
-        _vehicle_rhs(t, y, dy, p, ground, floor_fz, floor_fx, coupling, aux)
+        xr = p[P_XSTART] + p[P_SPEED] * t  # the rear wheel's position on the road
+        zrf, sf = _road_height(road, road_row, road_x0, road_inv_dx, xr + p[P_A] + p[P_B])
+        zrr, sr = _road_height(road, road_row, road_x0, road_inv_dx, xr)
+        zfdd, xfdd, pfdd = _vehicle_rhs(y, dy, p, zrf, sf, zrr, sr, floor_fz, floor_fx, coupling)
+        aux[AUX_ZFDD] = zfdd
+        aux[AUX_XFDD] = xfdd
+        aux[AUX_PFDD] = pfdd
     else:  # the rig prescribes the floor's displacement and velocity; its acceleration is not tracked
         aux[AUX_ZFDD] = 0.0
         aux[AUX_XFDD] = 0.0
@@ -813,7 +823,8 @@ def _advance_member(bi, state, P, ground, controls, SOS, SUB, flags, schedule, r
     y = Y[bi].copy()
     kb = np.empty((4, NY))
     aux = np.empty(NAUX)
-    at = (road, road_idx[bi], road_x0, inv_dx, floor, floor_idx[bi])
+    rrow = road_idx[bi]
+    frow = floor_idx[bi]
     u = U[bi]
     cs = CS[bi]
     substeps = SUB[bi]
@@ -851,7 +862,7 @@ def _advance_member(bi, state, P, ground, controls, SOS, SUB, flags, schedule, r
                     tt = ts + c
                     hi = hs + (2 * ratio if st == 3 else ratio)
                     _stage_state(st, c, y, modes, work)
-                rhs(tt, hi, yt, kb[st], p, at, u, cs, flags, aux)
+                _rhs(tt, hi, yt, kb[st], p, road, rrow, road_x0, inv_dx, floor, frow, u, cs, flags, aux)
                 if st == 0 and s == 0:
                     _output(n, y, kb[0], p, aux, filters, window, kinds, rec)
                 _stage_projection(st, modes, work)

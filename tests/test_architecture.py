@@ -64,6 +64,22 @@ def test_the_size_tool_finds_what_is_over_its_limits(tmp_path, monkeypatch):
     assert code_size.main(["pkg"]) == 0
 
 
+def test_the_code_meets_its_size_limits(capsys):
+    """Issue 24's limits hold on ridegym, agents and uq (600-line modules, 80-line functions, 10 positional
+    parameters), the exemptions named with their reasons; and an exempt name that no longer exists is not
+    silently kept (a stale exemption would hide a new item under its name)."""
+    sys.path.insert(0, str(ROOT / "tools"))
+    import code_size
+
+    assert code_size.main(["--check"]) == 0, capsys.readouterr().out
+    out = capsys.readouterr().out
+    for rel in code_size.EXEMPT_MODULES:
+        assert (ROOT / rel).is_file() and f"exempt from the module limit: {rel}" in out
+    for name in code_size.EXEMPT_SIGNATURES:
+        rel, fn = name.split(":")
+        assert f"def {fn}(" in (ROOT / rel).read_text()
+
+
 def test_the_0_7_module_names_still_import_the_same_objects():
     """Issue 24 moved agents/ into domain packages; 0.7's module paths re-export the public names of their new
     homes, the very same objects (a user's ``from agents.controllers import LQG`` keeps working)."""

@@ -8,7 +8,8 @@ its last line, docstring included) and each one with more than ``MAX_POSITIONAL`
 (``self`` and ``cls`` not counted; keyword-only parameters, after ``*``, are free), then a count of each.
 ``--check`` exits 1 if there is any (CI runs it so).
 
-One module is exempt from the module limit, for the reason :data:`EXEMPT_MODULES` gives: the compiled kernel.
+One module and one function are exempt, for the reasons :data:`EXEMPT_MODULES` and :data:`EXEMPT_SIGNATURES`
+give: the compiled kernel's file and its innermost call.
 """
 
 from __future__ import annotations
@@ -30,6 +31,14 @@ EXEMPT_MODULES = {
         "its functions meet the function limits.",
 }
 """Modules allowed over ``MAX_MODULE_LINES``, with the reason (printed by every run)."""
+
+EXEMPT_SIGNATURES = {
+    "ridegym/kernel.py:_rhs":
+        "the integrator's innermost call (four a step, inlined): its arrays and scalars grouped into tuples made "
+        "the 500-member batch 4 % slower (measured with 0.8.1's grouped version against the flat one), so its 15 "
+        "arguments stay flat; the public kernel.rhs takes them grouped.",
+}
+"""Functions allowed over ``MAX_POSITIONAL`` (``path:name``), with the reason (printed by every run)."""
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -83,7 +92,7 @@ def main(argv: list[str] | None = None) -> int:
                 where = f"{rel}:{fn['line']} {fn['name']}"
                 if fn["lines"] > MAX_FUNCTION_LINES:
                     long_functions.append((where, fn["lines"]))
-                if fn["positional"] > MAX_POSITIONAL:
+                if fn["positional"] > MAX_POSITIONAL and f"{rel.replace(os.sep, '/')}:{fn['name']}" not in EXEMPT_SIGNATURES:
                     wide_functions.append((where, fn["positional"]))
     for title, rows, unit in ((f"modules over {MAX_MODULE_LINES} lines", modules, "lines"),
                               (f"functions over {MAX_FUNCTION_LINES} lines", long_functions, "lines"),
@@ -93,7 +102,10 @@ def main(argv: list[str] | None = None) -> int:
         for where, n in sorted(rows, key=lambda r: -r[1]):
             print(f"  {n:5d} {unit:10s} {where}")
     for rel, why in EXEMPT_MODULES.items():
-        print(f"exempt from the module limit: {rel} ({measure(os.path.join(ROOT, rel))['lines']} lines): {why}")
+        if os.path.isfile(os.path.join(ROOT, rel)):
+            print(f"exempt from the module limit: {rel} ({measure(os.path.join(ROOT, rel))['lines']} lines): {why}")
+    for name, why in EXEMPT_SIGNATURES.items():
+        print(f"exempt from the parameter limit: {name}: {why}")
     total = len(modules) + len(long_functions) + len(wide_functions)
     print(f"in all: {total} over the limits ({', '.join(packages)})")
     return 1 if check and total else 0

@@ -84,15 +84,7 @@ class SeatControlCore:
         self._n_timed = self.preview_times.size + 2 if self.preview_times.size else 0
         # observation entries between the previous action and the full state
         self.extra_obs_size = self.preview.size + self._n_timed + int(bool(config.observe_mass))
-        length = self.road_length(vmax)
-        self.road_dx = 0.02
-        self.road_len = int(math.ceil(length / self.road_dx)) + 1
-        need = 8.0 * self.n * self.road_len
-        if need > ROAD_MEMORY_LIMIT_BYTES:
-            raise ValueError(f"{self.n} environments of {config.duration_s:g} s at up to {vmax * 3.6:g} km/h need "
-                             f"{need / 2**30:.1f} GiB of road ({self.road_len} heights each at {self.road_dx} m); the "
-                             f"limit is {ROAD_MEMORY_LIMIT_BYTES / 2**30:g} GiB: shorter episodes or fewer environments")
-        self.sim.allocate_roads(self.road_len, self.road_dx)
+        self._allocate_roads(vmax)
         self.substeps_per_action = int(round(1.0 / (config.control_hz * config.dt_s)))
         self.max_steps = int(round(config.duration_s * config.control_hz))
         self.rngs = [np.random.default_rng() for _ in range(self.n)]
@@ -143,6 +135,18 @@ class SeatControlCore:
         self._state_views: dict[str, Any] = {"travel": self.last_sensors[:, 2], "actuator_force": self.sim.Y[:, 20],
                              "damping": self.damping, "human": self.human_values, "road": self.road_class,
                              "speed_kmh": self._speed_kmh}
+
+    def _allocate_roads(self, vmax: float) -> None:
+        """One row of road heights per member, long enough for an episode at ``vmax`` (m/s); refused over
+        :data:`ROAD_MEMORY_LIMIT_BYTES`."""
+        self.road_dx = 0.02
+        self.road_len = int(math.ceil(self.road_length(vmax) / self.road_dx)) + 1
+        need = 8.0 * self.n * self.road_len
+        if need > ROAD_MEMORY_LIMIT_BYTES:
+            raise ValueError(f"{self.n} environments of {self.cfg.duration_s:g} s at up to {vmax * 3.6:g} km/h need "
+                             f"{need / 2**30:.1f} GiB of road ({self.road_len} heights each at {self.road_dx} m); the "
+                             f"limit is {ROAD_MEMORY_LIMIT_BYTES / 2**30:g} GiB: shorter episodes or fewer environments")
+        self.sim.allocate_roads(self.road_len, self.road_dx)
 
     # ------------------------------------------------ for controllers and rollouts
     def seat_params(self, b: int = 0) -> SeatParams:
