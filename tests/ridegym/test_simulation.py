@@ -317,7 +317,7 @@ def test_long_runs_return_to_python_between_chunks(monkeypatch):
     monkeypatch.setattr(simulator, "WORK_PER_CALL", 2_000)  # the stepping policy lives with the Simulator
     for name in ("advance", "advance_serial"):  # serial or parallel, by the thread policy
         real = getattr(kernel, name)
-        monkeypatch.setattr(kernel, name, lambda *a, real=real: (calls.append(a[20]), real(*a))[1])
+        monkeypatch.setattr(kernel, name, lambda *a, real=real: (calls.append(a[7][1]), real(*a))[1])  # schedule = (step0, nsteps, ...)
     sim = Simulator.build(road="C", duration_s=2.0, window_s=(0.5, 2.0), params={"k1": [66.6e3] * 4})
     sim.step(sim.n_steps)
     assert len(calls) > 1 and sum(calls) == sim.n_steps
