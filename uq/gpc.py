@@ -38,85 +38,9 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import stats
 
+from .inputs import DISTRIBUTIONS, Uncertain, draw_standard, standard_variable
 from .study import evaluate
-
-DISTRIBUTIONS = ("normal", "uniform", "gamma", "beta")
-
-
-@dataclass(frozen=True)
-class Uncertain:
-    """One uncertain input: ``name`` (a ridegym parameter), its nominal value and spread."""
-
-    name: str
-    nominal: float
-    cov: float = 0.05
-    dist: str = "normal"
-    shape: tuple[float, ...] = ()  # gamma: (k,); beta: (a, b)
-    scale: str = "linear"  # "log": physical = nominal exp(cov z), cov the spread of the logarithm
-
-    def __post_init__(self) -> None:
-        if self.dist not in DISTRIBUTIONS:
-            raise ValueError(f"{self.name}: unknown distribution {self.dist!r}; choose one of "
-                             f"{', '.join(DISTRIBUTIONS)}")
-        if not (math.isfinite(self.cov) and self.cov > 0):
-            raise ValueError(f"{self.name}: cov={self.cov!r} must be > 0")
-        if not math.isfinite(self.nominal):
-            raise ValueError(f"{self.name}: nominal={self.nominal!r} must be finite")
-        if self.nominal == 0:  # cov x 0 would be no spread at all, silently
-            raise ValueError(f"{self.name}: nominal=0: the spread is cov x nominal, so a zero nominal has none; "
-                             f"shift the parameter to a non-zero reference")
-        if self.scale not in ("linear", "log"):
-            raise ValueError(f"{self.name}: scale={self.scale!r}: choose 'linear' or 'log'")
-        if self.dist == "gamma" and not (len(self.shape) == 1 and self.shape[0] > 0):
-            raise ValueError(f"{self.name}: gamma needs shape=(k,) with k > 0")
-        if self.dist == "beta" and not (len(self.shape) == 2 and min(self.shape) > 0):
-            raise ValueError(f"{self.name}: beta needs shape=(a, b) with a, b > 0")
-
-    def standard(self):
-        """The chaospy standard variable."""
-        return _standard(self.dist, self.shape)
-
-    def to_physical(self, xi):
-        xi = np.asarray(xi, float)
-        if self.dist == "normal":
-            z = xi
-        elif self.dist == "uniform":
-            z = math.sqrt(3.0) * xi
-        elif self.dist == "gamma":
-            k = self.shape[0]
-            z = (xi - k) / math.sqrt(k)
-        else:
-            a, b = self.shape
-            m = a / (a + b)
-            s = math.sqrt(a * b / ((a + b) ** 2 * (a + b + 1)))
-            z = (xi - m) / s
-        if self.scale == "log":
-            return self.nominal * np.exp(self.cov * z)
-        return self.nominal * (1.0 + self.cov * z)
-
-
-def draw_standard(unc: Sequence[Uncertain], n: int, seed=None, qmc: bool = False) -> np.ndarray:
-    """Standard-variable samples (d, n): pseudo-random from ``seed`` or scrambled Sobol (qmc)."""
-    if not (isinstance(n, int) and n >= 2):
-        raise ValueError(f"samples={n!r} must be an integer >= 2")
-    rng = np.random.default_rng(seed)
-    d = len(unc)
-    u = stats.qmc.Sobol(d, scramble=True, seed=rng).random(n) if qmc else rng.random((n, d))
-    u = np.clip(u, 1e-12, 1 - 1e-12)
-    out = np.empty((d, n))
-    for i, v in enumerate(unc):
-        if v.dist == "normal":
-            out[i] = stats.norm.ppf(u[:, i])
-        elif v.dist == "uniform":
-            out[i] = 2 * u[:, i] - 1
-        elif v.dist == "gamma":
-            out[i] = stats.gamma.ppf(u[:, i], v.shape[0])
-        else:
-            out[i] = stats.beta.ppf(u[:, i], *v.shape)
-    return out
-
 
 
 def multi_indices(n_dim: int, order: int) -> np.ndarray:
@@ -159,24 +83,11 @@ def n_terms(n_dim: int, order: int) -> int:
 
 # chaospy builds its rules by discretised Stieltjes recurrences (tens of ms each);
 # they depend only on the standard variable and the order, so they are kept.
-def _standard(dist: str, shape: tuple):
-    # a fresh object each time: chaospy.J of one object twice is a dependent joint
-    import chaospy
-
-    if dist == "normal":
-        return chaospy.Normal(0.0, 1.0)
-    if dist == "uniform":
-        return chaospy.Uniform(-1.0, 1.0)
-    if dist == "gamma":
-        return chaospy.Gamma(shape[0])
-    return chaospy.Beta(shape[0], shape[1])
-
-
 @functools.cache
 def _expansion(dist: str, shape: tuple, order: int):
     import chaospy
 
-    return chaospy.generate_expansion(order, _standard(dist, shape), normed=True)
+    return chaospy.generate_expansion(order, standard_variable(dist, shape), normed=True)
 
 
 @functools.cache
@@ -184,7 +95,7 @@ def _gauss_1d(dist: str, shape: tuple, order: int) -> np.ndarray:
     """Roots of the order-(p+1) orthogonal polynomial of one standard variable."""
     import chaospy
 
-    x, _ = chaospy.generate_quadrature(order, _standard(dist, shape), rule="gaussian")
+    x, _ = chaospy.generate_quadrature(order, standard_variable(dist, shape), rule="gaussian")
     x = np.asarray(x, float).ravel()
     x.setflags(write=False)
     return x

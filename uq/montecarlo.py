@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-from .gpc import Uncertain, draw_standard  # noqa: F401 (draw_standard is part of this module's API)
+from .inputs import Uncertain, draw_standard  # noqa: F401 (draw_standard is part of this module's API)
 from .study import evaluate
 
 
