@@ -43,7 +43,14 @@ below 1e-3 on every road). One gPC per road seed; the seeds are the outer sample
   nodes (the seeds reuse them: conservative);
 * the standard metrics beside the ride index: VDV (m/s^1.75, ISO 2631-1's measure where the crest factor
   exceeds 9), the crest factor (the largest of the five components'), the SEAT value (% , seat surface
-  over floor, ISO 10326-1), maximum travel, force and power.
+  over floor, ISO 10326-1), maximum travel, force and power;
+* ``percentiles``: P50, P95 and P99 of the ride index, from 20,000 draws of the surrogates where they are
+  trusted (``surrogate_ok``: every seed's leave-one-out error at most :data:`LOO_MAX`), else from the runs
+  themselves (a quasi-random sample of the inputs: Monte Carlo; ``percentile_source`` says which); with
+  ``mean_mc`` and ``std_mc``, the runs' own mean and standard deviation, which stand in for the surrogate's
+  where it is not trusted;
+* ``ride_index_runs``: every run's ride index, seed by seed, node by node: the same inputs for every seat of a
+  study, so that :func:`paired_difference` compares two seats on the same conditions.
 
 Every seat of a study runs in one batch of the vector environment: all roads, seeds and nodes, plus one
 *nominal* run per road (the model's reference occupant, the class's roughness, the nominal speed and road
@@ -79,6 +86,15 @@ METRICS = ("ride_index", "vdv", "crest_factor", "seat_value_pct", "max_travel_m"
            "force_rms_n", "force_max_n", "power_mean_w")
 """What each run reports: ride index (m/s^2), VDV (m/s^1.75), crest factor (-), SEAT value (%), maximum
 travel (m), end-stop hits, r.m.s. and peak force (N), mean power (W)."""
+
+
+LOO_MAX = 0.2
+"""The largest leave-one-out error (relative to the variance) at which a seed's gPC surrogate is trusted: above
+it, the surrogate predicts the runs it was not fitted to worse than to within a fifth of their variance, and its
+sigma, mean + 3 sigma, variance shares and tail percentiles are not results (the report flags them and falls back
+to the runs)."""
+PERCENTILES = (50.0, 95.0, 99.0)
+"""The ride-index percentiles every row carries (``P50``, ``P95``, ``P99``)."""
 
 
 def _range(name: str, r, lo: float, hi: float, unit: str) -> tuple[float, float]:
@@ -297,6 +313,21 @@ def run_members(controller: Any, members: list[dict], *, duration_s: float,
     return {m: np.asarray(res[m], float) for m in METRICS}
 
 
+def paired_difference(a: Mapping[str, Any], b: Mapping[str, Any], seeds: int) -> dict[str, Any]:
+    """Seat ``a``'s ride index minus seat ``b``'s on the same conditions: two rows of one service study (their
+    ``ride_index_runs``, the same ``seeds`` road realisations x nodes). The runs are paired node by node; the
+    road realisation is the outer sample, so the difference's mean and 95 % interval come from the ``seeds``
+    per-seed mean differences (Student t, ``seeds - 1`` degrees of freedom): ``{"diff", "ci", "n"}``, m/s^2.
+    An interval that excludes 0 tells the seats apart; one that contains it does not."""
+    ya, yb = np.asarray(a["ride_index_runs"], float), np.asarray(b["ride_index_runs"], float)
+    if ya.shape != yb.shape or ya.size % seeds:
+        raise ValueError(f"paired_difference needs rows of one study: {ya.size} and {yb.size} runs, {seeds} seeds")
+    d = (ya - yb).reshape(seeds, -1).mean(axis=1)
+    mean = float(d.mean())
+    half = float(stats.t.ppf(0.975, seeds - 1) * d.std(ddof=1) / math.sqrt(seeds)) if seeds > 1 else math.inf
+    return {"diff": mean, "ci": [mean - half, mean + half], "n": int(seeds)}
+
+
 def service_study(controller: Any, roads: Sequence[str] = "ABCDE", service: Service | None = None, *,
                   duration_s: float = 30.0, window_s: tuple[float, float | None] | None | str = DEFAULT_WINDOW,
                   nominal_speed_kmh: float = 60.0, nominal_road_seed: int = 0,
@@ -337,14 +368,19 @@ def _statistics(values, base, R, M, xi, unc, service, alphas) -> ServiceResult:
     hits = values["end_stop_hits"][sl]
     k = int(np.sum(hits > 0))
     sob = {n: float(np.mean([g.sobol_total()[n] for g in fits])) for n in fits[0].names}
+    loo = float(np.max([g.loo_error for g in fits]))
+    ok = bool(loo <= LOO_MAX)
+    # the percentiles: the trusted surrogates' draws (each seed an equal share, clipped at 0), else the runs
+    tail = (np.maximum(np.concatenate([g.sample(20_000 // R, seed=1 + i) for i, g in enumerate(fits)]), 0.0)
+            if ok else y)
     runs = {m: values[m][sl] for m in METRICS}
     st = SeatUnderUncertainty(
         seat="", road="", mean=mean, std=math.sqrt(var), n_runs=int(y.size),
         max_travel_m=float(runs["max_travel_m"].max()), mean_max_travel_m=float(runs["max_travel_m"].mean()),
         force_rms_n=float(runs["force_rms_n"].mean()), force_max_n=float(runs["force_max_n"].max()),
         power_mean_w=float(runs["power_mean_w"].mean()), end_stop_hits=int(hits.sum()),
-        loo_error=float(np.max([g.loo_error for g in fits])),
-        details={"ci_mean": [mean - half, mean + half],
+        loo_error=loo,
+        details={"ci_mean": [max(mean - half, 0.0), mean + half],  # a ride index is not negative
                  "std_by_group": {g: math.sqrt(v) for g, v in by_group.items()},
                  "variance_share": {g: (v / var if var > 0 else 0.0) for g, v in by_group.items()},
                  "std_realisation": math.sqrt(between), "seed_means": means.tolist(),
@@ -354,10 +390,14 @@ def _statistics(values, base, R, M, xi, unc, service, alphas) -> ServiceResult:
                  "crest_factor": float(runs["crest_factor"].mean()),
                  "crest_factor_max": float(runs["crest_factor"].max()),
                  "p_crest_above_9": float(np.mean(runs["crest_factor"] > 9.0)),
-                 "seat_value_pct": float(np.nanmean(runs["seat_value_pct"]))})
+                 "seat_value_pct": float(np.nanmean(runs["seat_value_pct"])),
+                 "surrogate_ok": ok, "mean_mc": float(y.mean()), "std_mc": float(y.std(ddof=1)),
+                 "percentiles": {f"P{q:g}": float(v) for q, v in zip(PERCENTILES, np.percentile(tail, PERCENTILES))},
+                 "percentile_source": "gpc" if ok else "runs",
+                 "ride_index_runs": [float(v) for v in y]})
     row = {k: v for k, v in st.to_dict().items() if k not in ("seat", "road")}
     return ServiceResult(row, fits, st)
 
 
-__all__ = ["STRONG", "GROUPS", "METRICS", "uniform_between", "Service", "occupant_option", "ServiceResult",
+__all__ = ["LOO_MAX", "PERCENTILES", "paired_difference", "STRONG", "GROUPS", "METRICS", "uniform_between", "Service", "occupant_option", "ServiceResult",
            "ServicePlan", "check_roads", "plan", "run_members", "service_study"]

@@ -70,8 +70,8 @@ class Document:
         esc = html.escape
         out = ["<!DOCTYPE html><html><head><meta charset='utf-8'>", f"<title>{esc(self.title)}</title>",
                "<style>body{font-family:sans-serif;max-width:1000px;margin:2em auto;color:#222;line-height:1.4}"
-               "table{border-collapse:collapse;font-size:0.85em;margin:1em 0}td,th{border:1px solid #ccc;"
-               "padding:3px 6px;text-align:right;white-space:nowrap}th{background:#f3f3f3}"
+               "table{border-collapse:collapse;font-size:0.8em;margin:1em 0;max-width:100%}td,th{border:1px solid #ccc;"
+               "padding:3px 5px;text-align:right}th{background:#f3f3f3}"
                "td:first-child{text-align:left}img{max-width:100%}.pass{color:#1a7f37}.fail{color:#c62828}"
                "</style></head><body>", f"<h1>{esc(self.title)}</h1>"]
         for b in self.blocks:

@@ -49,7 +49,7 @@ from agents.rl.policy import default_policy_path, policy_env_kwargs_or_none, pol
 from agents.seats.catalogue import seat_names
 from agents.seats.tuning import RATIO_TOLERANCE, seat_setup, shipped_gains
 from agents.studies.design import load_design
-from agents.studies.service import Service, service_study
+from agents.studies.service import LOO_MAX, Service, paired_difference, service_study
 from ridegym import vehicle as vehicle_mod
 from ridegym.checks import integer, number
 from ridegym.comfort import band_probabilities, comfort_label
@@ -162,8 +162,9 @@ def _ceilings(roads, road_seed: int, speed_kmh: float, duration_s: float, window
 
 
 def _service_row(label: str, road: str, r) -> tuple[dict, np.ndarray]:
-    """One results row from a :class:`agents.studies.service.ServiceResult`, and its surrogate's samples."""
-    s = r.sample(PDF_SAMPLES, seed=1)
+    """One results row from a :class:`agents.studies.service.ServiceResult`, and the ride-index samples its band
+    probabilities and PDF come from: the surrogate's draws where it is trusted, else the runs themselves."""
+    s = r.sample(PDF_SAMPLES, seed=1) if r.row["surrogate_ok"] else np.asarray(r.row["ride_index_runs"], float)
     return {"seat": label, "road": road, **r.row, "comfort": comfort_label(r.row["mean"]),
             "p_bands": band_probabilities(s)}, s
 
@@ -240,6 +241,7 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, *, roads: str | Sequenc
            "bound": {"roads": ceiling, "scores": _scores(rows, ceiling)},
            "fmax_n": float(SeatParams().force_max),
            "checks": _checks(rows, focus_road, roads, policies),
+           "verdict": verdict(rows, roads), "loo_max": LOO_MAX,
            "rl_policy": _policy_card() if "rl" in seats else None}
     res["warnings"] = report_warnings(res)
     res["data"] = {"samples": samples, "nominal": nominal}
@@ -400,6 +402,64 @@ def _scores(rows: list[dict], ceiling: dict) -> dict:
 
 
 
+P_ENDSTOP_MAX = 0.01
+"""The verdict's end-stop bound: the largest probability of any end-stop contact in a run that a recommended seat
+may have (the robust designs' bound, agents.studies.design)."""
+VERDICT_RULE = ("the lowest 95th percentile (P95) of the ride index under the uncertainty of service among the "
+                f"seats whose probability of an end-stop contact in a run is at most {100 * P_ENDSTOP_MAX:g} %; "
+                "where no seat keeps that bound, the seat with the fewest contacts. Over the service range (every "
+                "road): the seat that keeps the bound on every road with the lowest geometric mean of its P95 "
+                "relative to the tuned passive seat's")
+"""The rule by which the report recommends a seat."""
+
+
+def _p95(row: dict) -> float:
+    return float(row["percentiles"]["P95"])
+
+
+def verdict(rows: list[dict], roads: Sequence[str]) -> dict[str, Any]:
+    """The recommended seat per road and over the service range by :data:`VERDICT_RULE`, with the price of every
+    alternative (its P95 against the recommended seat's, its end-stop probability): JSON-ready."""
+    per_road: dict[str, Any] = {}
+    for rd in roads:
+        cands = [r for r in rows if r["road"] == rd and r["seat"] != "bound"]
+        if not cands:
+            continue
+        ok = [r for r in cands if r["p_endstop"] <= P_ENDSTOP_MAX]
+        pick = min(ok, key=_p95) if ok else min(cands, key=lambda r: (r["p_endstop"], _p95(r)))
+        per_road[rd] = {
+            "seat": pick["seat"], "P95": _p95(pick), "p_endstop": pick["p_endstop"], "keeps_bound": bool(ok),
+            "surrogate_ok": bool(pick.get("surrogate_ok", True)),
+            "alternatives": [{"seat": r["seat"], "P95": _p95(r), "P95_vs_recommended": _p95(r) / _p95(pick) - 1,
+                              "p_endstop": r["p_endstop"], "keeps_bound": r["p_endstop"] <= P_ENDSTOP_MAX}
+                             for r in sorted(cands, key=_p95) if r is not pick]}
+    seats = list(dict.fromkeys(r["seat"] for r in rows if r["seat"] != "bound"))
+    everywhere = [s for s in seats if all((x := find_row(rows, s, rd)) is not None and x["p_endstop"] <= P_ENDSTOP_MAX
+                                          for rd in roads)]
+
+    def score(seat: str) -> float:  # geometric mean over the roads of P95 / the passive seat's P95
+        ratios = [_p95(find_row(rows, seat, rd)) / (_p95(p) if (p := find_row(rows, "passive", rd)) else 1.0)
+                  for rd in roads]
+        return float(np.exp(np.mean(np.log(np.maximum(ratios, 1e-12)))))
+
+    overall = None
+    if everywhere:
+        best = min(everywhere, key=score)
+        overall = {"seat": best, "P95_vs_passive": score(best),
+                   "others": {s: score(s) for s in everywhere if s != best},
+                   "not_keeping_the_bound": [s for s in seats if s not in everywhere]}
+    return {"rule": VERDICT_RULE, "p_endstop_max": P_ENDSTOP_MAX, "roads": per_road, "overall": overall}
+
+
+def _compare(a: dict, b: dict, margin: float = 0.0) -> tuple[bool | None, dict]:
+    """Is seat row ``a``'s mean ride index below ``b``'s plus ``margin`` (m/s^2), on the same conditions? The
+    paired difference's 95 % interval (:func:`agents.studies.service.paired_difference`): True where it lies below
+    the margin, False where above, None (not distinguishable) where it contains it."""
+    d = paired_difference(a, b, len(a["seed_means"]))
+    lo, hi = d["ci"]
+    return (True if hi < margin else False if lo > margin else None), d
+
+
 def _checks(rows: list[dict], road: str, roads: Sequence[str] = (), policies: Sequence[str] = ()) -> list[dict]:
     """The acceptance checks, measured from the rows: the classic active seats and every policy (the shipped
     ``rl`` and the user's ``policies``, by label) against the passive seat on every road, the policies against
@@ -408,40 +468,58 @@ def _checks(rows: list[dict], road: str, roads: Sequence[str] = (), policies: Se
     roads = list(roads) or [road]
 
     def check(name, ok, detail):
-        out.append({"check": name, "pass": bool(ok), "detail": detail})
+        out.append({"check": name, "pass": ok, "status": STATUS[ok], "detail": detail})
 
     def no_worse(seat_row, pas):
-        return seat_row["mean"] <= pas["mean"] * (1 + RATIO_TOLERANCE)
+        return _compare(seat_row, pas, RATIO_TOLERANCE * pas["mean"])
 
     present = [c for c in CLASSIC_ACTIVE if find_row(rows, c, road)]
     if present and find_row(rows, "passive", road):
-        cells, ok = [], True
+        cells, results = [], []
         for rd in roads:
             pas = find_row(rows, "passive", rd)
             best = min((find_row(rows, c, rd) for c in present if find_row(rows, c, rd)), key=lambda r: r["mean"])
-            ok &= no_worse(best, pas)
-            cells.append(f"{rd}: {best['seat']} {best['mean']:.4f} vs {pas['mean']:.4f}")
-        check("the best classic active seat no worse than the tuned passive seat on every road", ok, "; ".join(cells))
+            ok, d = no_worse(best, pas)
+            results.append(ok)
+            cells.append(f"{rd}: {best['seat']} {best['mean']:.4f} vs {pas['mean']:.4f} (paired difference "
+                         f"{d['diff']:+.4f}, 95 % CI {d['ci'][0]:+.4f} to {d['ci'][1]:+.4f})")
+        check("the best classic active seat no worse than the tuned passive seat on every road",
+              _all(results), "; ".join(cells))
     for pol in [p for p in ("rl", *policies) if find_row(rows, p, road)]:
         out.extend(_policy_checks(rows, pol, road, roads, present, no_worse))
     return out
+
+
+STATUS = {True: "PASS", False: "FAIL", None: "not distinguishable"}
+"""A check's status: PASS or FAIL where the paired difference's interval decides it, else not distinguishable."""
+
+
+def _all(results: Sequence[bool | None]) -> bool | None:
+    """Every part passes (True), one fails (False), or none fails but one cannot be told (None)."""
+    return False if any(r is False for r in results) else (None if any(r is None for r in results) else True)
 
 
 def _policy_checks(rows, pol: str, road: str, roads, classic, no_worse) -> list[dict]:
     out = []
 
     def check(name, ok, detail):
-        out.append({"check": f"{pol}: {name}", "pass": bool(ok), "detail": detail})
+        out.append({"check": f"{pol}: {name}", "pass": ok, "status": STATUS[ok], "detail": detail})
+
+    def ci(d):
+        return f"paired difference {d['diff']:+.4f}, 95 % CI {d['ci'][0]:+.4f} to {d['ci'][1]:+.4f} m/s^2"
 
     me = find_row(rows, pol, road)
     pas = find_row(rows, "passive", road)
     if pas:
         cells = [(rd, find_row(rows, pol, rd), find_row(rows, "passive", rd)) for rd in roads if find_row(rows, pol, rd)]
-        check("no worse than the tuned passive seat on every road", all(no_worse(a, b) for _, a, b in cells),
-              "; ".join(f"{rd}: {a['mean']:.4f} vs {b['mean']:.4f}" for rd, a, b in cells))
+        res = [no_worse(a, b) for _, a, b in cells]
+        check("no worse than the tuned passive seat on every road", _all([r[0] for r in res]),
+              "; ".join(f"{rd}: {a['mean']:.4f} vs {b['mean']:.4f} ({ci(r[1])})" for (rd, a, b), r in zip(cells, res)))
+        ok, d = _compare(me, pas, -0.30 * pas["mean"])
         red = 1 - me["mean"] / pas["mean"]
-        check(f"mean at least 30 % below the tuned passive seat on road {road}", red >= 0.30,
-              f"{me['mean']:.4f} vs {pas['mean']:.4f} m/s^2: {100 * red:.1f} % lower")
+        check(f"mean at least 30 % below the tuned passive seat on road {road}", ok,
+              f"{me['mean']:.4f} vs {pas['mean']:.4f} m/s^2: {100 * red:.1f} % lower ({ci(d)}; 30 % is "
+              f"{-0.30 * pas['mean']:+.4f})")
     smooth = [rd for rd in roads if rd in "ABC" and find_row(rows, pol, rd)]
     rough = [rd for rd in roads if rd not in "ABC" and find_row(rows, pol, rd)]
     if smooth:
@@ -455,14 +533,14 @@ def _policy_checks(rows, pol: str, road: str, roads, classic, no_worse) -> list[
               "; ".join(f"{rd}: {v:.2f} per run" for rd, v in per.items()))
     for other in classic:
         o = find_row(rows, other, road)
-        check(f"below {other} on road {road} in mean and mean + 3 sigma",
-              me["mean"] < o["mean"] and me["mean_plus_3std"] < o["mean_plus_3std"],
-              f"mean {me['mean']:.4f} vs {o['mean']:.4f}; mean + 3 sigma {me['mean_plus_3std']:.4f} vs "
-              f"{o['mean_plus_3std']:.4f} m/s^2")
+        ok, d = _compare(me, o)
+        check(f"below {other} on road {road} in mean (paired, the same conditions)", ok,
+              f"mean {me['mean']:.4f} vs {o['mean']:.4f} m/s^2 ({ci(d)}); P95 {_p95(me):.4f} vs {_p95(o):.4f}")
     fmax = float(SeatParams().force_max)
     check("force within its limit", me["force_max_n"] <= fmax + 1e-6, f"peak {me['force_max_n']:.0f} N of {fmax:.0f} N")
     return out
 
 
 __all__ = ["BAND_COLOURS", "DEFAULT_SEATS", "MODEL_SEATS", "KNOWN_SEATS", "CLASSIC_ACTIVE", "PDF_SAMPLES", "FULL", "QUICK",
-           "seat_label", "evaluate_seats", "provenance", "report", "calibration", "write_report"]
+           "seat_label", "evaluate_seats", "provenance", "report", "calibration", "write_report", "P_ENDSTOP_MAX",
+           "VERDICT_RULE", "STATUS", "verdict"]

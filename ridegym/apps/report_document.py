@@ -8,12 +8,31 @@ from ridegym.comfort import COMFORT_BANDS, comfort_label
 from .document import Document
 from .report_figures import find_row
 
+LOO_NOTE = "gPC flagged"
+"""The mark of a row whose surrogate is not trusted (its leave-one-out error above
+:data:`agents.studies.service.LOO_MAX`): its sigma is the runs' own, its variance shares are not printed."""
+
+
+def _flag(r) -> str:
+    """`` (gPC flagged: LOO 1.25)`` for a row whose surrogate is not trusted, else ``""``."""
+    return "" if r.get("surrogate_ok", True) else f" ({LOO_NOTE}: LOO {r['loo_error']:.2f})"
+
+
+def _sigma(r) -> str:
+    """The row's sigma: the surrogate's where it is trusted, else the runs' own (marked)."""
+    if r.get("surrogate_ok", True):
+        return f"{r['std']:.4f}"
+    return f"{r['std_mc']:.4f} (runs){_flag(r)}"
+
+
+def _pct(r, q: str) -> str:
+    return f"{r['percentiles'][q]:.4f}" + ("" if r.get("percentile_source", "gpc") == "gpc" else " (runs)")
+
 
 def _headline(res) -> tuple[list[str], list[list[str]]]:
     focus = res["settings"]["focus_road"]
-    head = ["seat", "mean (m/s^2)", "95 % CI of mean", "sigma", "mean + 3 sigma", "vs passive", "comfort (mean)",
-            "P(end-stop)", "max travel (mm)", "VDV (m/s^1.75)", "crest factor", "SEAT (%)", "F rms (N)",
-            "power (W)"]
+    head = ["seat", "mean [95 % CI] (m/s^2)", "P50", "P95", "P99", "sigma", "vs passive", "P(end-stop)",
+            "max travel (mm)", "comfort (mean)"]
     pas = find_row(res["rows"], "passive", focus)
     body = []
     for r in res["rows"]:
@@ -21,30 +40,54 @@ def _headline(res) -> tuple[list[str], list[list[str]]]:
             continue
         if r["seat"] == "bound":
             vs = f"{100 * (r['mean'] / pas['nominal']['ride_index'] - 1):+.1f} %*" if pas else ""
-            body.append(["bound (clairvoyant, nominal condition)", f"{r['mean']:.4f}", "-", "-", "-", vs,
-                         comfort_label(r["mean"]), "-", f"{1e3 * r['max_travel_m']:.1f}", "-", "-", "-", "-", "-"])
+            body.append(["bound (clairvoyant, nominal condition)", f"{r['mean']:.4f}", "-", "-", "-", "-", vs, "-",
+                         f"{1e3 * r['max_travel_m']:.1f}", comfort_label(r["mean"])])
             continue
         vs = f"{100 * (r['mean'] / pas['mean'] - 1):+.1f} %" if pas else ""
-        body.append([r["seat"], f"{r['mean']:.4f}", f"{r['ci_mean'][0]:.4f}-{r['ci_mean'][1]:.4f}", f"{r['std']:.4f}",
-                     f"{r['mean_plus_3std']:.4f}", vs, r["comfort"], f"{r['p_endstop']:.3f}",
-                     f"{1e3 * r['max_travel_m']:.1f}", f"{r['vdv']:.3f}", f"{r['crest_factor']:.1f}",
-                     f"{r['seat_value_pct']:.0f}", f"{r['force_rms_n']:.0f}", f"{r['power_mean_w']:.1f}"])
+        body.append([r["seat"], f"{r['mean']:.4f} [{r['ci_mean'][0]:.4f}, {r['ci_mean'][1]:.4f}]", _pct(r, "P50"),
+                     _pct(r, "P95"), _pct(r, "P99"), _sigma(r), vs, f"{r['p_endstop']:.3f}",
+                     f"{1e3 * r['max_travel_m']:.1f}", _comfort(r)])
     return head, body
 
 
+def _comfort(r) -> str:
+    """The comfort band of the mean, qualified where the seat hits its end-stops (a band says nothing of impacts)."""
+    band = r["comfort"]
+    return band if not r["p_endstop"] else f"{band}, but end-stop contact in {100 * r['p_endstop']:.0f} % of runs"
+
+
+def _details(res) -> tuple[list[str], list[list[str]]]:
+    """The standard metrics beside the ride index on the focus road."""
+    focus = res["settings"]["focus_road"]
+    head = ["seat", "VDV (m/s^1.75)", "crest factor", "SEAT (%)", "F rms (N)", "power (W)", "hits per run"]
+    body = [[r["seat"], f"{r['vdv']:.3f}", f"{r['crest_factor']:.1f}", f"{r['seat_value_pct']:.0f}",
+             f"{r['force_rms_n']:.0f}", _num(r["power_mean_w"], 1), f"{r['hits_per_run']:.2f}"]
+            for r in res["rows"] if r["road"] == focus and r["seat"] != "bound"]
+    return head, body
+
+
+def _num(v: float, digits: int) -> str:
+    """``v`` to ``digits`` decimals, never ``-0.0``."""
+    text = f"{v:.{digits}f}"
+    return text[1:] if text.startswith("-") and float(text) == 0 else text
+
+
 def _sigma_table(res) -> tuple[list[str], list[list[str]]]:
-    """Sigma by group and the end-stop probability, every seat and road."""
+    """Sigma by group and the end-stop probability, every seat and road; a flagged surrogate's split is not shown."""
     head = ["seat", "road", "sigma", "occupant", "road (roughness + realisation)", "speed", "interactions",
             "occupant share of variance", "P(end-stop) [95 % CI]", "hits per run", "LOO error"]
     body = []
     for r in res["rows"]:
         if r["seat"] == "bound":
             continue
+        end = [f"{r['p_endstop']:.3f} [{r['p_endstop_ci'][0]:.3f}, {r['p_endstop_ci'][1]:.3f}]",
+               f"{r['hits_per_run']:.2f}", f"{r['loo_error']:.3f}"]
+        if not r.get("surrogate_ok", True):
+            body.append([r["seat"], r["road"], _sigma(r), "not shown", "not shown", "not shown", "not shown", "-", *end])
+            continue
         g, sh = r["std_by_group"], r["variance_share"]
         body.append([r["seat"], r["road"], f"{r['std']:.4f}", f"{g['occupant']:.4f}", f"{g['road']:.4f}",
-                     f"{g['speed']:.4f}", f"{g['interaction']:.4f}", f"{100 * sh['occupant']:.1f} %",
-                     f"{r['p_endstop']:.3f} [{r['p_endstop_ci'][0]:.3f}, {r['p_endstop_ci'][1]:.3f}]",
-                     f"{r['hits_per_run']:.2f}", f"{r['loo_error']:.3f}"])
+                     f"{g['speed']:.4f}", f"{g['interaction']:.4f}", f"{100 * sh['occupant']:.1f} %", *end])
     return head, body
 
 
@@ -59,11 +102,58 @@ def _all_roads(res) -> tuple[list[str], list[list[str]]]:
         if row["seat"] == "bound":
             hits = f", {row['end_stop_hits']} hits" if row["end_stop_hits"] else ""
             return f"{row['mean']:.3f} (replayed {row['replayed']:.3f}{hits})"
-        p = f" (P(end-stop) {row['p_endstop']:.2f})" if row["p_endstop"] else ""
-        return f"{row['mean']:.3f} +- {3 * row['std']:.3f}{p}"
+        p = f", P(end-stop) {row['p_endstop']:.2f}" if row["p_endstop"] else ""
+        return f"{row['mean']:.3f} / {row['percentiles']['P95']:.3f}{p}{' *' if not row.get('surrogate_ok', True) else ''}"
 
     body = [[s] + [cell(find_row(res["rows"], s, r)) for r in roads] for s in seats]
     return head, body
+
+
+def _verdict_section(doc: Document, res: dict) -> None:
+    """The recommendation first: the seat to choose per road and over the service range, the rule, and what each
+    alternative costs or risks."""
+    v = res.get("verdict")
+    if not v or not v.get("roads"):
+        return
+    doc.heading("Verdict")
+    ov = v.get("overall")
+    lines = [f"Rule: {v['rule']}."]
+    if ov:
+        lines.append(f"Over the service range (roads {', '.join(res['settings']['roads'])}): {ov['seat']}, its P95 "
+                     f"{ov['P95_vs_passive']:.2f} times the tuned passive seat's (geometric mean over the roads)."
+                     + (f" Seats that break the end-stop bound on some road: {', '.join(ov['not_keeping_the_bound'])}."
+                        if ov["not_keeping_the_bound"] else ""))
+    else:
+        lines.append("No seat keeps the end-stop bound on every road: no recommendation over the whole service range.")
+    flagged = sorted({r["seat"] for r in res["rows"] if not r.get("surrogate_ok", True)})
+    if flagged:
+        lines.append(f"Surrogates flagged (LOO error above {res.get('loo_max', 0.2):g}): {', '.join(flagged)} on some road; "
+                     "their percentiles and sigma come from the runs themselves (marked), their variance shares are "
+                     "not shown.")
+    doc.para(" ".join(lines))
+    body = []
+    for rd, x in v["roads"].items():
+        lower = [a for a in x["alternatives"] if a["P95"] < x["P95"]]
+        nxt = next((a for a in x["alternatives"] if a["P95"] >= x["P95"]), None)
+        price = (f"{nxt['seat']}: P95 {100 * nxt['P95_vs_recommended']:+.1f} %" if nxt else "-")
+        risk = "; ".join(f"{a['seat']}: P95 {100 * a['P95_vs_recommended']:+.1f} % but P(end-stop) "
+                         f"{100 * a['p_endstop']:.0f} %" for a in lower) or "-"
+        body.append([rd, x["seat"] + ("" if x["keeps_bound"] else " (no seat keeps the bound: fewest contacts)"),
+                     f"{x['P95']:.4f}", f"{x['p_endstop']:.3f}", price, risk])
+    doc.table(["road", "recommended seat", "P95 (m/s^2)", "P(end-stop)", "next best (its price)",
+               "lower P95, but hits the stops (what it pays)"], body)
+
+
+def _quick_banner(doc: Document, res: dict) -> None:
+    """What a ``--quick`` report cannot tell, before anything else."""
+    if not res["settings"].get("quick"):
+        return
+    sv = res["settings"]["service"]
+    doc.para(f"Quick report: a smoke test, not a result. Runs of {res['settings']['duration_s']:g} s, a gPC of "
+             f"order {sv['gpc_order']} on {len(sv['road_seeds'])} road realisations: the surrogates are not "
+             "validated (see the LOO errors), so sigma, the percentiles and the variance shares of flagged rows "
+             "come from the few runs or are not shown; checks on close seats come out not distinguishable; the "
+             "verdict is indicative only. Run `ridegym report` without `--quick` for results.")
 
 
 def report_warnings(res) -> list[str]:
@@ -122,28 +212,38 @@ def document(res: dict) -> Document:
     """The report's text, tables and figures, in reading order (rendered to Markdown and HTML)."""
     focus = res["settings"]["focus_road"]
     doc = Document("Robust-seat evaluation report")
-    doc.para(_intro(res))
+    _quick_banner(doc, res)
+    _verdict_section(doc, res)
     doc.heading(f"Headline: road {focus}, under the uncertainty of service")
     doc.table(*_headline(res))
-    doc.para("Columns: mean, its 95 % interval over the road realisations, sigma and mean + 3 sigma of the ride "
-             "index (m/s^2); vs passive: the mean against the tuned passive seat's (* the bound's against the "
-             "passive seat's nominal run); comfort: BS 6841 / ISO 2631-1 Annex C band of the mean; P(end-stop): "
-             "the probability of any end-stop contact in a run; max travel: the largest over all runs; VDV: "
-             "vibration dose value of the five components (ISO 2631-1's measure where the crest factor exceeds "
-             "9); crest factor: peak over r.m.s. of the weighted acceleration, the largest component's; SEAT: "
-             "seat-surface over floor weighted vertical r.m.s. (ISO 10326-1); F rms: actuator force; power: "
+    doc.para("Columns: the mean of the ride index and its 95 % interval over the road realisations (m/s^2); P50, "
+             "P95, P99: its percentiles under the uncertainty of service, from the gPC surrogate where it is "
+             "trusted, else from the runs (marked; a ride index is not negative and is skewed by end-stop "
+             "impacts, so percentiles, not mean + 3 sigma, describe its tail); sigma: its standard deviation; vs "
+             "passive: the mean against the tuned passive seat's (* the bound's against the passive seat's nominal "
+             "run); P(end-stop): the fraction of runs with any end-stop contact; max travel: the largest over all "
+             "runs; comfort: BS 6841 / ISO 2631-1 Annex C band of the mean.")
+    doc.table(*_details(res))
+    doc.para("VDV: vibration dose value of the five components (ISO 2631-1's measure where the crest factor "
+             "exceeds 9); crest factor: peak over r.m.s. of the weighted acceleration, the largest component's; "
+             "SEAT: seat-surface over floor weighted vertical r.m.s. (ISO 10326-1); F rms: actuator force; power: "
              "mean actuator power (+: delivered).")
+    doc.para(_intro(res))
     if res["checks"]:
         doc.heading("Checks (measured here, on every road)")
-        doc.bullets([("info" if c["pass"] is None else ("PASS" if c["pass"] else "FAIL"),
+        doc.para("A comparison of two seats is a paired difference on the same conditions (the same occupants, "
+                 "speeds and roads for every seat), with a 95 % interval over the road realisations: PASS or FAIL "
+                 "only where the interval decides it, else not distinguishable.")
+        doc.bullets([(c.get("status") or ("info" if c["pass"] is None else ("PASS" if c["pass"] else "FAIL")),
                       f"{c['check']}: {c['detail']}") for c in res["checks"]])
     if res.get("rl_policy"):
         p = res["rl_policy"]
         keep = {k: v for k, v in p.items() if k in ("algo", "timesteps", "n_envs", "seed", "base", "residual_scale",
                                                     "wall_s", "command", "note")}
-        doc.para("The shipped RL policy (agents/policies/rl; TRAINED.json has the rest): "
-                 + ", ".join(f"{k} = {v}" for k, v in keep.items()) + ".")
-    doc.heading("All roads: mean +- 3 sigma (m/s^2)")
+        doc.heading("The shipped RL policy")
+        doc.table(["", "value"], [[k.replace("_", " "), str(v)] for k, v in keep.items()])
+        doc.para("agents/policies/rl; its TRAINED.json has the rest.")
+    doc.heading("All roads: mean / P95 (m/s^2)")
     doc.table(*_all_roads(res))
     if res["warnings"]:
         doc.para("End-stop warnings: on these roads the seat reaches its end-stops somewhere in the range of "
@@ -155,7 +255,10 @@ def document(res: dict) -> Document:
     doc.para("Sigma split by group (m/s^2): the square root of each group's closed Sobol variance (its inputs "
              "alone and among themselves), the road group including the road realisation's share (the variance "
              "of the seeds' means); interactions: the terms that mix groups. The variances add up to sigma's "
-             "square. LOO error: the gPC's leave-one-out error relative to the variance, the worst seed's.")
+             "square. LOO error: the gPC's leave-one-out error relative to the variance, the worst seed's; above "
+             f"{res.get('loo_max', 0.2):g} the surrogate is flagged and its split not shown (* in the table above). "
+             "P(end-stop) counts every run; its Wilson interval is counted over the distinct occupants of one "
+             "road realisation (the realisations reuse them, so the interval is the conservative one).")
     doc.table(*_sigma_table(res))
     doc.image("fig_sigma.png")
     if res.get("design") and res["design"].get("seats"):

@@ -16,6 +16,10 @@ BAND_COLOURS = ("#edf8e9", "#c7e9c0", "#fff3b0", "#fdd0a2", "#fdae6b", "#fc9272"
 """The comfort bands' colours, mildest first (figures and tables)."""
 
 
+MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*", "h", "<")
+"""One marker shape per seat, beside its colour: seats stay apart in grey print and for colour-blind readers."""
+
+
 def find_row(rows: list[dict], seat: str, road: str) -> Any:
     """The results row of ``seat`` on ``road`` (None if there is none)."""
     for r in rows:
@@ -44,12 +48,14 @@ def figures(out_dir: str, res: dict, data: dict) -> list[str]:
 
 
 def _fig_ride_index(rows, roads, labels, limits=None):
-    """Ride index over roads, 3-sigma bars, comfort bands, the clairvoyant limit per road (``limits``)."""
+    """Ride index over roads: the median (marker; hollow where the surrogate is flagged and the percentiles come
+    from the runs), the 95th percentile (bar) and the 99th (line end), over the comfort bands, with the clairvoyant
+    limit per road (``limits``)."""
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(9, 4.8))
-    lo_all = min([r["mean"] - 3 * r["std"] for r in rows] + list((limits or {}).values()))
-    hi_all = max(r["mean"] + 3 * r["std"] for r in rows)
+    lo_all = min([r["percentiles"]["P50"] for r in rows] + list((limits or {}).values()))
+    hi_all = max(r["percentiles"]["P99"] for r in rows)
     ymin, ymax = max(0.02, 0.7 * lo_all), 1.4 * hi_all
     for (lo, hi, name), col in zip(COMFORT_BANDS, BAND_COLOURS):
         if hi > ymin and lo < ymax:
@@ -58,10 +64,15 @@ def _fig_ride_index(rows, roads, labels, limits=None):
                     ha="right", color="0.35")
     w = 0.8 / len(labels)
     for j, lab in enumerate(labels):
-        m = np.array([find_row(rows, lab, rd)["mean"] for rd in roads])
-        s = np.array([find_row(rows, lab, rd)["std"] for rd in roads])
+        got = [find_row(rows, lab, rd) for rd in roads]
+        p50, p95, p99 = (np.array([r["percentiles"][q] for r in got]) for q in ("P50", "P95", "P99"))
+        trusted = np.array([r.get("surrogate_ok", True) for r in got])
         x = np.arange(len(roads)) - 0.4 + w * (j + 0.5)
-        ax.errorbar(x, m, yerr=3 * s, fmt="o", ms=4, capsize=3, label=lab, color=f"C{j}")
+        col, mk = f"C{j % 10}", MARKERS[j % len(MARKERS)]
+        ax.vlines(x, p50, p99, color=col, lw=1)
+        ax.plot(x, p95, "_", color=col, ms=9, mew=2)
+        ax.plot(x[trusted], p50[trusted], mk, color=col, ms=5, ls="none", label=lab)
+        ax.plot(x[~trusted], p50[~trusted], mk, mfc="white", color=col, ms=5, ls="none")
     if limits:
         xs = [i for i, rd in enumerate(roads) if rd in limits]
         ax.hlines([limits[roads[i]] for i in xs], [i - 0.42 for i in xs], [i + 0.42 for i in xs], colors="k",
@@ -69,7 +80,7 @@ def _fig_ride_index(rows, roads, labels, limits=None):
     ax.set_yscale("log")
     ax.set_ylim(ymin, ymax)
     ax.set_xticks(range(len(roads)), [f"road {r}" for r in roads])
-    ax.set_ylabel("BS 6841 ride index (m/s$^2$), mean +- 3 sigma")
+    ax.set_ylabel("BS 6841 ride index (m/s$^2$):\nP50 (marker), P95 (bar), P99 (line end)")
     ax.legend(ncol=min(len(labels) + 1, 5), fontsize=8, loc="upper left")
     ax.set_title("Ride index under the uncertainty of service, per road class and seat")
     fig.tight_layout()
@@ -91,7 +102,7 @@ def _fig_pdfs(samples, labels, focus):
             ax.fill_between(xs, dens, color=f"C{j}", alpha=0.15)
     ax.set_xlabel("ride index (m/s$^2$)")
     ax.set_ylabel("probability density (1/(m/s$^2$))")
-    ax.set_title(f"Ride-index PDFs (gPC surrogate), road {focus}")
+    ax.set_title(f"Ride-index PDFs (gPC surrogate; the runs where it is flagged), road {focus}")
     ax.legend(fontsize=8)
     fig.tight_layout()
     return fig
@@ -163,12 +174,17 @@ def _fig_sigma(rows, labels, focus):
     fig, ax = plt.subplots(figsize=(9, 4))
     x = np.arange(len(labels))
     bottom = np.zeros(len(labels))
+    got = [find_row(rows, lab, focus) for lab in labels]
+    trusted = np.array([r.get("surrogate_ok", True) for r in got])
     for g, col in zip(groups, colours):
-        # each group's part of sigma in proportion to its variance share (the shares add up to 1)
-        part = np.array([find_row(rows, lab, focus)["variance_share"][g] * find_row(rows, lab, focus)["std"]
-                         for lab in labels])
+        # each group's part of sigma in proportion to its variance share (the shares add up to 1); none for a
+        # flagged surrogate, whose shares are not results
+        part = np.array([r["variance_share"][g] * r["std"] if ok else 0.0 for r, ok in zip(got, trusted)])
         ax.bar(x, part, 0.6, bottom=bottom, label=g, color=col)
         bottom += part
+    if (~trusted).any():
+        ax.bar(x[~trusted], [r["std_mc"] for r, ok in zip(got, trusted) if not ok], 0.6, color="white",
+               edgecolor="0.4", hatch="//", label="surrogate flagged: the runs' sigma, no split")
     ax.set_xticks(x, labels)
     ax.set_ylabel("sigma of the ride index (m/s$^2$),\nsplit by variance share")
     ax.set_title(f"What the ride-index spread comes from, road {focus} (occupant, road, speed)")
@@ -177,4 +193,4 @@ def _fig_sigma(rows, labels, focus):
     return fig
 
 
-__all__ = ["BAND_COLOURS", "find_row", "figures"]
+__all__ = ["BAND_COLOURS", "MARKERS", "find_row", "figures"]

@@ -205,3 +205,28 @@ def test_the_shipped_designs_are_robust():
     pas = d["designs"]["passive"]
     assert pas["road"] == "D" and pas["robust"]["mean_plus_3std"] < pas["nominal"]["mean_plus_3std"]
     assert pas["robust"]["p_endstop"] < pas["nominal"]["p_endstop"]
+
+
+def test_a_surrogate_is_trusted_only_where_it_predicts_the_runs_it_was_not_fitted_to():
+    """The LOO rule on synthetic runs (no simulation): a ride index linear in the inputs is fitted exactly
+    (trusted: percentiles from the surrogate), pure noise is not (flagged: percentiles, mean and sigma from the
+    runs themselves)."""
+    from agents.studies.service import LOO_MAX, METRICS
+
+    svc = Service(order=1, road_seeds=(0, 1, 2), human_cov=0.0, oversampling=3.0)
+    p = plan(["C"], svc)
+    n = len(p.members)
+    runs = np.zeros(n)
+    per = p.M
+    for s in range(3):  # 0.3 + a linear function of the standard inputs, a seed-dependent offset
+        runs[s * per:(s + 1) * per] = 0.3 + 0.01 * s + 0.02 * p.xi[0] - 0.01 * p.xi[1]
+    base = {m: np.zeros(n) for m in METRICS}
+    smooth = p.statistics({**base, "ride_index": runs})["C"].row
+    assert smooth["surrogate_ok"] and smooth["loo_error"] < 1e-6 and smooth["percentile_source"] == "gpc"
+    noise = runs.copy()
+    noise[:-1] = 0.3 + 0.05 * np.random.default_rng(0).random(n - 1)
+    rough = p.statistics({**base, "ride_index": noise})["C"].row
+    assert not rough["surrogate_ok"] and rough["loo_error"] > LOO_MAX and rough["percentile_source"] == "runs"
+    y = noise[:-1]
+    assert rough["percentiles"]["P95"] == pytest.approx(np.percentile(y, 95))
+    assert rough["std_mc"] == pytest.approx(np.std(y, ddof=1)) and rough["ride_index_runs"] == list(y)

@@ -50,6 +50,11 @@ def test_report_html_renders_with_every_figure(tmp_path):
         text = driver.execute_script("return document.body.innerText;")
         assert "Robust-seat evaluation report" in text and "sigma by group" in text and len(text) > 2000
         assert driver.execute_script("return document.querySelector('a[href=\"results.json\"]') !== null;")
+        # every table, the headline's first, fits the page's width (no table runs off the 1000 px body)
+        widths = driver.execute_script(
+            "const b = document.body.clientWidth; return Array.from(document.querySelectorAll('table'))"
+            ".map(t => [t.scrollWidth, b]);")
+        assert widths and all(w <= b for w, b in widths), widths
         png = driver.get_screenshot_as_png()
     finally:
         driver.quit()

@@ -5,10 +5,11 @@ import json
 import os
 import re
 
+import numpy as np
 import pytest
 
-from agents.studies.service import Service, service_study
-from ridegym.apps.report import report
+from agents.studies.service import LOO_MAX, Service, paired_difference, service_study
+from ridegym.apps.report import STATUS, report
 from ridegym.seat import SeatParams
 
 SMALL = Service(order=1, road_seeds=(0, 1), oversampling=1.2, human_cov=0.0)
@@ -53,17 +54,85 @@ def test_report_rows_are_the_service_studies_of_independent_calls(small_report):
 
 
 def test_report_checks_follow_from_its_rows(small_report):
+    """Every check comparing two seats is the paired difference's interval: PASS or FAIL where it decides,
+    not distinguishable where it holds the margin."""
     _, res = small_report
     rows = {(r["seat"], r["road"]): r for r in res["rows"]}
     rl, pas = rows[("rl", "C")], rows[("passive", "C")]
     checks = {c["check"]: c for c in res["checks"]}
+    assert all(c["status"] == STATUS[c["pass"]] for c in res["checks"])
     red = checks["rl: mean at least 30 % below the tuned passive seat on road C"]
-    assert red["pass"] == (1 - rl["mean"] / pas["mean"] >= 0.30)
-    hits = checks["rl: no end-stop contact on roads B, C"]  # noqa: F841 (its pass is checked below)
+    lo, hi = paired_difference(rl, pas, 2)["ci"]
+    margin = -0.30 * pas["mean"]
+    assert red["pass"] == (True if hi < margin else False if lo > margin else None)
+    hits = checks["rl: no end-stop contact on roads B, C"]
     assert hits["pass"] == (rl["end_stop_hits"] == 0 and rows[("rl", "B")]["end_stop_hits"] == 0)
-    worse = checks["rl: no worse than the tuned passive seat on every road"]
-    assert worse["pass"] == all(rows[("rl", r)]["mean"] <= rows[("passive", r)]["mean"] * (1 + 1e-4) for r in "BC")
     assert not any("classic active seat" in c for c in checks)  # no classic active seat in this report
+
+
+def test_a_check_on_seats_that_cannot_be_told_apart_is_not_a_pass():
+    """Two seats whose runs differ by noise of zero mean: "not distinguishable", never PASS, in the check and in
+    the report's text; the same seats with a consistent gap: PASS (or FAIL the other way)."""
+    from ridegym.apps.document import Document
+    from ridegym.apps.report import _compare, _policy_checks
+
+    rng = np.random.default_rng(0)
+    base = 0.25 + 0.05 * rng.random(3 * 40)  # 3 road realisations x 40 occupants, the same for both seats
+
+    def row(seat, runs):
+        return {"seat": seat, "road": "C", "mean": float(np.mean(runs)), "ride_index_runs": list(runs),
+                "seed_means": [float(m) for m in np.reshape(runs, (3, -1)).mean(axis=1)], "end_stop_hits": 0,
+                "n_runs": 120, "force_max_n": 100.0, "percentiles": {"P95": float(np.percentile(runs, 95))}}
+
+    a = row("rl", base + 0.01 * rng.standard_normal(base.size))
+    b = row("adaptive_lqg", base + 0.01 * rng.standard_normal(base.size))
+    ok, d = _compare(a, b)
+    assert ok is None and d["ci"][0] < 0 < d["ci"][1]
+    close = {c["check"]: c for c in _policy_checks([a, b], "rl", "C", ["C"], ["adaptive_lqg"], None)}
+    c = close["rl: below adaptive_lqg on road C in mean (paired, the same conditions)"]
+    assert c["status"] == "not distinguishable" and c["pass"] is None
+    doc = Document("t")
+    doc.bullets([(c["status"], c["detail"])])
+    assert "not distinguishable" in doc.to_markdown() and "PASS" not in doc.to_markdown()
+    better = row("rl", np.asarray(b["ride_index_runs"]) - 0.02)
+    assert _compare(better, b)[0] is True and _compare(b, better)[0] is False
+
+
+def test_a_poor_surrogate_is_flagged_everywhere_and_its_shares_not_shown(small_report):
+    """The small report's order-1 gPC on 2 x 7 runs has a leave-one-out error far above LOO_MAX: every such row
+    is flagged in results.json, report.md and report.html, its percentiles come from the runs, and no variance
+    share of it is printed (the sigma table says "not shown")."""
+    out, res = small_report
+    data = json.load(open(os.path.join(out, "results.json")))
+    poor = [r for r in data["rows"] if r["seat"] != "bound" and not r["surrogate_ok"]]
+    assert poor and all(r["loo_error"] is None or r["loo_error"] > LOO_MAX for r in poor)
+    assert all(r["percentile_source"] == "runs" for r in poor)
+    md = open(os.path.join(out, "report.md")).read()
+    page = _text_of_html(open(os.path.join(out, "report.html")).read())
+    for text in (md, page):
+        assert "gPC flagged" in text and "Surrogates flagged" in text
+    for r in poor:
+        line = next(ln for ln in md.splitlines() if ln.startswith(f"| {r['seat']} | {r['road']} | "))
+        assert "not shown" in line and "%" not in line  # no share of variance for it
+    for r in data["rows"]:  # every row carries its percentiles, ordered
+        if r["seat"] != "bound":
+            p = r["percentiles"]
+            assert 0 <= p["P50"] <= p["P95"] <= p["P99"]
+
+
+def test_the_verdict_names_a_seat_per_road_and_its_rule(small_report):
+    out, res = small_report
+    data = json.load(open(os.path.join(out, "results.json")))
+    v = data["verdict"]
+    assert set(v["roads"]) == {"B", "C"} and "95th percentile" in v["rule"]
+    for road, x in v["roads"].items():
+        cands = [r for r in data["rows"] if r["road"] == road and r["seat"] != "bound"]
+        ok = [r for r in cands if r["p_endstop"] <= v["p_endstop_max"]]
+        if ok:  # the lowest P95 among the seats that keep the end-stop bound
+            assert x["seat"] == min(ok, key=lambda r: r["percentiles"]["P95"])["seat"]
+        assert {a["seat"] for a in x["alternatives"]} | {x["seat"]} == {r["seat"] for r in cands}
+    md = open(os.path.join(out, "report.md")).read()
+    assert md.index("## Verdict") < md.index("## Headline") and "Rule: the lowest 95th percentile" in md
 
 
 def _text_of_html(page: str) -> str:
