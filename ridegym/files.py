@@ -159,7 +159,7 @@ def replace_folder(out_dir: str, build: Callable[[str], None], *, name: str = "r
             with open(os.path.join(tmp, entry), "rb") as f:
                 data = f.read()
             files[entry] = {"bytes": len(data), "sha256": hashlib.sha256(data).hexdigest()}
-        atomic_write_text(os.path.join(tmp, MANIFEST), json.dumps({"complete": True, "files": files}, indent=1))
+        write_json(os.path.join(tmp, MANIFEST), {"complete": True, "files": files})
         os.chmod(tmp, 0o777 & ~_UMASK)  # mkdtemp makes 0700; a report is for reading
         if os.path.isdir(out):
             old = tempfile.mkdtemp(dir=parent, prefix=".old-" + os.path.basename(out) + "-")
@@ -229,10 +229,11 @@ def finite_json(o):
     """``o`` with every non-finite float replaced by None (JSON has no NaN or infinity: a browser's
     ``JSON.parse`` refuses them), numpy scalars and arrays made plain; for ``json.dumps(..., allow_nan=False)``."""
     import math
+    from collections.abc import Mapping
 
     import numpy as np
 
-    if isinstance(o, dict):
+    if isinstance(o, Mapping):  # a dict, or a typed result that reads as one (agents.SeatUnderUncertainty)
         return {k: finite_json(v) for k, v in o.items()}
     if isinstance(o, (list, tuple)):
         return [finite_json(v) for v in o]
@@ -248,7 +249,7 @@ def finite_json(o):
 def write_json(path: str, obj, *, indent: int | None = 1, default=None) -> None:
     """Write ``obj`` as strict JSON to ``path``, atomically: :func:`finite_json` first (NaN and infinities as
     null, numpy values plain), then ``json.dumps(allow_nan=False)``; ``default`` turns any other object into a
-    JSON value (None: such an object is a TypeError). The one way the project writes its JSON files."""
+    JSON value (None: such an object is a TypeError). How the packages write their JSON files."""
     import json
 
     atomic_write_text(path, json.dumps(finite_json(obj), indent=indent, default=default, allow_nan=False) + "\n")

@@ -29,9 +29,9 @@ class _LQBase(Controller):
         if not (r_force > 0 and q_travel >= 0):
             raise ValueError(f"need r_force > 0 and q_travel >= 0, got {r_force}, {q_travel}")
         self.r_force, self.q_travel = float(r_force), float(q_travel)
-        sim = core.sim  # the controller's model: the plant's parameters of ``member`` (privileged knowledge)
-        m = linear_model(human if human is not None else sim.human_params[member], sim.seat_params[member],
-                         sim.vehicle_params[member], sim.seat, sim.coupling)
+        # the controller's model: the plant's parameters of ``member`` (privileged knowledge)
+        m = linear_model(human if human is not None else core.human_params(member), core.seat_params(member),
+                         core.vehicle_params(member), core.cfg.seat, core.cfg.coupling)
         self.model = m
         wm = weighted_model(m)
         A, B, Cz, Dz = wm.A, wm.B, wm.Cz, wm.Dz

@@ -226,7 +226,7 @@ class MPC(LQG):
         """For each of the ``n`` rows of a call, the bank design nearest its occupant's body mass (the seat's
         weight adjustment measures it: ``core.occupant_mass_kg``)."""
         assert self.masses is not None  # a bank (occupant_masses_kg given)
-        return nearest_design(self.core, self.masses, n, self.rows)
+        return nearest_design(self.core, self.masses, n, self.rows, self.occupant_mass)
 
     def state_size(self) -> int:
         return super().state_size() + 2  # and the tube's: the plan's travel for now, the mean square of its error

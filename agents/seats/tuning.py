@@ -11,7 +11,7 @@ from __future__ import annotations
 import itertools
 import math
 import os
-from collections.abc import Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -73,7 +73,7 @@ def write_gains(path: str, gains: dict, tuning: dict) -> None:
 
 
 @dataclass(frozen=True)
-class SeatSetup:
+class SeatSetup(Mapping[str, Any]):
     """How to run one seat: the ``controller`` (a name of :data:`agents.CONTROLLERS`, ``"rigid"``, ``"passive"``,
     ``"rl"`` or a policy folder), its gains ``controller_kwargs`` (None: its defaults) and the environment's
     ``env_kwargs`` (its seat hardware ``seat_params``, the ``vehicle``, a policy's training conditions): what
@@ -85,9 +85,18 @@ class SeatSetup:
     env_kwargs: dict[str, Any]
 
     def __getitem__(self, key: str) -> Any:
-        if key not in ("controller", "controller_kwargs", "env_kwargs"):
+        if key not in _SETUP_KEYS:
             raise KeyError(key)
         return getattr(self, key)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(_SETUP_KEYS)
+
+    def __len__(self) -> int:
+        return len(_SETUP_KEYS)
+
+
+_SETUP_KEYS = ("controller", "controller_kwargs", "env_kwargs")
 
 
 def seat_setup(seat: str, gains: dict, vehicle=None, trust: bool = False) -> SeatSetup:

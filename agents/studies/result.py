@@ -13,7 +13,7 @@ from dataclasses import dataclass, field, fields
 from typing import Any
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # eq: a Mapping's (equal to the dict it reads as)
 class SeatUnderUncertainty(Mapping[str, Any]):
     """The ride index of one seat on one road under uncertainty, and its seat statistics over the runs.
 
@@ -24,15 +24,19 @@ class SeatUnderUncertainty(Mapping[str, Any]):
     ``mean``, ``std``      the ride index's mean and standard deviation (m/s^2) over the uncertain inputs
     ``n_runs``             the simulated runs behind the statistics
     ``max_travel_m``       the largest peak suspension travel of any run (m)
-    ``mean_max_travel_m``  the mean over the runs of each run's peak travel (m)
-    ``force_rms_n``        the mean over the runs of the actuator force's r.m.s. (N)
+    ``mean_max_travel_m``  the mean of each run's peak travel (m) under the uncertain inputs
+    ``force_rms_n``        the mean of the actuator force's r.m.s. (N)
     ``force_max_n``        the largest actuator force of any run (N)
-    ``power_mean_w``       the mean over the runs of the mean actuator power (W; + delivered)
+    ``power_mean_w``       the mean of the mean actuator power (W; + delivered)
     ``end_stop_hits``      end-stop contacts, all runs together
     ``loo_error``          the gPC's leave-one-out error relative to the variance, the worst surrogate's
                            (None: Monte Carlo, no surrogate)
     ``details``            what the study adds (per-road statistics, Sobol indices, intervals, ...)
     =====================  ==================================================================================
+
+    "The mean" is the study's estimate of the expectation: the gPC surrogate's mean in :func:`agents.score`
+    (``method="gpc"``), the runs' average in the service study and in Monte Carlo. It compares equal to the dict
+    it reads as; :func:`ridegym.files.finite_json` and ``write_json`` write it as that dict.
     """
 
     seat: str
@@ -49,6 +53,11 @@ class SeatUnderUncertainty(Mapping[str, Any]):
     loo_error: float | None = None
     details: Mapping[str, Any] = field(default_factory=dict, repr=False)
 
+    def __post_init__(self) -> None:
+        clash = {f.name for f in fields(self)} & set(self.details) | ({"mean_plus_3std"} & set(self.details))
+        if clash:
+            raise ValueError(f"details repeat the fields {sorted(clash)}")
+
     @property
     def mean_plus_3std(self) -> float:
         """mean + 3 sigma (m/s^2)."""
@@ -58,9 +67,6 @@ class SeatUnderUncertainty(Mapping[str, Any]):
         """The fields, ``mean_plus_3std`` and the details as one JSON-ready dictionary (details last)."""
         out = {f.name: getattr(self, f.name) for f in fields(self) if f.name != "details"}
         out["mean_plus_3std"] = self.mean_plus_3std
-        clash = set(out) & set(self.details)
-        if clash:
-            raise ValueError(f"details repeat the fields {sorted(clash)}")
         out.update(self.details)
         return out
 

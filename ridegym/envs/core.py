@@ -26,6 +26,7 @@ from ..checks import integer, is_number, number
 from ..human import STIFFNESS_DAMPING, HumanParams
 from ..seat import SeatParams
 from ..simulation import MAX_SPEED_KMH, Simulator, member_human
+from ..vehicle import VehicleParams
 from .conditions import (
     PREVIEW_MAX_S,
     SENSOR_NOISE_STD,
@@ -55,11 +56,17 @@ class SeatControlCore:
     ``speed_ms``                            each member's speed this episode (m/s)
     ``human_values``, ``occupant_mass_kg``  each member's human stiffness/damping values and body mass (kg)
     ``substeps_per_action``, ``max_steps``  physics steps per control step, control steps per episode
-    ``seat_params(b)``                      member ``b``'s :class:`ridegym.seat.SeatParams`
+    ``seat_params(b)``, ``human_params(b)``, member ``b``'s :class:`ridegym.seat.SeatParams`, human and vehicle
+    ``vehicle_params(b)``                   (the model-based seats' plant)
     ``seed_noise(seeds)``                   reseed the members' sensor-noise generators
     ``restart_window()``, ``ride()``,       the simulator's comfort accumulators: restart the window here, the
     ``statistics()``, ``diverged``          ride values, the seat statistics and the diverged members since
+    ``step``, ``observations``,             the control step, the observations (``extra_obs_size`` entries between
+    ``reset_member``, ``preview_reading``,  the previous action and the full state), a member's reset, the preview
+    ``episode_options``, ``extra_obs_size`` sensor's reading, the reset options that replay each member's episode
     ======================================  ===================================================================
+
+    The configuration ``cfg`` is read where it is used: the reward's weights on every step.
     """
 
     def __init__(self, n: int, config: CoreConfig):
@@ -103,19 +110,14 @@ class SeatControlCore:
         self._sensed = (-1, -1)  # (batch step, reset count) at which step() left last_sensors fresh
         self.fmax = np.array([s.force_max for s in self.sim.seat_params])
         self.stroke = np.array([s.stroke for s in self.sim.seat_params])
-        self.c_min = np.array([s.c_min for s in self.sim.seat_params])
-        self.c_max = np.array([s.c_max for s in self.sim.seat_params])
+        self.c_min, self.c_max = self.sim.c_min, self.sim.c_max  # the simulator's, updated by a seat reset
         self._before = np.zeros_like(self.sim.ACC)
         self._lo: np.ndarray | None = None
         self._hi: np.ndarray | None = None
         self._terms = np.zeros((self.n, 13))  # columns: see _step_terms
         self._terminated, self._truncated = np.zeros(self.n, bool), np.zeros(self.n, bool)
         self._ride = np.zeros(self.n)  # each member's ride index so far, after the last step (_step_terms)
-        # _step_terms' grouped arguments: the comfort rule, the reward's weights, the episode state it updates
-        self._comfort = (comfort.FACTORS, config.combine == "sum")
-        self._weights = (float(config.endstop_penalty), float(config.force_penalty), float(config.power_penalty),
-                         float(config.divergence_penalty))
-        self._episode = (self.steps, self._terminated, self._truncated, self._ride)
+        self._episode = (self.steps, self._terminated, self._truncated, self._ride)  # what _step_terms updates
         self._action_kind = {"active": 0, "semiactive": 1}.get(config.seat, 2)
         T = self._terms
         self._term_views = {"reward": T[:, 0], "comfort_term": T[:, 1], "endstop_penalty": T[:, 2],
@@ -152,6 +154,14 @@ class SeatControlCore:
     def seat_params(self, b: int = 0) -> SeatParams:
         """Member ``b``'s seat hardware."""
         return self.sim.seat_params[b]
+
+    def human_params(self, b: int = 0) -> HumanParams:
+        """Member ``b``'s human this episode (a model-based controller's privileged knowledge of the plant)."""
+        return self.sim.human_params[b]
+
+    def vehicle_params(self, b: int = 0) -> VehicleParams:
+        """Member ``b``'s vehicle."""
+        return self.sim.vehicle_params[b]
 
     @property
     def speed_ms(self) -> np.ndarray:
@@ -314,8 +324,10 @@ class SeatControlCore:
         self._sensed = (self.sim.n, self.reset_count)
         cfg = self.cfg
         terminated, truncated = self._terminated, self._truncated
-        _step_terms(self._before, A, self.sim.status, self._comfort, float(self.substeps_per_action), self.fmax,
-                    self._weights, self._terms, self._episode, self.max_steps)
+        weights = (float(cfg.endstop_penalty), float(cfg.force_penalty), float(cfg.power_penalty),
+                   float(cfg.divergence_penalty))
+        _step_terms(self._before, A, self.sim.status, (comfort.FACTORS, cfg.combine == "sum"),
+                    float(self.substeps_per_action), self.fmax, weights, self._terms, self._episode, self.max_steps)
         T = self._terms
         if cfg.travel_penalty > 0:  # a smooth warning before the end-stops, from the travel at the step's end
             sens = self.sensors()
