@@ -66,6 +66,12 @@ def _details(res) -> tuple[list[str], list[list[str]]]:
     return head, body
 
 
+def _signed(v: float, digits: int = 2) -> str:
+    """``v`` with its sign to ``digits`` decimals, ``0.00`` for what rounds to zero (never ``-0.00``)."""
+    text = f"{v:+.{digits}f}"
+    return text[1:] if float(text) == 0 else text
+
+
 def _num(v: float, digits: int) -> str:
     """``v`` to ``digits`` decimals, never ``-0.0``."""
     text = f"{v:.{digits}f}"
@@ -301,7 +307,7 @@ def _bound_section(doc: Document, res: dict) -> None:
                                                                 if lim[r]["replayed_end_stop_hits"] else "")
                                  for r in roads]]]
     for seat, sc in res["bound"]["scores"].items():
-        body.append([f"score: {seat}", *[f"{sc[r]:+.2f}" if r in sc else "" for r in roads]])
+        body.append([f"score: {seat}", *[_signed(sc[r]) if r in sc else "" for r in roads]])
     doc.table(head, body)
 
 
@@ -334,20 +340,27 @@ def _design_section(doc: Document, d: dict) -> None:
              "end-stop bound can show a lower mean + 3 sigma than the robust one: it buys it with end-stop "
              "contacts (its P(end-stop) says how often). Design variables: the passive seat's spring k (N/m) and damper c (N s/m); the skyhook's "
              "sky damping c_sky (N s/m); the LQG's travel weight q_travel (its other gains the shipped ones).")
-    head = ["seat (road)", "design", "design variables", "nominal condition (m/s^2)", "mean", "sigma",
-            "mean + 3 sigma", "P(end-stop)"]
+    head = ["seat (road)", "design", "design variables", "nominal condition (m/s^2)", "mean", "P95", "P(end-stop)"]
     body, notes = [], []
     for seat, e in d["seats"].items():
+        edge = e["search"].get("on_box_edge") or []
         for name in ("nominal", "robust"):
             x = e["designs"][name]
             var = (f"k {x['stiffness']:.0f}, c {x['damping']:.0f}" if seat == "passive"
                    else f"{e['gain']} {x[e['gain']]:.4g}")
             label = name if e["feasible"].get(name, True) else f"{name} (end-stop bound not met: the closest)"
+            if edge:  # a design on the box's edge is the box's limit, not an optimum
+                label += f" (on the search box's edge in {', '.join(edge)}: a bound, not an optimum)"
+            p95 = f"{x['percentiles']['P95']:.4f}" if "percentiles" in x else "-"
             body.append([f"{seat} ({e['road']})", label, var, f"{x['nominal']['ride_index']:.4f}", f"{x['mean']:.4f}",
-                         f"{x['std']:.4f}", f"{x['mean_plus_3std']:.4f}", f"{x['p_endstop']:.3f}"])
-        edge = e["search"].get("on_box_edge") or []
+                         p95 + _flag(x), f"{x['p_endstop']:.3f}"])
+        nom, rob = e["designs"]["nominal"], e["designs"]["robust"]
+        why = ""
+        if nom["p_endstop"] > p_max >= rob["p_endstop"]:
+            why = (f"; the nominal design breaks the end-stop bound ({100 * nom['p_endstop']:.0f} % of runs against "
+                   f"{100 * p_max:g} %), which the robust one keeps ({100 * rob['p_endstop']:.0f} %)")
         notes.append(f"{seat}: robustness costs {100 * e['price_nominal']:+.1f} % in the nominal condition and changes "
-                     f"mean + 3 sigma by {-100 * e['gain_mean_plus_3std']:+.1f} %"
+                     f"mean + 3 sigma by {-100 * e['gain_mean_plus_3std']:+.1f} %{why}"
                      + (f" (on the design box's edge in {', '.join(edge)})" if edge else ""))
     doc.table(head, body)
     doc.bullets(notes)
