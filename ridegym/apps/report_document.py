@@ -145,8 +145,9 @@ def _verdict_section(doc: Document, res: dict) -> None:
         risk = "; ".join(f"{a['seat']}: P95 {100 * a['P95_vs_recommended']:+.1f} % but P(end-stop) "
                          f"{100 * a['p_endstop']:.0f} %" for a in lower) or "-"
         note = "" if x["keeps_bound"] else " (no seat keeps the bound: fewest contacts)"
-        if x["seat"] == "rigid" and any(not a["keeps_bound"] for a in x["alternatives"]):
-            note = " (no suspended seat keeps the end-stop bound here: more stroke or end-stop control is needed)"
+        if x["seat"] == "rigid" and any(a["P95"] < x["P95"] for a in x["alternatives"]):
+            note = (" (every suspended seat with a lower P95 reaches its end-stops here: more stroke or end-stop "
+                    "control is needed)")
         body.append([rd, x["seat"] + note,
                      f"{x['P95']:.4f}", f"{x['p_endstop']:.3f}", price, risk])
     doc.table(["road", "recommended seat", "P95 (m/s^2)", "P(end-stop)", "next best (its price)",
