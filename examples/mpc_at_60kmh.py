@@ -29,11 +29,16 @@ from ridegym.simulation import STEP_METHOD
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 
+def bound_key(road, seed, duration):
+    """The cache key of a bound: the run and the step method (a bound of another integrator misses)."""
+    return f"{road}#{seed}@60x{duration:g},{STEP_METHOD}"
+
+
 def bounds(roads, seeds, duration, cache):
     data = json.load(open(cache)) if os.path.isfile(cache) else {}
     for road in roads:
         for s in seeds:
-            key = f"{road}#{s}@60x{duration:g},{STEP_METHOD}"  # a bound of another integrator misses
+            key = bound_key(road, s, duration)
             if key not in data:
                 t = time.perf_counter()
                 b = ridegym.bound(road=road, seed=s, speed_kmh=60.0, duration_s=duration, window_s=(5.0, duration))
@@ -97,7 +102,7 @@ def main() -> None:
             rows[name] = {"ride_index": [float(x) for x in r["ride_index"]], "contacts": int(sum(r["end_stop_hits"])),
                           "act_ms_per_member_step": 1e3 * c.act_seconds / max(c.member_steps, 1)}
         p = np.array(rows["passive"]["ride_index"])
-        b = np.array([lim[f"{road}#{s}@60x{args.duration:g}"] for s in seeds])
+        b = np.array([lim[bound_key(road, s, args.duration)] for s in seeds])
         for name, row in rows.items():
             ri = np.array(row["ride_index"])
             row["score"] = float(np.mean((p - ri) / (p - b)))
