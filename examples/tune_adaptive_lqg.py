@@ -10,11 +10,11 @@ condition (agents.tune_over_roads). The LQG's Kalman filter assumes road class C
 does not know the road). Writes examples/out/tune_adaptive_lqg.json. About 8 minutes on
 2 cores (--quick: 2 speeds, the seed's occupant, 8 candidates).
 """
+import argparse
 import itertools
 import json
 import math
 import os
-import sys
 import time
 
 from agents.seats.tuning import tune_over_roads
@@ -23,7 +23,9 @@ from ridegym.progress import heartbeat
 
 
 def main() -> None:
-    quick = "--quick" in sys.argv
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="a smaller grid of conditions (a smoke test)")
+    quick = ap.parse_args().quick
     OFF = (math.inf, math.inf)
     q_travel = (100.0,) if quick else (50.0, 100.0, 200.0)
     rms = ((1.1, 2.0), OFF) if quick else ((1.1, 2.0), (1.5, 3.0), OFF)

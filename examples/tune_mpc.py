@@ -13,9 +13,9 @@ touches no end-stop on C and has no more contacts than passive on E; of those, t
 index to passive wins. Writes examples/out/tune_mpc.json. About 8 minutes on 2 cores (--quick: 40 and
 110 km/h, seed 100; --only mpc or --only mpc_preview: one seat).
 """
+import argparse
 import json
 import os
-import sys
 import time
 
 from agents.seats.tuning import tune_over_roads
@@ -23,15 +23,19 @@ from ridegym.progress import heartbeat
 
 
 def main() -> None:
-    quick = "--quick" in sys.argv
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="40 and 110 km/h, road seed 100 only")
+    ap.add_argument("--only", choices=("mpc", "mpc_preview"), help="tune one seat")
+    args = ap.parse_args()
+    quick = args.quick
     speeds = (40.0, 110.0) if quick else (40.0, 80.0, 110.0)
     seeds = (100,) if quick else (100, 101)
     humans = ({"body_mass": 55.0}, {"body_mass": 100.0})
     grids = {"mpc": [{"q_travel": q} for q in (10.0, 30.0, 100.0)] + [{"q_travel": 30.0, "r_force": 0.02},
                                                                          {"q_travel": 30.0, "horizon_s": 1.0}],
              "mpc_preview": [{"travel_limit": t} for t in (0.9, 0.8, 0.7)]}
-    if "--only" in sys.argv:
-        grids = {k: v for k, v in grids.items() if k == sys.argv[sys.argv.index("--only") + 1]}
+    if args.only:
+        grids = {k: v for k, v in grids.items() if k == args.only}
     out = {}
     if os.path.isfile("examples/out/tune_mpc.json"):  # the other seat's results stay
         with open("examples/out/tune_mpc.json") as f:
