@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from . import comfort, kernel
+from . import comfort, kernel, threads
 from . import human as human_mod
 from . import seat as seat_mod
 from . import vehicle as vehicle_mod
@@ -150,6 +150,7 @@ def coupled_jacobians(row: np.ndarray, seat: SeatParams, seat_kind: str, couplin
     seat's end-stops free and, for a suspended seat, engaged (their spring and damper added to the seat's),
     each at the seat's highest damping (``c_max`` for a semi-active seat); ``both_dampings``: a semi-active
     seat's free state matrix at its lowest damping ``c_min`` too (last)."""
+    threads.announce_compile(kernel.advance_serial)  # the first compiled call of a process may be this one
     full = int(coupling == "full")
     if seat_kind == "rigid":
         A = np.zeros((kernel.NY, kernel.NY))

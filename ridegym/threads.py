@@ -157,13 +157,19 @@ def compile_notice(kernel_fn, stream=None) -> bool:
     return not fresh
 
 
+def announce_compile(kernel_fn) -> None:
+    """:func:`compile_notice` once per process, before the first compiled call of any kind (the step-size rule's
+    Jacobian compiles the equations before the first step does)."""
+    if not _state.get("noticed"):
+        _state["noticed"] = True
+        compile_notice(kernel_fn)
+
+
 def run(parallel, serial, members: int, member_steps: int, *args) -> None:
     """Call the compiled ``parallel`` kernel or its ``serial`` twin with ``args``: parallel where
     :func:`use_parallel` says the call pays for it and no other thread of this process is in a parallel
     kernel now (then serial: never a wait, never two parallel regions at once). Both give the same numbers."""
-    if not _state.get("noticed"):
-        _state["noticed"] = True
-        compile_notice(serial)
+    announce_compile(serial)
     if use_parallel(members, member_steps) and _parallel_region.acquire(blocking=False):
         try:
             parallel(*args)
@@ -174,4 +180,4 @@ def run(parallel, serial, members: int, member_steps: int, *args) -> None:
 
 
 __all__ = ["ENV_VAR", "PARALLEL_MIN_WORK", "PARALLEL_MIN_MEMBERS", "set_num_threads", "get_num_threads",
-           "use_parallel", "worker_init", "exit_with_parent", "compile_notice", "run"]
+           "use_parallel", "worker_init", "exit_with_parent", "compile_notice", "announce_compile", "run"]

@@ -26,3 +26,22 @@ def test_a_cold_kernel_cache_is_announced_and_a_warm_one_is_not(tmp_path):
     os.utime(index, (later, later))
     quiet = io.StringIO()
     assert not threads.compile_notice(mod.f, quiet) and quiet.getvalue() == ""
+
+
+def test_the_compile_notice_comes_before_the_first_compiled_call(monkeypatch):
+    """A process's first compiled call can be the step-size rule's Jacobian (Simulator.build), long before the
+    first step: the notice is asked for there, once per process, so that a log never shows minutes of silence."""
+    from ridegym import kernel, plant
+    from ridegym.human import HumanParams
+    from ridegym.seat import SeatParams
+    from ridegym.vehicle import VehicleParams
+
+    calls = []
+    monkeypatch.setattr(threads, "_state", {})
+    monkeypatch.setattr(threads, "compile_notice", lambda fn, stream=None: calls.append(fn) or False)
+    real = kernel.state_jacobian
+    monkeypatch.setattr(kernel, "state_jacobian", lambda *a: (calls.append("jacobian"), real(*a))[1])
+    row = plant.pack_member(HumanParams(), SeatParams(), VehicleParams(), "passive")
+    plant.coupled_jacobians(row, SeatParams(), "passive")
+    plant.coupled_jacobians(row, SeatParams(), "passive")
+    assert calls[0] is kernel.advance_serial and calls.count(kernel.advance_serial) == 1 and "jacobian" in calls
