@@ -274,3 +274,29 @@ def test_a_report_rerun_keeps_the_users_files(tmp_path):
     for name, entry in manifest["files"].items():
         assert hashlib.sha256((out / name).read_bytes()).hexdigest() == entry["sha256"], name
 
+
+
+def test_the_readme_tables_are_generated_from_a_report(small_report):
+    """tools/readme_tables.py renders the README's tables from results.json (no hand copies): every seat and road
+    of the report is in them, a README without the markers is refused, and --check finds a stale table."""
+    import sys
+
+    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "..", "tools"))
+    import readme_tables
+
+    out, _ = small_report
+    data = json.load(open(os.path.join(out, "results.json")))
+    stub = "intro\n<!-- report-table -->\nold\n<!-- /report-table -->\n<!-- design-table -->\nold\n<!-- /design-table -->\n"
+    filled = readme_tables.fill(stub, data)
+    for r in data["rows"]:
+        if r["seat"] != "bound":
+            assert f"{r['mean']:.3f} / {r['percentiles']['P95']:.3f}" in filled
+    assert "old" not in filled and filled.startswith("intro\n")
+    with pytest.raises(ValueError, match="report-table"):
+        readme_tables.fill("no markers", data)
+    path = os.path.join(out, "README-stub.md")
+    with open(path, "w") as f:
+        f.write(stub)
+    assert readme_tables.main([os.path.join(out, "results.json"), "--readme", path, "--check"]) == 1
+    assert readme_tables.main([os.path.join(out, "results.json"), "--readme", path, "--write"]) == 0
+    assert readme_tables.main([os.path.join(out, "results.json"), "--readme", path, "--check"]) == 0
