@@ -1,12 +1,13 @@
 """Size limits of the code (issue 24): modules, functions and positional parameters over their limits.
 
-    python tools/code_size.py [--check] [PACKAGE ...]
+    python tools/code_size.py [--check] [--hints] [PACKAGE ...]
 
 Reads every ``.py`` file of the packages (default ``ridegym agents uq``) with :mod:`ast` and prints each module
 over ``MAX_MODULE_LINES`` lines, each function or method over ``MAX_FUNCTION_LINES`` lines (from its ``def`` to
 its last line, docstring included) and each one with more than ``MAX_POSITIONAL`` positional parameters
 (``self`` and ``cls`` not counted; keyword-only parameters, after ``*``, are free), then a count of each.
-``--check`` exits 1 if there is any (CI runs it so).
+``--check`` exits 1 if there is any (CI runs it so). It also counts the public functions whose parameters or
+return lack type hints (``--hints`` lists them): not yet a limit.
 
 One module and one function are exempt, for the reasons :data:`EXEMPT_MODULES` and :data:`EXEMPT_SIGNATURES`
 give: the compiled kernel's file and its innermost call.
@@ -65,8 +66,12 @@ def measure(path: str) -> dict:
             if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 args = child.args
                 positional = [a.arg for a in args.posonlyargs + args.args if a.arg not in ("self", "cls")]
+                hinted = child.returns is not None and all(
+                    a.annotation is not None for a in args.posonlyargs + args.args + args.kwonlyargs
+                    if a.arg not in ("self", "cls"))
                 functions.append({"name": prefix + child.name, "line": child.lineno,
-                                  "lines": child.end_lineno - child.lineno + 1, "positional": len(positional)})
+                                  "lines": child.end_lineno - child.lineno + 1, "positional": len(positional),
+                                  "hinted": hinted})
                 visit(child, prefix + child.name + ".")
             elif isinstance(child, ast.ClassDef):
                 visit(child, prefix + child.name + ".")
@@ -106,6 +111,13 @@ def main(argv: list[str] | None = None) -> int:
             print(f"exempt from the module limit: {rel} ({measure(os.path.join(ROOT, rel))['lines']} lines): {why}")
     for name, why in EXEMPT_SIGNATURES.items():
         print(f"exempt from the parameter limit: {name}: {why}")
+    unhinted = [f"{os.path.relpath(p, ROOT)}:{fn['line']} {fn['name']}" for package in packages
+                for p in python_files(package) for fn in measure(p)["functions"]
+                if not fn["hinted"] and not any(part.startswith("_") for part in fn["name"].split("."))]
+    print(f"public functions without complete type hints (parameters and return; not yet a limit): {len(unhinted)}")
+    if "--hints" in argv:
+        for where in unhinted:
+            print(f"  {where}")
     total = len(modules) + len(long_functions) + len(wide_functions)
     print(f"in all: {total} over the limits ({', '.join(packages)})")
     return 1 if check and total else 0
