@@ -18,6 +18,8 @@ BAND_COLOURS = ("#edf8e9", "#c7e9c0", "#fff3b0", "#fdd0a2", "#fdae6b", "#fc9272"
 
 MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*", "h", "<")
 """One marker shape per seat, beside its colour: seats stay apart in grey print and for colour-blind readers."""
+LINESTYLES = ("-", "--", "-.", ":")
+"""Line styles the curves of successive seats cycle through, beside their colours, for the same reason."""
 
 
 def find_row(rows: list[dict], seat: str, road: str) -> Any:
@@ -98,7 +100,7 @@ def _fig_pdfs(samples, labels, focus):
         if np.std(s) > 0:
             xs = np.linspace(s.min(), s.max(), 300)
             dens = gaussian_kde(s)(xs)
-            ax.plot(xs, dens, color=f"C{j}", label=lab)
+            ax.plot(xs, dens, color=f"C{j}", ls=LINESTYLES[j % len(LINESTYLES)], label=lab)
             ax.fill_between(xs, dens, color=f"C{j}", alpha=0.15)
     ax.set_xlabel("ride index (m/s$^2$)")
     ax.set_ylabel("probability density (1/(m/s$^2$))")
@@ -125,7 +127,8 @@ def _fig_psd(nominal, labels, focus):
         if band.any() and np.any(p[band] > 0):
             lows.append(np.percentile(p[band][p[band] > 0], 2))
             highs.append(p[band].max())
-        ax.loglog(f[1:], p[1:], color=f"C{j}", label=f"{lab} ({run['ride_index']:.3f} m/s$^2$)", lw=1)
+        ax.loglog(f[1:], p[1:], color=f"C{j}", ls=LINESTYLES[j % len(LINESTYLES)],
+                  label=f"{lab} ({run['ride_index']:.3f} m/s$^2$)", lw=1)
     ax.set_xlim(0.5, 40.0)
     if lows:
         ax.set_ylim(0.5 * min(lows), 2.0 * max(highs))
@@ -148,9 +151,10 @@ def _fig_time(nominal, labels, focus):
         t = run["t"]
         t0 = min(20.0, t[-1] - 3.0)
         sel = (t >= t0) & (t <= t0 + 3.0)
-        axes[0].plot(t[sel], run["wb_hip"][sel], color=f"C{j}", lw=0.8, label=lab)
-        axes[1].plot(t[sel], 1e3 * run["travel"][sel], color=f"C{j}", lw=0.8)
-        axes[2].plot(t[sel], run["force"][sel], color=f"C{j}", lw=0.8)
+        ls = LINESTYLES[j % len(LINESTYLES)]
+        axes[0].plot(t[sel], run["wb_hip"][sel], color=f"C{j}", ls=ls, lw=0.8, label=lab)
+        axes[1].plot(t[sel], 1e3 * run["travel"][sel], color=f"C{j}", ls=ls, lw=0.8)
+        axes[2].plot(t[sel], run["force"][sel], color=f"C{j}", ls=ls, lw=0.8)
     axes[0].set_ylabel("Wb-weighted hip\nz acc. (m/s$^2$)")
     axes[1].set_ylabel("seat travel (mm)")
     stroke_mm = 1e3 * SeatParams().stroke
@@ -193,4 +197,4 @@ def _fig_sigma(rows, labels, focus):
     return fig
 
 
-__all__ = ["BAND_COLOURS", "MARKERS", "find_row", "figures"]
+__all__ = ["BAND_COLOURS", "MARKERS", "LINESTYLES", "find_row", "figures"]
