@@ -49,13 +49,14 @@ def report_table(res: dict) -> str:
 
 
 def design_table(res: dict) -> str:
-    """Nominal against robust design per seat (on its design road): variables, mean + 3 sigma, P(end-stop), the
-    price in the nominal condition."""
+    """Nominal against robust design per seat (on its design road): variables, mean + 3 sigma (* where a gPC is
+    flagged: then it is not a result), P(end-stop), the price in the nominal condition."""
     seats = (res.get("design") or {}).get("seats") or {}
     out = ["| seat (road) | nominal design | robust design | mean + 3 sigma, nominal / robust | P(end-stop), "
            "nominal / robust | price in the nominal condition |", "|---|---|---|---|---|---|"]
     for seat, e in seats.items():
         nom, rob = e["designs"]["nominal"], e["designs"]["robust"]
+        mark = "" if nom.get("surrogate_ok", True) and rob.get("surrogate_ok", True) else " *"
 
         def var(x, name, seat=seat, e=e):
             text = (f"k {x['stiffness']:.0f} N/m, c {x['damping']:.0f} N s/m" if seat == "passive"
@@ -64,7 +65,7 @@ def design_table(res: dict) -> str:
 
         change = rob["mean_plus_3std"] / nom["mean_plus_3std"] - 1
         out.append(f"| {NAMES.get(seat, seat)} ({e['road']}) | {var(nom, 'nominal')} | {var(rob, 'robust')} | "
-                   f"{nom['mean_plus_3std']:.3f} / {rob['mean_plus_3std']:.3f} ({100 * change:+.1f} %) | "
+                   f"{nom['mean_plus_3std']:.3f} / {rob['mean_plus_3std']:.3f} ({100 * change:+.1f} %){mark} | "
                    f"{nom['p_endstop']:.2f} / {rob['p_endstop']:.2f} | {100 * e['price_nominal']:+.1f} % |")
     return "\n".join(out)
 
@@ -85,9 +86,23 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--write", action="store_true", help="rewrite README.md's tables")
     ap.add_argument("--check", action="store_true", help="exit 1 where README.md's tables differ")
     ap.add_argument("--readme", default=os.path.join(ROOT, "README.md"))
+    ap.add_argument("--force", action="store_true", help="take a --quick or design-less report too")
     args = ap.parse_args(argv)
     with open(args.results, encoding="utf-8") as f:
         res = json.load(f)
+    rows = [r for r in res.get("rows", []) if r.get("seat") != "bound"]
+    if not rows or any("percentiles" not in r for r in rows):
+        print(f"{args.results}: not a results.json of ridegym 0.9 or later (its rows lack percentiles): rerun "
+              "ridegym report", file=sys.stderr)
+        return 2
+    if (res.get("settings") or {}).get("quick") and not args.force:
+        print(f"{args.results}: a --quick report (a smoke test): its numbers do not go into the README "
+              "(--force to write them anyway)", file=sys.stderr)
+        return 2
+    if not (res.get("design") or {}).get("seats") and not args.force:
+        print(f"{args.results}: a report without the design section (--no-design): it would empty the README's "
+              "design table (--force to write it anyway)", file=sys.stderr)
+        return 2
     with open(args.readme, encoding="utf-8") as f:
         old = f.read()
     new = fill(old, res)

@@ -313,18 +313,24 @@ def run_members(controller: Any, members: list[dict], *, duration_s: float,
     return {m: np.asarray(res[m], float) for m in METRICS}
 
 
-def paired_difference(a: Mapping[str, Any], b: Mapping[str, Any], seeds: int) -> dict[str, Any]:
-    """Seat ``a``'s ride index minus seat ``b``'s on the same conditions: two rows of one service study (their
-    ``ride_index_runs``, the same ``seeds`` road realisations x nodes). The runs are paired node by node; the
-    road realisation is the outer sample, so the difference's mean and 95 % interval come from the ``seeds``
+def paired_difference(a: Mapping[str, Any], b: Mapping[str, Any], seeds: int, scale: float = 1.0) -> dict[str, Any]:
+    """Seat ``a``'s ride index minus ``scale`` times seat ``b``'s on the same conditions: two rows of one service
+    study (their ``ride_index_runs``, the same ``seeds`` road realisations x nodes). The runs are paired node by
+    node (``scale`` 0.7: is ``a`` at least 30 % below ``b``, with ``b``'s own noise counted); the road
+    realisation is the outer sample, so the difference's mean and 95 % interval come from the ``seeds``
     per-seed mean differences (Student t, ``seeds - 1`` degrees of freedom): ``{"diff", "ci", "n"}``, m/s^2.
-    An interval that excludes 0 tells the seats apart; one that contains it does not."""
+    The interval is over road realisations for the study's occupants, speeds and roughnesses (its nodes, the
+    same in every seed): it leaves out the error of those nodes as a sample of the service population (about
+    as large as its own half-width for close seats). An interval that excludes 0 tells the seats apart; one
+    that contains it does not; one seed gives no interval (None)."""
     ya, yb = np.asarray(a["ride_index_runs"], float), np.asarray(b["ride_index_runs"], float)
     if ya.shape != yb.shape or ya.size % seeds:
         raise ValueError(f"paired_difference needs rows of one study: {ya.size} and {yb.size} runs, {seeds} seeds")
-    d = (ya - yb).reshape(seeds, -1).mean(axis=1)
+    d = (ya - scale * yb).reshape(seeds, -1).mean(axis=1)
     mean = float(d.mean())
-    half = float(stats.t.ppf(0.975, seeds - 1) * d.std(ddof=1) / math.sqrt(seeds)) if seeds > 1 else math.inf
+    if seeds < 2:
+        return {"diff": mean, "ci": None, "n": int(seeds)}
+    half = float(stats.t.ppf(0.975, seeds - 1) * d.std(ddof=1) / math.sqrt(seeds))
     return {"diff": mean, "ci": [mean - half, mean + half], "n": int(seeds)}
 
 
@@ -394,6 +400,7 @@ def _statistics(values, base, R, M, xi, unc, service, alphas) -> ServiceResult:
                  "surrogate_ok": ok, "mean_mc": float(y.mean()), "std_mc": float(y.std(ddof=1)),
                  "percentiles": {f"P{q:g}": float(v) for q, v in zip(PERCENTILES, np.percentile(tail, PERCENTILES))},
                  "percentile_source": "gpc" if ok else "runs",
+                 "percentiles_runs": {f"P{q:g}": float(v) for q, v in zip(PERCENTILES, np.percentile(y, PERCENTILES))},
                  "ride_index_runs": [float(v) for v in y]})
     row = {k: v for k, v in st.to_dict().items() if k not in ("seat", "road")}
     return ServiceResult(row, fits, st)

@@ -472,22 +472,32 @@ def cmd_report(args) -> int:
     print(f"report written to {args.out}/report.md and report.html ({res['wall_time_s']:.0f} s"
           + (f"; a 500 x 50 s simulate batch: {cal:.1f} s, ratio {res['wall_time_s'] / cal:.1f}" if cal else "")
           + f"); road {focus} under the uncertainty of service:")
-    print(f"  {'seat':<14} {'mean':>8} {'sigma':>8} {'mean+3sd':>9} {'P(stop)':>8} {'occupant':>9}  (ride index, m/s^2;"
-          f" occupant: its share of the variance)")
+    print(f"  {'seat':<14} {'mean':>8} {'P95':>8} {'sigma':>8} {'P(stop)':>8} {'occupant':>9}  (ride index, m/s^2; "
+          f"occupant: its share of the variance; runs: a flagged gPC, the runs' own)")
     for r in res["rows"]:
         if r["road"] == focus and r["seat"] != "bound":
-            print(f"  {r['seat']:<14} {r['mean']:8.4f} {r['std']:8.4f} {r['mean_plus_3std']:9.4f} "
-                  f"{r['p_endstop']:8.3f} {100 * r['variance_share']['occupant']:8.1f}%")
+            ok = r.get("surrogate_ok", True)
+            mean, std = (r["mean"], r["std"]) if ok else (r["mean_mc"], r["std_mc"])
+            share = f"{100 * r['variance_share']['occupant']:8.1f}%" if ok else "    runs"
+            print(f"  {r['seat']:<14} {mean:8.4f} {r['percentiles']['P95']:8.4f} {std:8.4f} {r['p_endstop']:8.3f} "
+                  f"{share}")
         elif r["road"] == focus:
             print(f"  {'bound':<14} {r['mean']:8.4f}  (nominal condition)")
+    v = res.get("verdict") or {}
+    for rd, x in (v.get("roads") or {}).items():
+        print(f"  verdict, road {rd}: {x['seat']} (P95 {x['P95']:.4f}, P(stop) {x['p_endstop']:.3f})"
+              + ("" if x["keeps_bound"] else ": no suspended seat keeps the end-stop bound"))
+    if v.get("overall"):
+        print(f"  verdict over the service range: {v['overall']['seat']}")
     d = res.get("design")
     for seat, e in ((d or {}).get("seats") or {}).items():
         nom, rob = e["designs"]["nominal"], e["designs"]["robust"]
+        flag = "" if nom.get("surrogate_ok", True) and rob.get("surrogate_ok", True) else " (a gPC flagged)"
         print(f"  {seat} design on road {e['road']}: mean+3sd nominal {nom['mean_plus_3std']:.4f} (P(stop) "
-              f"{nom['p_endstop']:.3f}), robust {rob['mean_plus_3std']:.4f} (P(stop) {rob['p_endstop']:.3f}); "
+              f"{nom['p_endstop']:.3f}), robust {rob['mean_plus_3std']:.4f} (P(stop) {rob['p_endstop']:.3f}){flag}; "
               f"nominal condition {100 * e['price_nominal']:+.1f} %")
     for c in res["checks"]:
-        mark = "info" if c["pass"] is None else ("PASS" if c["pass"] else "FAIL")
+        mark = c.get("status") or ("info" if c["pass"] is None else ("PASS" if c["pass"] else "FAIL"))
         print(f"  {mark}: {c['check']}: {c['detail']}")
     for w in res["warnings"]:
         print(f"  end-stop warning: {w}")

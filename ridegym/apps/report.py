@@ -47,7 +47,7 @@ import ridegym
 from agents import load_policy, make_env, rollout, tune_seats
 from agents.rl.policy import default_policy_path, policy_env_kwargs_or_none, policy_info
 from agents.seats.catalogue import seat_names
-from agents.seats.tuning import RATIO_TOLERANCE, seat_setup, shipped_gains
+from agents.seats.tuning import seat_setup, shipped_gains
 from agents.studies.design import load_design
 from agents.studies.service import LOO_MAX, Service, paired_difference, service_study
 from ridegym import vehicle as vehicle_mod
@@ -403,18 +403,26 @@ def _scores(rows: list[dict], ceiling: dict) -> dict:
 
 
 P_ENDSTOP_MAX = 0.01
-"""The verdict's end-stop bound: the largest probability of any end-stop contact in a run that a recommended seat
-may have (the robust designs' bound, agents.studies.design)."""
-VERDICT_RULE = ("the lowest 95th percentile (P95) of the ride index under the uncertainty of service among the "
-                f"seats whose probability of an end-stop contact in a run is at most {100 * P_ENDSTOP_MAX:g} %; "
-                "where no seat keeps that bound, the seat with the fewest contacts. Over the service range (every "
-                "road): the seat that keeps the bound on every road with the lowest geometric mean of its P95 "
-                "relative to the tuned passive seat's")
+"""The verdict's end-stop bound: the largest fraction of runs with any end-stop contact that a recommended seat may
+have (1 in 100 runs; with 123 runs a road, one contact keeps it, two do not)."""
+REFERENCE_SEATS = ("rigid",)
+"""Seats the verdict shows but does not recommend: the rigid seat has no suspension, so it never meets an end-stop
+and would win wherever every suspended seat does."""
+NO_WORSE_MARGIN = 0.01
+"""The checks' margin for "no worse than the tuned passive seat": 1 % of its mean ride index (a seat that falls
+back to the passive seat differs from it by less)."""
+VERDICT_RULE = ("among the suspended seats, the lowest 95th percentile (P95) of the ride index under the "
+                f"uncertainty of service of those whose runs meet an end-stop at most {100 * P_ENDSTOP_MAX:g} % of "
+                "the time; where none does, the one with the fewest contacts (marked). P95 from the runs, which "
+                "are the same occupants, speeds and roads for every seat. Over the service range (every road): "
+                "the seat that keeps the bound on every road with the lowest geometric mean of its P95 relative to "
+                "the tuned passive seat's")
 """The rule by which the report recommends a seat."""
 
 
 def _p95(row: dict) -> float:
-    return float(row["percentiles"]["P95"])
+    """The row's P95 as the verdict compares it: from the runs (the same inputs for every seat), else its own."""
+    return float((row.get("percentiles_runs") or row["percentiles"])["P95"])
 
 
 def verdict(rows: list[dict], roads: Sequence[str]) -> dict[str, Any]:
@@ -422,40 +430,45 @@ def verdict(rows: list[dict], roads: Sequence[str]) -> dict[str, Any]:
     alternative (its P95 against the recommended seat's, its end-stop probability): JSON-ready."""
     per_road: dict[str, Any] = {}
     for rd in roads:
-        cands = [r for r in rows if r["road"] == rd and r["seat"] != "bound"]
+        every = [r for r in rows if r["road"] == rd and r["seat"] != "bound"]
+        cands = [r for r in every if r["seat"] not in REFERENCE_SEATS]
         if not cands:
             continue
         ok = [r for r in cands if r["p_endstop"] <= P_ENDSTOP_MAX]
         pick = min(ok, key=_p95) if ok else min(cands, key=lambda r: (r["p_endstop"], _p95(r)))
         per_road[rd] = {
             "seat": pick["seat"], "P95": _p95(pick), "p_endstop": pick["p_endstop"], "keeps_bound": bool(ok),
-            "surrogate_ok": bool(pick.get("surrogate_ok", True)),
             "alternatives": [{"seat": r["seat"], "P95": _p95(r), "P95_vs_recommended": _p95(r) / _p95(pick) - 1,
-                              "p_endstop": r["p_endstop"], "keeps_bound": r["p_endstop"] <= P_ENDSTOP_MAX}
-                             for r in sorted(cands, key=_p95) if r is not pick]}
-    seats = list(dict.fromkeys(r["seat"] for r in rows if r["seat"] != "bound"))
+                              "p_endstop": r["p_endstop"], "keeps_bound": r["p_endstop"] <= P_ENDSTOP_MAX,
+                              "reference": r["seat"] in REFERENCE_SEATS}
+                             for r in sorted(every, key=_p95) if r is not pick]}
+    seats = list(dict.fromkeys(r["seat"] for r in rows if r["seat"] not in ("bound", *REFERENCE_SEATS)))
     everywhere = [s for s in seats if all((x := find_row(rows, s, rd)) is not None and x["p_endstop"] <= P_ENDSTOP_MAX
                                           for rd in roads)]
+    with_passive = [rd for rd in roads if find_row(rows, "passive", rd)]
 
     def score(seat: str) -> float:  # geometric mean over the roads of P95 / the passive seat's P95
-        ratios = [_p95(find_row(rows, seat, rd)) / (_p95(p) if (p := find_row(rows, "passive", rd)) else 1.0)
-                  for rd in roads]
+        ratios = [_p95(find_row(rows, seat, rd)) / _p95(find_row(rows, "passive", rd)) for rd in with_passive]
         return float(np.exp(np.mean(np.log(np.maximum(ratios, 1e-12)))))
 
     overall = None
-    if everywhere:
+    if everywhere and with_passive:
         best = min(everywhere, key=score)
-        overall = {"seat": best, "P95_vs_passive": score(best),
-                   "others": {s: score(s) for s in everywhere if s != best},
-                   "not_keeping_the_bound": [s for s in seats if s not in everywhere]}
-    return {"rule": VERDICT_RULE, "p_endstop_max": P_ENDSTOP_MAX, "roads": per_road, "overall": overall}
+        overall = {"seat": best, "P95_vs_passive": score(best), "roads": with_passive,
+                   "others": {s: score(s) for s in everywhere if s != best}}
+    return {"rule": VERDICT_RULE, "p_endstop_max": P_ENDSTOP_MAX, "roads": per_road, "overall": overall,
+            "not_keeping_the_bound_somewhere": [s for s in seats if s not in everywhere],
+            "roads_without_a_seat_keeping_the_bound": [rd for rd, x in per_road.items() if not x["keeps_bound"]]}
 
 
-def _compare(a: dict, b: dict, margin: float = 0.0) -> tuple[bool | None, dict]:
-    """Is seat row ``a``'s mean ride index below ``b``'s plus ``margin`` (m/s^2), on the same conditions? The
-    paired difference's 95 % interval (:func:`agents.studies.service.paired_difference`): True where it lies below
-    the margin, False where above, None (not distinguishable) where it contains it."""
-    d = paired_difference(a, b, len(a["seed_means"]))
+def _compare(a: dict, b: dict, margin: float = 0.0, scale: float = 1.0) -> tuple[bool | None, dict]:
+    """Is seat row ``a``'s mean ride index below ``scale`` times ``b``'s plus ``margin`` (m/s^2), on the same
+    conditions? The paired difference's 95 % interval (:func:`agents.studies.service.paired_difference`): True
+    where it lies below the margin, False where above, None (not distinguishable) where it holds it or there is
+    no interval (one road realisation)."""
+    d = paired_difference(a, b, len(a["seed_means"]), scale)
+    if d["ci"] is None:
+        return None, d
     lo, hi = d["ci"]
     return (True if hi < margin else False if lo > margin else None), d
 
@@ -471,7 +484,7 @@ def _checks(rows: list[dict], road: str, roads: Sequence[str] = (), policies: Se
         out.append({"check": name, "pass": ok, "status": STATUS[ok], "detail": detail})
 
     def no_worse(seat_row, pas):
-        return _compare(seat_row, pas, RATIO_TOLERANCE * pas["mean"])
+        return _compare(seat_row, pas, NO_WORSE_MARGIN * pas["mean"])
 
     present = [c for c in CLASSIC_ACTIVE if find_row(rows, c, road)]
     if present and find_row(rows, "passive", road):
@@ -481,13 +494,24 @@ def _checks(rows: list[dict], road: str, roads: Sequence[str] = (), policies: Se
             best = min((find_row(rows, c, rd) for c in present if find_row(rows, c, rd)), key=lambda r: r["mean"])
             ok, d = no_worse(best, pas)
             results.append(ok)
-            cells.append(f"{rd}: {best['seat']} {best['mean']:.4f} vs {pas['mean']:.4f} (paired difference "
-                         f"{d['diff']:+.4f}, 95 % CI {d['ci'][0]:+.4f} to {d['ci'][1]:+.4f})")
-        check("the best classic active seat no worse than the tuned passive seat on every road",
+            cells.append(f"{rd}: {best['seat']} {_mean(best):.4f} vs {_mean(pas):.4f} ({_ci(d)})")
+        check(f"the best classic active seat no worse than the tuned passive seat (within {100 * NO_WORSE_MARGIN:g} % of "
+              "its mean) on every road",
               _all(results), "; ".join(cells))
     for pol in [p for p in ("rl", *policies) if find_row(rows, p, road)]:
         out.extend(_policy_checks(rows, pol, road, roads, present, no_worse))
     return out
+
+
+def _mean(row: dict) -> float:
+    """A row's mean as the paired checks see it: the runs' own (the same inputs for every seat)."""
+    return float(row.get("mean_mc", row["mean"]))
+
+
+def _ci(d: dict) -> str:
+    ci = "no interval (one road realisation)" if d["ci"] is None else \
+        f"95 % CI {d['ci'][0]:+.4f} to {d['ci'][1]:+.4f}"
+    return f"paired difference {d['diff']:+.4f} m/s^2, {ci}"
 
 
 STATUS = {True: "PASS", False: "FAIL", None: "not distinguishable"}
@@ -505,21 +529,18 @@ def _policy_checks(rows, pol: str, road: str, roads, classic, no_worse) -> list[
     def check(name, ok, detail):
         out.append({"check": f"{pol}: {name}", "pass": ok, "status": STATUS[ok], "detail": detail})
 
-    def ci(d):
-        return f"paired difference {d['diff']:+.4f}, 95 % CI {d['ci'][0]:+.4f} to {d['ci'][1]:+.4f} m/s^2"
-
     me = find_row(rows, pol, road)
     pas = find_row(rows, "passive", road)
     if pas:
         cells = [(rd, find_row(rows, pol, rd), find_row(rows, "passive", rd)) for rd in roads if find_row(rows, pol, rd)]
         res = [no_worse(a, b) for _, a, b in cells]
-        check("no worse than the tuned passive seat on every road", _all([r[0] for r in res]),
-              "; ".join(f"{rd}: {a['mean']:.4f} vs {b['mean']:.4f} ({ci(r[1])})" for (rd, a, b), r in zip(cells, res)))
-        ok, d = _compare(me, pas, -0.30 * pas["mean"])
-        red = 1 - me["mean"] / pas["mean"]
+        check(f"no worse than the tuned passive seat (within {100 * NO_WORSE_MARGIN:g} % of its mean) on every road",
+              _all([r[0] for r in res]),
+              "; ".join(f"{rd}: {_mean(a):.4f} vs {_mean(b):.4f} ({_ci(r[1])})" for (rd, a, b), r in zip(cells, res)))
+        ok, d = _compare(me, pas, 0.0, scale=0.70)  # me - 0.7 passive < 0, the passive seat's noise counted
+        red = 1 - _mean(me) / _mean(pas)
         check(f"mean at least 30 % below the tuned passive seat on road {road}", ok,
-              f"{me['mean']:.4f} vs {pas['mean']:.4f} m/s^2: {100 * red:.1f} % lower ({ci(d)}; 30 % is "
-              f"{-0.30 * pas['mean']:+.4f})")
+              f"{_mean(me):.4f} vs {_mean(pas):.4f} m/s^2: {100 * red:.1f} % lower (seat - 0.7 x passive: {_ci(d)})")
     smooth = [rd for rd in roads if rd in "ABC" and find_row(rows, pol, rd)]
     rough = [rd for rd in roads if rd not in "ABC" and find_row(rows, pol, rd)]
     if smooth:
@@ -535,7 +556,8 @@ def _policy_checks(rows, pol: str, road: str, roads, classic, no_worse) -> list[
         o = find_row(rows, other, road)
         ok, d = _compare(me, o)
         check(f"below {other} on road {road} in mean (paired, the same conditions)", ok,
-              f"mean {me['mean']:.4f} vs {o['mean']:.4f} m/s^2 ({ci(d)}); P95 {_p95(me):.4f} vs {_p95(o):.4f}")
+              f"mean of the runs {_mean(me):.4f} vs {_mean(o):.4f} m/s^2 ({_ci(d)}); P95 of the runs {_p95(me):.4f} vs "
+              f"{_p95(o):.4f}")
     fmax = float(SeatParams().force_max)
     check("force within its limit", me["force_max_n"] <= fmax + 1e-6, f"peak {me['force_max_n']:.0f} N of {fmax:.0f} N")
     return out
@@ -543,4 +565,4 @@ def _policy_checks(rows, pol: str, road: str, roads, classic, no_worse) -> list[
 
 __all__ = ["BAND_COLOURS", "DEFAULT_SEATS", "MODEL_SEATS", "KNOWN_SEATS", "CLASSIC_ACTIVE", "PDF_SAMPLES", "FULL", "QUICK",
            "seat_label", "evaluate_seats", "provenance", "report", "calibration", "write_report", "P_ENDSTOP_MAX",
-           "VERDICT_RULE", "STATUS", "verdict"]
+           "VERDICT_RULE", "REFERENCE_SEATS", "NO_WORSE_MARGIN", "STATUS", "verdict"]

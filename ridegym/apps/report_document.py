@@ -25,6 +25,17 @@ def _sigma(r) -> str:
     return f"{r['std_mc']:.4f} (runs){_flag(r)}"
 
 
+def _mean(r) -> float:
+    """The row's mean: the surrogate's where it is trusted, else the runs' own."""
+    return float(r["mean"] if r.get("surrogate_ok", True) else r["mean_mc"])
+
+
+def _mean_cell(r) -> str:
+    if r.get("surrogate_ok", True):
+        return f"{r['mean']:.4f} [{r['ci_mean'][0]:.4f}, {r['ci_mean'][1]:.4f}]"
+    return f"{r['mean_mc']:.4f} (runs)"
+
+
 def _pct(r, q: str) -> str:
     return f"{r['percentiles'][q]:.4f}" + ("" if r.get("percentile_source", "gpc") == "gpc" else " (runs)")
 
@@ -43,8 +54,8 @@ def _headline(res) -> tuple[list[str], list[list[str]]]:
             body.append(["bound (clairvoyant, nominal condition)", f"{r['mean']:.4f}", "-", "-", "-", "-", vs, "-",
                          f"{1e3 * r['max_travel_m']:.1f}", comfort_label(r["mean"])])
             continue
-        vs = f"{100 * (r['mean'] / pas['mean'] - 1):+.1f} %" if pas else ""
-        body.append([r["seat"], f"{r['mean']:.4f} [{r['ci_mean'][0]:.4f}, {r['ci_mean'][1]:.4f}]", _pct(r, "P50"),
+        vs = f"{100 * (_mean(r) / _mean(pas) - 1):+.1f} %" if pas else ""
+        body.append([r["seat"], _mean_cell(r), _pct(r, "P50"),
                      _pct(r, "P95"), _pct(r, "P99"), _sigma(r), vs, f"{r['p_endstop']:.3f}",
                      f"{1e3 * r['max_travel_m']:.1f}", _comfort(r)])
     return head, body
@@ -125,33 +136,35 @@ def _verdict_section(doc: Document, res: dict) -> None:
     ov = v.get("overall")
     lines = [f"Rule: {v['rule']}."]
     if ov:
-        lines.append(f"Over the service range (roads {', '.join(res['settings']['roads'])}): {ov['seat']}, its P95 "
-                     f"{ov['P95_vs_passive']:.2f} times the tuned passive seat's (geometric mean over the roads)."
-                     + (f" Seats that break the end-stop bound on some road: {', '.join(ov['not_keeping_the_bound'])}."
-                        if ov["not_keeping_the_bound"] else ""))
+        lines.append(f"Over the service range (roads {', '.join(ov['roads'])}): {ov['seat']}, its P95 "
+                     f"{ov['P95_vs_passive']:.2f} times the tuned passive seat's (geometric mean over the roads).")
     else:
-        lines.append("No seat keeps the end-stop bound on every road: no recommendation over the whole service range.")
+        lines.append("No suspended seat keeps the end-stop bound on every road: no recommendation over the whole "
+                     "service range.")
+    if v.get("roads_without_a_seat_keeping_the_bound"):
+        lines.append(f"On roads {', '.join(v['roads_without_a_seat_keeping_the_bound'])} no suspended seat keeps it: "
+                     "the seat named there meets its end-stops least often, and more stroke or end-stop control "
+                     "is needed.")
     flagged = sorted({r["seat"] for r in res["rows"] if not r.get("surrogate_ok", True)})
     if flagged:
-        lines.append(f"Surrogates flagged (LOO error above {res.get('loo_max', 0.2):g}): {', '.join(flagged)} on some road; "
-                     "their percentiles and sigma come from the runs themselves (marked), their variance shares are "
-                     "not shown.")
+        lines.append(f"Surrogates flagged (LOO error above {res.get('loo_max', 0.2):g}): {', '.join(flagged)} on some "
+                     "road; their mean, sigma and percentiles come from the runs themselves (marked), their variance "
+                     "shares are not shown.")
     doc.para(" ".join(lines))
     body = []
     for rd, x in v["roads"].items():
-        lower = [a for a in x["alternatives"] if a["P95"] < x["P95"]]
-        nxt = next((a for a in x["alternatives"] if a["P95"] >= x["P95"]), None)
+        alts = [a for a in x["alternatives"] if not a.get("reference")]
+        nxt = next((a for a in alts if a["keeps_bound"] and a["P95"] >= x["P95"]), None)
         price = (f"{nxt['seat']}: P95 {100 * nxt['P95_vs_recommended']:+.1f} %" if nxt else "-")
-        risk = "; ".join(f"{a['seat']}: P95 {100 * a['P95_vs_recommended']:+.1f} % but P(end-stop) "
-                         f"{100 * a['p_endstop']:.0f} %" for a in lower) or "-"
-        note = "" if x["keeps_bound"] else " (no seat keeps the bound: fewest contacts)"
-        if x["seat"] == "rigid" and any(a["P95"] < x["P95"] for a in x["alternatives"]):
-            note = (" (every suspended seat with a lower P95 reaches its end-stops here: more stroke or end-stop "
-                    "control is needed)")
-        body.append([rd, x["seat"] + note,
-                     f"{x['P95']:.4f}", f"{x['p_endstop']:.3f}", price, risk])
-    doc.table(["road", "recommended seat", "P95 (m/s^2)", "P(end-stop)", "next best (its price)",
-               "lower P95, but hits the stops (what it pays)"], body)
+        risk = "; ".join(f"{a['seat']}: P95 {100 * a['P95_vs_recommended']:+.1f} %, P(end-stop) "
+                         f"{100 * a['p_endstop']:.0f} %" for a in alts if not a["keeps_bound"]) or "-"
+        ref = next((a for a in x["alternatives"] if a.get("reference")), None)
+        body.append([rd, x["seat"] + ("" if x["keeps_bound"] else " (fewest contacts: none keeps the bound)"),
+                     f"{x['P95']:.4f}", f"{x['p_endstop']:.3f}", price, risk,
+                     f"{ref['seat']}: P95 {100 * ref['P95_vs_recommended']:+.1f} %" if ref else "-"])
+    doc.table(["road", "recommended seat", "P95 of the runs (m/s^2)", "P(end-stop)",
+               "next best that keeps the bound (its price)", "seats that break the bound (P95, how often)",
+               "no suspension (reference)"], body)
 
 
 def _quick_banner(doc: Document, res: dict) -> None:
@@ -253,7 +266,7 @@ def document(res: dict) -> Document:
         doc.heading("The shipped RL policy")
         doc.table(["", "value"], [[k.replace("_", " "), str(v)] for k, v in keep.items()])
         doc.para("agents/policies/rl; its TRAINED.json has the rest.")
-    doc.heading("All roads: mean / P95 (m/s^2)")
+    doc.heading("All roads: mean / P95 (m/s^2; * a flagged surrogate: the gPC mean, the runs' P95)")
     doc.table(*_all_roads(res))
     if res["warnings"]:
         doc.para("End-stop warnings: on these roads the seat reaches its end-stops somewhere in the range of "
@@ -356,16 +369,18 @@ def _design_section(doc: Document, d: dict) -> None:
             if edge:  # a design on the box's edge is the box's limit, not an optimum
                 label += f" (on the search box's edge in {', '.join(edge)}: a bound, not an optimum)"
             p95 = f"{x['percentiles']['P95']:.4f}" if "percentiles" in x else "-"
-            body.append([f"{seat} ({e['road']})", label, var, f"{x['nominal']['ride_index']:.4f}", f"{x['mean']:.4f}",
+            body.append([f"{seat} ({e['road']})", label, var, f"{x['nominal']['ride_index']:.4f}", _mean_cell(x),
                          p95 + _flag(x), f"{x['p_endstop']:.3f}"])
         nom, rob = e["designs"]["nominal"], e["designs"]["robust"]
         why = ""
         if nom["p_endstop"] > p_max >= rob["p_endstop"]:
             why = (f"; the nominal design breaks the end-stop bound ({100 * nom['p_endstop']:.0f} % of runs against "
                    f"{100 * p_max:g} %), which the robust one keeps ({100 * rob['p_endstop']:.0f} %)")
-        notes.append(f"{seat}: robustness costs {100 * e['price_nominal']:+.1f} % in the nominal condition and changes "
-                     f"mean + 3 sigma by {-100 * e['gain_mean_plus_3std']:+.1f} %{why}"
-                     + (f" (on the design box's edge in {', '.join(edge)})" if edge else ""))
+        shaky = not (nom.get("surrogate_ok", True) and rob.get("surrogate_ok", True))
+        change = ("its mean + 3 sigma is not a result here (a gPC flagged)" if shaky else
+                  f"changes mean + 3 sigma by {-100 * e['gain_mean_plus_3std']:+.1f} %")
+        notes.append(f"{seat}: robustness costs {100 * e['price_nominal']:+.1f} % in the nominal condition and "
+                     f"{change}{why}" + (f" (on the design box's edge in {', '.join(edge)})" if edge else ""))
     doc.table(head, body)
     doc.bullets(notes)
 

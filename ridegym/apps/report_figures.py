@@ -84,7 +84,8 @@ def _fig_ride_index(rows, roads, labels, limits=None):
     ax.set_xticks(range(len(roads)), [f"road {r}" for r in roads])
     ax.set_ylabel("BS 6841 ride index (m/s$^2$):\nP50 (marker), P95 (bar), P99 (line end)")
     ax.legend(ncol=min(len(labels) + 1, 5), fontsize=8, loc="upper left")
-    ax.set_title("Ride index under the uncertainty of service, per road class and seat")
+    ax.set_title("Ride index under the uncertainty of service, per road class and seat\n"
+                 "(hollow marker: gPC surrogate flagged, percentiles from the runs)", fontsize=10)
     fig.tight_layout()
     return fig
 

@@ -62,9 +62,8 @@ def test_report_checks_follow_from_its_rows(small_report):
     checks = {c["check"]: c for c in res["checks"]}
     assert all(c["status"] == STATUS[c["pass"]] for c in res["checks"])
     red = checks["rl: mean at least 30 % below the tuned passive seat on road C"]
-    lo, hi = paired_difference(rl, pas, 2)["ci"]
-    margin = -0.30 * pas["mean"]
-    assert red["pass"] == (True if hi < margin else False if lo > margin else None)
+    lo, hi = paired_difference(rl, pas, 2, scale=0.7)["ci"]  # rl - 0.7 passive, the passive seat's noise counted
+    assert red["pass"] == (True if hi < 0 else False if lo > 0 else None)
     hits = checks["rl: no end-stop contact on roads B, C"]
     assert hits["pass"] == (rl["end_stop_hits"] == 0 and rows[("rl", "B")]["end_stop_hits"] == 0)
     assert not any("classic active seat" in c for c in checks)  # no classic active seat in this report
@@ -126,13 +125,15 @@ def test_the_verdict_names_a_seat_per_road_and_its_rule(small_report):
     v = data["verdict"]
     assert set(v["roads"]) == {"B", "C"} and "95th percentile" in v["rule"]
     for road, x in v["roads"].items():
-        cands = [r for r in data["rows"] if r["road"] == road and r["seat"] != "bound"]
+        every = [r for r in data["rows"] if r["road"] == road and r["seat"] != "bound"]
+        cands = [r for r in every if r["seat"] != "rigid"]  # the rigid seat is a reference: no suspension
         ok = [r for r in cands if r["p_endstop"] <= v["p_endstop_max"]]
-        if ok:  # the lowest P95 among the seats that keep the end-stop bound
-            assert x["seat"] == min(ok, key=lambda r: r["percentiles"]["P95"])["seat"]
-        assert {a["seat"] for a in x["alternatives"]} | {x["seat"]} == {r["seat"] for r in cands}
+        if ok:  # the lowest P95 of the runs among the suspended seats that keep the end-stop bound
+            assert x["seat"] == min(ok, key=lambda r: r["percentiles_runs"]["P95"])["seat"]
+        assert x["seat"] != "rigid"
+        assert {a["seat"] for a in x["alternatives"]} | {x["seat"]} == {r["seat"] for r in every}
     md = open(os.path.join(out, "report.md")).read()
-    assert md.index("## Verdict") < md.index("## Headline") and "Rule: the lowest 95th percentile" in md
+    assert md.index("## Verdict") < md.index("## Headline") and "Rule: among the suspended seats, the lowest 95th" in md
 
 
 def _text_of_html(page: str) -> str:
@@ -231,7 +232,7 @@ def test_a_user_policy_gets_its_label_and_the_shipped_policys_checks(tmp_path, c
                  service=SMALL, duration_s=8.0, design=False, labels={default_policy_path(): "mine"})
     assert {r["seat"] for r in res["rows"]} == {"passive", "mine", "bound"}
     names = [c["check"] for c in res["checks"]]
-    assert "mine: no worse than the tuned passive seat on every road" in names
+    assert "mine: no worse than the tuned passive seat (within 1 % of its mean) on every road" in names
     assert "mine: mean at least 30 % below the tuned passive seat on road C" in names
     err = capsys.readouterr().err
     assert "report: [1/" in err and "mine, 1 roads" in err
