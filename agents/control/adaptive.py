@@ -164,21 +164,39 @@ class AdaptiveLQG(Controller):
         return self.act(obs, state, residual=np.asarray(residual, float))
 
     def act(self, obs, state, residual=None):
+        return self.residual_end(self.residual_begin(obs, state, action=False)[1], state, residual)
+
+    def residual_begin(self, obs, state, action: bool = True):
+        """The schedule's update and each bank design's first half of the step (``state`` is not changed; see
+        :meth:`Controller.residual_begin`); ``action=False``: without the residual-free action (None)."""
+        with_action = action
         k = self.N_SCHEDULE
-        w, stiff = self.schedule(obs, state[:, -k:])
+        s = state[:, -k:].copy()
+        w, stiff = self.schedule(obs, s)
         f_damper = -self.damping * obs[:, 3]
-        if residual is not None and self.fade_residual:
-            residual = residual * (1.0 - w)
-        action = np.zeros(obs.shape[0])
+        out = np.zeros(obs.shape[0]) if with_action else None
+        parts = []
         idx = self.design_index(obs.shape[0])
         for j in np.unique(idx):
             rows = np.flatnonzero(idx == j)
             lqg = self.bank[j]
-            lqg.blend = (w[rows], f_damper[rows], stiff[rows])
+            lqg.blend = (w[rows], f_damper[rows], stiff[rows])  # read by its law, in its _begin
+            a, pending = lqg.residual_begin(obs[rows], state[rows, :-k], action=with_action)
+            if out is not None:
+                out[rows] = a
+            parts.append((lqg, rows, pending))
+        return out, (s, w, parts)
+
+    def residual_end(self, pending, state, residual):
+        s, w, parts = pending
+        k = self.N_SCHEDULE
+        state[:, -k:] = s
+        if residual is not None and self.fade_residual:
+            residual = residual * (1.0 - w)
+        action = np.zeros(len(s))
+        for lqg, rows, p in parts:
             inner = state[rows, :-k]
-            a, inner = lqg.act(obs[rows], inner, None if residual is None else residual[rows])
-            state[rows, :-k] = inner
-            action[rows] = a
+            action[rows], state[rows, :-k] = lqg.residual_end(p, inner, None if residual is None else residual[rows])
         return action, state
 
 
@@ -194,19 +212,17 @@ class _BlendedLQG(LQG):
         super().__init__(core, **kwargs)
         self.K_stiff = None if q_travel_stiff is None else self._gain(float(q_travel_stiff))
 
-    def _apply(self, x, xf, obs, residual):
-        f, xf_next = super()._apply(x, xf, obs, residual)
+    def _limited(self, f, obs, residual):
+        f = super()._limited(f, obs, residual)
         if self.assist is None:
-            return f, xf_next
+            return f
         start, c = self.assist
         u = obs[:, 2] / self.stroke
         v = obs[:, 3]
         over = np.clip((np.abs(u) - start) / (1.0 - start), 0.0, 1.0)
         outward = (u * v) > 0
         push = -np.sign(u) * over * self.fmax - np.where(outward & (over > 0), c * v, 0.0)
-        f2 = np.clip(f + push, -self.fmax, self.fmax)
-        xf_next = (rows_times(np.hstack([x, xf]), self.Ad.T) + f2[:, None] * self.Bd[:, 0])[:, self.nx:]
-        return f2, xf_next
+        return np.clip(f + push, -self.fmax, self.fmax)
 
     def _force(self, x, xf):
         w, f_damper, stiff = self.blend

@@ -161,6 +161,22 @@ class Controller:
         a, state = self.act(obs, state)
         return np.clip(a + residual, -1.0, 1.0), state
 
+    def residual_begin(self, obs: np.ndarray, state: np.ndarray) -> tuple[np.ndarray, Any]:
+        """The first half of a residual step: (N, d) observations, (N, k) state -> (N,) this controller's action
+        without a residual (what a residual policy observes) and what :meth:`residual_end` needs.
+
+        ``state`` is not changed: a begun step may be dropped (a terminal observation). Controllers with an
+        internal model (LQG, the adaptive LQG) do their estimate's update and their law once here, so that a
+        residual step costs one of their steps, not two; the others act on a copy of the state.
+        """
+        a, _ = self.act(obs, state.copy())
+        return a, obs
+
+    def residual_end(self, pending: Any, state: np.ndarray, residual: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The second half: :meth:`residual_begin`'s ``pending``, (N, k) state, (N,) residual actions -> (N,) total
+        actions and the new state, as :meth:`act_with_residual` on the begun step's observations."""
+        return self.act_with_residual(pending, state, residual)
+
     def force_to_action(self, force: np.ndarray, obs: np.ndarray) -> np.ndarray:
         """Map a desired force (N, up on the seat frame) to the environment's action: the fraction of
         the force limit (active seat) or, for a semi-active seat, the damping that best realises it."""

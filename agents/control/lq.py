@@ -70,14 +70,21 @@ class _LQBase(Controller):
     def _apply(self, x: np.ndarray, xf: np.ndarray, obs: np.ndarray, residual) -> tuple[np.ndarray, np.ndarray]:
         """The force of plant state ``x`` and filter state ``xf`` (plus a residual, saturated, guarded)
         and the design filters' state over the coming step with that force: (force N, new xf)."""
-        f = self._force(x, xf)
+        f = self._limited(self._force(x, xf), obs, residual)
+        return f, self._filters_next(x, xf, f)
+
+    def _limited(self, f: np.ndarray, obs: np.ndarray, residual: np.ndarray | None) -> np.ndarray:
+        """The law's force ``f`` (N,) plus ``residual`` (fractions of the force limit), saturated and guarded."""
         if residual is not None:
             f = f + residual * self.fmax
         f = np.clip(f, -self.fmax, self.fmax)
         if self.guard is not None:
             f = self._guarded(f, obs)
-        xf_next = (rows_times(np.hstack([x, xf]), self.Ad.T) + f[:, None] * self.Bd[:, 0])[:, self.nx:]
-        return f, xf_next
+        return f
+
+    def _filters_next(self, x: np.ndarray, xf: np.ndarray, f: np.ndarray) -> np.ndarray:
+        """The design filters' state after one step from plant state ``x``, filter state ``xf``, force ``f``."""
+        return (rows_times(np.hstack([x, xf]), self.Ad.T) + f[:, None] * self.Bd[:, 0])[:, self.nx:]
 
     def _guarded(self, f, obs):
         """The force that pushes further into an end-stop, faded out from ``guard`` x stroke to the stop."""
@@ -152,22 +159,42 @@ class LQG(_LQBase):
         filters' next state: the LQ gain on the plant's part (the MPC plans instead)."""
         return self._apply(xe[:, :self.nx], xf, obs, residual)
 
-    def act(self, obs, state, residual=None):
+    def _measured(self, obs: np.ndarray, state: np.ndarray) -> np.ndarray:
+        """The estimate (N, ne) updated with the sensors taken after the last step (``state`` is not changed)."""
         ne, nf = self.ne, self.nf
         xe = state[:, :ne]
-        xf = state[:, ne:ne + nf]
         u_prev = state[:, ne + nf]
-        y = obs[:, :4]
-        # measurement update with the sensors taken after the last step
-        innov = y - rows_times(xe, self.Ce.T) - u_prev[:, None] * self.De[:, 0]
+        innov = obs[:, :4] - rows_times(xe, self.Ce.T) - u_prev[:, None] * self.De[:, 0]
         if self.gate_sigmas is not None:  # an end-stop contact is an outlier of the linear model
             lim = self.gate_sigmas * self.innovation_sd
             innov = np.clip(innov, -lim, lim)
-        xe = xe + rows_times(innov, self.L.T)
-        f, state[:, ne:ne + nf] = self._control(xe, xf, obs, residual)
-        state[:, :ne] = rows_times(xe, self.Ae.T) + f[:, None] * self.Be[:, 0]  # time update
+        return xe + rows_times(innov, self.L.T)
+
+    def _time_update(self, state: np.ndarray, xe: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Propagate the estimate ``xe`` over the step with the force applied ``f`` (N): the action, the state."""
+        ne, nf = self.ne, self.nf
+        state[:, :ne] = rows_times(xe, self.Ae.T) + f[:, None] * self.Be[:, 0]
         state[:, ne + nf] = f
         return f / self.fmax, state
+
+    def act(self, obs, state, residual=None):
+        xe = self._measured(obs, state)
+        f, state[:, self.ne:self.ne + self.nf] = self._control(xe, state[:, self.ne:self.ne + self.nf], obs, residual)
+        return self._time_update(state, xe, f)
+
+    def residual_begin(self, obs, state, action: bool = True):
+        """The measurement update and the LQ law's force, once for both halves of a residual step (see
+        :meth:`Controller.residual_begin`); ``action=False``: without the residual-free action (None)."""
+        xe = self._measured(obs, state)
+        f_law = self._force(xe[:, :self.nx], state[:, self.ne:self.ne + self.nf])
+        return (self._limited(f_law, obs, None) / self.fmax if action else None), (obs, xe, f_law)
+
+    def residual_end(self, pending, state, residual):
+        obs, xe, f_law = pending
+        ne, nf = self.ne, self.nf
+        f = self._limited(f_law, obs, residual)
+        state[:, ne:ne + nf] = self._filters_next(xe[:, :self.nx], state[:, ne:ne + nf], f)
+        return self._time_update(state, xe, f)
 
 
 OCCUPANT_MASSES_KG = (45.0, 55.0, 65.0, 75.0, 85.0, 95.0, 105.0, 115.0, 125.0)

@@ -30,9 +30,17 @@ from .policy import (
     policy_info,
     save_policy,
 )
-from .residual import augment, augmented_obs_dim, residual_observation, residual_step, residual_weight, washout
+from .residual import (
+    augment,
+    augmented_obs_dim,
+    residual_begin,
+    residual_observation,
+    residual_step,
+    residual_weight,
+    washout,
+)
 
-__all__ = ["augmented_obs_dim", "augment", "residual_weight", "washout", "residual_observation",
+__all__ = ["augmented_obs_dim", "augment", "residual_weight", "washout", "residual_begin", "residual_observation",
            "residual_step", "ALGOS", "EVAL_SELECT", "PAIRED_REWARDS", "TRAINING_ONLY", "CONFIG_DIR", "BASES",
            "TrainConfig", "default_config", "build_base", "selection_score", "SeatPPO", "algo_class",
            "SeatPolicy", "NORMALIZATION_FILE", "normalization_dict", "convert_normalization", "load_model",

@@ -35,7 +35,7 @@ import numpy as np
 
 from agents.control.base import rows_times
 from agents.rl.config import ALGOS, TrainConfig, build_base
-from agents.rl.residual import augmented_obs_dim, residual_observation, residual_step
+from agents.rl.residual import augmented_obs_dim, residual_begin, residual_step
 from ridegym.files import atomic_write, read_json, write_json
 from ridegym.seat import SeatParams
 
@@ -196,10 +196,10 @@ class SeatPolicy:
             a = self._act(self.normalize(o.astype(np.float32)), deterministic)
             action = np.clip(a.reshape(n), -1.0, 1.0)
         else:
-            x = residual_observation(self.base, o, state)
+            x, pending = residual_begin(self.base, o, state)
             r = self._act(self.normalize(x), deterministic)
             action, state = residual_step(self.base, o, state, r, self.residual_scale, self.fade, self.stroke,
-                                          self.washout_s)
+                                          self.washout_s, pending=pending)
         action = action.astype(np.float32).reshape(n, 1)
         return (action[0], state[0]) if single else (action, state)
 

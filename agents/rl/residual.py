@@ -5,11 +5,13 @@ high-passed (washout) and added to a classic controller's action; the policy
 observes the environment's observation, the base's action and the residual's
 state. The training wrapper (:mod:`agents.vec_env`) and the trained-policy
 controller (:class:`agents.rl.policy.SeatPolicy`) both act through
-:func:`residual_observation` and :func:`residual_step`, so training and
+:func:`residual_begin` and :func:`residual_step`, so training and
 evaluation cannot drift apart.
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 import numpy as np
 
@@ -52,36 +54,48 @@ def washout(residual: np.ndarray, low: np.ndarray, washout_s: float, dt: float) 
     return residual - low, low
 
 
-def residual_observation(base, obs: np.ndarray, state: np.ndarray) -> np.ndarray:
-    """What a residual policy observes: (N, d) observations, (N, k) residual state -> (N, d + 1 + k).
+def residual_begin(base, obs: np.ndarray, state: np.ndarray) -> tuple[np.ndarray, Any]:
+    """What a residual policy observes, and the base controller's begun step: (N, d) observations, (N, k)
+    residual state -> (N, d + 1 + k) observation and the ``pending`` that :func:`residual_step` finishes.
 
-    The environment's observation, the base controller's action now (from a
-    copy of its state) and the residual's state: the base's, then the washout
-    filter's (see :func:`residual_step`).
+    The observation is the environment's, the base controller's action now (without the residual) and the
+    residual's state: the base's, then the washout filter's. ``state`` is not changed. The base's step is
+    done once for both (:meth:`agents.control.Controller.residual_begin`): an LQG's estimate is updated and
+    its law evaluated here, and :func:`residual_step` adds the residual and propagates the estimate.
     """
-    kb = base.state_size()
-    a0, _ = base.act(obs, state[:, :kb].copy())
-    return augment(obs, a0, state)
+    a0, pending = base.residual_begin(obs, state[:, :base.state_size()])
+    return augment(obs, a0, state), pending
+
+
+def residual_observation(base, obs: np.ndarray, state: np.ndarray) -> np.ndarray:
+    """What a residual policy observes (:func:`residual_begin`'s observation alone): (N, d) observations,
+    (N, k) residual state -> (N, d + 1 + k)."""
+    return residual_begin(base, obs, state)[0]
 
 
 def residual_step(base, obs: np.ndarray, state: np.ndarray, action: np.ndarray, scale: float, fade=(),
-                  stroke: float = 0.0, washout_s: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+                  stroke: float = 0.0, washout_s: float = 0.0, pending: Any = None) -> tuple[np.ndarray, np.ndarray]:
     """One control step of a residual policy: (N,) policy actions in [-1, 1] -> (N,) total actions.
 
     The action is scaled by ``scale`` (fractions of the force limit), faded out
     near the end-stops (``fade``, :func:`residual_weight`), high-passed
     (``washout_s``, :func:`washout`) and added to the base controller's action;
     ``state`` (N, base state + washout state) is advanced with the force
-    applied. The training wrapper and :class:`SeatPolicy` both act through this.
+    applied. ``pending``: :func:`residual_begin`'s, for these ``obs`` and ``state`` (the base's step is then
+    finished, not done again; None: done whole). The training wrapper and :class:`SeatPolicy` both act
+    through this.
     """
     kb = base.state_size()
     r = np.clip(np.asarray(action, float).reshape(len(obs)), -1.0, 1.0) * scale
     r = r * residual_weight(obs, fade, stroke)
     if washout_s:
         r, state[:, kb] = washout(r, state[:, kb], washout_s, base.dt)
-    total, state[:, :kb] = base.act_with_residual(obs, state[:, :kb], r)
+    if pending is None:
+        total, state[:, :kb] = base.act_with_residual(obs, state[:, :kb], r)
+    else:
+        total, state[:, :kb] = base.residual_end(pending, state[:, :kb], r)
     return total, state
 
 
-__all__ = ["augmented_obs_dim", "augment", "residual_weight", "washout", "residual_observation",
+__all__ = ["augmented_obs_dim", "augment", "residual_weight", "washout", "residual_begin", "residual_observation",
            "residual_step"]

@@ -13,7 +13,7 @@ from gymnasium import spaces
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecMonitor
 
 from agents.rl.config import TrainConfig, build_base
-from agents.rl.residual import augmented_obs_dim, residual_observation, residual_step
+from agents.rl.residual import augmented_obs_dim, residual_begin, residual_observation, residual_step
 from ridegym.envs import ENV_SEATS
 from ridegym.envs.sb3 import SB3SeatVecEnv
 
@@ -47,6 +47,7 @@ class BaseControllerVecEnv(VecEnvWrapper):
         # the residual's state: the base's, then the washout filter's
         self._state = np.zeros((venv.num_envs, base.state_size() + int(self.washout_s > 0)))
         self._obs = None
+        self._pending = None
         # paired baseline: (core, controller) of a shadow copy driven by the base alone
         self.shadow = shadow
         if shadow is not None:
@@ -61,7 +62,8 @@ class BaseControllerVecEnv(VecEnvWrapper):
 
     def _augment(self, obs):
         self._obs = np.asarray(obs, float)
-        return residual_observation(self.base, self._obs, self._state)
+        x, self._pending = residual_begin(self.base, self._obs, self._state)  # the base's step, finished by step_async
+        return x
 
     def _replay(self, members):
         """Start the shadow copies of ``members`` on the same human, road and speed."""
@@ -84,7 +86,7 @@ class BaseControllerVecEnv(VecEnvWrapper):
         # the occupants of the episodes now running: a copy that ends resets before its terminal observation
         self._masses = getattr(self.base.core, "occupant_mass_kg", np.zeros(self.num_envs)).copy()
         total, self._state = residual_step(self.base, self._obs, self._state, actions, self.scale, self.fade,
-                                           self.stroke, self.washout_s)
+                                           self.stroke, self.washout_s, pending=self._pending)
         self.venv.step_async(total.reshape(self.num_envs, 1))
 
     def step_wait(self):

@@ -370,3 +370,33 @@ def test_the_preview_mpcs_tube_keeps_it_off_the_stops_where_its_plan_alone_does_
     obs = np.zeros((2, env.observation_space.shape[1]))
     mpc.act(obs, state)
     np.testing.assert_allclose(mpc._ratio, [1.0, max(1 - 2 * 0.002 / mpc.limit_m, TUBE_MIN)], rtol=1e-3)
+
+
+@pytest.mark.parametrize("seat", ["lqg", "adaptive_lqg", "skyhook"])
+def test_a_residual_step_in_two_halves_is_the_whole_step_and_its_first_half_changes_nothing(seat):
+    """A residual policy sees the base's action before it acts: ``residual_begin`` gives that action and
+    ``residual_end`` finishes the same step (one estimate update, one law evaluation), with the same action
+    and state as the whole step, ``act_with_residual``, bit for bit; the begun step can be dropped."""
+    from agents import make_env
+    from agents.control.registry import make_controller
+
+    env = make_env("ridegym/ActiveSeat-v0", 4, duration_s=3.0, road="D",
+                   randomize={"body_mass_kg": (50.0, 120.0)})
+    obs, _ = env.reset(seed=5)
+    kw = {"stop_assist": 0.8, "assist_damping": 500.0, "q_travel_stiff": 400.0} if seat == "adaptive_lqg" else {}
+    ctrl = make_controller(seat, env, **kw)
+    state = np.zeros((4, ctrl.state_size()))
+    rng = np.random.default_rng(0)
+    for _ in range(120):  # a rough road, large residuals: the guard, the gate, the assist and the fade all act
+        o = np.asarray(obs, float)
+        before = state.copy()
+        a0, pending = ctrl.residual_begin(o, state)
+        np.testing.assert_array_equal(state, before)
+        plain, _ = ctrl.act(o, before.copy())
+        np.testing.assert_array_equal(a0, plain)
+        r = rng.uniform(-0.5, 0.5, 4)
+        whole, s_whole = ctrl.act_with_residual(o, before.copy(), r)
+        total, state = ctrl.residual_end(pending, state, r)
+        np.testing.assert_array_equal(total, whole)
+        np.testing.assert_array_equal(state, s_whole)
+        obs, *_ = env.step(np.clip(total, -1, 1).reshape(4, 1).astype(np.float32))
