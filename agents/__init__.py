@@ -22,7 +22,7 @@ re-exports of the new modules.
 Training (``agents.training``) loads stable-baselines3 and torch; import it explicitly.
 """
 
-from agents.control.adaptive import AdaptiveLQG
+from agents.control.adaptive import AdaptiveLQG, AdaptiveLQGGains
 from agents.control.base import Controller
 from agents.control.classic import Groundhook, Hybrid, Passive, Skyhook
 from agents.control.lq import LQG, LQR
@@ -44,7 +44,7 @@ from agents.studies import (
 )
 
 __all__ = ["CONTROLLERS", "Controller", "Passive", "Skyhook", "Groundhook", "Hybrid", "LQR", "LQG",
-           "AdaptiveLQG", "MPC", "MPCPreview", "RoadRelativeLQG", "env_requirements", "make_controller",
+           "AdaptiveLQG", "AdaptiveLQGGains", "MPC", "MPCPreview", "RoadRelativeLQG", "env_requirements", "make_controller",
            "rollout", "load_policy", "make_env", "tune_passive", "tune_skyhook", "tune_lq", "tune_seats",
            "tune_over_roads", "score", "SeatUnderUncertainty", "open_loop", "closed_loop", "OpenLoop", "ClosedLoop", "convergence",
            "time_resolved", "tied", "CATALOGUE", "seat_names"]

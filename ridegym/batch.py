@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import comfort, kernel
 from . import human as human_mod
@@ -145,7 +146,8 @@ def _at_rest_height(prof: RoadProfile, wheelbase: float) -> RoadProfile:
     return prof if z0 == 0.0 else RoadProfile(prof.z - z0, prof.dx, prof.x0, prof.name)
 
 
-def build_roads(road, seed, B: int, length_needed: float, wheelbase: float) -> Roads:
+def build_roads(road: str | RoadProfile | Sequence[str | RoadProfile], seed: int | Sequence[int] | np.ndarray | None,
+                B: int, length_needed: float, wheelbase: float) -> Roads:
     """Resolve ``road``/``seed`` into R profiles on a common grid and a member -> row map."""
     seeds = _seeds(seed)
     items = list(road) if isinstance(road, (list, tuple)) else [road]
@@ -195,7 +197,7 @@ MAX_SPEED_KMH = 500.0  # refused above: no road vehicle; a warning above 250 km/
 MAX_DURATION_S = 24 * 3600.0
 
 
-def speeds_of(speed_kmh) -> np.ndarray:
+def speeds_of(speed_kmh: ArrayLike) -> np.ndarray:
     """Speeds (km/h) as a 1-D array in (0, MAX_SPEED_KMH]; warns above 250 km/h."""
     speeds = np.atleast_1d(numeric_array("speed_kmh", speed_kmh, finite=False))
     if speeds.ndim != 1 or speeds.size == 0 or not np.all(np.isfinite(speeds)) or np.any(speeds <= 0) \
@@ -207,7 +209,8 @@ def speeds_of(speed_kmh) -> np.ndarray:
     return speeds
 
 
-def batch_size_of(B: int, speeds: np.ndarray, road, seed, batch_size: int | None) -> int:
+def batch_size_of(B: int, speeds: np.ndarray, road: str | RoadProfile | Sequence[str | RoadProfile],
+                  seed: int | Sequence[int] | np.ndarray | None, batch_size: int | None) -> int:
     """The batch size implied by params (B), speeds, roads and seeds, all of which must agree."""
     if speeds.size > 1:
         if B and speeds.size != B:
@@ -302,7 +305,8 @@ def member_substeps(human: HumanParams, seat: SeatParams, vehicle: VehicleParams
     return n
 
 
-def window_steps(window_s, duration_s: float, dt_s: float) -> tuple[int, int]:
+def window_steps(window_s: tuple[float, float | None] | None | str, duration_s: float,
+                 dt_s: float) -> tuple[int, int]:
     window_s = comfort.resolve_window(window_s, duration_s)
     if window_s is None:
         window_s = (0.0, duration_s)

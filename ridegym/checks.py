@@ -9,17 +9,22 @@ from __future__ import annotations
 import math
 import numbers
 import reprlib
+from collections.abc import Collection
 from dataclasses import fields
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
 
-def is_number(v) -> bool:
+
+def is_number(v: object) -> bool:
     """A real number (Python or numpy), not a bool."""
     return isinstance(v, numbers.Real) and not isinstance(v, bool)
 
 
-def number(name: str, v, low: float = -math.inf, high: float = math.inf, *, low_open: bool = False,
+def number(name: str, v: Any, low: float = -math.inf, high: float = math.inf, *, low_open: bool = False,
            unit: str = "") -> float:
     """``v`` as a float if it is a finite number in [low, high] ((low, high] with ``low_open``);
     otherwise ValueError naming ``name``, the value and the range."""
@@ -34,14 +39,14 @@ def number(name: str, v, low: float = -math.inf, high: float = math.inf, *, low_
     return x
 
 
-def short_repr(v) -> str:
+def short_repr(v: object) -> str:
     """``repr(v)`` cut to a line (large arrays in error messages)."""
     if isinstance(v, np.ndarray):
         return f"array of shape {v.shape}, dtype {v.dtype}" if v.size > 8 else repr(v.tolist())
     return reprlib.repr(v)
 
 
-def numeric_array(name: str, v, shape: tuple | None = None, *, finite: bool = True) -> np.ndarray:
+def numeric_array(name: str, v: object, shape: tuple[int, ...] | None = None, *, finite: bool = True) -> np.ndarray:
     """``v`` as a float64 array if it holds real numbers (Python or numpy numbers, or arrays of them; not
     bool, bytes, str or None) of ``shape`` (None: any; a -1 entry: any length there); otherwise ValueError
     naming ``name``, the value and what is expected. ``finite``: NaN and inf refused too.
@@ -66,7 +71,7 @@ def numeric_array(name: str, v, shape: tuple | None = None, *, finite: bool = Tr
     return a
 
 
-def integer(name: str, v, low: int | None = None, high: int | None = None) -> int:
+def integer(name: str, v: object, low: int | None = None, high: int | None = None) -> int:
     """``v`` as an int if it is an integer (Python or numpy, not bool, not 1.5) within the bounds."""
     if not (isinstance(v, numbers.Integral) and not isinstance(v, bool)):
         raise ValueError(f"{name}={v!r} must be an integer")
@@ -77,8 +82,8 @@ def integer(name: str, v, low: int | None = None, high: int | None = None) -> in
     return v
 
 
-def check_fields(obj, label: str, positive=(), signed=(), upper: dict | None = None,
-                 lower: dict | None = None) -> None:
+def check_fields(obj: DataclassInstance, label: str, positive: Collection[str] = (), signed: Collection[str] = (),
+                 upper: dict | None = None, lower: dict | None = None) -> None:
     """Every number field finite (Python or numpy numbers; not bool, bytes or str); those in ``positive`` > 0,
     those in ``signed`` any sign, others >= 0; ``upper``: field -> the largest physically meaningful magnitude,
     ``lower``: field -> the smallest. Integer values are stored as floats (one compiled specialisation).
@@ -108,7 +113,7 @@ def check_fields(obj, label: str, positive=(), signed=(), upper: dict | None = N
                              f"(|{f.name}| >= {lower[f.name]:g})")
 
 
-def seed_value(v, name: str = "seed") -> int | None:
+def seed_value(v: object, name: str = "seed") -> int | None:
     """A random seed: None, or a whole number >= 0 (Python or numpy integer, not bool) as a Python int."""
     if v is None:
         return None

@@ -33,8 +33,9 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import cast
+from typing import Any, cast
 
 import numpy as np
 from numba import njit
@@ -46,6 +47,7 @@ from .human import HumanParams
 from .plant import linear_model, weighted_model
 from .seat import SeatParams
 from .simulation import SimResult, Simulator, simulate
+from .vehicle import VehicleParams
 
 
 @dataclass
@@ -89,7 +91,7 @@ METHOD_VERSION = "bound-refine-1"
 old caches miss, not mislead."""
 
 
-def bound_key(road: str, seed: int, speed_kmh: float, duration_s: float, window_s, vehicle: str,
+def bound_key(road: str, seed: int, speed_kmh: float, duration_s: float, window_s: Sequence[float], vehicle: str,
               human: dict | None = None) -> str:
     """The one cache key of a bound: a readable ``road@speed#seed,duration,vehicle`` and a hash of everything the
     bound depends on (the run, the window, the vehicle preset, the occupant's parameters if not the nominal one,
@@ -150,7 +152,7 @@ def _problem(sim: Simulator, human: HumanParams, seat: SeatParams, coupling: str
 
 
 def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: float = 50.0, *,
-          human: HumanParams | None = None, seat: SeatParams | None = None, vehicle=None,
+          human: HumanParams | None = None, seat: SeatParams | None = None, vehicle: str | VehicleParams | None = None,
           window_s: tuple[float, float] | str = "auto", control_hz: float = 100.0, stroke_fraction: float = 0.95,
           coupling: str = "full", max_iterations: int = 3000, tolerance: float = 1e-3,
           rho0: float = 1e-3, refine: int = 3, refine_tolerance: float = 0.005) -> BoundResult:
@@ -185,7 +187,7 @@ def bound(road: str = "C", seed: int = 0, speed_kmh: float = 60.0, duration_s: f
     window = comfort.resolve_window(window_s, float(duration_s)) if is_number(duration_s) else window_s
     if window is None:
         raise ValueError("window_s=None: the bound needs an analysis window (start, end) in s, or 'auto'")
-    run = dict(road=road, seed=seed, speed_kmh=speed_kmh, duration_s=duration_s, window_s=tuple(window),
+    run: dict[str, Any] = dict(road=road, seed=seed, speed_kmh=speed_kmh, duration_s=duration_s, window_s=tuple(window),
                human_params=human, seat_params=seat, vehicle=vehicle, coupling=coupling)
     sim = Simulator.build(seat="active", **run)
     if sim.B != 1:

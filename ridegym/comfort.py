@@ -25,9 +25,11 @@ import functools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import overload
 
 import numpy as np
 from numba import njit
+from numpy.typing import ArrayLike
 from scipy import signal
 
 from . import kernel
@@ -121,7 +123,7 @@ COMFORT_BANDS: tuple[tuple[float, float, str], ...] = tuple(
 edge (0-0.315-0.5-0.8-1.25-2 m/s^2), so that every ride value falls in exactly one band."""
 
 
-def band_probabilities(samples) -> dict[str, float]:
+def band_probabilities(samples: ArrayLike) -> dict[str, float]:
     """Fraction of ride-value samples (m/s^2) in each of :data:`COMFORT_BANDS` (finite, >= 0, at least one)."""
     s = numeric_array("samples", samples, finite=False).ravel()
     if s.size == 0:
@@ -164,7 +166,7 @@ def analog_sections(weighting: str) -> list[tuple[np.ndarray, np.ndarray, float]
     return secs
 
 
-def frequency_response(weighting: str, f_hz) -> np.ndarray:
+def frequency_response(weighting: str, f_hz: ArrayLike) -> np.ndarray:
     """Complex analogue response W(j 2 pi f) of a weighting (dimensionless; We in m/rad units)."""
     f = np.asarray(f_hz, dtype=float)
     s = 2j * math.pi * f
@@ -209,7 +211,7 @@ def _sos_bank(fs: float, names: tuple) -> np.ndarray:
     return out
 
 
-def weight(sig, fs: float, weighting: str, axis: int = -1) -> np.ndarray:
+def weight(sig: ArrayLike, fs: float, weighting: str, axis: int = -1) -> np.ndarray:
     """Frequency-weighted signal (causal filter from rest), same shape as ``sig`` (finite samples: a NaN would
     spread through the filter's state to every later sample)."""
     x = numeric_array("sig", sig, finite=False)
@@ -234,13 +236,13 @@ class StreamingWeighting:
         self.sos = sos_bank(fs, weightings)
         self.state = np.zeros((integer("n", n, 1, 10_000_000),) + self.sos.shape[:2] + (2,))
 
-    def reset(self, mask=None) -> None:
+    def reset(self, mask: ArrayLike | None = None) -> None:
         if mask is None:
             self.state[:] = 0.0
         else:
             self.state[np.asarray(mask)] = 0.0
 
-    def step(self, x) -> np.ndarray:
+    def step(self, x: ArrayLike) -> np.ndarray:
         n, c = self.state.shape[0], self.sos.shape[0]
         x = np.ascontiguousarray(numeric_array("x", x, (n, c), finite=False))
         out = np.empty_like(x)
@@ -281,7 +283,7 @@ class RideValues:
 
 
 @njit(cache=True, inline="always")
-def overall_from_components(comp, use_sum):
+def overall_from_components(comp: np.ndarray, use_sum: bool) -> float:
     """The overall ride value (m/s^2) of five component ride values: their root-sum-of-squares
     (BS 6841) or, with ``use_sum``, their sum (the seed paper).
 
@@ -305,7 +307,7 @@ def _overall_rows(comp, use_sum, out):
         out[i] = overall_from_components(comp[i], use_sum)
 
 
-def overall_value(components, combine: str = "rss") -> np.ndarray:
+def overall_value(components: ArrayLike, combine: str = "rss") -> np.ndarray:
     """Overall ride value (...,), m/s^2, of component ride values (..., 5) by ``combine``."""
     check_combine(combine)
     comp = numeric_array("components", components, finite=False)
@@ -321,8 +323,8 @@ def overall_value(components, combine: str = "rss") -> np.ndarray:
     return out.reshape(comp.shape[:-1])
 
 
-def ride_from_moments(sum2, sum4, peak, n, fs: float, combine: str = "rss",
-                      components: str = "paper") -> RideValues:
+def ride_from_moments(sum2: ArrayLike, sum4: ArrayLike, peak: ArrayLike, n: ArrayLike, fs: float,
+                      combine: str = "rss", components: str = "paper") -> RideValues:
     """Ride values from running moments of the weighted accelerations.
 
     ``sum2``, ``sum4``, ``peak``: (..., 5) or (..., 8) sums of a_w^2 and a_w^4 and max |a_w|
@@ -392,8 +394,9 @@ def resolve_window(window_s: tuple[float, float | None] | None | str,
     return window_s
 
 
-def ride_index(accelerations, fs: float, window_s: tuple[float, float] | None | str = DEFAULT_WINDOW,
-               combine: str = "rss", t0: float = 0.0) -> RideValues:
+def ride_index(accelerations: Mapping[str, ArrayLike] | ArrayLike, fs: float,
+               window_s: tuple[float, float] | None | str = DEFAULT_WINDOW, combine: str = "rss",
+               t0: float = 0.0) -> RideValues:
     """BS 6841 ride values of measured or simulated accelerations.
 
     ``accelerations``: a mapping component name -> (..., N) array, or an array
@@ -442,7 +445,7 @@ def ride_index(accelerations, fs: float, window_s: tuple[float, float] | None | 
                              np.full(w.shape[:-2], float(sel.sum())), fs, combine)
 
 
-def weighting_state_space(exclude_lowpass: bool = True):
+def weighting_state_space(exclude_lowpass: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Continuous state space (A, B, C, D) of the five weightings, block-diagonal.
 
     Input: the five raw accelerations (:data:`COMPONENTS` order); output: the five
@@ -467,7 +470,15 @@ def weighting_state_space(exclude_lowpass: bool = True):
     return block_diag(*As), block_diag(*Bs), block_diag(*Cs), block_diag(*Ds)
 
 
-def comfort_label(value):
+@overload
+def comfort_label(value: float) -> str: ...
+
+
+@overload
+def comfort_label(value: ArrayLike) -> str | list[str]: ...
+
+
+def comfort_label(value: ArrayLike) -> str | list[str]:
     """Label(s) of a ride value (m/s^2) on the BS 6841 / ISO 2631-1 comfort scale.
 
     Where the standard's bands overlap both names are given, e.g.

@@ -18,12 +18,13 @@ import shutil
 import tempfile
 import time
 from collections.abc import Callable
+from typing import Any
 
 _UMASK = os.umask(0o022)  # the process's umask, read once (reading it means setting it)
 os.umask(_UMASK)
 
 
-def check_output(path, what: str = "output", folder: bool = False) -> str:
+def check_output(path: str | os.PathLike[str], what: str = "output", folder: bool = False) -> str:
     """``path`` as a writable output target, checked before any work (the command line calls it for every
     ``--out``, ``--plot`` and ``--checkpoint``): not empty, no file in the way of a folder on its path, and
     a file can be created in the nearest folder that exists (a probe file, removed at once). ``folder``: the
@@ -50,7 +51,7 @@ def check_output(path, what: str = "output", folder: bool = False) -> str:
     return path
 
 
-def read_json(path: str, what: str = "file", max_bytes: int = 16 * 1024 ** 2, kind: type | None = dict):
+def read_json(path: str, what: str = "file", max_bytes: int = 16 * 1024 ** 2, kind: type | None = dict) -> Any:
     """The JSON content of ``path``: a regular file (not a link to a device, a FIFO or a folder) of at most
     ``max_bytes``, parsed, and of type ``kind`` (None: any). ValueError naming the file and what is wrong."""
     real = os.path.realpath(path)
@@ -109,7 +110,7 @@ def atomic_write_text(path: str, text: str) -> None:
     atomic_write_bytes(path, text.encode("utf-8"))
 
 
-def figure_png(fig, dpi: int = 110) -> bytes:
+def figure_png(fig: Any, dpi: int = 110) -> bytes:
     """A matplotlib figure as PNG bytes; the figure is closed."""
     import matplotlib.pyplot as plt
 
@@ -119,7 +120,7 @@ def figure_png(fig, dpi: int = 110) -> bytes:
     return buf.getvalue()
 
 
-def save_figure(fig, path: str, dpi: int = 110) -> None:
+def save_figure(fig: Any, path: str, dpi: int = 110) -> None:
     """Write a matplotlib figure to ``path`` as PNG, atomically; the figure is closed."""
     atomic_write_bytes(path, figure_png(fig, dpi))
 
@@ -225,7 +226,7 @@ def _keep_user_files(old: str, out: str, previous: set[str], out_dir: str, name:
     return kept
 
 
-def finite_json(o):
+def finite_json(o: Any) -> Any:
     """``o`` with every non-finite float replaced by None (JSON has no NaN or infinity: a browser's
     ``JSON.parse`` refuses them), numpy scalars and arrays made plain; for ``json.dumps(..., allow_nan=False)``."""
     import math
@@ -246,7 +247,7 @@ def finite_json(o):
     return o
 
 
-def write_json(path: str, obj, *, indent: int | None = 1, default=None) -> None:
+def write_json(path: str, obj: Any, *, indent: int | None = 1, default: Callable[[Any], Any] | None = None) -> None:
     """Write ``obj`` as strict JSON to ``path``, atomically: :func:`finite_json` first (NaN and infinities as
     null, numpy values plain), then ``json.dumps(allow_nan=False)``; ``default`` turns any other object into a
     JSON value (None: such an object is a TypeError). How the packages write their JSON files."""

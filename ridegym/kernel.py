@@ -147,7 +147,7 @@ NONPHYSICAL_HIP_M = 0.5
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FM)
-def spring_kinematics(q, p, geo, jac):
+def spring_kinematics(q: np.ndarray, p: np.ndarray, geo: np.ndarray, jac: np.ndarray) -> None:
     """Geometry and Jacobians of the four translational springs.
 
     ``geo[i]`` is the spring's normal coordinate for zero base displacement
@@ -359,7 +359,8 @@ def _human_accelerate(dy, p, trig, loads):
 
 
 @njit(cache=True)
-def human_accelerations(q, qd, xb, zb, xbd, zbd, p, linear, qdd, fseat):
+def human_accelerations(q: np.ndarray, qd: np.ndarray, xb: float, zb: float, xbd: float, zbd: float, p: np.ndarray,
+                        linear: bool, qdd: np.ndarray, fseat: np.ndarray) -> None:
     """Human accelerations ``qdd`` (5,) and the occupant's force on the seat ``fseat`` (2,).
 
     The same equations as the integrator's, for analysis and tests.
@@ -469,7 +470,9 @@ def _vehicle_rhs(y, dy, p, zrf, sf, zrr, sr, floor_fz, floor_fx, coupling):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
-def rhs(t, hidx, y, dy, p, ground, u_cmd, c_seat, flags, aux):
+def rhs(t: float, hidx: int, y: np.ndarray, dy: np.ndarray, p: np.ndarray,
+        ground: tuple[np.ndarray, int, float, float, np.ndarray, int], u_cmd: float, c_seat: float,
+        flags: tuple[int, int, int, int], aux: np.ndarray) -> None:
     """Time derivative ``dy`` of the coupled state ``y`` at time ``t``; the rhs outputs into ``aux``.
 
     ``hidx``: index of ``t`` on the half-step grid of the rig's floor arrays.
@@ -548,7 +551,7 @@ def _rhs(t, hidx, y, dy, p, road, road_row, road_x0, road_inv_dx, floor, floor_r
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
-def measurement_accelerations(y, dy, p, linear, acc):
+def measurement_accelerations(y: np.ndarray, dy: np.ndarray, p: np.ndarray, linear: bool, acc: np.ndarray) -> None:
     """Accelerations at the five ride-comfort measurement points.
 
     0 hip vertical, 1 hip fore-aft (m/s^2), 2 trunk pitch (rad/s^2),
@@ -575,7 +578,7 @@ def measurement_accelerations(y, dy, p, linear, acc):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FM, inline="always")
-def sos_step(sos, zi, x):
+def sos_step(sos: np.ndarray, zi: np.ndarray, x: float) -> float:
     """One sample through a cascade of second-order sections (DF-II transposed).
 
     ``sos`` (n, 6) as scipy's, ``zi`` (n, 2) state, updated in place.
@@ -712,7 +715,7 @@ def _phi123(z):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FM)
-def exp_coefficients(p, h, C):
+def exp_coefficients(p: np.ndarray, h: float, C: np.ndarray) -> int:
     """The step coefficients of the row's exponential modes for a step of ``h`` s into ``C`` (MAX_EXP_MODES, 6);
     returns how many modes. Per mode, with z = lambda h (Cox and Matthews' ETDRK4; each entry is the scalar
     that the mode's direction gets beyond the classic RK4 weight, so that with no mode the step is RK4):
@@ -977,7 +980,7 @@ observe_serial = njit(cache=True, error_model="numpy", fastmath=_FM)(_named(_obs
 
 
 @njit(cache=True)
-def state_jacobian(p, cs, seat_kind, coupling, A):
+def state_jacobian(p: np.ndarray, cs: float, seat_kind: int, coupling: int, A: np.ndarray) -> None:
     """``A`` (NY, NY) <- d(dy/dt)/dy about the static equilibrium of parameter row ``p`` (linear human, flat road,
     no actuator command, seat damping ``cs``): central differences of :func:`rhs`, exact for the linear
     model away from the end-stops. The step-size rule takes its eigenvalues (``plant.fastest_rate``)."""

@@ -289,7 +289,7 @@ def linear_model(human: HumanParams, seat: SeatParams, vehicle: VehicleParams, s
     seat_flag = kernel.SEAT_RIGID if seat_kind == "rigid" else kernel.SEAT_SUSPENDED
     full = int(coupling == "full")
 
-    def outputs(x, u):
+    def outputs(x: np.ndarray, u: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         dy = np.empty(kernel.NY)
         kernel.rhs(0.0, 0, x, dy, p, (road, 0, -1e3, 1.0, floor, 0), u, cs,
                    (seat_flag, kernel.HUMAN_LINEAR, full, kernel.EXCITE_VEHICLE), aux)

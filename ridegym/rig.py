@@ -16,6 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 
 @dataclass(frozen=True)
@@ -29,7 +30,7 @@ class FloorMotion:
 def still() -> FloorMotion:
     """A floor at rest (for free-vibration and equilibrium checks)."""
 
-    def evaluate(t):
+    def evaluate(t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         z = np.zeros_like(np.asarray(t, float))
         return z, z, z, z
 
@@ -66,7 +67,7 @@ def sine(freq_hz: float, amplitude_m: float | None = None, *, accel_amplitude: f
     A = amplitude_m if amplitude_m is not None else float(accel_amplitude or 0.0) / (w * w)
     _axis_pair(axis, np.zeros(1), np.zeros(1), np.zeros(1))
 
-    def evaluate(t):
+    def evaluate(t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         t = np.asarray(t, float)
         env, denv = _ramp(t, ramp_s)
         s = A * env * np.sin(w * t)
@@ -84,7 +85,7 @@ def sweep(f0_hz: float, f1_hz: float, duration_s: float, amplitude_m: float, *, 
     _axis_pair(axis, np.zeros(1), np.zeros(1), np.zeros(1))
     r = math.log(f1_hz / f0_hz) / duration_s
 
-    def evaluate(t):
+    def evaluate(t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         t = np.asarray(t, float)
         tc = np.clip(t, 0, duration_s)
         phase = 2 * math.pi * f0_hz * (np.exp(r * tc) - 1) / r
@@ -97,7 +98,8 @@ def sweep(f0_hz: float, f1_hz: float, duration_s: float, amplitude_m: float, *, 
     return FloorMotion(evaluate, name=f"sweep {f0_hz:g}-{f1_hz:g} Hz")
 
 
-def time_series(t, z=None, x=None, *, kind: str = "displacement", highpass_hz: float = 0.2) -> FloorMotion:
+def time_series(t: ArrayLike, z: ArrayLike | None = None, x: ArrayLike | None = None, *, kind: str = "displacement",
+                highpass_hz: float = 0.2) -> FloorMotion:
     """Floor motion from sampled signals (e.g. measured seat-rail data).
 
     ``kind="displacement"``: ``z``, ``x`` in m, interpolated by cubic splines.
@@ -138,7 +140,7 @@ def time_series(t, z=None, x=None, *, kind: str = "displacement", highpass_hz: f
         sigs.append(s)
     splines = [CubicSpline(t, s) for s in sigs]
 
-    def evaluate(tq):
+    def evaluate(tq: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         tq = np.asarray(tq, float)
         tc = np.clip(tq, t[0], t[-1])
         inside = (tq >= t[0]) & (tq <= t[-1])

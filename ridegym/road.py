@@ -20,9 +20,11 @@ import io
 import math
 import os
 import warnings
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .checks import is_number, number, numeric_array
 
@@ -98,7 +100,7 @@ class RoadProfile:
         return self.dx * (self.z.size - 1)
 
 
-def check_class(road, what: str = "road", flat: bool = True) -> str:
+def check_class(road: object, what: str = "road", flat: bool = True) -> str:
     """An ISO 8608 class letter, upper case (or ``"flat"`` where ``flat`` allows it); ValueError naming ``what``,
     the bad value and the classes. The one road-class rule of the environments, the studies and the CLI."""
     if isinstance(road, str) and flat and road.lower() == "flat":
@@ -110,7 +112,7 @@ def check_class(road, what: str = "road", flat: bool = True) -> str:
     return key
 
 
-def check_classes(roads, what: str = "roads", flat: bool = False) -> list[str]:
+def check_classes(roads: str | Iterable[str], what: str = "roads", flat: bool = False) -> list[str]:
     """A non-empty list of classes (each as :func:`check_class`; a string is its letters, ``"CDE"``)."""
     items = ["flat"] if flat and isinstance(roads, str) and roads.lower() == "flat" else list(roads)
     out, bad = [], []
@@ -125,7 +127,7 @@ def check_classes(roads, what: str = "roads", flat: bool = False) -> list[str]:
     return out
 
 
-def class_psd(road_class: str, n) -> np.ndarray:
+def class_psd(road_class: str, n: ArrayLike) -> np.ndarray:
     """ISO 8608 class line Gd(n) (m^3) at spatial frequencies ``n`` (cycle/m)."""
     return _gd0(road_class) * (np.asarray(n, float) / N0) ** -2.0
 
@@ -145,7 +147,7 @@ def class_bounds(road_class: str) -> tuple[float, float]:
     return 0.5 * g, 2.0 * g
 
 
-def iso8608(road_class: str, length_m: float, dx_m: float = 0.02, seed=None,
+def iso8608(road_class: str, length_m: float, dx_m: float = 0.02, seed: int | np.random.Generator | None = None,
             omega_min: float = OMEGA_MIN, omega_max: float = OMEGA_MAX,
             gd0: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """A random ISO 8608 road of class A-H: ``(x, z)`` in metres.
@@ -221,7 +223,7 @@ def pothole(depth_m: float = 0.05, **kw) -> RoadProfile:
     return bump(-abs(depth_m), **kw)
 
 
-def from_arrays(x, z, dx_m: float | None = None, name: str = "user") -> RoadProfile:
+def from_arrays(x: ArrayLike, z: ArrayLike, dx_m: float | None = None, name: str = "user") -> RoadProfile:
     """A user profile from increasing ``x`` (m) and heights ``z`` (m), resampled to a uniform grid."""
     x = numeric_array("road x", x)
     z = numeric_array("road z", z)
@@ -263,13 +265,14 @@ def from_csv(path: str | os.PathLike, name: str | None = None) -> RoadProfile:
     return from_arrays(data[:, 0], data[:, 1], name=name or os.path.basename(str(path)))
 
 
-def random_profile(road_class: str, length_m: float, seed=None, dx_m: float = 0.02) -> RoadProfile:
+def random_profile(road_class: str, length_m: float, seed: int | np.random.Generator | None = None,
+                   dx_m: float = 0.02) -> RoadProfile:
     """:func:`iso8608` as a :class:`RoadProfile`."""
     x, z = iso8608(road_class, length_m, dx_m, seed)
     return RoadProfile(z, dx_m, name=f"ISO 8608 {str(road_class).upper()}")
 
 
-def fade_in(z, dx_m: float, wheelbase_m: float, lead_in_m: float = LEAD_IN_M) -> np.ndarray:
+def fade_in(z: ArrayLike, dx_m: float, wheelbase_m: float, lead_in_m: float = LEAD_IN_M) -> np.ndarray:
     """Heights ``z`` (m, from x = 0 at spacing ``dx_m``) faded in with a raised cosine.
 
     The profile is zero up to 1 m past the front wheel's start (``wheelbase_m``

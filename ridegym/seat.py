@@ -38,6 +38,7 @@ c_min, c_max      100, 3000   assumed range of a controllable seat damper, N s/m
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -69,7 +70,7 @@ class SeatParams:
             raise ValueError(f"seat c_min={self.c_min} must not exceed c_max={self.c_max}")
 
 
-def as_seat_params(seat) -> SeatParams | None:
+def as_seat_params(seat: SeatParams | Mapping[str, float] | None) -> SeatParams | None:
     """``seat`` as :class:`SeatParams`: itself, None, or a mapping of its fields (SI; e.g. from a TOML
     training configuration, ``{"damping": 1131.4}``); unknown field names are refused with the valid ones."""
     if seat is None or isinstance(seat, SeatParams):

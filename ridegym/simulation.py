@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import comfort, kernel
 from . import vehicle as vehicle_mod
@@ -110,7 +111,7 @@ class SimResult:
 
     @property
     def comfort(self) -> list[str]:
-        return comfort.comfort_label(self.ride.overall)
+        return comfort.comfort_label(self.ride.overall)  # type: ignore[return-value]  # overall is (B,): a list
 
     @property
     def batch_size(self) -> int:
@@ -125,7 +126,7 @@ class SimResult:
 
     def summary(self) -> dict:
         """JSON-ready summary; scalars for a batch of one, lists otherwise."""
-        def val(a):
+        def val(a: ArrayLike) -> float | None | list[float | None]:
             a = np.asarray(a, float)
             out = [None if not math.isfinite(x) else float(x) for x in a]
             return out[0] if self.batch_size == 1 else out
@@ -195,14 +196,15 @@ def _run_config(sim: Simulator, rig: FloorMotion | None, **settings: Any) -> dic
     }
 
 
-def simulate(road: str | RoadProfile | Sequence = "C", speed_kmh=60.0, duration_s: float = 50.0,
-             seat: str = "rigid", human: str = "nonlinear", coupling: str = "full", seed=0,
+def simulate(road: str | RoadProfile | Sequence = "C", speed_kmh: ArrayLike = 60.0, duration_s: float = 50.0,
+             seat: str = "rigid", human: str = "nonlinear", coupling: str = "full",
+             seed: int | Sequence[int] | np.ndarray | None = 0,
              params: Mapping[str, Any] | None = None, *, dt_s: float = 1e-3,
              window_s: tuple[float, float] | None | str = comfort.DEFAULT_WINDOW, combine: str = "rss",
              record: bool | None = None, record_every: int = 1, rig: FloorMotion | None = None,
              human_params: HumanParams | None = None, seat_params: SeatParams | None = None,
-             vehicle_params: VehicleParams | None = None, seat_damping=None,
-             actuator_force=None, vehicle: str | VehicleParams | None = None,
+             vehicle_params: VehicleParams | None = None, seat_damping: ArrayLike | None = None,
+             actuator_force: ArrayLike | None = None, vehicle: str | VehicleParams | None = None,
              ride_components: str = "paper") -> SimResult:
     """Simulate the coupled vehicle-seat-occupant model and return its ride comfort.
 

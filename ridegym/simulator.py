@@ -12,9 +12,12 @@ window start).
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import comfort, kernel, threads
 from . import seat as seat_mod
@@ -36,6 +39,7 @@ from .checks import integer, number, numeric_array, short_repr
 from .human import HumanParams
 from .plant import COUPLINGS, pack_member
 from .rig import FloorMotion
+from .road import RoadProfile
 from .seat import SeatParams
 from .vehicle import VehicleParams
 
@@ -133,9 +137,11 @@ class Simulator:
 
     # ------------------------------------------------------------ building
     @classmethod
-    def build(cls, road="C", speed_kmh=60.0, duration_s=50.0, seat="rigid", human="nonlinear",
-              coupling="full", seed=0, params=None, *, dt_s=1e-3, window_s=comfort.DEFAULT_WINDOW,
-              combine="rss", rig: FloorMotion | None = None, human_params: HumanParams | None = None,
+    def build(cls, road: str | RoadProfile | Sequence[str | RoadProfile] = "C", speed_kmh: ArrayLike = 60.0,
+              duration_s: float = 50.0, seat: str = "rigid", human: str = "nonlinear", coupling: str = "full",
+              seed: int | Sequence[int] | np.ndarray | None = 0, params: Mapping[str, Any] | None = None, *,
+              dt_s: float = 1e-3, window_s: tuple[float, float | None] | None | str = comfort.DEFAULT_WINDOW,
+              combine: str = "rss", rig: FloorMotion | None = None, human_params: HumanParams | None = None,
               seat_params: SeatParams | None = None, vehicle_params: VehicleParams | None = None,
               batch_size: int | None = None, open_ended: bool = False, vehicle: str | VehicleParams | None = None,
               ride_components: str = "paper") -> Simulator:
@@ -264,7 +270,7 @@ class Simulator:
         return self._floor if self._flags[3] == kernel.EXCITE_RIG else None
 
     # ------------------------------------------------------------- running
-    def reset(self, mask=None) -> None:
+    def reset(self, mask: ArrayLike | None = None) -> None:
         """Put members (all, or a boolean/index ``mask``) back at static equilibrium, t = 0."""
         idx = np.arange(self.B) if mask is None else np.arange(self.B)[np.asarray(mask)]
         self.Y[idx] = 0.0
@@ -287,8 +293,9 @@ class Simulator:
         self._road_cache = ((np.zeros((1, 2)), np.zeros(self.B, np.int64), 0.0, 1.0) if roads is None
                             else (roads.z, roads.index, float(roads.x0), float(roads.dx)))
 
-    def step(self, nsteps: int, force=None, damping=None, record: np.ndarray | None = None,
-             rec_every: int = 1, record_from: int | None = None, observe_into: np.ndarray | None = None) -> None:
+    def step(self, nsteps: int, force: ArrayLike | None = None, damping: ArrayLike | None = None,
+             record: np.ndarray | None = None, rec_every: int = 1, record_from: int | None = None,
+             observe_into: np.ndarray | None = None) -> None:
         """Integrate ``nsteps`` steps with held commands; ``record`` (B, NREC, m) receives samples, its
         index 0 being batch step ``record_from`` (default: now; give the same value over several calls
         to fill one record). ``observe_into``: a writeable C-contiguous float64 (B, 6) array that receives the
@@ -366,7 +373,8 @@ class Simulator:
                              f"{short_repr(value)}")
         return np.ascontiguousarray(np.broadcast_to(a, (self.B,)))
 
-    def rhs_function(self, b: int, force: float = 0.0, damping: float | None = None):
+    def rhs_function(self, b: int, force: float = 0.0,
+                     damping: float | None = None) -> Callable[[float, np.ndarray], np.ndarray]:
         """``f(t, y) -> dy/dt`` (NY,) of member ``b``'s equations, with the actuator command ``force``
         (N) and seat damping (N s/m, default nominal) held: for reference integrators (solve_ivp)."""
         z, idx, x0, dx = self._road_cache
@@ -379,7 +387,7 @@ class Simulator:
         half_steps = 2.0 * self._floor_sub / self.dt
         last = self._floor.shape[2] - 1
 
-        def f(t, y):
+        def f(t: float, y: np.ndarray) -> np.ndarray:
             hidx = min(max(int(round(t * half_steps)), 0), last) if rig else 0  # the rig's floor sample
             dy = np.empty(kernel.NY)
             kernel.rhs(t, hidx, y, dy, p, (z, row, x0, inv_dx, self._floor, frow), force, cs, flags, aux)

@@ -25,7 +25,8 @@ import multiprocessing
 import os
 import threading
 import time
-from typing import Any
+from collections.abc import Callable
+from typing import Any, TextIO
 
 import numba
 
@@ -135,7 +136,7 @@ def exit_with_parent(poll_s: float = 0.5) -> None:
 _parallel_region = threading.Lock()  # one calling thread at a time in a parallel kernel (the work queue's rule)
 
 
-def compile_notice(kernel_fn, stream=None) -> bool:
+def compile_notice(kernel_fn: Callable[..., Any], stream: TextIO | None = None) -> bool:
     """Say on ``stream`` (default stderr) that the compiled kernels are being built when numba's cache has no entry
     for ``kernel_fn`` newer than its source (a fresh install or a changed kernel: a minute or two of silence
     otherwise). Returns whether it said so. :func:`run` asks once per process."""
@@ -157,7 +158,7 @@ def compile_notice(kernel_fn, stream=None) -> bool:
     return not fresh
 
 
-def announce_compile(kernel_fn) -> None:
+def announce_compile(kernel_fn: Callable[..., Any]) -> None:
     """:func:`compile_notice` once per process, before the first compiled call of any kind (the step-size rule's
     Jacobian compiles the equations before the first step does)."""
     if not _state.get("noticed"):
@@ -165,7 +166,7 @@ def announce_compile(kernel_fn) -> None:
         compile_notice(kernel_fn)
 
 
-def run(parallel, serial, members: int, member_steps: int, *args) -> None:
+def run(parallel: Callable[..., Any], serial: Callable[..., Any], members: int, member_steps: int, *args: Any) -> None:
     """Call the compiled ``parallel`` kernel or its ``serial`` twin with ``args``: parallel where
     :func:`use_parallel` says the call pays for it and no other thread of this process is in a parallel
     kernel now (then serial: never a wait, never two parallel regions at once). Both give the same numbers."""

@@ -6,8 +6,9 @@ Reads every ``.py`` file of the packages (default ``ridegym agents uq``) with :m
 over ``MAX_MODULE_LINES`` lines, each function or method over ``MAX_FUNCTION_LINES`` lines (from its ``def`` to
 its last line, docstring included) and each one with more than ``MAX_POSITIONAL`` positional parameters
 (``self`` and ``cls`` not counted; keyword-only parameters, after ``*``, are free), then a count of each.
-``--check`` exits 1 if there is any (CI runs it so). It also counts the public functions whose parameters or
-return lack type hints (``--hints`` lists them): not yet a limit.
+It also counts the public functions (and the functions nested in them) whose parameters or return lack type
+hints (``--hints`` lists them): every one is an error since 0.9.1. ``--check`` exits 1 if there is any (CI runs
+it so).
 
 One module and one function are exempt, for the reasons :data:`EXEMPT_MODULES` and :data:`EXEMPT_SIGNATURES`
 give: the compiled kernel's file and its innermost call.
@@ -114,11 +115,11 @@ def main(argv: list[str] | None = None) -> int:
     unhinted = [f"{os.path.relpath(p, ROOT)}:{fn['line']} {fn['name']}" for package in packages
                 for p in python_files(package) for fn in measure(p)["functions"]
                 if not fn["hinted"] and not any(part.startswith("_") for part in fn["name"].split("."))]
-    print(f"public functions without complete type hints (parameters and return; not yet a limit): {len(unhinted)}")
+    print(f"public functions without complete type hints (parameters and return): {len(unhinted)}")
     if "--hints" in argv:
         for where in unhinted:
             print(f"  {where}")
-    total = len(modules) + len(long_functions) + len(wide_functions)
+    total = len(modules) + len(long_functions) + len(wide_functions) + len(unhinted)
     print(f"in all: {total} over the limits ({', '.join(packages)})")
     return 1 if check and total else 0
 

@@ -38,6 +38,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .inputs import DISTRIBUTIONS, Uncertain, draw_standard, standard_variable
 from .study import evaluate
@@ -47,9 +48,9 @@ def multi_indices(n_dim: int, order: int) -> np.ndarray:
     """Total-degree multi-indices (S+1, n) with |alpha| <= order, graded (seed Eq. 9 count)."""
     out = [np.zeros(n_dim, int)]
     for deg in range(1, order + 1):
-        level: list[np.ndarray] = []
+        level: list[list[int]] = []
 
-        def rec(prefix, left, d, level=level):
+        def rec(prefix: list[int], left: int, d: int, level: list[list[int]] = level) -> None:
             if d == n_dim - 1:
                 level.append(prefix + [left])
                 return
@@ -195,7 +196,7 @@ class GPCResult:
         out["interaction"] = float(np.sum(self.coefficients[~used] ** 2))
         return out
 
-    def moments_given(self, fixed: Sequence[str], xi_fixed) -> tuple[np.ndarray, np.ndarray]:
+    def moments_given(self, fixed: Sequence[str], xi_fixed: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Mean and variance (M,) over the other inputs with the inputs ``fixed`` (names) held at the standard
         values ``xi_fixed`` (len(fixed), M): exact for the expansion (the basis is orthonormal), e.g. a
         design's robustness from a surrogate over design and uncertain inputs together."""

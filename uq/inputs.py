@@ -8,9 +8,14 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import stats
+
+if TYPE_CHECKING:
+    import chaospy
 
 DISTRIBUTIONS = ("normal", "uniform", "gamma", "beta")
 
@@ -44,11 +49,11 @@ class Uncertain:
         if self.dist == "beta" and not (len(self.shape) == 2 and min(self.shape) > 0):
             raise ValueError(f"{self.name}: beta needs shape=(a, b) with a, b > 0")
 
-    def standard(self):
+    def standard(self) -> chaospy.Distribution:
         """The chaospy standard variable."""
         return standard_variable(self.dist, self.shape)
 
-    def to_physical(self, xi):
+    def to_physical(self, xi: ArrayLike) -> np.ndarray:
         xi = np.asarray(xi, float)
         if self.dist == "normal":
             z = xi
@@ -67,7 +72,8 @@ class Uncertain:
         return self.nominal * (1.0 + self.cov * z)
 
 
-def draw_standard(unc: Sequence[Uncertain], n: int, seed=None, qmc: bool = False) -> np.ndarray:
+def draw_standard(unc: Sequence[Uncertain], n: int, seed: int | np.random.Generator | None = None,
+                  qmc: bool = False) -> np.ndarray:
     """Standard-variable samples (d, n): pseudo-random from ``seed`` or scrambled Sobol (qmc)."""
     if not (isinstance(n, int) and n >= 2):
         raise ValueError(f"samples={n!r} must be an integer >= 2")
@@ -88,7 +94,7 @@ def draw_standard(unc: Sequence[Uncertain], n: int, seed=None, qmc: bool = False
     return out
 
 
-def standard_variable(dist: str, shape: tuple):
+def standard_variable(dist: str, shape: tuple[float, ...]) -> chaospy.Distribution:
     """The chaospy standard variable of a distribution (a fresh object each time: chaospy.J of one object twice is
     a dependent joint)."""
     import chaospy

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy import stats
@@ -50,7 +51,7 @@ class MCResult:
 
 
 def mcs(model: Callable[[Mapping[str, np.ndarray]], np.ndarray], unc: Sequence[Uncertain], samples: int = 500,
-        seed=0, qmc: bool = False, **run) -> MCResult:
+        seed: int | np.random.Generator | None = 0, qmc: bool = False, **run: Any) -> MCResult:
     """Monte Carlo (or QMC) estimate of the output's mean and standard deviation.
 
     ``run``: ``batch_size``, ``executor``, ``checkpoint``, ``progress`` for :func:`uq.study.evaluate`.

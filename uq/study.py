@@ -96,7 +96,7 @@ def evaluate(model: Callable[[Mapping[str, np.ndarray]], np.ndarray], params: Ma
     res = _Results(M, bs, _fingerprint(arrays, model), checkpoint)
     todo = [i for i in range(len(res.starts)) if not res.done[i]]
 
-    def chunk(i):
+    def chunk(i: int) -> dict[str, np.ndarray]:
         s = res.starts[i]
         return {k: v[s:s + bs] for k, v in arrays.items()}
 

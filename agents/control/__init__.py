@@ -4,7 +4,7 @@
 LQG) < ``mpc`` (the model-predictive seats) | ``adaptive`` (the adaptive LQG) < ``registry`` (by name).
 """
 
-from .adaptive import AdaptiveLQG
+from .adaptive import AdaptiveLQG, AdaptiveLQGGains
 from .base import Controller, rows_times
 from .classic import Groundhook, Hybrid, Passive, Skyhook
 from .lq import LQG, LQR, OCCUPANT_MASSES_KG, nearest_design, occupant_masses
@@ -13,5 +13,5 @@ from .registry import CONTROLLERS, controller_class, env_requirements, make_cont
 
 __all__ = ["Controller", "rows_times", "Passive", "Skyhook", "Groundhook", "Hybrid", "LQR", "LQG",
            "OCCUPANT_MASSES_KG", "nearest_design", "occupant_masses", "MPC", "MPCPreview", "RoadRelativeLQG",
-           "TUBE_MIN", "PLAN_LEAK", "AdaptiveLQG", "CONTROLLERS", "controller_class", "env_requirements",
+           "TUBE_MIN", "PLAN_LEAK", "AdaptiveLQG", "AdaptiveLQGGains", "CONTROLLERS", "controller_class", "env_requirements",
            "make_controller"]

@@ -4,13 +4,103 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from dataclasses import dataclass, fields, replace
+from typing import Any
 
 import numpy as np
 
+from ridegym.envs.core import SeatControlCore
 from ridegym.simulation import member_human
 
 from .base import Controller, rows_times
 from .lq import LQG, OCCUPANT_MASSES_KG, nearest_design, occupant_masses
+
+Threshold = float | np.ndarray
+"""A schedule threshold: one value, or one per environment copy (batched tuning, :func:`agents.tune_over_roads`)."""
+
+
+@dataclass(frozen=True, eq=False)
+class AdaptiveLQGGains:
+    """The adaptive LQG's design (:class:`AdaptiveLQG` explains each part); SI units. The defaults are the range
+    tuning's (``examples/tune_adaptive_lqg.py``; docs/DESIGN_NOTES.md has the measurements). A threshold pair
+    ``*_soft`` < ``*_stiff`` ramps its indicator from 0 to 1; ``math.inf`` as ``*_soft`` switches it off.
+
+    ==========================  ========================================================================
+    ``r_force``                 LQ force weight (per ``force_max`` squared)
+    ``q_travel``                LQ travel weight (per m squared), the soft design's
+    ``q_travel_stiff``          the stiff design's travel weight (>= ``q_travel``; None: no gain schedule)
+    ``stiffen_soft/_stiff``     stroke demand (floor displacement r.m.s. / stroke) over which the gain stiffens
+    ``damping``                 the fallback damper on the travel rate, N s/m (0: the seat's own)
+    ``rms_soft/_stiff``         floor acceleration r.m.s., m/s^2 (off by default)
+    ``disp_soft/_stiff``        floor displacement r.m.s. above ``highpass_hz`` / stroke
+    ``travel_soft/_stiff``      peak travel / stroke, held ``travel_hold_s``
+    ``hold_s``                  the r.m.s. windows' time constant, s
+    ``highpass_hz``             the floor displacement's high-pass, Hz
+    ``travel_hold_s``           the travel peak's decay time, s
+    ``member``                  whose plant the design uses (without a bank)
+    ``road_class``              the Kalman filter's road model (ISO 8608 class; None: the environment's)
+    ``sensor_std``              the filter's sensor noise (4,) (None: the environment's)
+    ``endstop_guard``           fraction of the stroke from which force into a stop fades (None: off)
+    ``innovation_gate``         the innovation clip, sigmas (None: off)
+    ``occupant_masses_kg``      the design bank's body masses, kg (None: one design, ``member``'s occupant)
+    ``fade_residual``           a residual policy fades with the fallback (1 - w)
+    ``stop_assist``             fraction of the stroke beyond which the actuator pushes back (None: off)
+    ``assist_damping``          the stop assist's damping on outward travel, N s/m
+    ==========================  ========================================================================
+    """
+
+    r_force: float = 0.001
+    q_travel: float = 50.0
+    damping: float = 0.0
+    rms_soft: Threshold = math.inf
+    rms_stiff: Threshold = math.inf
+    hold_s: float = 2.0
+    disp_soft: Threshold = 0.3
+    disp_stiff: Threshold = 0.6
+    highpass_hz: float = 0.3
+    travel_soft: Threshold = 0.7
+    travel_stiff: Threshold = 0.95
+    travel_hold_s: float = 3.0
+    member: int = 0
+    road_class: str | None = "C"
+    sensor_std: Sequence[float] | np.ndarray | None = None
+    endstop_guard: float | None = 0.85
+    innovation_gate: float | None = 3.0
+    occupant_masses_kg: Sequence[float] | None = OCCUPANT_MASSES_KG
+    fade_residual: bool = True
+    q_travel_stiff: float | None = None
+    stiffen_soft: Threshold = 0.1
+    stiffen_stiff: Threshold = 0.3
+    stop_assist: float | None = None
+    assist_damping: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.stop_assist is not None and not (0.0 <= self.stop_assist < 1.0):
+            raise ValueError(f"stop_assist={self.stop_assist!r} must be a fraction of the stroke in [0, 1) or None")
+        for name in ("assist_damping", "damping"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0):
+                raise ValueError(f"{name}={v!r} must be >= 0 N s/m")
+        for name, unit in (("rms", "floor acceleration r.m.s., m/s^2"), ("disp", "floor displacement r.m.s. / stroke"),
+                           ("travel", "peak travel / stroke")):
+            lo, hi = getattr(self, f"{name}_soft"), getattr(self, f"{name}_stiff")
+            lo_a, hi_a = np.asarray(lo, float), np.asarray(hi, float)
+            on = np.isfinite(lo_a)
+            if np.any(np.isnan(lo_a)) or np.any(lo_a < 0) or np.any(on & ~(hi_a > lo_a)) or np.any(np.isnan(hi_a)):
+                raise ValueError(f"need 0 <= {name}_soft < {name}_stiff ({unit}; soft = inf: off), got "
+                                 f"{lo!r}, {hi!r}")
+        for name in ("hold_s", "travel_hold_s", "highpass_hz"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{name}={v!r} must be > 0")
+        if self.q_travel_stiff is not None and not (math.isfinite(self.q_travel_stiff)
+                                                    and self.q_travel_stiff >= self.q_travel):
+            raise ValueError(f"q_travel_stiff={self.q_travel_stiff!r} must be >= q_travel={self.q_travel!r} (or None)")
+        lo_a, hi_a = np.asarray(self.stiffen_soft, float), np.asarray(self.stiffen_stiff, float)
+        if np.any(~np.isfinite(lo_a)) or np.any(lo_a < 0) or np.any(~(hi_a > lo_a)):
+            raise ValueError(f"need 0 <= stiffen_soft < stiffen_stiff (floor displacement r.m.s. / stroke), got "
+                             f"{self.stiffen_soft!r}, {self.stiffen_stiff!r}")
 
 
 class AdaptiveLQG(Controller):
@@ -66,64 +156,45 @@ class AdaptiveLQG(Controller):
     may_be_infinite = ("rms_soft", "rms_stiff", "disp_soft", "disp_stiff", "travel_soft", "travel_stiff")
     OCCUPANT_MASSES_KG = OCCUPANT_MASSES_KG
 
-    def __init__(self, core, *, r_force: float = 0.001, q_travel: float = 50.0, damping: float = 0.0,
-                 rms_soft=math.inf, rms_stiff=math.inf, hold_s: float = 2.0, disp_soft=0.3, disp_stiff=0.6,
-                 highpass_hz: float = 0.3, travel_soft=0.7, travel_stiff=0.95, travel_hold_s: float = 3.0,
-                 member: int = 0, road_class: str | None = "C", sensor_std=None,
-                 endstop_guard: float | None = 0.85, innovation_gate: float | None = 3.0,
-                 occupant_masses_kg=OCCUPANT_MASSES_KG, fade_residual: bool = True,
-                 q_travel_stiff: float | None = None, stiffen_soft=0.1, stiffen_stiff=0.3,
-                 stop_assist: float | None = None, assist_damping: float = 0.0):
+    def __init__(self, core: SeatControlCore, gains: AdaptiveLQGGains | None = None, /, **changes: Any):
+        """``gains``: the design (default :class:`AdaptiveLQGGains`'s, the shipped range tuning's defaults);
+        ``changes``: gains to change in it by name (``AdaptiveLQG(core, q_travel=80.0)``)."""
         super().__init__(core)
-        if stop_assist is not None and not (0.0 <= stop_assist < 1.0):
-            raise ValueError(f"stop_assist={stop_assist!r} must be a fraction of the stroke in [0, 1) or None")
-        if not (math.isfinite(assist_damping) and assist_damping >= 0):
-            raise ValueError(f"assist_damping={assist_damping!r} must be >= 0 N s/m")
-        if not (math.isfinite(damping) and damping >= 0):
-            raise ValueError(f"damping={damping!r} must be >= 0 N s/m")
+        g = self.gains = replace(gains or AdaptiveLQGGains(), **changes)
         self.thresholds = {}
-        for name, lo, hi, unit in (("rms", rms_soft, rms_stiff, "floor acceleration r.m.s., m/s^2"),
-                                   ("disp", disp_soft, disp_stiff, "floor displacement r.m.s. / stroke"),
-                                   ("travel", travel_soft, travel_stiff, "peak travel / stroke")):
-            lo_a, hi_a = np.asarray(lo, float), np.asarray(hi, float)
-            on = np.isfinite(lo_a)
-            if np.any(np.isnan(lo_a)) or np.any(lo_a < 0) or np.any(on & ~(hi_a > lo_a)) or np.any(np.isnan(hi_a)):
-                raise ValueError(f"need 0 <= {name}_soft < {name}_stiff ({unit}; soft = inf: off), got "
-                                 f"{lo!r}, {hi!r}")
+        for name in ("rms", "disp", "travel"):
+            lo_a, hi_a = np.asarray(getattr(g, f"{name}_soft"), float), np.asarray(getattr(g, f"{name}_stiff"), float)
             with np.errstate(invalid="ignore"):
-                self.thresholds[name] = (lo_a, np.where(on, hi_a - lo_a, 1.0))
-        for name, v in (("hold_s", hold_s), ("travel_hold_s", travel_hold_s), ("highpass_hz", highpass_hz)):
-            if not (math.isfinite(v) and v > 0):
-                raise ValueError(f"{name}={v!r} must be > 0")
-        if q_travel_stiff is not None and not (math.isfinite(q_travel_stiff) and q_travel_stiff >= q_travel):
-            raise ValueError(f"q_travel_stiff={q_travel_stiff!r} must be >= q_travel={q_travel!r} (or None)")
-        lo_a, hi_a = np.asarray(stiffen_soft, float), np.asarray(stiffen_stiff, float)
-        if np.any(~np.isfinite(lo_a)) or np.any(lo_a < 0) or np.any(~(hi_a > lo_a)):
-            raise ValueError(f"need 0 <= stiffen_soft < stiffen_stiff (floor displacement r.m.s. / stroke), got "
-                             f"{stiffen_soft!r}, {stiffen_stiff!r}")
+                self.thresholds[name] = (lo_a, np.where(np.isfinite(lo_a), hi_a - lo_a, 1.0))
+        lo_a, hi_a = np.asarray(g.stiffen_soft, float), np.asarray(g.stiffen_stiff, float)
         self.thresholds["stiffen"] = (lo_a, hi_a - lo_a)
-        lqg = dict(r_force=r_force, q_travel=q_travel, member=member, road_class=road_class, sensor_std=sensor_std,
-                   endstop_guard=endstop_guard, innovation_gate=innovation_gate, q_travel_stiff=q_travel_stiff)
-        if occupant_masses_kg is None:
+        lqg: dict[str, Any] = dict(r_force=g.r_force, q_travel=g.q_travel, member=g.member, road_class=g.road_class,
+                   sensor_std=g.sensor_std, endstop_guard=g.endstop_guard, innovation_gate=g.innovation_gate,
+                   q_travel_stiff=g.q_travel_stiff)
+        if g.occupant_masses_kg is None:
             self.masses = None
             self.bank = [_BlendedLQG(core, **lqg)]
         else:
-            self.masses = occupant_masses(occupant_masses_kg)
+            self.masses = occupant_masses(g.occupant_masses_kg)
             self.bank = [_BlendedLQG(core, human=member_human(core.nominal, {"body_mass": float(mk)}), **lqg)
                          for mk in self.masses]
         for design in self.bank:
-            design.assist = None if stop_assist is None else (float(stop_assist), float(assist_damping))
+            design.assist = None if g.stop_assist is None else (float(g.stop_assist), float(g.assist_damping))
         first = self.bank[0]
         self.stroke, self.nx, self.model = first.stroke, first.nx, first.model
-        self.damping = float(damping)
-        self.decay = math.exp(-self.dt / float(hold_s))
-        self.travel_decay = math.exp(-self.dt / float(travel_hold_s))
-        self.leak = math.exp(-2 * math.pi * float(highpass_hz) * self.dt)
-        self.fade_residual = bool(fade_residual)
+        self.damping = float(g.damping)
+        self.decay = math.exp(-self.dt / float(g.hold_s))
+        self.travel_decay = math.exp(-self.dt / float(g.travel_hold_s))
+        self.leak = math.exp(-2 * math.pi * float(g.highpass_hz) * self.dt)
+        self.fade_residual = bool(g.fade_residual)
         self.rows: np.ndarray | None = None  # which members of the core the rows of a call are (None: all)
         self.occupant_mass: np.ndarray | None = None  # the rows' occupants (kg), overriding the core's and rows
 
-    def supported_seats(self):
+    @classmethod
+    def gain_defaults(cls) -> dict[str, Any]:
+        return {f.name: f.default for f in fields(AdaptiveLQGGains)}
+
+    def supported_seats(self) -> tuple[str, ...]:
         return ("active",)
 
     def design_index(self, n: int) -> np.ndarray:
@@ -160,13 +231,13 @@ class AdaptiveLQG(Controller):
         w = np.maximum(self._ramp("rms", np.sqrt(s[:, 0] / fill)), self._ramp("disp", disp))
         return np.maximum(w, self._ramp("travel", s[:, 4])), self._ramp("stiffen", disp)
 
-    def act_with_residual(self, obs, state, residual):
+    def act_with_residual(self, obs: np.ndarray, state: np.ndarray, residual: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return self.act(obs, state, residual=np.asarray(residual, float))
 
-    def act(self, obs, state, residual=None):
+    def act(self, obs: np.ndarray, state: np.ndarray, residual: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         return self.residual_end(self.residual_begin(obs, state, action=False)[1], state, residual)
 
-    def residual_begin(self, obs, state, action: bool = True):
+    def residual_begin(self, obs: np.ndarray, state: np.ndarray, action: bool = True) -> tuple[np.ndarray | None, Any]:
         """The schedule's update and each bank design's first half of the step (``state`` is not changed; see
         :meth:`Controller.residual_begin`); ``action=False``: without the residual-free action (None)."""
         with_action = action
@@ -187,7 +258,7 @@ class AdaptiveLQG(Controller):
             parts.append((lqg, rows, pending))
         return out, (s, w, parts)
 
-    def residual_end(self, pending, state, residual):
+    def residual_end(self, pending: Any, state: np.ndarray, residual: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
         s, w, parts = pending
         k = self.N_SCHEDULE
         state[:, -k:] = s
@@ -232,4 +303,4 @@ class _BlendedLQG(LQG):
         return (1.0 - w) * f + w * f_damper
 
 
-__all__ = ["AdaptiveLQG"]
+__all__ = ["AdaptiveLQG", "AdaptiveLQGGains", "Threshold"]

@@ -104,12 +104,14 @@ class Controller:
 
     @classmethod
     def gain_defaults(cls) -> dict[str, Any]:
-        """The controller's gains (its keyword-only constructor parameters) and their defaults, in order."""
+        """The controller's gains and their defaults, in order: its keyword-only constructor parameters (a
+        controller with a gains dataclass, :class:`agents.control.AdaptiveLQGGains`, overrides this with its
+        fields)."""
         return {p.name: p.default for p in inspect.signature(cls.__init__).parameters.values()
                 if p.name not in ("self", "core") and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)}
 
     @classmethod
-    def for_env(cls, env, **kwargs) -> Controller:
+    def for_env(cls, env: Any, **kwargs: Any) -> Controller:
         """The controller for ``env`` (a ridegym environment, vector environment or core) with gains ``kwargs``.
 
         Unknown gain names and non-numeric gains are refused with the valid names."""
@@ -131,7 +133,8 @@ class Controller:
     def state_size(self) -> int:
         return 0
 
-    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
+    def predict(self, obs: np.ndarray, state: np.ndarray | None = None, episode_start: np.ndarray | None = None,
+                deterministic: bool = True) -> tuple[np.ndarray, np.ndarray]:
         obs = np.asarray(obs, dtype=float)
         single = obs.ndim == 1
         o = obs[None] if single else obs
@@ -151,7 +154,7 @@ class Controller:
         (not yet clipped to [-1, 1]) and the new state (updated in place). ``predict`` wraps it."""
         raise NotImplementedError
 
-    def act_with_residual(self, obs, state, residual):
+    def act_with_residual(self, obs: np.ndarray, state: np.ndarray, residual: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(N, d) observations, (N, k) state, (N,) residual actions -> (N,) total actions, new state.
 
         The total is this controller's action plus ``residual``, clipped to [-1, 1]
@@ -161,7 +164,7 @@ class Controller:
         a, state = self.act(obs, state)
         return np.clip(a + residual, -1.0, 1.0), state
 
-    def residual_begin(self, obs: np.ndarray, state: np.ndarray) -> tuple[np.ndarray, Any]:
+    def residual_begin(self, obs: np.ndarray, state: np.ndarray) -> tuple[np.ndarray | None, Any]:
         """The first half of a residual step: (N, d) observations, (N, k) state -> (N,) this controller's action
         without a residual (what a residual policy observes) and what :meth:`residual_end` needs.
 
@@ -172,10 +175,11 @@ class Controller:
         a, _ = self.act(obs, state.copy())
         return a, obs
 
-    def residual_end(self, pending: Any, state: np.ndarray, residual: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def residual_end(self, pending: Any, state: np.ndarray, residual: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
         """The second half: :meth:`residual_begin`'s ``pending``, (N, k) state, (N,) residual actions -> (N,) total
-        actions and the new state, as :meth:`act_with_residual` on the begun step's observations."""
-        return self.act_with_residual(pending, state, residual)
+        actions and the new state, as :meth:`act_with_residual` on the begun step's observations (``residual``
+        None: as :meth:`act`)."""
+        return self.act(pending, state) if residual is None else self.act_with_residual(pending, state, residual)
 
     def force_to_action(self, force: np.ndarray, obs: np.ndarray) -> np.ndarray:
         """Map a desired force (N, up on the seat frame) to the environment's action: the fraction of

@@ -13,7 +13,7 @@ from .base import Controller
 class Passive(Controller):
     """No control: zero actuator force (active seat) or the minimum damping (semi-active)."""
 
-    def act(self, obs, state):
+    def act(self, obs: np.ndarray, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if self.seat == "semiactive":
             return np.full(obs.shape[0], -1.0), state
         return np.zeros(obs.shape[0]), state
@@ -45,7 +45,7 @@ class Skyhook(_VelocityEstimates):
         super().__init__(core, highpass_hz=highpass_hz)
         self.c_sky = float(c_sky)
 
-    def act(self, obs, state):
+    def act(self, obs: np.ndarray, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         vs, _ = self.velocities(obs, state)
         return self.force_to_action(-self.c_sky * vs, obs), state
 
@@ -57,7 +57,7 @@ class Groundhook(_VelocityEstimates):
         super().__init__(core, highpass_hz=highpass_hz)
         self.c_ground = float(c_ground)
 
-    def act(self, obs, state):
+    def act(self, obs: np.ndarray, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         _, vf = self.velocities(obs, state)
         return self.force_to_action(self.c_ground * vf, obs), state
 
@@ -72,7 +72,7 @@ class Hybrid(_VelocityEstimates):
             raise ValueError(f"alpha={alpha!r} must be in [0, 1]")
         self.c_sky, self.c_ground, self.alpha = float(c_sky), float(c_ground), float(alpha)
 
-    def act(self, obs, state):
+    def act(self, obs: np.ndarray, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         vs, vf = self.velocities(obs, state)
         f = self.alpha * (-self.c_sky * vs) + (1 - self.alpha) * self.c_ground * vf
         return self.force_to_action(f, obs), state

@@ -4,6 +4,8 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -64,7 +66,12 @@ class _LQBase(Controller):
     def _force(self, x, xf):
         return -rows_times(np.hstack([x, xf]), self.K.T)[:, 0]
 
-    def act_with_residual(self, obs, state, residual):
+    def act(self, obs: np.ndarray, state: np.ndarray, residual: np.ndarray | None = None
+            ) -> tuple[np.ndarray, np.ndarray]:
+        """One control step, with a residual (fractions of the force limit) added before the saturation."""
+        raise NotImplementedError
+
+    def act_with_residual(self, obs: np.ndarray, state: np.ndarray, residual: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return self.act(obs, state, residual=np.asarray(residual, float))
 
     def _apply(self, x: np.ndarray, xf: np.ndarray, obs: np.ndarray, residual) -> tuple[np.ndarray, np.ndarray]:
@@ -102,7 +109,7 @@ class LQR(_LQBase):
     def state_size(self) -> int:
         return self.nf  # the design filters' states
 
-    def act(self, obs, state, residual=None):
+    def act(self, obs: np.ndarray, state: np.ndarray, residual: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         k = 5 + self.core.extra_obs_size
         x = obs[:, k:k + kernel.NY] - self.model.x0
         f, state[:] = self._apply(x, state, obs, residual)
@@ -177,19 +184,19 @@ class LQG(_LQBase):
         state[:, ne + nf] = f
         return f / self.fmax, state
 
-    def act(self, obs, state, residual=None):
+    def act(self, obs: np.ndarray, state: np.ndarray, residual: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         xe = self._measured(obs, state)
         f, state[:, self.ne:self.ne + self.nf] = self._control(xe, state[:, self.ne:self.ne + self.nf], obs, residual)
         return self._time_update(state, xe, f)
 
-    def residual_begin(self, obs, state, action: bool = True):
+    def residual_begin(self, obs: np.ndarray, state: np.ndarray, action: bool = True) -> tuple[np.ndarray | None, Any]:
         """The measurement update and the LQ law's force, once for both halves of a residual step (see
         :meth:`Controller.residual_begin`); ``action=False``: without the residual-free action (None)."""
         xe = self._measured(obs, state)
         f_law = self._force(xe[:, :self.nx], state[:, self.ne:self.ne + self.nf])
         return (self._limited(f_law, obs, None) / self.fmax if action else None), (obs, xe, f_law)
 
-    def residual_end(self, pending, state, residual):
+    def residual_end(self, pending: Any, state: np.ndarray, residual: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
         obs, xe, f_law = pending
         ne, nf = self.ne, self.nf
         f = self._limited(f_law, obs, residual)
@@ -218,7 +225,7 @@ def nearest_design(core: SeatControlCore, masses: np.ndarray, n: int, rows: np.n
     return np.abs(mass[:, None] - masses[None, :]).argmin(axis=1)
 
 
-def occupant_masses(masses) -> np.ndarray:
+def occupant_masses(masses: Sequence[float] | np.ndarray) -> np.ndarray:
     m = np.asarray(masses, float)
     if m.ndim != 1 or m.size == 0 or not np.all(np.isfinite(m)) or np.any(m <= 0) or np.any(np.diff(m) <= 0):
         raise ValueError(f"occupant_masses_kg={masses!r} must be increasing masses > 0 kg")

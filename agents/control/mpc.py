@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -231,7 +232,7 @@ class MPC(LQG):
     def state_size(self) -> int:
         return super().state_size() + 2  # and the tube's: the plan's travel for now, the mean square of its error
 
-    def act(self, obs, state, residual=None):
+    def act(self, obs: np.ndarray, state: np.ndarray, residual: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         if self.bank is not None:  # each row by the design for its occupant, each design on its rows alone
             idx = self.design_index(obs.shape[0])
             f = np.empty(obs.shape[0])
@@ -250,11 +251,11 @@ class MPC(LQG):
         state[:, ip] = 0.0 if self._pred is None else self._pred
         return f, state
 
-    def residual_begin(self, obs, state, action: bool = True):
+    def residual_begin(self, obs: np.ndarray, state: np.ndarray, action: bool = True) -> tuple[np.ndarray | None, Any]:
         """The generic two halves (:meth:`Controller.residual_begin`): the plan's residual enters its solve."""
         return Controller.residual_begin(self, obs, state)
 
-    def residual_end(self, pending, state, residual):
+    def residual_end(self, pending: Any, state: np.ndarray, residual: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
         return Controller.residual_end(self, pending, state, residual)
 
     def _act_planned(self, obs, state, residual):

@@ -27,7 +27,7 @@ def controller_class(name: str) -> type[Controller]:
     return _TABLE[name]
 
 
-def env_requirements(controller) -> dict[str, Any]:
+def env_requirements(controller: Any) -> dict[str, Any]:
     """Environment options a controller needs: ``{"obs": "full"}`` for the full-state LQR, else ``{}``.
 
     ``controller``: a name or anything else (policies and objects need nothing)."""
@@ -36,7 +36,7 @@ def env_requirements(controller) -> dict[str, Any]:
     return {}
 
 
-def make_controller(name: str, env, **kwargs: Any) -> Controller:
+def make_controller(name: str, env: Any, **kwargs: Any) -> Controller:
     """A controller by name: passive, skyhook, groundhook, hybrid, lqr, lqg."""
     return controller_class(name).for_env(env, **kwargs)
 

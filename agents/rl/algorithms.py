@@ -17,6 +17,7 @@ parameter group, so zips saved by SB3's own PPO load unchanged.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from stable_baselines3 import PPO, SAC, TD3
 
@@ -69,7 +70,7 @@ class SeatPPO(PPO):
             self.logger.record("train/critic_learning_rate", lr * self.critic_lr_scale)
 
 
-def algo_class(name: str):
+def algo_class(name: str) -> type[Any]:
     """The SB3 algorithm class for ``ppo`` (:class:`SeatPPO`), ``sac`` or ``td3``."""
     table = {"ppo": SeatPPO, "sac": SAC, "td3": TD3}
     if name not in table:

@@ -14,9 +14,11 @@ import math
 import os
 import tomllib
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
+from agents.control.base import Controller
 from agents.control.registry import make_controller
 from ridegym.checks import integer, is_number
 from ridegym.envs import ENV_SEATS
@@ -287,7 +289,7 @@ def default_config(algo: str = "ppo") -> TrainConfig:
     return TrainConfig.from_toml(os.path.join(CONFIG_DIR, f"{algo}.toml"))
 
 
-def build_base(cfg: TrainConfig, env):
+def build_base(cfg: TrainConfig, env: Any) -> Controller | None:
     """The base controller of a residual policy, built for ``env`` (None without a base)."""
     if cfg.base is None:
         return None

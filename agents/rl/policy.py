@@ -40,7 +40,7 @@ from ridegym.files import atomic_write, read_json, write_json
 from ridegym.seat import SeatParams
 
 
-def algo_class(name: str):
+def algo_class(name: str) -> type[Any]:
     """The SB3 class of ``algo`` (imported on first use: SB3 and torch load only then)."""
     if name not in ALGOS:
         raise ValueError(f"algo={name!r}: choose one of {', '.join(ALGOS)}")
@@ -183,7 +183,8 @@ class SeatPolicy:
         mean, var = self.obs_rms
         return np.clip((obs - mean) / np.sqrt(var + self.epsilon), -self.clip_obs, self.clip_obs).astype(np.float32)
 
-    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
+    def predict(self, obs: np.ndarray, state: np.ndarray | None = None, episode_start: np.ndarray | None = None,
+                deterministic: bool = True) -> tuple[np.ndarray, np.ndarray]:
         obs = np.asarray(obs, dtype=np.float64)
         single = obs.ndim == 1
         o = obs[None] if single else obs
@@ -204,7 +205,7 @@ class SeatPolicy:
         return (action[0], state[0]) if single else (action, state)
 
     @classmethod
-    def load(cls, path: str, env, model_file: str | None = None, trust: bool = False) -> SeatPolicy:
+    def load(cls, path: str, env: Any, model_file: str | None = None, trust: bool = False) -> SeatPolicy:
         """Load a policy folder (or a ``model.zip`` inside one) for ``env``; refuses mismatched spaces.
 
         Nothing is unpickled: the model through :func:`load_model` and the observation statistics
@@ -243,7 +244,7 @@ NORMALIZATION_FILE = "normalization.json"
 count, the clip limits, gamma and epsilon): written by :func:`save_policy`, read without unpickling."""
 
 
-def normalization_dict(vn) -> dict[str, Any]:
+def normalization_dict(vn: Any) -> dict[str, Any]:
     """The state of an SB3 ``VecNormalize`` as plain JSON data."""
     return {"norm_obs": bool(vn.norm_obs), "norm_reward": bool(vn.norm_reward),
             "obs_mean": np.asarray(vn.obs_rms.mean, float).tolist(), "obs_var": np.asarray(vn.obs_rms.var, float).tolist(),
@@ -314,8 +315,9 @@ def convert_normalization(folder: str) -> str:
     return path
 
 
-def load_model(path: str, algo: str | None = None, obs_shape=None, act_shape=None, trust: bool = False,
-               hint: str = "", custom_objects: dict | None = None):
+def load_model(path: str, algo: str | None = None, obs_shape: tuple[int, ...] | None = None,
+               act_shape: tuple[int, ...] | None = None, trust: bool = False, hint: str = "",
+               custom_objects: dict | None = None) -> Any:
     """An SB3 model from its zip without unpickling anything (``trust`` is accepted for the callers' sake and
     changes nothing here: it covers only a legacy folder's ``vecnormalize.pkl``, see :class:`SeatPolicy`).
 
@@ -437,7 +439,7 @@ def _constant_of(entry) -> float:
     return 0.0
 
 
-def save_policy(model, folder: str) -> None:
+def save_policy(model: Any, folder: str) -> None:
     """Write a policy folder's model: ``model.zip`` and, if the model normalises, ``normalization.json``.
 
     Each file is written atomically (a unique temporary name in ``folder``, then renamed).

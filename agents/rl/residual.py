@@ -11,12 +11,15 @@ evaluation cannot drift apart.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
+from agents.control.base import Controller
 
-def augmented_obs_dim(base_obs_dim: int, base, washout: bool = False) -> int:
+
+def augmented_obs_dim(base_obs_dim: int, base: Controller | None, washout: bool = False) -> int:
     """Size of the policy's observation: the environment's, the base action, the base's state
     (and the washout filter's state)."""
     return base_obs_dim if base is None else base_obs_dim + 1 + base.state_size() + int(bool(washout))
@@ -30,7 +33,7 @@ def augment(obs: np.ndarray, base_action: np.ndarray | None, base_state: np.ndar
     return np.hstack([obs, base_action.reshape(-1, 1), base_state]).astype(np.float32)
 
 
-def residual_weight(obs: np.ndarray, fade, stroke: float) -> np.ndarray | float:
+def residual_weight(obs: np.ndarray, fade: Sequence[float], stroke: float) -> np.ndarray | float:
     """1 below ``fade[0]`` x stroke of travel, 0 beyond ``fade[1]`` x stroke, linear between (1.0 without fade)."""
     if not fade:
         return 1.0
@@ -54,7 +57,7 @@ def washout(residual: np.ndarray, low: np.ndarray, washout_s: float, dt: float) 
     return residual - low, low
 
 
-def residual_begin(base, obs: np.ndarray, state: np.ndarray) -> tuple[np.ndarray, Any]:
+def residual_begin(base: Controller, obs: np.ndarray, state: np.ndarray) -> tuple[np.ndarray, Any]:
     """What a residual policy observes, and the base controller's begun step: (N, d) observations, (N, k)
     residual state -> (N, d + 1 + k) observation and the ``pending`` that :func:`residual_step` finishes.
 
@@ -67,13 +70,14 @@ def residual_begin(base, obs: np.ndarray, state: np.ndarray) -> tuple[np.ndarray
     return augment(obs, a0, state), pending
 
 
-def residual_observation(base, obs: np.ndarray, state: np.ndarray) -> np.ndarray:
+def residual_observation(base: Controller, obs: np.ndarray, state: np.ndarray) -> np.ndarray:
     """What a residual policy observes (:func:`residual_begin`'s observation alone): (N, d) observations,
     (N, k) residual state -> (N, d + 1 + k)."""
     return residual_begin(base, obs, state)[0]
 
 
-def residual_step(base, obs: np.ndarray, state: np.ndarray, action: np.ndarray, scale: float, fade=(),
+def residual_step(base: Controller, obs: np.ndarray, state: np.ndarray, action: np.ndarray, scale: float,
+                  fade: Sequence[float] = (),
                   stroke: float = 0.0, washout_s: float = 0.0, pending: Any = None) -> tuple[np.ndarray, np.ndarray]:
     """One control step of a residual policy: (N,) policy actions in [-1, 1] -> (N,) total actions.
 

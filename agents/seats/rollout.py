@@ -26,7 +26,7 @@ def make_env(env_id: str, num_envs: int, **kwargs) -> SeatVectorEnv:
     return SeatVectorEnv(num_envs=num_envs, **kwargs)
 
 
-def load_policy(path: str, env, trust: bool = False) -> Any:
+def load_policy(path: str, env: Any, trust: bool = False) -> Any:
     """Load a policy for ``env``: ``"rl"`` (the shipped one), a ``ridegym train`` folder, or an SB3 zip.
 
     A folder (or a zip inside one, next to its ``config.toml``) becomes a
@@ -45,7 +45,7 @@ def load_policy(path: str, env, trust: bool = False) -> Any:
                       trust=trust)
 
 
-def rollout(env_id_or_env, controller, episodes: int = 5, seed: int = 0, *,
+def rollout(env_id_or_env: Any, controller: Any, episodes: int = 5, seed: int = 0, *,
             window_s: tuple[float, float | None] | None | str = comfort.DEFAULT_WINDOW,
             env_kwargs: Mapping[str, Any] | None = None, controller_kwargs: Mapping[str, Any] | None = None,
             options: Mapping[str, Any] | None = None,
@@ -115,7 +115,7 @@ def _run_episodes(env, ctrl, obs, k0: int, record: bool) -> np.ndarray | None:
         return _step_episodes(env, ctrl, obs, k0, record)
 
 
-def single_blas_thread():
+def single_blas_thread() -> Any:
     """A context with BLAS on one thread: the controllers' small matrix products in the control loop gain
     nothing from threads, and OpenBLAS's spinning threads slowed the simulator's own (numba) threads
     3-fold at 400 members (44.8 s against 15.2 s for the same runs)."""

@@ -56,7 +56,7 @@ def write_gains(path: str, gains: dict, tuning: dict) -> None:
 
     from ridegym.files import atomic_write_text
 
-    def value(seat, name, v):
+    def value(seat: str, name: str, v: Any) -> Any:
         if v is None:
             raise ValueError(f"{seat} gain {name}=None cannot be written to TOML: leave it out for the default")
         if isinstance(v, (bool, str)):
@@ -99,7 +99,7 @@ class SeatSetup(Mapping[str, Any]):
 _SETUP_KEYS = ("controller", "controller_kwargs", "env_kwargs")
 
 
-def seat_setup(seat: str, gains: dict, vehicle=None, trust: bool = False) -> SeatSetup:
+def seat_setup(seat: str, gains: Mapping[str, Any], vehicle: str | None = None, trust: bool = False) -> SeatSetup:
     """How to run one seat (:class:`SeatSetup`) in :func:`agents.rollout` and :func:`agents.score`.
 
     ``seat``: a name of the catalogue (:mod:`agents.seats`: ``CLASSIC_SEATS``, ``MODEL_SEATS``), ``"rl"`` (the
@@ -128,19 +128,19 @@ def seat_setup(seat: str, gains: dict, vehicle=None, trust: bool = False) -> Sea
     return SeatSetup(seat, {"trust": trust} if seat != "rl" else None, {**env, **policy_env_kwargs(path)})
 
 
-def tune_skyhook(env_id: str = "ridegym/ActiveSeat-v0", gains=None, duration_s: float = 20.0,
-                 seed: int = 0, **env_kwargs) -> tuple[float, dict[float, float]]:
+def tune_skyhook(env_id: str = "ridegym/ActiveSeat-v0", gains: Sequence[float] | None = None, duration_s: float = 20.0,
+                 seed: int = 0, **env_kwargs: Any) -> tuple[float, dict[float, float]]:
     """Pick the skyhook gain with the lowest ride index on the nominal human (one batched run).
 
     Candidates that hit the end-stops are ruled out. Returns (best gain, {gain: ride index}).
     """
-    gains = np.asarray(gains if gains is not None else np.geomspace(250.0, 16000.0, 13), float)
-    env = make_env(env_id, gains.size, duration_s=duration_s, randomize=False, **env_kwargs)
-    ctrl = _PerMemberSkyhook(env, gains)
-    res = rollout(env, ctrl, episodes=gains.size, seed=seed, window_s=(min(5.0, duration_s / 4), None),
+    grid = np.asarray(gains if gains is not None else np.geomspace(250.0, 16000.0, 13), float)
+    env = make_env(env_id, grid.size, duration_s=duration_s, randomize=False, **env_kwargs)
+    ctrl = _PerMemberSkyhook(env, grid)
+    res = rollout(env, ctrl, episodes=grid.size, seed=seed, window_s=(min(5.0, duration_s / 4), None),
                   options={"road_seed": seed})
     scores = {float(g): (r if h == 0 else math.inf) for g, r, h in
-              zip(gains, res["ride_index"], res["end_stop_hits"])}
+              zip(grid, res["ride_index"], res["end_stop_hits"])}
     best = min(scores, key=lambda k: scores[k])
     return best, scores
 
@@ -149,9 +149,9 @@ LQ_TRAVEL_GRID = tuple(float(q) for q in np.geomspace(50.0, 2e4, 14))
 """The LQ seats' travel weights :func:`tune_lq` searches by default (14 values, 50 to 2e4, evenly in log)."""
 
 
-def tune_lq(env_id: str = "ridegym/ActiveSeat-v0", r_force=(0.001,),
-            q_travel=LQ_TRAVEL_GRID, kind: str = "lqg", duration_s: float = 20.0, seed: int = 0,
-            **env_kwargs) -> tuple[dict, dict]:
+def tune_lq(env_id: str = "ridegym/ActiveSeat-v0", r_force: Sequence[float] = (0.001,),
+            q_travel: Sequence[float] = LQ_TRAVEL_GRID, kind: str = "lqg", duration_s: float = 20.0, seed: int = 0,
+            **env_kwargs: Any) -> tuple[dict, dict]:
     """Grid-search the LQ weights (r_force, q_travel) on the nominal human; end-stop hits rule out.
 
     The force weight matters little next to the travel weight (the force limit is
@@ -192,8 +192,9 @@ def _stack(ctrls) -> Controller:
     return _Groups([(np.array([i]), c) for i, c in enumerate(ctrls)])
 
 
-def tune_passive(dampings=None, road: str = "C", speed_kmh: float = 60.0, duration_s: float = 50.0,
-                 seed: int = 0, vehicle=None, seat_params=None) -> tuple[float, dict[float, float]]:
+def tune_passive(dampings: Sequence[float] | None = None, road: str = "C", speed_kmh: float = 60.0,
+                 duration_s: float = 50.0, seed: int = 0, vehicle: str | None = None,
+                 seat_params: SeatParams | None = None) -> tuple[float, dict[float, float]]:
     """The passive seat's damping (N s/m) with the lowest ride index on the nominal human (one batch).
 
     Candidates that hit the end-stops are ruled out. Returns (best damping, {damping: ride index}).
@@ -222,7 +223,7 @@ def _best(score_sets: list[dict]) -> Any:
 
 
 def tune_seats(road: str = "C", speed_kmh: float = 60.0, duration_s: float = 50.0,
-               seeds: Sequence[int] = (0,), vehicle=None, seat_params=None) -> dict:
+               seeds: Sequence[int] = (0,), vehicle: str | None = None, seat_params: SeatParams | None = None) -> dict:
     """Comfort-tuned gains of the passive, skyhook, LQG and LQR seats on the nominal human.
 
     Each gain minimises the mean ride index over the tuning roads ``seeds``
@@ -231,7 +232,8 @@ def tune_seats(road: str = "C", speed_kmh: float = 60.0, duration_s: float = 50.
     ``{"passive": {"damping"}, "skyhook": {"c_sky"}, "lqg"/"lqr": {"r_force", "q_travel"},
     "tuning_road_seeds"}`` (SI: N s/m).
     """
-    base = dict(road=road, speed_kmh=speed_kmh, duration_s=duration_s, vehicle=vehicle, seat_params=seat_params)
+    base: dict[str, Any] = dict(road=road, speed_kmh=speed_kmh, duration_s=duration_s, vehicle=vehicle,
+                                seat_params=seat_params)
     out: dict[str, Any] = {"passive": {"damping": _best([tune_passive(seed=s, **base)[1] for s in seeds])},
                            "skyhook": {"c_sky": _best([tune_skyhook(seed=s, **base)[1] for s in seeds])}}
     for kind in ("lqg", "lqr"):

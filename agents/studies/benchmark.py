@@ -147,7 +147,7 @@ def fallback_checkpoint(out: str, select: str, n_envs: int = 1) -> str:
 
     rows = read_curve(os.path.join(out, "validation.csv"))
 
-    def candidate(row, folder):
+    def candidate(row: dict, folder: str) -> tuple[int, float, str] | None:
         try:
             score = selection_score(row, select)
         except (KeyError, TypeError, ValueError):  # a row without the selection's numbers
@@ -156,14 +156,14 @@ def fallback_checkpoint(out: str, select: str, n_envs: int = 1) -> str:
             return None
         return (int(row["end_stop_hits"]) - int(row.get("passive_hits") or 0), score, folder)
 
-    found = []
+    tried = []
     for steps, folder in checkpoints(out):
         near = [r for r in rows if 0 <= int(r["timesteps"]) - steps <= n_envs]
         if near:
-            found.append(candidate(near[0], folder))
+            tried.append(candidate(near[0], folder))
     if rows and os.path.isfile(os.path.join(out, "model.zip")):
-        found.append(candidate(rows[-1], out))
-    found = [f for f in found if f is not None]
+        tried.append(candidate(rows[-1], out))
+    found = [f for f in tried if f is not None]
     if not found:
         raise ValueError(f"{out}: no validation checkpoint qualified and no saved policy was validated; see "
                          f"{out}/validation.csv")

@@ -37,7 +37,7 @@ import json
 import math
 import os
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -177,12 +177,12 @@ def robust_passive_design(road: str = "D", service: Service | None = None, *,
     run: dict[str, Any] = dict(duration_s=duration_s, window_s=(window0, None), max_speed_kmh=vmax)
     n_node = p.per_road - 1
 
-    def seat(z) -> SeatParams:
+    def seat(z: Sequence[float]) -> SeatParams:
         return SeatParams(stiffness=float(dv[0].to_physical(z[0])), damping=float(dv[1].to_physical(z[1])))
 
     history: dict[str, list] = {"robust": [], "nominal": []}
 
-    def service_batch(zs) -> list[dict]:
+    def service_batch(zs: Sequence[Sequence[float]]) -> list[dict]:
         members = [dict(m, seat=seat(z)) for z in zs for m in p.members]
         vals = run_members("passive", members, **run)
         out = []
@@ -196,7 +196,7 @@ def robust_passive_design(road: str = "D", service: Service | None = None, *,
         _say(progress, t0, f"passive on road {road}: {len(history['robust'])} designs under service")
         return out
 
-    def nominal_batch(zs) -> list[dict]:
+    def nominal_batch(zs: Sequence[Sequence[float]]) -> list[dict]:
         members = [dict(p.members[-1], seat=seat(z)) for z in zs]
         vals = run_members("passive", members, **run)
         out = []
@@ -318,7 +318,8 @@ def robust_gain_design(seat: str = "skyhook", road: str = "D", service: Service 
         us = list(np.linspace(math.log(lo), math.log(hi), n))
         return us + [chosen["nominal"]["u"]] if name == "robust" else us
 
-    def refine(name: str, batch, n: int, obj, con, best: dict) -> list[dict]:
+    def refine(name: str, batch: Callable[..., list[dict]], n: int, obj: Callable[[dict], float],
+               con: Callable[[dict], float], best: dict) -> list[dict]:
         step = (math.log(hi) - math.log(lo)) / (n - 1)
         worst = max(obj(r) for r in cache[name].values())
         minimize_scalar(lambda u: obj(evaluate(name, u)) if con(evaluate(name, u)) >= 0 else 2 * worst + 1.0, method="bounded",

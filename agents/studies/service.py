@@ -262,7 +262,7 @@ class ServicePlan:
         return out
 
 
-def check_roads(roads) -> list[str]:
+def check_roads(roads: str | Sequence[str]) -> list[str]:
     """ISO 8608 random-road classes, upper case; ValueError naming a bad one (``"flat"`` has no roughness)."""
     return road_mod.check_classes(roads)
 

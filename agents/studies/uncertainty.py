@@ -134,7 +134,7 @@ class ClosedLoop:
         return _select(res, self.output)
 
 
-def closed_loop(controller, **kwargs: Any) -> ClosedLoop:
+def closed_loop(controller: Any, **kwargs: Any) -> ClosedLoop:
     """:class:`ClosedLoop` for ``controller``."""
     return ClosedLoop(controller, **kwargs)
 
@@ -189,7 +189,8 @@ def score(controller: Any = "rigid", uncertain: Sequence[str | Uncertain] | None
           dist: str = "normal", road: str = "C", speed_kmh: float = 60.0, duration_s: float = 50.0,
           method: str = "gpc", order: int = 2, grid: str | None = None, samples: int = 500,
           road_seeds: Sequence[int] = (0,), window_s: tuple[float, float | None] | None | str = DEFAULT_WINDOW,
-          env_kwargs=None, controller_kwargs=None, window_start_s: float | None = None, **run) -> SeatUnderUncertainty:
+          env_kwargs: Mapping[str, Any] | None = None, controller_kwargs: Mapping[str, Any] | None = None,
+          window_start_s: float | None = None, **run: Any) -> SeatUnderUncertainty:
     """Mean and sigma of the ride index (and the seat statistics over the runs) for one seat: a
     :class:`agents.studies.result.SeatUnderUncertainty` (typed; it reads as the dict it was before 0.8.1, with
     ``per_road``, ``road_to_road_std``, ``method``, ``uncertain`` and ``road_seeds`` as further keys).
@@ -269,7 +270,8 @@ def time_resolved(unc: Sequence[Uncertain], order: int = 2, component: int = 0, 
             "pdf_samples": pdf_samples}
 
 
-def convergence(model, unc: Sequence[Uncertain], orders=(1, 2, 3, 4), method: str = "collocation", **run) -> list:
+def convergence(model: Any, unc: Sequence[Uncertain], orders: Sequence[int] = (1, 2, 3, 4), method: str = "collocation",
+                **run: Any) -> list:
     """Mean, sigma and LOO error of the gPC surrogate for increasing order p."""
     out = []
     for p in orders:

@@ -8,6 +8,8 @@ is its only user.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from gymnasium import spaces
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecMonitor
@@ -75,21 +77,22 @@ class BaseControllerVecEnv(VecEnvWrapper):
             self._steps[i] = 0.0
         self._sobs = core.observations()
 
-    def reset(self):
+    def reset(self) -> np.ndarray:
         obs = self.venv.reset()
         self._state[:] = 0.0
         if self.shadow is not None:
             self._replay(range(self.num_envs))
         return self._augment(obs)
 
-    def step_async(self, actions):
+    def step_async(self, actions: np.ndarray) -> None:
         # the occupants of the episodes now running: a copy that ends resets before its terminal observation
         self._masses = getattr(self.base.core, "occupant_mass_kg", np.zeros(self.num_envs)).copy()
+        assert self._obs is not None, "step_async before reset"
         total, self._state = residual_step(self.base, self._obs, self._state, actions, self.scale, self.fade,
                                            self.stroke, self.washout_s, pending=self._pending)
         self.venv.step_async(total.reshape(self.num_envs, 1))
 
-    def step_wait(self):
+    def step_wait(self) -> Any:
         obs, rew, done, infos = self.venv.step_wait()
         if self.shadow is not None:
             core, ctrl = self.shadow
@@ -129,7 +132,7 @@ class ActionRecord(VecEnvWrapper):
         super().__init__(venv)
         self.actions: list[np.ndarray] = []
 
-    def reset(self):
+    def reset(self) -> Any:
         self.actions = []
         return self.venv.reset()
 
@@ -137,7 +140,7 @@ class ActionRecord(VecEnvWrapper):
         self.actions.append(np.array(actions, copy=True))
         self.venv.step_async(actions)
 
-    def step_wait(self):
+    def step_wait(self) -> Any:
         return self.venv.step_wait()
 
     def history(self) -> np.ndarray:
@@ -147,7 +150,7 @@ class ActionRecord(VecEnvWrapper):
         return np.stack(self.actions)
 
 
-def make_training_env(cfg: TrainConfig, seed: int | None = None):
+def make_training_env(cfg: TrainConfig, seed: int | None = None) -> tuple[VecEnv, SB3SeatVecEnv]:
     """The wrapped training VecEnv (without VecNormalize) and its raw core environment."""
     raw = SB3SeatVecEnv(num_envs=cfg.n_envs, seat=ENV_SEATS[cfg.env_id], **cfg.env)
     raw.seed(cfg.seed if seed is None else seed)

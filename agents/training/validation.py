@@ -74,7 +74,7 @@ def passive_reference(cfg: TrainConfig, members: list[dict]) -> dict:
     return {"ride_index": [float(x) for x in res["ride_index"]], "end_stop_hits": int(sum(res["end_stop_hits"]))}
 
 
-def validate_policy(policy, cfg: TrainConfig, members: list[dict], reference: dict | None = None) -> dict:
+def validate_policy(policy: Any, cfg: TrainConfig, members: list[dict], reference: dict | None = None) -> dict:
     """Ride index (mean, max), end-stop hits and force of ``policy`` on the validation episodes; with
     ``reference`` (:func:`passive_reference`) also the ratios to the passive seat (``ratio_mean``,
     ``ratio_max``) and the passive seat's hits (``passive_hits``)."""
@@ -150,7 +150,7 @@ class ValidationCallback(BaseCallback):
             write_json(os.path.join(folder, "progress.json"),
                        {"timesteps": int(self.num_timesteps), "wall_s": round(wall, 1)}, indent=None)
 
-    def evaluate(self):
+    def evaluate(self) -> None:
         vn = self.model.get_vec_normalize_env()
         pol = _policy_of(self.model, vn, self.cfg)
         m = validate_policy(pol, self.cfg, self.members, self.reference)
@@ -174,7 +174,7 @@ RESUME_ACTIONS, RESUME_RNG = "resume_actions.npy", "resume_rng.json"
 :class:`agents.training.envs.ActionRecord` keeps them) and its random generators' states (torch, numpy, Python)."""
 
 
-def save_resume_state(model, folder: str) -> None:
+def save_resume_state(model: Any, folder: str) -> None:
     """Write what, beside the model and its statistics, a resumed run needs to continue exactly as the
     uninterrupted one: :data:`RESUME_ACTIONS` (if the model's environment records them) and :data:`RESUME_RNG`.
     Plain arrays and JSON: nothing to unpickle."""

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Sequence
 
 from ridegym.clairvoyant import bound, bound_key
 from ridegym.files import atomic_write_text
@@ -29,14 +30,15 @@ def load_table(path: str = TABLE) -> dict:
         return json.load(f)
 
 
-def solve(road: str, seed: int, speed_kmh: float, duration_s: float, window_s, vehicle: str) -> dict:
+def solve(road: str, seed: int, speed_kmh: float, duration_s: float, window_s: Sequence[float],
+          vehicle: str) -> dict:
     """Solve one condition's bound and replay it: the table's entry."""
-    b = bound(road=road, seed=seed, speed_kmh=speed_kmh, duration_s=duration_s, window_s=tuple(window_s),
-              vehicle=vehicle)
+    b = bound(road=road, seed=seed, speed_kmh=speed_kmh, duration_s=duration_s,
+              window_s=tuple(window_s), vehicle=vehicle)  # type: ignore[arg-type]  # (start, end)
     return {"seat": "bound", "road": road, **b.summary(), "human": "nominal (the seed's)"}
 
 
-def ceiling(road: str, seed: int, speed_kmh: float, duration_s: float, window_s, vehicle: str,
+def ceiling(road: str, seed: int, speed_kmh: float, duration_s: float, window_s: Sequence[float], vehicle: str,
             table: dict | None = None) -> dict:
     """The bound of one condition: from the table if it holds the condition (``"source": "table"``), else
     solved now (``"source": "solved"``)."""

@@ -6,6 +6,7 @@ Units at this edge: speed in km/h, everything else SI (m, s, N, N/m, N s/m).
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import os
@@ -107,7 +108,7 @@ def _num(v, spec: str) -> str:
     return "not finite" if v is None else format(v, spec)
 
 
-def cmd_simulate(args) -> int:
+def cmd_simulate(args: argparse.Namespace) -> int:
     params = _parse_set(args.set)
     t0 = time.perf_counter()
     res = simulate(road=_road_arg(args.road), speed_kmh=args.speed, duration_s=args.duration,
@@ -147,7 +148,7 @@ def cmd_simulate(args) -> int:
     return 1 if any(res.diverged) else 0
 
 
-def cmd_vehicle(args) -> int:
+def cmd_vehicle(args: argparse.Namespace) -> int:
     v = vehicle_mod.preset(args.preset)
     modes = vehicle_mod.modes(v)
     out = {"preset": args.preset, "modes": [{"name": m.name, "frequency_hz": m.frequency_hz,
@@ -167,7 +168,7 @@ def cmd_vehicle(args) -> int:
     return 0
 
 
-def cmd_bound(args) -> int:
+def cmd_bound(args: argparse.Namespace) -> int:
     from ..clairvoyant import bound
     from ..files import atomic_write_text
 
@@ -201,7 +202,7 @@ def cmd_bound(args) -> int:
     return 0
 
 
-def cmd_human(args) -> int:
+def cmd_human(args: argparse.Namespace) -> int:
     base = human.preset(args.preset)
     if args.body_mass is not None or args.stature is not None:
         base = human.scaled(args.body_mass, args.stature, base)
@@ -239,7 +240,7 @@ def cmd_human(args) -> int:
     return 0
 
 
-def cmd_rollout(args) -> int:
+def cmd_rollout(args: argparse.Namespace) -> int:
     env_kwargs = dict(road=args.road, speed_kmh=args.speed, duration_s=args.duration,
                       randomize=bool(args.randomize), human=args.human, vehicle=args.vehicle)
     ctrl_kwargs = _trust(args, args.controller)
@@ -264,7 +265,7 @@ def cmd_rollout(args) -> int:
     return 0
 
 
-def cmd_uq(args) -> int:
+def cmd_uq(args: argparse.Namespace) -> int:
 
     names = [n.strip() for n in args.uncertain.split(",") if n.strip()]
     if not names:
@@ -317,7 +318,7 @@ def cmd_uq(args) -> int:
     return 0
 
 
-def cmd_reproduce(args) -> int:
+def cmd_reproduce(args: argparse.Namespace) -> int:
     res = reproduce(args.out, quick=args.quick, progress=_progress())
     print(f"report written to {args.out}/report.md ({res['wall_time_s']:.0f} s)")
     for k, v in res["table3"].items():
@@ -325,7 +326,7 @@ def cmd_reproduce(args) -> int:
     return 0
 
 
-def cmd_train(args) -> int:
+def cmd_train(args: argparse.Namespace) -> int:
     from agents.rl.config import TrainConfig, default_config
     from agents.training.loop import train
 
@@ -375,7 +376,7 @@ def _float_list(text: str, what: str) -> list[float]:
         raise ValueError(f"{what} {text!r}: expected comma-separated numbers, e.g. 40,80,110") from None
 
 
-def cmd_benchmark(args) -> int:
+def cmd_benchmark(args: argparse.Namespace) -> int:
     from agents.rl.config import TrainConfig, default_config
     from agents.studies.benchmark import benchmark, format_table, held_out_conditions, plot_benchmark
     from uq import local_processes, stop_processes
@@ -459,7 +460,7 @@ def _labels(args) -> dict:
     return dict(zip(pols, labels))
 
 
-def cmd_report(args) -> int:
+def cmd_report(args: argparse.Namespace) -> int:
     seats = [x.strip() for x in args.seats.split(",") if x.strip()]
     res = report(args.out, seats=seats, policies=args.policy or (), roads=_roads(args.roads), speed_kmh=args.speed,
                  service=_service(args), duration_s=args.duration, focus_road=args.focus_road,
@@ -504,7 +505,7 @@ def cmd_report(args) -> int:
     return 0
 
 
-def cmd_design(args) -> int:
+def cmd_design(args: argparse.Namespace) -> int:
     from agents.studies.design import (
         DESIGN_ROADS,
         GAIN_BOX,

@@ -3,6 +3,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any
+
 from ridegym.comfort import COMFORT_BANDS, comfort_label
 
 from .document import Document
@@ -179,7 +182,7 @@ def _quick_banner(doc: Document, res: dict) -> None:
              "verdict is indicative only. Run `ridegym report` without `--quick` for results.")
 
 
-def report_warnings(res) -> list[str]:
+def report_warnings(res: Mapping[str, Any]) -> list[str]:
     """Seats that reach the end-stops on some road."""
     out = []
     for r in res["rows"]:

@@ -164,7 +164,7 @@ def reproduction_study(quick: bool = False, progress: bool = False) -> dict:
 
         bar = tqdm(total=len(steps), desc="reproduce", leave=False)
 
-    def tick():
+    def tick() -> None:
         if bar is not None:
             bar.update(1)
 

@@ -33,7 +33,7 @@ class SeatEnvBase(RendersFirstMember, gym.Env):
         self._renderer = None
         self._needs_reset = True
 
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed_value(seed))
         self.core.rngs[0] = self.np_random
         self.core.reset_member(0, options)
@@ -41,13 +41,13 @@ class SeatEnvBase(RendersFirstMember, gym.Env):
         obs = self.core.observations()[0]
         return obs, self.core.info(0)
 
-    def step(self, action):
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         terms = self.core.step(action)  # the core checks its shape
         obs = self.core.observations()[0]
         info = self.core.info(0, terms)
         return obs, terms["reward"].item(0), terms["terminated"].item(0), terms["truncated"].item(0), info
 
-    def close(self):
+    def close(self) -> None:
         self._close_renderer()
 
 

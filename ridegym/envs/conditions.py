@@ -165,7 +165,8 @@ class DomainRandomization:
         return float(lo if lo == hi else rng.uniform(lo, hi))
 
 
-def as_randomization(randomize, road: str, speed_kmh: float) -> DomainRandomization:
+def as_randomization(randomize: bool | Mapping[str, Any] | DomainRandomization | None, road: str,
+                     speed_kmh: float) -> DomainRandomization:
     """``True``: the paper's 5 % Gaussian; ``False``/None: nominal human; a dict or the dataclass."""
     base: dict[str, Any] = dict(road_classes=(road,), speed_kmh=(speed_kmh, speed_kmh))
     if randomize is True:

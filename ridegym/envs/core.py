@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 from numba import njit
+from numpy.typing import ArrayLike
 
 from .. import comfort, kernel
 from .. import human as human_mod
@@ -291,7 +292,7 @@ class SeatControlCore:
                                    "seat": self.sim.seat_params[b]}
 
     # ------------------------------------------------------------- step
-    def check_action(self, action) -> np.ndarray:
+    def check_action(self, action: ArrayLike) -> np.ndarray:
         """The action as (N,) floats; ValueError unless it holds one number per environment."""
         try:
             act = np.asarray(action, float)

@@ -3,10 +3,32 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
 from .. import kernel
+
+if TYPE_CHECKING:
+    from ..simulator import Simulator
+
+    class _Core(Protocol):
+        """What the side view reads of a :class:`ridegym.envs.core.SeatControlCore` (a module of the same layer,
+        which this one does not import)."""
+
+        @property
+        def sim(self) -> Simulator: ...
+
+        def running_ride_index(self) -> np.ndarray: ...
+
+    class _RendersCore(Protocol):
+        """The environment :class:`RendersFirstMember` is mixed into: its render mode, renderer and core."""
+
+        render_mode: str | None
+        _renderer: SideView | None
+
+        @property
+        def core(self) -> _Core: ...
 
 EXAGGERATE = 3.0  # motions (and pitch) are drawn 3x so that a comfortable ride is still visible
 
@@ -17,7 +39,7 @@ class RendersFirstMember:
     render_mode: str | None = None
     _renderer: SideView | None = None
 
-    def render(self):
+    def render(self: _RendersCore) -> np.ndarray | None:
         if self.render_mode != "rgb_array":
             return None
         self._renderer = self._renderer or SideView()
@@ -43,7 +65,7 @@ class SideView:
         self.canvas = FigureCanvasAgg(self.fig)
         self.ax = self.fig.add_axes((0, 0, 1, 1))
 
-    def draw(self, core, b: int) -> np.ndarray:
+    def draw(self, core: _Core, b: int) -> np.ndarray:
         sim = core.sim
         p = sim.P[b]
         y = sim.Y[b]
@@ -57,8 +79,9 @@ class SideView:
         t = sim.member_time()[b]
         x_rear = p[kernel.P_XSTART] + sim.speed[b] * t
         xs = np.linspace(-2.6, 2.6, 200)
-        road = np.interp(x_rear + bb + xs, sim.roads.x0 + sim.roads.dx * np.arange(sim.roads.z.shape[1]),
-                         sim.roads.z[b])
+        road = np.interp(x_rear + bb + xs,  # the roads: an environment's simulator has them (not None)
+                         sim.roads.x0 + sim.roads.dx * np.arange(sim.roads.z.shape[1]),  # type: ignore[union-attr]
+                         sim.roads.z[b])  # type: ignore[union-attr]
         E = EXAGGERATE
         ax.fill_between(xs, -0.45, E * road - 0.3, color="0.55")
         r_w = 0.32

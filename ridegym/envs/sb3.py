@@ -8,6 +8,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv as _SB3VecEnv
+from stable_baselines3.common.vec_env.base_vec_env import VecEnvIndices
 
 from .core import SeatControlCore
 from .vector import config_from_kwargs
@@ -29,7 +30,7 @@ class SB3SeatVecEnv(_SB3VecEnv):
         super().__init__(num_envs, obs_space, act_space)
         self._actions = np.zeros(num_envs)
 
-    def reset(self):
+    def reset(self) -> np.ndarray:
         for i in range(self.num_envs):
             if self._seeds[i] is not None:
                 self.core.rngs[i] = np.random.default_rng(self._seeds[i])
@@ -59,18 +60,19 @@ class SB3SeatVecEnv(_SB3VecEnv):
     def close(self) -> None:
         pass
 
-    def get_attr(self, attr_name: str, indices=None) -> list[Any]:
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
         idx = self._get_indices(indices) if hasattr(self, "num_envs") else range(self.core.n)
         value = getattr(self, attr_name) if attr_name == "render_mode" else getattr(self.core.cfg, attr_name)
         return [value for _ in idx]
 
-    def set_attr(self, attr_name: str, value: Any, indices=None) -> None:
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
         raise AttributeError(f"SB3SeatVecEnv does not support setting {attr_name!r}")
 
-    def env_method(self, method_name: str, *method_args, indices=None, **method_kwargs) -> list[Any]:
+    def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None,
+                   **method_kwargs: Any) -> list[Any]:
         raise AttributeError(f"SB3SeatVecEnv has no per-environment method {method_name!r}")
 
-    def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices=None) -> list[bool]:
+    def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None) -> list[bool]:
         return [False for _ in self._get_indices(indices)]
 
 

@@ -40,7 +40,7 @@ def config_from_kwargs(seat: str, kwargs: dict, max_episode_steps: int | None = 
         raise ValueError(str(e)) from None
 
 
-class SeatVectorEnv(RendersFirstMember, VectorEnv):
+class SeatVectorEnv(RendersFirstMember, VectorEnv):  # type: ignore[misc]  # render(): member 0's frame, not a tuple
     """N seat-control environments in one batch (see ``ActiveSeatEnv`` for spaces and reward)."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 25, "autoreset_mode": AutoresetMode.NEXT_STEP}
@@ -60,7 +60,8 @@ class SeatVectorEnv(RendersFirstMember, VectorEnv):
         self._prev_done = np.zeros(num_envs, bool)
         self._renderer = None
 
-    def reset(self, *, seed: int | Sequence[int] | None = None, options: dict | None = None):
+    def reset(self, *, seed: int | Sequence[int] | None = None,
+              options: dict | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         seeds = _seed_list(seed, self.num_envs)
         super().reset(seed=seeds[0] if seed is None or isinstance(seed, (int, np.integer)) else None)
         for i in range(self.num_envs):
@@ -74,7 +75,7 @@ class SeatVectorEnv(RendersFirstMember, VectorEnv):
         self._prev_done[:] = False
         return self.core.observations(), self._infos(None)
 
-    def step(self, actions):
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         actions = self.core.check_action(actions)
         done_before = self._prev_done.copy()
         terms = self.core.step(actions)
@@ -83,7 +84,7 @@ class SeatVectorEnv(RendersFirstMember, VectorEnv):
         truncated = terms["truncated"].copy()
         if done_before.any():  # NEXT_STEP autoreset: these ignore their action and start anew
             for i in np.flatnonzero(done_before):
-                self.core.reset_member(i)
+                self.core.reset_member(i)  # type: ignore[arg-type]  # a numpy integer index
             reward[done_before] = 0.0
             terminated[done_before] = False
             truncated[done_before] = False
@@ -94,7 +95,7 @@ class SeatVectorEnv(RendersFirstMember, VectorEnv):
         """The core's info of every member (the single environment's keys), with Gymnasium's masks."""
         return _with_masks(self.core.info_batch(terms), np.ones(self.num_envs, bool))
 
-    def close_extras(self, **kwargs):
+    def close_extras(self, **kwargs: Any) -> None:
         self._close_renderer()
 
 

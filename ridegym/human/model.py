@@ -42,6 +42,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import kernel
 from ..checks import check_fields
@@ -354,7 +355,7 @@ def modes(params: HumanParams | Mapping[str, float] | None = None) -> Modes:
                  damped_frequencies_hz=np.imag(lam) / (2 * np.pi), damping_ratios=-np.real(lam) / wn)
 
 
-def apparent_mass(f_hz, params: HumanParams | Mapping[str, float] | None = None) -> np.ndarray:
+def apparent_mass(f_hz: ArrayLike, params: HumanParams | Mapping[str, float] | None = None) -> np.ndarray:
     """Complex vertical apparent mass (kg) of the linearised human on a rigid seat.
 
     Total vertical force of seat pan and backrest on the body divided by the
@@ -383,7 +384,7 @@ def apparent_mass(f_hz, params: HumanParams | Mapping[str, float] | None = None)
 
 
 def energy(q: np.ndarray, qd: np.ndarray, params: HumanParams | None = None,
-           xb=0.0, zb=0.0) -> np.ndarray:
+           xb: float | np.ndarray = 0.0, zb: float | np.ndarray = 0.0) -> np.ndarray:
     """Mechanical energy T + V (J) of the human for seat displacement (xb, zb).
 
     ``q``, ``qd``: (..., 5). V holds the springs' strain energy and gravity;

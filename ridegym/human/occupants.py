@@ -7,6 +7,7 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..checks import number
 from .model import STIFFNESS_DAMPING, HumanParams, Modes, apparent_mass, modes
@@ -83,7 +84,7 @@ def occupant(name: str, base: HumanParams | str | None = None) -> HumanParams:
 
 
 # ------------------------------------------------------------ calibrated humans
-def fairley_griffin_1989(f_hz) -> np.ndarray:
+def fairley_griffin_1989(f_hz: ArrayLike) -> np.ndarray:
     """The mean normalised vertical apparent mass of seated people (Fairley & Griffin 1989, J. Biomech.
     22:81, 60 subjects), as their one-mass model fit gives it (f0 = 5 Hz, damping ratio 0.475;
     Biomedical Engineering and Design Handbook): complex, 1 at low frequency.
@@ -111,13 +112,13 @@ class ApparentMassFit:
     message: str
 
 
-def normalised_apparent_mass(f_hz, params: HumanParams | None = None, at_hz: float = 0.5) -> np.ndarray:
+def normalised_apparent_mass(f_hz: ArrayLike, params: HumanParams | None = None, at_hz: float = 0.5) -> np.ndarray:
     """Apparent mass divided by its modulus at ``at_hz`` (the normalisation of Fairley & Griffin)."""
     m = apparent_mass(np.concatenate([[at_hz], np.atleast_1d(np.asarray(f_hz, float))]), params)
     return m[1:] / abs(m[0])
 
 
-def fit_apparent_mass(f_hz, m_complex, base: HumanParams | None = None,
+def fit_apparent_mass(f_hz: ArrayLike, m_complex: ArrayLike, base: HumanParams | None = None,
                       names: tuple[str, ...] = STIFFNESS_DAMPING, normalise_at_hz: float | None = 0.5,
                       phase_weight: float = 1.0, max_factor: float = 5.0) -> ApparentMassFit:
     """Fit the human's stiffness and damping to a measured vertical apparent mass.
@@ -144,13 +145,13 @@ def fit_apparent_mass(f_hz, m_complex, base: HumanParams | None = None,
         raise ValueError(f"can fit only stiffness and damping values {STIFFNESS_DAMPING}, not {bad}")
     x0 = np.array([getattr(h0, n) for n in names])
 
-    def model(z):
+    def model(z: np.ndarray) -> np.ndarray:
         h = replace(h0, **{n: float(v) for n, v in zip(names, x0 * np.exp(z))})
         if normalise_at_hz is None:
             return apparent_mass(f, h)
         return normalised_apparent_mass(f, h, normalise_at_hz)
 
-    def residual(z):
+    def residual(z: np.ndarray) -> np.ndarray:
         try:
             m = model(z)
         except (ValueError, np.linalg.LinAlgError):

@@ -400,3 +400,31 @@ def test_a_residual_step_in_two_halves_is_the_whole_step_and_its_first_half_chan
         np.testing.assert_array_equal(total, whole)
         np.testing.assert_array_equal(state, s_whole)
         obs, *_ = env.step(np.clip(total, -1, 1).reshape(4, 1).astype(np.float32))
+
+
+def test_the_adaptive_lqgs_gains_are_one_typed_design_that_checks_itself():
+    """``AdaptiveLQGGains`` holds the design: its defaults are the controller's, a bad value is refused with its
+    name and range where the design is made, and a design passed whole drives the seat exactly as its gains
+    passed by name."""
+    from dataclasses import asdict
+
+    from agents import AdaptiveLQGGains, make_env
+
+    assert AdaptiveLQG.gain_defaults() == asdict(AdaptiveLQGGains())
+    with pytest.raises(ValueError, match=r"stop_assist=1.2 .*\[0, 1\)"):
+        AdaptiveLQGGains(stop_assist=1.2)
+    with pytest.raises(ValueError, match="travel_soft < travel_stiff"):
+        AdaptiveLQGGains(travel_soft=0.9, travel_stiff=0.8)
+    with pytest.raises(ValueError, match="has no gain 'q_travl'"):
+        AdaptiveLQG.for_env(make_env("ridegym/ActiveSeat-v0", 1, duration_s=1.0), q_travl=3.0)
+    design = AdaptiveLQGGains(q_travel=80.0, q_travel_stiff=300.0, stop_assist=0.8)
+    env = make_env("ridegym/ActiveSeat-v0", 2, duration_s=2.0, road="D", randomize=False)
+    obs, _ = env.reset(seed=1)
+    whole, named = AdaptiveLQG(env.core, design), AdaptiveLQG.for_env(env, **asdict(design))
+    assert whole.gains.q_travel == named.gains.q_travel == 80.0
+    s1, s2 = np.zeros((2, whole.state_size())), np.zeros((2, named.state_size()))
+    for _ in range(50):
+        a1, s1 = whole.act(np.asarray(obs, float), s1)
+        a2, s2 = named.act(np.asarray(obs, float), s2)
+        np.testing.assert_array_equal(a1, a2)
+        obs, *_ = env.step(np.clip(a1, -1, 1).reshape(2, 1).astype(np.float32))
