@@ -40,9 +40,7 @@ The LQG also clips each sensor's innovation at ``innovation_gate`` (default
 3) sigmas of its steady-state innovation covariance: an end-stop contact is
 an outlier for its linear model, and without the gate one contact could turn
 the Kalman estimate into garbage and the force into a saturated limit cycle
-(road D, seed 0, 50 s, tuned on road C: ride index 13.8 m/s^2 ungated, 1.1
-gated; 18 of 20 random 50 s episodes above 2 m/s^2 ungated, none gated; on
-road C the gate never acts: 0.2748 either way). ``innovation_gate=None``
+(docs/DESIGN_NOTES.md has the measurement). ``innovation_gate=None``
 switches it off.
 """
 

@@ -67,8 +67,7 @@ class MPC(LQG):
     r.m.s. (over ``tube_s``) of the error of its own one-period travel prediction (the travel measured a period
     later against the plan's), never below :data:`TUBE_MIN` of it: the plan keeps its limit, but the plant,
     whose occupant's stiffness and damping, nonlinearity and tyre lift-off it does not know, does not follow it
-    exactly; on a rough road the errors grow (1.3 mm r.m.s., 5 mm at most, on E at 110 km/h) and so does the
-    margin. 0 (the no-road seat's default) switches it off.
+    exactly; on a rough road the errors grow (docs/DESIGN_NOTES.md) and so does the margin. 0 (the no-road seat's default) switches it off.
 
     **Gains**: ``q_travel`` 30 (a light travel weight: the stroke is the constraint's job), the 1 s horizon
     of the no-road seat, the 0.9-stroke soft limit of the preview seat: chosen by ``examples/tune_mpc.py`` on

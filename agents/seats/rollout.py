@@ -118,7 +118,7 @@ def _run_episodes(env, ctrl, obs, k0: int, record: bool) -> np.ndarray | None:
 def single_blas_thread() -> Any:
     """A context with BLAS on one thread: the controllers' small matrix products in the control loop gain
     nothing from threads, and OpenBLAS's spinning threads slowed the simulator's own (numba) threads
-    3-fold at 400 members (44.8 s against 15.2 s for the same runs)."""
+    (docs/DESIGN_NOTES.md)."""
     from threadpoolctl import threadpool_limits
 
     return threadpool_limits(1, user_api="blas")
