@@ -156,10 +156,16 @@ class AdaptiveLQG(Controller):
     may_be_infinite = ("rms_soft", "rms_stiff", "disp_soft", "disp_stiff", "travel_soft", "travel_stiff")
     OCCUPANT_MASSES_KG = OCCUPANT_MASSES_KG
 
-    def __init__(self, core: SeatControlCore, gains: AdaptiveLQGGains | None = None, /, **changes: Any):
+    def __init__(self, core: SeatControlCore, gains: AdaptiveLQGGains | None = None, **changes: Any):
         """``gains``: the design (default :class:`AdaptiveLQGGains`'s, the shipped range tuning's defaults);
         ``changes``: gains to change in it by name (``AdaptiveLQG(core, q_travel=80.0)``)."""
         super().__init__(core)
+        if gains is not None and not isinstance(gains, AdaptiveLQGGains):
+            raise TypeError(f"gains={gains!r} must be an AdaptiveLQGGains (or give the gains by name)")
+        bad = sorted(set(changes) - {f.name for f in fields(AdaptiveLQGGains)})
+        if bad:
+            raise ValueError(f"AdaptiveLQG has no gain {', '.join(map(repr, bad))}; its gains: "
+                             f"{', '.join(f.name for f in fields(AdaptiveLQGGains))}")
         g = self.gains = replace(gains or AdaptiveLQGGains(), **changes)
         self.thresholds = {}
         for name in ("rms", "disp", "travel"):

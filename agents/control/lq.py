@@ -189,14 +189,24 @@ class LQG(_LQBase):
         f, state[:, self.ne:self.ne + self.nf] = self._control(xe, state[:, self.ne:self.ne + self.nf], obs, residual)
         return self._time_update(state, xe, f)
 
+    def _one_law(self) -> bool:
+        """Whether the force is this class's LQ law (``_force``, ``_limited``): then a residual step's halves
+        evaluate it once. A subclass that plans instead (``_control``, ``_apply``: the MPCs) takes the generic
+        halves, which run its ``act`` twice."""
+        return type(self)._control is LQG._control and type(self)._apply is _LQBase._apply
+
     def residual_begin(self, obs: np.ndarray, state: np.ndarray, action: bool = True) -> tuple[np.ndarray | None, Any]:
         """The measurement update and the LQ law's force, once for both halves of a residual step (see
         :meth:`Controller.residual_begin`); ``action=False``: without the residual-free action (None)."""
+        if not self._one_law():
+            return Controller.residual_begin(self, obs, state)
         xe = self._measured(obs, state)
         f_law = self._force(xe[:, :self.nx], state[:, self.ne:self.ne + self.nf])
         return (self._limited(f_law, obs, None) / self.fmax if action else None), (obs, xe, f_law)
 
     def residual_end(self, pending: Any, state: np.ndarray, residual: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        if not self._one_law():
+            return Controller.residual_end(self, pending, state, residual)
         obs, xe, f_law = pending
         ne, nf = self.ne, self.nf
         f = self._limited(f_law, obs, residual)

@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 
@@ -14,7 +13,7 @@ from ridegym.envs.core import SENSOR_NOISE_STD
 from ridegym.plant import weighted_model, zoh
 from ridegym.simulation import member_human
 
-from .base import Controller, rows_times
+from .base import rows_times
 from .lq import LQG, OCCUPANT_MASSES_KG, nearest_design, occupant_masses
 
 TUBE_MIN = 0.5
@@ -249,13 +248,6 @@ class MPC(LQG):
         f, state = self._act_planned(obs, state, residual)
         state[:, ip] = 0.0 if self._pred is None else self._pred
         return f, state
-
-    def residual_begin(self, obs: np.ndarray, state: np.ndarray, action: bool = True) -> tuple[np.ndarray | None, Any]:
-        """The generic two halves (:meth:`Controller.residual_begin`): the plan's residual enters its solve."""
-        return Controller.residual_begin(self, obs, state)
-
-    def residual_end(self, pending: Any, state: np.ndarray, residual: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
-        return Controller.residual_end(self, pending, state, residual)
 
     def _act_planned(self, obs, state, residual):
         if self.preview_s == 0:

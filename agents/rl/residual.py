@@ -67,7 +67,7 @@ def residual_begin(base: Controller, obs: np.ndarray, state: np.ndarray) -> tupl
     its law evaluated here, and :func:`residual_step` adds the residual and propagates the estimate.
     """
     a0, pending = base.residual_begin(obs, state[:, :base.state_size()])
-    return augment(obs, a0, state), pending
+    return augment(obs, a0, state), (obs, pending)
 
 
 def residual_observation(base: Controller, obs: np.ndarray, state: np.ndarray) -> np.ndarray:
@@ -97,7 +97,11 @@ def residual_step(base: Controller, obs: np.ndarray, state: np.ndarray, action: 
     if pending is None:
         total, state[:, :kb] = base.act_with_residual(obs, state[:, :kb], r)
     else:
-        total, state[:, :kb] = base.residual_end(pending, state[:, :kb], r)
+        begun_on, begun = pending
+        if begun_on is not obs:
+            raise ValueError("residual_step: pending is residual_begin's for other observations; pass the same obs "
+                             "array to both (or pending=None for the whole step)")
+        total, state[:, :kb] = base.residual_end(begun, state[:, :kb], r)
     return total, state
 
 

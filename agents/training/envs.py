@@ -87,9 +87,11 @@ class BaseControllerVecEnv(VecEnvWrapper):
     def step_async(self, actions: np.ndarray) -> None:
         # the occupants of the episodes now running: a copy that ends resets before its terminal observation
         self._masses = getattr(self.base.core, "occupant_mass_kg", np.zeros(self.num_envs)).copy()
-        assert self._obs is not None, "step_async before reset"
+        if self._obs is None:
+            raise RuntimeError("step_async before reset: the residual wrapper has no observation to act on")
+        pending, self._pending = self._pending, None  # a begun step is finished once (None: the whole step)
         total, self._state = residual_step(self.base, self._obs, self._state, actions, self.scale, self.fade,
-                                           self.stroke, self.washout_s, pending=self._pending)
+                                           self.stroke, self.washout_s, pending=pending)
         self.venv.step_async(total.reshape(self.num_envs, 1))
 
     def step_wait(self) -> Any:

@@ -376,7 +376,9 @@ def test_the_preview_mpcs_tube_keeps_it_off_the_stops_where_its_plan_alone_does_
 def test_a_residual_step_in_two_halves_is_the_whole_step_and_its_first_half_changes_nothing(seat):
     """A residual policy sees the base's action before it acts: ``residual_begin`` gives that action and
     ``residual_end`` finishes the same step (one estimate update, one law evaluation), with the same action
-    and state as the whole step, ``act_with_residual``, bit for bit; the begun step can be dropped."""
+    and state as the whole step, ``act_with_residual``, bit for bit; the begun step can be dropped. The actions
+    are also those of 0.9.0, which ran the base twice (its sums of |action| pinned: a regression check, since
+    ``act`` itself is now built of the two halves)."""
     from agents import make_env
     from agents.control.registry import make_controller
 
@@ -387,6 +389,7 @@ def test_a_residual_step_in_two_halves_is_the_whole_step_and_its_first_half_chan
     ctrl = make_controller(seat, env, **kw)
     state = np.zeros((4, ctrl.state_size()))
     rng = np.random.default_rng(0)
+    sums = np.zeros(2)
     for _ in range(120):  # a rough road, large residuals: the guard, the gate, the assist and the fade all act
         o = np.asarray(obs, float)
         before = state.copy()
@@ -399,7 +402,11 @@ def test_a_residual_step_in_two_halves_is_the_whole_step_and_its_first_half_chan
         total, state = ctrl.residual_end(pending, state, r)
         np.testing.assert_array_equal(total, whole)
         np.testing.assert_array_equal(state, s_whole)
+        sums += np.abs(a0).sum(), np.abs(total).sum()
         obs, *_ = env.step(np.clip(total, -1, 1).reshape(4, 1).astype(np.float32))
+    v090 = {"lqg": (191.52393513411312, 196.39297610606394), "adaptive_lqg": (171.41379273714765, 189.33981110050496),
+            "skyhook": (56.451875165291845, 129.60507166879574)}  # 0.9.0 (a4a31ce), the same script
+    np.testing.assert_allclose(sums, v090[seat], rtol=1e-9)
 
 
 def test_the_adaptive_lqgs_gains_are_one_typed_design_that_checks_itself():
@@ -415,8 +422,13 @@ def test_the_adaptive_lqgs_gains_are_one_typed_design_that_checks_itself():
         AdaptiveLQGGains(stop_assist=1.2)
     with pytest.raises(ValueError, match="travel_soft < travel_stiff"):
         AdaptiveLQGGains(travel_soft=0.9, travel_stiff=0.8)
+    one = make_env("ridegym/ActiveSeat-v0", 1, duration_s=1.0)
     with pytest.raises(ValueError, match="has no gain 'q_travl'"):
-        AdaptiveLQG.for_env(make_env("ridegym/ActiveSeat-v0", 1, duration_s=1.0), q_travl=3.0)
+        AdaptiveLQG.for_env(one, q_travl=3.0)
+    with pytest.raises(ValueError, match="has no gain 'q_travl'"):
+        AdaptiveLQG(one.core, q_travl=3.0)
+    with pytest.raises(TypeError, match="must be an AdaptiveLQGGains"):
+        AdaptiveLQG(one.core, {"q_travel": 3.0})
     design = AdaptiveLQGGains(q_travel=80.0, q_travel_stiff=300.0, stop_assist=0.8)
     env = make_env("ridegym/ActiveSeat-v0", 2, duration_s=2.0, road="D", randomize=False)
     obs, _ = env.reset(seed=1)
@@ -428,3 +440,20 @@ def test_the_adaptive_lqgs_gains_are_one_typed_design_that_checks_itself():
         a2, s2 = named.act(np.asarray(obs, float), s2)
         np.testing.assert_array_equal(a1, a2)
         obs, *_ = env.step(np.clip(a1, -1, 1).reshape(2, 1).astype(np.float32))
+
+
+def test_a_begun_residual_step_is_finished_only_on_its_own_observations():
+    """``residual_step`` refuses a ``pending`` begun on other observations (it would finish another step)."""
+    from agents import make_env
+    from agents.rl.residual import residual_begin, residual_step
+
+    env = make_env("ridegym/ActiveSeat-v0", 2, duration_s=1.0)
+    obs, _ = env.reset(seed=0)
+    base = AdaptiveLQG.for_env(env)
+    o = np.asarray(obs, float)
+    state = np.zeros((2, base.state_size()))
+    _, pending = residual_begin(base, o, state)
+    with pytest.raises(ValueError, match="other observations"):
+        residual_step(base, o.copy(), state, np.zeros(2), 0.1, pending=pending)
+    total, _ = residual_step(base, o, state, np.zeros(2), 0.1, pending=pending)
+    assert total.shape == (2,)
