@@ -48,7 +48,8 @@ class MPC(LQG):
       ``preview_sensor=PreviewSensor.production()`` for a production camera's noise, latency and range) and
       under the rear wheel, which the front wheel has already passed; the prediction takes them as a known input
       (linear between the periods), and the terminal cost is taken about the equilibrium on the road at the
-      horizon's end. The horizon is the preview.
+      horizon's end. The plan's horizon is at least the preview; beyond it the road is held at its last previewed
+      height (:data:`PLAN_BEYOND_PREVIEW_S`).
 
     **The occupant**: a design bank over body mass, as the adaptive LQG's: one design per mass of
     ``occupant_masses_kg`` (:data:`OCCUPANT_MASSES_KG`, 45-125 kg, the environment's nominal occupant scaled to
@@ -74,7 +75,7 @@ class MPC(LQG):
     ``r_force`` 0.05 as the LQ seats and the bound.
     """
 
-    def __init__(self, core, *, r_force: float = 0.05, q_travel: float = 30.0, horizon_s: float = 1.0,
+    def __init__(self, core, *, r_force: float = 0.05, q_travel: float = 30.0, horizon_s: float | None = None,
                  blocks: tuple[int, ...] | None = None, travel_limit: float = 0.9, slack_weight: float = 1e3,
                  preview_s: float = 0.0, member: int = 0, road_class: str | None = "C", sensor_std=None,
                  innovation_gate: float | None = None, human=None, occupant_masses_kg=OCCUPANT_MASSES_KG,
@@ -134,8 +135,11 @@ class MPC(LQG):
         if not (is_number(preview_s) and 0 <= preview_s <= 5.0):
             raise ValueError(f"preview_s={preview_s!r} must be in [0, 5] s (0: no road knowledge)")
         self.preview_s = float(preview_s)
-        if self.preview_s > 0:
-            horizon_s = self.preview_s
+        if horizon_s is None:  # the default: 1 s without road knowledge, the preview with it
+            horizon_s = self.preview_s if self.preview_s > 0 else 1.0
+        elif self.preview_s > 0 and is_number(horizon_s) and horizon_s < self.preview_s - 1e-9:
+            raise ValueError(f"horizon_s={horizon_s!r} must be at least the preview, preview_s={self.preview_s:g} s "
+                             "(beyond the preview the plan holds the road at its last previewed height)")
         n_periods = int(round(float(horizon_s) / self.dt)) if is_number(horizon_s) else 0
         if not 1 <= n_periods <= 500:
             raise ValueError(f"horizon_s={horizon_s!r} must hold 1-500 control periods of {self.dt:g} s")
@@ -193,10 +197,17 @@ class MPC(LQG):
         rear alternating: the preview sensor's reading (the rear wheel's from the front wheel's past)."""
         core = self.core
         rows = self.rows if self.rows is not None else np.arange(core.n)
-        ahead = core.speed_ms[rows, None] * self._t_k[None, :]
+        v = core.speed_ms[rows, None]
+        ahead = v * self._t_k[None, :]
         k = self._t_k.size
-        # through the environment's preview sensor (its noise and reach): the front wheel's, then the rear's
-        z = core.preview_reading(np.hstack([ahead, ahead - self.wheelbase]), rows)
+        # through the environment's preview sensor (its noise and reach): the front wheel's, then the rear's; a
+        # plan longer than the preview holds each wheel's road at the last previewed height (the best guess of a
+        # road whose heights integrate white noise)
+        front, rear = ahead, ahead - self.wheelbase
+        if self._t_k[-1] > self.preview_s + 1e-9:
+            reach = v * self.preview_s
+            front, rear = np.minimum(front, reach), np.minimum(rear, reach)
+        z = core.preview_reading(np.hstack([front, rear]), rows)
         W = np.empty((rows.size, 2 * k))
         W[:, 0::2], W[:, 1::2] = z[:, :k], z[:, k:]
         return W
@@ -313,8 +324,16 @@ class MPC(LQG):
         return np.asarray(x[:nv]) * fmax
 
 
+PLAN_BEYOND_PREVIEW_S = 0.25
+"""How far the preview MPC plans beyond its preview (s): there the road is held at its last previewed height (mean
+ratio to passive 0.2852 against 0.2884 with the plan ending at the 0.5 s preview, on the MPC's tuning
+conditions; 0.5 s beyond gave 0.2848 at twice the compute; docs/DESIGN_NOTES.md)."""
+
+
 class MPCPreview(MPC):
-    """:class:`MPC` with 0.5 s of road preview (``preview_s``; the horizon is the preview).
+    """:class:`MPC` with 0.5 s of road preview (``preview_s``), planning ``beyond_s`` further (default
+    :data:`PLAN_BEYOND_PREVIEW_S`; 0: the plan ends at the preview), the road there held at its last previewed
+    height.
 
     Its Kalman filter is the plant's alone, the road under the wheels a known input (the LQG's filter guesses
     the road as leaky integrated noise; overwritten by the known road, that filter diverged). ``q_travel`` 30 and
@@ -324,12 +343,16 @@ class MPCPreview(MPC):
     def __init__(self, core, *, r_force: float = 0.05, q_travel: float = 30.0, blocks: tuple[int, ...] | None = None,
                  travel_limit: float = 0.9, slack_weight: float = 1e3, preview_s: float = 0.5, member: int = 0,
                  road_class: str | None = "C", sensor_std=None, human=None, occupant_masses_kg=OCCUPANT_MASSES_KG,
-                 tube: float = 2.0, tube_s: float = 1.0):
+                 tube: float = 2.0, tube_s: float = 1.0, beyond_s: float = PLAN_BEYOND_PREVIEW_S):
         if not (is_number(preview_s) and preview_s > 0):
             raise ValueError(f"preview_s={preview_s!r} must be > 0 s (the no-preview seat is 'mpc')")
+        if not (is_number(beyond_s) and 0 <= beyond_s <= 5.0):
+            raise ValueError(f"beyond_s={beyond_s!r} must be in [0, 5] s beyond the preview")
+        horizon_s = float(preview_s) + float(beyond_s)
         if blocks is None:
-            blocks = _preview_blocks(int(round(preview_s * core.cfg.control_hz)))
-        super().__init__(core, r_force=r_force, q_travel=q_travel, blocks=blocks, travel_limit=travel_limit,
+            blocks = _preview_blocks(int(round(horizon_s * core.cfg.control_hz)))
+        super().__init__(core, r_force=r_force, q_travel=q_travel, horizon_s=horizon_s, blocks=blocks,
+                         travel_limit=travel_limit,
                          slack_weight=slack_weight, preview_s=preview_s, member=member, road_class=road_class,
                          sensor_std=sensor_std, human=human, occupant_masses_kg=occupant_masses_kg, tube=tube,
                          tube_s=tube_s)
@@ -461,4 +484,4 @@ def _default_blocks(n: int) -> tuple[int, ...]:
     return tuple(out)
 
 
-__all__ = ["TUBE_MIN", "PLAN_LEAK", "MPC", "MPCPreview", "RoadRelativeLQG"]
+__all__ = ["TUBE_MIN", "PLAN_LEAK", "PLAN_BEYOND_PREVIEW_S", "MPC", "MPCPreview", "RoadRelativeLQG"]

@@ -457,3 +457,31 @@ def test_a_begun_residual_step_is_finished_only_on_its_own_observations():
         residual_step(base, o.copy(), state, np.zeros(2), 0.1, pending=pending)
     total, _ = residual_step(base, o, state, np.zeros(2), 0.1, pending=pending)
     assert total.shape == (2,)
+
+
+def test_the_preview_mpc_plans_beyond_its_preview_on_the_road_held_at_its_last_previewed_height():
+    """A plan longer than the preview reads no road beyond the preview: past it, each wheel's road is the last
+    previewed height (the best guess of a road whose heights integrate white noise); a plan shorter than its
+    preview is refused, and with the plan ending at the preview (``beyond_s=0``) it is the preview."""
+    from agents import make_env
+    from agents.control.mpc import PLAN_BEYOND_PREVIEW_S, MPCPreview
+
+    env = make_env("ridegym/ActiveSeat-v0", 2, duration_s=5.0, road="D", speed_kmh=72.0, randomize=False)
+    env.reset(seed=2)
+    seat = MPCPreview.for_env(env, occupant_masses_kg=None)
+    assert seat.horizon_s == pytest.approx(0.5 + PLAN_BEYOND_PREVIEW_S) and PLAN_BEYOND_PREVIEW_S > 0
+    W = seat.road_preview()
+    k = seat._t_k.size
+    front, rear = W[:, 0::2], W[:, 1::2]
+    n_prev = int(round(0.5 / seat.dt))
+    np.testing.assert_array_equal(front[:, n_prev:], np.repeat(front[:, [n_prev]], k - n_prev, axis=1))
+    v, L = 20.0, float(env.core.wheelbase)
+    j = int(np.ceil((0.5 + L / v) / seat.dt))  # from here the rear wheel has reached the preview's end
+    if j < k:
+        np.testing.assert_allclose(rear[:, j:], front[:, [n_prev]].repeat(k - j, axis=1), atol=1e-12)
+    assert np.any(np.diff(front[:, :n_prev + 1], axis=1) != 0)  # inside the preview the road is read
+    with pytest.raises(ValueError, match="at least the preview"):
+        from agents.control.mpc import MPC
+        MPC.for_env(env, preview_s=0.5, horizon_s=0.3, occupant_masses_kg=None)
+    short = MPCPreview.for_env(env, occupant_masses_kg=None, beyond_s=0.0)
+    assert short.horizon_s == pytest.approx(0.5)
