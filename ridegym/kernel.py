@@ -1033,6 +1033,27 @@ observe_serial = njit(cache=True, error_model="numpy", fastmath=_FM)(_named(_obs
 
 
 @njit(cache=True)
+def road_heights(z: np.ndarray, road_rows: np.ndarray, x0: float, dx: float, P: np.ndarray, speed: np.ndarray,
+                 wheelbase: np.ndarray, n: int, dt: float, sel: np.ndarray, d: np.ndarray, out: np.ndarray) -> None:
+    """``out`` (len(sel), k) <- the road heights (m) ``d`` metres ahead of the front wheels of members ``sel`` at
+    step ``n``: ``d`` (len(sel), k), or (1, k) the same for all. ``z`` (roads, samples) the profiles on the grid
+    ``x0 + dx i`` (m), member b's row ``road_rows[b]``, its front wheel at ``P[b, P_XSTART] + speed[b] (n -
+    P[b, P_N0]) dt + wheelbase[b]``; linear between the samples, held at a profile's ends. The preview's reading
+    of the road ahead (``Simulator.road_ahead``), in one pass."""
+    last = z.shape[1] - 1.000001
+    for i in range(out.shape[0]):
+        b = sel[i]
+        r = road_rows[b]
+        x_front = P[b, P_XSTART] + speed[b] * ((n - P[b, P_N0]) * dt) + wheelbase[b]
+        di = i if d.shape[0] > 1 else 0
+        for j in range(out.shape[1]):
+            idx = min(max((x_front + d[di, j] - x0) / dx, 0.0), last)
+            i0 = int(idx)
+            w = idx - i0
+            out[i, j] = (1 - w) * z[r, i0] + w * z[r, i0 + 1]
+
+
+@njit(cache=True)
 def state_jacobian(p: np.ndarray, cs: float, seat_kind: int, coupling: int, A: np.ndarray) -> None:
     """``A`` (NY, NY) <- d(dy/dt)/dy about the static equilibrium of parameter row ``p`` (linear human, flat road,
     no actuator command, seat damping ``cs``): central differences of :func:`rhs`, exact for the linear
@@ -1078,4 +1099,4 @@ __all__ = ["NY", "P_M1", "P_M2", "P_M3", "P_J1", "P_J2", "P_J3", "P_LTH", "P_LTR
            "STATUS_NONPHYSICAL", "NONPHYSICAL_TRAVEL_M", "NONPHYSICAL_ACCELERATION", "NONPHYSICAL_ANGLE_RAD",
            "NONPHYSICAL_HIP_M", "spring_kinematics", "human_accelerations", "rhs",
            "measurement_accelerations", "sos_step", "exp_coefficients", "advance", "advance_serial",
-           "observe", "observe_serial", "state_jacobian"]
+           "observe", "observe_serial", "road_heights", "state_jacobian"]

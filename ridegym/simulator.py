@@ -96,6 +96,7 @@ class Simulator:
                  substeps=1, n_steps: int = 0, ride_components: str = "paper", open_ended: bool = False):
         self.P = P
         self.B = P.shape[0]
+        self._all_members = np.arange(self.B, dtype=np.int64)  # rows=None of road_ahead
         self.seat = seat_kind
         self.human = human_kind
         self.coupling = coupling
@@ -415,19 +416,19 @@ class Simulator:
         if r is None:
             raise ValueError("a rig-driven simulator has no road ahead")
         d = numeric_array("distances_m", distances_m)
-        sel = np.arange(self.B) if rows is None else np.asarray(rows, np.int64)
-        if sel.ndim != 1 or (sel.size and (sel.min() < 0 or sel.max() >= self.B)):
-            raise ValueError(f"rows must be member indices in [0, {self.B}), got {rows!r}")
+        if rows is None:
+            sel = self._all_members
+        else:
+            sel = np.asarray(rows, np.int64)
+            if sel.ndim != 1 or (sel.size and (sel.min() < 0 or sel.max() >= self.B)):
+                raise ValueError(f"rows must be member indices in [0, {self.B}), got {rows!r}")
         if not (d.ndim == 1 or (d.ndim == 2 and d.shape[0] == sel.size)):
             raise ValueError(f"distances_m must have shape (k,) or ({sel.size}, k), got {d.shape}")
-        d = np.broadcast_to(d, (sel.size, d.shape[-1]))
-        x_front = self.P[sel, kernel.P_XSTART] + self.speed[sel] * self.member_time()[sel] + self._wheelbase[sel]
-        last = r.z.shape[1] - 1.000001
-        idx = np.clip((x_front[:, None] + d - r.x0) / r.dx, 0, last)
-        i0 = idx.astype(np.int64)
-        w = idx - i0
-        road_rows = r.index[sel, None]
-        return (1 - w) * r.z[road_rows, i0] + w * r.z[road_rows, i0 + 1]
+        d = np.ascontiguousarray(d.reshape(-1, d.shape[-1]))
+        out = np.empty((sel.size, d.shape[1]))
+        kernel.road_heights(r.z, r.index, float(r.x0), float(r.dx), self.P, self.speed, self._wheelbase, int(self.n),
+                            float(self.dt), np.ascontiguousarray(sel), d, out)
+        return out
 
     @property
     def diverged(self) -> np.ndarray:

@@ -191,9 +191,10 @@ class LQG(_LQBase):
 
     def _one_law(self) -> bool:
         """Whether the force is this class's LQ law (``_force``, ``_limited``): then a residual step's halves
-        evaluate it once. A subclass that plans instead (``_control``, ``_apply``: the MPCs) takes the generic
+        evaluate it once. A subclass that plans instead (``act``, ``_control``, ``_apply``: the MPCs) takes the generic
         halves, which run its ``act`` twice."""
-        return type(self)._control is LQG._control and type(self)._apply is _LQBase._apply
+        return (type(self).act is LQG.act and type(self)._control is LQG._control
+                and type(self)._apply is _LQBase._apply)
 
     def residual_begin(self, obs: np.ndarray, state: np.ndarray, action: bool = True) -> tuple[np.ndarray | None, Any]:
         """The measurement update and the LQ law's force, once for both halves of a residual step (see

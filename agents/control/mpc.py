@@ -13,6 +13,7 @@ from ridegym.envs.core import SENSOR_NOISE_STD
 from ridegym.plant import weighted_model, zoh
 from ridegym.simulation import member_human
 
+from . import mpc_step
 from .base import rows_times
 from .lq import LQG, OCCUPANT_MASSES_KG, nearest_design, occupant_masses
 
@@ -101,7 +102,6 @@ class MPC(LQG):
         self.travel_limit, self.slack_weight = float(travel_limit), float(slack_weight)
         self.tube, self.tube_s = float(tube), float(tube_s)
         self._ratio: np.ndarray | None = None  # this call's travel limit per row, in units of limit_m (the tube)
-        self._pred: np.ndarray | None = None  # the plan's travel at the end of this period, per row
         Ad, Bd, Q, S, R, P, Ct, Ew0, Ew1, Meq = self._planning_model()
         self.plan_model = {"Ad": Ad, "Bd": Bd, "Q": Q, "S": S, "R": R, "P": P}  # stage cost X'QX + 2X'Su + u'Ru
         c = _condense(Ad, Bd, Q, S, R, P, Ct, blocks, Ew0=Ew0, Ew1=Ew1, Meq=Meq)
@@ -121,6 +121,9 @@ class MPC(LQG):
         self._Aq = np.vstack([np.hstack([rows, -np.ones((N, 1))]), np.hstack([rows, np.ones((N, 1))])])
         self.nv = nv
         self._t_k = self.dt * np.arange(N + 1)  # the road's sample times over the horizon (preview)
+        self._interleave = np.stack([np.arange(N + 1), N + 1 + np.arange(N + 1)], axis=1).ravel()  # front, rear
+        self._preview_key: bytes | None = None  # the speeds of road_preview's cached distances
+        self._preview_distances = np.empty((0, 2 * (N + 1)))
         self.wheelbase = float(core.wheelbase)
         self.solves = 0  # QPs solved (members whose unconstrained plan broke a limit)
         self.failures = 0  # QPs the solver could not solve (the clipped unconstrained plan was applied)
@@ -129,6 +132,8 @@ class MPC(LQG):
             cls = "C" if str(cls).lower() == "flat" else str(cls).upper()
             self._preview_estimator(2 * math.pi ** 2 * road_mod.ROAD_CLASSES[cls] * road_mod.N0 ** 2
                                     * float(np.max(core.speed_ms)))
+        self._qp = None  # the DAQP workspace (made at the first solve)
+        self._compile_step()
 
     def _horizon(self, preview_s, horizon_s, blocks, travel_limit, slack_weight, tube, tube_s) -> tuple[int, tuple]:
         """Check the horizon's options (units and ranges in the class docstring); set ``preview_s``; return the
@@ -197,21 +202,20 @@ class MPC(LQG):
         """(B, 2 (N + 1)) the road heights under the front and rear wheels at the horizon's periods (m), front and
         rear alternating: the preview sensor's reading (the rear wheel's from the front wheel's past)."""
         core = self.core
-        rows = self.rows if self.rows is not None else np.arange(core.n)
-        v = core.speed_ms[rows, None]
-        ahead = v * self._t_k[None, :]
-        k = self._t_k.size
-        # through the environment's preview sensor (its noise and reach): the front wheel's, then the rear's; a
-        # plan longer than the preview holds each wheel's road at the last previewed height (the best guess of a
-        # road whose heights integrate white noise)
-        front, rear = ahead, ahead - self.wheelbase
-        if self._t_k[-1] > self.preview_s + 1e-9:
-            reach = v * self.preview_s
-            front, rear = np.minimum(front, reach), np.minimum(rear, reach)
-        z = core.preview_reading(np.hstack([front, rear]), rows)
-        W = np.empty((rows.size, 2 * k))
-        W[:, 0::2], W[:, 1::2] = z[:, :k], z[:, k:]
-        return W
+        v = core.speed_ms if self.rows is None else core.speed_ms[self.rows]
+        key = v.tobytes()
+        if key != self._preview_key:  # the distances of the horizon's periods at these speeds (m), made once
+            ahead = v[:, None] * self._t_k[None, :]
+            # through the environment's preview sensor (its noise and reach): the front wheel's, then the rear's; a
+            # plan longer than the preview holds each wheel's road at the last previewed height (the best guess of
+            # a road whose heights integrate white noise)
+            front, rear = ahead, ahead - self.wheelbase
+            if self._t_k[-1] > self.preview_s + 1e-9:
+                reach = v[:, None] * self.preview_s
+                front, rear = np.minimum(front, reach), np.minimum(rear, reach)
+            self._preview_key, self._preview_distances = key, np.ascontiguousarray(np.hstack([front, rear]))
+        z = core.preview_reading(self._preview_distances, self.rows)
+        return z[:, self._interleave]
 
     def _preview_estimator(self, S_w: float) -> None:
         """The Kalman filter of a preview seat: the plant alone, the road heights under the wheels a known input
@@ -243,81 +247,89 @@ class MPC(LQG):
         return super().state_size() + 2  # and the tube's: the plan's travel for now, the mean square of its error
 
     def act(self, obs: np.ndarray, state: np.ndarray, residual: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-        if self.bank is not None:  # each row by the design for its occupant, each design on its rows alone
-            idx = self.design_index(obs.shape[0])
-            f = np.empty(obs.shape[0])
-            for k in np.unique(idx):
-                sel = np.flatnonzero(idx == k)
-                design = self.bank[k]
-                design.rows = sel if self.rows is None else self.rows[sel]
-                f[sel], state[sel] = design.act(obs[sel], state[sel], None if residual is None else residual[sel])
-            return f, state
-        ip = self.ne + self.nf + 1
-        err = obs[:, 2] - state[:, ip]  # the travel now against what the last plan said it would be
-        state[:, ip + 1] += min(self.dt / self.tube_s, 1.0) * (err * err - state[:, ip + 1])
-        self._ratio = np.clip(1.0 - self.tube * np.sqrt(state[:, ip + 1]) / self.limit_m, TUBE_MIN, 1.0)
-        self._pred = None
-        f, state = self._act_planned(obs, state, residual)
-        state[:, ip] = 0.0 if self._pred is None else self._pred
+        if self.bank is None:
+            return self._step(np.asarray(obs, float), state, residual)
+        # each row by the design for its occupant, each design on its rows alone
+        idx = self.design_index(obs.shape[0])
+        if idx.size and np.all(idx == idx[0]):  # one design for all (a single occupant, or one mass class)
+            design = self.bank[idx[0]]
+            design.rows = self.rows
+            return design._step(np.asarray(obs, float), state, residual)
+        f = np.empty(obs.shape[0])
+        for k in np.unique(idx):
+            sel = np.flatnonzero(idx == k)
+            design = self.bank[k]
+            design.rows = sel if self.rows is None else self.rows[sel]
+            f[sel], state[sel] = design._step(np.asarray(obs[sel], float), state[sel],
+                                              None if residual is None else residual[sel])
         return f, state
 
-    def _act_planned(self, obs, state, residual):
-        if self.preview_s == 0:
-            return super().act(obs, state, residual)
-        m, nx, ne, nf = self.model, self.nx, self.ne, self.nf
-        xe = state[:, :nx]
-        xf = state[:, ne:ne + nf]
-        u_prev = state[:, ne + nf]
-        self._W = W = self.road_preview()  # the road from now over the horizon
-        innov = obs[:, :4] - rows_times(xe, m.Cy.T) - u_prev[:, None] * m.Dy[:, 0] - rows_times(W[:, :2], m.Dw.T)
-        xe = xe + rows_times(innov, self.Lp.T)
-        f, state[:, ne:ne + nf] = self._control(np.hstack([xe, W[:, :2]]), xf, obs, residual)
-        state[:, :nx] = (rows_times(xe, self.Ap.T) + f[:, None] * self.Bp[:, 0] + rows_times(W[:, :2], self.Ep0.T)
-                         + rows_times(W[:, 2:4], self.Ep1.T))
-        state[:, nx:ne] = W[:, :2]
-        state[:, ne + nf] = f
-        return f / self.fmax, state
-
-    def _control(self, xe: np.ndarray, xf: np.ndarray, obs: np.ndarray, residual):
-        nx = self.nx
-        if self._Fw is None:
-            X0 = np.hstack([xe[:, :nx], xf, xe[:, nx:]])
-            v = -rows_times(X0, self._Hinv_F.T)
-            trv0 = rows_times(X0, self._trv_x.T)
-            W = None
-        else:
-            X0 = np.hstack([xe[:, :nx], xf])
-            W = self._W
-            assert self._Hinv_Fw is not None  # with road terms, so is their solve
-            v = -(rows_times(X0, self._Hinv_F.T) + rows_times(W, self._Hinv_Fw.T))
-            trv0 = rows_times(X0, self._trv_x.T) + rows_times(W, self._trv_w.T)
-        travel = trv0 + rows_times(v, self._trv_v.T)
-        ratio = np.ones(len(v)) if self._ratio is None else self._ratio
-        bad = (np.max(np.abs(v), axis=1) > self.fmax) | (np.max(np.abs(travel), axis=1) > self.limit_m * ratio)
+    def _step(self, obs: np.ndarray, state: np.ndarray, residual: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        """One control step of this design on all ``obs``'s rows (see :mod:`agents.control.mpc_step`): the tube,
+        the estimate's update, the plan (a QP where the unconstrained plan breaks a limit), the time update."""
+        n = obs.shape[0]
+        work = state if state.flags.c_contiguous and state.dtype == np.float64 else np.ascontiguousarray(state, float)
+        W = self.road_preview() if self.preview_s > 0 else np.empty((n, 0))
+        nv, N = self.nv, self._trv_v.shape[0]
+        v, trv0, fv = np.empty((n, nv)), np.empty((n, N)), np.empty((n, nv))
+        e_post, ratio, bad = np.empty((n, self._layout[0])), np.empty(n), np.empty(n, dtype=np.bool_)
+        mpc_step.plan_rows(np.ascontiguousarray(obs[:, :4]), np.ascontiguousarray(obs[:, 2]), work, W, self._layout,
+                           self._tube_args, self._meas, self._plan, v, trv0, fv, e_post, ratio, bad)
+        self._ratio = ratio
         for b in np.flatnonzero(bad):
-            fv = rows_times(X0[b:b + 1], self._F.T)[0]
-            if W is not None:
-                fv = fv + rows_times(W[b:b + 1], self._Fw.T)[0]
-            v[b] = self._solve(fv, trv0[b], float(ratio[b]))
-        self._pred = trv0[:, 0] + v @ self._trv_v[0]
-        f = v[:, 0]
-        if residual is not None:
-            f = np.clip(f + residual * self.fmax, -self.fmax, self.fmax)
-        xf_next = (rows_times(np.hstack([xe[:, :nx], xf]), self.Ad.T) + f[:, None] * self.Bd[:, 0])[:, nx:]
-        return f, xf_next
+            v[b] = self._solve(fv[b], trv0[b], float(ratio[b]))
+        action = np.empty(n)
+        res = np.zeros(n) if residual is None else np.ascontiguousarray(residual, float).reshape(n)
+        mpc_step.finish_rows(work, W, self._layout, self.fmax, v, trv0, self._trv_v0, e_post, res,
+                             residual is not None, self._dyn, action)
+        if work is not state:
+            state[:] = work
+        return action, state
+
+    def _compile_step(self) -> None:
+        """The matrices of :mod:`agents.control.mpc_step`'s two halves, C-contiguous (see there)."""
+        nx, nf, ne = self.nx, self.nf, self.ne
+        c = np.ascontiguousarray
+        if self.preview_s > 0:
+            m = self.model
+            ne_m, tail = nx, 0
+            self._meas = (c(m.Cy), c(m.Dy[:, 0]), c(m.Dw), np.full(4, np.inf), c(self.Lp))
+            Am, Bm, E0, E1 = self.Ap, self.Bp[:, 0], self.Ep0, self.Ep1
+            Fw, HiFw, trv_w = self._Fw, self._Hinv_Fw, self._trv_w
+        else:
+            ne_m, tail = ne, ne - nx
+            gate = (np.full(4, np.inf) if self.gate_sigmas is None else self.gate_sigmas * self.innovation_sd)
+            self._meas = (c(self.Ce), c(self.De[:, 0]), np.zeros((4, 2)), c(gate, float), c(self.L))
+            Am, Bm, E0, E1 = self.Ae, self.Be[:, 0], np.zeros((ne, 2)), np.zeros((ne, 2))
+            Fw = HiFw = np.zeros((self.nv, 0))
+            trv_w = np.zeros((self._trv_v.shape[0], 0))
+        self._plan = tuple(c(M.T) for M in (self._Hinv_F, HiFw, self._trv_x, self._trv_v, trv_w, self._F, Fw))
+        self._dyn = (c(self.Ad[nx:, :]), c(self.Bd[nx:, 0]), c(Am), c(Bm), c(E0), c(E1))
+        self._trv_v0 = c(self._trv_v[0])
+        self._layout = np.array([ne_m, nx, nf, ne + nf, ne + nf + 1, tail], dtype=np.int64)
+        self._tube_args = np.array([self.tube, min(self.dt / self.tube_s, 1.0), self.limit_m, TUBE_MIN, self.fmax])
 
     def _solve(self, fv: np.ndarray, trv0: np.ndarray, ratio: float = 1.0) -> np.ndarray:
         """One member's constrained plan (v, one force per block, N) by DAQP, its travel within ``ratio`` times
         the limit (the tube); the unconstrained plan clipped to the force limit if the solver fails (counted in
-        ``self.failures``)."""
-        import daqp
-
+        ``self.failures``). One DAQP workspace per design, its matrices factorised once; every solve starts from
+        an empty active set, so a member's plan does not depend on what the workspace solved before."""
         nv, N, lim, fmax = self.nv, len(trv0), self.limit_m, self.fmax
-        f = np.concatenate([fv * fmax, [0.0]])
+        if self._qp is None:
+            import daqp
+
+            self._qp_f = np.zeros(nv + 1)
+            self._qp_upper = np.concatenate([np.ones(nv), [1e30], np.zeros(N), np.full(N, 1e30)])
+            self._qp_lower = np.concatenate([-np.ones(nv), [0.0], np.full(N, -1e30), np.zeros(N)])
+            self._qp_sense = np.zeros(nv + 1 + 2 * N, dtype=np.intc)
+            self._qp = daqp.Model()
+            self._qp.setup(self._Hq, self._qp_f, self._Aq, self._qp_upper, self._qp_lower, self._qp_sense)
+        self._qp_f[:nv] = fv * fmax
         r = trv0 / lim
-        upper = np.concatenate([np.ones(nv), [1e30], ratio - r, np.full(N, 1e30)])
-        lower = np.concatenate([-np.ones(nv), [0.0], np.full(N, -1e30), -ratio - r])
-        x, _, flag, _ = daqp.solve(self._Hq, f, self._Aq, upper, lower, np.zeros(nv + 1 + 2 * N, dtype=np.intc))
+        self._qp_upper[nv + 1:nv + 1 + N] = ratio - r
+        self._qp_lower[nv + 1 + N:] = -ratio - r
+        self._qp.update(f=self._qp_f, bupper=self._qp_upper, blower=self._qp_lower, sense=self._qp_sense)
+        x, _, flag, _ = self._qp.solve()
         self.solves += 1
         if flag < 1:
             self.failures += 1
@@ -382,6 +394,9 @@ class RoadRelativeLQG(MPC):
         return RoadRelativeLQG(self.core, r_force=design["r_force"], q_travel=design["q_travel"],
                                member=design["member"], road_class=design["road_class"],
                                sensor_std=design["sensor_std"], human=human, occupant_masses_kg=None)
+
+    def _step(self, obs: np.ndarray, state: np.ndarray, residual: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        return LQG.act(self, obs, state, residual)  # the LQG's step with this class's law; no plan, no tube
 
     def _control(self, xe: np.ndarray, xf: np.ndarray, obs: np.ndarray, residual):
         nx = self.nx

@@ -404,14 +404,15 @@ class SeatControlCore:
         when it lay ahead, with the same noise. ``rows``: only these members (then N = len(rows); the others'
         Generators are not drawn from)."""
         sen = self.preview_sensor
-        rows = np.arange(self.n) if rows is None else np.asarray(rows, int)
-        d = np.broadcast_to(np.asarray(distances_m, float), (rows.size, np.shape(distances_m)[-1]))
+        sel = np.arange(self.n) if rows is None else np.asarray(rows, int)
+        d = distances_m
         if math.isfinite(sen.range_m) or sen.latency_s > 0:
-            reach = np.maximum(sen.range_m - self.sim.speed[rows] * sen.latency_s, 0.0)
+            d = np.broadcast_to(np.asarray(distances_m, float), (sel.size, np.shape(distances_m)[-1]))
+            reach = np.maximum(sen.range_m - self.sim.speed[sel] * sen.latency_s, 0.0)
             d = np.minimum(d, reach[:, None])
-        z = self.sim.road_ahead(d, rows)
+        z = self.sim.road_ahead(d, None if rows is None else sel)
         if sen.noise_m > 0:
-            for i, b in enumerate(rows):
+            for i, b in enumerate(sel):
                 z[i] += sen.noise_m * self.rngs[b].standard_normal(z.shape[1])
         return z
 
