@@ -4,7 +4,8 @@
 
 Candidates: the no-road MPC's travel weight ``q_travel`` (10, 30, 100), its force weight ``r_force`` (0.02
 beside the LQ seats' 0.05) and its horizon (1 s beside 0.5 s); the preview MPC's soft travel limit
-``travel_limit`` (0.95, 0.9, 0.8 of the stroke; 0.95 is the clairvoyant bound's own margin). Conditions: roads C and E at 40, 80 and 110 km/h, road
+``travel_limit`` (0.95, 0.9, 0.8 of the stroke; 0.95 is the clairvoyant bound's own margin) and its Kalman filter's
+process noise ``filter_noise`` (1, 16, 256, 1024, 4096 times the road class's road-rate intensity). Conditions: roads C and E at 40, 80 and 110 km/h, road
 seeds 100 and 101 (the benchmark's are 3001-3015, the report's 0-2, the 60 km/h example's 0-2), occupants of
 55 kg and 100 kg (the ends of the operating range; each seat drives them by its occupant bank), 30 s scored
 from 5 s, on the default active-seat hardware; each candidate beside the tuned passive seat (1131 N s/m) on
@@ -33,7 +34,8 @@ def main() -> None:
     humans = ({"body_mass": 55.0}, {"body_mass": 100.0})
     grids = {"mpc": [{"q_travel": q} for q in (10.0, 30.0, 100.0)] + [{"q_travel": 30.0, "r_force": 0.02},
                                                                          {"q_travel": 30.0, "horizon_s": 1.0}],
-             "mpc_preview": [{"travel_limit": t} for t in (0.95, 0.9, 0.8)]}
+             "mpc_preview": [{"travel_limit": t, "filter_noise": 1.0} for t in (0.95, 0.9, 0.8)]
+             + [{"travel_limit": 0.95, "filter_noise": q} for q in (16.0, 256.0, 1024.0, 4096.0)]}
     if args.only:
         grids = {k: v for k, v in grids.items() if k == args.only}
     out = {}

@@ -64,6 +64,9 @@ class MPC(LQG):
     common case), the others are solved one by one. No end-stop clamp after the plan (``endstop_guard`` is
     None): the constraint is in the plan.
 
+    ``filter_noise`` scales the preview filter's process noise (a multiple of the road class's road-rate intensity;
+    no effect without preview, whose filter estimates the road itself).
+
     **The tube** (``tube``, ``tube_s``): the travel limit of the plan shrinks by ``tube`` times the running
     r.m.s. (over ``tube_s``) of the error of its own one-period travel prediction (the travel measured a period
     later against the plan's), never below :data:`TUBE_MIN` of it: the plan keeps its limit, but the plant,
@@ -81,7 +84,11 @@ class MPC(LQG):
                  blocks: tuple[int, ...] | None = None, travel_limit: float = 0.9, slack_weight: float = 1e3,
                  preview_s: float = 0.0, member: int = 0, road_class: str | None = "C", sensor_std=None,
                  innovation_gate: float | None = None, human=None, occupant_masses_kg=OCCUPANT_MASSES_KG,
-                 tube: float = 0.0, tube_s: float = 1.0):
+                 tube: float = 0.0, tube_s: float = 1.0, filter_noise: float = 1.0):
+        if not (is_number(filter_noise) and 1e-3 <= filter_noise <= 1e9):
+            raise ValueError(f"filter_noise={filter_noise!r} must be in [1e-3, 1e9] (a multiple of the road class's "
+                             "road-rate intensity)")
+        self.filter_noise = float(filter_noise)
         super().__init__(core, r_force=r_force, q_travel=q_travel, member=member, road_class=road_class,
                          sensor_std=sensor_std, endstop_guard=None,
                          innovation_gate=innovation_gate, human=human)
@@ -93,7 +100,7 @@ class MPC(LQG):
             design = dict(r_force=r_force, q_travel=q_travel, horizon_s=horizon_s, blocks=blocks,
                           travel_limit=travel_limit, slack_weight=slack_weight, preview_s=preview_s, member=member,
                           road_class=road_class, sensor_std=sensor_std, innovation_gate=innovation_gate,
-                          tube=tube, tube_s=tube_s)
+                          tube=tube, tube_s=tube_s, filter_noise=filter_noise)
             self.bank = [self._design_for(member_human(core.nominal, {"body_mass": float(mk)}), design)
                          for mk in self.masses]
 
@@ -130,7 +137,7 @@ class MPC(LQG):
         if self.preview_s > 0:
             cls = road_class or core.rand.road_classes[0]
             cls = "C" if str(cls).lower() == "flat" else str(cls).upper()
-            self._preview_estimator(2 * math.pi ** 2 * road_mod.ROAD_CLASSES[cls] * road_mod.N0 ** 2
+            self._preview_estimator(self.filter_noise * 2 * math.pi ** 2 * road_mod.ROAD_CLASSES[cls] * road_mod.N0 ** 2
                                     * float(np.max(core.speed_ms)))
         self._qp = None  # the DAQP workspace (made at the first solve)
         self._compile_step()
@@ -349,14 +356,19 @@ class MPCPreview(MPC):
     height.
 
     Its Kalman filter is the plant's alone, the road under the wheels a known input (the LQG's filter guesses
-    the road as leaky integrated noise; overwritten by the known road, that filter diverged). ``q_travel`` 30 and
-    ``tube`` 2 were chosen on the MPC's tuning conditions (``examples/tune_mpc.py``), its blocks by
-    :func:`_preview_blocks`; docs/DESIGN_NOTES.md has the figures."""
+    the road as leaky integrated noise; overwritten by the known road, that filter diverged). Its process noise is
+    ``filter_noise`` (4096) times the road class's road-rate intensity: with the road known, what the filter's model
+    misses is mostly the occupant it does not know (stiffness, damping, nonlinearity), far more than the road
+    between two samples; on the MPC's tuning conditions 4096 gave a mean ratio to passive of 0.273 and no end-stop
+    contact, against 0.280 and 9 contacts at 1 (0.9.3). ``q_travel`` 30 and ``tube`` 2 were chosen on the same
+    conditions (``examples/tune_mpc.py``), its blocks by :func:`_preview_blocks`; docs/DESIGN_NOTES.md has the
+    figures."""
 
     def __init__(self, core, *, r_force: float = 0.05, q_travel: float = 30.0, blocks: tuple[int, ...] | None = None,
                  travel_limit: float = 0.95, slack_weight: float = 1e3, preview_s: float = 0.5, member: int = 0,
                  road_class: str | None = "C", sensor_std=None, human=None, occupant_masses_kg=OCCUPANT_MASSES_KG,
-                 tube: float = 2.0, tube_s: float = 1.0, beyond_s: float = PLAN_BEYOND_PREVIEW_S):
+                 tube: float = 2.0, tube_s: float = 1.0, beyond_s: float = PLAN_BEYOND_PREVIEW_S,
+                 filter_noise: float = 4096.0):
         if not (is_number(preview_s) and preview_s > 0):
             raise ValueError(f"preview_s={preview_s!r} must be > 0 s (the no-preview seat is 'mpc')")
         if not (is_number(beyond_s) and 0 <= beyond_s <= 5.0):
@@ -368,7 +380,7 @@ class MPCPreview(MPC):
                          travel_limit=travel_limit,
                          slack_weight=slack_weight, preview_s=preview_s, member=member, road_class=road_class,
                          sensor_std=sensor_std, human=human, occupant_masses_kg=occupant_masses_kg, tube=tube,
-                         tube_s=tube_s)
+                         tube_s=tube_s, filter_noise=filter_noise)
 
 
 class RoadRelativeLQG(MPC):

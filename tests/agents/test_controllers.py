@@ -358,10 +358,12 @@ def test_the_preview_mpcs_tube_keeps_it_off_the_stops_where_its_plan_alone_does_
     kw = dict(episodes=1, seed=0, window_s=(5.0, None),
               env_kwargs=dict(duration_s=12.0, randomize=False, road="E", speed_kmh=110.0),
               member_options=[{"road": "E", "road_seed": 100, "speed_kmh": 110.0, "human": {"body_mass": 55.0}}])
-    # at the 0.9-stroke limit (0.9.1's): at 0.95 (0.9.2's default) the tube alone no longer keeps this, the
-    # hardest tuning condition, off the stops (2 contacts in 12 s; passive has more, docs/DESIGN_NOTES.md)
-    plain = rollout("ridegym/ActiveSeat-v0", "mpc_preview", controller_kwargs={"tube": 0.0, "travel_limit": 0.9}, **kw)
-    tube = rollout("ridegym/ActiveSeat-v0", "mpc_preview", controller_kwargs={"travel_limit": 0.9}, **kw)
+    # 0.9.1's design: the 0.9-stroke limit and the filter's process noise of the road class alone (filter_noise 1),
+    # whose travel predictions err the most; at 0.9.3's defaults the plan alone keeps this, the hardest tuning
+    # condition, off the stops (docs/DESIGN_NOTES.md)
+    design = {"travel_limit": 0.9, "filter_noise": 1.0}
+    plain = rollout("ridegym/ActiveSeat-v0", "mpc_preview", controller_kwargs={"tube": 0.0, **design}, **kw)
+    tube = rollout("ridegym/ActiveSeat-v0", "mpc_preview", controller_kwargs=design, **kw)
     assert sum(plain["end_stop_hits"]) > 0 == sum(tube["end_stop_hits"])
     assert tube["ride_index"][0] < 1.05 * plain["ride_index"][0]  # what the margin costs: little
     env = SeatVectorEnv(num_envs=2, duration_s=2.0, randomize=False, preview_s=(0.5,))
@@ -487,3 +489,5 @@ def test_the_preview_mpc_plans_beyond_its_preview_on_the_road_held_at_its_last_p
         MPC.for_env(env, preview_s=0.5, horizon_s=0.3, occupant_masses_kg=None)
     short = MPCPreview.for_env(env, occupant_masses_kg=None, beyond_s=0.0)
     assert short.horizon_s == pytest.approx(0.5)
+    with pytest.raises(ValueError, match=r"filter_noise=0.0 must be in \[1e-3, 1e9\]"):
+        MPCPreview.for_env(env, occupant_masses_kg=None, filter_noise=0.0)
