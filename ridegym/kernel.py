@@ -1033,13 +1033,15 @@ observe_serial = njit(cache=True, error_model="numpy", fastmath=_FM)(_named(_obs
 
 
 @njit(cache=True)
-def road_heights(z: np.ndarray, road_rows: np.ndarray, x0: float, dx: float, P: np.ndarray, speed: np.ndarray,
-                 wheelbase: np.ndarray, n: int, dt: float, sel: np.ndarray, d: np.ndarray, out: np.ndarray) -> None:
-    """``out`` (len(sel), k) <- the road heights (m) ``d`` metres ahead of the front wheels of members ``sel`` at
-    step ``n``: ``d`` (len(sel), k), or (1, k) the same for all. ``z`` (roads, samples) the profiles on the grid
-    ``x0 + dx i`` (m), member b's row ``road_rows[b]``, its front wheel at ``P[b, P_XSTART] + speed[b] (n -
-    P[b, P_N0]) dt + wheelbase[b]``; linear between the samples, held at a profile's ends. The preview's reading
-    of the road ahead (``Simulator.road_ahead``), in one pass."""
+def road_heights(road: tuple, members: tuple, sel: np.ndarray, d: np.ndarray, out: np.ndarray) -> None:
+    """``out`` (len(sel), k) <- the road heights (m) ``d`` metres ahead of the front wheels of members ``sel``:
+    ``d`` (len(sel), k), or (1, k) the same for all. ``road`` = (z (roads, samples) the profiles on the grid
+    ``x0 + dx i`` (m), road_rows (B,) each member's profile, x0, dx); ``members`` = (P, speed (B,) m/s,
+    wheelbase (B,) m, n the step, dt s): member b's front wheel at ``P[b, P_XSTART] + speed[b] (n - P[b, P_N0]) dt
+    + wheelbase[b]``; linear between the samples, held at a profile's ends. The preview's reading of the road
+    ahead (``Simulator.road_ahead``), in one pass."""
+    z, road_rows, x0, dx = road
+    P, speed, wheelbase, n, dt = members
     last = z.shape[1] - 1.000001
     for i in range(out.shape[0]):
         b = sel[i]

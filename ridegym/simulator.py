@@ -426,8 +426,9 @@ class Simulator:
             raise ValueError(f"distances_m must have shape (k,) or ({sel.size}, k), got {d.shape}")
         d = np.ascontiguousarray(d.reshape(-1, d.shape[-1]))
         out = np.empty((sel.size, d.shape[1]))
-        kernel.road_heights(r.z, r.index, float(r.x0), float(r.dx), self.P, self.speed, self._wheelbase, int(self.n),
-                            float(self.dt), np.ascontiguousarray(sel), d, out)
+        kernel.road_heights((r.z, r.index, float(r.x0), float(r.dx)),
+                            (self.P, self.speed, self._wheelbase, int(self.n), float(self.dt)), np.ascontiguousarray(sel),
+                            d, out)
         return out
 
     @property

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -139,7 +140,7 @@ class MPC(LQG):
             cls = "C" if str(cls).lower() == "flat" else str(cls).upper()
             self._preview_estimator(self.filter_noise * 2 * math.pi ** 2 * road_mod.ROAD_CLASSES[cls] * road_mod.N0 ** 2
                                     * float(np.max(core.speed_ms)))
-        self._qp = None  # the DAQP workspace (made at the first solve)
+        self._qp: Any = None  # the DAQP workspace, a daqp.Model (made at the first solve)
         self._compile_step()
 
     def _horizon(self, preview_s, horizon_s, blocks, travel_limit, slack_weight, tube, tube_s) -> tuple[int, tuple]:
@@ -280,15 +281,15 @@ class MPC(LQG):
         nv, N = self.nv, self._trv_v.shape[0]
         v, trv0, fv = np.empty((n, nv)), np.empty((n, N)), np.empty((n, nv))
         e_post, ratio, bad = np.empty((n, self._layout[0])), np.empty(n), np.empty(n, dtype=np.bool_)
-        mpc_step.plan_rows(np.ascontiguousarray(obs[:, :4]), np.ascontiguousarray(obs[:, 2]), work, W, self._layout,
-                           self._tube_args, self._meas, self._plan, v, trv0, fv, e_post, ratio, bad)
+        mpc_step.plan_rows(np.ascontiguousarray(obs[:, :4]), np.ascontiguousarray(obs[:, 2]), work, W,
+                           (self._layout, self._tube_args, self._meas, self._plan), (v, trv0, fv, e_post, ratio, bad))
         self._ratio = ratio
         for b in np.flatnonzero(bad):
             v[b] = self._solve(fv[b], trv0[b], float(ratio[b]))
         action = np.empty(n)
         res = np.zeros(n) if residual is None else np.ascontiguousarray(residual, float).reshape(n)
-        mpc_step.finish_rows(work, W, self._layout, self.fmax, v, trv0, self._trv_v0, e_post, res,
-                             residual is not None, self._dyn, action)
+        mpc_step.finish_rows(work, W, (self._layout, self.fmax, self._trv_v0, self._dyn), (v, trv0, e_post), res,
+                             residual is not None, action)
         if work is not state:
             state[:] = work
         return action, state
@@ -302,6 +303,7 @@ class MPC(LQG):
             ne_m, tail = nx, 0
             self._meas = (c(m.Cy), c(m.Dy[:, 0]), c(m.Dw), np.full(4, np.inf), c(self.Lp))
             Am, Bm, E0, E1 = self.Ap, self.Bp[:, 0], self.Ep0, self.Ep1
+            assert self._Fw is not None and self._Hinv_Fw is not None and self._trv_w is not None  # a known road
             Fw, HiFw, trv_w = self._Fw, self._Hinv_Fw, self._trv_w
         else:
             ne_m, tail = ne, ne - nx

@@ -41,10 +41,10 @@ def _accumulate(acc: np.ndarray, MT: np.ndarray, x: np.ndarray) -> None:
 
 
 @njit(cache=True, fastmath=_FM)
-def plan_rows(obs4: np.ndarray, travel_now: np.ndarray, state: np.ndarray, W: np.ndarray, layout: np.ndarray,
-              tube: np.ndarray, meas: tuple, plan: tuple, v: np.ndarray, trv0: np.ndarray, fv: np.ndarray,
-              e_post: np.ndarray, ratio: np.ndarray, bad: np.ndarray) -> None:
-    """The first half of a step, in place.
+def plan_rows(obs4: np.ndarray, travel_now: np.ndarray, state: np.ndarray, W: np.ndarray, design: tuple,
+              out: tuple) -> None:
+    """The first half of a step, in place; ``design`` = (layout, tube, meas, plan), ``out`` = (v, trv0, fv, e_post,
+    ratio, bad).
 
     ``obs4`` (n, 4) the sensors; ``travel_now`` (n,) the travel measured (m); ``state`` (n, S) the controller's
     state (its tube slots updated here); ``W`` (n, nw) the known road; ``layout`` (6,) int: ne_m (the estimate's
@@ -62,6 +62,8 @@ def plan_rows(obs4: np.ndarray, travel_now: np.ndarray, state: np.ndarray, W: np
     Out: ``v`` (n, nv), ``trv0`` (n, N) the travel with no force, ``fv`` (n, nv) (rows that break a limit only),
     ``e_post`` (n, ne_m), ``ratio`` (n,) the tube's travel limit in units of the limit, ``bad`` (n,) whether the
     unconstrained plan breaks the force or the (tube's) travel limit."""
+    layout, tube, meas, plan = design
+    v, trv0, fv, e_post, ratio, bad = out
     C, D, Dw, gate, L = meas
     HiFT, HiFwT, trv_xT, trv_vT, trv_wT, FT, FwT = plan
     ne_m, nx, nf, iu, ip, ntail = layout[0], layout[1], layout[2], layout[3], layout[4], layout[5]
@@ -115,10 +117,10 @@ def plan_rows(obs4: np.ndarray, travel_now: np.ndarray, state: np.ndarray, W: np
 
 
 @njit(cache=True, fastmath=_FM)
-def finish_rows(state: np.ndarray, W: np.ndarray, layout: np.ndarray, fmax: float, v: np.ndarray,
-                trv0: np.ndarray, trv_v0: np.ndarray, e_post: np.ndarray, residual: np.ndarray, has_residual: bool,
-                dyn: tuple, action: np.ndarray) -> None:
-    """The second half of a step, in place: ``action`` (n,) the force in units of ``fmax`` and the new ``state``.
+def finish_rows(state: np.ndarray, W: np.ndarray, design: tuple, planned: tuple, residual: np.ndarray,
+                has_residual: bool, action: np.ndarray) -> None:
+    """The second half of a step, in place: ``action`` (n,) the force in units of ``fmax`` and the new ``state``;
+    ``design`` = (layout, fmax, trv_v0, dyn), ``planned`` = (v, trv0, e_post).
 
     ``v`` (n, nv) the plans (solved where they broke a limit), ``trv0`` (n, N) and ``e_post`` (n, ne_m) from
     :func:`plan_rows`, ``trv_v0`` (nv,) the plan's travel a period ahead per variable, ``residual`` (n,) in units of
@@ -126,6 +128,8 @@ def finish_rows(state: np.ndarray, W: np.ndarray, layout: np.ndarray, fmax: floa
     E0 (ne_m, 2), E1 (ne_m, 2)): the design filters' step ``xf <- Afd (x, xf) + Bfd f`` and the estimate's
     ``e <- Am e + Bm f + E0 w0 + E1 w1`` (w0, w1: the road at this period's start and end, the first four of ``W``;
     with preview the state keeps w0 after the estimate)."""
+    layout, fmax, trv_v0, dyn = design
+    v, trv0, e_post = planned
     Afd, Bfd, Am, Bm, E0, E1 = dyn
     ne_m, nx, nf, iu, ip = layout[0], layout[1], layout[2], layout[3], layout[4]
     n, nw, nv = state.shape[0], W.shape[1], v.shape[1]
