@@ -80,7 +80,8 @@ def rollout(env_id_or_env: Any, controller: Any, episodes: int = 5, seed: int = 
     else:
         env = make_env(env_id_or_env, episodes, **{**env_requirements(controller), **_policy_seat(controller),
                                                    **dict(env_kwargs or {})})
-    ctrl = _resolve(controller, env, controller_kwargs or {})
+    with single_blas_thread():  # a controller's design (Riccati equations, the MPC's QP) on one BLAS thread: the same
+        ctrl = _resolve(controller, env, controller_kwargs or {})  # numbers in a worker process as here
     core = env.core
     w0 = window_start(window_s, core.cfg.duration_s)
     k0 = int(round(w0 * core.cfg.control_hz))

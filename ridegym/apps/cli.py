@@ -240,6 +240,9 @@ def _add_report(sub) -> None:
     rep.add_argument("--calibrate", action="store_true",
                      help="also time a 500 x 50 s simulate batch (outside the report's wall time): the machine's speed")
     rep.add_argument("--quick", action="store_true", help="order 1, 2 road seeds, 10 s runs: a smoke test in seconds")
+    rep.add_argument("--workers", type=int, default=1,
+                     help="run the seats' service studies on this many local processes, the cores shared out "
+                          "between them (default 1: here, one after the other; the numbers are the same)")
     rep.set_defaults(func=cmd_report)
 
 

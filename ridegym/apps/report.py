@@ -47,7 +47,7 @@ import ridegym
 from agents import load_policy, make_env, rollout, tune_seats
 from agents.rl.policy import default_policy_path, policy_env_kwargs_or_none, policy_info
 from agents.seats.catalogue import seat_names
-from agents.seats.tuning import seat_setup, shipped_gains
+from agents.seats.tuning import SeatSetup, seat_setup, shipped_gains
 from agents.studies.design import load_design
 from agents.studies.service import LOO_MAX, Service, paired_difference, service_study
 from ridegym import vehicle as vehicle_mod
@@ -169,20 +169,63 @@ def _service_row(label: str, road: str, r) -> tuple[dict, np.ndarray]:
             "p_bands": band_probabilities(s)}, s
 
 
+def _seat_study(setup: SeatSetup, roads: Sequence[str], study: dict) -> tuple[dict, float]:
+    """One seat's service study on every road (:func:`agents.studies.service.service_study`) and its wall time (s):
+    a task of :func:`evaluate_seats`'s pool (module level: picklable)."""
+    t0 = time.perf_counter()
+    per_road = service_study(setup.controller, roads, env_kwargs=setup.env_kwargs,
+                             controller_kwargs=setup.controller_kwargs, **study)
+    return per_road, time.perf_counter() - t0
+
+
+def _seat_studies(setups: list[tuple[str, SeatSetup]], roads: Sequence[str], study: dict, runs: int,
+                  workers: int, bar: Progress) -> list[tuple[dict, float]]:
+    """Every seat's :func:`_seat_study`, in order: here one after the other (``workers`` 1), or on a pool of
+    ``workers`` local processes (:func:`uq.local_processes`, the cores shared out between them), each seat a task;
+    a stage of ``bar`` each. Results do not depend on ``workers`` (a member's numbers do not depend on threads)."""
+    if workers == 1:
+        out = []
+        for label, setup in setups:
+            bar.start(stage := f"{label}, {len(roads)} roads x {runs} runs")
+            out.append(_seat_study(setup, roads, study))
+            bar.tick(stage)
+        return out
+    from concurrent.futures import as_completed
+
+    from uq import local_processes
+
+    results: list[Any] = [None] * len(setups)
+    with local_processes(workers) as pool:
+        bar.start(f"{len(setups)} seats on {workers} processes, {len(roads)} roads x {runs} runs each")
+        futures = {pool.submit(_seat_study, setup, list(roads), study): i for i, (_, setup) in enumerate(setups)}
+        try:
+            for f in as_completed(futures):
+                i = futures[f]
+                results[i] = f.result()
+                bar.tick(f"{setups[i][0]}, {len(roads)} roads x {runs} runs")
+        except BaseException:
+            for f in futures:
+                f.cancel()
+            raise
+    return results
+
+
 def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, *, roads: str | Sequence[str] = "ABCDE",
                    speed_kmh: float = 60.0, service: Service | None = None, duration_s: float = 30.0,
                    focus_road: str = "C", road_seed: int = 0, tuning_seeds: Sequence[int] | None = None,
                    progress: bool = False, trust_policies: bool = False, vehicle: str = "sedan",
-                   labels: dict | None = None, design: bool = True) -> dict:
+                   labels: dict | None = None, design: bool = True, workers: int = 1) -> dict:
     """The report's study on ``vehicle`` (a preset name, :data:`ridegym.vehicle.PRESETS`): every seat on every
     road under ``service`` (default :class:`agents.studies.service.Service`), the bounds, the nominal runs, the
     passive seat's nominal and robust designs (``design``; from the shipped table of ``ridegym design``).
 
     ``speed_kmh``, ``road_seed``: the nominal condition (the bound's, the figures'). ``labels``: policy path
-    -> name. Returns the results (``settings``, ``gains``, ``rows``, ``bound``, ``design``, ``checks``,
+    -> name. ``workers``: the seats' service studies on this many local processes (1: here, one after the
+    other; the same numbers either way). Returns the results (``settings``, ``gains``, ``rows``, ``bound``, ``design``, ``checks``,
     ``warnings``; JSON-ready) and, under ``"data"``, what the figures need.
     """
     service = service or Service()
+    workers = integer("workers", workers, 1, 64)
     tuning_seeds = None if tuning_seeds is None else list(tuning_seeds)
     seats, roads, focus_road, tuning_seeds = _check_arguments(seats, roads, focus_road, speed_kmh, duration_s,
                                                               road_seed, tuning_seeds, trust_policies, labels)
@@ -204,20 +247,15 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, *, roads: str | Sequenc
         study: dict[str, Any] = dict(service=service, duration_s=duration_s, window_s=(window0, None), nominal_speed_kmh=speed_kmh,
                      nominal_road_seed=road_seed)
         rows, samples, timing = [], {}, {}
-        for seat in seats:
-            label = seat_label(seat, labels)
-            setup = seat_setup(seat, gains, vehicle, trust_policies)
-            bar.start(stage := f"{label}, {len(roads)} roads x {service.n_runs() + 1} runs")
-            t0 = time.perf_counter()
-            per_road = service_study(setup.controller, roads, env_kwargs=setup.env_kwargs,
-                                     controller_kwargs=setup.controller_kwargs, **study)
-            timing[label] = round(time.perf_counter() - t0, 1)
+        setups = [(seat_label(seat, labels), seat_setup(seat, gains, vehicle, trust_policies)) for seat in seats]
+        studies = _seat_studies(setups, roads, study, service.n_runs() + 1, workers, bar)
+        for (label, _), (per_road, wall_s) in zip(setups, studies):
+            timing[label] = round(wall_s, 1)
             for road in roads:
                 row, s = _service_row(label, road, per_road[road])
                 rows.append(row)
                 if road == focus_road:
                     samples[label] = s
-            bar.tick(stage)
         nominal = {}
         for seat in seats:
             label = seat_label(seat, labels)
@@ -234,7 +272,7 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, *, roads: str | Sequenc
         bar.close()
     settings = {"roads": roads, "speed_kmh": speed_kmh, "service": service.describe(),
                 "duration_s": duration_s, "window_s": [window0, duration_s], "road_seed": road_seed,
-                "focus_road": focus_road, "vehicle": vehicle, "seat_study_s": timing,
+                "focus_road": focus_road, "vehicle": vehicle, "seat_study_s": timing, "workers": workers,
                 "units": "SI (ride index m/s^2, VDV m/s^1.75, travel m, force N, power W); speed km/h, mass kg"}
     policies = [seat_label(x, labels) for x in seats if x not in KNOWN_SEATS]
     res: dict[str, Any] = {"settings": settings, "gains": gains, "rows": rows, "design": design_res,
@@ -293,7 +331,7 @@ def report(out_dir: str, seats: Sequence[str] = DEFAULT_SEATS, *, policies: Sequ
            duration_s: float | None = None, focus_road: str = "C", road_seed: int = 0, quick: bool = False,
            tuning_seeds: Sequence[int] | None = None, progress: bool = True, trust_policies: bool = False,
            vehicle: str = "sedan", labels: dict | None = None, argv: Sequence[str] | None = None,
-           design: bool = True, calibrate: bool = False) -> dict:
+           design: bool = True, calibrate: bool = False, workers: int = 1) -> dict:
     """Write the robust-seat evaluation report into ``out_dir``; returns its results dictionary.
 
     ``quick``: :data:`QUICK`'s settings instead of :data:`FULL`'s (``service`` and ``duration_s`` override
@@ -303,7 +341,7 @@ def report(out_dir: str, seats: Sequence[str] = DEFAULT_SEATS, *, policies: Sequ
     ``policies``: user policy folders, scored and checked like the shipped one; ``labels``: path -> name.
     ``trust_policies``: user policies may unpickle (legacy folders; see :mod:`agents.policy`). ``argv``: the
     command line for the provenance. ``calibrate``: also time a 500 x 50 s :func:`ridegym.simulate` batch
-    (the machine's speed, printed beside the report's wall time). The folder is written as a whole: into a
+    (the machine's speed, printed beside the report's wall time). ``workers``: as :func:`evaluate_seats`. The folder is written as a whole: into a
     new folder beside it, then swapped in (:func:`write_report`).
     """
     t_start = time.perf_counter()
@@ -313,7 +351,7 @@ def report(out_dir: str, seats: Sequence[str] = DEFAULT_SEATS, *, policies: Sequ
     res = evaluate_seats(list(seats) + list(policies), roads=roads, speed_kmh=speed_kmh, service=service,
                          duration_s=duration_s, focus_road=focus_road, road_seed=road_seed, tuning_seeds=tuning_seeds,
                          progress=progress, trust_policies=trust_policies, vehicle=vehicle, labels=labels,
-                         design=design)
+                         design=design, workers=workers)
     res["settings"]["quick"] = quick
     res["provenance"] = provenance(argv)
     if calibrate:  # not part of the report's wall time

@@ -159,7 +159,21 @@ def test_report_html_carries_everything_the_markdown_does(small_report):
     assert 'href="results.json"' in page  # the data is linked
 
 
+def test_the_seats_studied_on_two_processes_give_the_same_report():
+    """``workers=2``: each seat's service study a task of a two-process pool, each process on one thread; the rows
+    are those of the studies run here one after the other, to the last bit (the MPC's plan, whose QP's active
+    set amplifies a last-bit difference of its design, included: designs are made on one BLAS thread)."""
+    from ridegym.apps.report import evaluate_seats
+
+    kw = dict(seats=("passive", "mpc_preview"), roads="C", service=SMALL, duration_s=8.0, design=False)
+    here, pool = evaluate_seats(**kw), evaluate_seats(**kw, workers=2)
+    assert json.dumps(here["rows"], default=float) == json.dumps(pool["rows"], default=float)  # NaN == NaN there
+    assert pool["settings"]["workers"] == 2
+
+
 def test_report_refuses_bad_arguments_before_any_work(tmp_path):
+    with pytest.raises(ValueError, match="workers=0 must be"):
+        report(str(tmp_path), workers=0, progress=False)
     with pytest.raises(ValueError, match="road"):
         report(str(tmp_path), roads="Z", progress=False)
     with pytest.raises(ValueError, match="seat"):
