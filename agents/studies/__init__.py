@@ -40,6 +40,7 @@ from .service import (
     occupant_option,
     plan,
     run_members,
+    service_studies,
     service_study,
     uniform_between,
 )
@@ -59,7 +60,7 @@ from .uncertainty import (
 __all__ = ["OUTPUTS", "OpenLoop", "tied", "open_loop", "ClosedLoop", "closed_loop", "OPEN_LOOP_SEATS",
            "score", "time_resolved", "convergence", "STRONG", "GROUPS", "METRICS", "uniform_between",
            "Service", "occupant_option", "ServiceResult", "ServicePlan", "check_roads", "plan", "run_members",
-           "service_study", "DESIGN_FILE", "TRAVEL_MARGIN", "DESIGN_BOX", "robust_passive_design", "GAIN_BOX",
+           "service_study", "service_studies", "DESIGN_FILE", "TRAVEL_MARGIN", "DESIGN_BOX", "robust_passive_design", "GAIN_BOX",
            "DESIGN_ROADS", "robust_gain_design", "write_design", "load_design", "merge_design",
            "DEFAULT_SPEEDS_KMH", "DEFAULT_BODY_MASS_KG", "WINDOW_START_S", "held_out_conditions",
            "condition_name", "fallback_checkpoint", "normalised_scores", "iqm_with_ci", "benchmark",

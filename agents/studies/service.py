@@ -60,7 +60,7 @@ seed), the condition the clairvoyant bound is solved for. SI units inside; km/h 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -355,6 +355,56 @@ def service_study(controller: Any, roads: Sequence[str] = "ABCDE", service: Serv
     return p.statistics(values, seat=controller if isinstance(controller, str) else type(controller).__name__)
 
 
+def _timed_study(setup: Any, roads: list[str], study: dict) -> tuple[dict[str, ServiceResult], float]:
+    """:func:`service_study` of one seat (a :class:`agents.seats.tuning.SeatSetup`) and its wall time (s): a task of
+    :func:`service_studies`'s pool (module level: picklable)."""
+    import time
+
+    t0 = time.perf_counter()
+    out = service_study(setup.controller, roads, env_kwargs=setup.env_kwargs,
+                        controller_kwargs=setup.controller_kwargs, **study)
+    return out, time.perf_counter() - t0
+
+
+def service_studies(setups: Sequence[Any], roads: Sequence[str] = "ABCDE", *, workers: int = 1,
+                    started: Callable[[int], None] | None = None, done: Callable[[int], None] | None = None,
+                    **study: Any) -> list[tuple[dict[str, ServiceResult], float]]:
+    """:func:`service_study` of every seat of ``setups`` (:class:`agents.seats.tuning.SeatSetup`: controller, its
+    gains, its hardware) under the same ``study`` arguments; per seat (its results per road, its wall time s), in
+    order. ``workers`` 1: here, one after the other; more: each seat a task of a pool of that many local processes
+    (:func:`uq.local_processes`, the cores shared out), the same numbers to the last bit. ``started(i)`` and
+    ``done(i)`` are called as seat i starts (here only) and ends; on an error the seats not started are
+    dropped."""
+    workers = integer("workers", workers, 1, 64)
+    roads = list(roads)
+    if workers == 1:
+        out = []
+        for i, setup in enumerate(setups):
+            if started:
+                started(i)
+            out.append(_timed_study(setup, roads, study))
+            if done:
+                done(i)
+        return out
+    from concurrent.futures import as_completed
+
+    from uq import local_processes
+
+    results: list[Any] = [None] * len(setups)
+    with local_processes(workers) as pool:
+        futures = {pool.submit(_timed_study, setup, roads, study): i for i, setup in enumerate(setups)}
+        try:
+            for f in as_completed(futures):
+                results[futures[f]] = f.result()
+                if done:
+                    done(futures[f])
+        except BaseException:
+            for f in futures:
+                f.cancel()
+            raise
+    return results
+
+
 def _statistics(values, base, R, M, xi, unc, service, alphas) -> ServiceResult:
     sl = slice(base, base + R * M)
     y = values["ride_index"][sl]
@@ -406,5 +456,5 @@ def _statistics(values, base, R, M, xi, unc, service, alphas) -> ServiceResult:
     return ServiceResult(row, fits, st)
 
 
-__all__ = ["LOO_MAX", "PERCENTILES", "paired_difference", "STRONG", "GROUPS", "METRICS", "uniform_between", "Service", "occupant_option", "ServiceResult",
+__all__ = ["service_studies", "LOO_MAX", "PERCENTILES", "paired_difference", "STRONG", "GROUPS", "METRICS", "uniform_between", "Service", "occupant_option", "ServiceResult",
            "ServicePlan", "check_roads", "plan", "run_members", "service_study"]

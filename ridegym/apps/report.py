@@ -47,9 +47,9 @@ import ridegym
 from agents import load_policy, make_env, rollout, tune_seats
 from agents.rl.policy import default_policy_path, policy_env_kwargs_or_none, policy_info
 from agents.seats.catalogue import seat_names
-from agents.seats.tuning import SeatSetup, seat_setup, shipped_gains
+from agents.seats.tuning import seat_setup, shipped_gains
 from agents.studies.design import load_design
-from agents.studies.service import LOO_MAX, Service, paired_difference, service_study
+from agents.studies.service import LOO_MAX, Service, paired_difference, service_studies, service_study
 from ridegym import vehicle as vehicle_mod
 from ridegym.checks import integer, number
 from ridegym.comfort import band_probabilities, comfort_label
@@ -169,47 +169,6 @@ def _service_row(label: str, road: str, r) -> tuple[dict, np.ndarray]:
             "p_bands": band_probabilities(s)}, s
 
 
-def _seat_study(setup: SeatSetup, roads: Sequence[str], study: dict) -> tuple[dict, float]:
-    """One seat's service study on every road (:func:`agents.studies.service.service_study`) and its wall time (s):
-    a task of :func:`evaluate_seats`'s pool (module level: picklable)."""
-    t0 = time.perf_counter()
-    per_road = service_study(setup.controller, roads, env_kwargs=setup.env_kwargs,
-                             controller_kwargs=setup.controller_kwargs, **study)
-    return per_road, time.perf_counter() - t0
-
-
-def _seat_studies(setups: list[tuple[str, SeatSetup]], roads: Sequence[str], study: dict, runs: int,
-                  workers: int, bar: Progress) -> list[tuple[dict, float]]:
-    """Every seat's :func:`_seat_study`, in order: here one after the other (``workers`` 1), or on a pool of
-    ``workers`` local processes (:func:`uq.local_processes`, the cores shared out between them), each seat a task;
-    a stage of ``bar`` each. Results do not depend on ``workers`` (a member's numbers do not depend on threads)."""
-    if workers == 1:
-        out = []
-        for label, setup in setups:
-            bar.start(stage := f"{label}, {len(roads)} roads x {runs} runs")
-            out.append(_seat_study(setup, roads, study))
-            bar.tick(stage)
-        return out
-    from concurrent.futures import as_completed
-
-    from uq import local_processes
-
-    results: list[Any] = [None] * len(setups)
-    with local_processes(workers) as pool:
-        bar.start(f"{len(setups)} seats on {workers} processes, {len(roads)} roads x {runs} runs each")
-        futures = {pool.submit(_seat_study, setup, list(roads), study): i for i, (_, setup) in enumerate(setups)}
-        try:
-            for f in as_completed(futures):
-                i = futures[f]
-                results[i] = f.result()
-                bar.tick(f"{setups[i][0]}, {len(roads)} roads x {runs} runs")
-        except BaseException:
-            for f in futures:
-                f.cancel()
-            raise
-    return results
-
-
 def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, *, roads: str | Sequence[str] = "ABCDE",
                    speed_kmh: float = 60.0, service: Service | None = None, duration_s: float = 30.0,
                    focus_road: str = "C", road_seed: int = 0, tuning_seeds: Sequence[int] | None = None,
@@ -248,7 +207,12 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, *, roads: str | Sequenc
                      nominal_road_seed=road_seed)
         rows, samples, timing = [], {}, {}
         setups = [(seat_label(seat, labels), seat_setup(seat, gains, vehicle, trust_policies)) for seat in seats]
-        studies = _seat_studies(setups, roads, study, service.n_runs() + 1, workers, bar)
+        stage = f"{len(roads)} roads x {service.n_runs() + 1} runs"
+        if workers > 1:
+            bar.start(f"{len(setups)} seats on {workers} processes, {stage} each")
+        studies = service_studies([x for _, x in setups], roads, workers=workers,
+                                  started=lambda i: bar.start(f"{setups[i][0]}, {stage}"),
+                                  done=lambda i: bar.tick(f"{setups[i][0]}, {stage}"), **study)
         for (label, _), (per_road, wall_s) in zip(setups, studies):
             timing[label] = round(wall_s, 1)
             for road in roads:
