@@ -47,9 +47,9 @@ import ridegym
 from agents import load_policy, make_env, rollout, tune_seats
 from agents.rl.policy import default_policy_path, policy_env_kwargs_or_none, policy_info
 from agents.seats.catalogue import seat_names
-from agents.seats.tuning import seat_setup, shipped_gains
+from agents.seats.tuning import SeatSetup, seat_setup, shipped_gains
 from agents.studies.design import load_design
-from agents.studies.service import LOO_MAX, Service, paired_difference, service_studies, service_study
+from agents.studies.service import LOO_MAX, Service, paired_difference, service_studies
 from ridegym import vehicle as vehicle_mod
 from ridegym.checks import integer, number
 from ridegym.comfort import band_probabilities, comfort_label
@@ -231,7 +231,7 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, *, roads: str | Sequenc
         rows += [_bound_row(ceiling[road]) for road in roads]
         design_res = None
         if designs:
-            design_res = _design_rows(designs, roads, focus_road, study, gains, bar)
+            design_res = _design_rows(designs, roads, focus_road, study, gains, bar, workers)
     finally:
         bar.close()
     settings = {"roads": roads, "speed_kmh": speed_kmh, "service": service.describe(),
@@ -250,33 +250,39 @@ def evaluate_seats(seats: Sequence[str] = DEFAULT_SEATS, *, roads: str | Sequenc
     return res
 
 
-def _design_rows(file: dict, roads: Sequence[str], focus_road: str, study: dict, gains: dict, bar) -> dict:
+def _design_rows(file: dict, roads: Sequence[str], focus_road: str, study: dict, gains: dict, bar,
+                 workers: int = 1) -> dict:
     """Every design of ``ridegym design``'s file (the passive seat's spring and damper, the skyhook's and the LQG's
     gain; nominal and robust) run again under this report's service study on its own road (the focus road if the
-    report has not that road): the price of robustness in the nominal condition and its gain under uncertainty."""
+    report has not that road): the price of robustness in the nominal condition and its gain under uncertainty.
+    ``workers``: as :func:`evaluate_seats` (the designs of a road are one :func:`service_studies` call)."""
     out: dict[str, Any] = {"source": file.get("source"), "seats": {},
            "commands": {k: v.get("command", "ridegym design") for k, v in (file.get("designs") or {}).items()}}
+    jobs: dict[str, list[tuple[str, str, SeatSetup, dict]]] = {}  # road -> (seat, design, its setup, its values)
     for seat, d in (file.get("designs") or {}).items():
         road = d.get("road") if d.get("road") in roads else focus_road
         search = {k: v for k, v in (d.get("search") or {}).items() if k not in ("history", "grid_designs")}
         search["on_box_edge"] = sorted({e for n in ("nominal", "robust") for e in d[n].get("on_box_edge", [])})
-        entry = {"road": road, "designed_on_road": d.get("road"), "search": search, "gain": d.get("gain"),
-                 "designs": {}, "feasible": {n: bool(d[n].get("feasible", True)) for n in ("nominal", "robust")}}
+        out["seats"][seat] = {"road": road, "designed_on_road": d.get("road"), "search": search, "gain": d.get("gain"),
+                              "designs": {}, "feasible": {n: bool(d[n].get("feasible", True)) for n in ("nominal", "robust")}}
         for name in ("nominal", "robust"):
             x = d[name]
             if seat == "passive":
-                sp = SeatParams(stiffness=x["stiffness"], damping=x["damping"])
-                r = service_study("passive", [road], env_kwargs={"seat_params": sp}, **study)[road]
-                entry["designs"][name] = {"stiffness": x["stiffness"], "damping": x["damping"], **r.row}
+                values = {"stiffness": x["stiffness"], "damping": x["damping"]}
+                setup = SeatSetup("passive", None, {"seat_params": SeatParams(**values)})
             else:
-                kw = {**dict(gains.get(seat) or {}), **(d.get("fixed_gains") or {}), d["gain"]: x[d["gain"]]}
-                r = service_study(seat, [road], controller_kwargs=kw, **study)[road]
-                entry["designs"][name] = {d["gain"]: x[d["gain"]], **r.row}
-            bar.tick(f"{name} {seat} design")
+                values = {d["gain"]: x[d["gain"]]}
+                setup = SeatSetup(seat, {**dict(gains.get(seat) or {}), **(d.get("fixed_gains") or {}), **values}, {})
+            jobs.setdefault(road, []).append((seat, name, setup, values))
+    for road, todo in jobs.items():
+        studies = service_studies([j[2] for j in todo], [road], workers=workers,
+                                  done=lambda i, todo=todo: bar.tick(f"{todo[i][1]} {todo[i][0]} design"), **study)
+        for (seat, name, _, values), (per_road, _) in zip(todo, studies):
+            out["seats"][seat]["designs"][name] = {**values, **per_road[road].row}
+    for entry in out["seats"].values():
         nom, rob = entry["designs"]["nominal"], entry["designs"]["robust"]
         entry["price_nominal"] = rob["nominal"]["ride_index"] / nom["nominal"]["ride_index"] - 1
         entry["gain_mean_plus_3std"] = 1 - rob["mean_plus_3std"] / nom["mean_plus_3std"]
-        out["seats"][seat] = entry
     return out
 
 
