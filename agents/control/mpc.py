@@ -66,7 +66,7 @@ class MPC(LQG):
     None): the constraint is in the plan.
 
     ``filter_noise`` scales the preview filter's process noise (a multiple of the road class's road-rate intensity;
-    no effect without preview, whose filter estimates the road itself).
+    1 here, 4096 in :class:`MPCPreview`; no effect without preview, whose filter estimates the road itself).
 
     **The tube** (``tube``, ``tube_s``): the travel limit of the plan shrinks by ``tube`` times the running
     r.m.s. (over ``tube_s``) of the error of its own one-period travel prediction (the travel measured a period
@@ -294,6 +294,10 @@ class MPC(LQG):
             state[:] = work
         return action, state
 
+    def __getstate__(self) -> dict:
+        """Picklable (a copy, a subprocess): without the DAQP workspace, which the next solve makes again."""
+        return {**self.__dict__, "_qp": None}
+
     def _compile_step(self) -> None:
         """The matrices of :mod:`agents.control.mpc_step`'s two halves, C-contiguous (see there)."""
         nx, nf, ne = self.nx, self.nf, self.ne
@@ -337,9 +341,11 @@ class MPC(LQG):
         r = trv0 / lim
         self._qp_upper[nv + 1:nv + 1 + N] = ratio - r
         self._qp_lower[nv + 1 + N:] = -ratio - r
-        self._qp.update(f=self._qp_f, bupper=self._qp_upper, blower=self._qp_lower, sense=self._qp_sense)
-        x, _, flag, _ = self._qp.solve()
         self.solves += 1
+        flag = -1  # a problem DAQP refuses (a non-finite estimate: update < 0) is a failure, not the last answer
+        if np.all(np.isfinite(self._qp_f)) and np.all(np.isfinite(r)) and self._qp.update(
+                f=self._qp_f, bupper=self._qp_upper, blower=self._qp_lower, sense=self._qp_sense) >= 0:
+            x, _, flag, _ = self._qp.solve()
         if flag < 1:
             self.failures += 1
             return np.clip(-np.linalg.solve(self._H, fv), -fmax, fmax)

@@ -67,7 +67,7 @@ from typing import Any
 import numpy as np
 from scipy import stats
 
-from agents.seats.rollout import rollout, window_argument
+from agents.seats.rollout import rollout, single_blas_thread, window_argument
 from agents.studies.result import SeatUnderUncertainty
 from ridegym import human as human_mod
 from ridegym import road as road_mod
@@ -352,7 +352,8 @@ def service_study(controller: Any, roads: Sequence[str] = "ABCDE", service: Serv
     values = run_members(controller, p.members, duration_s=duration_s, window_s=window_s,
                          max_speed_kmh=max(p.service.speed_kmh[1], nominal_speed_kmh), env_kwargs=env_kwargs,
                          controller_kwargs=controller_kwargs, env_id=env_id)
-    return p.statistics(values, seat=controller if isinstance(controller, str) else type(controller).__name__)
+    with single_blas_thread():  # the fits on one BLAS thread: the same numbers in any process (service_studies)
+        return p.statistics(values, seat=controller if isinstance(controller, str) else type(controller).__name__)
 
 
 def _timed_study(setup: Any, roads: list[str], study: dict) -> tuple[dict[str, ServiceResult], float]:

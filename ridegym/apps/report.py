@@ -275,8 +275,9 @@ def _design_rows(file: dict, roads: Sequence[str], focus_road: str, study: dict,
                 setup = SeatSetup(seat, {**dict(gains.get(seat) or {}), **(d.get("fixed_gains") or {}), **values}, {})
             jobs.setdefault(road, []).append((seat, name, setup, values))
     for road, todo in jobs.items():
+        names = [f"{name} {seat} design" for seat, name, _, _ in todo]
         studies = service_studies([j[2] for j in todo], [road], workers=workers,
-                                  done=lambda i, todo=todo: bar.tick(f"{todo[i][1]} {todo[i][0]} design"), **study)
+                                  done=lambda i, names=names: bar.tick(names[i]), **study)
         for (seat, name, _, values), (per_road, _) in zip(todo, studies):
             out["seats"][seat]["designs"][name] = {**values, **per_road[road].row}
     for entry in out["seats"].values():

@@ -405,7 +405,7 @@ class SeatControlCore:
         Generators are not drawn from)."""
         sen = self.preview_sensor
         sel = np.arange(self.n) if rows is None else np.asarray(rows, int)
-        d = distances_m
+        d = distances_m[0] if np.ndim(distances_m) == 2 and np.shape(distances_m)[0] == 1 else distances_m  # (1, k)
         if math.isfinite(sen.range_m) or sen.latency_s > 0:
             d = np.broadcast_to(np.asarray(distances_m, float), (sel.size, np.shape(distances_m)[-1]))
             reach = np.maximum(sen.range_m - self.sim.speed[sel] * sen.latency_s, 0.0)

@@ -491,3 +491,27 @@ def test_the_preview_mpc_plans_beyond_its_preview_on_the_road_held_at_its_last_p
     assert short.horizon_s == pytest.approx(0.5)
     with pytest.raises(ValueError, match=r"filter_noise=0.0 must be in \[1e-3, 1e9\]"):
         MPCPreview.for_env(env, occupant_masses_kg=None, filter_noise=0.0)
+
+
+def test_a_plan_daqp_refuses_is_a_counted_failure_and_the_seat_stays_picklable():
+    """The MPC's DAQP workspace is reused from plan to plan: a problem it refuses (a non-finite travel, as a
+    diverging member's) is a counted failure with the clipped unconstrained plan, never the last plan's answer;
+    a seat that has solved still pickles (without its workspace, made again at the next solve)."""
+    import pickle
+
+    from agents import make_env
+    from agents.control.mpc import MPC
+
+    env = make_env("ridegym/ActiveSeat-v0", 1, duration_s=2.0, road="D", randomize=False)
+    env.reset(seed=0)
+    seat = MPC.for_env(env, occupant_masses_kg=None)
+    N = seat._trv_v.shape[0]
+    fv = np.full(seat.nv, 1e-3)
+    first = seat._solve(fv, np.full(N, 2.0 * seat.limit_m))  # the travel beyond the limit: a constrained plan
+    assert seat.solves == 1 and seat.failures == 0 and np.all(np.isfinite(first))
+    bad = seat._solve(fv, np.full(N, np.inf))
+    assert seat.failures == 1 and not np.array_equal(bad, first)
+    np.testing.assert_allclose(bad, np.clip(-np.linalg.solve(seat._H, fv), -seat.fmax, seat.fmax))
+    copy = pickle.loads(pickle.dumps(seat))
+    assert copy._qp is None and seat._qp is not None
+    np.testing.assert_array_equal(copy._solve(fv, np.full(N, 2.0 * seat.limit_m)), first)
