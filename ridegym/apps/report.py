@@ -276,8 +276,11 @@ def _design_rows(file: dict, roads: Sequence[str], focus_road: str, study: dict,
             jobs.setdefault(road, []).append((seat, name, setup, values))
     for road, todo in jobs.items():
         names = [f"{name} {seat} design" for seat, name, _, _ in todo]
-        studies = service_studies([j[2] for j in todo], [road], workers=workers,
-                                  done=lambda i, names=names: bar.tick(names[i]), **study)
+
+        def tick(i: int, names: list[str] = names) -> None:
+            bar.tick(names[i])
+
+        studies = service_studies([j[2] for j in todo], [road], workers=workers, done=tick, **study)
         for (seat, name, _, values), (per_road, _) in zip(todo, studies):
             out["seats"][seat]["designs"][name] = {**values, **per_road[road].row}
     for entry in out["seats"].values():
