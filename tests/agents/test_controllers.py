@@ -493,6 +493,75 @@ def test_the_preview_mpc_plans_beyond_its_preview_on_the_road_held_at_its_last_p
         MPCPreview.for_env(env, occupant_masses_kg=None, filter_noise=0.0)
 
 
+def _numpy_mpc_step(seat, obs, state, W):
+    """0.9.2's numpy MPC step (before agents.control.mpc_step), kept as the reference: (action, new state)."""
+    from agents.control.mpc import TUBE_MIN
+
+    nx, nf, ne = seat.nx, seat.nf, seat.ne
+    ip, state = ne + nf + 1, state.copy()
+    err = obs[:, 2] - state[:, ip]
+    state[:, ip + 1] += min(seat.dt / seat.tube_s, 1.0) * (err * err - state[:, ip + 1])
+    ratio = np.clip(1.0 - seat.tube * np.sqrt(state[:, ip + 1]) / seat.limit_m, TUBE_MIN, 1.0)
+    xf, u_prev = state[:, ne:ne + nf], state[:, ne + nf]
+    if W is None:  # the LQG's filter, its innovation gated
+        innov = obs[:, :4] - state[:, :ne] @ seat.Ce.T - u_prev[:, None] * seat.De[:, 0]
+        if seat.gate_sigmas is not None:
+            innov = np.clip(innov, -seat.gate_sigmas * seat.innovation_sd, seat.gate_sigmas * seat.innovation_sd)
+        xe = state[:, :ne] + innov @ seat.L.T
+        X0, lin, t0 = np.hstack([xe[:, :nx], xf, xe[:, nx:]]), 0.0, 0.0
+    else:  # the preview filter, the road a known input
+        m = seat.model
+        innov = obs[:, :4] - state[:, :nx] @ m.Cy.T - u_prev[:, None] * m.Dy[:, 0] - W[:, :2] @ m.Dw.T
+        xe = state[:, :nx] + innov @ seat.Lp.T
+        X0, lin, t0 = np.hstack([xe, xf]), W @ seat._Hinv_Fw.T, W @ seat._trv_w.T
+    v = -(X0 @ seat._Hinv_F.T + lin)
+    trv0 = X0 @ seat._trv_x.T + t0
+    travel = trv0 + v @ seat._trv_v.T
+    for b in np.flatnonzero((np.abs(v).max(axis=1) > seat.fmax) | (np.abs(travel).max(axis=1) > seat.limit_m * ratio)):
+        fv = X0[b] @ seat._F.T + (0.0 if W is None else W[b] @ seat._Fw.T)
+        v[b] = seat._solve(fv, trv0[b], float(ratio[b]))
+    f = v[:, 0]
+    state[:, ne:ne + nf] = (np.hstack([xe[:, :nx], xf]) @ seat.Ad.T + f[:, None] * seat.Bd[:, 0])[:, nx:]
+    if W is None:
+        state[:, :ne] = xe @ seat.Ae.T + f[:, None] * seat.Be[:, 0]
+    else:
+        state[:, :nx] = xe @ seat.Ap.T + f[:, None] * seat.Bp[:, 0] + W[:, :2] @ seat.Ep0.T + W[:, 2:4] @ seat.Ep1.T
+        state[:, nx:ne] = W[:, :2]
+    state[:, ne + nf], state[:, ip] = f, trv0[:, 0] + v @ seat._trv_v[0]
+    return f / seat.fmax, state
+
+
+@pytest.mark.parametrize("kind", ["mpc_gated", "mpc_preview"])
+def test_the_compiled_mpc_step_is_the_numpy_step(kind):
+    """agents.control.mpc_step (numba, row by row) against 0.9.2's numpy step on states and sensors drawn at random
+    (some members in the tube, some plans over a limit, so both the unconstrained and the QP branch run): the
+    action and every state entry agree to 1e-9 of their scale. The no-road seat with its innovation gate on (3
+    sigmas, off by default), so the gate's branch runs too."""
+    from agents import make_env
+    from agents.control.mpc import MPC, MPCPreview
+
+    env = make_env("ridegym/ActiveSeat-v0", 6, duration_s=2.0, road="D", randomize=False, preview_s=(0.5,))
+    env.reset(seed=4)
+    seat = (MPC.for_env(env, occupant_masses_kg=None, innovation_gate=3.0, tube=2.0) if kind == "mpc_gated"
+            else MPCPreview.for_env(env, occupant_masses_kg=None))
+    rng = np.random.default_rng(5)
+    state = rng.normal(0.0, 1e-3, (6, seat.state_size()))
+    state[:, seat.ne + seat.nf] = rng.normal(0.0, 200.0, 6)  # the last force, N
+    state[:, seat.ne + seat.nf + 2] = np.abs(rng.normal(0.0, 1e-6, 6))  # the tube's mean square, m^2
+    obs = np.hstack([rng.normal(0.0, 1.0, (6, 2)), rng.normal(0.0, 0.02, (6, 1)), rng.normal(0.0, 0.2, (6, 1)),
+                     np.zeros((6, env.observation_space.shape[1] - 4))])
+    obs[:3, :4] *= 1e-6  # three members near rest: their unconstrained plans hold
+    state[:3, :seat.ne + seat.nf + 1] *= 1e-6
+    W = seat.road_preview() if kind == "mpc_preview" else None
+    want_a, want_s = _numpy_mpc_step(seat, obs, state, W)
+    solves = seat.solves
+    got_a, got_s = seat.act(obs.copy(), state.copy())
+    assert seat.solves - solves == solves and 0 < solves < 6  # the same plans broke a limit: some, not all
+    np.testing.assert_allclose(got_a, want_a, rtol=1e-9, atol=1e-9)
+    scale = np.abs(want_s).max(axis=0)  # each state entry on its own scale (forces in N, travel in m, filters)
+    assert np.all(np.abs(got_s - want_s) <= 1e-9 * scale + 1e-15), np.abs(got_s - want_s).max(axis=0) / (scale + 1e-300)
+
+
 def test_a_plan_daqp_refuses_is_a_counted_failure_and_the_seat_stays_picklable():
     """The MPC's DAQP workspace is reused from plan to plan: a problem it refuses (a non-finite travel, as a
     diverging member's) is a counted failure with the clipped unconstrained plan, never the last plan's answer;
