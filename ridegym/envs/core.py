@@ -407,7 +407,7 @@ class SeatControlCore:
         sel = np.arange(self.n) if rows is None else np.asarray(rows, int)
         d = distances_m[0] if np.ndim(distances_m) == 2 and np.shape(distances_m)[0] == 1 else distances_m  # (1, k)
         if math.isfinite(sen.range_m) or sen.latency_s > 0:
-            d = np.broadcast_to(np.asarray(distances_m, float), (sel.size, np.shape(distances_m)[-1]))
+            d = np.broadcast_to(np.asarray(d, float), (sel.size, np.shape(d)[-1]))
             reach = np.maximum(sen.range_m - self.sim.speed[sel] * sen.latency_s, 0.0)
             d = np.minimum(d, reach[:, None])
         z = self.sim.road_ahead(d, None if rows is None else sel)
