@@ -21,6 +21,14 @@ from .lq import LQG, OCCUPANT_MASSES_KG, nearest_design, occupant_masses
 TUBE_MIN = 0.5
 """The tube never shrinks an MPC's travel limit below this fraction of it."""
 
+FILTER_SENSOR_FLOOR = 1.0
+"""The no-road MPC's Kalman filter assumes sensor noise of at least this many times the production sensors'
+(``SENSOR_NOISE_STD``; the LQG's floor is 0.2), even in a noise-free simulation. A filter that trusts its sensors
+more follows its own model, and with it a wrong occupant or actuator, into instability: at 0.2 the MPC rode at up
+to 13 times the passive seat's ride index with an occupant its seat did not weigh (88-100 kg on the 66 kg design)
+or an actuator 50 % slower than its model (an LQG has no guaranteed margins: Doyle 1978). At 1 it beats the
+passive seat on all 20 such conditions and costs 0.3 % on the nominal held-out ones (0.9.5, docs/CHANGES.md)."""
+
 PLAN_LEAK = 1e-3
 """The decay (1/s) of the road heights in the no-road planning model: so slow that the road level is, for the plan,
 where the Kalman filter puts it (a tiny leak keeps the Riccati equation's unit-circle modes off the circle)."""
@@ -39,7 +47,8 @@ class MPC(LQG):
 
     **Its state** comes from the LQG's steady-state Kalman filter on the environment's four sensors,
     which also estimates the road heights under the wheels (leaky integrated white noise of the road
-    class's ISO 8608 intensity). **Road knowledge**, ``preview_s``:
+    class's ISO 8608 intensity); it assumes at least the production sensors' noise
+    (:data:`FILTER_SENSOR_FLOOR`), so that a model error does not destabilise it. **Road knowledge**, ``preview_s``:
 
     * 0 (``"mpc"``): none. The prediction carries the filter's road heights, expected to stay where they
       are (the ``leak`` pulls them back to zero), so a uniform shift of the road level is an equilibrium of
@@ -90,6 +99,8 @@ class MPC(LQG):
             raise ValueError(f"filter_noise={filter_noise!r} must be in [1e-3, 1e9] (a multiple of the road class's "
                              "road-rate intensity)")
         self.filter_noise = float(filter_noise)
+        if sensor_std is None and not preview_s:  # the preview seat's own filter keeps its tuning (_preview_estimator)
+            sensor_std = SENSOR_NOISE_STD * max(core.cfg.sensor_noise, FILTER_SENSOR_FLOOR)
         super().__init__(core, r_force=r_force, q_travel=q_travel, member=member, road_class=road_class,
                          sensor_std=sensor_std, endstop_guard=None,
                          innovation_gate=innovation_gate, human=human)
@@ -520,4 +531,4 @@ def _default_blocks(n: int) -> tuple[int, ...]:
     return tuple(out)
 
 
-__all__ = ["TUBE_MIN", "PLAN_LEAK", "PLAN_BEYOND_PREVIEW_S", "MPC", "MPCPreview", "RoadRelativeLQG"]
+__all__ = ["TUBE_MIN", "FILTER_SENSOR_FLOOR", "PLAN_LEAK", "PLAN_BEYOND_PREVIEW_S", "MPC", "MPCPreview", "RoadRelativeLQG"]

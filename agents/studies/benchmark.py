@@ -28,6 +28,7 @@ km/h, body mass kg.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -47,6 +48,7 @@ from ridegym.clairvoyant import bound_key
 from ridegym.files import finite_json, write_json
 from ridegym.human import STIFFNESS_DAMPING, HumanParams
 from ridegym.road import check_classes
+from ridegym.seat import SeatParams, as_seat_params
 from ridegym.simulation import member_human
 from ridegym.vehicle import STUDY_SPEED_KMH
 
@@ -88,7 +90,15 @@ def held_out_conditions(roads: str | Sequence[str] = "ABCDE", speeds_kmh: Sequen
 
 
 def condition_name(c: dict) -> str:
-    return f"{c['road']}@{c['speed_kmh']:g}km/h,{c['human']['body_mass']:g}kg#{c['road_seed']}"
+    tail = f",{c['mismatch']}" if c.get("mismatch") else ""
+    return f"{c['road']}@{c['speed_kmh']:g}km/h,{c['human']['body_mass']:g}kg#{c['road_seed']}{tail}"
+
+
+def _plant_seat(c: dict, seat: SeatParams | None) -> SeatParams | None:
+    """The seat a condition's plant has: ``seat`` (None: the default active seat) with the condition's actuator lag
+    (:mod:`agents.studies.mismatch`), or None where the condition changes nothing."""
+    tau = c.get("plant", {}).get("actuator_tau_s")
+    return None if tau is None else dataclasses.replace(seat or SeatParams(), actuator_tau=float(tau))
 
 
 # ------------------------------------------------------------------ tasks (module level: picklable)
@@ -96,15 +106,24 @@ def _bound_task(c: dict, duration_s: float, vehicle) -> dict:
     from ridegym.clairvoyant import bound
 
     return bound(road=c["road"], seed=c["road_seed"], speed_kmh=c["speed_kmh"], duration_s=duration_s,
-                 human=member_human(HumanParams(), c["human"]), vehicle=vehicle,
+                 human=member_human(HumanParams(), c["human"]), seat=_plant_seat(c, None), vehicle=vehicle,
                  window_s=(WINDOW_START_S, duration_s)).summary()
 
 
 def _seat_task(setup: SeatSetup, conds: list[dict], duration_s: float) -> dict:
-    """One seat on conditions that share a speed (one batch: every member on its own road and occupant)."""
+    """One seat on conditions that share a speed and sensor noise (one batch: every member on its own road and
+    occupant, with its condition's mismatch of the plant, :mod:`agents.studies.mismatch`)."""
     v = conds[0]["speed_kmh"]
     env = dict(setup.env_kwargs, duration_s=duration_s, randomize=False, road=conds[0]["road"], speed_kmh=v)
-    members = [{"road": c["road"], "road_seed": c["road_seed"], "speed_kmh": v, "human": c["human"]} for c in conds]
+    noise = conds[0].get("plant", {}).get("sensor_noise")
+    if noise is not None:
+        env["sensor_noise"] = float(noise)
+    seat = as_seat_params(env.get("seat_params"))
+    members = []
+    for c in conds:
+        m = {"road": c["road"], "road_seed": c["road_seed"], "speed_kmh": v, "human": c["human"],
+             "weighed_kg": c.get("plant", {}).get("weighed_kg"), "seat": _plant_seat(c, seat)}
+        members.append({k: x for k, x in m.items() if x is not None})
     res = rollout("ridegym/ActiveSeat-v0", setup.controller, episodes=len(conds), seed=0,
                   window_s=(WINDOW_START_S, None), env_kwargs=env, controller_kwargs=setup.controller_kwargs,
                   member_options=members)
@@ -214,8 +233,10 @@ def _run(executor: Executor | None, fn, jobs: list[tuple], done=None) -> list:
 
 def _bound_key(c: dict, duration_s: float, vehicle) -> str:
     """A condition's bound in the cache: :func:`ridegym.clairvoyant.bound_key` with its occupant."""
-    return bound_key(c["road"], c["road_seed"], c["speed_kmh"], duration_s, (WINDOW_START_S, duration_s),
-                     vehicle or "sedan", human=c["human"])
+    key = bound_key(c["road"], c["road_seed"], c["speed_kmh"], duration_s, (WINDOW_START_S, duration_s),
+                    vehicle or "sedan", human=c["human"])
+    tau = c.get("plant", {}).get("actuator_tau_s")  # the one mismatch that changes what is possible
+    return key if tau is None else f"{key},actuator_tau={float(tau):g}s"
 
 
 def _rliable_available() -> None:
@@ -390,8 +411,11 @@ def _evaluate(setups: dict[str, list], conditions: list[dict], duration_s: float
               say: Callable[[str], None]) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     """Step 3: every seat on every condition, one batch per (seat, speed); the ride indices and end-stop contacts,
     (runs, conditions) per seat."""
-    speeds = sorted({c["speed_kmh"] for c in conditions})
-    groups = [[i for i, c in enumerate(conditions) if c["speed_kmh"] == v] for v in speeds]
+    def batch(c: dict) -> tuple[float, float]:  # members of one batch share the environment's speed and noise
+        return c["speed_kmh"], float(c.get("plant", {}).get("sensor_noise", -1.0))
+
+    keys = sorted({batch(c) for c in conditions})
+    groups = [[i for i, c in enumerate(conditions) if batch(c) == key] for key in keys]
     jobs: list[tuple] = []
     where: list[tuple] = []
     for name, runs_of in setups.items():

@@ -187,8 +187,14 @@ def _add_benchmark(sub) -> None:
                    help="classic and model-based seats to compare (the passive seat is always there; default all: "
                         f"{','.join(ACTIVE_REFERENCES)})")
     b.add_argument("--policy", action="append", metavar="PATH", help="also score this policy folder")
+    b.add_argument("--conditions", choices=("held-out", "mismatch"), default="held-out",
+                   help="held-out (the default: roads x speeds x occupants) or mismatch (the same roads, each with "
+                        "one model mismatch: an occupant the seat does not weigh, a slower actuator, noisier "
+                        "sensors; agents.studies.mismatch; --speeds default 50,100)")
+    b.add_argument("--mismatch", default="occupant,actuator,noise", help="with --conditions mismatch: the kinds "
+                                                                        "(default all three)")
     b.add_argument("--roads", default="ABCDE", help="held-out road classes (default ABCDE)")
-    b.add_argument("--speeds", default="40,80,110", help="held-out speeds, km/h (default 40,80,110)")
+    b.add_argument("--speeds", help="speeds, km/h (default 40,80,110; 50,100 with --conditions mismatch)")
     b.add_argument("--masses", default="55,77.5,100", help="occupant body masses, kg (default 55,77.5,100)")
     b.add_argument("--duration", type=float, default=30.0, help="s per run (default 30; scored from 5 s)")
     b.add_argument("--reps", type=int, default=2000, help="bootstrap resamples (default 2000)")

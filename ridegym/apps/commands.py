@@ -388,8 +388,15 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
         if args.timesteps is not None:
             recipe.timesteps = args.timesteps
         recipe.validate()
-    conds = held_out_conditions(_roads(args.roads), _float_list(args.speeds, "--speeds"),
-                                _float_list(args.masses, "--masses"))
+    if args.conditions == "mismatch":
+        from agents.studies.mismatch import MISMATCH_SPEEDS_KMH, mismatch_conditions
+
+        speeds = _float_list(args.speeds, "--speeds") if args.speeds else MISMATCH_SPEEDS_KMH
+        conds = mismatch_conditions([k.strip() for k in args.mismatch.split(",") if k.strip()], _roads(args.roads),
+                                    speeds, _float_list(args.masses, "--masses"))
+    else:
+        conds = held_out_conditions(_roads(args.roads), _float_list(args.speeds or "40,80,110", "--speeds"),
+                                    _float_list(args.masses, "--masses"))
     workers = args.workers
     if workers is not None and workers < 1:
         raise ValueError(f"--workers {workers} must be >= 1")

@@ -140,7 +140,11 @@ class ActiveSeatEnv(SeatEnvBase):
 
     ``reset(options=...)``: ``{"human": {"k1": ..., ...}}`` fixes the human exactly
     (the gPC module evaluates its nodes this way), ``"road"``, ``"road_seed"``,
-    ``"speed_kmh"``, ``"seat"`` (a ``SeatParams``), ``"road_gd"`` (the road's ISO 8608 Gd(n0), m^3; default: the class's geometric mean).
+    ``"speed_kmh"``, ``"seat"`` (a ``SeatParams``), ``"road_gd"`` (the road's ISO 8608 Gd(n0), m^3; default: the class's geometric mean),
+    ``"weighed_kg"`` (the body mass the seat's weight adjustment reads, kg, which the model-based controllers
+    pick their design by; default the occupant's own: the nominal mass models a seat that does not weigh its
+    occupant). A ``"seat"`` option changes the plant only: a controller keeps the seat it was designed for, so
+    ``SeatParams(actuator_tau=...)`` is an actuator slower than its model.
 
     ## Version History
 

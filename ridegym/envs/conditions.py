@@ -84,6 +84,11 @@ class DomainRandomization:
     nominal human is scaled to it (:func:`ridegym.human.scaled`) before the rest is drawn.
     road_classes / road_probs: ISO 8608 classes drawn per episode;
     speed_kmh: (low, high) uniform speed range.
+    actuator_tau_s: (low, high) uniform range of the actuator's lag (s) of the plant (None: the seat's own); the
+    seat's other parameters and every controller's model stay as they are, so a controller meets actuators
+    slower or faster than its design. weighed: the probability that the seat weighs its occupant (1: always;
+    otherwise the body mass it reads is the nominal occupant's, the reset option ``weighed_kg``). Neither draws
+    from ``rng`` when left at its default, so the other draws stay what they were.
     """
 
     human: str | Callable | None = "gaussian"
@@ -97,8 +102,18 @@ class DomainRandomization:
     road_probs: tuple[float, ...] | None = None
     speed_kmh: tuple[float, float] = (60.0, 60.0)
     body_mass_kg: tuple[float, float] | None = None
+    actuator_tau_s: tuple[float, float] | None = None
+    weighed: float = 1.0
 
     def __post_init__(self) -> None:
+        if self.actuator_tau_s is not None:
+            ok = isinstance(self.actuator_tau_s, (tuple, list)) and len(self.actuator_tau_s) == 2
+            lo, hi = self.actuator_tau_s if ok else (math.nan, math.nan)
+            if not (is_number(lo) and is_number(hi) and 1e-4 <= lo <= hi <= 0.2):
+                raise ValueError(f"randomize actuator_tau_s={self.actuator_tau_s} must be (low, high) s with "
+                                 f"1e-4 <= low <= high <= 0.2")
+        if not (is_number(self.weighed) and 0 <= self.weighed <= 1):
+            raise ValueError(f"randomize weighed={self.weighed!r} must be a probability in [0, 1]")
         if not (self.human is None or callable(self.human) or self.human in ("gaussian", "uniform")):
             raise ValueError(f"randomize human={self.human!r}: choose 'gaussian', 'uniform', None or a callable")
         for name in ("sigma", "width", "mass_sigma", "posture_sigma_deg"):
@@ -156,6 +171,20 @@ class DomainRandomization:
                 values[n] = getattr(nominal, n) + float(x)
         return replace(nominal, **values) if values else nominal
 
+    def draw_plant(self, rng: np.random.Generator, seat: SeatParams | None, nominal_mass_kg: float,
+                   options: Mapping[str, Any]) -> tuple[SeatParams | None, float | None]:
+        """The plant's seat (None: unchanged) and the mass the seat reads (None: the occupant's own), drawn as
+        ``actuator_tau_s`` and ``weighed`` say unless the reset ``options`` give them (``seat``, ``weighed_kg``);
+        ``seat``: the environment's seat (None: the default)."""
+        out = options.get("seat")
+        if out is None and self.actuator_tau_s is not None:
+            lo, hi = self.actuator_tau_s
+            out = replace(seat or SeatParams(), actuator_tau=float(lo if lo == hi else rng.uniform(lo, hi)))
+        weighed = options.get("weighed_kg")
+        if weighed is None and self.weighed < 1.0 and rng.uniform() >= self.weighed:
+            weighed = float(nominal_mass_kg)
+        return out, weighed
+
     def draw_road(self, rng: np.random.Generator) -> str:
         i = rng.choice(len(self.road_classes), p=self.road_probs) if len(self.road_classes) > 1 else 0
         return str(self.road_classes[int(i)])
@@ -182,6 +211,40 @@ def as_randomization(randomize: bool | Mapping[str, Any] | DomainRandomization |
             raise ValueError(f"unknown randomize option(s) {bad}; valid: {sorted(known)}")
         return DomainRandomization(**{**base, **randomize})
     raise ValueError(f"randomize={randomize!r}: give True, False, a dict or a DomainRandomization")
+
+
+RESET_OPTIONS = ("human", "road", "road_seed", "speed_kmh", "seat", "road_gd", "weighed_kg")
+"""The options a member's reset takes (the environments' docstrings say what each is)."""
+
+
+def check_reset_options(options: Mapping[str, Any] | None) -> dict[str, Any]:
+    """A member's reset options checked (names, types, ranges; ValueError naming the bad one), as a new dict:
+    ``human`` as ``{name: float}``, ``weighed_kg`` (the body mass the seat's weight adjustment reads, kg) a float."""
+    from ..batch import HUMAN_OVERRIDES
+    from ..checks import integer
+
+    options = dict(options or {})
+    bad = [k for k in options if k not in RESET_OPTIONS]
+    if bad:
+        raise ValueError(f"unknown reset option(s) {bad}; valid: {sorted(RESET_OPTIONS)}")
+    if "human" in options and not isinstance(options["human"], Mapping):
+        raise ValueError(f"reset option human={options['human']!r} must map parameter names to values")
+    if options.get("seat") is not None and not isinstance(options["seat"], SeatParams):
+        raise ValueError(f"reset option seat={options['seat']!r} must be a ridegym SeatParams")
+    if options.get("road_seed") is not None:
+        integer("reset option road_seed", options["road_seed"], 0)
+    if options.get("weighed_kg") is not None:
+        options["weighed_kg"] = number("reset option weighed_kg", options["weighed_kg"], 1.0, 300.0, unit="kg")
+    if "human" in options:
+        vals = dict(options["human"])
+        unknown = [k for k in vals if k not in HUMAN_OVERRIDES]
+        if unknown:
+            raise ValueError(f"reset options human: unknown parameter(s) {unknown}")
+        bad = [k for k, v in vals.items() if not is_number(v)]
+        if bad:
+            raise ValueError(f"reset options human: {', '.join(f'{k}={vals[k]!r}' for k in bad)} must be numbers")
+        options["human"] = {k: float(v) for k, v in vals.items()}
+    return options
 
 
 @dataclass

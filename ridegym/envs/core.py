@@ -22,8 +22,7 @@ from numpy.typing import ArrayLike
 from .. import comfort, kernel
 from .. import human as human_mod
 from .. import road as road_mod
-from ..batch import HUMAN_OVERRIDES
-from ..checks import integer, is_number, number
+from ..checks import integer, number
 from ..human import STIFFNESS_DAMPING, HumanParams
 from ..seat import SeatParams
 from ..simulation import MAX_SPEED_KMH, Simulator, member_human
@@ -35,6 +34,7 @@ from .conditions import (
     DomainRandomization,
     PreviewSensor,
     as_randomization,
+    check_reset_options,
 )
 
 _ACC_BOUND = 100.0  # m/s^2 (about 10 g): observations are clipped to the space
@@ -220,27 +220,10 @@ class SeatControlCore:
 
     # ------------------------------------------------------------ reset
     def reset_member(self, b: int, options: Mapping[str, Any] | None = None) -> None:
-        options = dict(options or {})
-        known = {"human", "road", "road_seed", "speed_kmh", "seat", "road_gd"}
-        bad = [k for k in options if k not in known]
-        if bad:
-            raise ValueError(f"unknown reset option(s) {bad}; valid: {sorted(known)}")
+        options = check_reset_options(options)
         rng = self.rngs[b]
-        if "human" in options and not isinstance(options["human"], Mapping):
-            raise ValueError(f"reset option human={options['human']!r} must map parameter names to values")
-        if options.get("seat") is not None and not isinstance(options["seat"], SeatParams):
-            raise ValueError(f"reset option seat={options['seat']!r} must be a ridegym SeatParams")
-        if options.get("road_seed") is not None:
-            integer("reset option road_seed", options["road_seed"], 0)
         if "human" in options:
-            vals = dict(options["human"])
-            unknown = [k for k in vals if k not in HUMAN_OVERRIDES]
-            if unknown:
-                raise ValueError(f"reset options human: unknown parameter(s) {unknown}")
-            bad = [k for k, v in vals.items() if not is_number(v)]
-            if bad:
-                raise ValueError(f"reset options human: {', '.join(f'{k}={vals[k]!r}' for k in bad)} must be numbers")
-            hp = member_human(self.nominal, {k: float(v) for k, v in vals.items()})
+            hp = member_human(self.nominal, options["human"])
         else:
             hp = self.rand.draw_human(rng, self.nominal)
         road = options.get("road") or self.rand.draw_road(rng)
@@ -258,9 +241,10 @@ class SeatControlCore:
                 raise ValueError("reset option road_gd needs a random road class, not 'flat'")
             gd = number("reset option road_gd", gd, 1e-9, 1.0, low_open=True,
                         unit="m^3 (ISO 8608 Gd(n0) at n0 = 0.1 cycle/m)")
-        self.sim.set_member(b, human_params=hp, speed_kmh=speed,
-                            seat_params=options.get("seat") or self.sim.seat_params[b])
-        self.occupant_mass_kg[b] = human_mod.body_mass(hp)
+        # the plant's seat and the mass the seat's weight adjustment reads (default: the occupant's own)
+        seat, weighed = self.rand.draw_plant(rng, self.cfg.seat_params, human_mod.body_mass(self.nominal), options)
+        self.sim.set_member(b, human_params=hp, speed_kmh=speed, seat_params=seat or self.sim.seat_params[b])
+        self.occupant_mass_kg[b] = human_mod.body_mass(hp) if weighed is None else weighed
         if str(road).lower() == "flat":
             z = np.zeros(self.road_len)
         else:
@@ -288,7 +272,7 @@ class SeatControlCore:
         self.episode_options[b] = {"human": {f.name: float(getattr(hp, f.name)) for f in fields(hp)
                                              if isinstance(getattr(hp, f.name), (int, float))},
                                    "road": str(road), "road_seed": int(seed), "speed_kmh": speed,
-                                   "road_gd": gd,
+                                   "road_gd": gd, "weighed_kg": weighed,
                                    "seat": self.sim.seat_params[b]}
 
     # ------------------------------------------------------------- step

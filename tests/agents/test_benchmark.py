@@ -30,6 +30,38 @@ def test_conditions_cover_every_road_speed_and_mass_with_scaled_occupants():
         held_out_conditions("A", (60.0,), (10.0,))
 
 
+def test_the_mismatch_conditions_apply_each_mismatch_to_every_seat_in_their_batch():
+    """Each mismatch kind covers every road at every speed with road seeds of its own (from 4001), and the
+    benchmark's seat batch applies it to the plant: an unweighed occupant (the MPC drives a 100 kg occupant with the
+    66 kg design), a slower actuator (the passive seat, actuator idle, rides as before; the skyhook does not), noisier
+    sensors (a batch of its own); the bound's cache key tells the slower actuator apart."""
+    from agents.seats.tuning import seat_setup, shipped_gains
+    from agents.studies.benchmark import _bound_key, _evaluate, condition_name
+    from agents.studies.mismatch import MISMATCHES, mismatch_conditions
+
+    conds = mismatch_conditions(roads="CD", speeds_kmh=(60.0,), body_mass_kg=(100.0,))
+    assert [c["mismatch"] for c in conds] == [k for k in MISMATCHES for _ in "CD"]
+    assert sorted(c["road_seed"] for c in conds) == list(range(4001, 4007))
+    assert len({condition_name(c) for c in conds}) == 6 and "actuator" in condition_name(conds[2])
+    occupant = [c for c in conds if c["mismatch"] == "occupant"]
+    ratio = [c["human"]["k1"] / member_human(HumanParams(), {"body_mass": 100.0}).k1 for c in occupant]
+    assert occupant[0]["plant"] == {"weighed_kg": 66.0} and ratio != [1.0, 1.0]
+    plain = [dict({k: v for k, v in c.items() if k not in ("plant", "mismatch")}) for c in conds]
+    assert _bound_key(conds[2], 8.0, None) != _bound_key(plain[2], 8.0, None)
+    assert _bound_key(conds[0], 8.0, None) == _bound_key(plain[0], 8.0, None)  # the reading changes no bound
+    gains = shipped_gains()
+    setups = {s: [seat_setup(s, gains)] for s in ("passive", "skyhook")}
+    ride, _ = _evaluate(setups, conds, 8.0, None, lambda m: None)
+    nominal, _ = _evaluate(setups, plain, 8.0, None, lambda m: None)
+    act = [i for i, c in enumerate(conds) if c["mismatch"] == "actuator"]
+    noisy = [i for i, c in enumerate(conds) if c["mismatch"] == "noise"]
+    np.testing.assert_allclose(ride["passive"][0, act], nominal["passive"][0, act], rtol=1e-9)
+    assert np.all(np.abs(ride["skyhook"][0, act] / nominal["skyhook"][0, act] - 1) > 1e-3)
+    assert np.all(ride["skyhook"][0, noisy] != nominal["skyhook"][0, noisy])
+    with pytest.raises(ValueError, match="mismatch kinds"):
+        mismatch_conditions(["wind"])
+
+
 def test_normalised_score_is_zero_at_passive_and_one_at_the_limit():
     s = normalised_scores([2.0, 1.0, 1.5, 3.0], [2.0, 2.0, 2.0, 2.0], [1.0, 1.0, 1.0, 2.5])
     np.testing.assert_allclose(s[:3], [0.0, 1.0, 0.5])

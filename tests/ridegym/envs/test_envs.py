@@ -357,3 +357,47 @@ def test_body_mass_in_domain_randomisation_and_reset_options():
     assert h == human.scaled(100.0)
     with pytest.raises(ValueError, match="body_mass_kg"):
         SeatVectorEnv(num_envs=1, randomize={"body_mass_kg": (55.0, 400.0)})
+
+
+def test_a_slower_actuator_and_an_unweighed_occupant_change_the_plant_not_the_controllers_model():
+    """The reset options ``seat`` and ``weighed_kg`` (and their randomisation) are model mismatches: the plant's
+    actuator lag changes where the controller's model keeps the seat it was designed for, and the body mass the seat
+    reads (by which the model-based seats pick their design) is the nominal occupant's, not the occupant's own.
+    With the actuator idle (the passive seat) the lag changes nothing (to rounding); under the skyhook it changes the
+    ride. The drawn seat and reading are part of the episode's options (a paired shadow replays them); left at
+    their defaults they draw nothing, so the rest of the draws are what they were."""
+    from dataclasses import replace
+
+    from agents import rollout
+    from agents.control.registry import make_controller
+    from ridegym.seat import SeatParams
+
+    env = dict(duration_s=4.0, randomize=False, road="C", speed_kmh=80.0)
+    slow = [{"road_seed": 5, "seat": SeatParams(actuator_tau=0.025)}]
+    same = [{"road_seed": 5}]
+    kw = dict(episodes=1, seed=0, env_kwargs=env, window_s=(1.0, None))
+    p0, p1 = (rollout("ridegym/ActiveSeat-v0", "passive", member_options=m, **kw)["ride_index"][0] for m in (same, slow))
+    s0, s1 = (rollout("ridegym/ActiveSeat-v0", "skyhook", member_options=m, **kw)["ride_index"][0] for m in (same, slow))
+    assert p1 == pytest.approx(p0, rel=1e-9) and abs(s1 / s0 - 1) > 1e-3
+    e = SeatVectorEnv(num_envs=1, duration_s=2.0, randomize=False)
+    mpc = make_controller("mpc", e)
+    e.core.reset_member(0, {"human": {"body_mass": 100.0}, "weighed_kg": 66.0, "seat": SeatParams(actuator_tau=0.02)})
+    assert e.core.seat_params(0).actuator_tau == 0.02 and e.core.occupant_mass_kg[0] == 66.0
+    assert mpc.bank[int(mpc.design_index(1)[0])] is mpc.bank[int(np.argmin(np.abs(mpc.masses - 66.0)))]
+    with pytest.raises(ValueError, match="weighed_kg"):
+        e.core.reset_member(0, {"weighed_kg": -3.0})
+
+    rand = {"human": "gaussian", "actuator_tau_s": [0.01, 0.03], "weighed": 0.5}
+    e = SeatVectorEnv(num_envs=64, duration_s=1.0, randomize=rand)
+    e.reset(seed=3)
+    taus = np.array([e.core.seat_params(i).actuator_tau for i in range(64)])
+    read = np.array([e.core.episode_options[i]["weighed_kg"] is not None for i in range(64)])
+    assert np.all((taus >= 0.01) & (taus <= 0.03)) and 10 < read.sum() < 54
+    assert all(e.core.episode_options[i]["seat"] == replace(SeatParams(), actuator_tau=taus[i]) for i in range(64))
+    plain = SeatVectorEnv(num_envs=4, duration_s=1.0, randomize={"human": "gaussian"})
+    plain.reset(seed=3)
+    again = SeatVectorEnv(num_envs=4, duration_s=1.0, randomize={"human": "gaussian", "weighed": 1.0})
+    again.reset(seed=3)
+    assert plain.core.episode_options[2]["human"] == again.core.episode_options[2]["human"]
+    with pytest.raises(ValueError, match="actuator_tau_s"):
+        SeatVectorEnv(num_envs=1, randomize={"actuator_tau_s": [0.03, 0.01]})
