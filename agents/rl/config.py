@@ -35,7 +35,8 @@ TRAINING_ONLY = ("randomize", "terminate_on_endstop")
 """Environment options of the training environment that the validation environment leaves out."""
 
 CONFIG_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "configs")
-BASES = (None, "passive", "skyhook", "lqg", "adaptive_lqg")
+BASES = (None, "passive", "skyhook", "lqg", "adaptive_lqg", "lqg_road", "mpc", "mpc_preview")
+"""The base controllers a residual policy can sit on (None: the policy acts alone; :mod:`agents.control`)."""
 
 
 @dataclass
@@ -53,6 +54,9 @@ class TrainConfig:
     ``residual_washout_s``: time constant (s) of a first-order washout
     (high-pass) filter on the residual force, so the policy cannot shift the
     seat's static position (0: none; see :func:`agents.rl.policy.washout`);
+    ``residual_road_scaled``: the residual (its exploration and its authority) also in units of the road's
+    severity, the running r.m.s. of the floor's acceleration over 1 m/s^2, capped at 1
+    (:func:`agents.rl.residual.road_weight`: a fixed exploration force drowns the smooth roads' signal);
     ``zero_init``: start a residual policy's action head at zero (training
     starts at the base controller); ``paired_baseline``: reward the policy
     relative to a shadow copy of each environment driven by the base controller
@@ -97,6 +101,7 @@ class TrainConfig:
     residual_scale: float = 1.0
     residual_fade: tuple = ()
     residual_washout_s: float = 0.0
+    residual_road_scaled: bool = False
     zero_init: bool = True
     paired_baseline: bool = False
     paired_reward: str = "difference"
@@ -127,7 +132,7 @@ class TrainConfig:
             if not (isinstance(v, int) and v >= 1):
                 raise ValueError(f"{name}={v!r} must be an integer >= 1")
         if self.base not in BASES:
-            raise ValueError(f"base={self.base!r}: choose none, passive, skyhook or lqg")
+            raise ValueError(f"base={self.base!r}: choose none or one of {', '.join(b for b in BASES if b)}")
         if not (math.isfinite(self.residual_scale) and 0 < self.residual_scale <= 2):
             raise ValueError(f"residual_scale={self.residual_scale!r} must be in (0, 2]")
         if not (math.isfinite(self.action_noise_std) and self.action_noise_std >= 0):
@@ -139,12 +144,14 @@ class TrainConfig:
         w = self.residual_washout_s
         if not (is_number(w) and math.isfinite(w) and w >= 0):
             raise ValueError(f"residual_washout_s={w!r} must be a time constant >= 0 s (0: no washout)")
+        if self.residual_road_scaled and self.base is None:
+            raise ValueError("residual_road_scaled needs a base controller (base = 'passive' for the whole force)")
         if self.paired_reward not in PAIRED_REWARDS:
             raise ValueError(f"paired_reward={self.paired_reward!r}: choose one of {', '.join(PAIRED_REWARDS)}")
         if self.paired_reward != "difference" and not self.paired_baseline:
             raise ValueError(f"paired_reward={self.paired_reward!r} needs paired_baseline = true")
         if self.paired_baseline and self.base is None:
-            raise ValueError("paired_baseline needs a base controller (base = 'lqg', 'skyhook' or 'passive')")
+            raise ValueError(f"paired_baseline needs a base controller (base = one of {', '.join(b for b in BASES if b)})")
         if "critic_lr_scale" in self.algo_kwargs and self.algo != "ppo":
             raise ValueError(f"algo_kwargs critic_lr_scale is a PPO option; algo is {self.algo!r}")
         if self.eval_select not in EVAL_SELECT:
@@ -170,7 +177,7 @@ class TrainConfig:
             default = f.default if f.default is not dataclasses.MISSING else f.default_factory()  # type: ignore[operator]
             if f.name == "base":
                 if v is not None and not isinstance(v, str):
-                    raise ValueError(f"base={v!r} must be a name (none, passive, skyhook or lqg)")
+                    raise ValueError(f"base={v!r} must be a name (none or one of {', '.join(b for b in BASES if b)})")
                 continue
             if isinstance(default, bool):
                 ok = isinstance(v, bool)

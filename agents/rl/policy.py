@@ -87,8 +87,8 @@ def _actor_program(model) -> list | None:
         return out
 
     space = getattr(pol, "action_space", None)
-    if pol is None or space is None or getattr(pol, "use_sde", False):
-        return None
+    if pol is None or space is None:
+        return None  # a policy trained with gSDE (use_sde) is included: its deterministic action is the same mean
     low, high = np.asarray(space.low, np.float32), np.asarray(space.high, np.float32)
     try:
         if "ppo" in algo:
@@ -148,7 +148,7 @@ class SeatPolicy:
 
     def __init__(self, model, obs_rms=None, clip_obs: float = 10.0, epsilon: float = 1e-8, base=None,
                  residual_scale: float = 1.0, name: str = "policy", config: dict | None = None, fade=(),
-                 washout_s: float = 0.0):
+                 washout_s: float = 0.0, *, road_scaled: bool = False):
         self.model = model
         self.obs_rms = obs_rms
         self.clip_obs, self.epsilon = float(clip_obs), float(epsilon)
@@ -157,6 +157,7 @@ class SeatPolicy:
         self.fade = tuple(fade)
         self.stroke = float(base.core.stroke[0] if base is not None else SeatParams().stroke)
         self.washout_s = float(washout_s) if base is not None else 0.0
+        self.road_scaled = bool(road_scaled) and base is not None
         self.name = name
         self.config = dict(config or {})
         self._actor = _actor_program(model)
@@ -175,7 +176,7 @@ class SeatPolicy:
                                .reshape(1, -1) for row in x])
 
     def state_size(self) -> int:
-        return 0 if self.base is None else self.base.state_size() + int(bool(self.washout_s))
+        return 0 if self.base is None else self.base.state_size() + int(bool(self.washout_s)) + int(self.road_scaled)
 
     def normalize(self, obs: np.ndarray) -> np.ndarray:
         if self.obs_rms is None:
@@ -200,7 +201,7 @@ class SeatPolicy:
             x, pending = residual_begin(self.base, o, state)
             r = self._act(self.normalize(x), deterministic)
             action, state = residual_step(self.base, o, state, r, self.residual_scale, self.fade, self.stroke,
-                                          self.washout_s, pending=pending)
+                                          self.washout_s, pending=pending, road_scaled=self.road_scaled)
         action = action.astype(np.float32).reshape(n, 1)
         return (action[0], state[0]) if single else (action, state)
 
@@ -220,7 +221,7 @@ class SeatPolicy:
         cfg = TrainConfig.from_toml(cfg_path)
         base = build_base(cfg, env)
         n_env_obs = env.single_observation_space.shape[0]
-        want = augmented_obs_dim(n_env_obs, base, cfg.residual_washout_s > 0)
+        want = augmented_obs_dim(n_env_obs, base, cfg.residual_washout_s > 0, cfg.residual_road_scaled)
         model = load_model(zip_path, cfg.algo, obs_shape=(want,), act_shape=env.single_action_space.shape,
                            trust=trust, hint=f"this environment (with base {cfg.base!r}) gives ({want},); make the "
                                              f"environment as in its config.toml (obs, preview_m) or retrain")
@@ -236,7 +237,8 @@ class SeatPolicy:
                                  f"config.toml says {wants_norm}")
             obs_rms, clip_obs, eps = _checked_statistics(norm, want, folder)
         return cls(model, obs_rms, clip_obs, eps, base, cfg.residual_scale, name=os.path.basename(folder.rstrip("/")),
-                   config=cfg.to_dict(), fade=cfg.residual_fade, washout_s=cfg.residual_washout_s)
+                   config=cfg.to_dict(), fade=cfg.residual_fade, washout_s=cfg.residual_washout_s,
+                   road_scaled=cfg.residual_road_scaled)
 
 
 NORMALIZATION_FILE = "normalization.json"

@@ -18,11 +18,33 @@ import numpy as np
 
 from agents.control.base import Controller
 
+FLOOR_REFERENCE_MS2 = 4.0
+"""m/s^2: the floor's vertical acceleration r.m.s. (unweighted: the wheel hop's 11-12 Hz included) at and above
+which a road-scaled residual has its whole range: about road E at 80 km/h in the sedan (road C 0.94 there, so a
+quarter of the range; road A about a sixteenth)."""
+FLOOR_WINDOW_S = 1.0
+"""s: the time constant of a road-scaled residual's running mean square of the floor's acceleration."""
 
-def augmented_obs_dim(base_obs_dim: int, base: Controller | None, washout: bool = False) -> int:
+
+def augmented_obs_dim(base_obs_dim: int, base: Controller | None, washout: bool = False,
+                      road_scaled: bool = False) -> int:
     """Size of the policy's observation: the environment's, the base action, the base's state
-    (and the washout filter's state)."""
-    return base_obs_dim if base is None else base_obs_dim + 1 + base.state_size() + int(bool(washout))
+    (and the washout filter's state, and the road-scaled residual's running mean square)."""
+    extra = int(bool(washout)) + int(bool(road_scaled))
+    return base_obs_dim if base is None else base_obs_dim + 1 + base.state_size() + extra
+
+
+def road_weight(obs: np.ndarray, mean_square: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """A road-scaled residual's weight and its running mean square: (N, d) observations, (N,) mean square of the
+    floor's vertical acceleration (m^2/s^4, observation 1) -> (N,) weight ``min(1, rms / FLOOR_REFERENCE_MS2)``,
+    the updated mean square (first-order, :data:`FLOOR_WINDOW_S`).
+
+    Exploration noise of a fixed force drowns the smooth roads: 27 N of white noise on the no-road MPC multiplies
+    its squared ride index by 23 on road A, 1.9 on C and 1.01 on E (60 km/h; docs/TRAINING.md, session 12). In
+    units of the road's severity the residual's noise, and its authority, cost each road alike."""
+    a = np.asarray(obs, float)[:, 1]
+    mean_square = mean_square + (dt / (FLOOR_WINDOW_S + dt)) * (a * a - mean_square)
+    return np.minimum(np.sqrt(mean_square) / FLOOR_REFERENCE_MS2, 1.0), mean_square
 
 
 def augment(obs: np.ndarray, base_action: np.ndarray | None, base_state: np.ndarray | None) -> np.ndarray:
@@ -78,13 +100,15 @@ def residual_observation(base: Controller, obs: np.ndarray, state: np.ndarray) -
 
 def residual_step(base: Controller, obs: np.ndarray, state: np.ndarray, action: np.ndarray, scale: float,
                   fade: Sequence[float] = (),
-                  stroke: float = 0.0, washout_s: float = 0.0, pending: Any = None) -> tuple[np.ndarray, np.ndarray]:
+                  stroke: float = 0.0, washout_s: float = 0.0, pending: Any = None,
+                  road_scaled: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """One control step of a residual policy: (N,) policy actions in [-1, 1] -> (N,) total actions.
 
-    The action is scaled by ``scale`` (fractions of the force limit), faded out
+    The action is scaled by ``scale`` (fractions of the force limit), with ``road_scaled`` also by the road's
+    severity (:func:`road_weight`), faded out
     near the end-stops (``fade``, :func:`residual_weight`), high-passed
     (``washout_s``, :func:`washout`) and added to the base controller's action;
-    ``state`` (N, base state + washout state) is advanced with the force
+    ``state`` (N, base state + washout state + road mean square) is advanced with the force
     applied. ``pending``: :func:`residual_begin`'s, for these ``obs`` and ``state`` (the base's step is then
     finished, not done again; None: done whole). The training wrapper and :class:`SeatPolicy` both act
     through this.
@@ -92,6 +116,10 @@ def residual_step(base: Controller, obs: np.ndarray, state: np.ndarray, action: 
     kb = base.state_size()
     r = np.clip(np.asarray(action, float).reshape(len(obs)), -1.0, 1.0) * scale
     r = r * residual_weight(obs, fade, stroke)
+    if road_scaled:  # its slot follows the washout filter's
+        k = kb + int(bool(washout_s))
+        w, state[:, k] = road_weight(obs, state[:, k], base.dt)
+        r = r * w
     if washout_s:
         r, state[:, kb] = washout(r, state[:, kb], washout_s, base.dt)
     if pending is None:
@@ -105,5 +133,5 @@ def residual_step(base: Controller, obs: np.ndarray, state: np.ndarray, action: 
     return total, state
 
 
-__all__ = ["augmented_obs_dim", "augment", "residual_weight", "washout", "residual_begin", "residual_observation",
+__all__ = ["FLOOR_REFERENCE_MS2", "FLOOR_WINDOW_S", "road_weight", "augmented_obs_dim", "augment", "residual_weight", "washout", "residual_begin", "residual_observation",
            "residual_step"]

@@ -37,17 +37,18 @@ class BaseControllerVecEnv(VecEnvWrapper):
     """
 
     def __init__(self, venv, base, residual_scale: float, fade=(), shadow=None, washout_s: float = 0.0,
-                 relative: bool = False):
+                 relative: bool = False, road_scaled: bool = False):
         self.base = base
         self.scale = float(residual_scale)
         self.fade = tuple(fade)
         self.washout_s = float(washout_s)
+        self.road_scaled = bool(road_scaled)
         self.stroke = float(base.core.stroke[0])
-        d = augmented_obs_dim(venv.observation_space.shape[0], base, self.washout_s > 0)
+        d = augmented_obs_dim(venv.observation_space.shape[0], base, self.washout_s > 0, self.road_scaled)
         space = spaces.Box(-np.inf, np.inf, shape=(d,), dtype=np.float32)
         super().__init__(venv, observation_space=space)
-        # the residual's state: the base's, then the washout filter's
-        self._state = np.zeros((venv.num_envs, base.state_size() + int(self.washout_s > 0)))
+        # the residual's state: the base's, then the washout filter's, then the road's mean square
+        self._state = np.zeros((venv.num_envs, base.state_size() + int(self.washout_s > 0) + int(self.road_scaled)))
         self._obs = None
         self._pending = None
         # paired baseline: (core, controller) of a shadow copy driven by the base alone
@@ -91,7 +92,8 @@ class BaseControllerVecEnv(VecEnvWrapper):
             raise RuntimeError("step_async before reset: the residual wrapper has no observation to act on")
         pending, self._pending = self._pending, None  # a begun step is finished once (None: the whole step)
         total, self._state = residual_step(self.base, self._obs, self._state, actions, self.scale, self.fade,
-                                           self.stroke, self.washout_s, pending=pending)
+                                           self.stroke, self.washout_s, pending=pending,
+                                           road_scaled=self.road_scaled)
         self.venv.step_async(total.reshape(self.num_envs, 1))
 
     def step_wait(self) -> Any:
@@ -166,7 +168,8 @@ def make_training_env(cfg: TrainConfig, seed: int | None = None) -> tuple[VecEnv
             twin.core.seed_noise([[s0, 1, i] for i in range(cfg.n_envs)])  # its own sensor noise
             shadow = (twin.core, build_base(cfg, twin))
         venv = BaseControllerVecEnv(raw, base, cfg.residual_scale, cfg.residual_fade, shadow,
-                                    cfg.residual_washout_s, relative=cfg.paired_reward == "relative")
+                                    cfg.residual_washout_s, relative=cfg.paired_reward == "relative",
+                                    road_scaled=cfg.residual_road_scaled)
     return VecMonitor(venv), raw
 
 

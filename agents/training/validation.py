@@ -253,7 +253,8 @@ def _policy_of(model, vn, cfg: TrainConfig) -> Callable[[Any], SeatPolicy]:
 
     def make(env):
         return SeatPolicy(model, obs_rms, clip, eps, build_base(cfg, env), cfg.residual_scale,
-                          fade=cfg.residual_fade, washout_s=cfg.residual_washout_s)
+                          fade=cfg.residual_fade, washout_s=cfg.residual_washout_s,
+                          road_scaled=cfg.residual_road_scaled)
 
     return make
 

@@ -208,3 +208,29 @@ def test_model_zips_that_inflate_or_are_encrypted_are_refused_before_reading(tmp
     enc.write_bytes(bytes(raw))
     with pytest.raises(ValueError, match="encrypted"):
         load_policy(str(folder), env)
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_the_numpy_actor_of_a_gsde_policy_is_its_deterministic_action(algo):
+    """A policy trained with state-dependent exploration (use_sde) runs through the same row-by-row numpy actor
+    as any MLP (its deterministic action is the same mean, without the exploration matrix): the action equals
+    SB3's own deterministic predict, for weights drawn at random (not the zero head a residual starts with)."""
+    import torch
+
+    from agents.rl.algorithms import algo_class
+    from agents.rl.policy import SeatPolicy, _actor_program
+    from ridegym.envs.sb3 import SB3SeatVecEnv
+
+    torch.manual_seed(0)
+    venv = SB3SeatVecEnv(num_envs=2, duration_s=1.0, randomize=False)
+    kw = {"n_steps": 8, "batch_size": 16} if algo == "ppo" else {"learning_starts": 0, "buffer_size": 100}
+    model = algo_class(algo)("MlpPolicy", venv, use_sde=True, seed=0, device="cpu", **kw)
+    with torch.no_grad():
+        for p in model.policy.parameters():
+            p.normal_(0.0, 0.3)
+    assert _actor_program(model) is not None
+    x = np.random.default_rng(0).standard_normal((5, venv.observation_space.shape[0])).astype(np.float32)
+    sb3 = model.predict(x, deterministic=True)[0].reshape(-1)
+    mine = SeatPolicy(model)._act(x, deterministic=True).reshape(-1)
+    assert np.abs(sb3).max() > 0.05  # the weights move the action: the comparison is not of zeros
+    np.testing.assert_allclose(mine, sb3, rtol=1e-5, atol=1e-6)

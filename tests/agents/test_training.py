@@ -493,3 +493,60 @@ def test_residual_fades_out_towards_the_end_stops():
     assert residual_weight(obs, (), 0.040) == 1.0
     with pytest.raises(ValueError, match="residual_fade"):
         TrainConfig.from_dict({"residual_fade": [0.9, 0.5]})
+
+
+@pytest.mark.parametrize("recipe", ["rl", "rl-preview", "rl-scratch"])
+def test_the_issue_26_recipes_start_from_their_base_and_replay_it_in_the_shadow(recipe):
+    """The recipes of agents/configs (rl: a residual on the no-road MPC; rl-preview: on the preview MPC, the preview
+    in the observation; rl-scratch: the whole force from the policy, the passive seat as the reward's reference)
+    load, and with a zero action each training copy is its base (the shadow drives the same plant with the base
+    alone), so the relative paired reward is ~0 after its warm-up, where a push earns a clearly negative one."""
+    from agents.rl.config import CONFIG_DIR
+
+    cfg = TrainConfig.from_toml(os.path.join(CONFIG_DIR, f"{recipe}.toml"))
+    cfg.n_envs = 2
+    cfg.env = dict(cfg.env, duration_s=3.0, randomize={"human": "gaussian", "road_classes": ["C"],
+                                                       "speed_kmh": [60.0, 60.0]})
+    total = {}
+    for push in (0.0, 0.3):
+        venv, raw = make_training_env(cfg, seed=5)
+        obs = venv.reset()
+        if recipe == "rl-preview":
+            assert obs.shape[1] > 5 + len(cfg.env["preview_s"])  # the preview in the policy's observation
+        total[push] = np.zeros(2)
+        for _ in range(300):
+            _, r, _, _ = venv.step(np.full((2, 1), push))
+            total[push] += r
+    assert np.all(np.abs(total[0.0]) < 1e-4) and np.all(total[0.3] < -1.0), total  # float32 rewards
+
+
+def test_a_road_scaled_residual_is_in_units_of_the_floors_acceleration():
+    """residual_road_scaled: the residual is weighted by the running r.m.s. of the floor's vertical acceleration
+    over 1 m/s^2 (capped at 1), kept in the residual's state after the base's: on a flat road the residual is
+    nothing (the floor barely moves: 1e-12 of the force limit), on road C (floor 0.94 m/s^2 r.m.s.) it is about a quarter of what it is on road E, and
+    the weight is the running r.m.s. of the observed floor acceleration."""
+    from agents.rl.residual import FLOOR_REFERENCE_MS2, FLOOR_WINDOW_S, residual_step
+    from agents.seats.rollout import make_env
+
+    totals = {}
+    for road in ("flat", "C", "E"):
+        env = make_env("ridegym/ActiveSeat-v0", 1, duration_s=3.0, randomize=False, road=road, speed_kmh=80.0)
+        obs, _ = env.reset(seed=2)
+        base = build_base(TrainConfig(base="skyhook"), env)
+        k = base.state_size()
+        state, plain, ms = np.zeros((1, k + 1)), np.zeros((1, k)), 0.0
+        gap = []
+        for _ in range(250):
+            o = np.asarray(obs, float)
+            ms += (0.01 / (FLOOR_WINDOW_S + 0.01)) * (o[0, 1] ** 2 - ms)
+            total, state = residual_step(base, o, state, np.array([1.0]), 0.1, road_scaled=True)
+            alone, plain = base.act(o, plain)
+            gap.append(float(total[0] - alone[0]))
+            obs, *_ = env.step(np.clip(total, -1, 1).reshape(1, 1).astype(np.float32))
+            plain = state[:, :k].copy()  # the base's own state follows the applied force
+        assert state[0, k] == pytest.approx(ms, rel=1e-9)
+        assert gap[-1] == pytest.approx(0.1 * min(np.sqrt(ms) / FLOOR_REFERENCE_MS2, 1.0), rel=1e-6)
+        totals[road] = abs(gap[-1])
+    assert totals["flat"] < 1e-12 and 0.15 < totals["C"] / totals["E"] < 0.4
+    with pytest.raises(ValueError, match="residual_road_scaled needs a base"):
+        TrainConfig.from_dict({"residual_road_scaled": True, "base": "none"})
