@@ -26,7 +26,7 @@ FILTER_SENSOR_FLOOR = 1.0
 (``SENSOR_NOISE_STD``; the LQG's floor is 0.2), even in a noise-free simulation. A filter that trusts its sensors
 more follows its own model, and with it a wrong occupant or actuator, into instability: at 0.2 the MPC rode at up
 to 13 times the passive seat's ride index with an occupant its seat did not weigh (88-100 kg on the 66 kg design)
-or an actuator 50 % slower than its model (an LQG has no guaranteed margins: Doyle 1978). At 1 it beats the
+and up to 29 times with an actuator 50-200 % slower than its model (an LQG has no guaranteed margins: Doyle 1978). At 1 it beats the
 passive seat on all 20 such conditions and costs 0.3 % on the nominal held-out ones (0.9.5, docs/CHANGES.md)."""
 
 PLAN_LEAK = 1e-3

@@ -55,7 +55,7 @@ class TrainConfig:
     (high-pass) filter on the residual force, so the policy cannot shift the
     seat's static position (0: none; see :func:`agents.rl.policy.washout`);
     ``residual_road_scaled``: the residual (its exploration and its authority) also in units of the road's
-    severity, the running r.m.s. of the floor's acceleration over 1 m/s^2, capped at 1
+    severity, the running r.m.s. of the floor's acceleration over 4 m/s^2 (road E at 80 km/h), capped at 1
     (:func:`agents.rl.residual.road_weight`: a fixed exploration force drowns the smooth roads' signal);
     ``zero_init``: start a residual policy's action head at zero (training
     starts at the base controller); ``paired_baseline``: reward the policy

@@ -142,8 +142,9 @@ class SeatPolicy:
     to the base action; ``fade``: (start, end) fractions of the stroke over which
     the residual fades out with the travel (see :func:`residual_weight`);
     ``washout_s``: time constant of the residual's washout filter (see
-    :func:`washout`; 0: none). The recurrent ``state`` that ``predict`` passes
-    around is the base controller's state, then the washout filter's.
+    :func:`washout`; 0: none); ``road_scaled``: the residual in units of the road's severity
+    (:func:`agents.rl.residual.road_weight`). The recurrent ``state`` that ``predict`` passes
+    around is the base controller's state, then the washout filter's, then the road's mean square.
     """
 
     def __init__(self, model, obs_rms=None, clip_obs: float = 10.0, epsilon: float = 1e-8, base=None,
@@ -224,7 +225,7 @@ class SeatPolicy:
         want = augmented_obs_dim(n_env_obs, base, cfg.residual_washout_s > 0, cfg.residual_road_scaled)
         model = load_model(zip_path, cfg.algo, obs_shape=(want,), act_shape=env.single_action_space.shape,
                            trust=trust, hint=f"this environment (with base {cfg.base!r}) gives ({want},); make the "
-                                             f"environment as in its config.toml (obs, preview_m) or retrain")
+                                             f"environment as in its config.toml (obs, preview_m, preview_s) or retrain")
         norm = _read_normalization([os.path.dirname(zip_path), folder], trust)
         wants_norm = bool(cfg.normalize.get("norm_obs", False))
         if norm is None and wants_norm:
@@ -493,7 +494,7 @@ def policy_env_kwargs(path: str) -> dict[str, Any]:
     """The settings of a policy's training environment that its evaluation must reuse (the rest, road, speed,
     occupant, duration, are the evaluation's to choose):
     ``seat_params`` (:class:`ridegym.seat.SeatParams`) when its training environment set the seat's hardware
-    (e.g. the tuned passive damper of a residual on the adaptive LQG), and ``preview_m`` (m), ``obs`` and
+    (e.g. the tuned passive damper of a residual on the adaptive LQG), and ``preview_m`` (m), ``preview_s`` (s), ``obs`` and
     ``sensor_noise`` when it changed what the policy observes (a road-preview variant sees the road ahead:
     evaluated without it, its observation would not fit its network)."""
     from ridegym.seat import as_seat_params
@@ -504,6 +505,8 @@ def policy_env_kwargs(path: str) -> dict[str, Any]:
         out["seat_params"] = as_seat_params(env["seat_params"])
     if env.get("preview_m"):
         out["preview_m"] = tuple(float(d) for d in env["preview_m"])
+    if env.get("preview_s"):
+        out["preview_s"] = tuple(float(t) for t in env["preview_s"])
     if env.get("obs", "sensors") != "sensors":
         out["obs"] = env["obs"]
     if env.get("sensor_noise"):

@@ -49,7 +49,7 @@ def road_weight(obs: np.ndarray, mean_square: np.ndarray, dt: float) -> tuple[np
 
 def augment(obs: np.ndarray, base_action: np.ndarray | None, base_state: np.ndarray | None) -> np.ndarray:
     """(N, d) observations -> (N, d [+ 1 + k]) with the base action and the residual's state
-    (the base controller's, then the washout filter's)."""
+    (the base controller's, then the washout filter's, then the road's mean square)."""
     if base_action is None or base_state is None:
         return np.asarray(obs, np.float32)
     return np.hstack([obs, base_action.reshape(-1, 1), base_state]).astype(np.float32)
@@ -84,7 +84,7 @@ def residual_begin(base: Controller, obs: np.ndarray, state: np.ndarray) -> tupl
     residual state -> (N, d + 1 + k) observation and the ``pending`` that :func:`residual_step` finishes.
 
     The observation is the environment's, the base controller's action now (without the residual) and the
-    residual's state: the base's, then the washout filter's. ``state`` is not changed. The base's step is
+    residual's state: the base's, then the washout filter's, then the road's mean square. ``state`` is not changed. The base's step is
     done once for both (:meth:`agents.control.Controller.residual_begin`): an LQG's estimate is updated and
     its law evaluated here, and :func:`residual_step` adds the residual and propagates the estimate.
     """

@@ -111,18 +111,17 @@ def _bound_task(c: dict, duration_s: float, vehicle) -> dict:
 
 
 def _seat_task(setup: SeatSetup, conds: list[dict], duration_s: float) -> dict:
-    """One seat on conditions that share a speed and sensor noise (one batch: every member on its own road and
-    occupant, with its condition's mismatch of the plant, :mod:`agents.studies.mismatch`)."""
+    """One seat on conditions that share a speed (one batch: every member on its own road and occupant, with its
+    condition's mismatch of the plant, :mod:`agents.studies.mismatch`, as reset options that change the plant and
+    not the controllers' models)."""
     v = conds[0]["speed_kmh"]
     env = dict(setup.env_kwargs, duration_s=duration_s, randomize=False, road=conds[0]["road"], speed_kmh=v)
-    noise = conds[0].get("plant", {}).get("sensor_noise")
-    if noise is not None:
-        env["sensor_noise"] = float(noise)
     seat = as_seat_params(env.get("seat_params"))
     members = []
     for c in conds:
+        plant = c.get("plant", {})
         m = {"road": c["road"], "road_seed": c["road_seed"], "speed_kmh": v, "human": c["human"],
-             "weighed_kg": c.get("plant", {}).get("weighed_kg"), "seat": _plant_seat(c, seat)}
+             "weighed_kg": plant.get("weighed_kg"), "seat": _plant_seat(c, seat), "sensor_noise": plant.get("sensor_noise")}
         members.append({k: x for k, x in m.items() if x is not None})
     res = rollout("ridegym/ActiveSeat-v0", setup.controller, episodes=len(conds), seed=0,
                   window_s=(WINDOW_START_S, None), env_kwargs=env, controller_kwargs=setup.controller_kwargs,
@@ -411,11 +410,8 @@ def _evaluate(setups: dict[str, list], conditions: list[dict], duration_s: float
               say: Callable[[str], None]) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     """Step 3: every seat on every condition, one batch per (seat, speed); the ride indices and end-stop contacts,
     (runs, conditions) per seat."""
-    def batch(c: dict) -> tuple[float, float]:  # members of one batch share the environment's speed and noise
-        return c["speed_kmh"], float(c.get("plant", {}).get("sensor_noise", -1.0))
-
-    keys = sorted({batch(c) for c in conditions})
-    groups = [[i for i, c in enumerate(conditions) if batch(c) == key] for key in keys]
+    speeds = sorted({c["speed_kmh"] for c in conditions})
+    groups = [[i for i, c in enumerate(conditions) if c["speed_kmh"] == v] for v in speeds]
     jobs: list[tuple] = []
     where: list[tuple] = []
     for name, runs_of in setups.items():

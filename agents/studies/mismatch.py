@@ -15,7 +15,10 @@ mismatch      what differs from the controllers' models
 ``actuator``  the actuator's first-order lag is :data:`SLOW_ACTUATOR_TAU_S` (25 ms, a bandwidth of 6.4 Hz)
               where every model has the seat's 8 ms (the reset option ``seat``: the plant changes, the
               designs do not)
-``noise``     sensor noise :data:`NOISY_SENSORS` (2) times the level the Kalman filters assume
+``noise``     sensor noise :data:`NOISY_SENSORS` (2) times the production sensors' (the reset option
+              ``sensor_noise``): every filter keeps its assumption (the MPCs' the production level, the
+              LQG's a fifth of it in a noise-free environment), and a learned seat meets noise it did not
+              train with
 ============  ========================================================================================
 
 Every condition of every set drives the nonlinear human (the environments' default), which no model-based seat
@@ -30,13 +33,14 @@ from collections.abc import Sequence
 from typing import Any
 
 from ridegym.human import HumanParams, body_mass
+from ridegym.road import check_classes
 
 MISMATCHES = ("occupant", "actuator", "noise")
 """The mismatch kinds, in the order :func:`mismatch_conditions` builds them."""
 SLOW_ACTUATOR_TAU_S = 0.025
 """s: the ``actuator`` mismatch's lag (the models keep the seat's 0.008 s)."""
 NOISY_SENSORS = 2.0
-"""The ``noise`` mismatch's sensor noise, in units of what the filters assume (``sensor_noise``)."""
+"""The ``noise`` mismatch's sensor noise, in units of the production sensors' (``SENSOR_NOISE_STD``)."""
 UNTOLD_COV = 0.10
 """The ``occupant`` mismatch's spread of the 12 stiffness and damping values (sigma / mean)."""
 MISMATCH_SPEEDS_KMH = (50.0, 100.0)
@@ -49,7 +53,8 @@ def mismatch_conditions(kinds: Sequence[str] = MISMATCHES, roads: str | Sequence
                         speeds_kmh: Sequence[float] = MISMATCH_SPEEDS_KMH,
                         body_mass_kg: Sequence[float] = (55.0, 77.5, 100.0), seed: int = 0) -> list[dict[str, Any]]:
     """The model-mismatch conditions (module docstring): for each of ``kinds``, every road class at every speed,
-    each condition with its own road seed (from :data:`MISMATCH_ROAD_SEED0`) and occupant; the dicts of
+    each condition with its own road seed (from :data:`MISMATCH_ROAD_SEED0`, a block per kind) and occupant (drawn
+    with the kind's own seed: a kind's conditions do not depend on which others are asked for); the dicts of
     :func:`agents.studies.benchmark.held_out_conditions` with ``"mismatch"`` (the kind) and ``"plant"`` (what
     the benchmark changes in the plant) added."""
     from agents.studies.benchmark import held_out_conditions
@@ -59,10 +64,12 @@ def mismatch_conditions(kinds: Sequence[str] = MISMATCHES, roads: str | Sequence
         raise ValueError(f"mismatch kinds {list(kinds)}: choose from {', '.join(MISMATCHES)}")
     nominal = body_mass(HumanParams())
     out: list[dict[str, Any]] = []
-    for i, kind in enumerate(kinds):
+    for kind in kinds:  # each kind its own occupants and road seeds, whichever kinds are asked for
+        i = MISMATCHES.index(kind)
         cov = UNTOLD_COV if kind == "occupant" else 0.05
+        per_kind = len(check_classes(roads)) * len(speeds_kmh)
         conds = held_out_conditions(roads, speeds_kmh, body_mass_kg, cov=cov, seed=seed + i,
-                                    road_seed0=MISMATCH_ROAD_SEED0 + len(out))
+                                    road_seed0=MISMATCH_ROAD_SEED0 + i * per_kind)
         plant = {"occupant": {"weighed_kg": nominal}, "actuator": {"actuator_tau_s": SLOW_ACTUATOR_TAU_S},
                  "noise": {"sensor_noise": NOISY_SENSORS}}[kind]
         out += [dict(c, mismatch=kind, plant=dict(plant)) for c in conds]

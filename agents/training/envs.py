@@ -118,8 +118,10 @@ class BaseControllerVecEnv(VecEnvWrapper):
                 # the value of truncated episodes from it)
                 t = infos[i]["terminal_observation"][None].astype(float)
                 self.base.occupant_mass = self._masses[[i]]  # an occupant-aware base: the ended episode's
+                self.base.rows = np.array([i])  # a preview base reads member i's road (the new episode's, already)
                 infos[i]["terminal_observation"] = residual_observation(self.base, t, self._state[i:i + 1])[0]
                 self.base.occupant_mass = None
+                self.base.rows = None
             self._state[i] = 0.0
         return self._augment(obs), rew, done, infos
 

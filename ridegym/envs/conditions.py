@@ -213,13 +213,15 @@ def as_randomization(randomize: bool | Mapping[str, Any] | DomainRandomization |
     raise ValueError(f"randomize={randomize!r}: give True, False, a dict or a DomainRandomization")
 
 
-RESET_OPTIONS = ("human", "road", "road_seed", "speed_kmh", "seat", "road_gd", "weighed_kg")
+RESET_OPTIONS = ("human", "road", "road_seed", "speed_kmh", "seat", "road_gd", "weighed_kg", "sensor_noise")
 """The options a member's reset takes (the environments' docstrings say what each is)."""
 
 
 def check_reset_options(options: Mapping[str, Any] | None) -> dict[str, Any]:
     """A member's reset options checked (names, types, ranges; ValueError naming the bad one), as a new dict:
-    ``human`` as ``{name: float}``, ``weighed_kg`` (the body mass the seat's weight adjustment reads, kg) a float."""
+    ``human`` as ``{name: float}``, ``weighed_kg`` (the body mass the seat's weight adjustment reads, kg) and
+    ``sensor_noise`` (this member's sensor noise, multiples of ``SENSOR_NOISE_STD``; the controllers' filters keep
+    assuming the environment's ``sensor_noise``) floats."""
     from ..batch import HUMAN_OVERRIDES
     from ..checks import integer
 
@@ -235,6 +237,11 @@ def check_reset_options(options: Mapping[str, Any] | None) -> dict[str, Any]:
         integer("reset option road_seed", options["road_seed"], 0)
     if options.get("weighed_kg") is not None:
         options["weighed_kg"] = number("reset option weighed_kg", options["weighed_kg"], 1.0, 300.0, unit="kg")
+    if options.get("sensor_noise") is not None:  # the member's sensors; every controller keeps its assumption
+        options["sensor_noise"] = number("reset option sensor_noise", options["sensor_noise"], 0.0, 100.0,
+                                         unit="(multiples of the production sensors' noise)")
+    else:
+        options.pop("sensor_noise", None)
     if "human" in options:
         vals = dict(options["human"])
         unknown = [k for k in vals if k not in HUMAN_OVERRIDES]

@@ -55,7 +55,8 @@ class SeatControlCore:
     ``fmax``, ``stroke``, ``c_min``,        each member's seat hardware: actuator force limit (N), stroke (m),
     ``c_max``, ``wheelbase``                damper range (N s/m); the vehicle's wheelbase (m)
     ``speed_ms``                            each member's speed this episode (m/s)
-    ``human_values``, ``occupant_mass_kg``  each member's human stiffness/damping values and body mass (kg)
+    ``human_values``, ``occupant_mass_kg``  each member's human stiffness/damping values and the body mass (kg) its
+                                            seat reads (the occupant's own unless the reset option ``weighed_kg``)
     ``substeps_per_action``, ``max_steps``  physics steps per control step, control steps per episode
     ``seat_params(b)``, ``human_params(b)``, member ``b``'s :class:`ridegym.seat.SeatParams`, human and vehicle
     ``vehicle_params(b)``                   (the model-based seats' plant)
@@ -128,6 +129,7 @@ class SeatControlCore:
         self._speed_kmh = np.full(self.n, float(config.speed_kmh))
         # each member's occupant body mass (kg), as a seat's weight adjustment knows it (controllers may use it)
         self.occupant_mass_kg = np.full(self.n, human_mod.body_mass(self.nominal))
+        self.noise_level = np.full(self.n, float(config.sensor_noise))  # each member's sensor noise (reset option)
         self._live_step_views, self._zero_step_views = _step_views(self._terms), _step_views(self._zeros)
         self._info_keys = ("ride_index", "travel", "actuator_force", "damping", "human", "road", "speed_kmh",
                            "diverged", *_step_views(self._zeros))
@@ -245,6 +247,7 @@ class SeatControlCore:
         seat, weighed = self.rand.draw_plant(rng, self.cfg.seat_params, human_mod.body_mass(self.nominal), options)
         self.sim.set_member(b, human_params=hp, speed_kmh=speed, seat_params=seat or self.sim.seat_params[b])
         self.occupant_mass_kg[b] = human_mod.body_mass(hp) if weighed is None else weighed
+        self.noise_level[b] = options.get("sensor_noise", self.cfg.sensor_noise)
         if str(road).lower() == "flat":
             z = np.zeros(self.road_len)
         else:
@@ -272,7 +275,8 @@ class SeatControlCore:
         self.episode_options[b] = {"human": {f.name: float(getattr(hp, f.name)) for f in fields(hp)
                                              if isinstance(getattr(hp, f.name), (int, float))},
                                    "road": str(road), "road_seed": int(seed), "speed_kmh": speed,
-                                   "road_gd": gd, "weighed_kg": weighed,
+                                   "road_gd": gd, "weighed_kg": float(self.occupant_mass_kg[b]),
+                                   "sensor_noise": float(self.noise_level[b]),
                                    "seat": self.sim.seat_params[b]}
 
     # ------------------------------------------------------------- step
@@ -350,13 +354,12 @@ class SeatControlCore:
 
     def observations(self) -> np.ndarray:
         sens = self.sensors()
-        if self.cfg.obs == "sensors" and not self.extra_obs_size and self.cfg.sensor_noise == 0:
+        if self.cfg.obs == "sensors" and not self.extra_obs_size and not self.noise_level.any():
             return _sensor_observation(sens, self.prev_action, self._lo, self._hi)
         obs = np.empty((self.n, self.obs_dim), dtype=np.float64)
         obs[:, :4] = sens[:, :4]
-        if self.cfg.sensor_noise > 0:
-            for b in range(self.n):
-                obs[b, :4] += self.cfg.sensor_noise * SENSOR_NOISE_STD * self.rngs[b].standard_normal(4)
+        for b in np.flatnonzero(self.noise_level):  # each member's sensors (the controllers assume cfg.sensor_noise)
+            obs[b, :4] += self.noise_level[b] * SENSOR_NOISE_STD * self.rngs[b].standard_normal(4)
         obs[:, 4] = self.prev_action
         k = 5
         if self.preview.size:

@@ -34,7 +34,8 @@ def test_the_mismatch_conditions_apply_each_mismatch_to_every_seat_in_their_batc
     """Each mismatch kind covers every road at every speed with road seeds of its own (from 4001), and the
     benchmark's seat batch applies it to the plant: an unweighed occupant (the MPC drives a 100 kg occupant with the
     66 kg design), a slower actuator (the passive seat, actuator idle, rides as before; the skyhook does not), noisier
-    sensors (a batch of its own); the bound's cache key tells the slower actuator apart."""
+    sensors; the bound's cache key tells the slower actuator apart; a kind's conditions do not depend on which
+    other kinds are asked for."""
     from agents.seats.tuning import seat_setup, shipped_gains
     from agents.studies.benchmark import _bound_key, _evaluate, condition_name
     from agents.studies.mismatch import MISMATCHES, mismatch_conditions
@@ -58,6 +59,7 @@ def test_the_mismatch_conditions_apply_each_mismatch_to_every_seat_in_their_batc
     np.testing.assert_allclose(ride["passive"][0, act], nominal["passive"][0, act], rtol=1e-9)
     assert np.all(np.abs(ride["skyhook"][0, act] / nominal["skyhook"][0, act] - 1) > 1e-3)
     assert np.all(ride["skyhook"][0, noisy] != nominal["skyhook"][0, noisy])
+    assert mismatch_conditions(["noise"], roads="CD", speeds_kmh=(60.0,), body_mass_kg=(100.0,)) == conds[4:]
     with pytest.raises(ValueError, match="mismatch kinds"):
         mismatch_conditions(["wind"])
 

@@ -506,7 +506,10 @@ def test_the_issue_26_recipes_start_from_their_base_and_replay_it_in_the_shadow(
     cfg = TrainConfig.from_toml(os.path.join(CONFIG_DIR, f"{recipe}.toml"))
     cfg.n_envs = 2
     cfg.env = dict(cfg.env, duration_s=3.0, randomize={"human": "gaussian", "road_classes": ["C"],
-                                                       "speed_kmh": [60.0, 60.0]})
+                                                       "speed_kmh": [60.0, 60.0], "body_mass_kg": [55.0, 100.0],
+                                                       "weighed": 0.5, "actuator_tau_s": [0.008, 0.010]})
+    # (a small lag error only: the preview MPC is not robust to a large one, and on its unstable ride the last bit
+    # of the residual's zero, added in the solve, grows to 0.7 of a step's relative reward within 3 s)
     total = {}
     for push in (0.0, 0.3):
         venv, raw = make_training_env(cfg, seed=5)
@@ -522,7 +525,7 @@ def test_the_issue_26_recipes_start_from_their_base_and_replay_it_in_the_shadow(
 
 def test_a_road_scaled_residual_is_in_units_of_the_floors_acceleration():
     """residual_road_scaled: the residual is weighted by the running r.m.s. of the floor's vertical acceleration
-    over 1 m/s^2 (capped at 1), kept in the residual's state after the base's: on a flat road the residual is
+    over 4 m/s^2 (capped at 1), kept in the residual's state after the base's: on a flat road the residual is
     nothing (the floor barely moves: 1e-12 of the force limit), on road C (floor 0.94 m/s^2 r.m.s.) it is about a quarter of what it is on road E, and
     the weight is the running r.m.s. of the observed floor acceleration."""
     from agents.rl.residual import FLOOR_REFERENCE_MS2, FLOOR_WINDOW_S, residual_step

@@ -364,12 +364,13 @@ def test_a_slower_actuator_and_an_unweighed_occupant_change_the_plant_not_the_co
     actuator lag changes where the controller's model keeps the seat it was designed for, and the body mass the seat
     reads (by which the model-based seats pick their design) is the nominal occupant's, not the occupant's own.
     With the actuator idle (the passive seat) the lag changes nothing (to rounding); under the skyhook it changes the
-    ride. The drawn seat and reading are part of the episode's options (a paired shadow replays them); left at
-    their defaults they draw nothing, so the rest of the draws are what they were."""
+    ride. The drawn seat and reading are part of the episode's options (a paired shadow replays them, whatever its
+    own stream); they are drawn last, so the rest of an episode's draws are what they were without them."""
     from dataclasses import replace
 
     from agents import rollout
     from agents.control.registry import make_controller
+    from ridegym.human import body_mass
     from ridegym.seat import SeatParams
 
     env = dict(duration_s=4.0, randomize=False, road="C", speed_kmh=80.0)
@@ -386,18 +387,30 @@ def test_a_slower_actuator_and_an_unweighed_occupant_change_the_plant_not_the_co
     assert mpc.bank[int(mpc.design_index(1)[0])] is mpc.bank[int(np.argmin(np.abs(mpc.masses - 66.0)))]
     with pytest.raises(ValueError, match="weighed_kg"):
         e.core.reset_member(0, {"weighed_kg": -3.0})
+    with pytest.raises(ValueError, match="sensor_noise"):
+        e.core.reset_member(0, {"sensor_noise": -1.0})
 
-    rand = {"human": "gaussian", "actuator_tau_s": [0.01, 0.03], "weighed": 0.5}
+    rand = {"human": "gaussian", "body_mass_kg": [55.0, 100.0], "actuator_tau_s": [0.01, 0.03], "weighed": 0.5}
     e = SeatVectorEnv(num_envs=64, duration_s=1.0, randomize=rand)
     e.reset(seed=3)
     taus = np.array([e.core.seat_params(i).actuator_tau for i in range(64)])
-    read = np.array([e.core.episode_options[i]["weighed_kg"] is not None for i in range(64)])
-    assert np.all((taus >= 0.01) & (taus <= 0.03)) and 10 < read.sum() < 54
+    own = np.array([body_mass(e.core.human_params(i)) for i in range(64)])
+    read = np.array([e.core.episode_options[i]["weighed_kg"] for i in range(64)])
+    np.testing.assert_array_equal(read, e.core.occupant_mass_kg)  # what was read, so a replay reads it too
+    assert np.all((taus >= 0.01) & (taus <= 0.03)) and 10 < np.sum(read == own) < 54
+    assert np.all((read == own) | (read == 66.0))
     assert all(e.core.episode_options[i]["seat"] == replace(SeatParams(), actuator_tau=taus[i]) for i in range(64))
-    plain = SeatVectorEnv(num_envs=4, duration_s=1.0, randomize={"human": "gaussian"})
+    twin = SeatVectorEnv(num_envs=64, duration_s=1.0, randomize=rand)
+    twin.reset(seed=99)  # another stream: a replay of the options gives the same plant and reading
+    for i in range(64):
+        twin.core.reset_member(i, e.core.episode_options[i])
+    np.testing.assert_array_equal(twin.core.occupant_mass_kg, e.core.occupant_mass_kg)
+    assert [twin.core.seat_params(i) for i in range(64)] == [e.core.seat_params(i) for i in range(64)]
+    # the plant's draws come last: the first episode's occupant, road and speed are what they were without them
+    plain = SeatVectorEnv(num_envs=4, duration_s=1.0, randomize={"human": "gaussian", "body_mass_kg": [55.0, 100.0]})
     plain.reset(seed=3)
-    again = SeatVectorEnv(num_envs=4, duration_s=1.0, randomize={"human": "gaussian", "weighed": 1.0})
-    again.reset(seed=3)
-    assert plain.core.episode_options[2]["human"] == again.core.episode_options[2]["human"]
+    for i in range(4):
+        for key in ("human", "road", "road_seed", "speed_kmh"):
+            assert plain.core.episode_options[i][key] == e.core.episode_options[i][key]
     with pytest.raises(ValueError, match="actuator_tau_s"):
         SeatVectorEnv(num_envs=1, randomize={"actuator_tau_s": [0.03, 0.01]})
