@@ -114,20 +114,25 @@ def worker_threads(threads: int = 1) -> None:
     set_num_threads(max(1, int(threads)))
 
 
-def worker_init(threads: int = 1) -> None:
+def worker_init(threads: int = 1, parent: int | None = None) -> None:
     """Initializer for worker processes: :func:`worker_threads`, and the worker ends with its parent
-    (:func:`exit_with_parent`)."""
+    (:func:`exit_with_parent`; ``parent``: the pid of the process that started the pool, as it gave it)."""
     worker_threads(threads)
-    exit_with_parent()
+    exit_with_parent(parent=parent)
 
 
-def exit_with_parent(poll_s: float = 0.5) -> None:
+def exit_with_parent(poll_s: float = 0.5, parent: int | None = None) -> None:
     """End this process within ``poll_s`` s of its parent's death, even in the middle of a task.
 
     A worker pool's workers otherwise finish the task they hold (minutes of a long simulation) after the parent
     was killed (SIGKILL leaves it no time to stop them). A daemon thread watches the parent's pid; once the
-    process has been handed to another parent, it exits at once (``os._exit``: nothing of a dead job to keep)."""
-    parent = os.getppid()
+    process has been handed to another parent, it exits at once (``os._exit``: nothing of a dead job to keep).
+    ``parent``: the pid the parent had when it started this process (default: the parent now). Give it: a spawned
+    worker imports for seconds before its initializer runs, and a parent killed meanwhile would otherwise be
+    taken for the new one (init), and the worker would outlive it (seen on a loaded 2-core machine)."""
+    parent = os.getppid() if parent is None else int(parent)
+    if os.getppid() != parent:
+        os._exit(1)
 
     def watch() -> None:
         while True:

@@ -44,7 +44,7 @@ def test_ctrl_c_during_a_long_command_exits_130_with_one_line(tmp_path):
     for name, args in LONG_COMMANDS.items():
         cmd = [sys.executable, "-m", "ridegym.apps.cli"] + [a.format(tmp=tmp_path) for a in args]
         procs[name] = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    time.sleep(20.0)
+    time.sleep(40.0)  # five starts on two cores: their imports alone took 30 s on one machine (torch, scipy 1.17)
     for p in procs.values():
         p.send_signal(signal.SIGINT)
     t0 = time.perf_counter()

@@ -26,8 +26,8 @@ from ridegym.files import atomic_write  # the project imports: the shared file u
 from ridegym.threads import worker_init
 
 
-def _init_worker(threads: int) -> None:
-    worker_init(threads)  # numba, BLAS and the OpenMP/MKL users imported later (torch) share the cores out
+def _init_worker(threads: int, parent: int | None = None) -> None:
+    worker_init(threads, parent)  # numba, BLAS and the OpenMP/MKL users imported later (torch) share the cores out
 
 
 def _picklable(obj) -> bool:
@@ -53,7 +53,7 @@ def local_processes(workers: int | None = None) -> ProcessPoolExecutor:
     if n < 1:
         raise ValueError(f"workers={workers!r} must be >= 1")
     return ProcessPoolExecutor(n, mp_context=multiprocessing.get_context("spawn"), initializer=_init_worker,
-                               initargs=(max(1, cores // n),))
+                               initargs=(max(1, cores // n), os.getpid()))
 
 
 def _fingerprint(params: Mapping[str, np.ndarray], model) -> str:

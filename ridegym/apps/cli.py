@@ -3,6 +3,7 @@
 Units at this edge: speed in km/h, everything else SI (m, s, N, N/m, N s/m).
 Errors are printed as one line on stderr with exit status 2, no traceback.
 """
+# ruff: noqa: E402  (the project's imports follow the start's Ctrl-C handler: they are the slow part of a start)
 
 from __future__ import annotations
 
@@ -13,6 +14,19 @@ import signal
 import sys
 import threading
 import warnings
+
+
+def _interrupted_while_starting(signum: int, frame: object) -> None:
+    """Ctrl-C before :func:`main` runs: the imports below take seconds (torch, scipy), and there is nothing to
+    keep yet; one line and exit 130, as an interrupted command ends, not an import's traceback."""
+    sys.stderr.write("ridegym: interrupted\n")
+    sys.stderr.flush()
+    os._exit(130)
+
+
+if (__name__ == "__main__" or os.path.basename(sys.argv[0] or "") == "ridegym") \
+        and threading.current_thread() is threading.main_thread():
+    signal.signal(signal.SIGINT, _interrupted_while_starting)
 
 from agents.rl.config import ALGOS
 from agents.seats.catalogue import ACTIVE_REFERENCES
@@ -340,6 +354,9 @@ def main(argv: list[str] | None = None) -> int:
     2: bad input (ValueError, a file that cannot be read); 1: an internal error (set
     RIDEGYM_DEBUG=1 for the traceback); 130: interrupted (Ctrl-C); 143: terminated (SIGTERM).
     """
+    if threading.current_thread() is threading.main_thread() and \
+            signal.getsignal(signal.SIGINT) is _interrupted_while_starting:  # started: Ctrl-C ends the work cleanly
+        signal.signal(signal.SIGINT, signal.default_int_handler)
     if not faulthandler.is_enabled() and sys.stderr is not None and hasattr(sys.stderr, "fileno"):
         try:  # a crash in compiled code (a segfault) still leaves the Python stack on stderr for a bug report
             faulthandler.enable(file=sys.stderr)
